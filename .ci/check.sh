@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Every check CI runs: formatting, lints (native and wasm32), the core's
+# dependency rule, and all tests (unit, integration, property, doc, CLI,
+# benchmarks in test mode). The README's test command.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+bash .ci/setup.sh
+
+# One target dir outside the clone, so repeated runs on one machine reuse builds.
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/hexfleet-target}"
+export CARGO_TERM_COLOR=never
+
+step() { printf '\n=== %s\n' "$*"; }
+
+step "rustfmt"
+cargo fmt --all -- --check
+
+step "clippy (native, all targets)"
+cargo clippy --workspace --all-targets --locked -- -D warnings
+
+step "clippy (hexfleet-core for wasm32)"
+cargo clippy -p hexfleet-core --target wasm32-unknown-unknown --locked -- -D warnings
+
+step "hexfleet-core has no GUI or GPU dependency"
+if cargo tree -p hexfleet-core -e normal,build --target all --prefix none | grep -Ei '^(egui|eframe|epaint|wgpu|winit|glow|naga|rfd)'; then
+  echo "hexfleet-core depends on a GUI or GPU crate" >&2
+  exit 1
+fi
+
+step "tests"
+cargo test --workspace --all-targets --locked
+cargo test --workspace --doc --locked

@@ -1,0 +1,132 @@
+//! Command-line arguments.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand, ValueEnum};
+use hexfleet_core::{Layout, Method, Scenario};
+
+/// Plans how a fleet of UAVs monitors an area cut into hexagonal cells.
+#[derive(Debug, Parser)]
+#[command(name = "hexfleet", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Plans one scenario and prints the per-UAV table and fleet metrics.
+    Plan(PlanArgs),
+    /// Reproduces the paper's evaluation (Figs. 5-8 and Table I).
+    Paper(PaperArgs),
+}
+
+/// Arguments of `hexfleet plan`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct PlanArgs {
+    /// Area in metres, length (x, east) by width (y, north), e.g. 300x300.
+    #[arg(long, default_value = "300x300", value_parser = parse_area)]
+    pub area: (f64, f64),
+    /// Hexagon radius (sensing range) in metres.
+    #[arg(long, default_value_t = 20.0)]
+    pub radius: f64,
+    /// Number of UAVs.
+    #[arg(long, default_value_t = 4)]
+    pub uavs: usize,
+    /// Sink cell id (default: the cell nearest to the area's centre).
+    #[arg(long)]
+    pub sink: Option<u32>,
+    /// Cell assignment method.
+    #[arg(long, value_enum, default_value_t = MethodArg::Cluster)]
+    pub method: MethodArg,
+    /// Tessellation layout.
+    #[arg(long, value_enum, default_value_t = LayoutArg::Paper)]
+    pub layout: LayoutArg,
+    /// Write the plan as JSON to this file (atomically).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the plan as JSON to stdout instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `hexfleet paper`.
+#[derive(Debug, clap::Args)]
+pub struct PaperArgs {
+    /// Also write the table as CSV to this file.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+}
+
+/// Assignment methods on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum MethodArg {
+    /// The paper's cluster formation.
+    Cluster,
+    /// The paper's coalition formation (hedonic game).
+    Coalition,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Method {
+        match m {
+            MethodArg::Cluster => Method::Cluster,
+            MethodArg::Coalition => Method::Coalition,
+        }
+    }
+}
+
+/// Layouts on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum LayoutArg {
+    /// The paper's layout (39…161 cells for 200…400 m squares).
+    Paper,
+    /// Full coverage of the rectangle.
+    Cover,
+}
+
+impl From<LayoutArg> for Layout {
+    fn from(l: LayoutArg) -> Layout {
+        match l {
+            LayoutArg::Paper => Layout::Paper,
+            LayoutArg::Cover => Layout::Cover,
+        }
+    }
+}
+
+/// Parses `300x300` (also `300X300`, `300*300`) into metres.
+fn parse_area(text: &str) -> Result<(f64, f64)> {
+    let Some((l, w)) = text.split_once(['x', 'X', '*']) else {
+        bail!("expected LENGTHxWIDTH in metres, e.g. 300x300");
+    };
+    let length: f64 = l.trim().parse().with_context(|| format!("length '{l}' is not a number"))?;
+    let width: f64 = w.trim().parse().with_context(|| format!("width '{w}' is not a number"))?;
+    Ok((length, width))
+}
+
+impl PlanArgs {
+    /// The scenario these arguments describe.
+    pub fn scenario(&self) -> Scenario {
+        Scenario {
+            length_m: self.area.0,
+            width_m: self.area.1,
+            radius_m: self.radius,
+            layout: self.layout.into(),
+            uavs: self.uavs,
+            sink: self.sink,
+            method: self.method.into(),
+        }
+    }
+}
+
+impl Cli {
+    /// Runs the chosen command.
+    pub fn run(self) -> Result<()> {
+        match self.command {
+            Command::Plan(args) => crate::report::plan(&args),
+            Command::Paper(args) => crate::paper::run(&args),
+        }
+    }
+}

@@ -1,0 +1,62 @@
+//! Planning with the assignment and the tours timed separately.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use hexfleet_core::step::StepMachine;
+use hexfleet_core::tour::TourPlanner;
+use hexfleet_core::{Plan, PlanError, Scenario};
+
+/// Wall-clock time of each phase.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Timings {
+    /// Cell assignment.
+    pub assign: Duration,
+    /// Tour construction and optimisation.
+    pub tours: Duration,
+}
+
+/// Plans `scenario`, timing the phases.
+pub fn plan(scenario: &Scenario) -> Result<(Plan, Timings), PlanError> {
+    let prepared = scenario.prepare()?;
+    let started = Instant::now();
+    let assignment = scenario.method.assigner(Arc::clone(&prepared.grid), prepared.sink, &prepared.starts).run_to_end();
+    let assign = started.elapsed();
+    let started = Instant::now();
+    let tours = TourPlanner::new(Arc::clone(&prepared.grid), prepared.sink, assignment.cells_by_uav()).run_to_end();
+    let tours_time = started.elapsed();
+    let plan = Plan::assemble(scenario, &prepared.grid, assignment, tours);
+    Ok((plan, Timings { assign, tours: tours_time }))
+}
+
+/// Plans `scenario` `runs` times and keeps the median time of each phase.
+pub fn plan_median(scenario: &Scenario, runs: usize) -> Result<(Plan, Timings), PlanError> {
+    let mut assign = Vec::new();
+    let mut tours = Vec::new();
+    let mut last = None;
+    for _ in 0..runs.max(1) {
+        let (plan, t) = plan(scenario)?;
+        assign.push(t.assign);
+        tours.push(t.tours);
+        last = Some(plan);
+    }
+    assign.sort_unstable();
+    tours.sort_unstable();
+    let timings = Timings { assign: assign[assign.len() / 2], tours: tours[tours.len() / 2] };
+    match last {
+        Some(plan) => Ok((plan, timings)),
+        None => plan(scenario),
+    }
+}
+
+/// Seconds as a human-readable string (µs, ms or s).
+pub fn human(d: Duration) -> String {
+    let s = d.as_secs_f64();
+    if s < 1e-3 {
+        format!("{:.1} µs", s * 1e6)
+    } else if s < 1.0 {
+        format!("{:.2} ms", s * 1e3)
+    } else {
+        format!("{s:.2} s")
+    }
+}

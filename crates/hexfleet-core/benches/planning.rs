@@ -1,0 +1,54 @@
+//! Criterion benchmarks: both assigners and the tours on the paper's five
+//! configurations and on a 10,000-cell area.
+//!
+//! Targets at 161 cells (400 m × 400 m): cluster formation < 1 ms, coalition
+//! formation < 5 ms, all tours < 5 ms.
+
+use std::hint::black_box;
+use std::sync::Arc;
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use hexfleet_core::scenario::Prepared;
+use hexfleet_core::step::StepMachine;
+use hexfleet_core::tour::TourPlanner;
+use hexfleet_core::{Method, Scenario};
+
+/// Side of a square holding about 10,000 paper-layout cells at r = 20 m.
+const SIDE_10K_M: f64 = 3225.0;
+
+fn prepared(side_m: f64) -> Prepared {
+    Scenario::paper(side_m, Method::Cluster).prepare().expect("valid benchmark scenario")
+}
+
+fn bench_config(c: &mut Criterion, group_name: &str, sides: &[f64], samples: usize) {
+    let mut group = c.benchmark_group(group_name);
+    group.sample_size(samples);
+    group.warm_up_time(Duration::from_millis(500));
+    for &side in sides {
+        let p = prepared(side);
+        let label = format!("{side}m/{}cells", p.grid.len());
+        for method in Method::ALL {
+            group.bench_with_input(BenchmarkId::new(method.name(), &label), &p, |b, p| {
+                b.iter(|| method.assigner(Arc::clone(&p.grid), p.sink, &p.starts).run_to_end());
+            });
+        }
+        let assignment = Method::Cluster.assigner(Arc::clone(&p.grid), p.sink, &p.starts).run_to_end();
+        let cells = assignment.cells_by_uav();
+        group.bench_with_input(BenchmarkId::new("tours", &label), &cells, |b, cells| {
+            b.iter(|| TourPlanner::new(Arc::clone(&p.grid), p.sink, black_box(cells.clone())).run_to_end());
+        });
+    }
+    group.finish();
+}
+
+fn paper_configs(c: &mut Criterion) {
+    bench_config(c, "paper", &[200.0, 250.0, 300.0, 350.0, 400.0], 50);
+}
+
+fn ten_thousand_cells(c: &mut Criterion) {
+    bench_config(c, "10k", &[SIDE_10K_M], 10);
+}
+
+criterion_group!(benches, paper_configs, ten_thousand_cells);
+criterion_main!(benches);

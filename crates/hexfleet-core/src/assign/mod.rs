@@ -1,0 +1,118 @@
+//! Cell assignment: which UAV visits which cell.
+//!
+//! Each assigner is a [`StepMachine`] whose partial [`Assignment`] can be read
+//! between steps. [`Method`] lists them and builds them.
+
+pub mod cluster;
+pub mod coalition;
+
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::grid::{CellId, Grid};
+use crate::step::StepMachine;
+
+/// Index of a UAV (0-based; UAV `i` starts at `starts[i]`).
+pub type UavId = u16;
+
+/// The cell assignment methods.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// The paper's cluster formation (Algorithm 1).
+    #[default]
+    Cluster,
+    /// The paper's coalition formation, a hedonic game (Algorithm 2).
+    Coalition,
+}
+
+impl Method {
+    /// Every method, in display order.
+    pub const ALL: [Method; 2] = [Method::Cluster, Method::Coalition];
+
+    /// The method's name as used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Cluster => "cluster",
+            Method::Coalition => "coalition",
+        }
+    }
+
+    /// Builds the method's step machine for `grid`, `sink` and the given start cells.
+    pub fn assigner(self, grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> Box<dyn Assigner + Send> {
+        match self {
+            Method::Cluster => Box::new(cluster::ClusterFormation::new(grid, sink, starts)),
+            Method::Coalition => Box::new(coalition::CoalitionFormation::new(grid, sink, starts)),
+        }
+    }
+}
+
+/// Counters an assigner reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct AssignStats {
+    /// Rounds played (cluster formation: picking rounds; coalition formation: iterations).
+    pub rounds: usize,
+    /// Coalition switches (cluster formation: 0).
+    pub switches: usize,
+}
+
+/// A (possibly partial) assignment of cells to UAVs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assignment {
+    /// The sink cell (never assigned).
+    pub sink: CellId,
+    /// Start cell of each UAV.
+    pub starts: Vec<CellId>,
+    /// Owner of every cell; `None` for the sink and for cells not assigned yet.
+    pub owner: Vec<Option<UavId>>,
+    /// The assigner's counters.
+    pub stats: AssignStats,
+}
+
+impl Assignment {
+    /// An assignment where only the start cells are owned.
+    pub fn with_starts(cells: usize, sink: CellId, starts: &[CellId]) -> Assignment {
+        let mut owner = vec![None; cells];
+        for (uav, &cell) in starts.iter().enumerate() {
+            owner[cell as usize] = Some(uav as UavId);
+        }
+        Assignment { sink, starts: starts.to_vec(), owner, stats: AssignStats::default() }
+    }
+
+    /// Number of UAVs.
+    pub fn uavs(&self) -> usize {
+        self.starts.len()
+    }
+
+    /// The cells of each UAV, in increasing id order.
+    pub fn cells_by_uav(&self) -> Vec<Vec<CellId>> {
+        let mut cells = vec![Vec::new(); self.uavs()];
+        for (cell, owner) in self.owner.iter().enumerate() {
+            if let Some(uav) = owner {
+                cells[*uav as usize].push(cell as CellId);
+            }
+        }
+        cells
+    }
+
+    /// Number of cells owned by each UAV.
+    pub fn counts(&self) -> Vec<usize> {
+        let mut counts = vec![0; self.uavs()];
+        for uav in self.owner.iter().flatten() {
+            counts[*uav as usize] += 1;
+        }
+        counts
+    }
+
+    /// Number of cells owned by some UAV.
+    pub fn assigned(&self) -> usize {
+        self.owner.iter().filter(|o| o.is_some()).count()
+    }
+}
+
+/// A step machine that assigns cells to UAVs.
+pub trait Assigner: StepMachine<Output = Assignment> {
+    /// The assignment as it stands now (partial while running).
+    fn assignment(&self) -> &Assignment;
+}

@@ -1,0 +1,91 @@
+//! Errors of the planning core.
+
+use thiserror::Error;
+
+/// Everything that can go wrong when a scenario is turned into a plan.
+///
+/// Each variant names the input that is wrong, so that a front end can show
+/// one clear line to the user.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum PlanError {
+    /// A numeric input is not a finite number or is out of its range.
+    #[error("invalid {field}: {value} ({reason})")]
+    InvalidValue {
+        /// The name of the input, as the user knows it (`radius_m`, `length_m`, ...).
+        field: &'static str,
+        /// The value as given.
+        value: f64,
+        /// Why it is refused.
+        reason: &'static str,
+    },
+    /// The tessellation would hold more cells than allowed.
+    #[error(
+        "the area would hold about {estimated} cells, more than the limit of {max_cells}; use a larger radius or a smaller area"
+    )]
+    TooManyCells {
+        /// Estimated number of cells.
+        estimated: u64,
+        /// The configured cap.
+        max_cells: usize,
+    },
+    /// The area holds no cell at all.
+    #[error("the area {length_m} m × {width_m} m holds no cell of radius {radius_m} m")]
+    EmptyGrid {
+        /// Area length (x) in metres.
+        length_m: f64,
+        /// Area width (y) in metres.
+        width_m: f64,
+        /// Cell radius in metres.
+        radius_m: f64,
+    },
+    /// The sink cell id does not exist.
+    #[error("invalid sink: cell {sink} does not exist (the grid has cells 0 to {last})")]
+    NoSuchSink {
+        /// The requested sink.
+        sink: u32,
+        /// The highest cell id of the grid.
+        last: u32,
+    },
+    /// The number of UAVs is out of range.
+    #[error("invalid uavs: {uavs} ({reason})")]
+    InvalidUavCount {
+        /// The requested number of UAVs.
+        uavs: usize,
+        /// Why it is refused.
+        reason: String,
+    },
+}
+
+/// Why a plan file could not be loaded.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum LoadError {
+    /// The text is not valid JSON for a plan.
+    #[error("line {line}, column {column}: {message}")]
+    Syntax {
+        /// 1-based line of the error.
+        line: usize,
+        /// 1-based column of the error.
+        column: usize,
+        /// What the parser expected.
+        message: String,
+    },
+    /// The file was written by an unknown schema version.
+    #[error("unsupported schema_version {found} (this build reads version {supported})")]
+    Version {
+        /// The version in the file.
+        found: u64,
+        /// The version this build reads.
+        supported: u32,
+    },
+    /// The scenario in the file is invalid.
+    #[error("scenario: {0}")]
+    Scenario(#[from] PlanError),
+    /// A field holds a value that does not fit the rest of the plan.
+    #[error("{field}: {reason}")]
+    Field {
+        /// The JSON path of the field.
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+}

@@ -1,0 +1,428 @@
+//! Tessellation of a rectangular area into hexagonal cells.
+//!
+//! Cells are pointy-top hexagons of circumradius `r` whose centres lie on a
+//! triangular lattice with neighbour spacing `d = √3·r`. Rows run along x with
+//! a pitch of `1.5·r`; odd rows are shifted by `d/2`. Every cell has integer
+//! *doubled* lattice coordinates `(hx, row)` with `hx ≡ row (mod 2)`: its
+//! centre is `origin + (hx·d/2, row·1.5·r)`. Exact integer arithmetic on those
+//! coordinates gives exact distance comparisons and ties (see
+//! [`Grid::lattice_dist2`]), which keeps every algorithm deterministic.
+//!
+//! Two layouts exist ([`Layout`]):
+//! - [`Layout::Paper`] reproduces the paper's numbering: the lattice is anchored
+//!   at `(d/2, r/2)` (the first hexagon's left side lies on `x = 0`) and a cell
+//!   exists when its centre lies in the closed rectangle. For squares of
+//!   200…400 m at `r = 20 m` this gives 39, 63, 85, 120 and 161 cells.
+//! - [`Layout::Cover`] keeps every hexagon that meets the rectangle with a
+//!   positive area, so every point of the rectangle lies in a kept hexagon and
+//!   hence within `r` of its centre. The lattice offset is searched on a
+//!   16 × 16 grid of phases and the offset with the fewest cells wins.
+//!
+//! Cells are numbered row-major from the southernmost row, west to east.
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+use crate::error::PlanError;
+
+/// Index of a cell in its grid (row-major, from 0).
+pub type CellId = u32;
+
+/// Default cap on the number of cells a grid may hold.
+pub const DEFAULT_MAX_CELLS: usize = 2_000_000;
+
+/// Number of lattice phases tried per axis by the cover layout.
+const COVER_PHASES: u32 = 16;
+
+/// How the hexagonal lattice is laid over the area.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Layout {
+    /// The paper's layout: centres inside the rectangle, lattice anchored at `(d/2, r/2)`.
+    #[default]
+    Paper,
+    /// Full coverage: every point of the rectangle is within `r` of a centre.
+    Cover,
+}
+
+impl Layout {
+    /// Every layout, in display order.
+    pub const ALL: [Layout; 2] = [Layout::Paper, Layout::Cover];
+
+    /// The layout's name as used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::Paper => "paper",
+            Layout::Cover => "cover",
+        }
+    }
+}
+
+/// The inputs of a tessellation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GridSpec {
+    /// Extent of the area along x (east), in metres.
+    pub length_m: f64,
+    /// Extent of the area along y (north), in metres.
+    pub width_m: f64,
+    /// Hexagon circumradius (the sensing range), in metres.
+    pub radius_m: f64,
+    /// Lattice layout.
+    pub layout: Layout,
+}
+
+/// Doubled lattice coordinates of a cell: centre = origin + (hx·d/2, row·1.5·r).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LatticePos {
+    /// Doubled column: even on even rows, odd on odd rows.
+    pub hx: i32,
+    /// Lattice row.
+    pub row: i32,
+}
+
+impl LatticePos {
+    /// The six neighbour offsets, counter-clockwise from east.
+    pub const NEIGHBOUR_OFFSETS: [(i32, i32); 6] = [(2, 0), (1, 1), (-1, 1), (-2, 0), (-1, -1), (1, -1)];
+
+    /// Squared distance to `other` in units of `(d/2)²`: `Δhx² + 3·Δrow²`.
+    pub fn dist2(self, other: LatticePos) -> i64 {
+        let dx = i64::from(self.hx - other.hx);
+        let dy = i64::from(self.row - other.row);
+        dx * dx + 3 * dy * dy
+    }
+
+    /// Hexagonal (step) distance to `other`.
+    pub fn hex_distance(self, other: LatticePos) -> u32 {
+        let dcol = (self.hx - other.hx).unsigned_abs();
+        let drow = (self.row - other.row).unsigned_abs();
+        drow + dcol.saturating_sub(drow) / 2
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Row {
+    /// Doubled column of the row's first cell.
+    hx_first: i32,
+    /// Number of cells in the row.
+    len: u32,
+    /// Id of the row's first cell.
+    first: CellId,
+}
+
+/// A tessellated area: cell centres, lattice coordinates, adjacency and picking.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    spec: GridSpec,
+    spacing_m: f64,
+    origin: DVec2,
+    row_first: i32,
+    rows: Vec<Row>,
+    lattice: Vec<LatticePos>,
+    centres: Vec<DVec2>,
+}
+
+/// Checks that `value` is a finite number above zero.
+pub(crate) fn positive_finite(field: &'static str, value: f64) -> Result<f64, PlanError> {
+    if !value.is_finite() {
+        return Err(PlanError::InvalidValue { field, value, reason: "must be a finite number" });
+    }
+    if value <= 0.0 {
+        return Err(PlanError::InvalidValue { field, value, reason: "must be greater than zero" });
+    }
+    Ok(value)
+}
+
+impl Grid {
+    /// Tessellates the area with the default cap of [`DEFAULT_MAX_CELLS`] cells.
+    ///
+    /// ```
+    /// use hexfleet_core::grid::{Grid, GridSpec, Layout};
+    /// let spec = GridSpec { length_m: 300.0, width_m: 300.0, radius_m: 20.0, layout: Layout::Paper };
+    /// let grid = Grid::new(&spec).unwrap();
+    /// assert_eq!(grid.len(), 85);
+    /// ```
+    pub fn new(spec: &GridSpec) -> Result<Grid, PlanError> {
+        Grid::with_max_cells(spec, DEFAULT_MAX_CELLS)
+    }
+
+    /// Tessellates the area, refusing to hold more than `max_cells` cells.
+    ///
+    /// Runs in O(cells + rows); the cover layout adds O(256 · rows) for its
+    /// phase search.
+    pub fn with_max_cells(spec: &GridSpec, max_cells: usize) -> Result<Grid, PlanError> {
+        let length_m = positive_finite("length_m", spec.length_m)?;
+        let width_m = positive_finite("width_m", spec.width_m)?;
+        let radius_m = positive_finite("radius_m", spec.radius_m)?;
+        let spacing_m = 3f64.sqrt() * radius_m;
+        let pitch_m = 1.5 * radius_m;
+        let estimated = (length_m / spacing_m + 2.0) * (width_m / pitch_m + 2.0);
+        if !estimated.is_finite() || estimated > max_cells as f64 {
+            return Err(PlanError::TooManyCells {
+                estimated: if estimated.is_finite() { estimated as u64 } else { u64::MAX },
+                max_cells,
+            });
+        }
+        let geometry = Geometry { length_m, width_m, radius_m, spacing_m, pitch_m };
+        let (origin, row_first, counts) = match spec.layout {
+            Layout::Paper => geometry.paper_rows(),
+            Layout::Cover => geometry.cover_rows(),
+        };
+        let total: u64 = counts.iter().map(|&(_, len)| u64::from(len)).sum();
+        if total == 0 {
+            return Err(PlanError::EmptyGrid { length_m, width_m, radius_m });
+        }
+        if total > max_cells as u64 {
+            return Err(PlanError::TooManyCells { estimated: total, max_cells });
+        }
+        let mut rows = Vec::with_capacity(counts.len());
+        let mut lattice = Vec::with_capacity(total as usize);
+        let mut centres = Vec::with_capacity(total as usize);
+        for (index, &(hx_first, len)) in counts.iter().enumerate() {
+            let row = row_first + index as i32;
+            rows.push(Row { hx_first, len, first: lattice.len() as CellId });
+            for k in 0..len as i32 {
+                let pos = LatticePos { hx: hx_first + 2 * k, row };
+                lattice.push(pos);
+                centres.push(origin + geometry.offset(pos));
+            }
+        }
+        Ok(Grid { spec: *spec, spacing_m, origin, row_first, rows, lattice, centres })
+    }
+
+    /// The inputs this grid was built from.
+    pub fn spec(&self) -> &GridSpec {
+        &self.spec
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.centres.len()
+    }
+
+    /// Whether the grid has no cell (never true for a built grid).
+    pub fn is_empty(&self) -> bool {
+        self.centres.is_empty()
+    }
+
+    /// Distance between adjacent centres, `d = √3·r`, in metres.
+    pub fn spacing_m(&self) -> f64 {
+        self.spacing_m
+    }
+
+    /// Hexagon circumradius in metres.
+    pub fn radius_m(&self) -> f64 {
+        self.spec.radius_m
+    }
+
+    /// Every cell centre, indexed by cell id.
+    pub fn centres(&self) -> &[DVec2] {
+        &self.centres
+    }
+
+    /// Centre of `cell` in the area's frame (metres; x east, y north).
+    pub fn centre(&self, cell: CellId) -> DVec2 {
+        self.centres[cell as usize]
+    }
+
+    /// Lattice coordinates of `cell`.
+    pub fn lattice_pos(&self, cell: CellId) -> LatticePos {
+        self.lattice[cell as usize]
+    }
+
+    /// Euclidean distance between two cell centres in metres.
+    pub fn distance_m(&self, a: CellId, b: CellId) -> f64 {
+        self.centre(a).distance(self.centre(b))
+    }
+
+    /// Exact squared distance between two centres in units of `(d/2)²`.
+    pub fn lattice_dist2(&self, a: CellId, b: CellId) -> i64 {
+        self.lattice_pos(a).dist2(self.lattice_pos(b))
+    }
+
+    /// Number of lattice rows (some may be empty in narrow areas).
+    pub fn row_count(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// The cell at lattice position `pos`, if the grid holds it.
+    pub fn cell_at(&self, pos: LatticePos) -> Option<CellId> {
+        let index = usize::try_from(pos.row - self.row_first).ok()?;
+        let row = self.rows.get(index)?;
+        let k = pos.hx - row.hx_first;
+        if k < 0 || k % 2 != 0 || (k / 2) as u32 >= row.len {
+            return None;
+        }
+        Some(row.first + (k / 2) as CellId)
+    }
+
+    /// The cells adjacent to `cell` (centres `d` apart), counter-clockwise from east.
+    pub fn neighbours(&self, cell: CellId) -> impl Iterator<Item = CellId> + '_ {
+        let pos = self.lattice_pos(cell);
+        LatticePos::NEIGHBOUR_OFFSETS
+            .iter()
+            .filter_map(move |&(dx, dy)| self.cell_at(LatticePos { hx: pos.hx + dx, row: pos.row + dy }))
+    }
+
+    /// Whether two cells are adjacent.
+    pub fn adjacent(&self, a: CellId, b: CellId) -> bool {
+        self.lattice_dist2(a, b) == 4
+    }
+
+    /// The cell whose hexagon contains `pos_in_world`, if the grid holds it.
+    ///
+    /// Runs in O(1) (cube rounding of the fractional axial coordinates).
+    pub fn locate(&self, pos_in_world: DVec2) -> Option<CellId> {
+        if !pos_in_world.is_finite() {
+            return None;
+        }
+        let radius = self.spec.radius_m;
+        let rel = pos_in_world - self.origin;
+        // Fractional cube coordinates (q, s, t) with q + s + t = 0.
+        let frac_q = (3f64.sqrt() / 3.0 * rel.x - rel.y / 3.0) / radius;
+        let frac_s = 2.0 / 3.0 * rel.y / radius;
+        let frac_t = -frac_q - frac_s;
+        let (mut rq, mut rs, rt) = (frac_q.round(), frac_s.round(), frac_t.round());
+        let (dq, ds, dt) = ((rq - frac_q).abs(), (rs - frac_s).abs(), (rt - frac_t).abs());
+        if dq > ds && dq > dt {
+            rq = -rs - rt;
+        } else if ds > dt {
+            rs = -rq - rt;
+        }
+        if rq.abs() > f64::from(i32::MAX / 4) || rs.abs() > f64::from(i32::MAX / 4) {
+            return None;
+        }
+        let row = rs as i32;
+        self.cell_at(LatticePos { hx: 2 * rq as i32 + row, row })
+    }
+
+    /// The cell whose centre is nearest to `pos_in_world` (ties: lowest id).
+    pub fn nearest(&self, pos_in_world: DVec2) -> CellId {
+        let mut best = 0;
+        let mut best_d2 = f64::INFINITY;
+        for (id, c) in self.centres.iter().enumerate() {
+            let d2 = c.distance_squared(pos_in_world);
+            if d2 < best_d2 {
+                best_d2 = d2;
+                best = id as CellId;
+            }
+        }
+        best
+    }
+
+    /// The default sink: the cell nearest to the area's centre.
+    pub fn default_sink(&self) -> CellId {
+        self.nearest(DVec2::new(self.spec.length_m / 2.0, self.spec.width_m / 2.0))
+    }
+
+    /// The six corners of `cell`'s hexagon, counter-clockwise from the top.
+    pub fn hexagon(&self, cell: CellId) -> [DVec2; 6] {
+        let c = self.centre(cell);
+        let r = self.spec.radius_m;
+        let h = self.spacing_m / 2.0;
+        [
+            c + DVec2::new(0.0, r),
+            c + DVec2::new(-h, r / 2.0),
+            c + DVec2::new(-h, -r / 2.0),
+            c + DVec2::new(0.0, -r),
+            c + DVec2::new(h, -r / 2.0),
+            c + DVec2::new(h, r / 2.0),
+        ]
+    }
+}
+
+/// The measures shared by both layouts.
+struct Geometry {
+    length_m: f64,
+    width_m: f64,
+    radius_m: f64,
+    spacing_m: f64,
+    pitch_m: f64,
+}
+
+/// Lattice origin, first row index, and `(hx_first, len)` per row.
+type RowPlan = (DVec2, i32, Vec<(i32, u32)>);
+
+impl Geometry {
+    fn offset(&self, pos: LatticePos) -> DVec2 {
+        DVec2::new(f64::from(pos.hx) * (self.spacing_m / 2.0), f64::from(pos.row) * self.pitch_m)
+    }
+
+    fn eps(&self) -> f64 {
+        1e-9 * self.length_m.max(self.width_m).max(self.radius_m)
+    }
+
+    /// Centres in the closed rectangle, lattice anchored at `(d/2, r/2)`, columns from 0.
+    fn paper_rows(&self) -> RowPlan {
+        let origin = DVec2::new(self.spacing_m / 2.0, self.radius_m / 2.0);
+        let eps = self.eps();
+        let mut rows = Vec::new();
+        let mut row = 0;
+        while origin.y + f64::from(row) * self.pitch_m <= self.width_m + eps {
+            let parity = row % 2;
+            let x_first = origin.x + f64::from(parity) * self.spacing_m / 2.0;
+            let len = if x_first <= self.length_m + eps {
+                ((self.length_m + eps - x_first) / self.spacing_m).floor() as u32 + 1
+            } else {
+                0
+            };
+            rows.push((parity, len));
+            row += 1;
+        }
+        (origin, 0, rows)
+    }
+
+    /// Every hexagon meeting the rectangle with a positive area, for the best phase.
+    fn cover_rows(&self) -> RowPlan {
+        let mut best: Option<(u64, RowPlan)> = None;
+        for a in 0..COVER_PHASES {
+            for b in 0..COVER_PHASES {
+                let origin = DVec2::new(
+                    self.spacing_m * f64::from(a) / f64::from(COVER_PHASES),
+                    self.pitch_m * f64::from(b) / f64::from(COVER_PHASES),
+                );
+                let plan = self.cover_rows_at(origin);
+                let count: u64 = plan.2.iter().map(|&(_, len)| u64::from(len)).sum();
+                if best.as_ref().is_none_or(|(c, _)| count < *c) {
+                    best = Some((count, plan));
+                }
+            }
+        }
+        best.map_or_else(|| self.cover_rows_at(DVec2::ZERO), |(_, plan)| plan)
+    }
+
+    fn cover_rows_at(&self, origin: DVec2) -> RowPlan {
+        let (r, d) = (self.radius_m, self.spacing_m);
+        // First row whose hexagon reaches above y = 0: cy + r > 0.
+        let mut row = ((-r - origin.y) / self.pitch_m).floor() as i32;
+        while origin.y + f64::from(row) * self.pitch_m + r <= 0.0 {
+            row += 1;
+        }
+        let row_first = row;
+        let mut rows = Vec::new();
+        loop {
+            let cy = origin.y + f64::from(row) * self.pitch_m;
+            if cy - r >= self.width_m {
+                break;
+            }
+            // Widest half-width of the hexagon inside the band [0, W].
+            let (ya, yb) = ((cy - r).max(0.0), (cy + r).min(self.width_m));
+            let t = if cy < ya {
+                ya - cy
+            } else if cy > yb {
+                cy - yb
+            } else {
+                0.0
+            };
+            let half_width = if t <= r / 2.0 { d / 2.0 } else { d * (r - t) / r };
+            let parity = row.rem_euclid(2);
+            let shift = origin.x + f64::from(parity) * d / 2.0;
+            // Strictly inside (-hw, L + hw): q_min..=q_max.
+            let q_min = ((-half_width - shift) / d).floor() as i32 + 1;
+            let q_max = ((self.length_m + half_width - shift) / d).ceil() as i32 - 1;
+            let len = if q_max >= q_min { (q_max - q_min + 1) as u32 } else { 0 };
+            rows.push((2 * q_min + parity, len));
+            row += 1;
+        }
+        (origin, row_first, rows)
+    }
+}

@@ -1,0 +1,28 @@
+//! hexfleet-core: plans how a fleet of UAVs monitors a rectangular area.
+//!
+//! The area is cut into hexagonal cells ([`grid`]); each cell goes to one UAV
+//! ([`assign`]: the paper's cluster and coalition formation); each UAV flies a
+//! closed tour from the sink ([`tour`]); [`metrics`] measures fairness and
+//! length; [`plan`] holds the result as versioned JSON. Every algorithm is a
+//! [`step::StepMachine`], so front ends can run it in slices and show its
+//! partial state.
+//!
+//! This crate has no GUI or GPU dependency and builds for `wasm32`.
+
+pub mod assign;
+pub mod error;
+pub mod grid;
+pub mod io;
+pub mod metrics;
+pub mod plan;
+pub mod scenario;
+pub mod spatial;
+pub mod starts;
+pub mod step;
+pub mod tour;
+
+pub use assign::Method;
+pub use error::{LoadError, PlanError};
+pub use grid::{CellId, Grid, GridSpec, Layout};
+pub use plan::{Plan, plan};
+pub use scenario::Scenario;

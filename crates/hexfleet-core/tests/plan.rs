@@ -1,0 +1,75 @@
+//! Metrics, the plan model and its JSON.
+#![allow(clippy::unwrap_used, clippy::float_cmp)] // tests compare exact results
+
+use hexfleet_core::metrics::jain;
+use hexfleet_core::plan::SCHEMA_VERSION;
+use hexfleet_core::tour::tour_length_m;
+use hexfleet_core::{LoadError, Method, Plan, Scenario, plan};
+
+#[test]
+fn jain_on_known_vectors() {
+    assert!((jain(&[1.0, 1.0, 1.0, 1.0]) - 1.0).abs() < 1e-15);
+    assert!((jain(&[5.0, 0.0, 0.0, 0.0]) - 0.25).abs() < 1e-15);
+    // (1+2+3+4)² / (4·30) = 100/120
+    assert!((jain(&[1.0, 2.0, 3.0, 4.0]) - 100.0 / 120.0).abs() < 1e-15);
+    // (10+10+20)² / (3·600) = 1600/1800
+    assert!((jain(&[10.0, 10.0, 20.0]) - 1600.0 / 1800.0).abs() < 1e-15);
+    assert_eq!(jain(&[]), 1.0);
+    assert_eq!(jain(&[0.0, 0.0]), 1.0);
+    // Scale invariant.
+    assert!((jain(&[2.0, 4.0, 6.0]) - jain(&[1.0, 2.0, 3.0])).abs() < 1e-15);
+}
+
+#[test]
+fn paper_scenario_metrics_are_consistent() {
+    let p = plan(&Scenario::default()).unwrap();
+    assert_eq!(p.sink, 46);
+    assert_eq!(p.starts, vec![37, 38, 54, 55]);
+    assert_eq!(p.cells.len(), 85);
+    let m = &p.metrics;
+    assert_eq!(m.per_uav.iter().map(|u| u.cells).sum::<usize>(), 84);
+    for (uav, tour) in p.tours.iter().enumerate() {
+        assert_eq!(
+            m.per_uav[uav].distance_m,
+            tour_length_m(&hexfleet_core::Grid::new(&p.scenario.grid_spec()).unwrap(), tour)
+        );
+        assert_eq!(tour.len(), m.per_uav[uav].cells + 1);
+    }
+    let d = 3f64.sqrt() * 20.0;
+    assert!((m.lower_bound_m - (84.0 + 4.0) * d).abs() < 1e-9);
+    assert!(m.efficiency > 0.8 && m.efficiency <= 1.0, "{}", m.efficiency);
+    assert!((m.average_distance_m * 4.0 - m.total_distance_m).abs() < 1e-9);
+    assert!(m.jain_cells > 0.99);
+}
+
+#[test]
+fn same_scenario_gives_the_same_bytes() {
+    for method in Method::ALL {
+        let scenario = Scenario::paper(350.0, method);
+        assert_eq!(plan(&scenario).unwrap().to_json(), plan(&scenario).unwrap().to_json());
+    }
+}
+
+#[test]
+fn json_round_trip_is_byte_identical() {
+    let text = plan(&Scenario::paper(200.0, Method::Coalition)).unwrap().to_json();
+    let loaded = Plan::from_json(&text).unwrap();
+    assert!(loaded.to_json() == text, "round trip changed the bytes");
+    assert!(text.contains(&format!("\"schema_version\": {SCHEMA_VERSION}")));
+}
+
+#[test]
+fn broken_files_name_what_is_wrong() {
+    let text = plan(&Scenario::paper(200.0, Method::Cluster)).unwrap().to_json();
+    let err = Plan::from_json("{\n  \"schema_version\": 1,\n  oops").unwrap_err();
+    assert!(matches!(err, LoadError::Syntax { line: 3, .. }), "{err}");
+    let err = Plan::from_json(&text.replacen("\"schema_version\": 1", "\"schema_version\": 99", 1)).unwrap_err();
+    assert!(matches!(err, LoadError::Version { found: 99, .. }), "{err}");
+    let err = Plan::from_json(&text.replacen("\"radius_m\": 20.0", "\"radius_m\": -3.0", 1)).unwrap_err();
+    assert!(err.to_string().contains("radius_m"), "{err}");
+    let mut p = Plan::from_json(&text).unwrap();
+    let cell = p.tours[0].pop().unwrap();
+    p.tours[1].push(cell);
+    let err = Plan::from_json(&p.to_json()).unwrap_err();
+    assert!(err.to_string().contains("tours[1]"), "{err}");
+}

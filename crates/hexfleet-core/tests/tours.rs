@@ -1,0 +1,171 @@
+//! Tours: 2-opt optimality, crossings, convex position and brute force.
+#![allow(clippy::unwrap_used, clippy::float_cmp)] // tests compare exact results
+
+mod common;
+
+use std::f64::consts::TAU;
+
+use common::{assign, paper_grid};
+use glam::DVec2;
+use hexfleet_core::Method;
+use hexfleet_core::tour::construct::nearest_neighbour;
+use hexfleet_core::tour::two_opt::{MIN_GAIN_M, TwoOpt, best_exhaustive_gain, closed_length};
+use hexfleet_core::tour::{optimise_tour, tour_length_m};
+
+/// A deterministic pseudo-random sequence in [0, 1).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn two_opt(points: &[DVec2]) -> Vec<u32> {
+    let order = nearest_neighbour(points, 1.0);
+    let mut run = TwoOpt::new(points.to_vec(), order, 1.0);
+    run.run();
+    run.into_order()
+}
+
+/// Whether segments ab and cd cross properly (not at shared endpoints).
+fn cross(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    let orient = |p: DVec2, q: DVec2, r: DVec2| (q - p).perp_dot(r - p);
+    let (o1, o2, o3, o4) = (orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b));
+    o1 * o2 < -1e-9 && o3 * o4 < -1e-9
+}
+
+fn assert_no_crossing(points: &[DVec2], order: &[u32]) {
+    let n = order.len();
+    let p = |i: usize| points[order[i % n] as usize];
+    for i in 0..n {
+        for j in i + 2..n {
+            if i == 0 && j == n - 1 {
+                continue;
+            }
+            assert!(!cross(p(i), p(i + 1), p(j), p(j + 1)), "edges {i} and {j} cross");
+        }
+    }
+}
+
+#[test]
+fn finished_tours_have_no_improving_move_and_no_crossing() {
+    let mut rng = Lcg(7);
+    for n in [5, 10, 40, 200, 600] {
+        for _ in 0..3 {
+            let points: Vec<DVec2> = (0..n).map(|_| DVec2::new(rng.next() * 100.0, rng.next() * 100.0)).collect();
+            let order = two_opt(&points);
+            let mut sorted = order.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, (0..n as u32).collect::<Vec<_>>());
+            assert!(best_exhaustive_gain(&points, &order) <= MIN_GAIN_M, "n = {n}");
+            assert_no_crossing(&points, &order);
+        }
+    }
+}
+
+#[test]
+fn lattice_tours_are_two_opt_optimal() {
+    for method in Method::ALL {
+        let grid = paper_grid(400.0);
+        let a = assign(&grid, method, 4);
+        for cells in a.cells_by_uav() {
+            let tour = optimise_tour(&grid, a.sink, &cells);
+            let points: Vec<DVec2> = tour.iter().map(|&c| grid.centre(c)).collect();
+            let order: Vec<u32> = (0..tour.len() as u32).collect();
+            assert!(best_exhaustive_gain(&points, &order) <= MIN_GAIN_M);
+            assert_no_crossing(&points, &order);
+            assert!((closed_length(&points, &order) - tour_length_m(&grid, &tour)).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn points_in_convex_position_get_the_hull_order() {
+    let mut rng = Lcg(11);
+    for n in [6, 13, 50, 257] {
+        // Points on a circle at random distinct angles: the optimum visits them by angle.
+        let mut angles: Vec<f64> = (0..n).map(|_| rng.next() * TAU).collect();
+        let points: Vec<DVec2> = angles.iter().map(|a| DVec2::new(a.cos(), a.sin()) * 50.0).collect();
+        let order = two_opt(&points);
+        let mut by_angle: Vec<u32> = (0..n as u32).collect();
+        by_angle.sort_by(|&a, &b| angles[a as usize].total_cmp(&angles[b as usize]));
+        angles.sort_by(f64::total_cmp);
+        let hull = closed_length(&points, &by_angle);
+        assert!((closed_length(&points, &order) - hull).abs() < 1e-6, "n = {n}");
+        // Same cycle, in one direction or the other.
+        let start = order.iter().position(|&p| p == by_angle[0]).unwrap();
+        let forward = (0..n).all(|k| order[(start + k) % n] == by_angle[k]);
+        let backward = (0..n).all(|k| order[(start + n - k) % n] == by_angle[k]);
+        assert!(forward || backward, "n = {n}: not the hull order");
+    }
+}
+
+/// The optimal closed tour length by brute force over permutations of 1..n.
+fn brute_force(points: &[DVec2]) -> f64 {
+    fn permute(rest: &mut Vec<u32>, k: usize, points: &[DVec2], best: &mut f64) {
+        if k == rest.len() {
+            let mut order = vec![0];
+            order.extend_from_slice(rest);
+            *best = best.min(closed_length(points, &order));
+            return;
+        }
+        for i in k..rest.len() {
+            rest.swap(k, i);
+            permute(rest, k + 1, points, best);
+            rest.swap(k, i);
+        }
+    }
+    let mut rest: Vec<u32> = (1..points.len() as u32).collect();
+    let mut best = f64::INFINITY;
+    permute(&mut rest, 0, points, &mut best);
+    best
+}
+
+#[test]
+fn two_opt_against_brute_force_on_small_instances() {
+    let mut rng = Lcg(2016);
+    let mut gaps = Vec::new();
+    for trial in 0..300 {
+        let n = 4 + trial % 6; // 4..=9 points (the sink and up to 8 cells)
+        let points: Vec<DVec2> = (0..n).map(|_| DVec2::new(rng.next() * 100.0, rng.next() * 100.0)).collect();
+        let optimum = brute_force(&points);
+        let found = closed_length(&points, &two_opt(&points));
+        // A local search is never better than the optimum.
+        assert!(found >= optimum - 1e-9);
+        gaps.push(found / optimum - 1.0);
+    }
+    let mean = gaps.iter().sum::<f64>() / gaps.len() as f64;
+    let worst = gaps.iter().copied().fold(0.0, f64::max);
+    let optimal = gaps.iter().filter(|&&g| g < 1e-12).count();
+    println!(
+        "2-opt vs brute force, {} instances of 4-9 points: mean gap {:.3}%, worst {:.3}%, optimal in {optimal}",
+        gaps.len(),
+        100.0 * mean,
+        100.0 * worst
+    );
+    // A sanity bound, not an optimality claim: 2-opt stays within a few percent on average.
+    assert!(mean < 0.05, "mean gap {mean}");
+}
+
+#[test]
+fn two_thousand_cell_tour_is_optimised() {
+    // One UAV over a 2,000-cell area (a performance target lives in the benchmarks).
+    let grid = std::sync::Arc::new(
+        hexfleet_core::Grid::new(&hexfleet_core::GridSpec {
+            length_m: 1560.0,
+            width_m: 1560.0,
+            radius_m: 20.0,
+            layout: hexfleet_core::Layout::Paper,
+        })
+        .unwrap(),
+    );
+    assert!(grid.len() >= 2000, "{}", grid.len());
+    let cells: Vec<u32> = (0..grid.len() as u32).filter(|&c| c != 0).collect();
+    let tour = optimise_tour(&grid, 0, &cells);
+    assert_eq!(tour.len(), grid.len());
+    let length = tour_length_m(&grid, &tour);
+    // Within 10% of the lattice lower bound n·d.
+    assert!(length <= 1.10 * grid.len() as f64 * grid.spacing_m(), "{length}");
+}
