@@ -1,0 +1,110 @@
+// The map: instanced hexagonal cells and instanced thick line segments
+// (tours with direction arrows, the area outline).
+//
+// World coordinates are metres in the area's frame (x east, y north).
+// `view` maps them to clip space of the map's viewport.
+
+struct View {
+    // Clip units per metre, x and y.
+    clip_per_m: vec2<f32>,
+    // Clip position of the world origin.
+    clip_offset: vec2<f32>,
+    // Viewport size in physical pixels.
+    viewport_px: vec2<f32>,
+    // Hexagon circumradius in metres.
+    hex_radius_m: f32,
+    // Physical pixels per point (line widths are given in points).
+    pixels_per_point: f32,
+    // Gap between neighbouring cells, in metres (0 when cells are tiny on screen).
+    gap_m: f32,
+    _pad0: f32,
+    _pad1: f32,
+    _pad2: f32,
+};
+
+@group(0) @binding(0) var<uniform> view: View;
+
+struct VertexOut {
+    @builtin(position) position: vec4<f32>,
+    @location(0) color: vec4<f32>,
+};
+
+fn clip_from_world(p: vec2<f32>) -> vec2<f32> {
+    return p * view.clip_per_m + view.clip_offset;
+}
+
+// One hexagon per instance: 6 triangles (centre, corner k, corner k+1), pointy top.
+@vertex
+fn vs_cell(
+    @builtin(vertex_index) vertex: u32,
+    @location(0) center_m: vec2<f32>,
+    @location(1) scale: f32,
+    @location(2) color: vec4<f32>,
+) -> VertexOut {
+    let triangle = vertex / 3u;
+    let corner = vertex % 3u;
+    // Corners at 90°, 150°, ..., 30°.
+    let k = f32(triangle + max(corner, 1u) - 1u);
+    let angle = 1.5707964 + k * 1.0471976;
+    let radius = max(view.hex_radius_m * scale - view.gap_m, 0.0);
+    let offset = select(vec2<f32>(cos(angle), sin(angle)) * radius, vec2<f32>(0.0, 0.0), corner == 0u);
+    var out: VertexOut;
+    out.position = vec4<f32>(clip_from_world(center_m + offset), 0.0, 1.0);
+    out.color = color;
+    return out;
+}
+
+// One segment per instance: a quad `style_pt.x` points wide (6 vertices) and,
+// when `style_pt.y` (the arrow size) > 0 and the segment is long enough on
+// screen, an arrow head at its middle pointing from a to b (3 vertices).
+@vertex
+fn vs_segment(
+    @builtin(vertex_index) vertex: u32,
+    @location(0) a_m: vec2<f32>,
+    @location(1) b_m: vec2<f32>,
+    @location(2) color: vec4<f32>,
+    @location(3) style_pt: vec2<f32>,
+) -> VertexOut {
+    let half_px = view.viewport_px * 0.5;
+    let a_px = clip_from_world(a_m) * half_px;
+    let b_px = clip_from_world(b_m) * half_px;
+    let delta = b_px - a_px;
+    let len = length(delta);
+    let dir = select(vec2<f32>(1.0, 0.0), delta / max(len, 1e-4), len > 1e-4);
+    let normal = vec2<f32>(-dir.y, dir.x);
+    let arrow_px = style_pt.y * view.pixels_per_point;
+    // Tours (the segments with arrows) thin out when cells are tiny on screen,
+    // so a far view still shows the cells' colours.
+    let cell_px = view.hex_radius_m * view.clip_per_m.x * half_px.x;
+    let width_px = style_pt.x * view.pixels_per_point;
+    let thin_px = min(width_px, max(cell_px * 0.3, 0.6));
+    let half_width = select(width_px, thin_px, arrow_px > 0.0) * 0.5;
+
+    // Quad corners as (t along, side): (0,-1) (1,-1) (1,1) (0,-1) (1,1) (0,1),
+    // extended by half a width at both ends so joints close.
+    let t = select(0.0, 1.0, vertex == 1u || vertex == 2u || vertex == 4u);
+    let side = select(-1.0, 1.0, vertex == 2u || vertex == 4u || vertex == 5u);
+    let quad = mix(a_px, b_px, t) + dir * ((t * 2.0 - 1.0) * half_width) + normal * (side * half_width);
+
+    // Arrow head: tip, left wing, right wing (collapsed when not shown).
+    let size = select(0.0, arrow_px, arrow_px > 0.0 && len > arrow_px * 2.5);
+    let mid = (a_px + b_px) * 0.5;
+    let back = mid - dir * (size * 0.4);
+    let wing = normal * (size * 0.5);
+    let head = select(select(back - wing, back + wing, vertex == 7u), mid + dir * (size * 0.6), vertex == 6u);
+
+    let is_quad = vertex < 6u;
+    let p = select(head, quad, is_quad);
+    // A hidden arrow head is pushed out of the depth range and clipped, never
+    // left as a zero-area triangle (which made lavapipe drop the whole instance).
+    let hidden = !is_quad && size == 0.0;
+    var out: VertexOut;
+    out.position = vec4<f32>(p / half_px, select(0.0, 2.0, hidden), 1.0);
+    out.color = color;
+    return out;
+}
+
+@fragment
+fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
+    return in.color;
+}

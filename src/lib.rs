@@ -1,0 +1,9 @@
+//! The hexfleet planner app: an egui/eframe editor over `hexfleet-core`, with
+//! a background worker and a custom wgpu map renderer.
+
+pub mod app;
+pub mod render;
+pub mod ui;
+pub mod worker;
+
+pub use app::HexfleetApp;

@@ -1,0 +1,157 @@
+//! Rendering the map into an offscreen texture and reading it back: the
+//! snapshot tests and the frame-time benchmark use it, through the same
+//! pipelines as the app.
+
+use std::sync::mpsc;
+use std::time::Duration;
+
+use super::palette::BACKGROUND;
+use super::pipeline::MapRenderer;
+use super::scene::{Scene, ViewUniform};
+
+/// The colour format of offscreen targets (egui's own choice of a non-sRGB target).
+pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// An offscreen colour target of a fixed size.
+pub struct Offscreen {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    width: u32,
+    height: u32,
+    padded_row: u32,
+}
+
+/// Why an offscreen render failed.
+#[derive(Debug)]
+pub struct RenderError(pub String);
+
+impl std::fmt::Display for RenderError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for RenderError {}
+
+impl Offscreen {
+    /// Creates a `width` × `height` target.
+    pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Offscreen {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("hexfleet offscreen target"),
+            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let padded_row = (width * 4).div_ceil(align) * align;
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("hexfleet offscreen readback"),
+            size: u64::from(padded_row) * u64::from(height),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Offscreen { texture, view, readback, width, height, padded_row }
+    }
+
+    /// Draws `scene` with `view` and waits for the GPU (no readback).
+    pub fn render(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        renderer: &mut MapRenderer,
+        scene: &Scene,
+        view: &ViewUniform,
+    ) -> Result<(), RenderError> {
+        let encoder = self.encode(device, queue, renderer, scene, view);
+        let index = queue.submit([encoder.finish()]);
+        device
+            .poll(wgpu::PollType::Wait { submission_index: Some(index), timeout: Some(Duration::from_secs(30)) })
+            .map_err(|e| RenderError(format!("GPU did not finish: {e}")))?;
+        Ok(())
+    }
+
+    /// Draws `scene` and returns the image as tightly packed RGBA rows.
+    pub fn render_to_rgba(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        renderer: &mut MapRenderer,
+        scene: &Scene,
+        view: &ViewUniform,
+    ) -> Result<Vec<u8>, RenderError> {
+        let mut encoder = self.encode(device, queue, renderer, scene, view);
+        encoder.copy_texture_to_buffer(
+            self.texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: None,
+                },
+            },
+            wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
+        );
+        let index = queue.submit([encoder.finish()]);
+        let slice = self.readback.slice(..);
+        let (sender, receiver) = mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| drop(sender.send(r)));
+        device
+            .poll(wgpu::PollType::Wait { submission_index: Some(index), timeout: Some(Duration::from_secs(30)) })
+            .map_err(|e| RenderError(format!("GPU did not finish: {e}")))?;
+        receiver
+            .recv()
+            .map_err(|e| RenderError(format!("readback lost: {e}")))?
+            .map_err(|e| RenderError(format!("readback failed: {e}")))?;
+        let mut rgba = Vec::with_capacity((self.width * self.height * 4) as usize);
+        {
+            let data = slice.get_mapped_range().map_err(|e| RenderError(format!("readback range: {e}")))?;
+            for row in data.chunks_exact(self.padded_row as usize) {
+                rgba.extend_from_slice(&row[..(self.width * 4) as usize]);
+            }
+        }
+        self.readback.unmap();
+        Ok(rgba)
+    }
+
+    fn encode(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        renderer: &mut MapRenderer,
+        scene: &Scene,
+        view: &ViewUniform,
+    ) -> wgpu::CommandEncoder {
+        renderer.upload_scene(device, queue, scene);
+        renderer.set_view(queue, view);
+        let mut encoder =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hexfleet offscreen encoder") });
+        {
+            let [r, g, b, a] = BACKGROUND.map(|c| f64::from(c) / 255.0);
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("hexfleet offscreen pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            renderer.draw(&mut pass);
+        }
+        encoder
+    }
+}

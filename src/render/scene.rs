@@ -1,0 +1,282 @@
+//! What the map draws, as GPU instance data: one instance per cell (plus
+//! markers) and one per line segment. Built on the CPU from a (partial) plan,
+//! only when the plan changes.
+
+use bytemuck::{Pod, Zeroable};
+use glam::DVec2;
+use hexfleet_core::assign::UavId;
+use hexfleet_core::grid::CellId;
+
+use super::palette::{self, Rgba8};
+
+/// Scale of a cell's hexagon (the border between cells is the view's gap).
+const CELL_SCALE: f32 = 1.0;
+/// Gap between cells in points, once a cell is large enough on screen.
+const GAP_PT: f64 = 1.5;
+/// Scale of the marker on the sink.
+const SINK_MARK_SCALE: f32 = 0.42;
+/// Scale of the marker on each start cell.
+const START_MARK_SCALE: f32 = 0.26;
+/// Tour line width in points.
+pub const TOUR_WIDTH_PT: f32 = 2.0;
+/// Arrow head size in points.
+pub const ARROW_PT: f32 = 8.0;
+/// Area outline width in points.
+pub const OUTLINE_WIDTH_PT: f32 = 1.5;
+
+/// One hexagon to draw.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct CellInstance {
+    /// Centre in metres.
+    pub center_m: [f32; 2],
+    /// Size relative to the cell's radius.
+    pub scale: f32,
+    /// Fill colour (sRGB bytes).
+    pub color: Rgba8,
+}
+const _: () = assert!(std::mem::size_of::<CellInstance>() == 16);
+
+/// One line segment to draw.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct SegmentInstance {
+    /// Start in metres.
+    pub a_m: [f32; 2],
+    /// End in metres.
+    pub b_m: [f32; 2],
+    /// Colour (sRGB bytes).
+    pub color: Rgba8,
+    /// Width in points (scaled to pixels when drawn).
+    pub width_pt: f32,
+    /// Arrow head size in points; 0 for none.
+    pub arrow_pt: f32,
+    /// Padding to 32 bytes.
+    pub pad: f32,
+}
+const _: () = assert!(std::mem::size_of::<SegmentInstance>() == 32);
+
+/// The data of one plan as it stands: what [`Scene::build`] reads.
+#[derive(Debug, Clone, Copy)]
+pub struct SceneInput<'a> {
+    /// Cell centres in metres.
+    pub centres: &'a [DVec2],
+    /// Owner of each cell (`None`: sink or not assigned yet).
+    pub owner: &'a [Option<UavId>],
+    /// The sink.
+    pub sink: CellId,
+    /// Start cell of each UAV.
+    pub starts: &'a [CellId],
+    /// Tours (finished or partial), one per UAV, each from the sink.
+    pub tours: &'a [Vec<CellId>],
+    /// Area size in metres (length, width).
+    pub area_m: DVec2,
+    /// Cell radius in metres.
+    pub radius_m: f64,
+}
+
+/// Instance data of the whole map.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Scene {
+    /// Changes whenever the content changes, so uploads happen only then.
+    pub version: u64,
+    /// Cell radius in metres.
+    pub hex_radius_m: f32,
+    /// Cells, then markers.
+    pub cells: Vec<CellInstance>,
+    /// The area outline, then tour segments.
+    pub segments: Vec<SegmentInstance>,
+}
+
+fn point(p: DVec2) -> [f32; 2] {
+    [p.x as f32, p.y as f32]
+}
+
+impl Scene {
+    /// Builds the instances of `input`, tagged with `version`.
+    ///
+    /// O(cells + tour legs).
+    pub fn build(input: &SceneInput<'_>, version: u64) -> Scene {
+        let mut cells = Vec::with_capacity(input.centres.len() + input.starts.len() + 1);
+        for (id, c) in input.centres.iter().enumerate() {
+            let color = if id == input.sink as usize {
+                palette::SINK
+            } else {
+                input.owner.get(id).copied().flatten().map_or(palette::UNASSIGNED, |u| palette::uav_color(u as usize))
+            };
+            cells.push(CellInstance { center_m: point(*c), scale: CELL_SCALE, color });
+        }
+        for &s in input.starts {
+            if let Some(c) = input.centres.get(s as usize) {
+                cells.push(CellInstance { center_m: point(*c), scale: START_MARK_SCALE, color: palette::START_MARK });
+            }
+        }
+        if let Some(c) = input.centres.get(input.sink as usize) {
+            cells.push(CellInstance { center_m: point(*c), scale: SINK_MARK_SCALE, color: palette::SINK_MARK });
+        }
+
+        let legs: usize = input.tours.iter().map(Vec::len).sum();
+        let mut segments = Vec::with_capacity(4 + legs);
+        let (l, w) = (input.area_m.x, input.area_m.y);
+        let corners = [DVec2::ZERO, DVec2::new(l, 0.0), DVec2::new(l, w), DVec2::new(0.0, w)];
+        for k in 0..4 {
+            segments.push(SegmentInstance {
+                a_m: point(corners[k]),
+                b_m: point(corners[(k + 1) % 4]),
+                color: palette::OUTLINE,
+                width_pt: OUTLINE_WIDTH_PT,
+                arrow_pt: 0.0,
+                pad: 0.0,
+            });
+        }
+        for (uav, tour) in input.tours.iter().enumerate() {
+            let color = palette::tour_color(uav);
+            let n = tour.len();
+            if n < 2 {
+                continue;
+            }
+            for k in 0..n {
+                let (a, b) = (tour[k] as usize, tour[(k + 1) % n] as usize);
+                let (Some(pa), Some(pb)) = (input.centres.get(a), input.centres.get(b)) else { continue };
+                segments.push(SegmentInstance {
+                    a_m: point(*pa),
+                    b_m: point(*pb),
+                    color,
+                    width_pt: TOUR_WIDTH_PT,
+                    arrow_pt: ARROW_PT,
+                    pad: 0.0,
+                });
+            }
+        }
+        Scene { version, hex_radius_m: input.radius_m as f32, cells, segments }
+    }
+}
+
+/// The map's view: which world point sits at the viewport's centre and how
+/// many points a metre spans.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MapView {
+    /// World point (metres) at the centre of the viewport.
+    pub center_m: DVec2,
+    /// Zoom: points per metre.
+    pub points_per_m: f64,
+}
+
+impl Default for MapView {
+    fn default() -> MapView {
+        MapView { center_m: DVec2::new(150.0, 150.0), points_per_m: 2.0 }
+    }
+}
+
+impl MapView {
+    /// The view that shows the rectangle `min_m`..`max_m` with a margin in a viewport of `size_pt`.
+    pub fn fit(min_m: DVec2, max_m: DVec2, size_pt: DVec2) -> MapView {
+        let margin = 0.94;
+        let extent = (max_m - min_m).max(DVec2::splat(1e-9));
+        let zoom = (size_pt.x / extent.x).min(size_pt.y / extent.y) * margin;
+        MapView { center_m: (min_m + max_m) / 2.0, points_per_m: zoom.max(1e-9) }
+    }
+
+    /// The view that shows the whole area and every hexagon of `grid`.
+    pub fn fit_grid(grid: &hexfleet_core::Grid, size_pt: DVec2) -> MapView {
+        let spec = grid.spec();
+        let mut min = DVec2::ZERO;
+        let mut max = DVec2::new(spec.length_m, spec.width_m);
+        let half = DVec2::new(grid.spacing_m() / 2.0, grid.radius_m());
+        for c in grid.centres() {
+            min = min.min(*c - half);
+            max = max.max(*c + half);
+        }
+        MapView::fit(min, max, size_pt)
+    }
+
+    /// Point offset from the viewport's centre (y down) of world point `p`.
+    pub fn screen_from_world(&self, p: DVec2) -> DVec2 {
+        let d = (p - self.center_m) * self.points_per_m;
+        DVec2::new(d.x, -d.y)
+    }
+
+    /// World point of a point offset from the viewport's centre (y down).
+    pub fn world_from_screen(&self, offset_pt: DVec2) -> DVec2 {
+        self.center_m + DVec2::new(offset_pt.x, -offset_pt.y) / self.points_per_m
+    }
+
+    /// Zooms by `factor` keeping the world point under `offset_pt` in place.
+    pub fn zoom_around(&mut self, offset_pt: DVec2, factor: f64) {
+        let anchor = self.world_from_screen(offset_pt);
+        self.points_per_m = (self.points_per_m * factor).clamp(1e-6, 1e4);
+        self.center_m = anchor - DVec2::new(offset_pt.x, -offset_pt.y) / self.points_per_m;
+    }
+
+    /// Moves the view by a drag of `delta_pt` (the content follows the pointer).
+    pub fn pan(&mut self, delta_pt: DVec2) {
+        self.center_m -= DVec2::new(delta_pt.x, -delta_pt.y) / self.points_per_m;
+    }
+
+    /// The GPU uniform for a viewport of `size_pt` points at `pixels_per_point`.
+    ///
+    /// Cells are drawn with a thin gap between them once they are at least
+    /// 8 points across; below 4 points the gap fades out, so far views show
+    /// solid regions instead of moiré.
+    pub fn uniform(&self, size_pt: DVec2, pixels_per_point: f32, hex_radius_m: f32) -> ViewUniform {
+        let sx = (2.0 * self.points_per_m / size_pt.x.max(1e-9)) as f32;
+        let sy = (2.0 * self.points_per_m / size_pt.y.max(1e-9)) as f32;
+        let radius_pt = f64::from(hex_radius_m) * self.points_per_m;
+        let fade = ((radius_pt - 4.0) / 4.0).clamp(0.0, 1.0);
+        ViewUniform {
+            clip_per_m: [sx, sy],
+            clip_offset: [-(self.center_m.x as f32) * sx, -(self.center_m.y as f32) * sy],
+            viewport_px: [(size_pt.x as f32) * pixels_per_point, (size_pt.y as f32) * pixels_per_point],
+            hex_radius_m,
+            pixels_per_point,
+            gap_m: (fade * GAP_PT / self.points_per_m) as f32,
+            pad: [0.0; 3],
+        }
+    }
+}
+
+/// The view uniform of `map.wgsl`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct ViewUniform {
+    /// Clip units per metre.
+    pub clip_per_m: [f32; 2],
+    /// Clip position of the world origin.
+    pub clip_offset: [f32; 2],
+    /// Viewport size in physical pixels.
+    pub viewport_px: [f32; 2],
+    /// Hexagon circumradius in metres.
+    pub hex_radius_m: f32,
+    /// Physical pixels per point.
+    pub pixels_per_point: f32,
+    /// Gap between neighbouring cells in metres.
+    pub gap_m: f32,
+    /// Padding to 48 bytes.
+    pub pad: [f32; 3],
+}
+const _: () = assert!(std::mem::size_of::<ViewUniform>() == 48);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zooming_keeps_the_point_under_the_cursor() {
+        let mut view = MapView { center_m: DVec2::new(100.0, 50.0), points_per_m: 2.0 };
+        let cursor = DVec2::new(37.0, -12.0);
+        let before = view.world_from_screen(cursor);
+        view.zoom_around(cursor, 1.7);
+        let after = view.world_from_screen(cursor);
+        assert!((before - after).length() < 1e-9);
+        assert!((view.screen_from_world(before) - cursor).length() < 1e-9);
+    }
+
+    #[test]
+    fn fit_shows_the_whole_area() {
+        let view = MapView::fit(DVec2::ZERO, DVec2::new(300.0, 200.0), DVec2::new(600.0, 600.0));
+        for corner in [DVec2::ZERO, DVec2::new(300.0, 200.0)] {
+            let s = view.screen_from_world(corner);
+            assert!(s.x.abs() <= 300.0 && s.y.abs() <= 300.0, "{s:?}");
+        }
+    }
+}

@@ -1,0 +1,95 @@
+//! The right panel: per-UAV table, fleet metrics and bar charts.
+
+use hexfleet_core::Plan;
+
+use crate::render::palette;
+use crate::worker::Timings;
+
+fn color(c: palette::Rgba8) -> egui::Color32 {
+    egui::Color32::from_rgba_unmultiplied(c[0], c[1], c[2], c[3])
+}
+
+/// The colour of UAV `uav` as egui knows it.
+pub fn uav_color32(uav: usize) -> egui::Color32 {
+    color(palette::uav_color(uav))
+}
+
+fn duration_text(d: web_time::Duration) -> String {
+    let s = d.as_secs_f64();
+    if s < 1e-3 { format!("{:.0} µs", s * 1e6) } else if s < 1.0 { format!("{:.1} ms", s * 1e3) } else { format!("{s:.2} s") }
+}
+
+/// Metrics of `plan`; `timings` from the run that made it (none for a loaded file).
+pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
+    let m = &plan.metrics;
+    ui.heading("Fleet");
+    egui::Grid::new("fleet_metrics").num_columns(2).striped(true).show(ui, |ui| {
+        let mut row = |name: &str, value: String| {
+            ui.label(name);
+            ui.label(value);
+            ui.end_row();
+        };
+        row("Cells", format!("{} (sink {})", plan.cells.len(), plan.sink));
+        row("Jain (cells)", format!("{:.4}", m.jain_cells));
+        row("Jain (distance)", format!("{:.4}", m.jain_distance));
+        row("Average tour", format!("{:.1} m", m.average_distance_m));
+        row("Longest tour", format!("{:.1} m", m.max_distance_m));
+        row("Total", format!("{:.1} m", m.total_distance_m));
+        row("Lower bound", format!("{:.1} m", m.lower_bound_m));
+        row("Efficiency", format!("{:.1} %", 100.0 * m.efficiency));
+        row("Rounds", m.rounds.to_string());
+        row("Switches", m.switches.to_string());
+        if let Some(t) = timings {
+            row("Assignment time", duration_text(t.assign));
+            row("Tour time", duration_text(t.tours));
+        }
+    });
+    ui.add_space(8.0);
+    ui.heading("UAVs");
+    egui::ScrollArea::vertical().id_salt("uav_table").max_height(220.0).show(ui, |ui| {
+        egui::Grid::new("uav_table_grid").num_columns(5).striped(true).show(ui, |ui| {
+            ui.strong("");
+            ui.strong("UAV");
+            ui.strong("cells");
+            ui.strong("distance");
+            ui.strong("share");
+            ui.end_row();
+            for (uav, u) in m.per_uav.iter().enumerate() {
+                let (rect, _) = ui.allocate_exact_size(egui::vec2(14.0, 14.0), egui::Sense::hover());
+                ui.painter().rect_filled(rect, 2.0, uav_color32(uav));
+                ui.label(uav.to_string());
+                ui.label(u.cells.to_string());
+                ui.label(format!("{:.0} m", u.distance_m));
+                let share = if m.total_distance_m > 0.0 { 100.0 * u.distance_m / m.total_distance_m } else { 0.0 };
+                ui.label(format!("{share:.1} %"));
+                ui.end_row();
+            }
+        });
+    });
+    ui.add_space(8.0);
+    bar_chart_ui(ui, "cells_chart", "Cells per UAV", &m.per_uav.iter().map(|u| u.cells as f64).collect::<Vec<_>>());
+    bar_chart_ui(
+        ui,
+        "distance_chart",
+        "Tour length per UAV (m)",
+        &m.per_uav.iter().map(|u| u.distance_m).collect::<Vec<_>>(),
+    );
+}
+
+fn bar_chart_ui(ui: &mut egui::Ui, id: &str, title: &str, values: &[f64]) {
+    use egui_plot::{Bar, BarChart, Plot};
+    ui.label(title);
+    let bars: Vec<Bar> = values
+        .iter()
+        .enumerate()
+        .map(|(uav, &v)| Bar::new(uav as f64, v).width(0.7).fill(uav_color32(uav)).name(format!("UAV {uav}")))
+        .collect();
+    Plot::new(id)
+        .height(120.0)
+        .allow_drag(false)
+        .allow_zoom(false)
+        .allow_scroll(false)
+        .show_grid(false)
+        .include_y(0.0)
+        .show(ui, |plot_ui| plot_ui.bar_chart(BarChart::new(title, bars)));
+}

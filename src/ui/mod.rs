@@ -1,0 +1,5 @@
+//! Panels and the map view.
+
+pub mod map_view;
+pub mod metrics_panel;
+pub mod scenario_panel;

@@ -1,0 +1,131 @@
+//! The left panel: scenario inputs and run controls.
+
+use hexfleet_core::{Layout, Method, Scenario};
+
+use crate::app::Settings;
+
+/// Largest side of the area the editor offers, in metres.
+const MAX_SIDE_M: f64 = 100_000.0;
+/// Largest fleet the editor offers.
+pub const MAX_UAVS: usize = 64;
+
+/// Scenario inputs; returns whether any changed.
+pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
+    let before = scenario.clone();
+    egui::Grid::new("scenario_grid").num_columns(2).spacing([8.0, 6.0]).show(ui, |ui| {
+        let label = ui.label("Length (x)");
+        ui.add(egui::DragValue::new(&mut scenario.length_m).range(1.0..=MAX_SIDE_M).speed(2.0).suffix(" m"))
+            .labelled_by(label.id);
+        ui.end_row();
+        let label = ui.label("Width (y)");
+        ui.add(egui::DragValue::new(&mut scenario.width_m).range(1.0..=MAX_SIDE_M).speed(2.0).suffix(" m"))
+            .labelled_by(label.id);
+        ui.end_row();
+        let label = ui.label("Sensing radius");
+        ui.add(egui::DragValue::new(&mut scenario.radius_m).range(0.5..=10_000.0).speed(0.2).suffix(" m"))
+            .labelled_by(label.id);
+        ui.end_row();
+        let label = ui.label("Layout");
+        egui::ComboBox::from_id_salt("layout")
+            .selected_text(scenario.layout.name())
+            .show_ui(ui, |ui| {
+                for layout in Layout::ALL {
+                    ui.selectable_value(&mut scenario.layout, layout, layout.name());
+                }
+            })
+            .response
+            .labelled_by(label.id);
+        ui.end_row();
+        let label = ui.label("UAVs");
+        ui.horizontal(|ui| {
+            ui.spacing_mut().slider_width = 80.0;
+            ui.add(egui::Slider::new(&mut scenario.uavs, 1..=MAX_UAVS)).labelled_by(label.id);
+            if ui.small_button("-").on_hover_text("One UAV fewer").clicked() {
+                scenario.uavs = scenario.uavs.saturating_sub(1).max(1);
+            }
+            if ui.small_button("+").on_hover_text("One UAV more").clicked() {
+                scenario.uavs = (scenario.uavs + 1).min(MAX_UAVS);
+            }
+        });
+        ui.end_row();
+        let label = ui.label("Method");
+        egui::ComboBox::from_id_salt("method")
+            .selected_text(method_label(scenario.method))
+            .show_ui(ui, |ui| {
+                for method in Method::ALL {
+                    ui.selectable_value(&mut scenario.method, method, method_label(method));
+                }
+            })
+            .response
+            .labelled_by(label.id);
+        ui.end_row();
+        ui.label("Sink");
+        ui.horizontal(|ui| {
+            match scenario.sink {
+                Some(cell) => ui.label(format!("cell {cell}")),
+                None => ui.label("centre"),
+            };
+            if scenario.sink.is_some() && ui.small_button("centre").on_hover_text("Put the sink back at the centre").clicked() {
+                scenario.sink = None;
+            }
+        });
+        ui.end_row();
+    });
+    ui.label(egui::RichText::new("Click a cell on the map to make it the sink.").small().weak());
+    *scenario != before
+}
+
+/// A method's name in the editor.
+pub fn method_label(method: Method) -> &'static str {
+    match method {
+        Method::Cluster => "cluster formation",
+        Method::Coalition => "coalition formation",
+    }
+}
+
+/// What the run controls asked for.
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct RunActions {
+    /// Plan again now.
+    pub replan: bool,
+    /// The pacing changed.
+    pub mode_changed: bool,
+    /// Take one step (while paused).
+    pub step: bool,
+}
+
+/// Re-plan, animation and Pause/Step/Run controls.
+pub fn run_controls_ui(ui: &mut egui::Ui, settings: &mut Settings) -> RunActions {
+    let mut actions = RunActions::default();
+    ui.checkbox(&mut settings.auto_replan, "Re-plan on every change");
+    let animate_before = settings.animate;
+    ui.checkbox(&mut settings.animate, "Animate the assigners");
+    ui.add_enabled_ui(settings.animate, |ui| {
+        let speed = ui.add(
+            egui::Slider::new(&mut settings.steps_per_second, 1.0..=5000.0)
+                .logarithmic(true)
+                .text("steps/s")
+                .max_decimals(0),
+        );
+        actions.mode_changed |= speed.changed();
+    });
+    actions.mode_changed |= settings.animate != animate_before;
+    ui.horizontal(|ui| {
+        if settings.paused {
+            if ui.button("Run").on_hover_text("Resume the run").clicked() {
+                settings.paused = false;
+                actions.mode_changed = true;
+            }
+            if ui.button("Step").on_hover_text("One step of the assigner or the tours").clicked() {
+                actions.step = true;
+            }
+        } else if ui.button("Pause").on_hover_text("Stop between two steps").clicked() {
+            settings.paused = true;
+            actions.mode_changed = true;
+        }
+        if ui.button("Re-plan").clicked() {
+            actions.replan = true;
+        }
+    });
+    actions
+}

@@ -1,0 +1,140 @@
+//! Runs the core's step machines off the UI's critical path.
+//!
+//! One interface, two back-ends: natively a named thread ([`native`]); on the
+//! web, time slices inside each frame ([`web`]). Both drive the same
+//! [`engine::Engine`]. Commands go in, [`Update`]s come out, each tagged with
+//! the generation of the scenario it belongs to, so the UI drops stale ones.
+
+pub mod engine;
+#[cfg(not(target_arch = "wasm32"))]
+mod native;
+#[cfg(target_arch = "wasm32")]
+mod web;
+
+use std::sync::Arc;
+
+use hexfleet_core::assign::UavId;
+use hexfleet_core::grid::{CellId, Grid};
+use hexfleet_core::tour::Tour;
+use hexfleet_core::{Plan, Scenario};
+use web_time::Duration;
+
+#[cfg(not(target_arch = "wasm32"))]
+pub use native::Worker;
+#[cfg(target_arch = "wasm32")]
+pub use web::Worker;
+
+/// How a run is paced.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum RunMode {
+    /// As fast as possible.
+    Instant,
+    /// A chosen number of steps (cells assigned, 2-opt slices) per second.
+    Animate {
+        /// Steps per second.
+        steps_per_second: f64,
+    },
+    /// Only when asked to step.
+    Paused,
+}
+
+/// What the UI asks of the worker.
+#[derive(Debug, Clone)]
+pub enum Command {
+    /// Plan `scenario`; supersedes every older plan.
+    Plan {
+        /// Generation of this scenario.
+        generation: u64,
+        /// What to plan.
+        scenario: Scenario,
+    },
+    /// Change the pacing.
+    SetMode(RunMode),
+    /// Take this many steps while paused.
+    Step(usize),
+}
+
+/// Time spent in each phase (running steps only, pauses excluded).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Timings {
+    /// Cell assignment.
+    pub assign: Duration,
+    /// Tours.
+    pub tours: Duration,
+}
+
+/// Which phase a run is in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PhaseKind {
+    /// Assigning cells.
+    Assigning,
+    /// Optimising tours.
+    Touring,
+}
+
+/// A run's partial state, for animation and progress.
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    /// The scenario's generation.
+    pub generation: u64,
+    /// Owner of every cell so far.
+    pub owner: Vec<Option<UavId>>,
+    /// Tours so far (finished ones and the one in progress).
+    pub tours: Vec<Tour>,
+    /// Current phase.
+    pub phase: PhaseKind,
+    /// Cells assigned (start cells included).
+    pub assigned: usize,
+    /// Cells to assign in all (every cell but the sink).
+    pub to_assign: usize,
+    /// Time spent so far.
+    pub timings: Timings,
+    /// Steps taken so far.
+    pub steps: u64,
+}
+
+/// What the worker reports.
+#[derive(Debug, Clone)]
+pub enum Update {
+    /// A run started: its grid, sink and start cells.
+    Started {
+        /// The scenario's generation.
+        generation: u64,
+        /// The tessellation.
+        grid: Arc<Grid>,
+        /// The sink.
+        sink: CellId,
+        /// Start cells.
+        starts: Vec<CellId>,
+    },
+    /// Partial state.
+    Snapshot(Snapshot),
+    /// The finished plan.
+    Finished {
+        /// The scenario's generation.
+        generation: u64,
+        /// The plan.
+        plan: Arc<Plan>,
+        /// Time spent in each phase.
+        timings: Timings,
+    },
+    /// The scenario was refused.
+    Failed {
+        /// The scenario's generation.
+        generation: u64,
+        /// Why, in one line.
+        error: String,
+    },
+}
+
+impl Update {
+    /// The generation this update belongs to.
+    pub fn generation(&self) -> u64 {
+        match self {
+            Update::Started { generation, .. }
+            | Update::Finished { generation, .. }
+            | Update::Failed { generation, .. } => *generation,
+            Update::Snapshot(s) => s.generation,
+        }
+    }
+}

@@ -1,0 +1,114 @@
+//! The whole app under `egui_kittest` with the wgpu renderer: edit through the
+//! UI, wait for the worker, check the plan, snapshot the window.
+#![allow(clippy::unwrap_used, clippy::float_cmp)] // tests compare exact results
+
+mod common;
+
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use hexfleet_app::HexfleetApp;
+
+fn harness() -> Harness<'static, HexfleetApp> {
+    // The test GPU must exist: build it first so a missing adapter fails loudly.
+    let _ = common::gpu();
+    Harness::builder().with_size([1280.0, 800.0]).wgpu().build_eframe(|cc| HexfleetApp::new(cc))
+}
+
+/// Steps the UI until the worker has delivered the plan of the current scenario.
+fn wait_for_plan(h: &mut Harness<'static, HexfleetApp>) {
+    let deadline = Instant::now() + Duration::from_mins(1);
+    loop {
+        h.step();
+        if h.state().is_idle() {
+            break;
+        }
+        assert!(Instant::now() < deadline, "the worker did not finish");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    // A few more frames to settle the layout (fit to area, plots).
+    h.run_steps(4);
+}
+
+fn assert_complete(app: &HexfleetApp, uavs: usize, sink: u32) {
+    let plan = app.plan().expect("a plan");
+    assert_eq!(plan.scenario.uavs, uavs);
+    assert_eq!(plan.tours.len(), uavs);
+    assert_eq!(plan.sink, sink);
+    for (cell, owner) in plan.owner.iter().enumerate() {
+        assert_eq!(owner.is_none(), cell as u32 == sink, "cell {cell}");
+    }
+    assert!(plan.check().is_ok());
+}
+
+#[test]
+fn opens_on_the_papers_300m_scenario_already_planned() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let app = h.state();
+    assert_eq!(app.scenario().length_m, 300.0);
+    assert_complete(app, 4, 46);
+    assert_eq!(app.plan().unwrap().starts, vec![37, 38, 54, 55]);
+    h.snapshot("app_300m_cluster");
+}
+
+#[test]
+fn changing_the_uav_count_replans() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    h.get_by_label("+").click();
+    wait_for_plan(&mut h);
+    assert_complete(h.state(), 5, 46);
+    h.get_by_label("-").click();
+    h.get_by_label("-").click();
+    wait_for_plan(&mut h);
+    assert_complete(h.state(), 3, 46);
+}
+
+#[test]
+fn clicking_a_cell_moves_the_sink() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let target = 20;
+    let pos = h.state().cell_screen_pos(target).unwrap();
+    h.hover_at(pos);
+    h.drag_at(pos);
+    h.drop_at(pos);
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().scenario().sink, Some(target));
+    assert_complete(h.state(), 4, target);
+    h.snapshot("app_300m_sink_20");
+}
+
+#[test]
+fn a_broken_file_shows_the_error_and_keeps_the_plan() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let before = h.state().plan_text().unwrap();
+    h.state_mut().load_plan_text("broken.json", "{ \"schema_version\": 1, ");
+    h.run_steps(2);
+    let (ok, message) = h.state().file_status().unwrap().clone();
+    assert!(!ok);
+    assert!(message.contains("broken.json") && message.contains("line 1"), "{message}");
+    assert_eq!(h.state().plan_text().unwrap(), before);
+    // A good file replaces the plan and its scenario.
+    let other = common::plan(&hexfleet_core::Scenario::paper(200.0, hexfleet_core::Method::Coalition)).to_json();
+    h.state_mut().load_plan_text("other.json", &other);
+    h.run_steps(2);
+    assert_eq!(h.state().plan_text().unwrap(), other);
+    assert_eq!(h.state().scenario().length_m, 200.0);
+}
+
+#[test]
+fn dragging_the_uav_slider_ends_on_the_last_value() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    // Many quick edits without waiting: the UI never blocks and only the last one counts.
+    for _ in 0..12 {
+        h.get_by_label("+").click();
+        h.step();
+    }
+    wait_for_plan(&mut h);
+    assert_complete(h.state(), 16, 46);
+}
