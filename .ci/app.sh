@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The README's run command: sets up, builds in release and runs the main job.
+# The README's run command: sets up, builds in release and opens the desktop
+# planner on the paper's 300 m x 300 m scenario (or on the plan file given).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash .ci/setup.sh
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/hexfleet-target}"
-exec cargo run --release --locked -p hexfleet-cli -- paper "$@"
+exec cargo run --release --locked -p hexfleet-app -- "$@"

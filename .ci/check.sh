@@ -10,6 +10,9 @@ bash .ci/setup.sh
 # One target dir outside the clone, so repeated runs on one machine reuse builds.
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/hexfleet-target}"
 export CARGO_TERM_COLOR=never
+# Mesa wants a private runtime dir; render tests use lavapipe (wgpu picks the CPU adapter).
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
+chmod 700 "$XDG_RUNTIME_DIR"
 
 step() { printf '\n=== %s\n' "$*"; }
 
@@ -27,6 +30,9 @@ if cargo tree -p hexfleet-core -e normal,build --target all --prefix none | grep
   echo "hexfleet-core depends on a GUI or GPU crate" >&2
   exit 1
 fi
+
+step "a Vulkan adapter for the render tests (they fail, never skip, without one)"
+ls /usr/share/vulkan/icd.d/ 2>/dev/null | grep -q lvp || { echo "lavapipe is not installed" >&2; exit 1; }
 
 step "tests"
 cargo test --workspace --all-targets --locked

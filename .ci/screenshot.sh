@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs the desktop app under Xvfb (software rendering, lavapipe) and saves a
 # screenshot of the screen: .ci/screenshot.sh OUT.png [SECONDS] [APP ARGS...]
+# (HOVER=1 leaves the pointer at the screen's centre, over the map).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:?usage: .ci/screenshot.sh OUT.png [SECONDS] [APP ARGS...]}
@@ -17,6 +18,8 @@ home=$(mktemp -d)
 HOME="$home" xvfb-run -a -s '-screen 0 1280x800x24' bash -c '
   "$0" "$@" & app=$!
   sleep '"$wait_s"'
+  [ -n "${HOVER:-}" ] || xdotool mousemove 1279 799
+  sleep 0.5
   import -window root '"$out"'
   kill $app
 ' "$bin" "$@"

@@ -1,10 +1,26 @@
 #!/usr/bin/env bash
-# Installs everything the checks and the app need on a fresh machine.
-# Idempotent: each step is skipped when its tool is already there.
+# Installs everything the checks and the app need on a fresh machine
+# (Debian 12, as root or with sudo). Idempotent and quick when all is there.
 set -euo pipefail
 
+# Rust components and targets (the toolchain's own installer).
 have_component() { rustup component list --installed 2>/dev/null | grep -q "^$1"; }
 for component in clippy rustfmt; do
   have_component "$component" || rustup component add "$component"
 done
 rustup target list --installed | grep -qx wasm32-unknown-unknown || rustup target add wasm32-unknown-unknown
+
+# Debian packages: lavapipe (CPU Vulkan) and Mesa's EGL/GL for GPU-less
+# rendering; Xvfb, xauth, xdotool and ImageMagick to run and look at the app.
+packages=(mesa-vulkan-drivers libvulkan1 libegl-mesa0 libgl1-mesa-dri xvfb xauth xdotool imagemagick)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  sudo_cmd=""
+  [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo_cmd apt-get update -qq
+  $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

@@ -55,7 +55,8 @@ fn scene(cells: usize) -> Scene {
             area_m: DVec2::splat(side),
             radius_m: 20.0,
         },
-        1,
+        // Each scene its own version, so the renderer uploads each one.
+        cells as u64,
     )
 }
 
@@ -76,7 +77,8 @@ fn frame_times(c: &mut Criterion) {
         let side = f64::from(scene.segments[1].a_m[0]);
         let size = DVec2::new(f64::from(WIDTH), f64::from(HEIGHT));
         let view = MapView::fit(DVec2::ZERO, DVec2::splat(side), size).uniform(size, 1.0, scene.hex_radius_m);
-        renderer.upload_scene(&gpu.device, &gpu.queue, &scene);
+        assert!(renderer.upload_scene(&gpu.device, &gpu.queue, &scene));
+        eprintln!("{cells} cells: {} cell instances, {} segments", scene.cells.len(), scene.segments.len());
         group.bench_with_input(BenchmarkId::from_parameter(cells), &scene, |b, scene| {
             b.iter(|| {
                 target.render(&gpu.device, &gpu.queue, &mut renderer, black_box(scene), &view).expect("frame rendered");

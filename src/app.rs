@@ -134,6 +134,11 @@ impl HexfleetApp {
         app
     }
 
+    /// What is saved for the next start.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
     /// The scenario being edited.
     pub fn scenario(&self) -> &Scenario {
         &self.settings.scenario
@@ -229,7 +234,8 @@ impl HexfleetApp {
                 for (uav, &s) in starts.iter().enumerate() {
                     owner[s as usize] = Some(uav as UavId);
                 }
-                let fresh_area = self.live.grid.as_ref().is_none_or(|g| g.spec() != grid.spec());
+                // A new area (an edit, not the first plan) is shown whole.
+                let area_changed = self.live.grid.as_ref().is_some_and(|g| g.spec() != grid.spec());
                 self.live = Live {
                     grid: Some(grid),
                     sink,
@@ -242,7 +248,7 @@ impl HexfleetApp {
                     running: true,
                 };
                 self.error = None;
-                self.fit_requested |= fresh_area && self.plan.is_none();
+                self.fit_requested |= area_changed;
                 self.scene_dirty = true;
             }
             Update::Snapshot(s) => {

@@ -50,7 +50,7 @@ fn opens_on_the_papers_300m_scenario_already_planned() {
     assert_eq!(app.scenario().length_m, 300.0);
     assert_complete(app, 4, 46);
     assert_eq!(app.plan().unwrap().starts, vec![37, 38, 54, 55]);
-    h.snapshot("app_300m_cluster");
+    h.snapshot_options("app_300m_cluster", &common::snapshot_options(1280, 800));
 }
 
 #[test]
@@ -78,7 +78,7 @@ fn clicking_a_cell_moves_the_sink() {
     wait_for_plan(&mut h);
     assert_eq!(h.state().scenario().sink, Some(target));
     assert_complete(h.state(), 4, target);
-    h.snapshot("app_300m_sink_20");
+    h.snapshot_options("app_300m_sink_20", &common::snapshot_options(1280, 800));
 }
 
 #[test]
@@ -111,4 +111,49 @@ fn dragging_the_uav_slider_ends_on_the_last_value() {
     }
     wait_for_plan(&mut h);
     assert_complete(h.state(), 16, 46);
+}
+
+/// An in-memory stand-in for eframe's settings file.
+#[derive(Default)]
+struct MemoryStorage(std::collections::BTreeMap<String, String>);
+
+impl eframe::Storage for MemoryStorage {
+    fn get_string(&self, key: &str) -> Option<String> {
+        self.0.get(key).cloned()
+    }
+    fn set_string(&mut self, key: &str, value: String) {
+        self.0.insert(key.to_owned(), value);
+    }
+    fn remove_string(&mut self, key: &str) {
+        self.0.remove(key);
+    }
+    fn flush(&mut self) {}
+}
+
+#[test]
+fn the_last_scenario_and_view_are_restored_on_the_next_start() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    h.get_by_label("+").click();
+    wait_for_plan(&mut h);
+    // Zoom in on the map.
+    let centre = h.state().cell_screen_pos(46).unwrap();
+    h.hover_at(centre);
+    h.event(egui::Event::Zoom(2.0));
+    h.run_steps(3);
+    let saved = h.state().settings().clone();
+    assert_eq!(saved.scenario.uavs, 5);
+    let mut storage = MemoryStorage::default();
+    eframe::App::save(h.state_mut(), &mut storage);
+    drop(h);
+
+    let storage: &'static MemoryStorage = Box::leak(Box::new(storage));
+    let mut h = Harness::builder().with_size([1280.0, 800.0]).wgpu().build_eframe(|cc| {
+        cc.storage = Some(storage);
+        HexfleetApp::new(cc)
+    });
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().settings().scenario, saved.scenario);
+    assert_eq!(h.state().settings().view, saved.view);
+    assert_complete(h.state(), 5, 46);
 }

@@ -17,7 +17,9 @@ struct View {
     pixels_per_point: f32,
     // Gap between neighbouring cells, in metres (0 when cells are tiny on screen).
     gap_m: f32,
-    _pad0: f32,
+    // 0: cells are hexagons (12 vertices); 1: cells are a few pixels wide and
+    // drawn as the rectangles of a brick tiling with the same centres (6 vertices).
+    cell_mode: u32,
     _pad1: f32,
     _pad2: f32,
 };
@@ -33,7 +35,29 @@ fn clip_from_world(p: vec2<f32>) -> vec2<f32> {
     return p * view.clip_per_m + view.clip_offset;
 }
 
-// One hexagon per instance: 6 triangles (centre, corner k, corner k+1), pointy top.
+// Unit hexagon corners at 90°, 150°, ..., 30° (pointy top).
+const HEX_CORNERS = array<vec2<f32>, 6>(
+    vec2<f32>(0.0, 1.0),
+    vec2<f32>(-0.8660254, 0.5),
+    vec2<f32>(-0.8660254, -0.5),
+    vec2<f32>(0.0, -1.0),
+    vec2<f32>(0.8660254, -0.5),
+    vec2<f32>(0.8660254, 0.5),
+);
+
+// Two triangles of a brick d wide and 1.5·r high, in units of r.
+const BRICK_CORNERS = array<vec2<f32>, 6>(
+    vec2<f32>(-0.8660254, -0.75),
+    vec2<f32>(0.8660254, -0.75),
+    vec2<f32>(0.8660254, 0.75),
+    vec2<f32>(-0.8660254, -0.75),
+    vec2<f32>(0.8660254, 0.75),
+    vec2<f32>(-0.8660254, 0.75),
+);
+
+// One cell per instance. Hexagon (pointy top): a fan of 4 triangles from
+// corner 0, corners at 90°, 150°, ..., 30°. Far away: a 2-triangle rectangle
+// d wide and 1.5·r high; those tile the plane around the same centres.
 @vertex
 fn vs_cell(
     @builtin(vertex_index) vertex: u32,
@@ -41,13 +65,14 @@ fn vs_cell(
     @location(1) scale: f32,
     @location(2) color: vec4<f32>,
 ) -> VertexOut {
+    let radius = max(view.hex_radius_m * scale - view.gap_m, 0.0);
     let triangle = vertex / 3u;
     let corner = vertex % 3u;
-    // Corners at 90°, 150°, ..., 30°.
-    let k = f32(triangle + max(corner, 1u) - 1u);
-    let angle = 1.5707964 + k * 1.0471976;
-    let radius = max(view.hex_radius_m * scale - view.gap_m, 0.0);
-    let offset = select(vec2<f32>(cos(angle), sin(angle)) * radius, vec2<f32>(0.0, 0.0), corner == 0u);
+    let k = select(triangle + corner, 0u, corner == 0u);
+    var corners = HEX_CORNERS;
+    var bricks = BRICK_CORNERS;
+    let unit = select(corners[min(k, 5u)], bricks[min(vertex, 5u)], view.cell_mode == 1u);
+    let offset = unit * radius;
     var out: VertexOut;
     out.position = vec4<f32>(clip_from_world(center_m + offset), 0.0, 1.0);
     out.color = color;

@@ -130,8 +130,8 @@ impl Offscreen {
     ) -> wgpu::CommandEncoder {
         renderer.upload_scene(device, queue, scene);
         renderer.set_view(queue, view);
-        let mut encoder =
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hexfleet offscreen encoder") });
+        let mut encoder = device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hexfleet offscreen encoder") });
         {
             let [r, g, b, a] = BACKGROUND.map(|c| f64::from(c) / 255.0);
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {

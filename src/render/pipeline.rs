@@ -10,11 +10,6 @@ use super::scene::{CellInstance, Scene, SegmentInstance, ViewUniform};
 /// The map shader, validated by a test.
 pub const MAP_WGSL: &str = include_str!("../../assets/shaders/map.wgsl");
 
-/// Vertices per cell instance (6 triangles).
-const CELL_VERTICES: u32 = 18;
-/// Vertices per segment instance (a quad and an arrow head).
-const SEGMENT_VERTICES: u32 = 9;
-
 /// A grow-only instance buffer.
 struct InstanceBuffer {
     label: &'static str,
@@ -63,6 +58,8 @@ pub struct MapRenderer {
     cells: InstanceBuffer,
     segments: InstanceBuffer,
     scene_version: Option<u64>,
+    /// Vertices per cell and per segment instance for the current view.
+    vertices: (u32, u32),
 }
 
 impl MapRenderer {
@@ -154,6 +151,7 @@ impl MapRenderer {
             cells: InstanceBuffer::new(device, "hexfleet cell instances"),
             segments: InstanceBuffer::new(device, "hexfleet segment instances"),
             scene_version: None,
+            vertices: (12, 9),
         }
     }
 
@@ -168,23 +166,25 @@ impl MapRenderer {
         true
     }
 
-    /// Sets the view for the next draw.
-    pub fn set_view(&self, queue: &wgpu::Queue, view: &ViewUniform) {
+    /// Sets the view for the next draw (and the level of detail it implies).
+    pub fn set_view(&mut self, queue: &wgpu::Queue, view: &ViewUniform) {
         queue.write_buffer(&self.view_buffer, 0, bytemuck::bytes_of(view));
+        self.vertices = (view.cell_vertices(), view.segment_vertices());
     }
 
     /// Draws the uploaded scene: cells first, then segments.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+        let (cell_vertices, segment_vertices) = self.vertices;
         pass.set_bind_group(0, &self.bind_group, &[]);
         if self.cells.count > 0 {
             pass.set_pipeline(&self.cell_pipeline);
             pass.set_vertex_buffer(0, self.cells.buffer.slice(..));
-            pass.draw(0..CELL_VERTICES, 0..self.cells.count);
+            pass.draw(0..cell_vertices, 0..self.cells.count);
         }
         if self.segments.count > 0 {
             pass.set_pipeline(&self.segment_pipeline);
             pass.set_vertex_buffer(0, self.segments.buffer.slice(..));
-            pass.draw(0..SEGMENT_VERTICES, 0..self.segments.count);
+            pass.draw(0..segment_vertices, 0..self.segments.count);
         }
     }
 }

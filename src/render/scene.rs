@@ -13,6 +13,8 @@ use super::palette::{self, Rgba8};
 const CELL_SCALE: f32 = 1.0;
 /// Gap between cells in points, once a cell is large enough on screen.
 const GAP_PT: f64 = 1.5;
+/// Below this radius in pixels cells are drawn as bricks (6 vertices, not 12).
+const BRICK_BELOW_PX: f64 = 3.0;
 /// Scale of the marker on the sink.
 const SINK_MARK_SCALE: f32 = 0.42;
 /// Scale of the marker on each start cell.
@@ -230,7 +232,8 @@ impl MapView {
             hex_radius_m,
             pixels_per_point,
             gap_m: (fade * GAP_PT / self.points_per_m) as f32,
-            pad: [0.0; 3],
+            cell_mode: u32::from(radius_pt * f64::from(pixels_per_point) < BRICK_BELOW_PX),
+            pad: [0.0; 2],
         }
     }
 }
@@ -251,8 +254,24 @@ pub struct ViewUniform {
     pub pixels_per_point: f32,
     /// Gap between neighbouring cells in metres.
     pub gap_m: f32,
+    /// 0: hexagons; 1: cells so small on screen that they are drawn as bricks.
+    pub cell_mode: u32,
     /// Padding to 48 bytes.
-    pub pad: [f32; 3],
+    pub pad: [f32; 2],
+}
+
+impl ViewUniform {
+    /// Vertices per cell instance for this view (a hexagon fan or a brick).
+    pub fn cell_vertices(&self) -> u32 {
+        if self.cell_mode == 1 { 6 } else { 12 }
+    }
+
+    /// Vertices per segment instance: with arrow heads only when legs of
+    /// about one cell are long enough on screen to show them.
+    pub fn segment_vertices(&self) -> u32 {
+        let leg_px = 3f32.sqrt() * self.hex_radius_m * self.clip_per_m[0] * self.viewport_px[0] / 2.0;
+        if leg_px > ARROW_PT * self.pixels_per_point * 2.5 { 9 } else { 6 }
+    }
 }
 const _: () = assert!(std::mem::size_of::<ViewUniform>() == 48);
 

@@ -16,7 +16,13 @@ pub fn uav_color32(uav: usize) -> egui::Color32 {
 
 fn duration_text(d: web_time::Duration) -> String {
     let s = d.as_secs_f64();
-    if s < 1e-3 { format!("{:.0} µs", s * 1e6) } else if s < 1.0 { format!("{:.1} ms", s * 1e3) } else { format!("{s:.2} s") }
+    if s < 1e-3 {
+        format!("{:.0} µs", s * 1e6)
+    } else if s < 1.0 {
+        format!("{:.1} ms", s * 1e3)
+    } else {
+        format!("{s:.2} s")
+    }
 }
 
 /// Metrics of `plan`; `timings` from the run that made it (none for a loaded file).

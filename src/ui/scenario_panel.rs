@@ -65,7 +65,9 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
                 Some(cell) => ui.label(format!("cell {cell}")),
                 None => ui.label("centre"),
             };
-            if scenario.sink.is_some() && ui.small_button("centre").on_hover_text("Put the sink back at the centre").clicked() {
+            if scenario.sink.is_some()
+                && ui.small_button("centre").on_hover_text("Put the sink back at the centre").clicked()
+            {
                 scenario.sink = None;
             }
         });

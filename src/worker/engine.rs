@@ -6,9 +6,9 @@
 
 use std::sync::Arc;
 
+use hexfleet_core::Scenario;
 use hexfleet_core::plan::{Phase, PlanRun};
 use hexfleet_core::step::{Step, StepMachine};
-use hexfleet_core::Scenario;
 use web_time::{Duration, Instant};
 
 use super::{PhaseKind, RunMode, Snapshot, Timings, Update};

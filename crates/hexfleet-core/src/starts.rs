@@ -1,12 +1,16 @@
 //! Start cells of the UAVs around the sink.
 //!
-//! Rule: starts are taken ring by ring around the sink (hexagonal distance 1,
-//! then 2, ...). A ring is taken whole while the UAVs still to place are at
-//! least as many as its cells. From the ring that is only partly needed, `m`
-//! cells are spread by angle: targets at `45° + i·360°/m` (i = 0..m) each take
-//! the unused cell of that ring whose direction from the sink is angularly
-//! nearest (ties within 1e-9 rad: lowest id). The starts are returned sorted by
-//! id, which numbers the UAVs.
+//! Rule: the starts lie on the innermost ring around the sink (cells at
+//! hexagonal distance k) that holds at least one cell per UAV: ring 1 (the
+//! sink's neighbours) for up to 6 UAVs, ring 2 for 7–12, ring 3 for 13–18, ...
+//! All starts on one ring keep every UAV on the outside of the others: filling
+//! ring 1 and then ring 2 would wall the inner UAVs in (cluster formation then
+//! leaves them a single cell). On that ring, `u` cells are spread by angle:
+//! targets at `45° + i·360°/u` (i = 0..u) each take the unused cell of the ring
+//! whose direction from the sink is angularly nearest (ties within 1e-9 rad:
+//! lowest id). Near the area's edge, where no ring is long enough, rings are
+//! filled from the inside out instead (whole rings, then one spread by angle).
+//! The starts are returned sorted by id, which numbers the UAVs.
 //!
 //! For 4 UAVs around an interior sink this selects the four neighbours that
 //! are not in the sink's row (the targets 45°, 135°, 225°, 315° are nearest to
@@ -60,6 +64,11 @@ pub fn start_cells(grid: &Grid, sink: CellId, uavs: usize) -> Result<Vec<CellId>
             rings.push(Vec::new());
         }
         rings[ring - 1].push(cell);
+    }
+    if let Some(ring) = rings.iter().find(|r| r.len() >= uavs) {
+        let mut starts = spread_by_angle(grid, sink, ring, uavs);
+        starts.sort_unstable();
+        return Ok(starts);
     }
     let mut starts = Vec::with_capacity(uavs);
     for ring in &rings {

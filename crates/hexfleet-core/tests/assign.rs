@@ -18,7 +18,7 @@ fn four_uavs_start_at_the_papers_cells() {
 
 #[test]
 fn starts_are_distinct_near_the_sink_and_spread() {
-    let grid = paper_grid(400.0);
+    let grid = paper_grid(1200.0);
     let sink = grid.default_sink();
     for uavs in 1..=64 {
         let starts = start_cells(&grid, sink, uavs).unwrap();
@@ -28,13 +28,11 @@ fn starts_are_distinct_near_the_sink_and_spread() {
         assert_eq!(dedup.len(), uavs, "{uavs}: {starts:?}");
         assert!(!starts.contains(&sink));
         let sink_pos = grid.lattice_pos(sink);
-        let ring = starts.iter().map(|&c| grid.lattice_pos(c).hex_distance(sink_pos)).max().unwrap();
-        // Rings 1..k hold 3k(k+1) cells: the starts use the fewest rings possible.
-        let mut needed = 1;
-        while 3 * needed * (needed + 1) < uavs as u32 {
-            needed += 1;
+        // All on ring k, the first ring of 6k cells that holds them.
+        let needed = (uavs as u32).div_ceil(6);
+        for &c in &starts {
+            assert_eq!(grid.lattice_pos(c).hex_distance(sink_pos), needed, "{uavs} UAVs");
         }
-        assert_eq!(ring, needed, "{uavs} UAVs");
     }
     // Three UAVs in ring one are spread around the sink, never side by side.
     let starts = start_cells(&grid, sink, 3).unwrap();
@@ -46,13 +44,25 @@ fn starts_are_distinct_near_the_sink_and_spread() {
 }
 
 #[test]
+fn no_uav_is_walled_in_by_the_others() {
+    // 16 UAVs: with starts on two rings the inner ones kept a single cell.
+    let grid = paper_grid(1000.0);
+    let a = assign(&grid, Method::Cluster, 16);
+    let counts = a.counts();
+    let fair = (grid.len() - 1) / 16;
+    assert!(counts.iter().all(|&c| c > fair / 2), "{counts:?}");
+}
+
+#[test]
 fn start_cells_refuse_bad_fleets() {
     let grid = paper_grid(200.0);
     assert!(matches!(start_cells(&grid, 17, 0), Err(PlanError::InvalidUavCount { uavs: 0, .. })));
     assert!(matches!(start_cells(&grid, 17, 39), Err(PlanError::InvalidUavCount { uavs: 39, .. })));
     assert!(matches!(start_cells(&grid, 39, 4), Err(PlanError::NoSuchSink { sink: 39, last: 38 })));
-    // A corner sink still finds starts (from farther rings).
-    assert_eq!(start_cells(&grid, 0, 10).unwrap().len(), 10);
+    // A corner sink still finds starts (rings filled from the inside out).
+    let corner = start_cells(&grid, 0, 10).unwrap();
+    assert_eq!(corner.len(), 10);
+    assert!(!corner.contains(&0));
 }
 
 #[test]
