@@ -35,5 +35,8 @@ step "a Vulkan adapter for the render tests (they fail, never skip, without one)
 ls /usr/share/vulkan/icd.d/ 2>/dev/null | grep -q lvp || { echo "lavapipe is not installed" >&2; exit 1; }
 
 step "tests"
-cargo test --workspace --all-targets --locked
+cargo test --workspace --lib --bins --tests --locked
 cargo test --workspace --doc --locked
+
+step "benchmarks compile (they run with cargo bench, not in CI)"
+cargo test --workspace --benches --no-run --locked

@@ -13,7 +13,7 @@ use web_time::Duration;
 use crate::render::scene::{MapView, Scene, SceneInput};
 use crate::ui::map_view::{self, MapInput};
 use crate::ui::{metrics_panel, scenario_panel};
-use crate::worker::{Command, PhaseKind, RunMode, Timings, Update, Worker};
+use crate::worker::{Command, CompareRow, PhaseKind, RunMode, Timings, Update, Worker};
 
 /// Longest time a frame spends taking updates from the worker.
 const DRAIN_BUDGET: Duration = Duration::from_millis(4);
@@ -94,6 +94,9 @@ pub struct HexfleetApp {
     gpu: bool,
     fit_requested: bool,
     map_rect: Option<egui::Rect>,
+    /// Every method's metrics on the current scenario, once asked for.
+    comparison: Option<Vec<CompareRow>>,
+    comparing: bool,
 }
 
 impl HexfleetApp {
@@ -128,6 +131,8 @@ impl HexfleetApp {
             gpu,
             fit_requested,
             map_rect: None,
+            comparison: None,
+            comparing: false,
         };
         app.worker.send(Command::SetMode(app.settings.mode()));
         app.replan();
@@ -171,10 +176,24 @@ impl HexfleetApp {
         ((cell as usize) < grid.len()).then(|| map_view::screen_pos(&self.settings.view, rect, grid.centre(cell)))
     }
 
+    /// The side-by-side metrics of every method, once computed.
+    pub fn comparison(&self) -> Option<&[CompareRow]> {
+        self.comparison.as_deref()
+    }
+
+    /// Plans the current scenario with every method, for the comparison table.
+    pub fn compare_methods(&mut self) {
+        self.comparing = true;
+        self.comparison = None;
+        self.worker.send(Command::Compare { generation: self.generation, scenario: self.settings.scenario.clone() });
+    }
+
     /// Plans the current scenario again.
     pub fn replan(&mut self) {
         self.generation += 1;
         self.live.running = true;
+        self.comparison = None;
+        self.comparing = false;
         self.worker.send(Command::Plan { generation: self.generation, scenario: self.settings.scenario.clone() });
     }
 
@@ -269,9 +288,14 @@ impl HexfleetApp {
                 self.timings = Some(timings);
                 self.scene_dirty = true;
             }
+            Update::Compared { rows, .. } => {
+                self.comparison = Some(rows);
+                self.comparing = false;
+            }
             Update::Failed { error, .. } => {
                 self.error = Some(error);
                 self.live.running = false;
+                self.comparing = false;
             }
         }
     }
@@ -427,10 +451,16 @@ impl eframe::App for HexfleetApp {
             egui::ScrollArea::vertical().show(ui, |ui| self.left_panel_ui(ui));
         });
         egui::Panel::right("metrics").resizable(false).exact_size(300.0).show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| match &self.plan {
-                Some(plan) => metrics_panel::metrics_ui(ui, plan, self.timings.as_ref()),
-                None => {
-                    ui.label("No plan yet.");
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                if metrics_panel::comparison_ui(ui, self.comparison.as_deref(), self.comparing) {
+                    self.compare_methods();
+                }
+                ui.add_space(4.0);
+                match &self.plan {
+                    Some(plan) => metrics_panel::metrics_ui(ui, plan, self.timings.as_ref()),
+                    None => {
+                        ui.label("No plan yet.");
+                    }
                 }
             });
         });

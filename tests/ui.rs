@@ -157,3 +157,24 @@ fn the_last_scenario_and_view_are_restored_on_the_next_start() {
     assert_eq!(h.state().settings().view, saved.view);
     assert_complete(h.state(), 5, 46);
 }
+
+#[test]
+fn comparing_the_methods_is_one_click() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    h.get_by_label("Compare methods").click();
+    let deadline = Instant::now() + Duration::from_mins(1);
+    while h.state().comparison().is_none() {
+        h.step();
+        assert!(Instant::now() < deadline, "no comparison");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    h.run_steps(3);
+    let rows = h.state().comparison().unwrap();
+    let methods: Vec<_> = rows.iter().map(|r| r.method).collect();
+    assert_eq!(methods, hexfleet_core::Method::ALL.to_vec());
+    // The main plan (cluster formation) and its row agree.
+    let plan = h.state().plan().unwrap();
+    assert_eq!(rows[0].metrics, plan.metrics);
+    let _ = h.get_by_label("balanced");
+}

@@ -3,7 +3,7 @@
 use hexfleet_core::Plan;
 
 use crate::render::palette;
-use crate::worker::Timings;
+use crate::worker::{CompareRow, Timings};
 
 fn color(c: palette::Rgba8) -> egui::Color32 {
     egui::Color32::from_rgba_unmultiplied(c[0], c[1], c[2], c[3])
@@ -80,6 +80,33 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
         "Tour length per UAV (m)",
         &m.per_uav.iter().map(|u| u.distance_m).collect::<Vec<_>>(),
     );
+}
+
+/// The comparison table (or the button that asks for it); returns whether it was clicked.
+pub fn comparison_ui(ui: &mut egui::Ui, rows: Option<&[CompareRow]>, running: bool) -> bool {
+    let clicked = ui
+        .add_enabled(!running, egui::Button::new(if running { "Comparing…" } else { "Compare methods" }))
+        .on_hover_text("Plan the current scenario with every method")
+        .clicked();
+    if let Some(rows) = rows {
+        egui::Grid::new("comparison_grid").num_columns(6).striped(true).show(ui, |ui| {
+            for head in ["method", "J(cells)", "J(dist)", "longest", "eff", "time"] {
+                ui.strong(head);
+            }
+            ui.end_row();
+            for row in rows {
+                let m = &row.metrics;
+                ui.label(row.method.name());
+                ui.label(format!("{:.3}", m.jain_cells));
+                ui.label(format!("{:.3}", m.jain_distance));
+                ui.label(format!("{:.0} m", m.max_distance_m));
+                ui.label(format!("{:.1}%", 100.0 * m.efficiency));
+                ui.label(duration_text(row.timings.assign + row.timings.tours));
+                ui.end_row();
+            }
+        });
+    }
+    clicked
 }
 
 fn bar_chart_ui(ui: &mut egui::Ui, id: &str, title: &str, values: &[f64]) {

@@ -82,6 +82,7 @@ pub fn method_label(method: Method) -> &'static str {
     match method {
         Method::Cluster => "cluster formation",
         Method::Coalition => "coalition formation",
+        Method::Balanced => "balanced (min-max distance)",
     }
 }
 

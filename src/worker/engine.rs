@@ -6,12 +6,12 @@
 
 use std::sync::Arc;
 
-use hexfleet_core::Scenario;
 use hexfleet_core::plan::{Phase, PlanRun};
 use hexfleet_core::step::{Step, StepMachine};
+use hexfleet_core::{Method, Scenario};
 use web_time::{Duration, Instant};
 
-use super::{PhaseKind, RunMode, Snapshot, Timings, Update};
+use super::{CompareRow, PhaseKind, RunMode, Snapshot, Timings, Update};
 
 /// Minimum time between two snapshots of a run in [`RunMode::Instant`].
 const SNAPSHOT_EVERY: Duration = Duration::from_millis(33);
@@ -28,23 +28,44 @@ struct Job {
     steps: u64,
 }
 
+/// A comparison of every method, run after the main plan at full speed.
+struct Comparison {
+    generation: u64,
+    scenario: Scenario,
+    methods: Vec<Method>,
+    run: Option<(PlanRun, Timings)>,
+    rows: Vec<CompareRow>,
+}
+
 /// Runs one plan at a time; a newer plan replaces the older one.
 pub struct Engine {
     job: Option<Job>,
+    compare: Option<Comparison>,
     mode: RunMode,
     manual_steps: usize,
 }
 
 impl Default for Engine {
     fn default() -> Engine {
-        Engine { job: None, mode: RunMode::Instant, manual_steps: 0 }
+        Engine { job: None, compare: None, mode: RunMode::Instant, manual_steps: 0 }
     }
 }
 
 impl Engine {
+    /// Queues a comparison of every method on `scenario` (replacing an older one).
+    pub fn compare(&mut self, generation: u64, scenario: &Scenario) {
+        let mut methods = Method::ALL.to_vec();
+        methods.reverse(); // popped from the back: display order
+        self.compare =
+            Some(Comparison { generation, scenario: scenario.clone(), methods, run: None, rows: Vec::new() });
+    }
+
     /// Starts planning `scenario` as `generation`, dropping any older run.
     pub fn start(&mut self, generation: u64, scenario: &Scenario, emit: &mut dyn FnMut(Update)) {
         self.job = None;
+        if self.compare.as_ref().is_some_and(|c| c.generation != generation) {
+            self.compare = None;
+        }
         self.manual_steps = 0;
         match PlanRun::new(scenario) {
             Ok(run) => {
@@ -83,18 +104,58 @@ impl Engine {
         self.manual_steps = self.manual_steps.saturating_add(n);
     }
 
-    /// Whether a run is in progress.
-    pub fn busy(&self) -> bool {
-        self.job.is_some()
-    }
-
     /// Whether the engine can make progress without new input (not paused or idle).
     pub fn can_advance(&self) -> bool {
-        self.job.is_some() && (self.mode != RunMode::Paused || self.manual_steps > 0)
+        (self.job.is_some() && (self.mode != RunMode::Paused || self.manual_steps > 0))
+            || (self.job.is_none() && self.compare.is_some())
+    }
+
+    /// Works on the comparison for at most about `budget`.
+    fn advance_compare(&mut self, budget: Duration, emit: &mut dyn FnMut(Update)) {
+        let Some(cmp) = &mut self.compare else { return };
+        let started = Instant::now();
+        while started.elapsed() < budget {
+            if cmp.run.is_none() {
+                let Some(method) = cmp.methods.pop() else {
+                    let (generation, rows) = (cmp.generation, std::mem::take(&mut cmp.rows));
+                    self.compare = None;
+                    emit(Update::Compared { generation, rows });
+                    return;
+                };
+                match PlanRun::new(&Scenario { method, ..cmp.scenario.clone() }) {
+                    Ok(run) => cmp.run = Some((run, Timings::default())),
+                    Err(error) => {
+                        let generation = cmp.generation;
+                        self.compare = None;
+                        emit(Update::Failed { generation, error: error.to_string() });
+                        return;
+                    }
+                }
+            }
+            if let Some((run, timings)) = &mut cmp.run {
+                let assigning = !run.assignment_done();
+                let t = Instant::now();
+                let step = run.step();
+                if assigning {
+                    timings.assign += t.elapsed();
+                } else {
+                    timings.tours += t.elapsed();
+                }
+                if let Step::Done(plan) = step {
+                    let method = plan.scenario.method;
+                    cmp.rows.push(CompareRow { method, metrics: plan.metrics, timings: *timings });
+                    cmp.run = None;
+                }
+            }
+        }
     }
 
     /// Works for at most about `budget`, emitting snapshots and the result.
     pub fn advance(&mut self, budget: Duration, emit: &mut dyn FnMut(Update)) {
+        if self.job.is_none() {
+            self.advance_compare(budget, emit);
+            return;
+        }
         let Some(job) = &mut self.job else { return };
         let started = Instant::now();
         let allowed = match self.mode {
@@ -147,7 +208,9 @@ impl Engine {
 
     /// How long until the paced run can take its next step (for sleeping).
     pub fn next_wake(&self) -> Option<Duration> {
-        let job = self.job.as_ref()?;
+        let Some(job) = self.job.as_ref() else {
+            return self.compare.as_ref().map(|_| Duration::ZERO);
+        };
         match self.mode {
             RunMode::Instant => Some(Duration::ZERO),
             RunMode::Paused => (self.manual_steps > 0).then_some(Duration::ZERO),

@@ -52,6 +52,24 @@ pub enum Command {
     SetMode(RunMode),
     /// Take this many steps while paused.
     Step(usize),
+    /// Plan `scenario` with every method, after the main plan, for a side-by-side table.
+    Compare {
+        /// Generation of this scenario.
+        generation: u64,
+        /// What to plan (its method is ignored).
+        scenario: Scenario,
+    },
+}
+
+/// One method's result in a comparison.
+#[derive(Debug, Clone)]
+pub struct CompareRow {
+    /// The method.
+    pub method: hexfleet_core::Method,
+    /// Its plan's metrics.
+    pub metrics: hexfleet_core::metrics::FleetMetrics,
+    /// Its planning time.
+    pub timings: Timings,
 }
 
 /// Time spent in each phase (running steps only, pauses excluded).
@@ -118,6 +136,13 @@ pub enum Update {
         /// Time spent in each phase.
         timings: Timings,
     },
+    /// Every method's metrics on the scenario.
+    Compared {
+        /// The scenario's generation.
+        generation: u64,
+        /// One row per method.
+        rows: Vec<CompareRow>,
+    },
     /// The scenario was refused.
     Failed {
         /// The scenario's generation.
@@ -133,6 +158,7 @@ impl Update {
         match self {
             Update::Started { generation, .. }
             | Update::Finished { generation, .. }
+            | Update::Compared { generation, .. }
             | Update::Failed { generation, .. } => *generation,
             Update::Snapshot(s) => s.generation,
         }

@@ -22,6 +22,7 @@ const SLICE: Duration = Duration::from_millis(8);
 #[derive(Default)]
 struct Mailbox {
     plan: Option<(u64, Scenario)>,
+    compare: Option<(u64, Scenario)>,
     mode: Option<RunMode>,
     steps: usize,
     shutdown: bool,
@@ -61,6 +62,7 @@ impl Worker {
                 Command::Plan { generation, scenario } => mailbox.plan = Some((generation, scenario)),
                 Command::SetMode(mode) => mailbox.mode = Some(mode),
                 Command::Step(n) => mailbox.steps = mailbox.steps.saturating_add(n),
+                Command::Compare { generation, scenario } => mailbox.compare = Some((generation, scenario)),
             }
         }
         self.shared.wake.notify_one();
@@ -100,13 +102,14 @@ fn run(shared: &Shared, sender: &SyncSender<Update>, repaint: &dyn Fn()) {
     let mut engine = Engine::default();
     let mut alive = true;
     while alive {
-        let (plan, mode, steps) = {
+        let (plan, compare, mode, steps) = {
             let mut mailbox = shared.mailbox.lock().unwrap_or_else(PoisonError::into_inner);
             loop {
                 if mailbox.shutdown {
                     return;
                 }
-                let pending = mailbox.plan.is_some() || mailbox.mode.is_some() || mailbox.steps > 0;
+                let pending =
+                    mailbox.plan.is_some() || mailbox.compare.is_some() || mailbox.mode.is_some() || mailbox.steps > 0;
                 if pending || engine.can_advance() {
                     if let Some(wait) = engine.next_wake().filter(|w| !pending && !w.is_zero()) {
                         // An animation between two steps: sleep, but wake for commands.
@@ -116,7 +119,7 @@ fn run(shared: &Shared, sender: &SyncSender<Update>, repaint: &dyn Fn()) {
                 }
                 mailbox = shared.wake.wait(mailbox).unwrap_or_else(PoisonError::into_inner);
             }
-            (mailbox.plan.take(), mailbox.mode.take(), std::mem::take(&mut mailbox.steps))
+            (mailbox.plan.take(), mailbox.compare.take(), mailbox.mode.take(), std::mem::take(&mut mailbox.steps))
         };
         let mut emit = |update: Update| alive &= deliver(sender, update, repaint);
         if let Some(mode) = mode {
@@ -124,6 +127,9 @@ fn run(shared: &Shared, sender: &SyncSender<Update>, repaint: &dyn Fn()) {
         }
         if let Some((generation, scenario)) = plan {
             engine.start(generation, &scenario, &mut emit);
+        }
+        if let Some((generation, scenario)) = compare {
+            engine.compare(generation, &scenario);
         }
         if steps > 0 {
             engine.add_steps(steps);

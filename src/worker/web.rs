@@ -45,6 +45,7 @@ impl Worker {
             }
             Command::SetMode(mode) => engine.set_mode(mode),
             Command::Step(n) => engine.add_steps(n),
+            Command::Compare { generation, scenario } => engine.compare(generation, &scenario),
         }
         (self.repaint)();
     }

@@ -20,6 +20,22 @@ enum Command {
     Plan(PlanArgs),
     /// Reproduces the paper's evaluation (Figs. 5-8 and Table I).
     Paper(PaperArgs),
+    /// Prints how the methods scale: time, peak memory and quality.
+    Bench(BenchArgs),
+}
+
+/// Arguments of `hexfleet bench`.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Approximate cell counts (square areas at r = 20 m).
+    #[arg(long, value_delimiter = ',', default_values_t = [1_000, 10_000, 100_000])]
+    pub cells: Vec<usize>,
+    /// Fleet sizes.
+    #[arg(long, value_delimiter = ',', default_values_t = [4, 16])]
+    pub uavs: Vec<usize>,
+    /// Only these methods (default: all).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub methods: Option<Vec<MethodArg>>,
 }
 
 /// Arguments of `hexfleet plan`.
@@ -61,12 +77,14 @@ pub struct PaperArgs {
 }
 
 /// Assignment methods on the command line.
-#[derive(Debug, Clone, Copy, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {
     /// The paper's cluster formation.
     Cluster,
     /// The paper's coalition formation (hedonic game).
     Coalition,
+    /// Regions balanced on tour distance (min-max), 2-opt + Or-opt tours.
+    Balanced,
 }
 
 impl From<MethodArg> for Method {
@@ -74,6 +92,7 @@ impl From<MethodArg> for Method {
         match m {
             MethodArg::Cluster => Method::Cluster,
             MethodArg::Coalition => Method::Coalition,
+            MethodArg::Balanced => Method::Balanced,
         }
     }
 }
@@ -127,6 +146,7 @@ impl Cli {
         match self.command {
             Command::Plan(args) => crate::report::plan(&args),
             Command::Paper(args) => crate::paper::run(&args),
+            Command::Bench(args) => crate::bench::run(&args),
         }
     }
 }

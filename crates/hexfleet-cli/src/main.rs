@@ -1,6 +1,7 @@
 //! `hexfleet`: plans UAV tours over a hexagonal tessellation from the command line.
 
 mod args;
+mod bench;
 mod paper;
 mod report;
 mod timed;

@@ -1,4 +1,5 @@
-//! `hexfleet paper`: the paper's evaluation, with its Table I beside ours.
+//! `hexfleet paper`: the paper's evaluation, with its Table I beside ours,
+//! and the balanced method (beyond the paper) on the same configurations.
 
 use std::fmt::Write as _;
 
@@ -33,7 +34,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     );
     let _ = writeln!(
         text,
-        "{:>5} {:<9} {:>5} {:<16} {:>7} {:>7} {:>8} {:>10} {:>10} {:>5} {:>5} | {:>5} {:>9} {:>5} {:>5}",
+        "{:>5} {:<9} {:>5} {:<16} {:>7} {:>7} {:>8} {:>8} {:>6} {:>10} {:>10} {:>5} {:>5} | {:>5} {:>9} {:>5} {:>5}",
         "side",
         "method",
         "cells",
@@ -41,6 +42,8 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         "J(cell)",
         "J(dist)",
         "avg m",
+        "max m",
+        "eff",
         "assign",
         "tours",
         "sw",
@@ -56,29 +59,34 @@ pub fn run(args: &PaperArgs) -> Result<()> {
             let (plan, timings) = timed::plan_median(&scenario, RUNS)?;
             let m = &plan.metrics;
             let per_uav: Vec<String> = m.per_uav.iter().map(|u| u.cells.to_string()).collect();
+            let dash = || "-".to_string();
             let (paper_time, paper_sw, paper_it) = match method {
-                Method::Cluster => (cluster_s, "-".to_string(), "-".to_string()),
-                Method::Coalition => (coalition_s, paper_switches.to_string(), paper_iterations.to_string()),
+                Method::Cluster => (cluster_s.to_string(), dash(), dash()),
+                Method::Coalition => {
+                    (coalition_s.to_string(), paper_switches.to_string(), paper_iterations.to_string())
+                }
+                Method::Balanced => (dash(), dash(), dash()),
             };
-            let (sw, it) = match method {
-                Method::Cluster => ("-".to_string(), m.rounds.to_string()),
-                Method::Coalition => (m.switches.to_string(), m.rounds.to_string()),
-            };
+            let sw = if method == Method::Cluster { dash() } else { m.switches.to_string() };
+            let it = m.rounds.to_string();
             let _ = writeln!(
                 text,
-                "{side:>5} {:<9} {:>5} {:<16} {:>7.4} {:>7.4} {:>8.1} {:>10} {:>10} {sw:>5} {it:>5} | {paper_cells:>5} {paper_time:>9} {paper_sw:>5} {paper_it:>5}",
+                "{side:>5} {:<9} {:>5} {:<16} {:>7.4} {:>7.4} {:>8.1} {:>8.1} {:>6.3} {:>10} {:>10} {sw:>5} {it:>5} | {paper_cells:>5} {paper_time:>9} {paper_sw:>5} {paper_it:>5}",
                 method.name(),
                 plan.cells.len(),
                 per_uav.join("/"),
                 m.jain_cells,
                 m.jain_distance,
                 m.average_distance_m,
+                m.max_distance_m,
+                m.efficiency,
                 human(timings.assign),
                 human(timings.tours),
             );
+            let in_paper = method != Method::Balanced;
             let _ = writeln!(
                 csv,
-                "{side},{},{},{},{},{},{},{},{},{},{},{},{},{paper_cells},{paper_time},{},{}",
+                "{side},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 method.name(),
                 plan.cells.len(),
                 per_uav.join("/"),
@@ -91,14 +99,18 @@ pub fn run(args: &PaperArgs) -> Result<()> {
                 timings.tours.as_secs_f64(),
                 m.switches,
                 m.rounds,
+                if in_paper { paper_cells.to_string() } else { String::new() },
+                if in_paper { paper_time } else { String::new() },
                 if method == Method::Coalition { paper_switches.to_string() } else { String::new() },
                 if method == Method::Coalition { paper_iterations.to_string() } else { String::new() },
             );
         }
     }
-    let _ = writeln!(
-        text,
-        "\nLeft of '|': this run (sw = switches, it = rounds played; cluster formation has no switches).\nRight of '|': the paper's Table I (cells, processing time in seconds, switches, iterations)."
+    text.push_str(
+        "\nLeft of '|': this run (max = longest tour, eff = lattice lower bound / total; sw = switches, or cells\n\
+         moved by the balanced method; it = rounds played, or the balanced method's tour passes).\n\
+         Right of '|': the paper's Table I (cells, processing time in seconds, switches, iterations);\n\
+         the balanced method is not in the paper.\n",
     );
     print!("{text}");
     if let Some(path) = &args.csv {

@@ -3,8 +3,7 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use hexfleet_core::step::StepMachine;
-use hexfleet_core::tour::TourPlanner;
+use hexfleet_core::plan::tour_planner;
 use hexfleet_core::{Plan, PlanError, Scenario};
 
 /// Wall-clock time of each phase.
@@ -23,7 +22,7 @@ pub fn plan(scenario: &Scenario) -> Result<(Plan, Timings), PlanError> {
     let assignment = scenario.method.assigner(Arc::clone(&prepared.grid), prepared.sink, &prepared.starts).run_to_end();
     let assign = started.elapsed();
     let started = Instant::now();
-    let tours = TourPlanner::new(Arc::clone(&prepared.grid), prepared.sink, assignment.cells_by_uav()).run_to_end();
+    let tours = tour_planner(scenario, &prepared.grid, &assignment).finish();
     let tours_time = started.elapsed();
     let plan = Plan::assemble(scenario, &prepared.grid, assignment, tours);
     Ok((plan, Timings { assign, tours: tours_time }))

@@ -73,7 +73,7 @@ fn paper_prints_both_methods_for_every_config_and_writes_csv() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     for (side, cells) in [(200, 39), (250, 63), (300, 85), (350, 120), (400, 161)] {
-        for method in ["cluster", "coalition"] {
+        for method in ["cluster", "coalition", "balanced"] {
             assert!(
                 text.lines().any(|l| {
                     let f: Vec<&str> = l.split_whitespace().collect();
@@ -84,7 +84,7 @@ fn paper_prints_both_methods_for_every_config_and_writes_csv() {
         }
     }
     let rows = std::fs::read_to_string(&csv).unwrap();
-    assert_eq!(rows.lines().count(), 11);
+    assert_eq!(rows.lines().count(), 16);
     assert!(rows.lines().nth(1).unwrap().starts_with("200,cluster,39,"));
     std::fs::remove_file(&csv).unwrap();
 }

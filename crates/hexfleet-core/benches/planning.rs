@@ -2,7 +2,8 @@
 //! configurations and on a 10,000-cell area.
 //!
 //! Targets at 161 cells (400 m × 400 m): cluster formation < 1 ms, coalition
-//! formation < 5 ms, all tours < 5 ms.
+//! formation < 5 ms, all tours < 5 ms. The `scale` group runs every method on
+//! 1k, 10k and 100k cells with 4 and 16 UAVs (assignment, then tours).
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -50,5 +51,36 @@ fn ten_thousand_cells(c: &mut Criterion) {
     bench_config(c, "10k", &[SIDE_10K_M], 10);
 }
 
-criterion_group!(benches, paper_configs, ten_thousand_cells);
+/// Area of one paper-layout cell at r = 20 m: d × 1.5 r.
+const CELL_AREA_M2: f64 = 34.641_016_151_377_55 * 30.0;
+
+fn scale(c: &mut Criterion) {
+    let mut group = c.benchmark_group("scale");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_millis(200));
+    for cells in [1_000usize, 10_000, 100_000] {
+        let side = (cells as f64 * CELL_AREA_M2).sqrt().round();
+        for uavs in [4, 16] {
+            for method in Method::ALL {
+                let scenario = Scenario { uavs, ..Scenario::paper(side, method) };
+                let p = scenario.prepare().expect("valid benchmark scenario");
+                let label = format!("{cells}cells/{uavs}uavs");
+                group.bench_with_input(BenchmarkId::new(format!("{}_assign", method.name()), &label), &p, |b, p| {
+                    b.iter(|| method.assigner(Arc::clone(&p.grid), p.sink, &p.starts).run_to_end());
+                });
+                let assignment = method.assigner(Arc::clone(&p.grid), p.sink, &p.starts).run_to_end();
+                group.bench_with_input(
+                    BenchmarkId::new(format!("{}_tours", method.name()), &label),
+                    &assignment,
+                    |b, a| {
+                        b.iter(|| hexfleet_core::plan::tour_planner(&scenario, &p.grid, a).finish());
+                    },
+                );
+            }
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, paper_configs, ten_thousand_cells, scale);
 criterion_main!(benches);

@@ -244,6 +244,19 @@ impl Grid {
         self.rows.len()
     }
 
+    /// The ids of the cells in lattice row `row` (west to east; empty if none).
+    pub fn row_cells(&self, row: i32) -> std::ops::Range<CellId> {
+        let Some(r) = usize::try_from(row - self.row_first).ok().and_then(|i| self.rows.get(i)) else {
+            return 0..0;
+        };
+        r.first..r.first + r.len
+    }
+
+    /// The lowest lattice row of the grid.
+    pub fn first_row(&self) -> i32 {
+        self.row_first
+    }
+
     /// The cell at lattice position `pos`, if the grid holds it.
     pub fn cell_at(&self, pos: LatticePos) -> Option<CellId> {
         let index = usize::try_from(pos.row - self.row_first).ok()?;

@@ -213,7 +213,7 @@ impl StepMachine for PlanRun {
             Phase::Assigning(assigner) => match assigner.step() {
                 Step::Running(p) => return Step::Running(Progress { done: p.done, total: p.total + cells }),
                 Step::Done(assignment) => {
-                    let tours = TourPlanner::new(Arc::clone(&grid), assignment.sink, assignment.cells_by_uav());
+                    let tours = tour_planner(&self.scenario, &grid, &assignment);
                     Phase::Touring(assignment, tours)
                 }
             },
@@ -231,6 +231,35 @@ impl StepMachine for PlanRun {
         self.phase = next;
         Step::Running(Progress { done: cells, total: 2 * cells })
     }
+
+    /// Runs to the end, optimising the tours in parallel natively (the same
+    /// plan as stepping).
+    fn run_to_end(&mut self) -> Plan {
+        loop {
+            if let Phase::Touring(assignment, tours) = &mut self.phase {
+                let tours = tours.finish();
+                let plan = Plan::assemble(&self.scenario, &self.prepared.grid, assignment.clone(), tours);
+                self.phase = Phase::Done(Box::new(plan.clone()));
+                return plan;
+            }
+            if let Step::Done(plan) = self.step() {
+                return plan;
+            }
+        }
+    }
+}
+
+/// The tour planner for a finished assignment of `scenario` (starting from
+/// the assigner's own tours when it has them).
+pub fn tour_planner(scenario: &Scenario, grid: &Arc<Grid>, assignment: &Assignment) -> TourPlanner {
+    let initial = assignment.tours_hint.clone().map(|t| t.into_iter().map(Some).collect()).unwrap_or_default();
+    TourPlanner::with_options(
+        Arc::clone(grid),
+        assignment.sink,
+        assignment.cells_by_uav(),
+        scenario.method.tour_options(),
+        initial,
+    )
 }
 
 /// Plans `scenario` from start to finish.

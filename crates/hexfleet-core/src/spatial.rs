@@ -74,6 +74,32 @@ impl BucketGrid {
         }
     }
 
+    /// The `k` points nearest to point `index` (itself excluded), nearest first
+    /// (ties: lowest index). Widens a square search until it holds `k` points
+    /// within a radius it fully covers.
+    pub fn nearest_k(&self, points: &[DVec2], index: u32, k: usize) -> Vec<u32> {
+        let p = points[index as usize];
+        let mut radius = self.bucket_m * 1.5;
+        let max_radius = self.bucket_m * (self.cols.max(self.rows) as f64 + 2.0);
+        loop {
+            let mut found: Vec<(f64, u32)> = Vec::new();
+            self.for_each_near(p, radius, |i| {
+                if i != index {
+                    let d2 = points[i as usize].distance_squared(p);
+                    if d2 <= radius * radius {
+                        found.push((d2, i));
+                    }
+                }
+            });
+            if found.len() >= k || radius >= max_radius {
+                found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                found.truncate(k);
+                return found.into_iter().map(|(_, i)| i).collect();
+            }
+            radius *= 2.0;
+        }
+    }
+
     /// The remaining point nearest to `p` (ties: lowest index), if any remains.
     pub fn nearest(&self, points: &[DVec2], p: DVec2) -> Option<u32> {
         let (cx, cy) = self.cell_of(p);

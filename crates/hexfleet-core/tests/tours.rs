@@ -169,3 +169,63 @@ fn two_thousand_cell_tour_is_optimised() {
     // Within 10% of the lattice lower bound n·d.
     assert!(length <= 1.10 * grid.len() as f64 * grid.spacing_m(), "{length}");
 }
+
+/// Held–Karp: the optimal closed tour length through all points (n ≤ 13).
+fn held_karp(points: &[DVec2]) -> f64 {
+    let n = points.len();
+    let full = 1usize << (n - 1);
+    let d = |a: usize, b: usize| points[a].distance(points[b]);
+    // best[set][j]: shortest path from 0 through `set` (of points 1..n) ending at j.
+    let mut best = vec![f64::INFINITY; full * n];
+    for j in 1..n {
+        best[(1 << (j - 1)) * n + j] = d(0, j);
+    }
+    for set in 1..full {
+        for j in 1..n {
+            let here = best[set * n + j];
+            if !here.is_finite() || set & (1 << (j - 1)) == 0 {
+                continue;
+            }
+            for k in 1..n {
+                if set & (1 << (k - 1)) == 0 {
+                    let next = set | (1 << (k - 1));
+                    let cand = here + d(j, k);
+                    if cand < best[next * n + k] {
+                        best[next * n + k] = cand;
+                    }
+                }
+            }
+        }
+    }
+    (1..n).map(|j| best[(full - 1) * n + j] + d(j, 0)).fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn or_opt_tours_against_held_karp() {
+    let mut rng = Lcg(1958);
+    let (mut gaps_2, mut gaps_or) = (Vec::new(), Vec::new());
+    for trial in 0..200 {
+        let n = 6 + trial % 8; // 6..=13 points
+        let points: Vec<DVec2> = (0..n).map(|_| DVec2::new(rng.next() * 100.0, rng.next() * 100.0)).collect();
+        let optimum = held_karp(&points);
+        let start = nearest_neighbour(&points, 1.0);
+        let mut plain = TwoOpt::new(points.clone(), start.clone(), 1.0);
+        plain.run();
+        let mut strong = TwoOpt::with_or_opt(points.clone(), start, 1.0);
+        strong.run();
+        let (l2, lo) = (closed_length(&points, plain.order()), closed_length(&points, strong.order()));
+        // Never shorter than the optimum: checks the solver and the local search.
+        assert!(l2 >= optimum - 1e-9 && lo >= optimum - 1e-9, "trial {trial}");
+        // Still a 2-opt local optimum.
+        assert!(best_exhaustive_gain(&points, strong.order()) <= MIN_GAIN_M);
+        gaps_2.push(l2 / optimum - 1.0);
+        gaps_or.push(lo / optimum - 1.0);
+    }
+    let stats =
+        |g: &[f64]| (100.0 * g.iter().sum::<f64>() / g.len() as f64, 100.0 * g.iter().copied().fold(0.0, f64::max));
+    let ((m2, w2), (mo, wo)) = (stats(&gaps_2), stats(&gaps_or));
+    println!(
+        "Held-Karp gap over 200 instances of 6-13 points: 2-opt mean {m2:.3}% worst {w2:.3}%; 2-opt+Or-opt mean {mo:.3}% worst {wo:.3}%"
+    );
+    assert!(mo <= m2 + 1e-9, "Or-opt made tours worse on average");
+}

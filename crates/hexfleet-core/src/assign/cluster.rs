@@ -23,53 +23,27 @@
 //!   free cell becomes a candidate. Neither fallback occurs in an ordinary
 //!   area.
 //!
-//! Complexity: each pick updates, for every cell, the two nearest clusters
-//! (O(cells)), and scans the picking UAV's frontier; a whole run is
-//! O(cells²).
+//! Near-linear data structures: a candidate's score (its distance to the
+//! other clusters) only ever shrinks, since clusters only grow. Each UAV keeps
+//! its candidates in a max-heap keyed by a score that is an upper bound of the
+//! true one; the top is re-scored exactly (nearest other-UAV cell, from a
+//! bucketed [`OwnerIndex`] that skips buckets holding only the asking UAV's
+//! cells) and taken once its stored score is exact. That is the same choice,
+//! tie-breaking included, as a full scan ([`super::reference`] keeps that
+//! straightforward O(cells²) version as the test oracle).
 
-use std::collections::BTreeSet;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 use std::sync::Arc;
 
-use super::{AssignStats, Assigner, Assignment, UavId};
+use super::owner_index::OwnerIndex;
+use super::{Assigner, Assignment, UavId};
 use crate::grid::{CellId, Grid};
 use crate::step::{Progress, Step, StepMachine};
 
-/// Distances of one cell to the nearest and second-nearest clusters.
-#[derive(Debug, Clone, Copy)]
-struct NearestTwo {
-    first: (i64, UavId),
-    second: (i64, UavId),
-}
-
-impl NearestTwo {
-    const NONE: NearestTwo = NearestTwo { first: (i64::MAX, UavId::MAX), second: (i64::MAX, UavId::MAX) };
-
-    /// Records that cluster `k` now has a cell at squared distance `d2`.
-    fn update(&mut self, d2: i64, k: UavId) {
-        if self.first.1 == k {
-            self.first.0 = self.first.0.min(d2);
-        } else if self.second.1 == k {
-            self.second.0 = self.second.0.min(d2);
-            if self.second.0 < self.first.0 {
-                std::mem::swap(&mut self.first, &mut self.second);
-            }
-        } else if d2 < self.first.0 {
-            self.second = self.first;
-            self.first = (d2, k);
-        } else if d2 < self.second.0 {
-            self.second = (d2, k);
-        }
-    }
-
-    /// Squared distance to the nearest cluster other than `k` (`i64::MAX` if none).
-    fn excluding(&self, k: UavId) -> i64 {
-        if self.first.1 == k { self.second.0 } else { self.first.0 }
-    }
-}
-
 /// Which free cells a UAV may pick.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-enum Reach {
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Reach {
     /// Free cells adjacent to the cluster (the paper's rule).
     Adjacent,
     /// Also free cells adjacent to the sink.
@@ -78,13 +52,27 @@ enum Reach {
     Anywhere,
 }
 
+impl Reach {
+    /// The next wider reach.
+    pub(crate) fn widen(self) -> Reach {
+        match self {
+            Reach::Adjacent => Reach::ViaSink,
+            Reach::ViaSink | Reach::Anywhere => Reach::Anywhere,
+        }
+    }
+}
+
+/// A candidate: an upper bound of its score, then the lowest id first.
+type Entry = (i64, Reverse<CellId>);
+
 /// The cluster formation step machine. One step is one UAV's turn.
 pub struct ClusterFormation {
     grid: Arc<Grid>,
     assignment: Assignment,
-    nearest: Vec<NearestTwo>,
-    frontier: Vec<BTreeSet<CellId>>,
-    free: BTreeSet<CellId>,
+    index: OwnerIndex,
+    heaps: Vec<BinaryHeap<Entry>>,
+    free: Vec<bool>,
+    free_left: usize,
     total_free: usize,
     turn: usize,
     picked_this_round: bool,
@@ -97,12 +85,13 @@ impl ClusterFormation {
     pub fn new(grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> ClusterFormation {
         let n = grid.len();
         let assignment = Assignment::with_starts(n, sink, starts);
-        let free: BTreeSet<CellId> =
-            (0..n as CellId).filter(|&c| c != sink && assignment.owner[c as usize].is_none()).collect();
+        let free: Vec<bool> = (0..n).map(|c| c as CellId != sink && assignment.owner[c].is_none()).collect();
+        let free_left = free.iter().filter(|&&f| f).count();
         let mut machine = ClusterFormation {
-            nearest: vec![NearestTwo::NONE; n],
-            frontier: vec![BTreeSet::new(); starts.len()],
-            total_free: free.len(),
+            index: OwnerIndex::new(&grid),
+            heaps: vec![BinaryHeap::new(); starts.len()],
+            total_free: free_left,
+            free_left,
             free,
             grid,
             assignment,
@@ -114,58 +103,58 @@ impl ClusterFormation {
         for (uav, &cell) in starts.iter().enumerate() {
             machine.join(uav as UavId, cell);
         }
-        machine.done = machine.free.is_empty();
+        machine.done = machine.free_left == 0;
         machine
     }
 
-    /// Gives `cell` to `uav`: updates distances and frontiers.
+    /// Gives `cell` to `uav` and makes its free neighbours candidates of `uav`.
     fn join(&mut self, uav: UavId, cell: CellId) {
         self.assignment.owner[cell as usize] = Some(uav);
-        self.free.remove(&cell);
-        for frontier in &mut self.frontier {
-            frontier.remove(&cell);
+        if std::mem::take(&mut self.free[cell as usize]) {
+            self.free_left -= 1;
         }
-        let pos = self.grid.lattice_pos(cell);
-        for (c, nearest) in self.nearest.iter_mut().enumerate() {
-            nearest.update(self.grid.lattice_pos(c as CellId).dist2(pos), uav);
-        }
+        self.index.insert(self.grid.lattice_pos(cell), uav);
+        let heap = &mut self.heaps[uav as usize];
         for nb in self.grid.neighbours(cell) {
-            if self.free.contains(&nb) {
-                self.frontier[uav as usize].insert(nb);
+            if self.free[nb as usize] {
+                heap.push((i64::MAX, Reverse(nb)));
             }
         }
     }
 
     /// Widens every UAV's reach after a round without a pick.
     fn widen(&mut self) {
-        self.reach = match self.reach {
-            Reach::Adjacent => Reach::ViaSink,
-            Reach::ViaSink | Reach::Anywhere => Reach::Anywhere,
-        };
+        self.reach = self.reach.widen();
         let extra: Vec<CellId> = match self.reach {
             Reach::Adjacent => Vec::new(),
-            Reach::ViaSink => self.grid.neighbours(self.assignment.sink).filter(|c| self.free.contains(c)).collect(),
-            Reach::Anywhere => self.free.iter().copied().collect(),
+            Reach::ViaSink => self.grid.neighbours(self.assignment.sink).filter(|&c| self.free[c as usize]).collect(),
+            Reach::Anywhere => (0..self.grid.len() as CellId).filter(|&c| self.free[c as usize]).collect(),
         };
-        for frontier in &mut self.frontier {
-            frontier.extend(extra.iter().copied());
+        for heap in &mut self.heaps {
+            heap.extend(extra.iter().map(|&c| (i64::MAX, Reverse(c))));
         }
     }
 
     /// The best candidate of `uav`: farthest from the other clusters, ties lowest id.
-    fn best_candidate(&self, uav: UavId) -> Option<CellId> {
-        let mut best: Option<(i64, CellId)> = None;
-        for &cell in &self.frontier[uav as usize] {
-            let score = self.nearest[cell as usize].excluding(uav);
-            if best.is_none_or(|(s, _)| score > s) {
-                best = Some((score, cell));
+    fn best_candidate(&mut self, uav: UavId) -> Option<CellId> {
+        let heap = &mut self.heaps[uav as usize];
+        while let Some(&(stored, Reverse(cell))) = heap.peek() {
+            heap.pop();
+            if !self.free[cell as usize] {
+                continue;
             }
+            let exact = self.index.nearest_excluding(self.grid.lattice_pos(cell), uav);
+            if exact == stored {
+                return Some(cell);
+            }
+            heap.push((exact, Reverse(cell)));
         }
-        best.map(|(_, cell)| cell)
+        None
     }
 
-    fn progress(&self) -> Progress {
-        Progress { done: self.total_free - self.free.len(), total: self.total_free }
+    /// How far the run has come.
+    pub fn progress_now(&self) -> Progress {
+        Progress { done: self.total_free - self.free_left, total: self.total_free }
     }
 }
 
@@ -183,8 +172,8 @@ impl StepMachine for ClusterFormation {
             self.picked_this_round = true;
         }
         self.turn += 1;
-        if self.free.is_empty() {
-            self.assignment.stats = AssignStats { rounds: self.assignment.stats.rounds + 1, switches: 0 };
+        if self.free_left == 0 {
+            self.assignment.stats.rounds += 1;
             self.done = true;
             return Step::Done(self.assignment.clone());
         }
@@ -196,7 +185,7 @@ impl StepMachine for ClusterFormation {
             }
             self.picked_this_round = false;
         }
-        Step::Running(self.progress())
+        Step::Running(self.progress_now())
     }
 }
 

@@ -32,46 +32,61 @@
 //!   coalition counts as adjacent to every singleton. This never happens in
 //!   an ordinary area.
 //!
-//! Centroids and sizes are kept incrementally as integer sums of lattice
-//! coordinates, so every comparison is exact and the incremental state equals
-//! a recomputation. The paper ran 2-opt inside the payoff (12,300 s for 161
-//! cells); here one payoff costs O(|C|).
+//! The paper ran 2-opt inside the payoff (12,300 s for 161 cells). Here each
+//! coalition keeps its size, integer lattice sums (its centroid) and, per
+//! lattice row, its westmost and eastmost member: the member farthest from
+//! any point is one of those row ends, so a coalition's spread is exact in
+//! O(rows). The spread of the current membership is cached; a joining
+//! player's test is first decided by bounds (the centroid moves by
+//! `|j − c|/(s+1)`) and computed exactly only when the bounds straddle the
+//! limit. Every decision equals the straightforward O(|C|) evaluation of
+//! [`super::reference`], which the tests check.
 
 use std::sync::Arc;
 
+use super::cluster::Reach;
 use super::{Assigner, Assignment, UavId};
 use crate::grid::{CellId, Grid, LatticePos};
 use crate::step::{Progress, Step, StepMachine};
 
+/// Players looked at per step at most (a step also ends at a switch).
+const PLAYERS_PER_STEP: usize = 256;
+/// Relative margin within which the bounds defer to the exact test.
+const MARGIN: f64 = 1e-9;
+
+/// A coalition's members in one lattice row.
+#[derive(Debug, Clone, Copy, Default)]
+struct RowSpan {
+    count: u32,
+    west: i32,
+    east: i32,
+}
+
 /// A UAV coalition's incremental state.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 struct Coalition {
-    members: Vec<CellId>,
+    size: i64,
     sum_hx: i64,
     sum_row: i64,
+    rows: Vec<RowSpan>,
+    /// Exact max over members of `(hx·s − Σhx)² + 3·(row·s − Σrow)²`, if known.
+    spread: Option<i128>,
 }
 
-/// Which UAV coalitions a singleton counts as adjacent to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Reach {
-    Adjacent,
-    ViaSink,
-    Anywhere,
-}
-
-/// The coalition formation step machine. One step is one player's move.
+/// The coalition formation step machine. One step plays players until one
+/// switches (at most [`PLAYERS_PER_STEP`]).
 pub struct CoalitionFormation {
     grid: Arc<Grid>,
     assignment: Assignment,
     coalitions: Vec<Coalition>,
-    /// Position of each cell in its coalition's member list.
-    slot: Vec<u32>,
     /// UAVs whose coalition each cell has left.
     history: Vec<Vec<UavId>>,
     is_start: Vec<bool>,
+    row_first: i32,
     /// `(√(L²+W²)/4)²` in units of `(d/2)²`.
     compact_limit2: f64,
     players: usize,
+    assigned: usize,
     size_low: usize,
     size_high: usize,
     size_bonus: i64,
@@ -82,6 +97,39 @@ pub struct CoalitionFormation {
     done: bool,
 }
 
+fn numerator(p: LatticePos, s: i64, sums: (i64, i64)) -> i128 {
+    let dx = i128::from(i64::from(p.hx) * s - sums.0);
+    let dy = i128::from(i64::from(p.row) * s - sums.1);
+    dx * dx + 3 * dy * dy
+}
+
+impl Coalition {
+    /// The exact spread numerator of the current membership (cached).
+    fn spread(&mut self, row_first: i32) -> i128 {
+        if let Some(v) = self.spread {
+            return v;
+        }
+        let v = self.spread_for(row_first, self.size, (self.sum_hx, self.sum_row));
+        self.spread = Some(v);
+        v
+    }
+
+    /// Exact spread numerator for size `s` and sums `sums` (O(rows)).
+    fn spread_for(&self, row_first: i32, s: i64, sums: (i64, i64)) -> i128 {
+        let mut best = 0;
+        for (k, span) in self.rows.iter().enumerate() {
+            if span.count == 0 {
+                continue;
+            }
+            let row = row_first + k as i32;
+            for hx in [span.west, span.east] {
+                best = best.max(numerator(LatticePos { hx, row }, s, sums));
+            }
+        }
+        best
+    }
+}
+
 impl CoalitionFormation {
     /// Prepares a run; `starts` holds one distinct start cell per UAV, none of them the sink.
     pub fn new(grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> CoalitionFormation {
@@ -89,142 +137,198 @@ impl CoalitionFormation {
         let assignment = Assignment::with_starts(n_cells, sink, starts);
         let uavs = starts.len().max(1);
         let players = n_cells.saturating_sub(1);
-        let mut coalitions = vec![Coalition::default(); starts.len()];
-        let mut slot = vec![0; n_cells];
-        let mut is_start = vec![false; n_cells];
-        for (uav, &cell) in starts.iter().enumerate() {
-            let pos = grid.lattice_pos(cell);
-            let c = &mut coalitions[uav];
-            slot[cell as usize] = c.members.len() as u32;
-            c.members.push(cell);
-            c.sum_hx += i64::from(pos.hx);
-            c.sum_row += i64::from(pos.row);
-            is_start[cell as usize] = true;
-        }
+        let row_first = grid.first_row();
+        let empty = Coalition {
+            size: 0,
+            sum_hx: 0,
+            sum_row: 0,
+            rows: vec![RowSpan::default(); grid.row_count()],
+            spread: None,
+        };
         let spec = grid.spec();
         let limit_m = (spec.length_m * spec.length_m + spec.width_m * spec.width_m).sqrt() / 4.0;
         let unit_m = grid.spacing_m() / 2.0;
         let floor = players / uavs;
         let ceil = players.div_ceil(uavs);
-        let done = assignment.assigned() == players;
-        CoalitionFormation {
+        let mut machine = CoalitionFormation {
+            coalitions: vec![empty; starts.len()],
+            history: vec![Vec::new(); n_cells],
+            is_start: vec![false; n_cells],
+            row_first,
             compact_limit2: (limit_m / unit_m) * (limit_m / unit_m),
             players,
+            assigned: 0,
             size_low: floor,
             size_high: ceil + 1,
             size_bonus: floor as i64,
             compact_bonus: (players / (2 * uavs)) as i64,
-            history: vec![Vec::new(); n_cells],
             grid,
             assignment,
-            coalitions,
-            slot,
-            is_start,
             next: 0,
             switched_this_round: false,
             reach: Reach::Adjacent,
-            done,
-        }
-    }
-
-    /// Payoff of a coalition with `size` members and lattice sums `sums`,
-    /// whose members are `members` plus `extra` (`None` = −∞).
-    fn payoff(&self, size: usize, sums: (i64, i64), members: &[CellId], extra: Option<LatticePos>) -> Option<i64> {
-        if size <= 1 {
-            return None;
-        }
-        let mut value = 0;
-        // {⌊n/u⌋, ⌈n/u⌉, ⌈n/u⌉+1} is the contiguous range low..=high.
-        if (self.size_low..=self.size_high).contains(&size) {
-            value += self.size_bonus;
-        }
-        let s = size as i64;
-        let spread = |pos: LatticePos| -> i128 {
-            let dx = i128::from(i64::from(pos.hx) * s - sums.0);
-            let dy = i128::from(i64::from(pos.row) * s - sums.1);
-            dx * dx + 3 * dy * dy
+            done: false,
         };
-        let mut max_num = extra.map_or(0, spread);
-        for &m in members {
-            max_num = max_num.max(spread(self.grid.lattice_pos(m)));
+        for (uav, &cell) in starts.iter().enumerate() {
+            machine.is_start[cell as usize] = true;
+            machine.add(uav as UavId, cell);
         }
-        // max |p − centroid|² = max_num / s² (in (d/2)² units).
-        if (max_num as f64) <= self.compact_limit2 * (s as f64) * (s as f64) {
-            value += self.compact_bonus;
-        }
-        Some(value)
+        machine.assigned = starts.len();
+        machine.done = machine.assigned == players;
+        machine
     }
 
-    /// Payoff of `cell` in its current coalition.
-    fn current_payoff(&self, cell: CellId) -> Option<i64> {
-        let uav = self.assignment.owner[cell as usize]?;
-        if self.history[cell as usize].contains(&uav) {
-            return None;
-        }
-        let c = &self.coalitions[uav as usize];
-        self.payoff(c.members.len(), (c.sum_hx, c.sum_row), &c.members, None)
-    }
-
-    /// Payoff of `cell` if it joined `uav`'s coalition.
-    fn joining_payoff(&self, cell: CellId, uav: UavId) -> Option<i64> {
-        if self.history[cell as usize].contains(&uav) {
-            return None;
-        }
-        let c = &self.coalitions[uav as usize];
-        let pos = self.grid.lattice_pos(cell);
-        let sums = (c.sum_hx + i64::from(pos.hx), c.sum_row + i64::from(pos.row));
-        self.payoff(c.members.len() + 1, sums, &c.members, Some(pos))
-    }
-
-    /// The UAV coalitions `cell` may join (adjacent to it), in increasing UAV order.
-    fn reachable(&self, cell: CellId) -> Vec<UavId> {
-        let current = self.assignment.owner[cell as usize];
-        let mut uavs: Vec<UavId> = match self.reach {
-            Reach::Anywhere if current.is_none() => (0..self.coalitions.len() as UavId).collect(),
-            _ => self.grid.neighbours(cell).filter_map(|nb| self.assignment.owner[nb as usize]).collect(),
-        };
-        if self.reach == Reach::ViaSink && current.is_none() && self.grid.adjacent(cell, self.assignment.sink) {
-            uavs.extend(0..self.coalitions.len() as UavId);
-        }
-        uavs.sort_unstable();
-        uavs.dedup();
-        uavs.retain(|&u| Some(u) != current);
-        uavs
-    }
-
-    /// Moves `cell` into `uav`'s coalition.
-    fn switch(&mut self, cell: CellId, uav: UavId) {
-        let pos = self.grid.lattice_pos(cell);
-        if let Some(old) = self.assignment.owner[cell as usize] {
-            let c = &mut self.coalitions[old as usize];
-            let at = self.slot[cell as usize] as usize;
-            c.members.swap_remove(at);
-            if let Some(&moved) = c.members.get(at) {
-                self.slot[moved as usize] = at as u32;
-            }
-            c.sum_hx -= i64::from(pos.hx);
-            c.sum_row -= i64::from(pos.row);
-            self.history[cell as usize].push(old);
-        }
+    fn add(&mut self, uav: UavId, cell: CellId) {
+        let p = self.grid.lattice_pos(cell);
         let c = &mut self.coalitions[uav as usize];
-        self.slot[cell as usize] = c.members.len() as u32;
-        c.members.push(cell);
-        c.sum_hx += i64::from(pos.hx);
-        c.sum_row += i64::from(pos.row);
+        c.size += 1;
+        c.sum_hx += i64::from(p.hx);
+        c.sum_row += i64::from(p.row);
+        c.spread = None;
+        let span = &mut c.rows[(p.row - self.row_first) as usize];
+        if span.count == 0 {
+            (span.west, span.east) = (p.hx, p.hx);
+        } else {
+            span.west = span.west.min(p.hx);
+            span.east = span.east.max(p.hx);
+        }
+        span.count += 1;
+    }
+
+    /// Removes `cell` from `uav`'s coalition (its owner is already updated).
+    fn remove(&mut self, uav: UavId, cell: CellId) {
+        let p = self.grid.lattice_pos(cell);
+        let row_index = (p.row - self.row_first) as usize;
+        let c = &mut self.coalitions[uav as usize];
+        c.size -= 1;
+        c.sum_hx -= i64::from(p.hx);
+        c.sum_row -= i64::from(p.row);
+        c.spread = None;
+        let span = &mut c.rows[row_index];
+        span.count -= 1;
+        if span.count > 0 && (p.hx == span.west || p.hx == span.east) {
+            // Find the row's new ends among the coalition's remaining cells.
+            let (mut west, mut east) = (i32::MAX, i32::MIN);
+            for other in self.grid.row_cells(p.row) {
+                if self.assignment.owner[other as usize] == Some(uav) {
+                    let hx = self.grid.lattice_pos(other).hx;
+                    west = west.min(hx);
+                    east = east.max(hx);
+                }
+            }
+            (span.west, span.east) = (west, east);
+        }
+    }
+
+    fn size_value(&self, size: usize) -> i64 {
+        // {⌊n/u⌋, ⌈n/u⌉, ⌈n/u⌉+1} is the contiguous range low..=high.
+        if (self.size_low..=self.size_high).contains(&size) { self.size_bonus } else { 0 }
+    }
+
+    fn compact(&self, max_num: i128, s: i64) -> bool {
+        (max_num as f64) <= self.compact_limit2 * (s as f64) * (s as f64)
+    }
+
+    /// Payoff of a member of `uav`'s coalition as it stands (`None` = −∞).
+    fn current_payoff(&mut self, uav: UavId) -> Option<i64> {
+        let row_first = self.row_first;
+        let c = &mut self.coalitions[uav as usize];
+        if c.size <= 1 {
+            return None;
+        }
+        let s = c.size;
+        let spread = c.spread(row_first);
+        Some(self.size_value(s as usize) + if self.compact(spread, s) { self.compact_bonus } else { 0 })
+    }
+
+    /// Payoff of `cell` if it joined `uav`'s coalition (`None` = −∞).
+    fn joining_payoff(&mut self, cell: CellId, uav: UavId) -> Option<i64> {
+        if self.history[cell as usize].contains(&uav) {
+            return None;
+        }
+        let j = self.grid.lattice_pos(cell);
+        let (s, sums, spread) = {
+            let row_first = self.row_first;
+            let c = &mut self.coalitions[uav as usize];
+            let spread = c.spread(row_first);
+            (c.size, (c.sum_hx, c.sum_row), spread)
+        };
+        let s1 = s + 1;
+        let sums1 = (sums.0 + i64::from(j.hx), sums.1 + i64::from(j.row));
+        let compact = {
+            // Distances in lattice units (d/2): old centroid c, new centroid c'.
+            let sf = s as f64;
+            let radius = (spread as f64).sqrt() / sf;
+            let cx = sums.0 as f64 / sf;
+            let cy = sums.1 as f64 / sf;
+            let (jx, jy) = (f64::from(j.hx), f64::from(j.row));
+            let to_j = ((jx - cx).powi(2) + 3.0 * (jy - cy).powi(2)).sqrt();
+            let shift = to_j / (s1 as f64);
+            let j_to_new = to_j - shift;
+            let limit = self.compact_limit2.sqrt();
+            let upper = (radius + shift).max(j_to_new);
+            let lower = (radius - shift).max(j_to_new);
+            if upper <= limit * (1.0 - MARGIN) {
+                true
+            } else if lower > limit * (1.0 + MARGIN) {
+                false
+            } else {
+                let c = &self.coalitions[uav as usize];
+                let max_num = c.spread_for(self.row_first, s1, sums1).max(numerator(j, s1, sums1));
+                self.compact(max_num, s1)
+            }
+        };
+        Some(self.size_value(s1 as usize) + if compact { self.compact_bonus } else { 0 })
+    }
+
+    /// The UAV coalitions `cell` may join, in increasing UAV order, into `out`.
+    fn reachable(&self, cell: CellId, out: &mut Vec<UavId>) {
+        out.clear();
+        let current = self.assignment.owner[cell as usize];
+        let all = |out: &mut Vec<UavId>| out.extend(0..self.coalitions.len() as UavId);
+        if current.is_none() && self.reach == Reach::Anywhere {
+            all(out);
+        } else {
+            out.extend(self.grid.neighbours(cell).filter_map(|nb| self.assignment.owner[nb as usize]));
+            if current.is_none() && self.reach == Reach::ViaSink && self.grid.adjacent(cell, self.assignment.sink) {
+                all(out);
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        out.retain(|&u| Some(u) != current);
+    }
+
+    fn switch(&mut self, cell: CellId, uav: UavId) {
+        let old = self.assignment.owner[cell as usize];
         self.assignment.owner[cell as usize] = Some(uav);
+        match old {
+            Some(old) => {
+                self.remove(old, cell);
+                self.history[cell as usize].push(old);
+            }
+            None => self.assigned += 1,
+        }
+        self.add(uav, cell);
         self.assignment.stats.switches += 1;
     }
 
     /// Lets player `cell` play once; returns whether it switched.
-    fn play(&mut self, cell: CellId) -> bool {
+    fn play(&mut self, cell: CellId, scratch: &mut Vec<UavId>) -> bool {
         if cell == self.assignment.sink || self.is_start[cell as usize] {
             return false;
         }
-        let current = self.current_payoff(cell);
+        self.reachable(cell, scratch);
+        if scratch.is_empty() {
+            return false;
+        }
+        let current = match self.assignment.owner[cell as usize] {
+            Some(uav) if !self.history[cell as usize].contains(&uav) => self.current_payoff(uav),
+            _ => None,
+        };
         let mut best: Option<(i64, UavId)> = None;
-        for uav in self.reachable(cell) {
+        for &uav in scratch.iter() {
             if let Some(value) = self.joining_payoff(cell, uav) {
-                // `None` (−∞) is below every value.
                 let beats_current = current.is_none_or(|c| value > c);
                 if beats_current && best.is_none_or(|(b, _)| value > b) {
                     best = Some((value, uav));
@@ -242,7 +346,7 @@ impl CoalitionFormation {
 
     fn progress(&self) -> Progress {
         let starts = self.coalitions.len();
-        Progress { done: self.assignment.assigned().saturating_sub(starts), total: self.players.saturating_sub(starts) }
+        Progress { done: self.assigned.saturating_sub(starts), total: self.players.saturating_sub(starts) }
     }
 }
 
@@ -253,24 +357,29 @@ impl StepMachine for CoalitionFormation {
         if self.done {
             return Step::Done(self.assignment.clone());
         }
-        let cell = self.next as CellId;
-        if self.play(cell) {
-            self.switched_this_round = true;
-        }
-        self.next += 1;
-        if self.next == self.grid.len() {
-            self.next = 0;
-            self.assignment.stats.rounds += 1;
-            if !self.switched_this_round {
-                let unassigned = self.assignment.assigned() < self.players;
-                if unassigned && self.reach != Reach::Anywhere {
-                    self.reach = if self.reach == Reach::Adjacent { Reach::ViaSink } else { Reach::Anywhere };
-                } else {
-                    self.done = true;
-                    return Step::Done(self.assignment.clone());
+        let mut scratch = Vec::with_capacity(8);
+        for _ in 0..PLAYERS_PER_STEP {
+            let cell = self.next as CellId;
+            let switched = self.play(cell, &mut scratch);
+            self.switched_this_round |= switched;
+            self.next += 1;
+            if self.next == self.grid.len() {
+                self.next = 0;
+                self.assignment.stats.rounds += 1;
+                if !self.switched_this_round {
+                    if self.assigned < self.players && self.reach != Reach::Anywhere {
+                        self.reach = self.reach.widen();
+                    } else {
+                        self.done = true;
+                        return Step::Done(self.assignment.clone());
+                    }
                 }
+                self.switched_this_round = false;
+                break;
             }
-            self.switched_this_round = false;
+            if switched {
+                break;
+            }
         }
         Step::Running(self.progress())
     }

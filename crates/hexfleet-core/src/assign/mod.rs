@@ -3,8 +3,11 @@
 //! Each assigner is a [`StepMachine`] whose partial [`Assignment`] can be read
 //! between steps. [`Method`] lists them and builds them.
 
+pub mod balanced;
 pub mod cluster;
 pub mod coalition;
+pub mod owner_index;
+pub mod reference;
 
 use std::sync::Arc;
 
@@ -12,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::grid::{CellId, Grid};
 use crate::step::StepMachine;
+use crate::tour::{Tour, TourOptions};
 
 /// Index of a UAV (0-based; UAV `i` starts at `starts[i]`).
 pub type UavId = u16;
@@ -25,18 +29,28 @@ pub enum Method {
     Cluster,
     /// The paper's coalition formation, a hedonic game (Algorithm 2).
     Coalition,
+    /// Beyond the paper: regions balanced on tour distance (min-max), with
+    /// 2-opt + Or-opt tours.
+    Balanced,
 }
 
 impl Method {
     /// Every method, in display order.
-    pub const ALL: [Method; 2] = [Method::Cluster, Method::Coalition];
+    pub const ALL: [Method; 3] = [Method::Cluster, Method::Coalition, Method::Balanced];
 
     /// The method's name as used on the command line and in files.
     pub fn name(self) -> &'static str {
         match self {
             Method::Cluster => "cluster",
             Method::Coalition => "coalition",
+            Method::Balanced => "balanced",
         }
+    }
+
+    /// The tour local search this method's plans use: the paper's methods
+    /// keep plain 2-opt, the balanced method adds Or-opt.
+    pub fn tour_options(self) -> TourOptions {
+        TourOptions { or_opt: self == Method::Balanced }
     }
 
     /// Builds the method's step machine for `grid`, `sink` and the given start cells.
@@ -44,6 +58,7 @@ impl Method {
         match self {
             Method::Cluster => Box::new(cluster::ClusterFormation::new(grid, sink, starts)),
             Method::Coalition => Box::new(coalition::CoalitionFormation::new(grid, sink, starts)),
+            Method::Balanced => Box::new(balanced::Balanced::new(grid, sink, starts)),
         }
     }
 }
@@ -51,9 +66,10 @@ impl Method {
 /// Counters an assigner reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct AssignStats {
-    /// Rounds played (cluster formation: picking rounds; coalition formation: iterations).
+    /// Rounds played (cluster formation: picking rounds; coalition formation:
+    /// iterations; balanced: tour re-optimisation passes).
     pub rounds: usize,
-    /// Coalition switches (cluster formation: 0).
+    /// Coalition switches (cluster formation: 0; balanced: cells moved).
     pub switches: usize,
 }
 
@@ -68,6 +84,9 @@ pub struct Assignment {
     pub owner: Vec<Option<UavId>>,
     /// The assigner's counters.
     pub stats: AssignStats,
+    /// Tours the assigner already built (the balanced method), as starting
+    /// orders for the tour planner.
+    pub tours_hint: Option<Vec<Tour>>,
 }
 
 impl Assignment {
@@ -77,7 +96,7 @@ impl Assignment {
         for (uav, &cell) in starts.iter().enumerate() {
             owner[cell as usize] = Some(uav as UavId);
         }
-        Assignment { sink, starts: starts.to_vec(), owner, stats: AssignStats::default() }
+        Assignment { sink, starts: starts.to_vec(), owner, stats: AssignStats::default(), tours_hint: None }
     }
 
     /// Number of UAVs.

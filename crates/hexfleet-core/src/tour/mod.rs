@@ -1,8 +1,11 @@
 //! Tours: each UAV flies sink → its cells → sink.
 //!
-//! A tour is built by nearest neighbour from the sink and improved by 2-opt
-//! ([`two_opt`]) until no move improves it. [`TourPlanner`] does this for
-//! every UAV as a step machine.
+//! A tour is built by nearest neighbour from the sink (or starts from a given
+//! order) and improved by local search ([`two_opt`]) until no move improves
+//! it: plain 2-opt for the paper's methods, 2-opt with Or-opt segment moves
+//! for the balanced method ([`TourOptions`]). [`TourPlanner`] does this for
+//! every UAV as a step machine; natively, [`TourPlanner::finish`] optimises
+//! the remaining UAVs in parallel (rayon), with the same result.
 
 pub mod construct;
 pub mod two_opt;
@@ -15,11 +18,18 @@ use crate::grid::{CellId, Grid};
 use crate::step::{Progress, Step, StepMachine};
 use two_opt::TwoOpt;
 
-/// Queue pops of 2-opt per step.
+/// Queue pops of local search per step.
 const STEP_BUDGET: usize = 2048;
 
 /// The closed tour of one UAV: the sink first, then its cells in flying order.
 pub type Tour = Vec<CellId>;
+
+/// Which moves the local search makes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct TourOptions {
+    /// Or-opt segment moves on top of 2-opt.
+    pub or_opt: bool,
+}
 
 /// Length in metres of the closed tour `tour` (back to its first cell).
 pub fn tour_length_m(grid: &Grid, tour: &[CellId]) -> f64 {
@@ -31,7 +41,6 @@ pub fn tour_length_m(grid: &Grid, tour: &[CellId]) -> f64 {
 /// Builds and 2-opts the tour of one UAV visiting `cells` from `sink`.
 ///
 /// ```
-/// use std::sync::Arc;
 /// use hexfleet_core::grid::{Grid, GridSpec, Layout};
 /// use hexfleet_core::tour::optimise_tour;
 /// let grid = Grid::new(&GridSpec { length_m: 200.0, width_m: 200.0, radius_m: 20.0, layout: Layout::Paper }).unwrap();
@@ -40,9 +49,44 @@ pub fn tour_length_m(grid: &Grid, tour: &[CellId]) -> f64 {
 /// assert_eq!(tour.len(), 4);
 /// ```
 pub fn optimise_tour(grid: &Grid, sink: CellId, cells: &[CellId]) -> Tour {
-    let mut job = TourJob::new(grid, sink, cells);
+    optimise_tour_with(grid, sink, cells, TourOptions::default(), None)
+}
+
+/// Builds (or starts from `initial`, a tour of the same cells) and improves
+/// the tour of one UAV visiting `cells` from `sink`.
+pub fn optimise_tour_with(
+    grid: &Grid,
+    sink: CellId,
+    cells: &[CellId],
+    options: TourOptions,
+    initial: Option<&[CellId]>,
+) -> Tour {
+    let mut job = TourJob::new(grid, sink, cells, options, initial);
     job.two_opt.run();
-    job.finish()
+    job.current()
+}
+
+/// Optimises the tours of UAVs whose cells are `cells[i]`, each from
+/// `initial[i]` when given, in parallel natively.
+pub fn optimise_all(
+    grid: &Grid,
+    sink: CellId,
+    cells: &[Vec<CellId>],
+    options: TourOptions,
+    initial: &[Option<Tour>],
+) -> Vec<Tour> {
+    let solve = |(uav, cells): (usize, &Vec<CellId>)| {
+        optimise_tour_with(grid, sink, cells, options, initial.get(uav).and_then(Option::as_deref))
+    };
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        use rayon::prelude::*;
+        cells.par_iter().enumerate().map(solve).collect()
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        cells.iter().enumerate().map(solve).collect()
+    }
 }
 
 /// One UAV's tour under construction.
@@ -52,13 +96,20 @@ struct TourJob {
 }
 
 impl TourJob {
-    fn new(grid: &Grid, sink: CellId, cells: &[CellId]) -> TourJob {
+    fn new(grid: &Grid, sink: CellId, cells: &[CellId], options: TourOptions, initial: Option<&[CellId]>) -> TourJob {
         let mut ids = Vec::with_capacity(cells.len() + 1);
         ids.push(sink);
         ids.extend(cells.iter().copied().filter(|&c| c != sink));
         let points: Vec<DVec2> = ids.iter().map(|&c| grid.centre(c)).collect();
-        let order = construct::nearest_neighbour(&points, grid.spacing_m());
-        TourJob { ids, two_opt: TwoOpt::new(points, order, grid.spacing_m()) }
+        let order = initial
+            .and_then(|tour| order_of(&ids, tour))
+            .unwrap_or_else(|| construct::nearest_neighbour(&points, grid.spacing_m()));
+        let two_opt = if options.or_opt {
+            TwoOpt::with_or_opt(points, order, grid.spacing_m())
+        } else {
+            TwoOpt::new(points, order, grid.spacing_m())
+        };
+        TourJob { ids, two_opt }
     }
 
     /// The tour as it stands, rotated to start at the sink.
@@ -68,10 +119,26 @@ impl TourJob {
         let n = order.len();
         (0..n).map(|k| self.ids[order[(start + k) % n] as usize]).collect()
     }
+}
 
-    fn finish(self) -> Tour {
-        self.current()
+/// The positions in `ids` of `tour`'s cells, if `tour` visits exactly `ids`.
+fn order_of(ids: &[CellId], tour: &[CellId]) -> Option<Vec<u32>> {
+    if tour.len() != ids.len() {
+        return None;
     }
+    let mut index: Vec<(CellId, u32)> = ids.iter().enumerate().map(|(i, &c)| (c, i as u32)).collect();
+    index.sort_unstable();
+    let mut seen = vec![false; ids.len()];
+    let mut order = Vec::with_capacity(tour.len());
+    for c in tour {
+        let at = index.binary_search_by_key(c, |&(cell, _)| cell).ok()?;
+        let i = index[at].1;
+        if std::mem::replace(&mut seen[i as usize], true) {
+            return None;
+        }
+        order.push(i);
+    }
+    Some(order)
 }
 
 /// Plans every UAV's tour, one UAV after the other, in bounded steps.
@@ -79,14 +146,27 @@ pub struct TourPlanner {
     grid: Arc<Grid>,
     sink: CellId,
     cells: Vec<Vec<CellId>>,
+    initial: Vec<Option<Tour>>,
+    options: TourOptions,
     tours: Vec<Tour>,
     job: Option<TourJob>,
 }
 
 impl TourPlanner {
-    /// Prepares the tours of UAVs whose cells are `cells[i]`.
+    /// Prepares the 2-opt tours of UAVs whose cells are `cells[i]`.
     pub fn new(grid: Arc<Grid>, sink: CellId, cells: Vec<Vec<CellId>>) -> TourPlanner {
-        TourPlanner { grid, sink, cells, tours: Vec::new(), job: None }
+        TourPlanner::with_options(grid, sink, cells, TourOptions::default(), Vec::new())
+    }
+
+    /// Prepares the tours with `options`, each starting from `initial[i]` when given.
+    pub fn with_options(
+        grid: Arc<Grid>,
+        sink: CellId,
+        cells: Vec<Vec<CellId>>,
+        options: TourOptions,
+        initial: Vec<Option<Tour>>,
+    ) -> TourPlanner {
+        TourPlanner { grid, sink, cells, initial, options, tours: Vec::new(), job: None }
     }
 
     /// The tours finished so far, plus the one in progress (as it stands).
@@ -96,6 +176,26 @@ impl TourPlanner {
             tours.push(job.current());
         }
         tours
+    }
+
+    fn job_for(&self, uav: usize) -> TourJob {
+        let initial = self.initial.get(uav).and_then(Option::as_deref);
+        TourJob::new(&self.grid, self.sink, &self.cells[uav], self.options, initial)
+    }
+
+    /// Optimises every remaining tour at once (in parallel natively) and
+    /// returns them all; the same tours as stepping to the end.
+    pub fn finish(&mut self) -> Vec<Tour> {
+        if let Some(mut job) = self.job.take() {
+            job.two_opt.run();
+            self.tours.push(job.current());
+        }
+        let from = self.tours.len();
+        let initial: Vec<Option<Tour>> =
+            (from..self.cells.len()).map(|u| self.initial.get(u).cloned().flatten()).collect();
+        let done = optimise_all(&self.grid, self.sink, &self.cells[from..], self.options, &initial);
+        self.tours.extend(done);
+        self.tours.clone()
     }
 }
 
@@ -108,15 +208,19 @@ impl StepMachine for TourPlanner {
             return Step::Done(self.tours.clone());
         }
         match self.job.take() {
-            None => self.job = Some(TourJob::new(&self.grid, self.sink, &self.cells[uav])),
+            None => self.job = Some(self.job_for(uav)),
             Some(mut job) => {
                 if job.two_opt.step(STEP_BUDGET) {
-                    self.tours.push(job.finish());
+                    self.tours.push(job.current());
                 } else {
                     self.job = Some(job);
                 }
             }
         }
         Step::Running(Progress { done: self.tours.len(), total: self.cells.len() })
+    }
+
+    fn run_to_end(&mut self) -> Vec<Tour> {
+        self.finish()
     }
 }

@@ -11,6 +11,11 @@
 //! either finds a move or proves that none is left, so a finished tour is a
 //! true 2-opt local optimum.
 //!
+//! With Or-opt enabled ([`TwoOpt::with_or_opt`]), a point may also start a
+//! segment of 1–3 points that moves, in either orientation, between two
+//! neighbouring points elsewhere; the insertion places come from each
+//! segment end's 10 nearest points (neighbour lists).
+//!
 //! Segment reversals take the shorter side of the cycle. Typical cost on
 //! lattice tours is close to linear in the number of points.
 
@@ -23,12 +28,45 @@ use crate::spatial::BucketGrid;
 /// Gains below this many metres are treated as no gain (rounding noise).
 pub const MIN_GAIN_M: f64 = 1e-7;
 
-/// An improving move: reverse the tour between two positions (inclusive).
+/// Neighbours per point for Or-opt insertion places.
+const OR_NEIGHBOURS: usize = 10;
+/// Longest segment an Or-opt move shifts.
+const OR_MAX_SEGMENT: usize = 3;
+
+/// An improving move.
 #[derive(Debug, Clone, Copy)]
-struct Move {
-    gain: f64,
-    from: usize,
-    to: usize,
+enum Move {
+    /// 2-opt: reverse the tour between two positions (inclusive).
+    Reverse {
+        /// Length saved.
+        gain: f64,
+        /// First position.
+        from: usize,
+        /// Last position.
+        to: usize,
+    },
+    /// Or-opt: move the segment of `len` points starting at position `start`
+    /// to just after point `after`, reversed or not.
+    Shift {
+        /// Length saved.
+        gain: f64,
+        /// First position of the segment.
+        start: usize,
+        /// Points in the segment.
+        len: usize,
+        /// The point the segment follows afterwards.
+        after: u32,
+        /// Whether the segment is reversed.
+        reversed: bool,
+    },
+}
+
+impl Move {
+    fn gain(self) -> f64 {
+        match self {
+            Move::Reverse { gain, .. } | Move::Shift { gain, .. } => gain,
+        }
+    }
 }
 
 /// A 2-opt run over a closed tour of points.
@@ -44,6 +82,8 @@ pub struct TwoOpt {
     moved_in_sweep: bool,
     moves: usize,
     done: bool,
+    /// Or-opt neighbour lists (empty when Or-opt is off).
+    neighbours: Vec<Vec<u32>>,
 }
 
 impl TwoOpt {
@@ -67,7 +107,18 @@ impl TwoOpt {
             moved_in_sweep: false,
             moves: 0,
             done: n < 4,
+            neighbours: Vec::new(),
         }
+    }
+
+    /// Like [`TwoOpt::new`], with Or-opt segment moves as well.
+    pub fn with_or_opt(points: Vec<DVec2>, order: Vec<u32>, bucket_m: f64) -> TwoOpt {
+        let mut run = TwoOpt::new(points, order, bucket_m);
+        if run.points.len() >= 5 {
+            run.neighbours =
+                (0..run.points.len() as u32).map(|i| run.buckets.nearest_k(&run.points, i, OR_NEIGHBOURS)).collect();
+        }
+        run
     }
 
     /// The tour as it stands.
@@ -136,8 +187,61 @@ impl TwoOpt {
         }
     }
 
-    /// The best improving move that has `a` as an endpoint.
+    /// The best improving move that starts at `a`.
     fn best_move(&self, a: u32) -> Option<Move> {
+        let two_opt = self.best_two_opt(a);
+        let or_opt = if self.neighbours.is_empty() { None } else { self.best_or_opt(a) };
+        match (two_opt, or_opt) {
+            (Some(t), Some(o)) => Some(if o.gain() > t.gain() { o } else { t }),
+            (t, o) => t.or(o),
+        }
+    }
+
+    /// The best Or-opt move of a segment that starts at `a` (going forward).
+    fn best_or_opt(&self, a: u32) -> Option<Move> {
+        let n = self.order.len();
+        let i = self.pos[a as usize] as usize;
+        let mut best: Option<Move> = None;
+        for len in 1..=OR_MAX_SEGMENT.min(n.saturating_sub(3)) {
+            let first = a;
+            let last = self.at(i + len - 1);
+            let before = self.at(i + n - 1);
+            let after_seg = self.at(i + len);
+            let removed = self.dist(before, first) + self.dist(last, after_seg) - self.dist(before, after_seg);
+            if removed <= MIN_GAIN_M {
+                continue;
+            }
+            let in_segment = |p: u32| (self.pos[p as usize] as usize + n - i) % n < len;
+            for &end in &[first, last] {
+                for &x in &self.neighbours[end as usize] {
+                    if in_segment(x) {
+                        continue;
+                    }
+                    // Insert between x and its successor, or its predecessor and x.
+                    for (u, v) in [
+                        (x, self.at(self.pos[x as usize] as usize + 1)),
+                        (self.at(self.pos[x as usize] as usize + n - 1), x),
+                    ] {
+                        if in_segment(u) || in_segment(v) {
+                            continue;
+                        }
+                        let base = self.dist(u, v);
+                        let forward = self.dist(u, first) + self.dist(last, v) - base;
+                        let backward = self.dist(u, last) + self.dist(first, v) - base;
+                        let (cost, reversed) = if backward < forward { (backward, true) } else { (forward, false) };
+                        let gain = removed - cost;
+                        if gain > MIN_GAIN_M && best.is_none_or(|m| gain > m.gain()) {
+                            best = Some(Move::Shift { gain, start: i, len, after: u, reversed });
+                        }
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// The best improving 2-opt move that has `a` as an endpoint.
+    fn best_two_opt(&self, a: u32) -> Option<Move> {
         let n = self.order.len();
         let i = self.pos[a as usize] as usize;
         let succ = self.at(i + 1);
@@ -155,16 +259,16 @@ impl TwoOpt {
             let c_next = self.at(j + 1);
             if c != succ && c_next != a && d_ac < self.dist(a, succ) {
                 let gain = self.dist(a, succ) + self.dist(c, c_next) - d_ac - self.dist(succ, c_next);
-                if gain > MIN_GAIN_M && best.is_none_or(|m| gain > m.gain) {
-                    best = Some(Move { gain, from: (i + 1) % n, to: j });
+                if gain > MIN_GAIN_M && best.is_none_or(|m: Move| gain > m.gain()) {
+                    best = Some(Move::Reverse { gain, from: (i + 1) % n, to: j });
                 }
             }
             // Predecessor side: (pred, a), (c-1, c) -> (c, a), (pred, c-1).
             let c_prev = self.at(j + n - 1);
             if c != pred && c_prev != a && d_ac < self.dist(pred, a) {
                 let gain = self.dist(pred, a) + self.dist(c_prev, c) - d_ac - self.dist(pred, c_prev);
-                if gain > MIN_GAIN_M && best.is_none_or(|m| gain > m.gain) {
-                    best = Some(Move { gain, from: i, to: (j + n - 1) % n });
+                if gain > MIN_GAIN_M && best.is_none_or(|m: Move| gain > m.gain()) {
+                    best = Some(Move::Reverse { gain, from: i, to: (j + n - 1) % n });
                 }
             }
         });
@@ -172,8 +276,39 @@ impl TwoOpt {
     }
 
     fn apply(&mut self, mv: Move) {
+        match mv {
+            Move::Reverse { from, to, .. } => self.reverse(from, to),
+            Move::Shift { start, len, after, reversed, .. } => self.shift(start, len, after, reversed),
+        }
+        self.moves += 1;
+        self.moved_in_sweep = true;
+    }
+
+    /// Moves the segment of `len` points at position `start` to follow point `after`.
+    fn shift(&mut self, start: usize, len: usize, after: u32, reversed: bool) {
         let n = self.order.len();
-        let (from, to) = (mv.from, mv.to);
+        let mut segment: Vec<u32> = (0..len).map(|k| self.at(start + k)).collect();
+        let ends = [self.at(start + n - 1), segment[0], segment[len - 1], self.at(start + len), after];
+        if reversed {
+            segment.reverse();
+        }
+        let mut rest: Vec<u32> = (len..n).map(|k| self.at(start + k)).collect();
+        let at = rest.iter().position(|&p| p == after).map_or(rest.len(), |p| p + 1);
+        let tail = rest.split_off(at);
+        rest.extend_from_slice(&segment);
+        rest.extend_from_slice(&tail);
+        self.order = rest;
+        for (k, &p) in self.order.iter().enumerate() {
+            self.pos[p as usize] = k as u32;
+        }
+        let after_next = self.at(self.pos[after as usize] as usize + len + 1);
+        for p in ends.into_iter().chain([after_next]) {
+            self.enqueue(p);
+        }
+    }
+
+    fn reverse(&mut self, from: usize, to: usize) {
+        let n = self.order.len();
         let len = (to + n - from) % n + 1;
         // Reversing a segment or its complement gives the same cycle.
         let (from, to, len) = if 2 * len > n { ((to + 1) % n, (from + n - 1) % n, n - len) } else { (from, to, len) };
@@ -185,8 +320,6 @@ impl TwoOpt {
             self.pos[self.order[x] as usize] = x as u32;
             self.pos[self.order[y] as usize] = y as u32;
         }
-        self.moves += 1;
-        self.moved_in_sweep = true;
         for p in ends {
             self.enqueue(p);
         }

@@ -1,0 +1,42 @@
+//! The balanced assigner: every cell once, connected regions, determinism,
+//! and its quality on the paper's configurations.
+#![allow(clippy::unwrap_used)] // tests
+
+mod common;
+
+use common::connected;
+use hexfleet_core::{Grid, Method, Scenario, plan};
+
+#[test]
+fn balanced_plans_are_complete_connected_and_deterministic() {
+    for side in [200.0, 300.0, 450.0] {
+        for uavs in [2, 4, 7] {
+            let scenario = Scenario { uavs, ..Scenario::paper(side, Method::Balanced) };
+            let p = plan(&scenario).unwrap();
+            assert!(p.check().is_ok());
+            let grid = Grid::new(&scenario.grid_spec()).unwrap();
+            for uav in 0..uavs {
+                let cells: Vec<u32> =
+                    (0..grid.len() as u32).filter(|&c| p.owner[c as usize] == Some(uav as u16)).collect();
+                assert!(!cells.is_empty());
+                assert!(connected(&grid, &cells), "{side} m, {uavs} UAVs: UAV {uav} not connected");
+            }
+            assert!(plan(&scenario).unwrap().to_json() == p.to_json(), "not deterministic");
+        }
+    }
+}
+
+#[test]
+fn balanced_beats_cluster_formation_on_the_longest_tour() {
+    println!("side  J(cells)  J(dist)  eff    longest  (cluster longest)");
+    for side in [200.0, 250.0, 300.0, 350.0, 400.0] {
+        let b = plan(&Scenario::paper(side, Method::Balanced)).unwrap().metrics;
+        let c = plan(&Scenario::paper(side, Method::Cluster)).unwrap().metrics;
+        println!(
+            "{side:>4}  {:.4}    {:.4}   {:.3}  {:>7.1}  ({:.1})",
+            b.jain_cells, b.jain_distance, b.efficiency, b.max_distance_m, c.max_distance_m
+        );
+        assert!(b.max_distance_m <= c.max_distance_m + 1e-9, "{side}: longest tour");
+        assert!(b.jain_distance >= c.jain_distance.min(0.995), "{side}: Jain(distance) {}", b.jain_distance);
+    }
+}
