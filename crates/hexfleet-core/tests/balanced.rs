@@ -27,7 +27,7 @@ fn balanced_plans_are_complete_connected_and_deterministic() {
 }
 
 #[test]
-fn balanced_beats_cluster_formation_on_the_longest_tour() {
+fn balanced_meets_its_targets_on_the_paper_configurations() {
     println!("side  J(cells)  J(dist)  eff    longest  (cluster longest)");
     for side in [200.0, 250.0, 300.0, 350.0, 400.0] {
         let b = plan(&Scenario::paper(side, Method::Balanced)).unwrap().metrics;
@@ -36,7 +36,11 @@ fn balanced_beats_cluster_formation_on_the_longest_tour() {
             "{side:>4}  {:.4}    {:.4}   {:.3}  {:>7.1}  ({:.1})",
             b.jain_cells, b.jain_distance, b.efficiency, b.max_distance_m, c.max_distance_m
         );
+        // The targets: fair on cells and distance, no longer than
+        // cluster formation's longest tour, within 5% of the lattice bound.
+        assert!(b.jain_cells >= 0.99, "{side}: Jain(cells) {}", b.jain_cells);
+        assert!(b.jain_distance >= 0.995, "{side}: Jain(distance) {}", b.jain_distance);
         assert!(b.max_distance_m <= c.max_distance_m + 1e-9, "{side}: longest tour");
-        assert!(b.jain_distance >= c.jain_distance.min(0.995), "{side}: Jain(distance) {}", b.jain_distance);
+        assert!(b.efficiency >= 0.95, "{side}: efficiency {}", b.efficiency);
     }
 }

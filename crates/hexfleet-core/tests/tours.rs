@@ -229,3 +229,21 @@ fn or_opt_tours_against_held_karp() {
     );
     assert!(mo <= m2 + 1e-9, "Or-opt made tours worse on average");
 }
+
+#[test]
+fn the_exact_solver_matches_held_karp_and_visits_every_point() {
+    let mut rng = Lcg(12);
+    for n in 2..=hexfleet_core::tour::exact::MAX_POINTS {
+        let points: Vec<DVec2> = (0..n).map(|_| DVec2::new(rng.next() * 100.0, rng.next() * 100.0)).collect();
+        let order = hexfleet_core::tour::exact::optimal_order(&points).unwrap();
+        let mut sorted = order.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..n as u32).collect::<Vec<_>>());
+        assert_eq!(order[0], 0);
+        if n >= 3 {
+            assert!((closed_length(&points, &order) - held_karp(&points)).abs() < 1e-9, "n = {n}");
+        }
+    }
+    let too_many = vec![DVec2::ZERO; hexfleet_core::tour::exact::MAX_POINTS + 1];
+    assert!(hexfleet_core::tour::exact::optimal_order(&too_many).is_none());
+}

@@ -32,7 +32,7 @@ use crate::tour::{Tour, TourOptions, optimise_all, tour_length_m};
 /// Lengths within this many metres count as equal.
 const EPS_M: f64 = 1e-6;
 /// Tour re-optimisation passes at most.
-const MAX_PASSES: usize = 8;
+const MAX_PASSES: usize = 5;
 
 enum Phase {
     Seed(Box<ClusterFormation>),

@@ -3,11 +3,13 @@
 //! A tour is built by nearest neighbour from the sink (or starts from a given
 //! order) and improved by local search ([`two_opt`]) until no move improves
 //! it: plain 2-opt for the paper's methods, 2-opt with Or-opt segment moves
-//! for the balanced method ([`TourOptions`]). [`TourPlanner`] does this for
+//! for the balanced method ([`TourOptions`]), which also solves tours of at
+//! most 12 points exactly ([`exact`]). [`TourPlanner`] does this for
 //! every UAV as a step machine; natively, [`TourPlanner::finish`] optimises
 //! the remaining UAVs in parallel (rayon), with the same result.
 
 pub mod construct;
+pub mod exact;
 pub mod two_opt;
 
 use std::sync::Arc;
@@ -63,7 +65,7 @@ pub fn optimise_tour_with(
 ) -> Tour {
     let mut job = TourJob::new(grid, sink, cells, options, initial);
     job.two_opt.run();
-    job.current()
+    job.finish(grid, options)
 }
 
 /// Optimises the tours of UAVs whose cells are `cells[i]`, each from
@@ -110,6 +112,21 @@ impl TourJob {
             TwoOpt::new(points, order, grid.spacing_m())
         };
         TourJob { ids, two_opt }
+    }
+
+    /// The finished tour: the local optimum, or with Or-opt on and few enough
+    /// points, the exact optimum when it is shorter.
+    fn finish(&self, grid: &Grid, options: TourOptions) -> Tour {
+        let tour = self.current();
+        if options.or_opt
+            && let Some(order) = exact::optimal_order(self.two_opt.points())
+        {
+            let exact: Tour = order.iter().map(|&i| self.ids[i as usize]).collect();
+            if tour_length_m(grid, &exact) < tour_length_m(grid, &tour) - two_opt::MIN_GAIN_M {
+                return exact;
+            }
+        }
+        tour
     }
 
     /// The tour as it stands, rotated to start at the sink.
@@ -188,7 +205,7 @@ impl TourPlanner {
     pub fn finish(&mut self) -> Vec<Tour> {
         if let Some(mut job) = self.job.take() {
             job.two_opt.run();
-            self.tours.push(job.current());
+            self.tours.push(job.finish(&self.grid, self.options));
         }
         let from = self.tours.len();
         let initial: Vec<Option<Tour>> =
@@ -211,7 +228,7 @@ impl StepMachine for TourPlanner {
             None => self.job = Some(self.job_for(uav)),
             Some(mut job) => {
                 if job.two_opt.step(STEP_BUDGET) {
-                    self.tours.push(job.current());
+                    self.tours.push(job.finish(&self.grid, self.options));
                 } else {
                     self.job = Some(job);
                 }

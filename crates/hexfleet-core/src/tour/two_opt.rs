@@ -121,6 +121,11 @@ impl TwoOpt {
         run
     }
 
+    /// The points of the tour.
+    pub fn points(&self) -> &[DVec2] {
+        &self.points
+    }
+
     /// The tour as it stands.
     pub fn order(&self) -> &[u32] {
         &self.order
