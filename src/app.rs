@@ -36,6 +36,8 @@ pub struct Settings {
     pub steps_per_second: f64,
     /// Runs wait for Step / Run.
     pub paused: bool,
+    /// Show planning times in the metrics (off for reproducible screenshots).
+    pub show_timings: bool,
 }
 
 impl Default for Settings {
@@ -47,6 +49,7 @@ impl Default for Settings {
             animate: false,
             steps_per_second: 60.0,
             paused: false,
+            show_timings: true,
         }
     }
 }
@@ -142,6 +145,11 @@ impl HexfleetApp {
     /// What is saved for the next start.
     pub fn settings(&self) -> &Settings {
         &self.settings
+    }
+
+    /// The settings, to change (tests and tools; the UI edits them itself).
+    pub fn settings_mut(&mut self) -> &mut Settings {
+        &mut self.settings
     }
 
     /// The scenario being edited.
@@ -337,6 +345,7 @@ impl HexfleetApp {
                     self.fit_requested = true;
                     ui.close();
                 }
+                ui.checkbox(&mut self.settings.show_timings, "Show planning times");
             });
             ui.menu_button("Scenario", |ui| {
                 if ui.button("Reset to the paper's 300 m × 300 m").clicked() {
@@ -450,14 +459,18 @@ impl eframe::App for HexfleetApp {
         egui::Panel::left("scenario").resizable(false).exact_size(300.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.left_panel_ui(ui));
         });
-        egui::Panel::right("metrics").resizable(false).exact_size(300.0).show(ui, |ui| {
+        egui::Panel::right("metrics").resizable(false).exact_size(320.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 if metrics_panel::comparison_ui(ui, self.comparison.as_deref(), self.comparing) {
                     self.compare_methods();
                 }
                 ui.add_space(4.0);
                 match &self.plan {
-                    Some(plan) => metrics_panel::metrics_ui(ui, plan, self.timings.as_ref()),
+                    Some(plan) => metrics_panel::metrics_ui(
+                        ui,
+                        plan,
+                        self.timings.as_ref().filter(|_| self.settings.show_timings),
+                    ),
                     None => {
                         ui.label("No plan yet.");
                     }

@@ -50,6 +50,9 @@ fn opens_on_the_papers_300m_scenario_already_planned() {
     assert_eq!(app.scenario().length_m, 300.0);
     assert_complete(app, 4, 46);
     assert_eq!(app.plan().unwrap().starts, vec![37, 38, 54, 55]);
+    // Planning times vary from run to run: keep them out of the image.
+    h.state_mut().settings_mut().show_timings = false;
+    h.run_steps(2);
     h.snapshot_options("app_300m_cluster", &common::snapshot_options(1280, 800));
 }
 
@@ -78,6 +81,8 @@ fn clicking_a_cell_moves_the_sink() {
     wait_for_plan(&mut h);
     assert_eq!(h.state().scenario().sink, Some(target));
     assert_complete(h.state(), 4, target);
+    h.state_mut().settings_mut().show_timings = false;
+    h.run_steps(2);
     h.snapshot_options("app_300m_sink_20", &common::snapshot_options(1280, 800));
 }
 

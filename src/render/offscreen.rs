@@ -34,6 +34,14 @@ impl std::fmt::Display for RenderError {
 
 impl std::error::Error for RenderError {}
 
+/// Waits (30 s at most) until the GPU has finished submission `index`.
+fn wait(device: &wgpu::Device, index: wgpu::SubmissionIndex) -> Result<(), RenderError> {
+    device
+        .poll(wgpu::PollType::Wait { submission_index: Some(index), timeout: Some(Duration::from_secs(30)) })
+        .map(drop)
+        .map_err(|e| RenderError(format!("GPU did not finish: {e}")))
+}
+
 impl Offscreen {
     /// Creates a `width` × `height` target.
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Offscreen {
@@ -70,10 +78,7 @@ impl Offscreen {
     ) -> Result<(), RenderError> {
         let encoder = self.encode(device, queue, renderer, scene, view);
         let index = queue.submit([encoder.finish()]);
-        device
-            .poll(wgpu::PollType::Wait { submission_index: Some(index), timeout: Some(Duration::from_secs(30)) })
-            .map_err(|e| RenderError(format!("GPU did not finish: {e}")))?;
-        Ok(())
+        wait(device, index)
     }
 
     /// Draws `scene` and returns the image as tightly packed RGBA rows.
@@ -102,9 +107,7 @@ impl Offscreen {
         let slice = self.readback.slice(..);
         let (sender, receiver) = mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| drop(sender.send(r)));
-        device
-            .poll(wgpu::PollType::Wait { submission_index: Some(index), timeout: Some(Duration::from_secs(30)) })
-            .map_err(|e| RenderError(format!("GPU did not finish: {e}")))?;
+        wait(device, index)?;
         receiver
             .recv()
             .map_err(|e| RenderError(format!("readback lost: {e}")))?

@@ -1,6 +1,7 @@
 //! The right panel: per-UAV table, fleet metrics and bar charts.
 
 use hexfleet_core::Plan;
+use hexfleet_core::metrics::human_duration;
 
 use crate::render::palette;
 use crate::worker::{CompareRow, Timings};
@@ -12,17 +13,6 @@ fn color(c: palette::Rgba8) -> egui::Color32 {
 /// The colour of UAV `uav` as egui knows it.
 pub fn uav_color32(uav: usize) -> egui::Color32 {
     color(palette::uav_color(uav))
-}
-
-fn duration_text(d: web_time::Duration) -> String {
-    let s = d.as_secs_f64();
-    if s < 1e-3 {
-        format!("{:.0} µs", s * 1e6)
-    } else if s < 1.0 {
-        format!("{:.1} ms", s * 1e3)
-    } else {
-        format!("{s:.2} s")
-    }
 }
 
 /// Metrics of `plan`; `timings` from the run that made it (none for a loaded file).
@@ -46,8 +36,8 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
         row("Rounds", m.rounds.to_string());
         row("Switches", m.switches.to_string());
         if let Some(t) = timings {
-            row("Assignment time", duration_text(t.assign));
-            row("Tour time", duration_text(t.tours));
+            row("Assignment time", human_duration(t.assign));
+            row("Tour time", human_duration(t.tours));
         }
     });
     ui.add_space(8.0);
@@ -89,19 +79,19 @@ pub fn comparison_ui(ui: &mut egui::Ui, rows: Option<&[CompareRow]>, running: bo
         .on_hover_text("Plan the current scenario with every method")
         .clicked();
     if let Some(rows) = rows {
-        egui::Grid::new("comparison_grid").num_columns(6).striped(true).show(ui, |ui| {
-            for head in ["method", "J(cells)", "J(dist)", "longest", "eff", "time"] {
+        egui::Grid::new("comparison_grid").num_columns(5).striped(true).show(ui, |ui| {
+            for head in ["method", "J(cells)", "J(dist)", "longest", "eff"] {
                 ui.strong(head);
             }
             ui.end_row();
             for row in rows {
                 let m = &row.metrics;
-                ui.label(row.method.name());
+                ui.label(row.method.name())
+                    .on_hover_text(format!("planned in {}", human_duration(row.timings.assign + row.timings.tours)));
                 ui.label(format!("{:.3}", m.jain_cells));
                 ui.label(format!("{:.3}", m.jain_distance));
                 ui.label(format!("{:.0} m", m.max_distance_m));
                 ui.label(format!("{:.1}%", 100.0 * m.efficiency));
-                ui.label(duration_text(row.timings.assign + row.timings.tours));
                 ui.end_row();
             }
         });

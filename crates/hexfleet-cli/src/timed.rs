@@ -48,14 +48,4 @@ pub fn plan_median(scenario: &Scenario, runs: usize) -> Result<(Plan, Timings), 
     }
 }
 
-/// Seconds as a human-readable string (µs, ms or s).
-pub fn human(d: Duration) -> String {
-    let s = d.as_secs_f64();
-    if s < 1e-3 {
-        format!("{:.1} µs", s * 1e6)
-    } else if s < 1.0 {
-        format!("{:.2} ms", s * 1e3)
-    } else {
-        format!("{s:.2} s")
-    }
-}
+pub use hexfleet_core::metrics::human_duration as human;

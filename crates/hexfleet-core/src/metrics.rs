@@ -24,6 +24,25 @@ pub fn jain(values: &[f64]) -> f64 {
     sum * sum / (values.len() as f64 * sum_sq)
 }
 
+/// A duration as people read it: µs, ms or s with a few digits.
+///
+/// ```
+/// use std::time::Duration;
+/// use hexfleet_core::metrics::human_duration;
+/// assert_eq!(human_duration(Duration::from_micros(250)), "250.0 µs");
+/// assert_eq!(human_duration(Duration::from_millis(12)), "12.00 ms");
+/// ```
+pub fn human_duration(d: std::time::Duration) -> String {
+    let s = d.as_secs_f64();
+    if s < 1e-3 {
+        format!("{:.1} µs", s * 1e6)
+    } else if s < 1.0 {
+        format!("{:.2} ms", s * 1e3)
+    } else {
+        format!("{s:.2} s")
+    }
+}
+
 /// Metrics of one UAV.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UavMetrics {
