@@ -4,6 +4,7 @@ use std::sync::Arc;
 
 use glam::DVec2;
 use hexfleet_core::assign::UavId;
+use hexfleet_core::export::Format;
 use hexfleet_core::grid::{CellId, Grid};
 use hexfleet_core::tour::Tour;
 use hexfleet_core::{Plan, Scenario};
@@ -339,6 +340,16 @@ impl HexfleetApp {
                     self.save_dialog();
                     ui.close();
                 }
+                ui.add_enabled_ui(self.plan.is_some(), |ui| {
+                    ui.menu_button("Export", |ui| {
+                        for format in Format::ALL {
+                            if ui.button(format.label()).clicked() {
+                                self.export_dialog(format);
+                                ui.close();
+                            }
+                        }
+                    });
+                });
             });
             ui.menu_button("View", |ui| {
                 if ui.button("Fit to area").clicked() {
@@ -388,6 +399,36 @@ impl HexfleetApp {
             Ok(()) => (true, format!("saved {name}")),
             Err(err) => (false, format!("cannot save {name}: {err}")),
         });
+    }
+
+    /// Writes the current plan in `format` into `folder` (atomically, file by file).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn export_to(&mut self, format: Format, folder: &std::path::Path) {
+        let Some(plan) = &self.plan else { return };
+        let result = hexfleet_core::export::export(plan, format).map_err(|e| e.to_string()).and_then(|files| {
+            for file in &files {
+                let path = folder.join(&file.name);
+                hexfleet_core::io::write_atomic(&path, file.contents.as_bytes())
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            }
+            Ok(files.len())
+        });
+        self.file_status = Some(match result {
+            Ok(n) => (true, format!("exported {n} {} file(s) to {}", format.name(), folder.display())),
+            Err(err) => (false, format!("export failed: {err}")),
+        });
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    fn export_dialog(&mut self, format: Format) {
+        if let Some(folder) = rfd::FileDialog::new().set_title("Export into folder").pick_folder() {
+            self.export_to(format, &folder);
+        }
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn export_dialog(&mut self, _format: Format) {
+        self.file_status = Some((false, "exporting needs the desktop app".into()));
     }
 
     #[cfg(target_arch = "wasm32")]

@@ -183,3 +183,16 @@ fn comparing_the_methods_is_one_click() {
     assert_eq!(rows[0].metrics, plan.metrics);
     let _ = h.get_by_label("balanced");
 }
+
+#[test]
+fn exporting_writes_the_files_and_reports_them() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let dir = std::env::temp_dir().join(format!("hexfleet-app-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    h.state_mut().export_to(hexfleet_core::export::Format::Qgc, &dir);
+    let (ok, message) = h.state().file_status().unwrap().clone();
+    assert!(ok, "{message}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 4);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,7 +1,7 @@
 //! The right panel: per-UAV table, fleet metrics and bar charts.
 
 use hexfleet_core::Plan;
-use hexfleet_core::metrics::human_duration;
+use hexfleet_core::metrics::{clock, human_duration};
 
 use crate::render::palette;
 use crate::worker::{CompareRow, Timings};
@@ -30,6 +30,7 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
         row("Jain (distance)", format!("{:.4}", m.jain_distance));
         row("Average tour", format!("{:.1} m", m.average_distance_m));
         row("Longest tour", format!("{:.1} m", m.max_distance_m));
+        row("Mission time", clock(m.max_flight_time_s));
         row("Total", format!("{:.1} m", m.total_distance_m));
         row("Lower bound", format!("{:.1} m", m.lower_bound_m));
         row("Efficiency", format!("{:.1} %", 100.0 * m.efficiency));
@@ -43,12 +44,13 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
     ui.add_space(8.0);
     ui.heading("UAVs");
     egui::ScrollArea::vertical().id_salt("uav_table").max_height(220.0).show(ui, |ui| {
-        egui::Grid::new("uav_table_grid").num_columns(5).striped(true).show(ui, |ui| {
+        egui::Grid::new("uav_table_grid").num_columns(6).striped(true).show(ui, |ui| {
             ui.strong("");
             ui.strong("UAV");
             ui.strong("cells");
             ui.strong("distance");
             ui.strong("share");
+            ui.strong("flight");
             ui.end_row();
             for (uav, u) in m.per_uav.iter().enumerate() {
                 let (rect, _) = ui.allocate_exact_size(egui::vec2(14.0, 14.0), egui::Sense::hover());
@@ -58,6 +60,7 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
                 ui.label(format!("{:.0} m", u.distance_m));
                 let share = if m.total_distance_m > 0.0 { 100.0 * u.distance_m / m.total_distance_m } else { 0.0 };
                 ui.label(format!("{share:.1} %"));
+                ui.label(clock(u.flight_time_s));
                 ui.end_row();
             }
         });

@@ -1,5 +1,6 @@
 //! The left panel: scenario inputs and run controls.
 
+use hexfleet_core::mission::{Firmware, Mission};
 use hexfleet_core::{Layout, Method, Scenario};
 
 use crate::app::Settings;
@@ -74,7 +75,43 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
         ui.end_row();
     });
     ui.label(egui::RichText::new("Click a cell on the map to make it the sink.").small().weak());
+    egui::CollapsingHeader::new("Mission").id_salt("mission").show(ui, |ui| mission_ui(ui, &mut scenario.mission));
     *scenario != before
+}
+
+/// Geo-reference and flight parameters.
+fn mission_ui(ui: &mut egui::Ui, m: &mut Mission) {
+    egui::Grid::new("mission_grid").num_columns(2).spacing([8.0, 6.0]).show(ui, |ui| {
+        let row = |ui: &mut egui::Ui,
+                   name: &str,
+                   value: &mut f64,
+                   range: std::ops::RangeInclusive<f64>,
+                   speed: f64,
+                   suffix: &str,
+                   decimals: usize| {
+            let label = ui.label(name);
+            ui.add(egui::DragValue::new(value).range(range).speed(speed).suffix(suffix).max_decimals(decimals))
+                .labelled_by(label.id);
+            ui.end_row();
+        };
+        row(ui, "Latitude (SW corner)", &mut m.origin_lat_deg, -89.0..=89.0, 0.0001, "°", 7);
+        row(ui, "Longitude (SW corner)", &mut m.origin_lon_deg, -180.0..=180.0, 0.0001, "°", 7);
+        row(ui, "Heading", &mut m.heading_deg, -360.0..=360.0, 0.5, "°", 2);
+        row(ui, "Altitude", &mut m.altitude_m, 1.0..=10_000.0, 0.5, " m", 1);
+        row(ui, "Cruise speed", &mut m.speed_mps, 0.1..=200.0, 0.1, " m/s", 1);
+        row(ui, "Hover per cell", &mut m.hover_s, 0.0..=3600.0, 0.1, " s", 1);
+        let label = ui.label("Firmware");
+        egui::ComboBox::from_id_salt("firmware")
+            .selected_text(m.firmware.name())
+            .show_ui(ui, |ui| {
+                for f in Firmware::ALL {
+                    ui.selectable_value(&mut m.firmware, f, f.name());
+                }
+            })
+            .response
+            .labelled_by(label.id);
+        ui.end_row();
+    });
 }
 
 /// A method's name in the editor.

@@ -4,6 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
+use hexfleet_core::export::Format;
+use hexfleet_core::mission::{Firmware, Mission};
 use hexfleet_core::{Layout, Method, Scenario};
 
 /// Plans how a fleet of UAVs monitors an area cut into hexagonal cells.
@@ -22,6 +24,102 @@ enum Command {
     Paper(PaperArgs),
     /// Prints how the methods scale: time, peak memory and quality.
     Bench(BenchArgs),
+    /// Writes a plan file as missions for ground control or GIS tools.
+    Export(ExportArgs),
+}
+
+/// Arguments of `hexfleet export`.
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// The plan file (JSON, from `hexfleet plan --out` or the app).
+    #[arg(long)]
+    pub plan: PathBuf,
+    /// Output format.
+    #[arg(long, value_enum)]
+    pub format: FormatArg,
+    /// Folder for the files (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Export formats on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    /// QGroundControl .plan, one per UAV.
+    Qgc,
+    /// QGC WPL 110 waypoints, one per UAV.
+    Wpl,
+    /// KML: cells and tours.
+    Kml,
+    /// GeoJSON: cells and tours.
+    Geojson,
+    /// CSV of waypoints.
+    Csv,
+}
+
+impl From<FormatArg> for Format {
+    fn from(f: FormatArg) -> Format {
+        match f {
+            FormatArg::Qgc => Format::Qgc,
+            FormatArg::Wpl => Format::Wpl,
+            FormatArg::Kml => Format::Kml,
+            FormatArg::Geojson => Format::GeoJson,
+            FormatArg::Csv => Format::Csv,
+        }
+    }
+}
+
+/// Mission (geo-reference and flight) arguments of `hexfleet plan`.
+#[derive(Debug, clap::Args)]
+pub struct MissionArgs {
+    /// Latitude of the area's south-west corner, degrees.
+    #[arg(long, default_value_t = Mission::default().origin_lat_deg)]
+    pub lat: f64,
+    /// Longitude of the area's south-west corner, degrees.
+    #[arg(long, default_value_t = Mission::default().origin_lon_deg)]
+    pub lon: f64,
+    /// Rotation of the area, degrees clockwise from "x points east".
+    #[arg(long, default_value_t = 0.0)]
+    pub heading: f64,
+    /// Flight altitude above the sink, metres.
+    #[arg(long, default_value_t = Mission::default().altitude_m)]
+    pub altitude: f64,
+    /// Cruise speed, metres per second.
+    #[arg(long, default_value_t = Mission::default().speed_mps)]
+    pub speed: f64,
+    /// Hover time over each cell, seconds.
+    #[arg(long, default_value_t = Mission::default().hover_s)]
+    pub hover: f64,
+    /// Autopilot firmware.
+    #[arg(long, value_enum, default_value_t = FirmwareArg::Px4)]
+    pub firmware: FirmwareArg,
+}
+
+/// Firmwares on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FirmwareArg {
+    /// PX4.
+    Px4,
+    /// ArduPilot.
+    Ardupilot,
+}
+
+impl MissionArgs {
+    /// The mission these arguments describe.
+    pub fn mission(&self) -> Mission {
+        Mission {
+            origin_lat_deg: self.lat,
+            origin_lon_deg: self.lon,
+            heading_deg: self.heading,
+            altitude_m: self.altitude,
+            speed_mps: self.speed,
+            hover_s: self.hover,
+            firmware: match self.firmware {
+                FirmwareArg::Px4 => Firmware::Px4,
+                FirmwareArg::Ardupilot => Firmware::ArduPilot,
+            },
+        }
+    }
 }
 
 /// Arguments of `hexfleet bench`.
@@ -66,6 +164,9 @@ pub struct PlanArgs {
     /// Print the plan as JSON to stdout instead of the tables.
     #[arg(long)]
     pub json: bool,
+    /// Geo-reference and flight parameters.
+    #[command(flatten)]
+    pub mission: MissionArgs,
 }
 
 /// Arguments of `hexfleet paper`.
@@ -136,6 +237,7 @@ impl PlanArgs {
             uavs: self.uavs,
             sink: self.sink,
             method: self.method.into(),
+            mission: self.mission.mission(),
         }
     }
 }
@@ -147,6 +249,7 @@ impl Cli {
             Command::Plan(args) => crate::report::plan(&args),
             Command::Paper(args) => crate::paper::run(&args),
             Command::Bench(args) => crate::bench::run(&args),
+            Command::Export(args) => crate::export::run(&args),
         }
     }
 }

@@ -49,6 +49,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                     uavs,
                     sink: None,
                     method,
+                    mission: hexfleet_core::mission::Mission::default(),
                 };
                 let measured = reset_peak();
                 let (plan, t) = timed::plan(&scenario)?;

@@ -2,6 +2,7 @@
 
 mod args;
 mod bench;
+mod export;
 mod paper;
 mod report;
 mod timed;

@@ -2,6 +2,7 @@
 
 use anyhow::{Context, Result};
 use hexfleet_core::io::write_atomic;
+use hexfleet_core::metrics::clock;
 use hexfleet_core::{Plan, PlanError};
 
 use crate::args::PlanArgs;
@@ -30,6 +31,12 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
 fn flag_for(err: &PlanError) -> &'static str {
     match err {
         PlanError::InvalidValue { field: "radius_m", .. } => "--radius",
+        PlanError::InvalidValue { field: "origin_lat_deg", .. } => "--lat",
+        PlanError::InvalidValue { field: "origin_lon_deg", .. } => "--lon",
+        PlanError::InvalidValue { field: "heading_deg", .. } => "--heading",
+        PlanError::InvalidValue { field: "altitude_m", .. } => "--altitude",
+        PlanError::InvalidValue { field: "speed_mps", .. } => "--speed",
+        PlanError::InvalidValue { field: "hover_s", .. } => "--hover",
         PlanError::InvalidValue { .. } | PlanError::EmptyGrid { .. } => "--area",
         PlanError::TooManyCells { .. } => "--area/--radius",
         PlanError::NoSuchSink { .. } => "--sink",
@@ -56,10 +63,21 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         s.method.name()
     );
     let _ = writeln!(out);
-    let _ = writeln!(out, "{:>4} {:>6} {:>6} {:>12} {:>7}", "UAV", "start", "cells", "distance_m", "share");
+    let _ = writeln!(
+        out,
+        "{:>4} {:>6} {:>6} {:>12} {:>7} {:>10}",
+        "UAV", "start", "cells", "distance_m", "share", "flight"
+    );
     for (uav, u) in m.per_uav.iter().enumerate() {
         let share = if m.total_distance_m > 0.0 { 100.0 * u.distance_m / m.total_distance_m } else { 0.0 };
-        let _ = writeln!(out, "{uav:>4} {:>6} {:>6} {:>12.1} {share:>6.1}%", plan.starts[uav], u.cells, u.distance_m);
+        let _ = writeln!(
+            out,
+            "{uav:>4} {:>6} {:>6} {:>12.1} {share:>6.1}% {:>10}",
+            plan.starts[uav],
+            u.cells,
+            u.distance_m,
+            clock(u.flight_time_s)
+        );
     }
     let _ = writeln!(out);
     let _ = writeln!(out, "Jain (cells)        {:.4}", m.jain_cells);
@@ -68,6 +86,13 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     let _ = writeln!(out, "longest tour        {:.1} m", m.max_distance_m);
     let _ = writeln!(out, "total distance      {:.1} m", m.total_distance_m);
     let _ = writeln!(out, "lattice lower bound {:.1} m (efficiency {:.3})", m.lower_bound_m, m.efficiency);
+    let _ = writeln!(
+        out,
+        "mission time        {} (longest flight; {} m/s, {} s hover a cell)",
+        clock(m.max_flight_time_s),
+        s.mission.speed_mps,
+        s.mission.hover_s
+    );
     let _ = writeln!(out, "rounds {}, switches {}", m.rounds, m.switches);
     let _ = writeln!(out, "assignment time     {}", human(timings.assign));
     let _ = writeln!(out, "tour time           {}", human(timings.tours));

@@ -11,9 +11,13 @@
 
 pub mod assign;
 pub mod error;
+pub mod export;
+pub mod geo;
 pub mod grid;
 pub mod io;
 pub mod metrics;
+pub mod mission;
+pub mod palette;
 pub mod plan;
 pub mod scenario;
 pub mod spatial;

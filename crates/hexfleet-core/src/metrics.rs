@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::assign::{AssignStats, Assignment};
 use crate::grid::Grid;
+use crate::mission::Mission;
 use crate::tour::{Tour, tour_length_m};
 
 /// Jain's fairness index `(Σx)² / (n·Σx²)`: 1 when all values are equal, `1/n`
@@ -43,6 +44,16 @@ pub fn human_duration(d: std::time::Duration) -> String {
     }
 }
 
+/// Seconds as a clock reading, `h:mm:ss`.
+///
+/// ```
+/// assert_eq!(hexfleet_core::metrics::clock(3725.4), "1:02:05");
+/// ```
+pub fn clock(seconds: f64) -> String {
+    let s = seconds.max(0.0).round() as u64;
+    format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
+}
+
 /// Metrics of one UAV.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UavMetrics {
@@ -50,6 +61,8 @@ pub struct UavMetrics {
     pub cells: usize,
     /// Length of its closed tour from the sink, in metres.
     pub distance_m: f64,
+    /// Estimated flight time: distance / speed + hover × cells, seconds.
+    pub flight_time_s: f64,
 }
 
 /// Metrics of the whole fleet. Deterministic: no timings (see the CLI for those).
@@ -65,6 +78,8 @@ pub struct FleetMetrics {
     pub average_distance_m: f64,
     /// Longest tour in metres.
     pub max_distance_m: f64,
+    /// Longest estimated flight time (the mission's duration), seconds.
+    pub max_flight_time_s: f64,
     /// Sum of all tour lengths in metres.
     pub total_distance_m: f64,
     /// Lattice lower bound on the total, `(cells to visit + UAVs)·d`, in metres.
@@ -78,15 +93,16 @@ pub struct FleetMetrics {
 }
 
 impl FleetMetrics {
-    /// Computes the metrics of `tours` (one per UAV) over `grid`.
-    pub fn compute(grid: &Grid, assignment: &Assignment, tours: &[Tour]) -> FleetMetrics {
+    /// Computes the metrics of `tours` (one per UAV) over `grid`, with flight
+    /// times for `mission`.
+    pub fn compute(grid: &Grid, assignment: &Assignment, tours: &[Tour], mission: &Mission) -> FleetMetrics {
         let counts = assignment.counts();
         let per_uav: Vec<UavMetrics> = counts
             .iter()
             .enumerate()
-            .map(|(uav, &cells)| UavMetrics {
-                cells,
-                distance_m: tours.get(uav).map_or(0.0, |t| tour_length_m(grid, t)),
+            .map(|(uav, &cells)| {
+                let distance_m = tours.get(uav).map_or(0.0, |t| tour_length_m(grid, t));
+                UavMetrics { cells, distance_m, flight_time_s: mission.flight_time_s(distance_m, cells) }
             })
             .collect();
         let cells: Vec<f64> = per_uav.iter().map(|m| m.cells as f64).collect();
@@ -101,6 +117,7 @@ impl FleetMetrics {
             jain_distance: jain(&distances),
             average_distance_m: if uavs == 0 { 0.0 } else { total_distance_m / uavs as f64 },
             max_distance_m: distances.iter().copied().fold(0.0, f64::max),
+            max_flight_time_s: per_uav.iter().map(|u| u.flight_time_s).fold(0.0, f64::max),
             total_distance_m,
             lower_bound_m,
             efficiency: if total_distance_m > 0.0 { lower_bound_m / total_distance_m } else { 1.0 },

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use crate::assign::{Assigner, Assignment, UavId};
+use crate::assign::{AssignStats, Assigner, Assignment, UavId};
 use crate::error::{LoadError, PlanError};
 use crate::grid::{CellId, Grid};
 use crate::metrics::FleetMetrics;
@@ -53,7 +53,7 @@ pub struct Plan {
 impl Plan {
     /// Assembles a plan from its parts.
     pub fn assemble(scenario: &Scenario, grid: &Grid, assignment: Assignment, tours: Vec<Tour>) -> Plan {
-        let metrics = FleetMetrics::compute(grid, &assignment, &tours);
+        let metrics = FleetMetrics::compute(grid, &assignment, &tours, &scenario.mission);
         let cells = grid
             .centres()
             .iter()
@@ -152,6 +152,24 @@ impl Plan {
         }
         if let Some(cell) = (0..grid.len()).find(|&c| !seen[c] && c as CellId != self.sink) {
             return Err(field("tours", format!("cell {cell} is skipped")));
+        }
+        if self.starts != prepared.starts {
+            return Err(field("starts", format!("{:?}, the scenario gives {:?}", self.starts, prepared.starts)));
+        }
+        // Derived data must be what the scenario, owners and tours give.
+        let assignment = Assignment {
+            sink: self.sink,
+            starts: self.starts.clone(),
+            owner: self.owner.clone(),
+            stats: AssignStats { rounds: self.metrics.rounds, switches: self.metrics.switches },
+            tours_hint: None,
+        };
+        let expected = Plan::assemble(&self.scenario, grid, assignment, self.tours.clone());
+        if let Some(i) = (0..grid.len()).find(|&i| self.cells[i] != expected.cells[i]) {
+            return Err(field(&format!("cells[{i}]"), "does not match the scenario's tessellation".into()));
+        }
+        if self.metrics != expected.metrics {
+            return Err(field("metrics", "do not match the tours (edited by hand?)".into()));
         }
         Ok(())
     }

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::assign::Method;
 use crate::error::PlanError;
 use crate::grid::{CellId, Grid, GridSpec, Layout};
+use crate::mission::Mission;
 use crate::starts::start_cells;
 
 /// Everything a user chooses: area, radius, layout, fleet, sink and method.
@@ -26,6 +27,9 @@ pub struct Scenario {
     pub sink: Option<CellId>,
     /// Cell assignment method.
     pub method: Method,
+    /// Geo-reference and flight parameters (defaults when absent from a file).
+    #[serde(default)]
+    pub mission: Mission,
 }
 
 impl Default for Scenario {
@@ -47,6 +51,7 @@ impl Scenario {
             uavs: 4,
             sink: None,
             method,
+            mission: Mission::default(),
         }
     }
 
@@ -57,6 +62,7 @@ impl Scenario {
 
     /// Builds the grid, resolves the sink and chooses the start cells.
     pub fn prepare(&self) -> Result<Prepared, PlanError> {
+        self.mission.validate()?;
         let grid = Grid::new(&self.grid_spec())?;
         let sink = match self.sink {
             Some(sink) if sink as usize >= grid.len() => {

@@ -73,3 +73,32 @@ fn broken_files_name_what_is_wrong() {
     let err = Plan::from_json(&p.to_json()).unwrap_err();
     assert!(err.to_string().contains("tours[1]"), "{err}");
 }
+
+#[test]
+fn out_of_range_values_name_their_field() {
+    let text = plan(&Scenario::paper(200.0, Method::Cluster)).unwrap().to_json();
+    let cases = [
+        ("\"length_m\": 200.0", "\"length_m\": -200.0", "length_m"),
+        ("\"radius_m\": 20.0", "\"radius_m\": 0.0", "radius_m"),
+        ("\"uavs\": 4", "\"uavs\": 0", "uavs"),
+        ("\"uavs\": 4", "\"uavs\": 400", "uavs"),
+        ("\"speed_mps\": 10.0", "\"speed_mps\": 0.0", "speed_mps"),
+        ("\"origin_lat_deg\": 48.8566", "\"origin_lat_deg\": 123.0", "origin_lat_deg"),
+        ("\"sink\": 19", "\"sink\": 20", "sink"),
+        ("\"distance_m\": ", "\"distance_m\": 1", "metrics"),
+        ("\"x_m\": 17.32050807568877", "\"x_m\": 17.4", "cells[0]"),
+    ];
+    for (from, to, field) in cases {
+        assert!(text.contains(from), "{from}");
+        let err = Plan::from_json(&text.replacen(from, to, 1)).unwrap_err();
+        assert!(err.to_string().contains(field), "{to}: {err}");
+    }
+    // NaN is not JSON: a syntax error with its position.
+    let err = Plan::from_json(&text.replacen("\"radius_m\": 20.0", "\"radius_m\": NaN", 1)).unwrap_err();
+    assert!(matches!(err, LoadError::Syntax { .. }), "{err}");
+    // A tour that repeats a cell.
+    let mut p = Plan::from_json(&text).unwrap();
+    let again = p.tours[0][1];
+    p.tours[0].push(again);
+    assert!(Plan::from_json(&p.to_json()).unwrap_err().to_string().contains("twice"));
+}

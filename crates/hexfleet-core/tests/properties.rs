@@ -14,7 +14,8 @@ fn scenario() -> impl Strategy<Value = Scenario> {
         |(length_m, width_m, radius_m, cover, uavs, coalition, sink_seed)| {
             let layout = if cover { Layout::Cover } else { Layout::Paper };
             let method = if coalition { Method::Coalition } else { Method::Cluster };
-            let mut s = Scenario { length_m, width_m, radius_m, layout, uavs, sink: None, method };
+            let mut s =
+                Scenario { length_m, width_m, radius_m, layout, uavs, sink: None, method, ..Scenario::default() };
             if let Ok(prepared) = s.prepare() {
                 s.sink = Some(sink_seed % prepared.grid.len() as u32);
             }

@@ -1,0 +1,26 @@
+//! One CSV row per waypoint of every UAV.
+//!
+//! Columns: `uav,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s`. Each flight starts
+//! and ends at the sink (altitude 0 there); `eta_s` is the estimated arrival
+//! time from take-off (flying at cruise speed, hovering over each cell).
+
+use std::fmt::Write as _;
+
+use super::{ExportFile, Waypoints};
+
+/// The fleet's `waypoints.csv`.
+pub fn file(w: &Waypoints<'_>) -> ExportFile {
+    let mut text = String::from("uav,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s\n");
+    for (uav, flight) in w.flights.iter().enumerate() {
+        let last = flight.len() - 1;
+        for (seq, wp) in flight.iter().enumerate() {
+            let alt = if seq == 0 || seq == last { 0.0 } else { w.mission.altitude_m };
+            let _ = writeln!(
+                text,
+                "{uav},{seq},{},{:.2},{:.2},{:.7},{:.7},{alt:.2},{:.1}",
+                wp.cell, wp.local_m.x, wp.local_m.y, wp.geo.lat_deg, wp.geo.lon_deg, wp.eta_s
+            );
+        }
+    }
+    ExportFile { name: "waypoints.csv".into(), contents: text }
+}

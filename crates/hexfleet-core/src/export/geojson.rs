@@ -1,0 +1,52 @@
+//! GeoJSON (RFC 7946): a FeatureCollection of the cells (polygons) and the
+//! tours (one LineString per UAV). Positions are `[longitude, latitude]`;
+//! rings are closed and counter-clockwise, as RFC 7946 asks of exterior rings.
+
+use serde_json::{Value, json};
+
+use super::{ExportFile, Waypoints, deg7};
+use crate::grid::CellId;
+
+/// The fleet's `plan.geojson`.
+pub fn file(w: &Waypoints<'_>) -> ExportFile {
+    let plan = w.plan;
+    // Visit index of each cell in its UAV's tour (the sink: 0).
+    let mut index = vec![0usize; plan.cells.len()];
+    for tour in &plan.tours {
+        for (k, &c) in tour.iter().enumerate().skip(1) {
+            index[c as usize] = k;
+        }
+    }
+    let mut features: Vec<Value> = (0..plan.cells.len() as CellId)
+        .map(|cell| {
+            let ring: Vec<Value> =
+                w.cell_ring(cell).iter().map(|p| json!([deg7(p.lon_deg), deg7(p.lat_deg)])).collect();
+            json!({
+                "type": "Feature",
+                "geometry": { "type": "Polygon", "coordinates": [ring] },
+                "properties": {
+                    "kind": if cell == plan.sink { "sink" } else { "cell" },
+                    "cell": cell,
+                    "owner": plan.owner[cell as usize],
+                    "index": index[cell as usize],
+                },
+            })
+        })
+        .collect();
+    for (uav, flight) in w.flights.iter().enumerate() {
+        let line: Vec<Value> = flight.iter().map(|wp| json!([deg7(wp.geo.lon_deg), deg7(wp.geo.lat_deg)])).collect();
+        features.push(json!({
+            "type": "Feature",
+            "geometry": { "type": "LineString", "coordinates": line },
+            "properties": {
+                "kind": "tour",
+                "uav": uav,
+                "length_m": plan.metrics.per_uav.get(uav).map_or(0.0, |u| u.distance_m),
+            },
+        }));
+    }
+    let collection = json!({ "type": "FeatureCollection", "features": features });
+    let mut contents = serde_json::to_string(&collection).unwrap_or_default();
+    contents.push('\n');
+    ExportFile { name: "plan.geojson".into(), contents }
+}

@@ -1,0 +1,69 @@
+//! KML 2.2: cells as polygons coloured per UAV, tours as line strings.
+//! Coordinates are `longitude,latitude,altitude` as KML requires.
+
+use std::fmt::Write as _;
+
+use super::{ExportFile, Waypoints};
+use crate::grid::CellId;
+use crate::palette;
+
+/// KML colours are `aabbggrr` hexadecimal.
+fn kml_color([r, g, b, _]: palette::Rgba8, alpha: u8) -> String {
+    format!("{alpha:02x}{b:02x}{g:02x}{r:02x}")
+}
+
+/// The fleet's `plan.kml`.
+pub fn file(w: &Waypoints<'_>) -> ExportFile {
+    let plan = w.plan;
+    let alt = w.mission.altitude_m;
+    let mut k = String::new();
+    k.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    k.push_str("<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n<name>hexfleet plan</name>\n");
+    let uavs = plan.tours.len();
+    for uav in 0..uavs {
+        let _ = writeln!(
+            k,
+            "<Style id=\"uav{uav}\"><LineStyle><color>{}</color><width>3</width></LineStyle><PolyStyle><color>{}</color></PolyStyle></Style>",
+            kml_color(palette::tour_color(uav), 0xff),
+            kml_color(palette::uav_color(uav), 0x99),
+        );
+    }
+    let _ = writeln!(
+        k,
+        "<Style id=\"sink\"><PolyStyle><color>{}</color></PolyStyle></Style>",
+        kml_color(palette::SINK, 0xcc)
+    );
+    k.push_str("<Folder><name>Cells</name>\n");
+    for cell in 0..plan.cells.len() as CellId {
+        let style = match plan.owner[cell as usize] {
+            Some(uav) => format!("uav{uav}"),
+            None => "sink".into(),
+        };
+        let coords: Vec<String> =
+            w.cell_ring(cell).iter().map(|p| format!("{:.7},{:.7},0", p.lon_deg, p.lat_deg)).collect();
+        let _ = writeln!(
+            k,
+            "<Placemark><name>cell {cell}</name><styleUrl>#{style}</styleUrl><Polygon><outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark>",
+            coords.join(" ")
+        );
+    }
+    k.push_str("</Folder>\n<Folder><name>Tours</name>\n");
+    for (uav, flight) in w.flights.iter().enumerate() {
+        let last = flight.len() - 1;
+        let coords: Vec<String> = flight
+            .iter()
+            .enumerate()
+            .map(|(i, wp)| {
+                let a = if i == 0 || i == last { 0.0 } else { alt };
+                format!("{:.7},{:.7},{a:.2}", wp.geo.lon_deg, wp.geo.lat_deg)
+            })
+            .collect();
+        let _ = writeln!(
+            k,
+            "<Placemark><name>UAV {uav}</name><styleUrl>#uav{uav}</styleUrl><LineString><altitudeMode>relativeToGround</altitudeMode><coordinates>{}</coordinates></LineString></Placemark>",
+            coords.join(" ")
+        );
+    }
+    k.push_str("</Folder>\n</Document>\n</kml>\n");
+    ExportFile { name: "plan.kml".into(), contents: k }
+}

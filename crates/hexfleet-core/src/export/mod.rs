@@ -1,0 +1,170 @@
+//! Exports of a plan for ground-control software and GIS tools.
+//!
+//! Every format is built from [`Waypoints`]: each UAV's tour as geo-referenced
+//! waypoints (take-off at the sink, one waypoint per cell in flying order,
+//! back to the sink). Coordinates are written with 7 decimals (about 1 cm).
+//!
+//! | format | files | content |
+//! | --- | --- | --- |
+//! | [`Format::Qgc`] | `uav-NN.plan` per UAV | QGroundControl mission (JSON) |
+//! | [`Format::Wpl`] | `uav-NN.waypoints` per UAV | QGC WPL 110 text (Mission Planner) |
+//! | [`Format::Kml`] | `plan.kml` | cells as coloured polygons, tours as line strings |
+//! | [`Format::GeoJson`] | `plan.geojson` | RFC 7946 features: cells and tours |
+//! | [`Format::Csv`] | `waypoints.csv` | one row per waypoint |
+
+mod csv;
+mod geojson;
+mod kml;
+mod qgc;
+mod wpl;
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+use crate::geo::{GeoFrame, LatLon};
+use crate::grid::{CellId, Grid};
+use crate::mission::Mission;
+use crate::plan::Plan;
+
+/// The export formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Format {
+    /// QGroundControl `.plan` (one file per UAV).
+    Qgc,
+    /// QGC WPL 110 waypoint text (one file per UAV).
+    Wpl,
+    /// KML for Google Earth and GIS tools.
+    Kml,
+    /// GeoJSON (RFC 7946).
+    GeoJson,
+    /// CSV of every waypoint.
+    Csv,
+}
+
+impl Format {
+    /// Every format, in display order.
+    pub const ALL: [Format; 5] = [Format::Qgc, Format::Wpl, Format::Kml, Format::GeoJson, Format::Csv];
+
+    /// The format's name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Qgc => "qgc",
+            Format::Wpl => "wpl",
+            Format::Kml => "kml",
+            Format::GeoJson => "geojson",
+            Format::Csv => "csv",
+        }
+    }
+
+    /// A short description for menus.
+    pub fn label(self) -> &'static str {
+        match self {
+            Format::Qgc => "QGroundControl .plan (per UAV)",
+            Format::Wpl => "QGC WPL 110 waypoints (per UAV)",
+            Format::Kml => "KML (cells and tours)",
+            Format::GeoJson => "GeoJSON (cells and tours)",
+            Format::Csv => "CSV of waypoints",
+        }
+    }
+}
+
+/// One exported file: its name (no folder) and contents.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ExportFile {
+    /// File name, e.g. `uav-00.plan`.
+    pub name: String,
+    /// File contents (UTF-8 text).
+    pub contents: String,
+}
+
+/// A point of a UAV's flight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Waypoint {
+    /// The cell flown over (the sink at the ends).
+    pub cell: CellId,
+    /// Local position, metres.
+    pub local_m: DVec2,
+    /// WGS84 position.
+    pub geo: LatLon,
+    /// Estimated arrival time from take-off, seconds.
+    pub eta_s: f64,
+}
+
+/// Every UAV's flight as waypoints, and what the formats need besides.
+pub struct Waypoints<'a> {
+    /// The plan.
+    pub plan: &'a Plan,
+    /// Its mission parameters.
+    pub mission: Mission,
+    /// Its grid.
+    pub grid: Grid,
+    /// Local → WGS84.
+    pub frame: GeoFrame,
+    /// Per UAV: sink, its cells in flying order, sink again.
+    pub flights: Vec<Vec<Waypoint>>,
+}
+
+impl<'a> Waypoints<'a> {
+    /// Geo-references `plan` (its scenario must be valid).
+    pub fn new(plan: &'a Plan) -> Result<Waypoints<'a>, crate::PlanError> {
+        let mission = plan.scenario.mission;
+        mission.validate()?;
+        let grid = Grid::new(&plan.scenario.grid_spec())?;
+        let frame = GeoFrame::new(&mission);
+        let flights = plan
+            .tours
+            .iter()
+            .map(|tour| {
+                let mut eta = 0.0;
+                let mut previous: Option<DVec2> = None;
+                let mut stops: Vec<CellId> = tour.clone();
+                stops.push(plan.sink);
+                stops
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &cell)| {
+                        let p = grid.centre(cell);
+                        if let Some(q) = previous {
+                            // Arrival after flying from the previous stop and hovering there.
+                            let hovered = if k >= 2 { mission.hover_s } else { 0.0 };
+                            eta += hovered + q.distance(p) / mission.speed_mps;
+                        }
+                        previous = Some(p);
+                        Waypoint { cell, local_m: p, geo: frame.to_wgs84(p), eta_s: eta }
+                    })
+                    .collect()
+            })
+            .collect();
+        Ok(Waypoints { plan, mission, grid, frame, flights })
+    }
+
+    /// The hexagon of `cell` as a closed counter-clockwise ring of WGS84 points.
+    pub fn cell_ring(&self, cell: CellId) -> Vec<LatLon> {
+        let mut ring: Vec<LatLon> = self.grid.hexagon(cell).iter().map(|&p| self.frame.to_wgs84(p)).collect();
+        ring.push(ring[0]);
+        ring
+    }
+}
+
+/// Rounds to 7 decimals (about 1 cm in latitude).
+pub(crate) fn deg7(x: f64) -> f64 {
+    (x * 1e7).round() / 1e7
+}
+
+/// `uav-NN` with at least two digits.
+pub(crate) fn uav_name(uav: usize) -> String {
+    format!("uav-{uav:02}")
+}
+
+/// Writes `plan` in `format`.
+pub fn export(plan: &Plan, format: Format) -> Result<Vec<ExportFile>, crate::PlanError> {
+    let w = Waypoints::new(plan)?;
+    Ok(match format {
+        Format::Qgc => qgc::files(&w),
+        Format::Wpl => wpl::files(&w),
+        Format::Kml => vec![kml::file(&w)],
+        Format::GeoJson => vec![geojson::file(&w)],
+        Format::Csv => vec![csv::file(&w)],
+    })
+}

@@ -1,0 +1,84 @@
+//! QGroundControl `.plan` files (JSON), one per UAV.
+//!
+//! Layout as QGroundControl's plan file format documents it: `fileType`
+//! "Plan", `version` 1, `groundStation`, a `mission` (version 2) of
+//! SimpleItems, and `geoFence` / `rallyPoints` (version 2, empty), which
+//! QGroundControl's loader requires. Items: TAKEOFF (22) over the sink, one
+//! WAYPOINT (16) per cell holding for the hover time, RTL (20). Every item has
+//! frame 3 (global, altitude relative to home) and 7 params with latitude,
+//! longitude and altitude in params 5–7.
+
+use serde_json::{Value, json};
+
+use super::{ExportFile, Waypoints, deg7, uav_name};
+
+const MAV_CMD_NAV_WAYPOINT: u32 = 16;
+const MAV_CMD_NAV_RETURN_TO_LAUNCH: u32 = 20;
+const MAV_CMD_NAV_TAKEOFF: u32 = 22;
+const MAV_FRAME_GLOBAL_RELATIVE_ALT: u32 = 3;
+/// `MAV_TYPE_QUADROTOR`.
+const VEHICLE_QUADROTOR: u32 = 2;
+
+fn item(jump_id: usize, command: u32, params: [Value; 7]) -> Value {
+    json!({
+        "type": "SimpleItem",
+        "autoContinue": true,
+        "command": command,
+        "doJumpId": jump_id,
+        "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        "params": Value::Array(params.into()),
+    })
+}
+
+/// One `.plan` per UAV.
+pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
+    let m = &w.mission;
+    w.flights
+        .iter()
+        .enumerate()
+        .map(|(uav, flight)| {
+            let home = flight[0].geo;
+            let (lat, lon) = (deg7(home.lat_deg), deg7(home.lon_deg));
+            let mut items = vec![item(
+                1,
+                MAV_CMD_NAV_TAKEOFF,
+                [json!(0), json!(0), json!(0), Value::Null, json!(lat), json!(lon), json!(m.altitude_m)],
+            )];
+            for wp in &flight[1..flight.len() - 1] {
+                items.push(item(
+                    items.len() + 1,
+                    MAV_CMD_NAV_WAYPOINT,
+                    [
+                        json!(m.hover_s),
+                        json!(0),
+                        json!(0),
+                        Value::Null,
+                        json!(deg7(wp.geo.lat_deg)),
+                        json!(deg7(wp.geo.lon_deg)),
+                        json!(m.altitude_m),
+                    ],
+                ));
+            }
+            items.push(item(items.len() + 1, MAV_CMD_NAV_RETURN_TO_LAUNCH, std::array::from_fn(|_| json!(0))));
+            let plan = json!({
+                "fileType": "Plan",
+                "version": 1,
+                "groundStation": "QGroundControl",
+                "mission": {
+                    "version": 2,
+                    "firmwareType": m.firmware.mav_autopilot(),
+                    "vehicleType": VEHICLE_QUADROTOR,
+                    "cruiseSpeed": m.speed_mps,
+                    "hoverSpeed": m.speed_mps,
+                    "plannedHomePosition": [lat, lon, 0],
+                    "items": items,
+                },
+                "geoFence": { "version": 2, "circles": [], "polygons": [] },
+                "rallyPoints": { "version": 2, "points": [] },
+            });
+            let mut contents = serde_json::to_string_pretty(&plan).unwrap_or_default();
+            contents.push('\n');
+            ExportFile { name: format!("{}.plan", uav_name(uav)), contents }
+        })
+        .collect()
+}

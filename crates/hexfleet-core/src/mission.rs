@@ -1,0 +1,98 @@
+//! Mission parameters: where the area is on Earth and how the UAVs fly it.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::PlanError;
+
+/// The autopilot firmware a mission is written for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Firmware {
+    /// PX4 (`MAV_AUTOPILOT_PX4` = 12).
+    #[default]
+    Px4,
+    /// ArduPilot (`MAV_AUTOPILOT_ARDUPILOTMEGA` = 3).
+    ArduPilot,
+}
+
+impl Firmware {
+    /// Every firmware, in display order.
+    pub const ALL: [Firmware; 2] = [Firmware::Px4, Firmware::ArduPilot];
+
+    /// The MAVLink `MAV_AUTOPILOT` value.
+    pub fn mav_autopilot(self) -> u32 {
+        match self {
+            Firmware::Px4 => 12,
+            Firmware::ArduPilot => 3,
+        }
+    }
+
+    /// The firmware's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Firmware::Px4 => "PX4",
+            Firmware::ArduPilot => "ArduPilot",
+        }
+    }
+}
+
+/// Geo-reference and flight parameters of a scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Mission {
+    /// Latitude of the area's south-west corner (the local origin), degrees.
+    pub origin_lat_deg: f64,
+    /// Longitude of the area's south-west corner, degrees.
+    pub origin_lon_deg: f64,
+    /// Rotation of the area, degrees clockwise from "x points east" (0: x east, y north).
+    pub heading_deg: f64,
+    /// Flight altitude above the sink (take-off point), metres.
+    pub altitude_m: f64,
+    /// Cruise speed, metres per second.
+    pub speed_mps: f64,
+    /// Hover (data collection) time over each cell, seconds.
+    pub hover_s: f64,
+    /// The autopilot the exported missions are for.
+    pub firmware: Firmware,
+}
+
+impl Default for Mission {
+    /// A plausible small-quadrotor mission at the paper's home, Paris.
+    fn default() -> Mission {
+        Mission {
+            origin_lat_deg: 48.8566,
+            origin_lon_deg: 2.3522,
+            heading_deg: 0.0,
+            altitude_m: 30.0,
+            speed_mps: 10.0,
+            hover_s: 5.0,
+            firmware: Firmware::Px4,
+        }
+    }
+}
+
+fn check(field: &'static str, value: f64, ok: bool, reason: &'static str) -> Result<(), PlanError> {
+    if !value.is_finite() {
+        return Err(PlanError::InvalidValue { field, value, reason: "must be a finite number" });
+    }
+    if ok { Ok(()) } else { Err(PlanError::InvalidValue { field, value, reason }) }
+}
+
+impl Mission {
+    /// Checks every parameter, naming the first one out of range.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        let m = self;
+        check("origin_lat_deg", m.origin_lat_deg, m.origin_lat_deg.abs() <= 89.0, "must be within ±89°")?;
+        check("origin_lon_deg", m.origin_lon_deg, m.origin_lon_deg.abs() <= 180.0, "must be within ±180°")?;
+        check("heading_deg", m.heading_deg, m.heading_deg.abs() <= 360.0, "must be within ±360°")?;
+        check("altitude_m", m.altitude_m, m.altitude_m > 0.0 && m.altitude_m <= 10_000.0, "must be in (0, 10000] m")?;
+        check("speed_mps", m.speed_mps, m.speed_mps > 0.0 && m.speed_mps <= 200.0, "must be in (0, 200] m/s")?;
+        check("hover_s", m.hover_s, (0.0..=3600.0).contains(&m.hover_s), "must be in [0, 3600] s")?;
+        Ok(())
+    }
+
+    /// Estimated flight time of a tour: `distance / speed + hover × cells`, seconds.
+    pub fn flight_time_s(&self, distance_m: f64, cells: usize) -> f64 {
+        distance_m / self.speed_mps + self.hover_s * cells as f64
+    }
+}
