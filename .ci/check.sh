@@ -22,8 +22,8 @@ cargo fmt --all -- --check
 step "clippy (native, all targets)"
 cargo clippy --workspace --all-targets --locked -- -D warnings
 
-step "clippy (hexfleet-core for wasm32)"
-cargo clippy -p hexfleet-core --target wasm32-unknown-unknown --locked -- -D warnings
+step "clippy (the app and hexfleet-core for wasm32, with the browser bans of .ci/wasm-clippy)"
+CLIPPY_CONF_DIR=.ci/wasm-clippy cargo clippy -p hexfleet-app -p hexfleet-core --target wasm32-unknown-unknown --locked -- -D warnings
 
 step "hexfleet-core has no GUI or GPU dependency"
 if cargo tree -p hexfleet-core -e normal,build --target all --prefix none | grep -Ei '^(egui|eframe|epaint|wgpu|winit|glow|naga|rfd)'; then
@@ -40,3 +40,14 @@ cargo test --workspace --doc --locked
 
 step "benchmarks compile (they run with cargo bench, not in CI)"
 cargo test --workspace --benches --no-run --locked
+
+step "browser build, then an end-to-end test in headless Chromium"
+bash .ci/web.sh build
+e2e_out="$CARGO_TARGET_DIR/e2e"
+mkdir -p "$e2e_out"
+# The desktop's metrics for the same (default) scenario: the browser must match them.
+cargo run -q --locked -p hexfleet-cli -- plan --json \
+  | python3 -c 'import json, sys; json.dump(json.load(sys.stdin)["metrics"], sys.stdout)' > "$e2e_out/desktop-metrics.json"
+echo "browser screenshots go to $e2e_out/web-4-uavs.png and web-5-uavs.png"
+(cd .ci/e2e && HEXFLEET_DIST="$PWD/../../dist" HEXFLEET_EXPECTED="$e2e_out/desktop-metrics.json" E2E_OUT="$e2e_out" \
+  node --test web.test.mjs)

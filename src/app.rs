@@ -101,6 +101,9 @@ pub struct HexfleetApp {
     /// Every method's metrics on the current scenario, once asked for.
     comparison: Option<Vec<CompareRow>>,
     comparing: bool,
+    /// A file the browser's picker delivered, waiting to be loaded.
+    #[cfg(target_arch = "wasm32")]
+    picked: std::rc::Rc<std::cell::RefCell<Option<(String, String)>>>,
 }
 
 impl HexfleetApp {
@@ -137,6 +140,8 @@ impl HexfleetApp {
             map_rect: None,
             comparison: None,
             comparing: false,
+            #[cfg(target_arch = "wasm32")]
+            picked: std::rc::Rc::default(),
         };
         app.worker.send(Command::SetMode(app.settings.mode()));
         app.replan();
@@ -293,6 +298,7 @@ impl HexfleetApp {
                 self.live.assigned = self.live.to_assign;
                 self.live.phase = None;
                 self.live.running = false;
+                publish_summary(&plan);
                 self.plan = Some(plan);
                 self.timings = Some(timings);
                 self.scene_dirty = true;
@@ -426,19 +432,59 @@ impl HexfleetApp {
         }
     }
 
+    /// Offers `files` (name, contents) as downloads.
     #[cfg(target_arch = "wasm32")]
-    fn export_dialog(&mut self, _format: Format) {
-        self.file_status = Some((false, "exporting needs the desktop app".into()));
+    fn download(files: Vec<(String, String)>) {
+        for (name, contents) in files {
+            wasm_bindgen_futures::spawn_local(async move {
+                if let Some(handle) = rfd::AsyncFileDialog::new().set_file_name(&name).save_file().await
+                    && let Err(err) = handle.write(contents.as_bytes()).await
+                {
+                    log::error!("download of {name} failed: {err}");
+                }
+            });
+        }
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn export_dialog(&mut self, format: Format) {
+        let Some(plan) = &self.plan else { return };
+        match hexfleet_core::export::export(plan, format) {
+            Ok(files) => {
+                let n = files.len();
+                HexfleetApp::download(files.into_iter().map(|f| (f.name, f.contents)).collect());
+                self.file_status = Some((true, format!("exported {n} {} file(s) as downloads", format.name())));
+            }
+            Err(err) => self.file_status = Some((false, format!("export failed: {err}"))),
+        }
     }
 
     #[cfg(target_arch = "wasm32")]
     fn open_dialog(&mut self) {
-        self.file_status = Some((false, "opening files needs the desktop app".into()));
+        let slot = std::rc::Rc::clone(&self.picked);
+        wasm_bindgen_futures::spawn_local(async move {
+            if let Some(file) = rfd::AsyncFileDialog::new().add_filter("hexfleet plan", &["json"]).pick_file().await {
+                let bytes = file.read().await;
+                *slot.borrow_mut() = Some((file.file_name(), String::from_utf8_lossy(&bytes).into_owned()));
+            }
+        });
     }
 
     #[cfg(target_arch = "wasm32")]
     fn save_dialog(&mut self) {
-        self.file_status = Some((false, "saving files needs the desktop app".into()));
+        if let Some(text) = self.plan_text() {
+            HexfleetApp::download(vec![("plan.json".into(), text)]);
+            self.file_status = Some((true, "plan offered as a download".into()));
+        }
+    }
+
+    /// Loads a file the browser's picker delivered (the web's open is asynchronous).
+    #[cfg(target_arch = "wasm32")]
+    fn take_picked_file(&mut self) {
+        let picked = self.picked.borrow_mut().take();
+        if let Some((name, text)) = picked {
+            self.load_plan_text(&name, &text);
+        }
     }
 
     fn left_panel_ui(&mut self, ui: &mut egui::Ui) {
@@ -488,8 +534,30 @@ impl HexfleetApp {
     }
 }
 
+/// On the web, writes the finished plan's key figures into the page
+/// (`<pre id="plan_summary">`), so tests and scripts can read what the canvas shows.
+#[cfg(target_arch = "wasm32")]
+fn publish_summary(plan: &Plan) {
+    let summary = serde_json::json!({
+        "uavs": plan.scenario.uavs,
+        "cells": plan.cells.len(),
+        "sink": plan.sink,
+        "metrics": plan.metrics,
+    });
+    if let Some(element) =
+        eframe::web_sys::window().and_then(|w| w.document()).and_then(|d| d.get_element_by_id("plan_summary"))
+    {
+        element.set_text_content(Some(&summary.to_string()));
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn publish_summary(_plan: &Plan) {}
+
 impl eframe::App for HexfleetApp {
     fn logic(&mut self, _ctx: &egui::Context, _frame: &mut eframe::Frame) {
+        #[cfg(target_arch = "wasm32")]
+        self.take_picked_file();
         self.worker.tick(WORKER_SLICE);
         self.drain_updates();
         self.rebuild_scene();

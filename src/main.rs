@@ -29,4 +29,35 @@ fn main() -> eframe::Result {
 }
 
 #[cfg(target_arch = "wasm32")]
-fn main() {}
+fn main() {
+    use eframe::wasm_bindgen::JsCast as _;
+
+    eframe::WebLogger::init(log::LevelFilter::Info).ok();
+    wasm_bindgen_futures::spawn_local(async {
+        let Some(document) = eframe::web_sys::window().and_then(|w| w.document()) else { return };
+        let Some(canvas) = document
+            .get_element_by_id("the_canvas_id")
+            .and_then(|e| e.dyn_into::<eframe::web_sys::HtmlCanvasElement>().ok())
+        else {
+            log::error!("no <canvas id=\"the_canvas_id\"> in the page");
+            return;
+        };
+        let started = eframe::WebRunner::new()
+            .start(
+                canvas,
+                eframe::WebOptions::default(),
+                Box::new(|cc| Ok(Box::new(hexfleet_app::HexfleetApp::new(cc)))),
+            )
+            .await;
+        if let Some(loading) = document.get_element_by_id("loading_text") {
+            match started {
+                Ok(()) => loading.remove(),
+                Err(err) => {
+                    loading
+                        .set_inner_html("<p>The planner could not start. See the developer console for details.</p>");
+                    log::error!("failed to start: {err:?}");
+                }
+            }
+        }
+    });
+}

@@ -41,7 +41,7 @@ impl Worker {
         let mut updates = self.updates.borrow_mut();
         match command {
             Command::Plan { generation, scenario } => {
-                engine.start(generation, &scenario, &mut |u| push(&mut updates, u))
+                engine.start(generation, &scenario, &mut |u| push(&mut updates, u));
             }
             Command::SetMode(mode) => engine.set_mode(mode),
             Command::Step(n) => engine.add_steps(n),

@@ -1,0 +1,95 @@
+// End-to-end test of the browser build: serve dist/ on 127.0.0.1, load it in
+// Debian's headless Chromium (WebGL2 on SwiftShader), wait for the plan,
+// click "+" (one UAV more), and check from pixels that the map changed and
+// is not blank. Screenshots go to $E2E_OUT (default: /tmp/hexfleet-e2e).
+// Usage: HEXFLEET_DIST=dist HEXFLEET_EXPECTED=metrics.json node --test web.test.mjs
+import { chromium } from "playwright-core";
+import { PNG } from "pngjs";
+import http from "node:http";
+import fs from "node:fs";
+import path from "node:path";
+import assert from "node:assert/strict";
+import { test } from "node:test";
+
+const dist = path.resolve(process.env.HEXFLEET_DIST ?? "dist");
+const expected = JSON.parse(fs.readFileSync(process.env.HEXFLEET_EXPECTED, "utf8"));
+const out = process.env.E2E_OUT ?? "/tmp/hexfleet-e2e";
+fs.mkdirSync(out, { recursive: true });
+
+const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".json": "application/json", ".png": "image/png" };
+function serve() {
+  return new Promise((resolve) => {
+    const server = http.createServer((req, res) => {
+      const url = new URL(req.url, "http://127.0.0.1");
+      const file = path.join(dist, url.pathname === "/" ? "index.html" : decodeURIComponent(url.pathname));
+      if (!file.startsWith(dist) || !fs.existsSync(file)) { res.writeHead(404); res.end(); return; }
+      res.writeHead(200, { "Content-Type": types[path.extname(file)] ?? "application/octet-stream" });
+      fs.createReadStream(file).pipe(res);
+    });
+    server.listen(0, "127.0.0.1", () => resolve(server));
+  });
+}
+
+// The twelve UAV colours of the palette (hexfleet_core::palette).
+const UAV = [[66, 133, 244], [234, 67, 53], [52, 168, 83], [251, 188, 5], [171, 71, 188]];
+function colourCounts(png, rect) {
+  const counts = UAV.map(() => 0);
+  let grey = 0;
+  for (let y = rect.y0; y < rect.y1; y++) {
+    for (let x = rect.x0; x < rect.x1; x++) {
+      const i = (y * png.width + x) * 4;
+      const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
+      UAV.forEach((c, k) => { if (Math.abs(r - c[0]) + Math.abs(g - c[1]) + Math.abs(b - c[2]) < 12) counts[k]++; });
+      if (Math.abs(r - 236) + Math.abs(g - 238) + Math.abs(b - 242) < 6) grey++;
+    }
+  }
+  return { counts, grey };
+}
+
+async function summary(page, uavs) {
+  await page.waitForFunction((n) => {
+    const t = document.getElementById("plan_summary")?.textContent;
+    return t && JSON.parse(t).uavs === n;
+  }, uavs, { timeout: 120_000 });
+  return JSON.parse(await page.textContent("#plan_summary"));
+}
+
+test("the browser build plans, redraws on edits and matches the desktop", async () => {
+  const server = await serve();
+  const port = server.address().port;
+  const browser = await chromium.launch({
+    executablePath: "/usr/bin/chromium",
+    args: ["--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
+      "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+  });
+  try {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
+    const errors = [];
+    page.on("pageerror", (e) => errors.push(String(e)));
+    const started = Date.now();
+    await page.goto(`http://127.0.0.1:${port}/`);
+    const first = await summary(page, 4);
+    const firstPlanMs = Date.now() - started;
+    await page.waitForTimeout(500); // a frame or two after the plan
+    const shot1 = await page.screenshot({ path: path.join(out, "web-4-uavs.png") });
+    // Same plan as the desktop: the same metrics.
+    assert.deepEqual(first.metrics, expected, "browser metrics differ from the desktop's");
+    const map = { x0: 320, y0: 60, x1: 950, y1: 760 };
+    const a = colourCounts(PNG.sync.read(shot1), map);
+    assert.ok(a.counts.slice(0, 4).every((n) => n > 2000), `map not drawn: ${a.counts}`);
+    // One UAV more: the "+" beside the UAV slider.
+    await page.mouse.click(273, 165);
+    const second = await summary(page, 5);
+    await page.waitForTimeout(500);
+    const shot2 = await page.screenshot({ path: path.join(out, "web-5-uavs.png") });
+    const b = colourCounts(PNG.sync.read(shot2), map);
+    assert.equal(second.metrics.per_uav.length, 5);
+    assert.ok(b.counts[4] > 1000, `fifth UAV not drawn: ${b.counts}`);
+    assert.notDeepEqual(a.counts, b.counts, "map did not change");
+    assert.deepEqual(errors, []);
+    console.log(`first plan after ${firstPlanMs} ms; screenshots in ${out}`);
+  } finally {
+    await browser.close();
+    server.close();
+  }
+});
