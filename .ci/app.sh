@@ -3,6 +3,6 @@
 # planner on the paper's 300 m x 300 m scenario (or on the plan file given).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash .ci/setup.sh
+bash .ci/setup.sh app
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/hexfleet-target}"
 exec cargo run --release --locked -p hexfleet-app -- "$@"

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs everything the checks and the app need on a fresh machine
 # (Debian 12, as root or with sudo). Idempotent and quick when all is there.
+# `setup.sh app` installs only what the desktop app needs.
 set -euo pipefail
+mode=${1:-all}
 
 # Rust components and targets (the toolchain's own installer).
 have_component() { rustup component list --installed 2>/dev/null | grep -q "^$1"; }
@@ -25,6 +27,8 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo_cmd apt-get update -qq
   $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+[ "$mode" = app ] && exit 0
 
 # The browser build: wasm-bindgen-cli at exactly the version of the
 # wasm-bindgen crate in Cargo.lock (they must match).
