@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every check CI runs: formatting, lints (native and wasm32), the core's
 # dependency rule, and all tests (unit, integration, property, doc, CLI,
-# benchmarks in test mode). The README's test command.
+# benchmarks run once in test mode, the browser end to end). The README's
+# test command.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -35,19 +36,22 @@ step "a Vulkan adapter for the render tests (they fail, never skip, without one)
 ls /usr/share/vulkan/icd.d/ 2>/dev/null | grep -q lvp || { echo "lavapipe is not installed" >&2; exit 1; }
 
 step "tests"
+# The UI tests write the desktop app's plan summary here for the browser test.
+desktop_summary="$CARGO_TARGET_DIR/tmp/desktop-summary.json"
+rm -f "$desktop_summary"
 cargo test --workspace --lib --bins --tests --locked
 cargo test --workspace --doc --locked
 
-step "benchmarks compile (they run with cargo bench, not in CI)"
-cargo test --workspace --benches --no-run --locked
+step "benchmarks, each run once in test mode (cargo bench gives the timings)"
+cargo test --workspace --benches --locked
 
 step "browser build, then an end-to-end test in headless Chromium"
 bash .ci/web.sh build
 e2e_out="$CARGO_TARGET_DIR/e2e"
 mkdir -p "$e2e_out"
-# The desktop's metrics for the same (default) scenario: the browser must match them.
-cargo run -q --locked -p hexfleet-cli -- plan --json \
-  | python3 -c 'import json, sys; json.dump(json.load(sys.stdin)["metrics"], sys.stdout)' > "$e2e_out/desktop-metrics.json"
+# What the desktop app (driven by egui_kittest in tests/ui.rs) planned for the
+# same default scenario: the browser's summary must equal it.
+[ -s "$desktop_summary" ] || { echo "the UI tests wrote no desktop summary ($desktop_summary)" >&2; exit 1; }
 echo "browser screenshots go to $e2e_out/web-4-uavs.png and web-5-uavs.png"
-(cd .ci/e2e && HEXFLEET_DIST="$PWD/../../dist" HEXFLEET_EXPECTED="$e2e_out/desktop-metrics.json" E2E_OUT="$e2e_out" \
+(cd .ci/e2e && HEXFLEET_DIST="$PWD/../../dist" HEXFLEET_EXPECTED="$desktop_summary" E2E_OUT="$e2e_out" \
   node --test web.test.mjs)

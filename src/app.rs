@@ -1,72 +1,29 @@
-//! The planner's state, its panels and its persistence.
+//! The coordinator: the planner's state, its panels, the worker's updates
+//! and persistence. Settings live in [`crate::settings`], file I/O in
+//! [`crate::files`], the panels in [`crate::ui`].
 
 use std::sync::Arc;
 
 use glam::DVec2;
+use hexfleet_core::Plan;
+use hexfleet_core::Scenario;
 use hexfleet_core::assign::UavId;
 use hexfleet_core::export::Format;
 use hexfleet_core::grid::{CellId, Grid};
 use hexfleet_core::tour::Tour;
-use hexfleet_core::{Plan, Scenario};
-use serde::{Deserialize, Serialize};
 use web_time::Duration;
 
+use crate::files::{FileStatus, Files, Opened};
 use crate::render::scene::{MapView, Scene, SceneInput};
+use crate::settings::Settings;
 use crate::ui::map_view::{self, MapInput};
 use crate::ui::{metrics_panel, scenario_panel};
-use crate::worker::{Command, CompareRow, PhaseKind, RunMode, Timings, Update, Worker};
+use crate::worker::{Command, CompareRow, PhaseKind, Timings, Update, Worker, WorkerGone};
 
 /// Longest time a frame spends taking updates from the worker.
 const DRAIN_BUDGET: Duration = Duration::from_millis(4);
 /// Longest time a frame gives the web worker's time slice.
 const WORKER_SLICE: Duration = Duration::from_millis(6);
-
-/// What is restored on the next start.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct Settings {
-    /// The scenario being edited.
-    pub scenario: Scenario,
-    /// The map's view.
-    pub view: MapView,
-    /// Re-plan on every change.
-    pub auto_replan: bool,
-    /// Animate runs instead of running them at full speed.
-    pub animate: bool,
-    /// Animation speed.
-    pub steps_per_second: f64,
-    /// Runs wait for Step / Run.
-    pub paused: bool,
-    /// Show planning times in the metrics (off for reproducible screenshots).
-    pub show_timings: bool,
-}
-
-impl Default for Settings {
-    fn default() -> Settings {
-        Settings {
-            scenario: Scenario::default(),
-            view: MapView::default(),
-            auto_replan: true,
-            animate: false,
-            steps_per_second: 60.0,
-            paused: false,
-            show_timings: true,
-        }
-    }
-}
-
-impl Settings {
-    /// The worker's pacing for these settings.
-    pub fn mode(&self) -> RunMode {
-        if self.paused {
-            RunMode::Paused
-        } else if self.animate {
-            RunMode::Animate { steps_per_second: self.steps_per_second }
-        } else {
-            RunMode::Instant
-        }
-    }
-}
 
 /// What the map shows: the latest run's (partial) state.
 #[derive(Default)]
@@ -85,13 +42,17 @@ struct Live {
 /// The hexfleet planner.
 pub struct HexfleetApp {
     settings: Settings,
+    ctx: egui::Context,
     worker: Worker,
+    /// Why the worker is gone, once it is (a new one starts on the next edit).
+    worker_gone: Option<String>,
     generation: u64,
     live: Live,
     plan: Option<Arc<Plan>>,
     timings: Option<Timings>,
     error: Option<String>,
-    file_status: Option<(bool, String)>,
+    files: Files,
+    file_status: Option<FileStatus>,
     scene: Arc<Scene>,
     scene_dirty: bool,
     scene_version: u64,
@@ -101,9 +62,12 @@ pub struct HexfleetApp {
     /// Every method's metrics on the current scenario, once asked for.
     comparison: Option<Vec<CompareRow>>,
     comparing: bool,
-    /// A file the browser's picker delivered, waiting to be loaded.
-    #[cfg(target_arch = "wasm32")]
-    picked: std::rc::Rc<std::cell::RefCell<Option<(String, String)>>>,
+}
+
+/// A worker that asks `ctx` for a repaint after each update.
+fn new_worker(ctx: &egui::Context) -> Worker {
+    let repaint_ctx = ctx.clone();
+    Worker::new(move || repaint_ctx.request_repaint())
 }
 
 impl HexfleetApp {
@@ -119,18 +83,18 @@ impl HexfleetApp {
         HexfleetApp::with_settings(&cc.egui_ctx, stored.unwrap_or_default(), gpu, fit_requested)
     }
 
-    /// Creates the app with explicit settings (tests use this through `new`'s parts).
-    pub fn with_settings(ctx: &egui::Context, settings: Settings, gpu: bool, fit_requested: bool) -> HexfleetApp {
-        let repaint_ctx = ctx.clone();
-        let worker = Worker::new(move || repaint_ctx.request_repaint());
+    fn with_settings(ctx: &egui::Context, settings: Settings, gpu: bool, fit_requested: bool) -> HexfleetApp {
         let mut app = HexfleetApp {
             settings,
-            worker,
+            ctx: ctx.clone(),
+            worker: new_worker(ctx),
+            worker_gone: None,
             generation: 0,
             live: Live::default(),
             plan: None,
             timings: None,
             error: None,
+            files: Files::default(),
             file_status: None,
             scene: Arc::new(Scene::default()),
             scene_dirty: false,
@@ -140,8 +104,6 @@ impl HexfleetApp {
             map_rect: None,
             comparison: None,
             comparing: false,
-            #[cfg(target_arch = "wasm32")]
-            picked: std::rc::Rc::default(),
         };
         app.worker.send(Command::SetMode(app.settings.mode()));
         app.replan();
@@ -151,11 +113,6 @@ impl HexfleetApp {
     /// What is saved for the next start.
     pub fn settings(&self) -> &Settings {
         &self.settings
-    }
-
-    /// The settings, to change (tests and tools; the UI edits them itself).
-    pub fn settings_mut(&mut self) -> &mut Settings {
-        &mut self.settings
     }
 
     /// The scenario being edited.
@@ -168,13 +125,18 @@ impl HexfleetApp {
         self.plan.as_deref()
     }
 
-    /// The scenario's error, if the worker refused it.
+    /// The scenario's error, if the worker refused it or its run failed.
     pub fn error(&self) -> Option<&str> {
         self.error.as_deref()
     }
 
-    /// The last file message (ok, text).
-    pub fn file_status(&self) -> Option<&(bool, String)> {
+    /// Why the planning worker is gone, if it is (it restarts on the next edit).
+    pub fn worker_gone(&self) -> Option<&str> {
+        self.worker_gone.as_deref()
+    }
+
+    /// The outcome of the last file action.
+    pub fn file_status(&self) -> Option<&FileStatus> {
         self.file_status.as_ref()
     }
 
@@ -183,7 +145,12 @@ impl HexfleetApp {
         !self.live.running
     }
 
-    /// Where cell `cell` is drawn on screen (for tests and tools), if it is shown.
+    /// Whether a comparison of the methods is in progress.
+    pub fn is_comparing(&self) -> bool {
+        self.comparing
+    }
+
+    /// Where cell `cell` is drawn on screen, if it is shown.
     pub fn cell_screen_pos(&self, cell: CellId) -> Option<egui::Pos2> {
         let grid = self.live.grid.as_ref()?;
         let rect = self.map_rect?;
@@ -195,15 +162,25 @@ impl HexfleetApp {
         self.comparison.as_deref()
     }
 
+    /// Starts a new worker if the last one is gone (on the next edit).
+    fn ensure_worker(&mut self) {
+        if self.worker_gone.take().is_some() {
+            self.worker = new_worker(&self.ctx);
+            self.worker.send(Command::SetMode(self.settings.mode()));
+        }
+    }
+
     /// Plans the current scenario with every method, for the comparison table.
-    pub fn compare_methods(&mut self) {
+    fn compare_methods(&mut self) {
+        self.ensure_worker();
         self.comparing = true;
         self.comparison = None;
         self.worker.send(Command::Compare { generation: self.generation, scenario: self.settings.scenario.clone() });
     }
 
     /// Plans the current scenario again.
-    pub fn replan(&mut self) {
+    fn replan(&mut self) {
+        self.ensure_worker();
         self.generation += 1;
         self.live.running = true;
         self.comparison = None;
@@ -212,14 +189,18 @@ impl HexfleetApp {
     }
 
     /// Loads a plan file's text; on error keeps the current plan and says why.
+    /// A loaded plan is shown as it is (never re-planned) until the next edit.
     pub fn load_plan_text(&mut self, name: &str, text: &str) {
         match Plan::from_json(text).map_err(|e| e.to_string()).and_then(|plan| {
             let prepared = plan.scenario.prepare().map_err(|e| e.to_string())?;
             Ok((plan, prepared))
         }) {
             Ok((plan, prepared)) => {
-                // Anything still running belongs to the old scenario.
+                // Anything running or compared belongs to the old scenario.
                 self.generation += 1;
+                self.worker.send(Command::Cancel);
+                self.comparison = None;
+                self.comparing = false;
                 self.settings.scenario = plan.scenario.clone();
                 self.live = Live {
                     grid: Some(prepared.grid),
@@ -237,10 +218,34 @@ impl HexfleetApp {
                 self.error = None;
                 self.scene_dirty = true;
                 self.fit_requested = true;
-                self.file_status = Some((true, format!("opened {name}")));
+                self.file_status = Some(FileStatus::Done(format!("opened {name}")));
             }
-            Err(err) => self.file_status = Some((false, format!("{name}: {err}"))),
+            Err(err) => self.file_status = Some(FileStatus::Failed(format!("{name}: {err}"))),
         }
+    }
+
+    /// Loads a file the user picked (or says why it could not be read).
+    fn load_opened(&mut self, opened: Opened) {
+        match opened.text {
+            Ok(text) => self.load_plan_text(&opened.name, &text),
+            Err(err) => self.file_status = Some(FileStatus::Failed(format!("{}: {err}", opened.name))),
+        }
+    }
+
+    /// Opens the plan file at `path`; on error keeps the current plan and says why.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn open_path(&mut self, path: &std::path::Path) {
+        self.load_opened(crate::files::read(path));
+    }
+
+    /// Writes the current plan in `format` as the folder `folder`, whole or not at all.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn export_to(&mut self, format: Format, folder: &std::path::Path) {
+        let Some(plan) = &self.plan else { return };
+        self.file_status = Some(match hexfleet_core::export::export(plan, format) {
+            Ok(files) => crate::files::export_into(folder, format, &files),
+            Err(err) => FileStatus::Failed(format!("export failed: {err}")),
+        });
     }
 
     /// The current plan as file text, if there is one.
@@ -248,14 +253,50 @@ impl HexfleetApp {
         self.plan.as_ref().map(|p| p.to_json())
     }
 
+    fn save_dialog(&mut self) {
+        if let Some(text) = self.plan_text()
+            && let Some(status) = self.files.save_plan(&text)
+        {
+            self.file_status = Some(status);
+        }
+    }
+
+    fn export_dialog(&mut self, format: Format) {
+        let Some(plan) = &self.plan else { return };
+        match hexfleet_core::export::export(plan, format) {
+            Ok(files) => {
+                if let Some(status) = self.files.export(format, &files) {
+                    self.file_status = Some(status);
+                }
+            }
+            Err(err) => self.file_status = Some(FileStatus::Failed(format!("export failed: {err}"))),
+        }
+    }
+
     fn drain_updates(&mut self) {
         let started = web_time::Instant::now();
         while started.elapsed() < DRAIN_BUDGET {
-            let Some(update) = self.worker.try_recv() else { break };
-            if update.generation() != self.generation {
-                continue; // stale: a newer edit superseded it
+            match self.worker.try_recv() {
+                Ok(Some(update)) => {
+                    if update.generation() == self.generation {
+                        self.apply(update);
+                    } // else stale: a newer edit superseded it
+                }
+                Ok(None) => break,
+                Err(gone) => {
+                    self.on_worker_gone(gone);
+                    break;
+                }
             }
-            self.apply(update);
+        }
+    }
+
+    fn on_worker_gone(&mut self, gone: WorkerGone) {
+        if self.worker_gone.is_none() {
+            log::error!("{}", gone.reason);
+            self.worker_gone = Some(gone.reason);
+            self.live.running = false;
+            self.comparing = false;
         }
     }
 
@@ -339,7 +380,7 @@ impl HexfleetApp {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
                 if ui.button("Open plan…").clicked() {
-                    self.open_dialog();
+                    self.files.open_dialog();
                     ui.close();
                 }
                 if ui.add_enabled(self.plan.is_some(), egui::Button::new("Save plan…")).clicked() {
@@ -375,118 +416,6 @@ impl HexfleetApp {
         });
     }
 
-    /// Opens the plan file at `path`; on error keeps the current plan and says why.
-    #[cfg(not(target_arch = "wasm32"))]
-    pub fn open_path(&mut self, path: &std::path::Path) {
-        let name = path.display().to_string();
-        match std::fs::read_to_string(path) {
-            Ok(text) => self.load_plan_text(&name, &text),
-            Err(err) => self.file_status = Some((false, format!("{name}: {err}"))),
-        }
-    }
-
-    #[cfg(not(target_arch = "wasm32"))]
-    fn open_dialog(&mut self) {
-        if let Some(path) = rfd::FileDialog::new().add_filter("hexfleet plan", &["json"]).pick_file() {
-            self.open_path(&path);
-        }
-    }
-
-    #[cfg(not(target_arch = "wasm32"))]
-    fn save_dialog(&mut self) {
-        let Some(text) = self.plan_text() else { return };
-        let Some(path) =
-            rfd::FileDialog::new().add_filter("hexfleet plan", &["json"]).set_file_name("plan.json").save_file()
-        else {
-            return;
-        };
-        let name = path.display().to_string();
-        self.file_status = Some(match hexfleet_core::io::write_atomic(&path, text.as_bytes()) {
-            Ok(()) => (true, format!("saved {name}")),
-            Err(err) => (false, format!("cannot save {name}: {err}")),
-        });
-    }
-
-    /// Writes the current plan in `format` into `folder` (atomically, file by file).
-    #[cfg(not(target_arch = "wasm32"))]
-    pub fn export_to(&mut self, format: Format, folder: &std::path::Path) {
-        let Some(plan) = &self.plan else { return };
-        let result = hexfleet_core::export::export(plan, format).map_err(|e| e.to_string()).and_then(|files| {
-            for file in &files {
-                let path = folder.join(&file.name);
-                hexfleet_core::io::write_atomic(&path, file.contents.as_bytes())
-                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-            }
-            Ok(files.len())
-        });
-        self.file_status = Some(match result {
-            Ok(n) => (true, format!("exported {n} {} file(s) to {}", format.name(), folder.display())),
-            Err(err) => (false, format!("export failed: {err}")),
-        });
-    }
-
-    #[cfg(not(target_arch = "wasm32"))]
-    fn export_dialog(&mut self, format: Format) {
-        if let Some(folder) = rfd::FileDialog::new().set_title("Export into folder").pick_folder() {
-            self.export_to(format, &folder);
-        }
-    }
-
-    /// Offers `files` (name, contents) as downloads.
-    #[cfg(target_arch = "wasm32")]
-    fn download(files: Vec<(String, String)>) {
-        for (name, contents) in files {
-            wasm_bindgen_futures::spawn_local(async move {
-                if let Some(handle) = rfd::AsyncFileDialog::new().set_file_name(&name).save_file().await
-                    && let Err(err) = handle.write(contents.as_bytes()).await
-                {
-                    log::error!("download of {name} failed: {err}");
-                }
-            });
-        }
-    }
-
-    #[cfg(target_arch = "wasm32")]
-    fn export_dialog(&mut self, format: Format) {
-        let Some(plan) = &self.plan else { return };
-        match hexfleet_core::export::export(plan, format) {
-            Ok(files) => {
-                let n = files.len();
-                HexfleetApp::download(files.into_iter().map(|f| (f.name, f.contents)).collect());
-                self.file_status = Some((true, format!("exported {n} {} file(s) as downloads", format.name())));
-            }
-            Err(err) => self.file_status = Some((false, format!("export failed: {err}"))),
-        }
-    }
-
-    #[cfg(target_arch = "wasm32")]
-    fn open_dialog(&mut self) {
-        let slot = std::rc::Rc::clone(&self.picked);
-        wasm_bindgen_futures::spawn_local(async move {
-            if let Some(file) = rfd::AsyncFileDialog::new().add_filter("hexfleet plan", &["json"]).pick_file().await {
-                let bytes = file.read().await;
-                *slot.borrow_mut() = Some((file.file_name(), String::from_utf8_lossy(&bytes).into_owned()));
-            }
-        });
-    }
-
-    #[cfg(target_arch = "wasm32")]
-    fn save_dialog(&mut self) {
-        if let Some(text) = self.plan_text() {
-            HexfleetApp::download(vec![("plan.json".into(), text)]);
-            self.file_status = Some((true, "plan offered as a download".into()));
-        }
-    }
-
-    /// Loads a file the browser's picker delivered (the web's open is asynchronous).
-    #[cfg(target_arch = "wasm32")]
-    fn take_picked_file(&mut self) {
-        let picked = self.picked.borrow_mut().take();
-        if let Some((name, text)) = picked {
-            self.load_plan_text(&name, &text);
-        }
-    }
-
     fn left_panel_ui(&mut self, ui: &mut egui::Ui) {
         ui.heading("Scenario");
         if scenario_panel::scenario_ui(ui, &mut self.settings.scenario) && self.settings.auto_replan {
@@ -506,18 +435,28 @@ impl HexfleetApp {
         }
         self.progress_ui(ui);
         if let Some(error) = &self.error {
-            ui.colored_label(egui::Color32::from_rgb(190, 30, 30), format!("⚠ {error}"));
+            ui.colored_label(egui::Color32::from_rgb(190, 30, 30), format!("Error: {error}"));
         }
-        if let Some((ok, text)) = &self.file_status {
-            let color = if *ok { egui::Color32::from_rgb(30, 120, 50) } else { egui::Color32::from_rgb(190, 30, 30) };
-            ui.colored_label(color, text);
+        if let Some(reason) = &self.worker_gone {
+            ui.colored_label(
+                egui::Color32::from_rgb(190, 30, 30),
+                format!("The planner stopped: {reason}. It restarts on the next edit or Re-plan."),
+            );
+        }
+        if let Some(status) = &self.file_status {
+            let color = if status.is_ok() {
+                egui::Color32::from_rgb(30, 120, 50)
+            } else {
+                egui::Color32::from_rgb(190, 30, 30)
+            };
+            ui.colored_label(color, status.text());
         }
     }
 
     fn progress_ui(&self, ui: &mut egui::Ui) {
         let live = &self.live;
         if !live.running {
-            let text = if self.error.is_some() { "stopped" } else { "plan ready" };
+            let text = if self.error.is_some() || self.worker_gone.is_some() { "stopped" } else { "plan ready" };
             ui.add(egui::ProgressBar::new(1.0).text(text));
             return;
         }
@@ -534,16 +473,23 @@ impl HexfleetApp {
     }
 }
 
-/// On the web, writes the finished plan's key figures into the page
-/// (`<pre id="plan_summary">`), so tests and scripts can read what the canvas shows.
-#[cfg(target_arch = "wasm32")]
-fn publish_summary(plan: &Plan) {
-    let summary = serde_json::json!({
+/// A finished plan's key figures, as the app publishes them: fleet size,
+/// cells, sink and metrics. The browser's end-to-end test compares the
+/// browser's summary with the desktop app's.
+pub fn plan_summary(plan: &Plan) -> serde_json::Value {
+    serde_json::json!({
         "uavs": plan.scenario.uavs,
         "cells": plan.cells.len(),
         "sink": plan.sink,
         "metrics": plan.metrics,
-    });
+    })
+}
+
+/// On the web, writes the finished plan's key figures into the page
+/// (`<pre id="plan_summary">`), so tests and scripts can read what the canvas shows.
+#[cfg(target_arch = "wasm32")]
+fn publish_summary(plan: &Plan) {
+    let summary = plan_summary(plan);
     if let Some(element) =
         eframe::web_sys::window().and_then(|w| w.document()).and_then(|d| d.get_element_by_id("plan_summary"))
     {
@@ -556,8 +502,9 @@ fn publish_summary(_plan: &Plan) {}
 
 impl eframe::App for HexfleetApp {
     fn logic(&mut self, _ctx: &egui::Context, _frame: &mut eframe::Frame) {
-        #[cfg(target_arch = "wasm32")]
-        self.take_picked_file();
+        if let Some(opened) = self.files.take_opened() {
+            self.load_opened(opened);
+        }
         self.worker.tick(WORKER_SLICE);
         self.drain_updates();
         self.rebuild_scene();
@@ -619,5 +566,68 @@ impl eframe::App for HexfleetApp {
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, eframe::APP_KEY, &self.settings);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use std::time::{Duration, Instant};
+
+    use egui_kittest::Harness;
+    use egui_kittest::kittest::Queryable as _;
+
+    use super::*;
+    use crate::worker::engine::Engine;
+
+    fn harness() -> Harness<'static, HexfleetApp> {
+        Harness::builder().with_size([1280.0, 800.0]).build_eframe(|cc| HexfleetApp::new(cc))
+    }
+
+    /// Steps until `done` holds (a minute at most).
+    fn step_until(h: &mut Harness<'static, HexfleetApp>, what: &str, done: impl Fn(&HexfleetApp) -> bool) {
+        let deadline = Instant::now() + Duration::from_mins(1);
+        while !done(h.state()) {
+            h.step();
+            assert!(Instant::now() < deadline, "timed out waiting for {what}");
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        h.run_steps(2);
+    }
+
+    fn plan_of(app: &HexfleetApp, uavs: usize) -> bool {
+        app.is_idle() && app.plan().is_some_and(|p| p.scenario.uavs == uavs)
+    }
+
+    #[test]
+    fn a_run_that_panics_shows_the_error_and_the_next_edit_plans_again() {
+        let mut h = harness();
+        step_until(&mut h, "the first plan", |a| plan_of(a, 4));
+        let ctx = h.state().ctx.clone();
+        h.state_mut().worker = Worker::with_engine(Engine::failing_at_step(1), move || ctx.request_repaint());
+        h.get_by_label("+").click();
+        step_until(&mut h, "the failure", |a| a.error().is_some());
+        assert!(h.state().error().unwrap().contains("internal error"), "{:?}", h.state().error());
+        assert!(h.state().is_idle(), "a failed run still shows as running");
+        let _ = h.get_by_label_contains("planning failed");
+        // The failure fired once: the next edit plans.
+        h.get_by_label("+").click();
+        step_until(&mut h, "the plan after the failure", |a| plan_of(a, 6));
+        assert!(h.state().error().is_none());
+    }
+
+    #[test]
+    fn a_worker_that_is_gone_is_shown_and_restarted_on_the_next_edit() {
+        let mut h = harness();
+        step_until(&mut h, "the first plan", |a| plan_of(a, 4));
+        h.state().worker.stop_thread_for_test();
+        step_until(&mut h, "the lost worker", |a| a.worker_gone().is_some());
+        assert!(h.state().worker_gone().unwrap().contains("stopped"));
+        let _ = h.get_by_label_contains("The planner stopped");
+        h.get_by_label("+").click();
+        step_until(&mut h, "a plan from the new worker", |a| plan_of(a, 5));
+        assert!(h.state().worker_gone().is_none());
+        assert!(h.query_by_label_contains("The planner stopped").is_none());
     }
 }

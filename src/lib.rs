@@ -2,7 +2,9 @@
 //! a background worker and a custom wgpu map renderer.
 
 pub mod app;
+pub mod files;
 pub mod render;
+pub mod settings;
 pub mod ui;
 pub mod worker;
 

@@ -41,7 +41,7 @@ fn render(plan: &Plan, size: u32) -> image::RgbaImage {
 }
 
 fn check(name: &str, image: &image::RgbaImage) {
-    egui_kittest::image_snapshot_options(image, name, &common::snapshot_options(image.width(), image.height()));
+    egui_kittest::image_snapshot_options(image, name, &common::snapshot_options());
 }
 
 /// Counts pixels of exactly `color`.
@@ -68,7 +68,17 @@ fn paper_200m_cluster_plan() {
 fn paper_300m_coalition_plan() {
     let plan = common::plan(&Scenario::paper(300.0, Method::Coalition));
     let image = render(&plan, 320);
-    assert!(count(&image, palette::uav_color(0)) > 500);
+    // Every UAV's colour shows in proportion to its cells (35/26/22/1 here: a
+    // UAV with a single cell must still be drawn), and so do the sink and outline.
+    let per_cell: Vec<f64> = (0..4)
+        .map(|uav| count(&image, palette::uav_color(uav)) as f64 / plan.metrics.per_uav[uav].cells as f64)
+        .collect();
+    println!("pixels per cell of each UAV: {per_cell:?}");
+    for (uav, &px) in per_cell.iter().enumerate() {
+        assert!((400.0..=1100.0).contains(&px), "UAV {uav}: {px} px a cell");
+    }
+    assert!(count(&image, palette::SINK) > 50);
+    assert!(count(&image, palette::OUTLINE) > 800);
     check("render_300m_coalition", &image);
 }
 

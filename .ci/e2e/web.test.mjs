@@ -2,7 +2,8 @@
 // Debian's headless Chromium (WebGL2 on SwiftShader), wait for the plan,
 // click "+" (one UAV more), and check from pixels that the map changed and
 // is not blank. Screenshots go to $E2E_OUT (default: /tmp/hexfleet-e2e).
-// Usage: HEXFLEET_DIST=dist HEXFLEET_EXPECTED=metrics.json node --test web.test.mjs
+// Usage: HEXFLEET_DIST=dist HEXFLEET_EXPECTED=desktop-summary.json node --test web.test.mjs
+// (desktop-summary.json: the desktop app's plan summary, written by the UI tests.)
 import { chromium } from "playwright-core";
 import { PNG } from "pngjs";
 import http from "node:http";
@@ -72,8 +73,9 @@ test("the browser build plans, redraws on edits and matches the desktop", async 
     const firstPlanMs = Date.now() - started;
     await page.waitForTimeout(500); // a frame or two after the plan
     const shot1 = await page.screenshot({ path: path.join(out, "web-4-uavs.png") });
-    // Same plan as the desktop: the same metrics.
-    assert.deepEqual(first.metrics, expected, "browser metrics differ from the desktop's");
+    // Same plan as the desktop app's (its summary, written by tests/ui.rs):
+    // fleet, cells, sink and every metric.
+    assert.deepEqual(first, expected, "the browser's plan summary differs from the desktop app's");
     const map = { x0: 320, y0: 60, x1: 950, y1: 760 };
     const a = colourCounts(PNG.sync.read(shot1), map);
     assert.ok(a.counts.slice(0, 4).every((n) => n > 2000), `map not drawn: ${a.counts}`);

@@ -61,7 +61,7 @@ const BRICK_CORNERS = array<vec2<f32>, 6>(
 @vertex
 fn vs_cell(
     @builtin(vertex_index) vertex: u32,
-    @location(0) center_m: vec2<f32>,
+    @location(0) centre_m: vec2<f32>,
     @location(1) scale: f32,
     @location(2) color: vec4<f32>,
 ) -> VertexOut {
@@ -74,7 +74,7 @@ fn vs_cell(
     let unit = select(corners[min(k, 5u)], bricks[min(vertex, 5u)], view.cell_mode == 1u);
     let offset = unit * radius;
     var out: VertexOut;
-    out.position = vec4<f32>(clip_from_world(center_m + offset), 0.0, 1.0);
+    out.position = vec4<f32>(clip_from_world(centre_m + offset), 0.0, 1.0);
     out.color = color;
     return out;
 }

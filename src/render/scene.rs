@@ -31,7 +31,7 @@ pub const OUTLINE_WIDTH_PT: f32 = 1.5;
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct CellInstance {
     /// Centre in metres.
-    pub center_m: [f32; 2],
+    pub centre_m: [f32; 2],
     /// Size relative to the cell's radius.
     pub scale: f32,
     /// Fill colour (sRGB bytes).
@@ -106,15 +106,15 @@ impl Scene {
             } else {
                 input.owner.get(id).copied().flatten().map_or(palette::UNASSIGNED, |u| palette::uav_color(u as usize))
             };
-            cells.push(CellInstance { center_m: point(*c), scale: CELL_SCALE, color });
+            cells.push(CellInstance { centre_m: point(*c), scale: CELL_SCALE, color });
         }
         for &s in input.starts {
             if let Some(c) = input.centres.get(s as usize) {
-                cells.push(CellInstance { center_m: point(*c), scale: START_MARK_SCALE, color: palette::START_MARK });
+                cells.push(CellInstance { centre_m: point(*c), scale: START_MARK_SCALE, color: palette::START_MARK });
             }
         }
         if let Some(c) = input.centres.get(input.sink as usize) {
-            cells.push(CellInstance { center_m: point(*c), scale: SINK_MARK_SCALE, color: palette::SINK_MARK });
+            cells.push(CellInstance { centre_m: point(*c), scale: SINK_MARK_SCALE, color: palette::SINK_MARK });
         }
 
         let legs: usize = input.tours.iter().map(Vec::len).sum();
@@ -159,14 +159,15 @@ impl Scene {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MapView {
     /// World point (metres) at the centre of the viewport.
-    pub center_m: DVec2,
+    #[serde(alias = "center_m")] // the name settings files of 0.1 used
+    pub centre_m: DVec2,
     /// Zoom: points per metre.
     pub points_per_m: f64,
 }
 
 impl Default for MapView {
     fn default() -> MapView {
-        MapView { center_m: DVec2::new(150.0, 150.0), points_per_m: 2.0 }
+        MapView { centre_m: DVec2::new(150.0, 150.0), points_per_m: 2.0 }
     }
 }
 
@@ -176,7 +177,7 @@ impl MapView {
         let margin = 0.94;
         let extent = (max_m - min_m).max(DVec2::splat(1e-9));
         let zoom = (size_pt.x / extent.x).min(size_pt.y / extent.y) * margin;
-        MapView { center_m: (min_m + max_m) / 2.0, points_per_m: zoom.max(1e-9) }
+        MapView { centre_m: (min_m + max_m) / 2.0, points_per_m: zoom.max(1e-9) }
     }
 
     /// The view that shows the whole area and every hexagon of `grid`.
@@ -194,25 +195,25 @@ impl MapView {
 
     /// Point offset from the viewport's centre (y down) of world point `p`.
     pub fn screen_from_world(&self, p: DVec2) -> DVec2 {
-        let d = (p - self.center_m) * self.points_per_m;
+        let d = (p - self.centre_m) * self.points_per_m;
         DVec2::new(d.x, -d.y)
     }
 
     /// World point of a point offset from the viewport's centre (y down).
     pub fn world_from_screen(&self, offset_pt: DVec2) -> DVec2 {
-        self.center_m + DVec2::new(offset_pt.x, -offset_pt.y) / self.points_per_m
+        self.centre_m + DVec2::new(offset_pt.x, -offset_pt.y) / self.points_per_m
     }
 
     /// Zooms by `factor` keeping the world point under `offset_pt` in place.
     pub fn zoom_around(&mut self, offset_pt: DVec2, factor: f64) {
         let anchor = self.world_from_screen(offset_pt);
         self.points_per_m = (self.points_per_m * factor).clamp(1e-6, 1e4);
-        self.center_m = anchor - DVec2::new(offset_pt.x, -offset_pt.y) / self.points_per_m;
+        self.centre_m = anchor - DVec2::new(offset_pt.x, -offset_pt.y) / self.points_per_m;
     }
 
     /// Moves the view by a drag of `delta_pt` (the content follows the pointer).
     pub fn pan(&mut self, delta_pt: DVec2) {
-        self.center_m -= DVec2::new(delta_pt.x, -delta_pt.y) / self.points_per_m;
+        self.centre_m -= DVec2::new(delta_pt.x, -delta_pt.y) / self.points_per_m;
     }
 
     /// The GPU uniform for a viewport of `size_pt` points at `pixels_per_point`.
@@ -227,7 +228,7 @@ impl MapView {
         let fade = ((radius_pt - 4.0) / 4.0).clamp(0.0, 1.0);
         ViewUniform {
             clip_per_m: [sx, sy],
-            clip_offset: [-(self.center_m.x as f32) * sx, -(self.center_m.y as f32) * sy],
+            clip_offset: [-(self.centre_m.x as f32) * sx, -(self.centre_m.y as f32) * sy],
             viewport_px: [(size_pt.x as f32) * pixels_per_point, (size_pt.y as f32) * pixels_per_point],
             hex_radius_m,
             pixels_per_point,
@@ -281,7 +282,7 @@ mod tests {
 
     #[test]
     fn zooming_keeps_the_point_under_the_cursor() {
-        let mut view = MapView { center_m: DVec2::new(100.0, 50.0), points_per_m: 2.0 };
+        let mut view = MapView { centre_m: DVec2::new(100.0, 50.0), points_per_m: 2.0 };
         let cursor = DVec2::new(37.0, -12.0);
         let before = view.world_from_screen(cursor);
         view.zoom_around(cursor, 1.7);

@@ -1,30 +1,33 @@
 //! The left panel: scenario inputs and run controls.
 
+//!
+//! Every numeric input offers exactly the core's range ([`hexfleet_core::limits`])
+//! and never clamps a value it merely shows: a plan loaded from a file stays
+//! as it is until the user edits it.
+
+use hexfleet_core::limits::{self, MAX_UAVS};
 use hexfleet_core::mission::{Firmware, Mission};
 use hexfleet_core::{Layout, Method, Scenario};
 
-use crate::app::Settings;
+use crate::settings::Settings;
 
-/// Largest side of the area the editor offers, in metres.
-const MAX_SIDE_M: f64 = 100_000.0;
-/// Largest fleet the editor offers.
-pub const MAX_UAVS: usize = 64;
+/// A drag value over `range` that leaves a shown value alone.
+fn drag<'a>(value: &'a mut f64, range: std::ops::RangeInclusive<f64>, speed: f64, suffix: &str) -> egui::DragValue<'a> {
+    egui::DragValue::new(value).range(range).clamp_existing_to_range(false).speed(speed).suffix(suffix)
+}
 
 /// Scenario inputs; returns whether any changed.
 pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
     let before = scenario.clone();
     egui::Grid::new("scenario_grid").num_columns(2).spacing([8.0, 6.0]).show(ui, |ui| {
         let label = ui.label("Length (x)");
-        ui.add(egui::DragValue::new(&mut scenario.length_m).range(1.0..=MAX_SIDE_M).speed(2.0).suffix(" m"))
-            .labelled_by(label.id);
+        ui.add(drag(&mut scenario.length_m, limits::SIDE_M, 2.0, " m")).labelled_by(label.id);
         ui.end_row();
         let label = ui.label("Width (y)");
-        ui.add(egui::DragValue::new(&mut scenario.width_m).range(1.0..=MAX_SIDE_M).speed(2.0).suffix(" m"))
-            .labelled_by(label.id);
+        ui.add(drag(&mut scenario.width_m, limits::SIDE_M, 2.0, " m")).labelled_by(label.id);
         ui.end_row();
         let label = ui.label("Sensing radius");
-        ui.add(egui::DragValue::new(&mut scenario.radius_m).range(0.5..=10_000.0).speed(0.2).suffix(" m"))
-            .labelled_by(label.id);
+        ui.add(drag(&mut scenario.radius_m, limits::RADIUS_M, 0.2, " m")).labelled_by(label.id);
         ui.end_row();
         let label = ui.label("Layout");
         egui::ComboBox::from_id_salt("layout")
@@ -40,9 +43,14 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
         let label = ui.label("UAVs");
         ui.horizontal(|ui| {
             ui.spacing_mut().slider_width = 80.0;
-            ui.add(egui::Slider::new(&mut scenario.uavs, 1..=MAX_UAVS)).labelled_by(label.id);
+            ui.add(
+                egui::Slider::new(&mut scenario.uavs, limits::UAVS)
+                    .logarithmic(true)
+                    .clamping(egui::SliderClamping::Edits),
+            )
+            .labelled_by(label.id);
             if ui.small_button("-").on_hover_text("One UAV fewer").clicked() {
-                scenario.uavs = scenario.uavs.saturating_sub(1).max(1);
+                scenario.uavs = scenario.uavs.saturating_sub(1).max(*limits::UAVS.start());
             }
             if ui.small_button("+").on_hover_text("One UAV more").clicked() {
                 scenario.uavs = (scenario.uavs + 1).min(MAX_UAVS);
@@ -90,16 +98,15 @@ fn mission_ui(ui: &mut egui::Ui, m: &mut Mission) {
                    suffix: &str,
                    decimals: usize| {
             let label = ui.label(name);
-            ui.add(egui::DragValue::new(value).range(range).speed(speed).suffix(suffix).max_decimals(decimals))
-                .labelled_by(label.id);
+            ui.add(drag(value, range, speed, suffix).max_decimals(decimals)).labelled_by(label.id);
             ui.end_row();
         };
-        row(ui, "Latitude (SW corner)", &mut m.origin_lat_deg, -89.0..=89.0, 0.0001, "°", 7);
-        row(ui, "Longitude (SW corner)", &mut m.origin_lon_deg, -180.0..=180.0, 0.0001, "°", 7);
-        row(ui, "Heading", &mut m.heading_deg, -360.0..=360.0, 0.5, "°", 2);
-        row(ui, "Altitude", &mut m.altitude_m, 1.0..=10_000.0, 0.5, " m", 1);
-        row(ui, "Cruise speed", &mut m.speed_mps, 0.1..=200.0, 0.1, " m/s", 1);
-        row(ui, "Hover per cell", &mut m.hover_s, 0.0..=3600.0, 0.1, " s", 1);
+        row(ui, "Latitude (SW corner)", &mut m.origin_lat_deg, limits::LATITUDE_DEG, 0.0001, "°", 7);
+        row(ui, "Longitude (SW corner)", &mut m.origin_lon_deg, limits::LONGITUDE_DEG, 0.0001, "°", 7);
+        row(ui, "Heading", &mut m.heading_deg, limits::HEADING_DEG, 0.5, "°", 2);
+        row(ui, "Altitude", &mut m.altitude_m, limits::ALTITUDE_M, 0.5, " m", 1);
+        row(ui, "Cruise speed", &mut m.speed_mps, limits::SPEED_MPS, 0.1, " m/s", 1);
+        row(ui, "Hover per cell", &mut m.hover_s, limits::HOVER_S, 0.1, " s", 1);
         let label = ui.label("Firmware");
         egui::ComboBox::from_id_salt("firmware")
             .selected_text(m.firmware.name())

@@ -3,7 +3,13 @@
 //!
 //! The native back-end calls [`Engine::advance`] in a loop on its own thread;
 //! the web back-end calls it once per frame with a budget of a few ms.
+//!
+//! A panic inside a step machine is caught ([`std::panic::catch_unwind`]):
+//! the run is dropped and reported as [`Update::Failed`], and the engine
+//! takes the next command as if nothing happened. (In the browser, where
+//! wasm32 cannot unwind, a panic ends the page and `index.html` says so.)
 
+use std::panic::AssertUnwindSafe;
 use std::sync::Arc;
 
 use hexfleet_core::plan::{Phase, PlanRun};
@@ -11,7 +17,7 @@ use hexfleet_core::step::{Step, StepMachine};
 use hexfleet_core::{Method, Scenario};
 use web_time::{Duration, Instant};
 
-use super::{CompareRow, PhaseKind, RunMode, Snapshot, Timings, Update};
+use super::{CompareRow, PhaseKind, RunMode, Snapshot, Timings, Update, panic_message};
 
 /// Minimum time between two snapshots of a run in [`RunMode::Instant`].
 const SNAPSHOT_EVERY: Duration = Duration::from_millis(33);
@@ -37,23 +43,70 @@ struct Comparison {
     rows: Vec<CompareRow>,
 }
 
+/// Runs `f`, turning a panic into its message.
+fn guarded<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    std::panic::catch_unwind(AssertUnwindSafe(f)).map_err(|payload| panic_message(&*payload))
+}
+
+/// The user's line for a run that panicked.
+fn internal_error(message: &str) -> String {
+    format!("planning failed (internal error: {message}); edit the scenario to try again")
+}
+
 /// Runs one plan at a time; a newer plan replaces the older one.
 pub struct Engine {
     job: Option<Job>,
     compare: Option<Comparison>,
     mode: RunMode,
     manual_steps: usize,
+    /// Tests only: panic when the run reaches this many steps.
+    #[cfg(test)]
+    pub(crate) panic_at_step: Option<u64>,
 }
 
 impl Default for Engine {
     fn default() -> Engine {
-        Engine { job: None, compare: None, mode: RunMode::Instant, manual_steps: 0 }
+        Engine {
+            job: None,
+            compare: None,
+            mode: RunMode::Instant,
+            manual_steps: 0,
+            #[cfg(test)]
+            panic_at_step: None,
+        }
     }
 }
 
 impl Engine {
-    /// Queues a comparison of every method on `scenario` (replacing an older one).
+    /// Tests only: an engine whose next run panics at its `step`-th step (once).
+    #[cfg(test)]
+    pub(crate) fn failing_at_step(step: u64) -> Engine {
+        Engine { panic_at_step: Some(step), ..Engine::default() }
+    }
+
+    /// Drops the run and the comparison in progress.
+    pub fn cancel(&mut self) {
+        self.job = None;
+        self.compare = None;
+        self.manual_steps = 0;
+    }
+
+    /// Whether a run is in progress.
+    pub fn is_running(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// Whether a comparison is in progress.
+    pub fn is_comparing(&self) -> bool {
+        self.compare.is_some()
+    }
+
+    /// Queues a comparison of every method on `scenario` (replacing an older
+    /// one). A run of another generation is stale and is dropped.
     pub fn compare(&mut self, generation: u64, scenario: &Scenario) {
+        if self.job.as_ref().is_some_and(|j| j.generation != generation) {
+            self.job = None;
+        }
         let mut methods = Method::ALL.to_vec();
         methods.reverse(); // popped from the back: display order
         self.compare =
@@ -67,27 +120,27 @@ impl Engine {
             self.compare = None;
         }
         self.manual_steps = 0;
-        match PlanRun::new(scenario) {
-            Ok(run) => {
-                let prepared = run.prepared();
-                emit(Update::Started {
-                    generation,
-                    grid: Arc::clone(&prepared.grid),
-                    sink: prepared.sink,
-                    starts: prepared.starts.clone(),
-                });
-                self.job = Some(Job {
-                    generation,
-                    run,
-                    timings: Timings::default(),
-                    credit: 0.0,
-                    last_paced: Instant::now(),
-                    last_snapshot: None,
-                    steps: 0,
-                });
-            }
-            Err(error) => emit(Update::Failed { generation, error: error.to_string() }),
-        }
+        let run = match guarded(|| PlanRun::new(scenario)) {
+            Ok(Ok(run)) => run,
+            Ok(Err(error)) => return emit(Update::Failed { generation, error: error.to_string() }),
+            Err(message) => return emit(Update::Failed { generation, error: internal_error(&message) }),
+        };
+        let prepared = run.prepared();
+        emit(Update::Started {
+            generation,
+            grid: Arc::clone(&prepared.grid),
+            sink: prepared.sink,
+            starts: prepared.starts.clone(),
+        });
+        self.job = Some(Job {
+            generation,
+            run,
+            timings: Timings::default(),
+            credit: 0.0,
+            last_paced: Instant::now(),
+            last_snapshot: None,
+            steps: 0,
+        });
     }
 
     /// Changes how the run is paced.
@@ -104,10 +157,15 @@ impl Engine {
         self.manual_steps = self.manual_steps.saturating_add(n);
     }
 
-    /// Whether the engine can make progress without new input (not paused or idle).
+    /// Whether the run may take steps now (it is not paused, or steps were asked for).
+    fn job_may_step(&self) -> bool {
+        self.job.is_some() && (self.mode != RunMode::Paused || self.manual_steps > 0)
+    }
+
+    /// Whether the engine can make progress without new input: a run that is
+    /// not paused, or a comparison (which runs while the run is paused).
     pub fn can_advance(&self) -> bool {
-        (self.job.is_some() && (self.mode != RunMode::Paused || self.manual_steps > 0))
-            || (self.job.is_none() && self.compare.is_some())
+        self.job_may_step() || self.compare.is_some()
     }
 
     /// Works on the comparison for at most about `budget`.
@@ -122,20 +180,34 @@ impl Engine {
                     emit(Update::Compared { generation, rows });
                     return;
                 };
-                match PlanRun::new(&Scenario { method, ..cmp.scenario.clone() }) {
-                    Ok(run) => cmp.run = Some((run, Timings::default())),
-                    Err(error) => {
-                        let generation = cmp.generation;
-                        self.compare = None;
-                        emit(Update::Failed { generation, error: error.to_string() });
-                        return;
+                let scenario = Scenario { method, ..cmp.scenario.clone() };
+                let error = match guarded(|| PlanRun::new(&scenario)) {
+                    Ok(Ok(run)) => {
+                        cmp.run = Some((run, Timings::default()));
+                        None
                     }
+                    Ok(Err(error)) => Some(error.to_string()),
+                    Err(message) => Some(internal_error(&message)),
+                };
+                if let Some(error) = error {
+                    let generation = cmp.generation;
+                    self.compare = None;
+                    emit(Update::Failed { generation, error });
+                    return;
                 }
             }
             if let Some((run, timings)) = &mut cmp.run {
                 let assigning = !run.assignment_done();
                 let t = Instant::now();
-                let step = run.step();
+                let step = match guarded(|| run.step()) {
+                    Ok(step) => step,
+                    Err(message) => {
+                        let generation = cmp.generation;
+                        self.compare = None;
+                        emit(Update::Failed { generation, error: internal_error(&message) });
+                        return;
+                    }
+                };
                 if assigning {
                     timings.assign += t.elapsed();
                 } else {
@@ -152,10 +224,12 @@ impl Engine {
 
     /// Works for at most about `budget`, emitting snapshots and the result.
     pub fn advance(&mut self, budget: Duration, emit: &mut dyn FnMut(Update)) {
-        if self.job.is_none() {
+        if !self.job_may_step() {
             self.advance_compare(budget, emit);
             return;
         }
+        #[cfg(test)]
+        let panic_at_step = self.panic_at_step;
         let Some(job) = &mut self.job else { return };
         let started = Instant::now();
         let allowed = match self.mode {
@@ -176,7 +250,24 @@ impl Engine {
         while done < allowed {
             let assigning = !job.run.assignment_done();
             let step_started = Instant::now();
-            let step = job.run.step();
+            let stepped = guarded(|| {
+                #[cfg(test)]
+                assert!(panic_at_step != Some(job.steps), "injected failure at step {}", job.steps);
+                job.run.step()
+            });
+            let step = match stepped {
+                Ok(step) => step,
+                Err(message) => {
+                    let generation = job.generation;
+                    self.job = None;
+                    #[cfg(test)]
+                    {
+                        self.panic_at_step = None;
+                    }
+                    emit(Update::Failed { generation, error: internal_error(&message) });
+                    return;
+                }
+            };
             let spent = step_started.elapsed();
             if assigning {
                 job.timings.assign += spent;
@@ -213,7 +304,7 @@ impl Engine {
         };
         match self.mode {
             RunMode::Instant => Some(Duration::ZERO),
-            RunMode::Paused => (self.manual_steps > 0).then_some(Duration::ZERO),
+            RunMode::Paused => (self.manual_steps > 0 || self.compare.is_some()).then_some(Duration::ZERO),
             RunMode::Animate { steps_per_second } => {
                 let missing = (1.0 - job.credit).max(0.0);
                 let secs = missing / steps_per_second.max(1e-3);
@@ -240,5 +331,155 @@ fn snapshot(job: &Job) -> Snapshot {
         to_assign: grid_len.saturating_sub(1),
         timings: job.timings,
         steps: job.steps,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use hexfleet_core::Scenario;
+
+    use super::*;
+
+    /// Advances `engine` once with `budget`, returning what it emitted.
+    fn advance(engine: &mut Engine, budget: Duration) -> Vec<Update> {
+        let mut out = Vec::new();
+        engine.advance(budget, &mut |u| out.push(u));
+        out
+    }
+
+    fn start(engine: &mut Engine, generation: u64, scenario: &Scenario) -> Vec<Update> {
+        let mut out = Vec::new();
+        engine.start(generation, scenario, &mut |u| out.push(u));
+        out
+    }
+
+    /// Runs `engine` until it stops emitting, returning everything.
+    fn drain(engine: &mut Engine) -> Vec<Update> {
+        let mut out = Vec::new();
+        for _ in 0..100_000 {
+            if !engine.can_advance() {
+                break;
+            }
+            out.extend(advance(engine, Duration::from_millis(50)));
+        }
+        out
+    }
+
+    fn finished(updates: &[Update]) -> Vec<(u64, Arc<hexfleet_core::Plan>)> {
+        updates
+            .iter()
+            .filter_map(|u| match u {
+                Update::Finished { generation, plan, .. } => Some((*generation, Arc::clone(plan))),
+                _ => None,
+            })
+            .collect()
+    }
+
+    fn steps_of(updates: &[Update]) -> Option<u64> {
+        updates.iter().rev().find_map(|u| match u {
+            Update::Snapshot(s) => Some(s.steps),
+            _ => None,
+        })
+    }
+
+    #[test]
+    fn a_newer_plan_supersedes_the_run_and_cancel_stops_it() {
+        let mut engine = Engine::default();
+        let big = Scenario { uavs: 6, ..Scenario::paper(1500.0, Method::Balanced) };
+        assert!(matches!(start(&mut engine, 1, &big)[..], [Update::Started { generation: 1, .. }]));
+        engine.set_mode(RunMode::Paused);
+        engine.add_steps(2);
+        let _ = advance(&mut engine, Duration::from_secs(1));
+        assert!(engine.is_running());
+        // A newer plan: nothing of generation 1 comes any more.
+        let _ = start(&mut engine, 2, &Scenario::default());
+        engine.set_mode(RunMode::Instant);
+        let updates = drain(&mut engine);
+        assert!(updates.iter().all(|u| u.generation() == 2));
+        let done = finished(&updates);
+        assert_eq!(done.len(), 1);
+        assert_eq!(done[0].1.to_json(), hexfleet_core::plan(&Scenario::default()).unwrap().to_json());
+        // Cancel: the run stops where it is and never finishes.
+        let _ = start(&mut engine, 3, &big);
+        let _ = advance(&mut engine, Duration::from_millis(1));
+        engine.cancel();
+        assert!(!engine.is_running() && !engine.can_advance());
+        assert!(drain(&mut engine).is_empty());
+    }
+
+    #[test]
+    fn paused_runs_take_exactly_the_steps_asked_for_and_step_to_the_same_plan() {
+        let scenario = Scenario::paper(250.0, Method::Balanced);
+        let mut engine = Engine::default();
+        engine.set_mode(RunMode::Paused);
+        let _ = start(&mut engine, 1, &scenario);
+        assert!(!engine.can_advance());
+        assert!(advance(&mut engine, Duration::from_secs(1)).is_empty(), "a paused run moved");
+        engine.add_steps(3);
+        let updates = advance(&mut engine, Duration::from_secs(1));
+        assert_eq!(steps_of(&updates), Some(3));
+        assert!(!engine.can_advance());
+        // Step by step to the end: the same plan as planning at once.
+        let mut all = Vec::new();
+        while engine.is_running() {
+            engine.add_steps(1);
+            all.extend(advance(&mut engine, Duration::from_secs(1)));
+        }
+        let done = finished(&all);
+        assert_eq!(done.len(), 1);
+        assert_eq!(done[0].1.to_json(), hexfleet_core::plan(&scenario).unwrap().to_json());
+    }
+
+    #[test]
+    fn animation_takes_steps_at_the_chosen_rate() {
+        let mut engine = Engine::default();
+        let _ = start(&mut engine, 1, &Scenario::paper(1000.0, Method::Cluster));
+        engine.set_mode(RunMode::Animate { steps_per_second: 100.0 });
+        // Right after a change of pace nothing is owed yet.
+        assert!(engine.next_wake().unwrap() > Duration::ZERO);
+        std::thread::sleep(Duration::from_millis(60));
+        let steps = steps_of(&advance(&mut engine, Duration::from_secs(1))).unwrap();
+        // About 6 steps are owed; never more than one second's worth (100).
+        assert!((1..=100).contains(&steps), "{steps} steps");
+        assert!(engine.is_running(), "an animated run went at full speed");
+    }
+
+    #[test]
+    fn a_panicking_run_is_reported_and_the_engine_plans_the_next_edit() {
+        let mut engine = Engine::failing_at_step(2);
+        let _ = start(&mut engine, 1, &Scenario::default());
+        let updates = drain(&mut engine);
+        let failed: Vec<&String> = updates
+            .iter()
+            .filter_map(|u| match u {
+                Update::Failed { generation: 1, error } => Some(error),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(failed.len(), 1, "{updates:?}");
+        assert!(failed[0].contains("internal error") && failed[0].contains("injected failure"), "{}", failed[0]);
+        assert!(finished(&updates).is_empty() && !engine.is_running());
+        let _ = start(&mut engine, 2, &Scenario::default());
+        assert_eq!(finished(&drain(&mut engine)).len(), 1);
+    }
+
+    #[test]
+    fn comparisons_run_while_the_run_is_paused_and_drop_a_stale_run() {
+        let mut engine = Engine::default();
+        engine.set_mode(RunMode::Paused);
+        let _ = start(&mut engine, 1, &Scenario::default());
+        // Same generation: the paused run stays, the comparison still runs.
+        engine.compare(1, &Scenario::default());
+        let updates = drain(&mut engine);
+        assert!(updates.iter().any(|u| matches!(u, Update::Compared { generation: 1, rows } if rows.len() == 3)));
+        assert!(engine.is_running(), "the paused run was dropped");
+        // A newer generation (a loaded file): the paused run is stale and goes.
+        engine.compare(2, &Scenario::paper(200.0, Method::Cluster));
+        assert!(!engine.is_running());
+        let updates = drain(&mut engine);
+        assert!(updates.iter().any(|u| matches!(u, Update::Compared { generation: 2, .. })));
+        assert!(!engine.is_comparing());
     }
 }

@@ -52,6 +52,8 @@ pub enum Command {
     SetMode(RunMode),
     /// Take this many steps while paused.
     Step(usize),
+    /// Drop the run and the comparison in progress (a plan file replaced them).
+    Cancel,
     /// Plan `scenario` with every method, after the main plan, for a side-by-side table.
     Compare {
         /// Generation of this scenario.
@@ -150,6 +152,24 @@ pub enum Update {
         /// Why, in one line.
         error: String,
     },
+}
+
+/// The worker is gone (it could not start, or its thread ended): nothing it
+/// was asked will be answered. The app shows why and starts a new worker on
+/// the next edit.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct WorkerGone {
+    /// Why, in one line.
+    pub reason: String,
+}
+
+/// The message of a caught panic, for the user.
+pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown error".into())
 }
 
 impl Update {

@@ -4,15 +4,18 @@
 //! so nothing the UI sends can pile up; updates come back through a bounded
 //! channel. Snapshots are dropped when the channel is full; results are not.
 //! Dropping the [`Worker`] signals the thread and returns at once.
+//!
+//! A thread that could not start, or that ended, is reported by
+//! [`Worker::try_recv`] as [`WorkerGone`] instead of silence.
 
-use std::sync::mpsc::{self, Receiver, SyncSender, TrySendError};
+use std::sync::mpsc::{self, Receiver, SyncSender, TryRecvError, TrySendError};
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
 
 use hexfleet_core::Scenario;
 use web_time::Duration;
 
 use super::engine::Engine;
-use super::{Command, RunMode, Update};
+use super::{Command, RunMode, Update, WorkerGone};
 
 /// Capacity of the update channel.
 const UPDATE_CAPACITY: usize = 64;
@@ -25,6 +28,7 @@ struct Mailbox {
     compare: Option<(u64, Scenario)>,
     mode: Option<RunMode>,
     steps: usize,
+    cancel: bool,
     shutdown: bool,
 }
 
@@ -37,21 +41,29 @@ struct Shared {
 pub struct Worker {
     shared: Arc<Shared>,
     updates: Receiver<Update>,
+    /// Why the thread could not start, if it could not.
+    failed_start: Option<String>,
 }
 
 impl Worker {
     /// Starts the thread; `repaint` is called after every update it sends.
     pub fn new(repaint: impl Fn() + Send + 'static) -> Worker {
+        Worker::with_engine(Engine::default(), repaint)
+    }
+
+    /// Starts the thread around `engine`.
+    pub(crate) fn with_engine(engine: Engine, repaint: impl Fn() + Send + 'static) -> Worker {
         let shared = Arc::new(Shared { mailbox: Mutex::new(Mailbox::default()), wake: Condvar::new() });
         let (sender, updates) = mpsc::sync_channel(UPDATE_CAPACITY);
         let thread_shared = Arc::clone(&shared);
         let spawned = std::thread::Builder::new()
             .name("hexfleet-worker".into())
-            .spawn(move || run(&thread_shared, &sender, &repaint));
-        if let Err(err) = spawned {
+            .spawn(move || run(engine, &thread_shared, &sender, &repaint));
+        let failed_start = spawned.err().map(|err| {
             log::error!("cannot start the planning thread: {err}");
-        }
-        Worker { shared, updates }
+            format!("the planning thread could not start: {err}")
+        });
+        Worker { shared, updates, failed_start }
     }
 
     /// Sends a command; never blocks on the worker's work.
@@ -60,6 +72,12 @@ impl Worker {
             let mut mailbox = self.shared.mailbox.lock().unwrap_or_else(PoisonError::into_inner);
             match command {
                 Command::Plan { generation, scenario } => mailbox.plan = Some((generation, scenario)),
+                Command::Cancel => {
+                    mailbox.plan = None;
+                    mailbox.compare = None;
+                    mailbox.steps = 0;
+                    mailbox.cancel = true;
+                }
                 Command::SetMode(mode) => mailbox.mode = Some(mode),
                 Command::Step(n) => mailbox.steps = mailbox.steps.saturating_add(n),
                 Command::Compare { generation, scenario } => mailbox.compare = Some((generation, scenario)),
@@ -68,9 +86,23 @@ impl Worker {
         self.shared.wake.notify_one();
     }
 
-    /// The next update, if one is waiting.
-    pub fn try_recv(&self) -> Option<Update> {
-        self.updates.try_recv().ok()
+    /// The next update, if one is waiting; an error once the thread is gone.
+    pub fn try_recv(&self) -> Result<Option<Update>, WorkerGone> {
+        if let Some(reason) = &self.failed_start {
+            return Err(WorkerGone { reason: reason.clone() });
+        }
+        match self.updates.try_recv() {
+            Ok(update) => Ok(Some(update)),
+            Err(TryRecvError::Empty) => Ok(None),
+            Err(TryRecvError::Disconnected) => Err(WorkerGone { reason: "the planning thread stopped".into() }),
+        }
+    }
+
+    /// Tests only: ends the thread as a crash would, keeping this handle.
+    #[cfg(test)]
+    pub(crate) fn stop_thread_for_test(&self) {
+        self.shared.mailbox.lock().unwrap_or_else(PoisonError::into_inner).shutdown = true;
+        self.shared.wake.notify_one();
     }
 
     /// Nothing to do on native: the thread works on its own.
@@ -98,18 +130,20 @@ fn deliver(sender: &SyncSender<Update>, update: Update, repaint: &dyn Fn()) -> b
     alive
 }
 
-fn run(shared: &Shared, sender: &SyncSender<Update>, repaint: &dyn Fn()) {
-    let mut engine = Engine::default();
+fn run(mut engine: Engine, shared: &Shared, sender: &SyncSender<Update>, repaint: &dyn Fn()) {
     let mut alive = true;
     while alive {
-        let (plan, compare, mode, steps) = {
+        let (cancel, plan, compare, mode, steps) = {
             let mut mailbox = shared.mailbox.lock().unwrap_or_else(PoisonError::into_inner);
             loop {
                 if mailbox.shutdown {
                     return;
                 }
-                let pending =
-                    mailbox.plan.is_some() || mailbox.compare.is_some() || mailbox.mode.is_some() || mailbox.steps > 0;
+                let pending = mailbox.cancel
+                    || mailbox.plan.is_some()
+                    || mailbox.compare.is_some()
+                    || mailbox.mode.is_some()
+                    || mailbox.steps > 0;
                 if pending || engine.can_advance() {
                     if let Some(wait) = engine.next_wake().filter(|w| !pending && !w.is_zero()) {
                         // An animation between two steps: sleep, but wake for commands.
@@ -119,8 +153,17 @@ fn run(shared: &Shared, sender: &SyncSender<Update>, repaint: &dyn Fn()) {
                 }
                 mailbox = shared.wake.wait(mailbox).unwrap_or_else(PoisonError::into_inner);
             }
-            (mailbox.plan.take(), mailbox.compare.take(), mailbox.mode.take(), std::mem::take(&mut mailbox.steps))
+            (
+                std::mem::take(&mut mailbox.cancel),
+                mailbox.plan.take(),
+                mailbox.compare.take(),
+                mailbox.mode.take(),
+                std::mem::take(&mut mailbox.steps),
+            )
         };
+        if cancel {
+            engine.cancel();
+        }
         let mut emit = |update: Update| alive &= deliver(sender, update, repaint);
         if let Some(mode) = mode {
             engine.set_mode(mode);
@@ -135,5 +178,80 @@ fn run(shared: &Shared, sender: &SyncSender<Update>, repaint: &dyn Fn()) {
             engine.add_steps(steps);
         }
         engine.advance(SLICE, &mut emit);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use std::time::Instant;
+
+    use hexfleet_core::Scenario;
+
+    use super::*;
+
+    /// Waits for the next update of `generation` that `pick` accepts.
+    fn wait_for(worker: &Worker, pick: impl Fn(&Update) -> bool) -> Update {
+        let deadline = Instant::now() + Duration::from_mins(1);
+        loop {
+            if let Some(update) = worker.try_recv().unwrap()
+                && pick(&update)
+            {
+                return update;
+            }
+            assert!(Instant::now() < deadline, "no such update");
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+
+    #[test]
+    fn a_panic_in_a_run_is_reported_and_the_thread_goes_on() {
+        let engine = Engine::failing_at_step(3);
+        let worker = Worker::with_engine(engine, || {});
+        worker.send(Command::Plan { generation: 1, scenario: Scenario::default() });
+        let Update::Failed { error, .. } = wait_for(&worker, |u| matches!(u, Update::Failed { .. })) else {
+            unreachable!()
+        };
+        assert!(error.contains("internal error") && error.contains("injected failure"), "{error}");
+        // The same thread plans the next edit (the injected failure fires once).
+        worker.send(Command::Plan { generation: 2, scenario: Scenario::default() });
+        let finished = wait_for(&worker, |u| matches!(u, Update::Finished { .. } | Update::Failed { .. }));
+        assert!(matches!(finished, Update::Finished { generation: 2, .. }), "{finished:?}");
+    }
+
+    #[test]
+    fn a_thread_that_ended_is_reported_as_gone() {
+        let worker = Worker::new(|| {});
+        worker.send(Command::Plan { generation: 1, scenario: Scenario::default() });
+        wait_for(&worker, |u| matches!(u, Update::Finished { .. }));
+        assert!(matches!(worker.try_recv(), Ok(None)));
+        worker.stop_thread_for_test();
+        let deadline = Instant::now() + Duration::from_secs(10);
+        loop {
+            match worker.try_recv() {
+                Err(gone) => {
+                    assert!(gone.reason.contains("stopped"), "{}", gone.reason);
+                    break;
+                }
+                Ok(_) => assert!(Instant::now() < deadline, "the ended thread went unnoticed"),
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+
+    #[test]
+    fn cancel_drops_the_pending_and_the_running_plan() {
+        let worker = Worker::new(|| {});
+        worker.send(Command::SetMode(RunMode::Paused));
+        worker.send(Command::Plan { generation: 1, scenario: Scenario::default() });
+        wait_for(&worker, |u| matches!(u, Update::Started { generation: 1, .. }));
+        worker.send(Command::Cancel);
+        worker.send(Command::SetMode(RunMode::Instant));
+        worker.send(Command::Step(1_000_000));
+        std::thread::sleep(Duration::from_millis(300));
+        while let Some(update) = worker.try_recv().unwrap() {
+            assert!(!matches!(update, Update::Finished { .. }), "the cancelled run finished");
+        }
     }
 }

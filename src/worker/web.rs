@@ -8,7 +8,7 @@ use std::collections::VecDeque;
 use web_time::Duration;
 
 use super::engine::Engine;
-use super::{Command, Update};
+use super::{Command, Update, WorkerGone};
 
 /// The in-frame planner.
 pub struct Worker {
@@ -44,15 +44,21 @@ impl Worker {
                 engine.start(generation, &scenario, &mut |u| push(&mut updates, u));
             }
             Command::SetMode(mode) => engine.set_mode(mode),
+            Command::Cancel => {
+                engine.cancel();
+                updates.clear();
+            }
             Command::Step(n) => engine.add_steps(n),
             Command::Compare { generation, scenario } => engine.compare(generation, &scenario),
         }
         (self.repaint)();
     }
 
-    /// The next update, if one is waiting.
-    pub fn try_recv(&self) -> Option<Update> {
-        self.updates.borrow_mut().pop_front()
+    /// The next update, if one is waiting. (In-frame work cannot outlive the
+    /// page, so this worker is never gone.)
+    #[allow(clippy::unnecessary_wraps)] // the native worker's signature
+    pub fn try_recv(&self) -> Result<Option<Update>, WorkerGone> {
+        Ok(self.updates.borrow_mut().pop_front())
     }
 
     /// Works for about `budget` of this frame.

@@ -6,11 +6,11 @@ use std::sync::OnceLock;
 use egui_kittest::SnapshotOptions;
 use hexfleet_core::{Plan, Scenario};
 
-/// The tolerance of every image snapshot, set here once: a per-pixel YIQ
-/// distance of 0.6 and at most 0.05 % of the pixels off (anti-aliased edges).
-pub fn snapshot_options(width: u32, height: u32) -> SnapshotOptions {
-    let max_failed = (u64::from(width) * u64::from(height) / 2000) as usize;
-    SnapshotOptions::new().threshold(0.6).max_failed_pixels(max_failed)
+/// The tolerance of every image snapshot, set here once: `egui_kittest`'s
+/// default per-pixel threshold (0.6) and no pixel off. Lavapipe renders the
+/// same scene to the same bytes run after run, so nothing looser is needed.
+pub fn snapshot_options() -> SnapshotOptions {
+    SnapshotOptions::new().threshold(0.6).max_failed_pixels(0)
 }
 
 /// The test GPU (lavapipe on a machine without one). Panics, failing the test,

@@ -5,8 +5,21 @@ use std::fmt::Write as _;
 use anyhow::Result;
 use hexfleet_core::{Layout, Method, Scenario};
 
-use crate::args::BenchArgs;
 use crate::timed::{self, human};
+
+/// Arguments of `hexfleet bench`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Approximate cell counts (square areas at r = 20 m).
+    #[arg(long, value_delimiter = ',', default_values_t = [1_000, 10_000, 100_000])]
+    pub cells: Vec<usize>,
+    /// Fleet sizes.
+    #[arg(long, value_delimiter = ',', default_values_t = [4, 16])]
+    pub uavs: Vec<usize>,
+    /// Only these methods (default: all).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub methods: Option<Vec<Method>>,
+}
 
 /// Area of one paper-layout cell at r = 20 m: d × 1.5 r.
 const CELL_AREA_M2: f64 = 34.641_016_151_377_55 * 30.0;
@@ -26,7 +39,7 @@ fn peak_mib() -> Option<f64> {
 }
 
 /// Runs `hexfleet bench`.
-pub fn run(args: &BenchArgs) -> Result<()> {
+pub fn run(args: &Args) -> Result<()> {
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -38,7 +51,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let side = (cells as f64 * CELL_AREA_M2).sqrt().round();
         for &uavs in &args.uavs {
             for method in Method::ALL {
-                if args.methods.as_ref().is_some_and(|m| !m.iter().any(|x| Method::from(*x) == method)) {
+                if args.methods.as_ref().is_some_and(|m| !m.contains(&method)) {
                     continue;
                 }
                 let scenario = Scenario {

@@ -1,22 +1,38 @@
 //! `hexfleet export`: a plan file as missions and GIS files.
 
+use std::path::PathBuf;
+
 use anyhow::{Context, Result};
 use hexfleet_core::Plan;
-use hexfleet_core::export::export;
-use hexfleet_core::io::write_atomic;
+use hexfleet_core::export::{Format, export, is_export_file_name};
+use hexfleet_core::io::write_dir_atomic;
 
-use crate::args::ExportArgs;
+/// Arguments of `hexfleet export`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The plan file (JSON, from `hexfleet plan --out` or the app).
+    #[arg(long)]
+    pub plan: PathBuf,
+    /// Output format.
+    #[arg(long, value_enum)]
+    pub format: Format,
+    /// Folder to create (or an earlier export to replace), written atomically.
+    #[arg(long)]
+    pub out: PathBuf,
+}
 
-/// Runs `hexfleet export`.
-pub fn run(args: &ExportArgs) -> Result<()> {
+/// Runs `hexfleet export`: the folder `--out` appears whole or not at all,
+/// and an existing folder is replaced only if it holds nothing but files an
+/// export writes.
+pub fn run(args: &Args) -> Result<()> {
     let text = std::fs::read_to_string(&args.plan).with_context(|| format!("--plan {}", args.plan.display()))?;
     let plan = Plan::from_json(&text).with_context(|| format!("--plan {}", args.plan.display()))?;
-    let files = export(&plan, args.format.into()).context("--plan: cannot geo-reference this plan")?;
-    std::fs::create_dir_all(&args.out).with_context(|| format!("--out {}", args.out.display()))?;
+    let files = export(&plan, args.format).with_context(|| format!("--plan {}", args.plan.display()))?;
+    let contents: Vec<(&str, &[u8])> = files.iter().map(|f| (f.name.as_str(), f.contents.as_bytes())).collect();
+    write_dir_atomic(&args.out, &contents, &is_export_file_name)
+        .with_context(|| format!("--out {}", args.out.display()))?;
     for file in &files {
-        let path = args.out.join(&file.name);
-        write_atomic(&path, file.contents.as_bytes()).with_context(|| format!("cannot write {}", path.display()))?;
-        println!("{:>10} bytes  {}", file.contents.len(), path.display());
+        println!("{:>10} bytes  {}", file.contents.len(), args.out.join(&file.name).display());
     }
     Ok(())
 }

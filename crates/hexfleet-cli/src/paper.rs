@@ -2,13 +2,21 @@
 //! and the balanced method (beyond the paper) on the same configurations.
 
 use std::fmt::Write as _;
+use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use hexfleet_core::io::write_atomic;
 use hexfleet_core::{Method, Scenario};
 
-use crate::args::PaperArgs;
 use crate::timed::{self, human};
+
+/// Arguments of `hexfleet paper`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Also write the table as CSV to this file.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+}
 
 /// The paper's Table I: side (m), cells, cluster time (s), coalition time (s), switches, iterations.
 pub const TABLE_ONE: [(u32, usize, f64, f64, usize, usize); 5] = [
@@ -23,7 +31,7 @@ pub const TABLE_ONE: [(u32, usize, f64, f64, usize, usize); 5] = [
 const RUNS: usize = 7;
 
 /// Runs `hexfleet paper`.
-pub fn run(args: &PaperArgs) -> Result<()> {
+pub fn run(args: &Args) -> Result<()> {
     let mut text = String::new();
     let mut csv = String::from(
         "side_m,method,cells,cells_per_uav,jain_cells,jain_distance,average_distance_m,max_distance_m,efficiency,assign_s,tours_s,switches,iterations,paper_cells,paper_time_s,paper_switches,paper_iterations\n",

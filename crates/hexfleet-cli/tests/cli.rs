@@ -1,7 +1,9 @@
 //! The `hexfleet` binary end to end.
 #![allow(clippy::unwrap_used, clippy::float_cmp)] // tests compare exact results
 
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 fn hexfleet(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_hexfleet")).args(args).output().expect("the binary runs")
@@ -49,13 +51,15 @@ fn json_output_is_the_plan_and_out_writes_the_same_bytes() {
 
 #[test]
 fn bad_arguments_exit_non_zero_naming_the_argument() {
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 8] = [
         (&["plan", "--radius", "-1"], "--radius"),
         (&["plan", "--radius", "abc"], "--radius"),
         (&["plan", "--area", "300"], "--area"),
         (&["plan", "--uavs", "0"], "--uavs"),
         (&["plan", "--sink", "9999"], "--sink"),
         (&["plan", "--method", "magic"], "--method"),
+        (&["plan", "--firmware", "nope"], "--firmware"),
+        (&["export", "--plan", "plan.json", "--format", "nope", "--out", "out"], "--format"),
     ];
     for (args, flag) in cases {
         let o = hexfleet(args);
@@ -92,61 +96,155 @@ fn paper_prints_both_methods_for_every_config_and_writes_csv() {
 #[test]
 fn killing_a_save_leaves_the_old_or_the_new_file_whole() {
     let dir = std::env::temp_dir().join(format!("hexfleet-kill-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("plan.json");
-    let out_arg = out.to_str().unwrap().to_owned();
-    // A plan of ~6,000 cells: about 0.6 MB to write.
-    let args = |uavs: usize| {
-        vec![
-            "plan".to_owned(),
-            "--area".into(),
-            "2500x2500".into(),
-            "--uavs".into(),
-            uavs.to_string(),
-            "--out".into(),
-            out_arg.clone(),
-        ]
+    // Plans of ~6,000 cells: about 0.6 MB to write. Before each round the file
+    // holds plan A (3 UAVs); each save, killed or not, writes plan B (5 UAVs).
+    let plan_args = |uavs: &'static str| ["plan", "--area", "2500x2500", "--uavs", uavs];
+    let json = |uavs| {
+        let o = hexfleet(&[&plan_args(uavs)[..], &["--json"]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        o.stdout
     };
-    assert!(hexfleet(&args(4).iter().map(String::as_str).collect::<Vec<_>>()).status.success());
-    let mut seen_new = 0;
-    for round in 0..24u64 {
-        let uavs = 2 + (round % 5) as usize;
+    let old = json("3");
+    let started = Instant::now();
+    let new = json("5");
+    let save_time = started.elapsed();
+    assert_ne!(old, new);
+    std::fs::write(&out, &old).unwrap();
+    let stamp = |path: &Path| std::fs::metadata(path).ok().map(|m| (m.len(), m.modified().ok()));
+    let (mut seen_old, mut seen_new) = (0, 0);
+    for round in 0..24u32 {
+        let before = stamp(&out);
         let mut child = Command::new(env!("CARGO_BIN_EXE_hexfleet"))
-            .args(args(uavs))
-            .stdout(std::process::Stdio::null())
+            .args(plan_args("5"))
+            .arg("--out")
+            .arg(&out)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
             .spawn()
             .unwrap();
-        // Kill at a spread of moments: while planning, while writing, after.
-        std::thread::sleep(std::time::Duration::from_millis(round * 7 % 97));
-        let _ = child.kill();
-        let _ = child.wait();
-        let text = std::fs::read_to_string(&out).expect("the plan file is always there");
-        let plan = hexfleet_core::Plan::from_json(&text).unwrap_or_else(|e| panic!("round {round}: torn file: {e}"));
-        if plan.scenario.uavs == uavs {
+        let killed = match round % 4 {
+            // Kill at a spread of moments, from at once (planning) to past the
+            // end of the save (11 steps of a tenth of the time one takes).
+            0 | 1 => {
+                std::thread::sleep(save_time * (round / 4 * 2 + round % 4) / 10);
+                true
+            }
+            // Kill the moment the file changes: a save that writes the file
+            // in place is caught with the file half written (or empty).
+            2 => {
+                let deadline = Instant::now() + save_time * 10 + Duration::from_secs(2);
+                while stamp(&out) == before && child.try_wait().unwrap().is_none() && Instant::now() < deadline {}
+                true
+            }
+            // No kill: the save finishes.
+            _ => false,
+        };
+        if killed {
+            let _ = child.kill();
+        }
+        let status = child.wait().unwrap();
+        let now = std::fs::read(&out).expect("the plan file is always there");
+        if now == old {
+            seen_old += 1;
+        } else if now == new {
             seen_new += 1;
+            std::fs::write(&out, &old).unwrap();
+        } else {
+            let parsed = hexfleet_core::Plan::from_json(&String::from_utf8_lossy(&now)).err();
+            panic!("round {round} ({status}): torn file of {} bytes, neither A nor B: {parsed:?}", now.len());
+        }
+        if !killed {
+            assert!(status.success(), "round {round}: {status}");
         }
     }
-    // Some saves finished before the kill: the file is then the new one.
-    assert!(seen_new > 0);
+    // Early kills leave the old file; saves that finish leave the new one.
+    assert!(seen_old > 0 && seen_new > 0, "old {seen_old} times, new {seen_new} times");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
-fn export_writes_every_format_and_refuses_a_bad_plan() {
+fn bench_prints_a_row_per_method_with_the_cell_count() {
+    let o = hexfleet(&["bench", "--cells", "300", "--uavs", "2", "--methods", "cluster,balanced"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+        .filter(|f| f.len() > 3 && f[0].parse::<usize>().is_ok())
+        .collect();
+    let methods: Vec<&str> = rows.iter().map(|f| f[2]).collect();
+    assert_eq!(methods, ["cluster", "balanced"], "{text}");
+    for f in &rows {
+        let cells: usize = f[0].parse().unwrap();
+        assert!((270..=330).contains(&cells), "about 300 cells expected:\n{text}");
+        assert_eq!(f[0], rows[0][0], "both methods plan the same area:\n{text}");
+        assert_eq!(f[1], "2", "{text}");
+    }
+}
+
+/// The names of the entries of `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn export_writes_whole_folders_replaces_only_earlier_exports_and_refuses_a_bad_plan() {
     let dir = std::env::temp_dir().join(format!("hexfleet-export-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let plan_path = dir.join("plan.json");
     let p = plan_path.to_str().unwrap();
     assert!(hexfleet(&["plan", "--area", "200x200", "--out", p]).status.success());
-    for (format, files) in [("qgc", 4), ("wpl", 4), ("kml", 1), ("geojson", 1), ("csv", 1)] {
+    let export = |format: &str, out: &Path| {
+        hexfleet(&["export", "--plan", p, "--format", format, "--out", out.to_str().unwrap()])
+    };
+    let per_uav = |ext: &str| (0..4).map(|u| format!("uav-{u:02}.{ext}")).collect::<Vec<_>>();
+    let one = |name: &str| vec![name.to_owned()];
+    for (format, files) in [
+        ("qgc", per_uav("plan")),
+        ("wpl", per_uav("waypoints")),
+        ("kml", one("plan.kml")),
+        ("geojson", one("plan.geojson")),
+        ("csv", one("waypoints.csv")),
+    ] {
         let out = dir.join(format);
-        let o = hexfleet(&["export", "--plan", p, "--format", format, "--out", out.to_str().unwrap()]);
+        let o = export(format, &out);
         assert!(o.status.success(), "{format}: {}", stderr(&o));
-        assert_eq!(std::fs::read_dir(&out).unwrap().count(), files, "{format}");
+        assert_eq!(names(&out), files, "{format}");
+        let printed: Vec<String> = stdout(&o).lines().map(str::to_owned).collect();
+        assert_eq!(printed.len(), files.len(), "{format}: {printed:?}");
+        for (line, file) in printed.iter().zip(&files) {
+            assert!(line.ends_with(&out.join(file).display().to_string()), "{format}: {line}");
+        }
     }
-    std::fs::write(&plan_path, "{ \"schema_version\": 7 }").unwrap();
-    let o = hexfleet(&["export", "--plan", p, "--format", "kml", "--out", dir.join("x").to_str().unwrap()]);
+    // Exporting into an earlier export replaces it as a whole: nothing of it is left.
+    let qgc = dir.join("qgc");
+    let o = export("kml", &qgc);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(names(&qgc), ["plan.kml"]);
+    // No temporary or set-aside folder is left beside the exports.
+    assert_eq!(names(&dir), ["csv", "geojson", "kml", "plan.json", "qgc", "wpl"]);
+    // A folder that holds anything else is never replaced nor written into.
+    let mine = dir.join("mine");
+    std::fs::create_dir_all(&mine).unwrap();
+    std::fs::write(mine.join("notes.txt"), "keep me").unwrap();
+    let o = export("qgc", &mine);
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("schema_version 7"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--out"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("notes.txt"), "{}", stderr(&o));
+    assert_eq!(names(&mine), ["notes.txt"]);
+    assert_eq!(std::fs::read_to_string(mine.join("notes.txt")).unwrap(), "keep me");
+    // A plan that cannot be read is refused, naming --plan, before anything is written.
+    std::fs::write(&plan_path, "{ \"schema_version\": 7 }").unwrap();
+    let o = export("kml", &dir.join("x"));
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--plan") && stderr(&o).contains("schema_version 7"), "{}", stderr(&o));
+    assert!(!dir.join("x").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -16,7 +16,7 @@ pub enum PlanError {
         /// The value as given.
         value: f64,
         /// Why it is refused.
-        reason: &'static str,
+        reason: String,
     },
     /// The tessellation would hold more cells than allowed.
     #[error(

@@ -24,18 +24,20 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
+use crate::limits;
 
 /// Index of a cell in its grid (row-major, from 0).
 pub type CellId = u32;
 
-/// Default cap on the number of cells a grid may hold.
-pub const DEFAULT_MAX_CELLS: usize = 2_000_000;
+/// Default cap on the number of cells a grid may hold ([`crate::limits::MAX_CELLS`]).
+pub const DEFAULT_MAX_CELLS: usize = crate::limits::MAX_CELLS;
 
 /// Number of lattice phases tried per axis by the cover layout.
 const COVER_PHASES: u32 = 16;
 
 /// How the hexagonal lattice is laid over the area.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Layout {
     /// The paper's layout: centres inside the rectangle, lattice anchored at `(d/2, r/2)`.
@@ -121,17 +123,6 @@ pub struct Grid {
     centres: Vec<DVec2>,
 }
 
-/// Checks that `value` is a finite number above zero.
-pub(crate) fn positive_finite(field: &'static str, value: f64) -> Result<f64, PlanError> {
-    if !value.is_finite() {
-        return Err(PlanError::InvalidValue { field, value, reason: "must be a finite number" });
-    }
-    if value <= 0.0 {
-        return Err(PlanError::InvalidValue { field, value, reason: "must be greater than zero" });
-    }
-    Ok(value)
-}
-
 impl Grid {
     /// Tessellates the area with the default cap of [`DEFAULT_MAX_CELLS`] cells.
     ///
@@ -150,9 +141,9 @@ impl Grid {
     /// Runs in O(cells + rows); the cover layout adds O(256 · rows) for its
     /// phase search.
     pub fn with_max_cells(spec: &GridSpec, max_cells: usize) -> Result<Grid, PlanError> {
-        let length_m = positive_finite("length_m", spec.length_m)?;
-        let width_m = positive_finite("width_m", spec.width_m)?;
-        let radius_m = positive_finite("radius_m", spec.radius_m)?;
+        let length_m = limits::check("length_m", spec.length_m, &limits::SIDE_M, " m")?;
+        let width_m = limits::check("width_m", spec.width_m, &limits::SIDE_M, " m")?;
+        let radius_m = limits::check("radius_m", spec.radius_m, &limits::RADIUS_M, " m")?;
         let spacing_m = 3f64.sqrt() * radius_m;
         let pitch_m = 1.5 * radius_m;
         let estimated = (length_m / spacing_m + 2.0) * (width_m / pitch_m + 2.0);

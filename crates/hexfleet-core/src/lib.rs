@@ -3,7 +3,7 @@
 //! The area is cut into hexagonal cells ([`grid`]); each cell goes to one UAV
 //! ([`assign`]: the paper's cluster and coalition formation); each UAV flies a
 //! closed tour from the sink ([`tour`]); [`metrics`] measures fairness and
-//! length; [`plan`] holds the result as versioned JSON. Every algorithm is a
+//! length; [`plan`](mod@plan) holds the result as versioned JSON. Every algorithm is a
 //! [`step::StepMachine`], so front ends can run it in slices and show its
 //! partial state.
 //!
@@ -15,6 +15,7 @@ pub mod export;
 pub mod geo;
 pub mod grid;
 pub mod io;
+pub mod limits;
 pub mod metrics;
 pub mod mission;
 pub mod palette;

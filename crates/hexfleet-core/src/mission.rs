@@ -3,15 +3,18 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
+use crate::limits;
 
 /// The autopilot firmware a mission is written for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Firmware {
     /// PX4 (`MAV_AUTOPILOT_PX4` = 12).
     #[default]
     Px4,
     /// ArduPilot (`MAV_AUTOPILOT_ARDUPILOTMEGA` = 3).
+    #[cfg_attr(feature = "clap", value(name = "ardupilot"))]
     ArduPilot,
 }
 
@@ -71,23 +74,16 @@ impl Default for Mission {
     }
 }
 
-fn check(field: &'static str, value: f64, ok: bool, reason: &'static str) -> Result<(), PlanError> {
-    if !value.is_finite() {
-        return Err(PlanError::InvalidValue { field, value, reason: "must be a finite number" });
-    }
-    if ok { Ok(()) } else { Err(PlanError::InvalidValue { field, value, reason }) }
-}
-
 impl Mission {
     /// Checks every parameter, naming the first one out of range.
     pub fn validate(&self) -> Result<(), PlanError> {
         let m = self;
-        check("origin_lat_deg", m.origin_lat_deg, m.origin_lat_deg.abs() <= 89.0, "must be within ±89°")?;
-        check("origin_lon_deg", m.origin_lon_deg, m.origin_lon_deg.abs() <= 180.0, "must be within ±180°")?;
-        check("heading_deg", m.heading_deg, m.heading_deg.abs() <= 360.0, "must be within ±360°")?;
-        check("altitude_m", m.altitude_m, m.altitude_m > 0.0 && m.altitude_m <= 10_000.0, "must be in (0, 10000] m")?;
-        check("speed_mps", m.speed_mps, m.speed_mps > 0.0 && m.speed_mps <= 200.0, "must be in (0, 200] m/s")?;
-        check("hover_s", m.hover_s, (0.0..=3600.0).contains(&m.hover_s), "must be in [0, 3600] s")?;
+        limits::check("origin_lat_deg", m.origin_lat_deg, &limits::LATITUDE_DEG, "°")?;
+        limits::check("origin_lon_deg", m.origin_lon_deg, &limits::LONGITUDE_DEG, "°")?;
+        limits::check("heading_deg", m.heading_deg, &limits::HEADING_DEG, "°")?;
+        limits::check("altitude_m", m.altitude_m, &limits::ALTITUDE_M, " m")?;
+        limits::check("speed_mps", m.speed_mps, &limits::SPEED_MPS, " m/s")?;
+        limits::check("hover_s", m.hover_s, &limits::HOVER_S, " s")?;
         Ok(())
     }
 

@@ -156,6 +156,14 @@ impl Plan {
         if self.starts != prepared.starts {
             return Err(field("starts", format!("{:?}, the scenario gives {:?}", self.starts, prepared.starts)));
         }
+        for (uav, &start) in self.starts.iter().enumerate() {
+            if self.owner[start as usize] != Some(uav as UavId) {
+                return Err(field(
+                    &format!("owner[{start}]"),
+                    format!("start cell of UAV {uav} belongs to another UAV"),
+                ));
+            }
+        }
         // Derived data must be what the scenario, owners and tours give.
         let assignment = Assignment {
             sink: self.sink,

@@ -22,8 +22,7 @@ use std::f64::consts::{PI, TAU};
 use crate::error::PlanError;
 use crate::grid::{CellId, Grid};
 
-/// Largest number of UAVs a scenario may have.
-pub const MAX_UAVS: usize = 256;
+use crate::limits::MAX_UAVS;
 
 /// Chooses one start cell per UAV around `sink`.
 ///

@@ -44,3 +44,27 @@ fn balanced_meets_its_targets_on_the_paper_configurations() {
         assert!(b.efficiency >= 0.95, "{side}: efficiency {}", b.efficiency);
     }
 }
+
+#[test]
+fn start_cells_stay_with_their_uav() {
+    // Areas and fleets where the balancing moves reach the start cells (the
+    // first version gave some of them away).
+    let mut checked = 0;
+    for side in [200.0, 250.0, 300.0, 400.0, 600.0] {
+        for uavs in [2, 3, 4, 5, 6, 8, 12] {
+            for layout in hexfleet_core::Layout::ALL {
+                let scenario = Scenario { uavs, layout, ..Scenario::paper(side, Method::Balanced) };
+                let p = plan(&scenario).unwrap();
+                for (uav, &start) in p.starts.iter().enumerate() {
+                    assert_eq!(
+                        p.owner[start as usize],
+                        Some(uav as u16),
+                        "{side} m, {uavs} UAVs, {layout:?}: start {start} of UAV {uav} given away"
+                    );
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 70);
+}

@@ -1,14 +1,19 @@
 //! Exports: golden text snapshots (insta) of every format for the paper's
 //! 200 m × 200 m plan at a fixed geo-reference, coordinate order in each
-//! format, ring orientation, and the local → WGS84 conversion.
+//! format, ring orientation, the local → WGS84 conversion, waypoints on their
+//! cells' centres (turned areas included), arrival times against the plan's
+//! flight times, and edited plans refused without a panic.
 #![allow(clippy::unwrap_used, clippy::float_cmp)] // tests compare exact results
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use geographiclib_rs::{Geodesic, InverseGeodesic};
 use glam::DVec2;
-use hexfleet_core::export::{Format, export};
+use hexfleet_core::assign::{AssignStats, Assignment};
+use hexfleet_core::export::{Format, Waypoints, export};
 use hexfleet_core::geo::GeoFrame;
 use hexfleet_core::mission::Mission;
-use hexfleet_core::{Method, Plan, Scenario, plan};
+use hexfleet_core::{Grid, Method, Plan, Scenario, plan};
 
 fn paper_200() -> Plan {
     // Mission::default(): the area's south-west corner at 48.8566 N, 2.3522 E.
@@ -145,6 +150,225 @@ fn the_local_frame_is_within_half_a_metre_over_20_km() {
                 let (pa, pb) = (frame.to_wgs84(a), frame.to_wgs84(b));
                 let s: f64 = g.inverse(pa.lat_deg, pa.lon_deg, pb.lat_deg, pb.lon_deg);
                 assert!((s - a.distance(b)).abs() < 0.5, "lat {lat}: {a} {b}: {s} vs {}", a.distance(b));
+            }
+        }
+    }
+}
+
+/// The paper's 200 m plan of `method`, its area turned by `heading_deg`.
+fn turned(method: Method, heading_deg: f64) -> Plan {
+    let mut scenario = Scenario::paper(200.0, method);
+    scenario.mission.heading_deg = heading_deg;
+    plan(&scenario).unwrap()
+}
+
+/// The cells each UAV flies over, in order: its tour, then back to the sink.
+fn stops(p: &Plan, uav: usize) -> Vec<u32> {
+    let mut cells = p.tours[uav].clone();
+    cells.push(p.sink);
+    cells
+}
+
+#[test]
+fn waypoints_lie_on_their_cells_centres() {
+    for method in Method::ALL {
+        for heading in [0.0, 30.0] {
+            let p = turned(method, heading);
+            let grid = Grid::new(&p.scenario.grid_spec()).unwrap();
+            let frame = GeoFrame::new(&p.scenario.mission);
+            let w = Waypoints::new(&p).unwrap();
+            assert_eq!(w.flights.len(), p.tours.len());
+            for (uav, flight) in w.flights.iter().enumerate() {
+                let cells: Vec<u32> = flight.iter().map(|wp| wp.cell).collect();
+                assert_eq!(cells, stops(&p, uav), "{method:?} heading {heading}: UAV {uav}");
+                for wp in flight {
+                    let centre = grid.centre(wp.cell);
+                    assert_eq!(grid.nearest(wp.local_m), wp.cell);
+                    assert_eq!(wp.local_m, centre, "{method:?} heading {heading}: cell {}", wp.cell);
+                    assert_eq!(wp.geo, frame.to_wgs84(centre), "{method:?} heading {heading}: cell {}", wp.cell);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn csv_waypoints_lie_on_their_cells_centres() {
+    for heading in [0.0, 30.0] {
+        let p = turned(Method::Cluster, heading);
+        let grid = Grid::new(&p.scenario.grid_spec()).unwrap();
+        let frame = GeoFrame::new(&p.scenario.mission);
+        let csv = &export(&p, Format::Csv).unwrap()[0].contents;
+        let mut lines = csv.lines();
+        assert_eq!(lines.next(), Some("uav,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s"));
+        let mut rows_of = vec![Vec::new(); p.tours.len()];
+        for line in lines {
+            let f: Vec<&str> = line.split(',').collect();
+            assert_eq!(f.len(), 9, "{line}");
+            let (uav, seq, cell): (usize, usize, u32) =
+                (f[0].parse().unwrap(), f[1].parse().unwrap(), f[2].parse().unwrap());
+            let v: Vec<f64> = f[3..].iter().map(|x| x.parse().unwrap()).collect();
+            let (local, lat, lon) = (DVec2::new(v[0], v[1]), v[2], v[3]);
+            assert_eq!(seq, rows_of[uav].len(), "{line}");
+            rows_of[uav].push(cell);
+            // x, y (2 decimals) map back to the cell, on its centre.
+            assert_eq!(grid.nearest(local), cell, "heading {heading}: {line}");
+            let centre = grid.centre(cell);
+            assert!((local - centre).abs().max_element() <= 0.005 + 1e-9, "heading {heading}: {line} vs {centre}");
+            // lat, lon (7 decimals) are the centre's.
+            let geo = frame.to_wgs84(centre);
+            assert!(
+                (lat - geo.lat_deg).abs() <= 0.5e-7 + 1e-12 && (lon - geo.lon_deg).abs() <= 0.5e-7 + 1e-12,
+                "heading {heading}: {line} vs {geo:?}"
+            );
+        }
+        for (uav, cells) in rows_of.iter().enumerate() {
+            assert_eq!(cells, &stops(&p, uav), "heading {heading}: UAV {uav}");
+        }
+    }
+}
+
+/// Difference of two azimuths in degrees, in (−180, 180].
+fn turn_deg(from: f64, to: f64) -> f64 {
+    let d = (to - from).rem_euclid(360.0);
+    if d > 180.0 { d - 360.0 } else { d }
+}
+
+#[test]
+fn a_heading_turns_the_bearings_between_waypoints() {
+    let g = Geodesic::wgs84();
+    let (north, turned_30) = (turned(Method::Cluster, 0.0), turned(Method::Cluster, 30.0));
+    assert_eq!(north.tours, turned_30.tours);
+    let (a, b) = (Waypoints::new(&north).unwrap(), Waypoints::new(&turned_30).unwrap());
+    let mut legs = 0;
+    for (fa, fb) in a.flights.iter().zip(&b.flights) {
+        for k in 1..fa.len() {
+            let (p0, p1, q0, q1) = (fa[k - 1], fa[k], fb[k - 1], fb[k]);
+            if p0.cell == p1.cell {
+                continue;
+            }
+            let (s0, az0, _, _): (f64, f64, f64, f64) =
+                g.inverse(p0.geo.lat_deg, p0.geo.lon_deg, p1.geo.lat_deg, p1.geo.lon_deg);
+            let (s1, az1, _, _): (f64, f64, f64, f64) =
+                g.inverse(q0.geo.lat_deg, q0.geo.lon_deg, q1.geo.lat_deg, q1.geo.lon_deg);
+            let local = p1.local_m - p0.local_m;
+            // Heading 0: x east, y north, so the bearing is that of the local vector.
+            let expected = local.x.atan2(local.y).to_degrees();
+            assert!(turn_deg(expected, az0).abs() < 0.01, "leg {k}: bearing {az0}, local {expected}");
+            // Heading 30: the same leg, turned 30° clockwise, as long.
+            assert!((turn_deg(az0, az1) - 30.0).abs() < 0.01, "leg {k}: {az0} then {az1}");
+            assert!((s0 - local.length()).abs() < 0.01 && (s1 - local.length()).abs() < 0.01, "leg {k}: {s0} {s1}");
+            legs += 1;
+        }
+    }
+    assert!(legs > 30, "{legs} legs");
+}
+
+#[test]
+fn the_last_arrival_is_the_plans_flight_time() {
+    let missions = [
+        Mission::default(),
+        Mission { speed_mps: 3.7, hover_s: 0.0, heading_deg: 30.0, ..Mission::default() },
+        Mission { speed_mps: 17.0, hover_s: 42.5, ..Mission::default() },
+    ];
+    for method in Method::ALL {
+        for mission in missions {
+            let p = plan(&Scenario { mission, ..Scenario::paper(250.0, method) }).unwrap();
+            let w = Waypoints::new(&p).unwrap();
+            let csv = &export(&p, Format::Csv).unwrap()[0].contents;
+            let mut last_csv = vec![f64::NAN; p.tours.len()];
+            for line in csv.lines().skip(1) {
+                let f: Vec<&str> = line.split(',').collect();
+                last_csv[f[0].parse::<usize>().unwrap()] = f[8].parse().unwrap();
+            }
+            for (uav, flight) in w.flights.iter().enumerate() {
+                let flight_time = p.metrics.per_uav[uav].flight_time_s;
+                let eta = flight.last().unwrap().eta_s;
+                assert!(
+                    (eta - flight_time).abs() < 1e-6,
+                    "{method:?} {mission:?}: UAV {uav} lands at {eta} s, the plan says {flight_time} s"
+                );
+                assert!((last_csv[uav] - flight_time).abs() <= 0.05 + 1e-9, "{method:?}: UAV {uav}: {}", last_csv[uav]);
+                // Arrivals never go back in time.
+                assert!(flight.windows(2).all(|w| w[0].eta_s <= w[1].eta_s));
+            }
+            let latest = w.flights.iter().map(|f| f.last().unwrap().eta_s).fold(0.0, f64::max);
+            assert!((latest - p.metrics.max_flight_time_s).abs() < 1e-6);
+        }
+    }
+}
+
+/// `p` with its start cell of UAV 0 moved to UAV 1 (owner, tours and metrics
+/// otherwise consistent): an assignment the assigners never make.
+fn start_given_away(p: &Plan) -> Plan {
+    let grid = Grid::new(&p.scenario.grid_spec()).unwrap();
+    let start = p.starts[0];
+    let mut owner = p.owner.clone();
+    owner[start as usize] = Some(1);
+    let mut tours = p.tours.clone();
+    tours[0].retain(|&c| c != start);
+    tours[1].push(start);
+    let assignment = Assignment {
+        sink: p.sink,
+        starts: p.starts.clone(),
+        owner,
+        stats: AssignStats { rounds: p.metrics.rounds, switches: p.metrics.switches },
+        tours_hint: None,
+    };
+    Plan::assemble(&p.scenario, &grid, assignment, tours)
+}
+
+/// An edit of a plan, as a user's editor or a bug could make it.
+type Edit = fn(&mut Plan);
+
+#[test]
+fn edited_plans_are_refused_by_every_format_without_a_panic() {
+    let good = paper_200();
+    let edits: [(&str, Edit); 20] = [
+        ("a tour truncated to nothing", |p| p.tours[0].clear()),
+        ("a tour without the sink", |p| {
+            p.tours[1].remove(0);
+        }),
+        ("a tour cell out of range", |p| p.tours[0].push(1_000_000)),
+        ("a tour cell u32::MAX", |p| p.tours[2][1] = u32::MAX),
+        ("no tours", |p| p.tours.clear()),
+        ("one tour too many", |p| p.tours.push(vec![p.sink])),
+        ("a cell visited twice", |p| {
+            let again = p.tours[0][1];
+            p.tours[0].push(again);
+        }),
+        ("a cell dropped", |p| {
+            p.tours[3].pop();
+        }),
+        ("no cells", |p| p.cells.clear()),
+        ("no owners", |p| p.owner.clear()),
+        ("an owner out of range", |p| p.owner[0] = Some(200)),
+        ("the sink out of range", |p| p.sink = 1_000_000),
+        ("no starts", |p| p.starts.clear()),
+        ("no UAVs", |p| p.scenario.uavs = 0),
+        ("a zero speed", |p| p.scenario.mission.speed_mps = 0.0),
+        ("a NaN radius", |p| p.scenario.radius_m = f64::NAN),
+        ("a smaller area", |p| p.scenario.length_m = 100.0),
+        ("metrics edited", |p| p.metrics.per_uav[0].distance_m += 1.0),
+        ("metrics of too few UAVs", |p| {
+            p.metrics.per_uav.pop();
+        }),
+        ("a start given away", |p| *p = start_given_away(p)),
+    ];
+    for format in Format::ALL {
+        assert!(export(&good, format).is_ok(), "{format:?}");
+    }
+    for (what, edit) in &edits {
+        let mut p = good.clone();
+        edit(&mut p);
+        assert_ne!(p, good, "{what}: no edit");
+        let waypoints = catch_unwind(AssertUnwindSafe(|| Waypoints::new(&p).err()));
+        assert!(matches!(waypoints, Ok(Some(_))), "{what}: Waypoints::new did not refuse the plan");
+        for format in Format::ALL {
+            match catch_unwind(AssertUnwindSafe(|| export(&p, format))) {
+                Ok(Err(err)) => assert!(!err.to_string().is_empty(), "{what}, {format:?}"),
+                Ok(Ok(_)) => panic!("{what}: {format:?} exported an edited plan"),
+                Err(panic) => panic!("{what}: {format:?} panicked: {:?}", panic.downcast_ref::<String>()),
             }
         }
     }

@@ -1,16 +1,144 @@
-//! A bounded fuzz run of the plan loader: mutated plan files never panic; a
-//! file that loads is consistent. (Property-based: proptest generates and
-//! shrinks the mutations; the case count bounds the time.)
-#![allow(clippy::unwrap_used)] // tests
+//! A bounded fuzz run of the plan loader: a mutated plan file is either
+//! refused with an error that names what is wrong (a field, or a line and
+//! column), or it loads to a plan that passes a consistency check written
+//! here, independently of the loader's own (`Plan::check`). (Property-based:
+//! proptest generates and shrinks the mutations; the case count bounds the
+//! time.)
+#![allow(clippy::unwrap_used, clippy::float_cmp)] // tests; centres must be exact
 
 use std::sync::OnceLock;
 
-use hexfleet_core::{Method, Plan, Scenario, plan};
+use hexfleet_core::metrics::jain;
+use hexfleet_core::starts::start_cells;
+use hexfleet_core::{Grid, LoadError, Method, Plan, PlanError, Scenario, plan};
 use proptest::prelude::*;
 
-fn valid() -> &'static str {
-    static TEXT: OnceLock<String> = OnceLock::new();
-    TEXT.get_or_init(|| plan(&Scenario::paper(200.0, Method::Coalition)).unwrap().to_json())
+/// One valid plan file per method.
+fn valid(method: usize) -> &'static str {
+    static TEXTS: OnceLock<Vec<String>> = OnceLock::new();
+    &TEXTS.get_or_init(|| Method::ALL.iter().map(|&m| plan(&Scenario::paper(200.0, m)).unwrap().to_json()).collect())
+        [method]
+}
+
+/// The top-level fields of a plan file.
+const PLAN_FIELDS: [&str; 8] = ["schema_version", "scenario", "sink", "starts", "cells", "owner", "tours", "metrics"];
+
+/// The inputs of a scenario (its mission's included), as named in a file.
+const SCENARIO_FIELDS: [&str; 14] = [
+    "length_m",
+    "width_m",
+    "radius_m",
+    "layout",
+    "uavs",
+    "sink",
+    "method",
+    "origin_lat_deg",
+    "origin_lon_deg",
+    "heading_deg",
+    "altitude_m",
+    "speed_mps",
+    "hover_s",
+    "firmware",
+];
+
+/// A refusal must say what is wrong: a position in the text, the version, or
+/// the field (or scenario input) at fault.
+fn assert_names_what_is_wrong(err: &LoadError) -> Result<(), TestCaseError> {
+    let message = err.to_string();
+    prop_assert!(!message.trim().is_empty(), "empty message for {:?}", err);
+    match err {
+        LoadError::Syntax { line, message: detail, .. } => {
+            prop_assert!(*line >= 1, "no line in {:?}", err);
+            prop_assert!(!detail.trim().is_empty() && message.contains("line"), "{}", message);
+        }
+        LoadError::Version { .. } => prop_assert!(message.contains("schema_version"), "{}", message),
+        LoadError::Field { field, reason } => {
+            let root = field.split('[').next().unwrap_or_default();
+            prop_assert!(PLAN_FIELDS.contains(&root), "field {:?} is not a plan field ({})", field, message);
+            prop_assert!(!reason.trim().is_empty() && message.contains(field.as_str()), "{}", message);
+        }
+        LoadError::Scenario(e) => {
+            let names = match e {
+                PlanError::InvalidValue { field, .. } => SCENARIO_FIELDS.contains(field) && message.contains(field),
+                PlanError::TooManyCells { .. } | PlanError::EmptyGrid { .. } => message.contains("radius"),
+                PlanError::NoSuchSink { .. } => message.contains("sink"),
+                PlanError::InvalidUavCount { .. } => message.contains("uavs"),
+            };
+            prop_assert!(names, "the message names no scenario input: {}", message);
+        }
+    }
+    Ok(())
+}
+
+/// Checks a loaded plan against its scenario from first principles: the
+/// tessellation, the tours, the owners and every metric recomputed here.
+fn assert_consistent(p: &Plan) -> Result<(), TestCaseError> {
+    let s = &p.scenario;
+    let grid = Grid::new(&s.grid_spec());
+    prop_assert!(grid.is_ok(), "a loaded plan whose grid cannot be built: {:?}", grid.err());
+    let grid = grid.unwrap();
+    let n = grid.len();
+    let uavs = s.uavs;
+    // Cells: the grid's, in order, at the grid's centres.
+    prop_assert_eq!(p.cells.len(), n);
+    for (i, c) in p.cells.iter().enumerate() {
+        prop_assert_eq!(c.id as usize, i);
+        prop_assert!(c.x_m == grid.centre(c.id).x && c.y_m == grid.centre(c.id).y, "cells[{}] moved", i);
+    }
+    // The sink the scenario names (or the default one) and the scenario's starts.
+    prop_assert_eq!(p.sink, s.sink.unwrap_or_else(|| grid.default_sink()));
+    prop_assert!((p.sink as usize) < n);
+    prop_assert_eq!(&p.starts, &start_cells(&grid, p.sink, uavs).unwrap());
+    // Owners: everyone but the sink, by an existing UAV; each UAV owns its start.
+    prop_assert_eq!(p.owner.len(), n);
+    prop_assert_eq!(p.owner[p.sink as usize], None);
+    for (uav, &start) in p.starts.iter().enumerate() {
+        prop_assert_eq!(p.owner[start as usize], Some(uav as u16), "start of UAV {}", uav);
+    }
+    // Tours: one per UAV from the sink; every other cell exactly once, by its owner.
+    prop_assert_eq!(p.tours.len(), uavs);
+    let mut visits = vec![0u32; n];
+    for (uav, tour) in p.tours.iter().enumerate() {
+        prop_assert_eq!(tour.first(), Some(&p.sink), "tours[{}] does not start at the sink", uav);
+        for &c in &tour[1..] {
+            prop_assert!((c as usize) < n, "tours[{}]: cell {} does not exist", uav, c);
+            visits[c as usize] += 1;
+            prop_assert_eq!(p.owner[c as usize], Some(uav as u16), "tours[{}]: cell {}", uav, c);
+        }
+    }
+    for (c, &v) in visits.iter().enumerate() {
+        prop_assert_eq!(v, u32::from(c != p.sink as usize), "cell {} visited {} times", c, v);
+    }
+    // Metrics, recomputed from the centres.
+    let m = &p.metrics;
+    prop_assert_eq!(m.per_uav.len(), uavs);
+    let mission = &s.mission;
+    let mut distances = Vec::new();
+    for (uav, tour) in p.tours.iter().enumerate() {
+        let length: f64 =
+            (0..tour.len()).map(|k| grid.centre(tour[k]).distance(grid.centre(tour[(k + 1) % tour.len()]))).sum();
+        let u = &m.per_uav[uav];
+        prop_assert!((u.distance_m - length).abs() < 1e-6, "UAV {}: {} m, the tour is {} m", uav, u.distance_m, length);
+        prop_assert_eq!(u.cells, tour.len() - 1);
+        let time = length / mission.speed_mps + mission.hover_s * (tour.len() - 1) as f64;
+        prop_assert!((u.flight_time_s - time).abs() < 1e-6, "UAV {}: {} s, expected {} s", uav, u.flight_time_s, time);
+        distances.push(length);
+    }
+    let total: f64 = distances.iter().sum();
+    let max = distances.iter().copied().fold(0.0, f64::max);
+    let max_time = m.per_uav.iter().map(|u| u.flight_time_s).fold(0.0, f64::max);
+    let cells: Vec<f64> = m.per_uav.iter().map(|u| u.cells as f64).collect();
+    let lower_bound = (n - 1 + uavs) as f64 * grid.spacing_m();
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-6;
+    prop_assert!(close(m.total_distance_m, total), "total {} vs {}", m.total_distance_m, total);
+    prop_assert!(close(m.max_distance_m, max), "max {} vs {}", m.max_distance_m, max);
+    prop_assert!(close(m.average_distance_m, total / uavs as f64), "average {}", m.average_distance_m);
+    prop_assert!(close(m.max_flight_time_s, max_time), "max flight time {}", m.max_flight_time_s);
+    prop_assert!(close(m.lower_bound_m, lower_bound), "lower bound {} vs {}", m.lower_bound_m, lower_bound);
+    prop_assert!(close(m.efficiency, lower_bound / total), "efficiency {}", m.efficiency);
+    prop_assert!(close(m.jain_cells, jain(&cells)), "jain_cells {}", m.jain_cells);
+    prop_assert!(close(m.jain_distance, jain(&distances)), "jain_distance {}", m.jain_distance);
+    Ok(())
 }
 
 #[derive(Debug, Clone)]
@@ -96,16 +224,29 @@ fn apply(text: &str, mutations: &[Mutation]) -> Vec<u8> {
     bytes
 }
 
+#[test]
+fn the_unmutated_files_pass_the_independent_check() {
+    for method in 0..Method::ALL.len() {
+        let p = Plan::from_json(valid(method)).unwrap();
+        assert_consistent(&p).unwrap();
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 20_000, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
-    fn mutated_plans_never_panic(mutations in prop::collection::vec(mutation(), 1..4)) {
-        let bytes = apply(valid(), &mutations);
+    fn mutated_plans_are_refused_by_name_or_consistent(
+        method in 0..Method::ALL.len(),
+        mutations in prop::collection::vec(mutation(), 1..4),
+    ) {
+        let bytes = apply(valid(method), &mutations);
         let text = String::from_utf8_lossy(&bytes);
-        // Never a panic: either an error naming what is wrong, or a plan that checks.
-        if let Ok(plan) = Plan::from_json(&text) {
-            prop_assert!(plan.check().is_ok());
+        // Never a panic: either an error naming what is wrong, or a plan that
+        // passes the independent check.
+        match Plan::from_json(&text) {
+            Ok(plan) => assert_consistent(&plan)?,
+            Err(err) => assert_names_what_is_wrong(&err)?,
         }
     }
 }

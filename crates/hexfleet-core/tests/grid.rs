@@ -124,7 +124,7 @@ fn absurd_inputs_are_refused_with_the_field_named() {
         let err = Grid::new(&spec).unwrap_err();
         assert!(err.to_string().contains(field), "{err}");
     }
-    let huge = GridSpec { length_m: 1e7, width_m: 1e7, radius_m: 1.0, layout: Layout::Cover };
+    let huge = GridSpec { length_m: 1e6, width_m: 1e6, radius_m: 1.0, layout: Layout::Cover };
     assert!(matches!(Grid::new(&huge), Err(PlanError::TooManyCells { max_cells: DEFAULT_MAX_CELLS, .. })));
     let capped = Grid::with_max_cells(&spec(400.0, Layout::Paper), 100);
     assert!(matches!(capped, Err(PlanError::TooManyCells { max_cells: 100, .. })));

@@ -102,3 +102,33 @@ fn out_of_range_values_name_their_field() {
     p.tours[0].push(again);
     assert!(Plan::from_json(&p.to_json()).unwrap_err().to_string().contains("twice"));
 }
+
+#[test]
+fn a_plan_whose_start_cell_belongs_to_another_uav_is_refused() {
+    use hexfleet_core::assign::{AssignStats, Assignment};
+    let original = plan(&Scenario::default()).unwrap();
+    let grid = hexfleet_core::Grid::new(&original.scenario.grid_spec()).unwrap();
+    // Hand UAV 0's start cell to UAV 1, tours and metrics kept consistent.
+    let start = original.starts[0];
+    let mut owner = original.owner.clone();
+    owner[start as usize] = Some(1);
+    let mut tours = original.tours.clone();
+    tours[0].retain(|&c| c != start);
+    tours[1].push(start);
+    let assignment = Assignment {
+        sink: original.sink,
+        starts: original.starts.clone(),
+        owner,
+        stats: AssignStats { rounds: original.metrics.rounds, switches: original.metrics.switches },
+        tours_hint: None,
+    };
+    let edited = Plan::assemble(&original.scenario, &grid, assignment, tours);
+    match edited.check() {
+        Err(LoadError::Field { field, reason }) => {
+            assert_eq!(field, format!("owner[{start}]"));
+            assert!(reason.contains("start cell of UAV 0"), "{reason}");
+        }
+        other => panic!("accepted: {other:?}"),
+    }
+    assert!(Plan::from_json(&edited.to_json()).is_err());
+}

@@ -2,30 +2,57 @@
 #![allow(clippy::unwrap_used, clippy::float_cmp)] // tests compare exact results
 
 use glam::DVec2;
-use hexfleet_core::step::StepMachine;
+use hexfleet_core::plan::PlanRun;
+use hexfleet_core::step::{Step, StepMachine};
 use hexfleet_core::tour::construct::nearest_neighbour;
 use hexfleet_core::tour::tour_length_m;
 use hexfleet_core::tour::two_opt::{TwoOpt, closed_length};
-use hexfleet_core::{Layout, Method, PlanError, Scenario, plan};
+use hexfleet_core::{Layout, Method, Plan, PlanError, Scenario, plan};
 use proptest::prelude::*;
 
+/// A random scenario of any method (`Method::ALL`): areas of 40 m to 420 m a
+/// side at r = 8 m to 40 m, up to a few hundred cells. 256 cases of each
+/// property run in about a second in the debug build.
 fn scenario() -> impl Strategy<Value = Scenario> {
-    (40.0..420.0f64, 40.0..420.0f64, 12.0..40.0f64, any::<bool>(), 1usize..9, any::<bool>(), any::<u32>()).prop_map(
-        |(length_m, width_m, radius_m, cover, uavs, coalition, sink_seed)| {
+    (
+        prop::sample::select(Method::ALL.to_vec()),
+        40.0..420.0f64,
+        40.0..420.0f64,
+        8.0..40.0f64,
+        any::<bool>(),
+        1usize..9,
+        any::<u32>(),
+    )
+        .prop_map(|(method, length_m, width_m, radius_m, cover, uavs, sink_seed)| {
             let layout = if cover { Layout::Cover } else { Layout::Paper };
-            let method = if coalition { Method::Coalition } else { Method::Cluster };
             let mut s =
                 Scenario { length_m, width_m, radius_m, layout, uavs, sink: None, method, ..Scenario::default() };
             if let Ok(prepared) = s.prepare() {
                 s.sink = Some(sink_seed % prepared.grid.len() as u32);
             }
             s
-        },
-    )
+        })
+}
+
+/// Runs `s` the way the app does: `StepMachine::step` on a [`PlanRun`] until
+/// it reports `Step::Done` (never `run_to_end`, which `plan` uses).
+fn stepped_plan(s: &Scenario) -> Result<Plan, PlanError> {
+    let mut run = PlanRun::new(s)?;
+    for _ in 0..10_000_000u32 {
+        match run.step() {
+            Step::Done(plan) => {
+                // A finished run keeps answering the same plan.
+                assert_eq!(run.step(), Step::Done(plan.clone()));
+                return Ok(plan);
+            }
+            Step::Running(progress) => assert!(progress.done <= progress.total, "{progress:?}"),
+        }
+    }
+    panic!("the stepped run did not finish in 10,000,000 steps");
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(96))]
+    #![proptest_config(ProptestConfig::with_cases(256))]
 
     #[test]
     fn every_cell_is_assigned_once_and_toured(s in scenario()) {
@@ -51,6 +78,10 @@ proptest! {
             prop_assert_eq!(tour.len() - 1, p.owner.iter().filter(|o| **o == Some(uav as u16)).count());
             // Reported lengths equal recomputed ones.
             prop_assert!((p.metrics.per_uav[uav].distance_m - tour_length_m(grid, tour)).abs() < 1e-9);
+        }
+        // Every UAV owns its start cell.
+        for (uav, &start) in p.starts.iter().enumerate() {
+            prop_assert_eq!(p.owner[start as usize], Some(uav as u16), "start of UAV {}", uav);
         }
         for (c, &v) in visits.iter().enumerate() {
             prop_assert_eq!(v, u32::from(c as u32 != p.sink), "cell {}", c);
@@ -87,8 +118,19 @@ proptest! {
 
     #[test]
     fn step_runs_equal_whole_runs(s in scenario()) {
-        let Ok(mut run) = hexfleet_core::plan::PlanRun::new(&s) else { return Ok(()); };
-        let stepped = run.run_to_end();
-        prop_assert_eq!(stepped.to_json(), plan(&s).unwrap().to_json());
+        let whole = plan(&s);
+        let stepped = stepped_plan(&s);
+        match (stepped, whole) {
+            // Same owners, tours, metrics and counters: the same bytes.
+            (Ok(stepped), Ok(whole)) => {
+                // Owners, tours and metrics first (short messages), then every byte.
+                prop_assert_eq!(&stepped.owner, &whole.owner, "{:?}: owners differ", s.method);
+                prop_assert_eq!(&stepped.tours, &whole.tours, "{:?}: tours differ", s.method);
+                prop_assert_eq!(&stepped.metrics, &whole.metrics, "{:?}: metrics differ", s.method);
+                prop_assert!(stepped.to_json() == whole.to_json(), "{:?}: the JSON differs", s.method);
+            }
+            (Err(a), Err(b)) => prop_assert_eq!(a, b),
+            (a, b) => prop_assert!(false, "stepped {:?} but whole {:?}", a.map(|_| ()), b.map(|_| ())),
+        }
     }
 }

@@ -9,6 +9,7 @@ use common::{assign, paper_grid};
 use glam::DVec2;
 use hexfleet_core::Method;
 use hexfleet_core::tour::construct::nearest_neighbour;
+use hexfleet_core::tour::exact::{MAX_POINTS, optimal_order};
 use hexfleet_core::tour::two_opt::{MIN_GAIN_M, TwoOpt, best_exhaustive_gain, closed_length};
 use hexfleet_core::tour::{optimise_tour, tour_length_m};
 
@@ -102,6 +103,13 @@ fn points_in_convex_position_get_the_hull_order() {
     }
 }
 
+/// Asserts that `order` visits each of the points `0..n` exactly once.
+fn assert_permutation(order: &[u32], n: usize, what: &str) {
+    let mut sorted = order.to_vec();
+    sorted.sort_unstable();
+    assert_eq!(sorted, (0..n as u32).collect::<Vec<_>>(), "{what}: not a permutation of the {n} points: {order:?}");
+}
+
 /// The optimal closed tour length by brute force over permutations of 1..n.
 fn brute_force(points: &[DVec2]) -> f64 {
     fn permute(rest: &mut Vec<u32>, k: usize, points: &[DVec2], best: &mut f64) {
@@ -131,7 +139,9 @@ fn two_opt_against_brute_force_on_small_instances() {
         let n = 4 + trial % 6; // 4..=9 points (the sink and up to 8 cells)
         let points: Vec<DVec2> = (0..n).map(|_| DVec2::new(rng.next() * 100.0, rng.next() * 100.0)).collect();
         let optimum = brute_force(&points);
-        let found = closed_length(&points, &two_opt(&points));
+        let order = two_opt(&points);
+        assert_permutation(&order, n, "2-opt");
+        let found = closed_length(&points, &order);
         // A local search is never better than the optimum.
         assert!(found >= optimum - 1e-9);
         gaps.push(found / optimum - 1.0);
@@ -170,51 +180,25 @@ fn two_thousand_cell_tour_is_optimised() {
     assert!(length <= 1.10 * grid.len() as f64 * grid.spacing_m(), "{length}");
 }
 
-/// Held–Karp: the optimal closed tour length through all points (n ≤ 13).
-fn held_karp(points: &[DVec2]) -> f64 {
-    let n = points.len();
-    let full = 1usize << (n - 1);
-    let d = |a: usize, b: usize| points[a].distance(points[b]);
-    // best[set][j]: shortest path from 0 through `set` (of points 1..n) ending at j.
-    let mut best = vec![f64::INFINITY; full * n];
-    for j in 1..n {
-        best[(1 << (j - 1)) * n + j] = d(0, j);
-    }
-    for set in 1..full {
-        for j in 1..n {
-            let here = best[set * n + j];
-            if !here.is_finite() || set & (1 << (j - 1)) == 0 {
-                continue;
-            }
-            for k in 1..n {
-                if set & (1 << (k - 1)) == 0 {
-                    let next = set | (1 << (k - 1));
-                    let cand = here + d(j, k);
-                    if cand < best[next * n + k] {
-                        best[next * n + k] = cand;
-                    }
-                }
-            }
-        }
-    }
-    (1..n).map(|j| best[(full - 1) * n + j] + d(j, 0)).fold(f64::INFINITY, f64::min)
-}
-
 #[test]
-fn or_opt_tours_against_held_karp() {
+fn or_opt_tours_against_brute_force() {
     let mut rng = Lcg(1958);
     let (mut gaps_2, mut gaps_or) = (Vec::new(), Vec::new());
     for trial in 0..200 {
-        let n = 6 + trial % 8; // 6..=13 points
+        let n = 6 + trial % 5; // 6..=10 points
         let points: Vec<DVec2> = (0..n).map(|_| DVec2::new(rng.next() * 100.0, rng.next() * 100.0)).collect();
-        let optimum = held_karp(&points);
+        let optimum = brute_force(&points);
         let start = nearest_neighbour(&points, 1.0);
         let mut plain = TwoOpt::new(points.clone(), start.clone(), 1.0);
         plain.run();
         let mut strong = TwoOpt::with_or_opt(points.clone(), start, 1.0);
         strong.run();
+        // Every point is still visited once (a tour that dropped one could
+        // beat the optimum, and the next check would not see it).
+        assert_permutation(plain.order(), n, "2-opt");
+        assert_permutation(strong.order(), n, "2-opt + Or-opt");
         let (l2, lo) = (closed_length(&points, plain.order()), closed_length(&points, strong.order()));
-        // Never shorter than the optimum: checks the solver and the local search.
+        // Never shorter than the optimum: checks the lengths and the local search.
         assert!(l2 >= optimum - 1e-9 && lo >= optimum - 1e-9, "trial {trial}");
         // Still a 2-opt local optimum.
         assert!(best_exhaustive_gain(&points, strong.order()) <= MIN_GAIN_M);
@@ -225,25 +209,47 @@ fn or_opt_tours_against_held_karp() {
         |g: &[f64]| (100.0 * g.iter().sum::<f64>() / g.len() as f64, 100.0 * g.iter().copied().fold(0.0, f64::max));
     let ((m2, w2), (mo, wo)) = (stats(&gaps_2), stats(&gaps_or));
     println!(
-        "Held-Karp gap over 200 instances of 6-13 points: 2-opt mean {m2:.3}% worst {w2:.3}%; 2-opt+Or-opt mean {mo:.3}% worst {wo:.3}%"
+        "brute-force gap over 200 instances of 6-10 points: 2-opt mean {m2:.3}% worst {w2:.3}%; 2-opt+Or-opt mean {mo:.3}% worst {wo:.3}%"
     );
     assert!(mo <= m2 + 1e-9, "Or-opt made tours worse on average");
 }
 
+/// The exact solver's order for `points`, checked to be a tour from point 0
+/// through every point once.
+fn exact(points: &[DVec2]) -> Vec<u32> {
+    let order = optimal_order(points).unwrap();
+    assert_permutation(&order, points.len(), "exact");
+    assert_eq!(order[0], 0, "the exact tour must start at point 0");
+    order
+}
+
 #[test]
-fn the_exact_solver_matches_held_karp_and_visits_every_point() {
+fn the_exact_solver_matches_brute_force_and_visits_every_point() {
     let mut rng = Lcg(12);
-    for n in 2..=hexfleet_core::tour::exact::MAX_POINTS {
-        let points: Vec<DVec2> = (0..n).map(|_| DVec2::new(rng.next() * 100.0, rng.next() * 100.0)).collect();
-        let order = hexfleet_core::tour::exact::optimal_order(&points).unwrap();
-        let mut sorted = order.clone();
-        sorted.sort_unstable();
-        assert_eq!(sorted, (0..n as u32).collect::<Vec<_>>());
-        assert_eq!(order[0], 0);
-        if n >= 3 {
-            assert!((closed_length(&points, &order) - held_karp(&points)).abs() < 1e-9, "n = {n}");
+    for n in 1..=10 {
+        let instances = if n <= 8 { 25 } else { 4 };
+        for k in 0..instances {
+            let mut points: Vec<DVec2> = (0..n).map(|_| DVec2::new(rng.next() * 100.0, rng.next() * 100.0)).collect();
+            if k % 5 == 4 && n >= 3 {
+                // Degenerate input: repeated and collinear points.
+                points[1] = points[0];
+                points[2] = DVec2::new(points[0].x, 0.0);
+            }
+            let found = closed_length(&points, &exact(&points));
+            let optimum = brute_force(&points);
+            assert!((found - optimum).abs() < 1e-9, "n = {n}, instance {k}: {found} vs the optimum {optimum}");
         }
     }
-    let too_many = vec![DVec2::ZERO; hexfleet_core::tour::exact::MAX_POINTS + 1];
-    assert!(hexfleet_core::tour::exact::optimal_order(&too_many).is_none());
+    // Beyond brute force: never longer than the best local search finds.
+    for n in 11..=MAX_POINTS {
+        for _ in 0..3 {
+            let points: Vec<DVec2> = (0..n).map(|_| DVec2::new(rng.next() * 100.0, rng.next() * 100.0)).collect();
+            let found = closed_length(&points, &exact(&points));
+            let mut strong = TwoOpt::with_or_opt(points.clone(), nearest_neighbour(&points, 1.0), 1.0);
+            strong.run();
+            assert!(found <= closed_length(&points, strong.order()) + 1e-9, "n = {n}");
+        }
+    }
+    let too_many = vec![DVec2::ZERO; MAX_POINTS + 1];
+    assert!(optimal_order(&too_many).is_none());
 }

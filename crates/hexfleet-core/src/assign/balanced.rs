@@ -17,6 +17,8 @@
 //!    run ends when a pass changes nothing (or after a bounded number of
 //!    passes and moves).
 //!
+//! A UAV's start cell is never moved: it stays with its UAV.
+//!
 //! Every choice is deterministic (ties: lowest cell, then lowest UAV). The
 //! final tours go to the tour planner as starting orders, so the plan's
 //! tours are never longer than the ones balanced here.
@@ -60,6 +62,8 @@ pub struct Balanced {
     lengths: Vec<f64>,
     /// Position of each cell in its owner's tour.
     position: Vec<u32>,
+    /// Whether each cell is a UAV's start cell (never moved: it stays with its UAV).
+    is_start: Vec<bool>,
     /// UAVs whose tours changed since they were last optimised.
     dirty: Vec<bool>,
     moves: usize,
@@ -73,7 +77,12 @@ impl Balanced {
         let seed = ClusterFormation::new(Arc::clone(&grid), sink, starts);
         let assignment = Assignment::with_starts(grid.len(), sink, starts);
         let n = grid.len();
+        let mut is_start = vec![false; n];
+        for &s in starts {
+            is_start[s as usize] = true;
+        }
         Balanced {
+            is_start,
             phase: Phase::Seed(Box::new(seed)),
             assignment,
             tours: Vec::new(),
@@ -171,6 +180,9 @@ impl Balanced {
         let mut best: Option<(f64, Transfer)> = None;
         for k in 1..m {
             let cell = tour[k];
+            if self.is_start[cell as usize] {
+                continue; // a start cell stays with its UAV
+            }
             let (p, n) = (tour[k - 1], tour[(k + 1) % m]);
             let saving = self.dist(p, cell) + self.dist(cell, n) - self.dist(p, n);
             let from_len = self.lengths[from as usize] - saving;

@@ -29,8 +29,8 @@
 //! true one; the top is re-scored exactly (nearest other-UAV cell, from a
 //! bucketed [`OwnerIndex`] that skips buckets holding only the asking UAV's
 //! cells) and taken once its stored score is exact. That is the same choice,
-//! tie-breaking included, as a full scan ([`super::reference`] keeps that
-//! straightforward O(cells²) version as the test oracle).
+//! tie-breaking included, as a full scan (the test-only `reference` module
+//! keeps that straightforward O(cells²) version as the oracle).
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -41,7 +41,10 @@ use super::{Assigner, Assignment, UavId};
 use crate::grid::{CellId, Grid};
 use crate::step::{Progress, Step, StepMachine};
 
-/// Which free cells a UAV may pick.
+/// Which free cells a UAV may pick (cluster formation), or which UAV
+/// coalitions a singleton counts as adjacent to (coalition formation): both
+/// assigners, and their test oracles in `reference`, widen it alike after a
+/// round without progress.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Reach {
     /// Free cells adjacent to the cluster (the paper's rule).

@@ -40,7 +40,7 @@
 //! player's test is first decided by bounds (the centroid moves by
 //! `|j − c|/(s+1)`) and computed exactly only when the bounds straddle the
 //! limit. Every decision equals the straightforward O(|C|) evaluation of
-//! [`super::reference`], which the tests check.
+//! the test-only `reference` module, which the unit tests check.
 
 use std::sync::Arc;
 
@@ -74,7 +74,7 @@ struct Coalition {
 }
 
 /// The coalition formation step machine. One step plays players until one
-/// switches (at most [`PLAYERS_PER_STEP`]).
+/// switches (at most `PLAYERS_PER_STEP` = 256 players).
 pub struct CoalitionFormation {
     grid: Arc<Grid>,
     assignment: Assignment,

@@ -7,7 +7,8 @@ pub mod balanced;
 pub mod cluster;
 pub mod coalition;
 pub mod owner_index;
-pub mod reference;
+#[cfg(test)]
+mod reference;
 
 use std::sync::Arc;
 
@@ -22,6 +23,7 @@ pub type UavId = u16;
 
 /// The cell assignment methods.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     /// The paper's cluster formation (Algorithm 1).

@@ -21,6 +21,7 @@ mod wpl;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
+use crate::error::LoadError;
 use crate::geo::{GeoFrame, LatLon};
 use crate::grid::{CellId, Grid};
 use crate::mission::Mission;
@@ -28,6 +29,7 @@ use crate::plan::Plan;
 
 /// The export formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Format {
     /// QGroundControl `.plan` (one file per UAV).
@@ -37,6 +39,7 @@ pub enum Format {
     /// KML for Google Earth and GIS tools.
     Kml,
     /// GeoJSON (RFC 7946).
+    #[cfg_attr(feature = "clap", value(name = "geojson"))]
     GeoJson,
     /// CSV of every waypoint.
     Csv,
@@ -106,11 +109,13 @@ pub struct Waypoints<'a> {
 }
 
 impl<'a> Waypoints<'a> {
-    /// Geo-references `plan` (its scenario must be valid).
-    pub fn new(plan: &'a Plan) -> Result<Waypoints<'a>, crate::PlanError> {
+    /// Geo-references `plan`. The plan is checked first ([`Plan::check`]): a
+    /// plan whose cells, owners or tours do not fit its scenario is refused
+    /// with an error naming the field, never a panic.
+    pub fn new(plan: &'a Plan) -> Result<Waypoints<'a>, ExportError> {
+        plan.check()?;
         let mission = plan.scenario.mission;
-        mission.validate()?;
-        let grid = Grid::new(&plan.scenario.grid_spec())?;
+        let grid = Grid::new(&plan.scenario.grid_spec()).map_err(LoadError::from)?;
         let frame = GeoFrame::new(&mission);
         let flights = plan
             .tours
@@ -157,8 +162,28 @@ pub(crate) fn uav_name(uav: usize) -> String {
     format!("uav-{uav:02}")
 }
 
+/// Why a plan cannot be exported.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExportError {
+    /// The plan does not fit its own scenario (an edited or unchecked plan).
+    #[error("the plan cannot be exported: {0}")]
+    InvalidPlan(#[from] LoadError),
+}
+
+/// Whether `name` is a file name that some export writes (`uav-NN.plan`,
+/// `uav-NN.waypoints`, `plan.kml`, `plan.geojson`, `waypoints.csv`): the
+/// files an export folder may hold and a new export may replace.
+pub fn is_export_file_name(name: &str) -> bool {
+    let per_uav = |ext: &str| {
+        name.strip_prefix("uav-")
+            .and_then(|rest| rest.strip_suffix(ext))
+            .is_some_and(|n| n.len() >= 2 && n.bytes().all(|b| b.is_ascii_digit()))
+    };
+    matches!(name, "plan.kml" | "plan.geojson" | "waypoints.csv") || per_uav(".plan") || per_uav(".waypoints")
+}
+
 /// Writes `plan` in `format`.
-pub fn export(plan: &Plan, format: Format) -> Result<Vec<ExportFile>, crate::PlanError> {
+pub fn export(plan: &Plan, format: Format) -> Result<Vec<ExportFile>, ExportError> {
     let w = Waypoints::new(plan)?;
     Ok(match format {
         Format::Qgc => qgc::files(&w),

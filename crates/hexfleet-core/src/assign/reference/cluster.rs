@@ -37,6 +37,7 @@
 use std::collections::BTreeSet;
 use std::sync::Arc;
 
+use crate::assign::cluster::Reach;
 use crate::assign::{AssignStats, Assigner, Assignment, UavId};
 use crate::grid::{CellId, Grid};
 use crate::step::{Progress, Step, StepMachine};
@@ -72,17 +73,6 @@ impl NearestTwo {
     fn excluding(&self, k: UavId) -> i64 {
         if self.first.1 == k { self.second.0 } else { self.first.0 }
     }
-}
-
-/// Which free cells a UAV may pick.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-enum Reach {
-    /// Free cells adjacent to the cluster (the paper's rule).
-    Adjacent,
-    /// Also free cells adjacent to the sink.
-    ViaSink,
-    /// Any free cell.
-    Anywhere,
 }
 
 /// The cluster formation step machine. One step is one UAV's turn.
@@ -145,10 +135,7 @@ impl ClusterFormation {
 
     /// Widens every UAV's reach after a round without a pick.
     fn widen(&mut self) {
-        self.reach = match self.reach {
-            Reach::Adjacent => Reach::ViaSink,
-            Reach::ViaSink | Reach::Anywhere => Reach::Anywhere,
-        };
+        self.reach = self.reach.widen();
         let extra: Vec<CellId> = match self.reach {
             Reach::Adjacent => Vec::new(),
             Reach::ViaSink => self.grid.neighbours(self.assignment.sink).filter(|c| self.free.contains(c)).collect(),

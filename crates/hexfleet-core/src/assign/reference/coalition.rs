@@ -43,6 +43,7 @@
 
 use std::sync::Arc;
 
+use crate::assign::cluster::Reach;
 use crate::assign::{Assigner, Assignment, UavId};
 use crate::grid::{CellId, Grid, LatticePos};
 use crate::step::{Progress, Step, StepMachine};
@@ -53,14 +54,6 @@ struct Coalition {
     members: Vec<CellId>,
     sum_hx: i64,
     sum_row: i64,
-}
-
-/// Which UAV coalitions a singleton counts as adjacent to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Reach {
-    Adjacent,
-    ViaSink,
-    Anywhere,
 }
 
 /// The coalition formation step machine. One step is one player's move.
@@ -268,7 +261,7 @@ impl StepMachine for CoalitionFormation {
             if !self.switched_this_round {
                 let unassigned = self.assignment.assigned() < self.players;
                 if unassigned && self.reach != Reach::Anywhere {
-                    self.reach = if self.reach == Reach::Adjacent { Reach::ViaSink } else { Reach::Anywhere };
+                    self.reach = self.reach.widen();
                 } else {
                     self.done = true;
                     return Step::Done(self.assignment.clone());

@@ -1,0 +1,45 @@
+//! Opening, saving and exporting plans: native file dialogs and atomic writes
+//! ([`native`]), or the browser's file picker and downloads ([`web`]). Both
+//! back-ends offer the same [`Files`] interface to the app.
+
+#[cfg(not(target_arch = "wasm32"))]
+mod native;
+#[cfg(target_arch = "wasm32")]
+mod web;
+
+#[cfg(not(target_arch = "wasm32"))]
+pub use native::{Files, export_into, read};
+#[cfg(target_arch = "wasm32")]
+pub use web::Files;
+
+/// The outcome of the last file action, shown under the run controls.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum FileStatus {
+    /// It worked: what was done.
+    Done(String),
+    /// It failed: what and why. The current plan is kept.
+    Failed(String),
+}
+
+impl FileStatus {
+    /// The message.
+    pub fn text(&self) -> &str {
+        match self {
+            FileStatus::Done(text) | FileStatus::Failed(text) => text,
+        }
+    }
+
+    /// Whether the action worked.
+    pub fn is_ok(&self) -> bool {
+        matches!(self, FileStatus::Done(_))
+    }
+}
+
+/// A file the user picked: its name and text, or why it could not be read.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Opened {
+    /// The file's name (a path natively).
+    pub name: String,
+    /// Its text, or the read error.
+    pub text: Result<String, String>,
+}

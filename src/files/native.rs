@@ -1,0 +1,71 @@
+//! Native files: rfd dialogs, reads, and atomic writes through the core's
+//! [`hexfleet_core::io`] (a plan file by temporary file and rename; an export
+//! as a whole folder by temporary folder and rename).
+
+use std::path::Path;
+
+use hexfleet_core::export::{ExportFile, Format, is_export_file_name};
+use hexfleet_core::io::{write_atomic, write_dir_atomic};
+
+use super::{FileStatus, Opened};
+
+/// The default name of an export folder for `format`.
+fn export_folder_name(format: Format) -> String {
+    format!("hexfleet-{}", format.name())
+}
+
+/// Native file dialogs; the picked file is read at once.
+#[derive(Debug, Default)]
+pub struct Files {
+    opened: Option<Opened>,
+}
+
+/// Reads the plan file at `path`.
+pub fn read(path: &Path) -> Opened {
+    Opened { name: path.display().to_string(), text: std::fs::read_to_string(path).map_err(|e| e.to_string()) }
+}
+
+/// Writes `files` as the export folder `folder`, whole or not at all.
+pub fn export_into(folder: &Path, format: Format, files: &[ExportFile]) -> FileStatus {
+    let entries: Vec<(&str, &[u8])> = files.iter().map(|f| (f.name.as_str(), f.contents.as_bytes())).collect();
+    match write_dir_atomic(folder, &entries, &is_export_file_name) {
+        Ok(()) => {
+            FileStatus::Done(format!("exported {} {} file(s) to {}", files.len(), format.name(), folder.display()))
+        }
+        Err(err) => FileStatus::Failed(format!("export failed: {err}")),
+    }
+}
+
+impl Files {
+    /// Asks for a plan file to open; [`Files::take_opened`] then has it.
+    pub fn open_dialog(&mut self) {
+        if let Some(path) = rfd::FileDialog::new().add_filter("hexfleet plan", &["json"]).pick_file() {
+            self.opened = Some(read(&path));
+        }
+    }
+
+    /// The file picked since the last call, if any.
+    pub fn take_opened(&mut self) -> Option<Opened> {
+        self.opened.take()
+    }
+
+    /// Asks where to save `text` and writes it atomically; `None` if the user cancelled.
+    pub fn save_plan(&mut self, text: &str) -> Option<FileStatus> {
+        let path =
+            rfd::FileDialog::new().add_filter("hexfleet plan", &["json"]).set_file_name("plan.json").save_file()?;
+        let name = path.display().to_string();
+        Some(match write_atomic(&path, text.as_bytes()) {
+            Ok(()) => FileStatus::Done(format!("saved {name}")),
+            Err(err) => FileStatus::Failed(format!("cannot save {name}: {err}")),
+        })
+    }
+
+    /// Asks for the export folder to create and writes `files` into it; `None` if cancelled.
+    pub fn export(&mut self, format: Format, files: &[ExportFile]) -> Option<FileStatus> {
+        let folder = rfd::FileDialog::new()
+            .set_title("Export into a new folder")
+            .set_file_name(export_folder_name(format))
+            .save_file()?;
+        Some(export_into(&folder, format, files))
+    }
+}

@@ -1,0 +1,54 @@
+//! What the planner restores on the next start.
+
+use hexfleet_core::Scenario;
+use serde::{Deserialize, Serialize};
+
+use crate::render::scene::MapView;
+use crate::worker::RunMode;
+
+/// What is restored on the next start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    /// The scenario being edited.
+    pub scenario: Scenario,
+    /// The map's view.
+    pub view: MapView,
+    /// Re-plan on every change.
+    pub auto_replan: bool,
+    /// Animate runs instead of running them at full speed.
+    pub animate: bool,
+    /// Animation speed.
+    pub steps_per_second: f64,
+    /// Runs wait for Step / Run.
+    pub paused: bool,
+    /// Show planning times in the metrics (off for reproducible screenshots).
+    pub show_timings: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Settings {
+        Settings {
+            scenario: Scenario::default(),
+            view: MapView::default(),
+            auto_replan: true,
+            animate: false,
+            steps_per_second: 60.0,
+            paused: false,
+            show_timings: true,
+        }
+    }
+}
+
+impl Settings {
+    /// The worker's pacing for these settings.
+    pub fn mode(&self) -> RunMode {
+        if self.paused {
+            RunMode::Paused
+        } else if self.animate {
+            RunMode::Animate { steps_per_second: self.steps_per_second }
+        } else {
+            RunMode::Instant
+        }
+    }
+}
