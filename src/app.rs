@@ -14,6 +14,7 @@ use hexfleet_core::tour::Tour;
 use web_time::Duration;
 
 use crate::files::{FileStatus, Files, Opened};
+use crate::history::History;
 use crate::render::scene::{MapView, Scene, SceneInput};
 use crate::settings::Settings;
 use crate::ui::map_view::{self, MapInput};
@@ -24,6 +25,77 @@ use crate::worker::{Command, CompareRow, PhaseKind, Timings, Update, Worker, Wor
 const DRAIN_BUDGET: Duration = Duration::from_millis(4);
 /// Longest time a frame gives the web worker's time slice.
 const WORKER_SLICE: Duration = Duration::from_millis(6);
+
+/// Keyboard shortcuts (Ctrl on Linux and Windows, Cmd on macOS).
+pub mod shortcuts {
+    use egui::{Key, KeyboardShortcut, Modifiers};
+
+    /// File → Open plan.
+    pub const OPEN: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
+    /// File → Save plan.
+    pub const SAVE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
+    /// File → Export, in the format used last (QGroundControl at first).
+    pub const EXPORT: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::E);
+    /// Edit → Undo.
+    pub const UNDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
+    /// Edit → Redo.
+    pub const REDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers { shift: true, ..Modifiers::COMMAND }, Key::Z);
+    /// Edit → Redo, the other common binding.
+    pub const REDO_Y: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Y);
+    /// View → Fit to area.
+    pub const FIT: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::F);
+}
+
+/// What menus and shortcuts ask of the app.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    /// Open a plan file.
+    Open,
+    /// Save the plan.
+    Save,
+    /// Export the plan in the format used last.
+    Export,
+    /// Undo the last scenario edit.
+    Undo,
+    /// Redo what was undone.
+    Redo,
+    /// Fit the map to the area.
+    Fit,
+}
+
+/// The action of a shortcut pressed this frame, if any (consumed). Undo,
+/// redo and fit are left to a text field that has the keyboard.
+pub fn take_shortcut(ctx: &egui::Context) -> Option<Action> {
+    let typing = ctx.egui_wants_keyboard_input();
+    ctx.input_mut(|i| {
+        if i.consume_shortcut(&shortcuts::OPEN) {
+            Some(Action::Open)
+        } else if i.consume_shortcut(&shortcuts::SAVE) {
+            Some(Action::Save)
+        } else if i.consume_shortcut(&shortcuts::EXPORT) {
+            Some(Action::Export)
+        } else if typing {
+            None
+        } else if i.consume_shortcut(&shortcuts::REDO) || i.consume_shortcut(&shortcuts::REDO_Y) {
+            Some(Action::Redo)
+        } else if i.consume_shortcut(&shortcuts::UNDO) {
+            Some(Action::Undo)
+        } else if i.consume_shortcut(&shortcuts::FIT) {
+            Some(Action::Fit)
+        } else {
+            None
+        }
+    })
+}
+
+/// What waits for the user's answer about unsaved changes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Pending {
+    /// Open a file (the dialog, or this path).
+    Open(Option<String>),
+    /// Close the window.
+    Close,
+}
 
 /// What the map shows: the latest run's (partial) state.
 #[derive(Default)]
@@ -62,6 +134,23 @@ pub struct HexfleetApp {
     /// Every method's metrics on the current scenario, once asked for.
     comparison: Option<Vec<CompareRow>>,
     comparing: bool,
+    /// Undo / redo of scenario edits.
+    history: History,
+    /// Edits since the plan was last opened or saved.
+    unsaved: bool,
+    /// The plan file's name, once opened or saved.
+    document: Option<String>,
+    /// The window title last sent.
+    title: String,
+    /// The format Ctrl+E exports in (the one used last).
+    last_export: Format,
+    /// An action waiting for "discard unsaved changes?".
+    pending: Option<Pending>,
+    /// The user agreed to close with unsaved changes.
+    close_confirmed: bool,
+    /// Tests only: the file actions asked for (no dialog opens in tests).
+    #[cfg(test)]
+    performed: Vec<Action>,
 }
 
 /// A worker that asks `ctx` for a repaint after each update.
@@ -84,6 +173,7 @@ impl HexfleetApp {
     }
 
     fn with_settings(ctx: &egui::Context, settings: Settings, gpu: bool, fit_requested: bool) -> HexfleetApp {
+        let settings_scenario = settings.scenario.clone();
         let mut app = HexfleetApp {
             settings,
             ctx: ctx.clone(),
@@ -104,6 +194,15 @@ impl HexfleetApp {
             map_rect: None,
             comparison: None,
             comparing: false,
+            history: History::new(&settings_scenario),
+            unsaved: false,
+            document: None,
+            title: String::new(),
+            last_export: Format::Qgc,
+            pending: None,
+            close_confirmed: false,
+            #[cfg(test)]
+            performed: Vec::new(),
         };
         app.worker.send(Command::SetMode(app.settings.mode()));
         app.replan();
@@ -218,6 +317,9 @@ impl HexfleetApp {
                 self.error = None;
                 self.scene_dirty = true;
                 self.fit_requested = true;
+                self.history = History::new(&self.settings.scenario);
+                self.unsaved = false;
+                self.document = Some(name.to_owned());
                 self.file_status = Some(FileStatus::Done(format!("opened {name}")));
             }
             Err(err) => self.file_status = Some(FileStatus::Failed(format!("{name}: {err}"))),
@@ -227,7 +329,12 @@ impl HexfleetApp {
     /// Loads a file the user picked (or says why it could not be read).
     fn load_opened(&mut self, opened: Opened) {
         match opened.text {
-            Ok(text) => self.load_plan_text(&opened.name, &text),
+            Ok(text) => {
+                self.load_plan_text(&opened.name, &text);
+                if !cfg!(target_arch = "wasm32") && self.file_status.as_ref().is_some_and(FileStatus::is_ok) {
+                    self.settings.remember_file(&opened.name);
+                }
+            }
             Err(err) => self.file_status = Some(FileStatus::Failed(format!("{}: {err}", opened.name))),
         }
     }
@@ -253,15 +360,165 @@ impl HexfleetApp {
         self.plan.as_ref().map(|p| p.to_json())
     }
 
+    #[cfg_attr(test, allow(dead_code))] // tests record the action instead of opening a dialog
     fn save_dialog(&mut self) {
         if let Some(text) = self.plan_text()
-            && let Some(status) = self.files.save_plan(&text)
+            && let Some(saved) = self.files.save_plan(&text)
         {
-            self.file_status = Some(status);
+            self.on_saved(saved);
+        }
+    }
+
+    /// Saves the current plan to `path` (atomically), as File → Save does.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn save_to(&mut self, path: &std::path::Path) {
+        if let Some(text) = self.plan_text() {
+            let saved = crate::files::save_to(path, &text);
+            self.on_saved(saved);
+        }
+    }
+
+    fn on_saved(&mut self, saved: Result<String, String>) {
+        self.file_status = Some(match saved {
+            Ok(name) => {
+                self.unsaved = false;
+                if !cfg!(target_arch = "wasm32") {
+                    self.settings.remember_file(&name);
+                }
+                let status = FileStatus::Done(format!("saved {name}"));
+                self.document = Some(name);
+                status
+            }
+            Err(message) => FileStatus::Failed(message),
+        });
+    }
+
+    /// The window title: the file's name, with "•" while there are unsaved edits.
+    pub fn window_title(&self) -> String {
+        let name = self.document.as_deref().map_or("untitled", |d| d.rsplit(['/', '\\']).next().unwrap_or(d));
+        format!("{}{name} — hexfleet", if self.unsaved { "• " } else { "" })
+    }
+
+    /// Whether the scenario was edited since the plan was last opened or saved.
+    pub fn has_unsaved_changes(&self) -> bool {
+        self.unsaved
+    }
+
+    /// Whether there is an edit to undo.
+    pub fn can_undo(&self) -> bool {
+        self.history.can_undo()
+    }
+
+    /// Does what a menu entry or shortcut asked.
+    fn perform(&mut self, action: Action) {
+        match action {
+            Action::Undo => {
+                if let Some(previous) = self.history.undo(&self.settings.scenario) {
+                    self.set_scenario(previous);
+                }
+            }
+            Action::Redo => {
+                if let Some(next) = self.history.redo(&self.settings.scenario) {
+                    self.set_scenario(next);
+                }
+            }
+            Action::Fit => self.fit_requested = true,
+            Action::Open => self.ask_before(Pending::Open(None)),
+            Action::Save | Action::Export => {
+                #[cfg(test)]
+                self.performed.push(action);
+                #[cfg(not(test))]
+                if action == Action::Save {
+                    self.save_dialog();
+                } else {
+                    self.export_dialog(self.last_export);
+                }
+            }
+        }
+    }
+
+    /// Puts `scenario` in place (an undo or redo) and re-plans like any edit.
+    fn set_scenario(&mut self, scenario: Scenario) {
+        let area_changed = scenario.grid_spec() != self.settings.scenario.grid_spec();
+        self.settings.scenario = scenario;
+        self.unsaved = true;
+        self.fit_requested |= area_changed;
+        if self.settings.auto_replan {
+            self.replan();
+        }
+    }
+
+    /// Runs `pending` now, or asks first when there are unsaved edits.
+    fn ask_before(&mut self, pending: Pending) {
+        if self.unsaved && self.plan.is_some() {
+            self.pending = Some(pending);
+        } else {
+            self.run_pending(pending);
+        }
+    }
+
+    #[cfg_attr(target_arch = "wasm32", allow(clippy::needless_pass_by_value))] // no paths to open there
+    fn run_pending(&mut self, pending: Pending) {
+        match pending {
+            Pending::Open(None) => {
+                #[cfg(test)]
+                self.performed.push(Action::Open);
+                #[cfg(not(test))]
+                self.files.open_dialog();
+            }
+            #[cfg(not(target_arch = "wasm32"))]
+            Pending::Open(Some(path)) => self.open_path(std::path::Path::new(&path)),
+            #[cfg(target_arch = "wasm32")]
+            Pending::Open(Some(_)) => {}
+            Pending::Close => {
+                self.close_confirmed = true;
+                self.ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        }
+    }
+
+    /// The "unsaved changes" question, while one is pending.
+    fn confirm_ui(&mut self, ctx: &egui::Context) {
+        let Some(pending) = self.pending.clone() else { return };
+        let what = match pending {
+            Pending::Open(_) => "Open another plan",
+            Pending::Close => "Close the planner",
+        };
+        let mut answer = None;
+        egui::Modal::new(egui::Id::unique("unsaved_changes")).show(ctx, |ui| {
+            ui.heading("Unsaved changes");
+            ui.label(format!("The scenario was edited since it was last saved. {what} and lose the edits?"));
+            ui.horizontal(|ui| {
+                if ui.button("Discard edits").clicked() {
+                    answer = Some(true);
+                }
+                if ui.button("Cancel").clicked() {
+                    answer = Some(false);
+                }
+            });
+        });
+        match answer {
+            Some(true) => {
+                self.pending = None;
+                self.run_pending(pending);
+            }
+            Some(false) => self.pending = None,
+            None => {}
+        }
+    }
+
+    /// Keeps the window title (and the browser's leave-page prompt) in step with the document.
+    fn update_title(&mut self, ctx: &egui::Context) {
+        let title = self.window_title();
+        if title != self.title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.files.document_changed(&title, self.unsaved);
+            self.title = title;
         }
     }
 
     fn export_dialog(&mut self, format: Format) {
+        self.last_export = format;
         let Some(plan) = &self.plan else { return };
         match hexfleet_core::export::export(plan, format) {
             Ok(files) => {
@@ -377,20 +634,42 @@ impl HexfleetApp {
     }
 
     fn menu_ui(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        let with_key = |text: &str, shortcut: &egui::KeyboardShortcut| {
+            egui::Button::new(text.to_owned()).shortcut_text(ctx.format_shortcut(shortcut))
+        };
+        let mut action = None;
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
-                if ui.button("Open plan…").clicked() {
-                    self.files.open_dialog();
+                if ui.add(with_key("Open plan…", &shortcuts::OPEN)).clicked() {
+                    action = Some(Action::Open);
                     ui.close();
                 }
-                if ui.add_enabled(self.plan.is_some(), egui::Button::new("Save plan…")).clicked() {
-                    self.save_dialog();
+                if !cfg!(target_arch = "wasm32") {
+                    ui.add_enabled_ui(!self.settings.recent_files.is_empty(), |ui| {
+                        ui.menu_button("Open recent", |ui| {
+                            for path in self.settings.recent_files.clone() {
+                                if ui.button(&path).clicked() {
+                                    self.ask_before(Pending::Open(Some(path)));
+                                    ui.close();
+                                }
+                            }
+                        });
+                    });
+                }
+                if ui.add_enabled(self.plan.is_some(), with_key("Save plan…", &shortcuts::SAVE)).clicked() {
+                    action = Some(Action::Save);
                     ui.close();
                 }
                 ui.add_enabled_ui(self.plan.is_some(), |ui| {
                     ui.menu_button("Export", |ui| {
                         for format in Format::ALL {
-                            if ui.button(format.label()).clicked() {
+                            let button = if format == self.last_export {
+                                with_key(format.label(), &shortcuts::EXPORT)
+                            } else {
+                                egui::Button::new(format.label())
+                            };
+                            if ui.add(button).clicked() {
                                 self.export_dialog(format);
                                 ui.close();
                             }
@@ -398,12 +677,23 @@ impl HexfleetApp {
                     });
                 });
             });
+            ui.menu_button("Edit", |ui| {
+                if ui.add_enabled(self.history.can_undo(), with_key("Undo", &shortcuts::UNDO)).clicked() {
+                    action = Some(Action::Undo);
+                    ui.close();
+                }
+                if ui.add_enabled(self.history.can_redo(), with_key("Redo", &shortcuts::REDO)).clicked() {
+                    action = Some(Action::Redo);
+                    ui.close();
+                }
+            });
             ui.menu_button("View", |ui| {
-                if ui.button("Fit to area").clicked() {
-                    self.fit_requested = true;
+                if ui.add(with_key("Fit to area", &shortcuts::FIT)).clicked() {
+                    action = Some(Action::Fit);
                     ui.close();
                 }
                 ui.checkbox(&mut self.settings.show_timings, "Show planning times");
+                ui.checkbox(&mut self.settings.show_legend, "Show the legend");
             });
             ui.menu_button("Scenario", |ui| {
                 if ui.button("Reset to the paper's 300 m × 300 m").clicked() {
@@ -414,6 +704,9 @@ impl HexfleetApp {
                 }
             });
         });
+        if let Some(action) = action {
+            self.perform(action);
+        }
     }
 
     fn left_panel_ui(&mut self, ui: &mut egui::Ui) {
@@ -453,21 +746,37 @@ impl HexfleetApp {
         }
     }
 
-    fn progress_ui(&self, ui: &mut egui::Ui) {
+    /// The run's progress: the fraction done and what it is doing.
+    fn progress(&self) -> (f32, String) {
         let live = &self.live;
-        if !live.running {
-            let text = if self.error.is_some() || self.worker_gone.is_some() { "stopped" } else { "plan ready" };
-            ui.add(egui::ProgressBar::new(1.0).text(text));
-            return;
-        }
-        let (fraction, text) = if live.phase == Some(PhaseKind::Touring) {
+        if live.phase == Some(PhaseKind::Touring) {
             let uavs = self.settings.scenario.uavs.max(1);
             let done = live.tours.len().saturating_sub(1).min(uavs);
             (0.5 + 0.5 * done as f32 / uavs as f32, format!("optimising tours {done}/{uavs}"))
         } else {
             let total = live.to_assign.max(1);
             (0.5 * live.assigned as f32 / total as f32, format!("assigning cells {}/{}", live.assigned, live.to_assign))
-        };
+        }
+    }
+
+    /// Cells each UAV holds in what the map shows (the run so far, or the plan).
+    fn live_counts(&self) -> Vec<usize> {
+        let mut counts = vec![0; self.live.starts.len()];
+        for uav in self.live.owner.iter().flatten() {
+            if let Some(c) = counts.get_mut(*uav as usize) {
+                *c += 1;
+            }
+        }
+        counts
+    }
+
+    fn progress_ui(&self, ui: &mut egui::Ui) {
+        if !self.live.running {
+            let text = if self.error.is_some() || self.worker_gone.is_some() { "stopped" } else { "plan ready" };
+            ui.add(egui::ProgressBar::new(1.0).text(text));
+            return;
+        }
+        let (fraction, text) = self.progress();
         let paused = if self.settings.paused { " (paused)" } else { "" };
         ui.add(egui::ProgressBar::new(fraction).text(format!("{text}{paused}")));
     }
@@ -511,6 +820,16 @@ impl eframe::App for HexfleetApp {
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        if ctx.input(|i| i.viewport().close_requested()) && self.unsaved && !self.close_confirmed {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.pending = Some(Pending::Close);
+        }
+        if self.pending.is_none()
+            && let Some(action) = take_shortcut(&ctx)
+        {
+            self.perform(action);
+        }
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
         egui::Panel::left("scenario").resizable(false).exact_size(300.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.left_panel_ui(ui));
@@ -521,7 +840,21 @@ impl eframe::App for HexfleetApp {
                     self.compare_methods();
                 }
                 ui.add_space(4.0);
+                if self.live.running {
+                    let (_, status) = self.progress();
+                    metrics_panel::running_ui(ui, &status, &self.live_counts());
+                    ui.add_space(6.0);
+                }
                 match &self.plan {
+                    Some(plan) if self.live.running => {
+                        ui.label(
+                            egui::RichText::new("Previous plan (replaced when the new one is ready)").italics().weak(),
+                        );
+                        ui.scope(|ui| {
+                            ui.multiply_opacity(0.45);
+                            metrics_panel::metrics_ui(ui, plan, None);
+                        });
+                    }
                     Some(plan) => metrics_panel::metrics_ui(
                         ui,
                         plan,
@@ -543,6 +876,12 @@ impl eframe::App for HexfleetApp {
             };
             let response = map_view::map_ui(ui, &mut self.settings.view, &input);
             self.map_rect = response.rect;
+            if self.settings.show_legend
+                && let Some(rect) = response.rect
+                && self.live.grid.is_some()
+            {
+                crate::ui::legend::legend_ui(ui.ctx(), rect, &self.live_counts(), self.live.sink);
+            }
             if let Some(cell) = response.clicked
                 && self.settings.scenario.sink != Some(cell)
             {
@@ -562,6 +901,12 @@ impl eframe::App for HexfleetApp {
         if self.live.running && cfg!(target_arch = "wasm32") {
             ui.ctx().request_repaint();
         }
+        // An edit is one undo step once no pointer button is held (a drag is one edit).
+        if !ctx.input(|i| i.pointer.any_down()) && self.history.commit(&self.settings.scenario) {
+            self.unsaved = true;
+        }
+        self.confirm_ui(&ctx);
+        self.update_title(&ctx);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
@@ -629,5 +974,86 @@ mod tests {
         step_until(&mut h, "a plan from the new worker", |a| plan_of(a, 5));
         assert!(h.state().worker_gone().is_none());
         assert!(h.query_by_label_contains("The planner stopped").is_none());
+    }
+}
+
+#[cfg(test)]
+mod shortcut_tests {
+    #![allow(clippy::unwrap_used)]
+
+    use std::time::{Duration, Instant};
+
+    use egui_kittest::Harness;
+    use egui_kittest::kittest::Queryable as _;
+
+    use super::*;
+
+    #[test]
+    fn each_shortcut_gives_its_action() {
+        let mut h = Harness::new_ui_state(
+            |ui, seen: &mut Vec<Action>| {
+                if let Some(action) = take_shortcut(ui.ctx()) {
+                    seen.push(action);
+                }
+            },
+            Vec::new(),
+        );
+        let shift = egui::Modifiers { shift: true, ..egui::Modifiers::COMMAND };
+        for (modifiers, key) in [
+            (egui::Modifiers::COMMAND, egui::Key::O),
+            (egui::Modifiers::COMMAND, egui::Key::S),
+            (egui::Modifiers::COMMAND, egui::Key::E),
+            (egui::Modifiers::COMMAND, egui::Key::Z),
+            (shift, egui::Key::Z),
+            (egui::Modifiers::COMMAND, egui::Key::Y),
+            (egui::Modifiers::NONE, egui::Key::F),
+            (egui::Modifiers::NONE, egui::Key::G),
+        ] {
+            h.key_press_modifiers(modifiers, key);
+            h.step();
+        }
+        let expected =
+            [Action::Open, Action::Save, Action::Export, Action::Undo, Action::Redo, Action::Redo, Action::Fit];
+        assert_eq!(h.state().as_slice(), expected.as_slice());
+    }
+
+    #[test]
+    fn file_shortcuts_reach_the_app_and_opening_over_unsaved_edits_asks_first() {
+        let mut h = Harness::builder().with_size([1280.0, 800.0]).build_eframe(|cc| HexfleetApp::new(cc));
+        let deadline = Instant::now() + Duration::from_mins(1);
+        while h.state().plan.is_none() {
+            h.step();
+            assert!(Instant::now() < deadline);
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
+        h.step();
+        h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::E);
+        h.step();
+        h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::O);
+        h.step();
+        assert_eq!(h.state().performed, vec![Action::Save, Action::Export, Action::Open]);
+        // An edit, then Open: the question comes first; Cancel keeps everything.
+        h.get_by_label("+").click();
+        h.run_steps(3);
+        assert!(h.state().has_unsaved_changes());
+        h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::O);
+        h.run_steps(3);
+        assert!(h.query_by_label("Unsaved changes").is_some());
+        h.get_by_label("Cancel").click();
+        h.run_steps(3);
+        assert!(h.query_by_label("Unsaved changes").is_none());
+        assert_eq!(h.state().performed.len(), 3);
+        h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::O);
+        h.run_steps(3);
+        h.get_by_label("Discard edits").click();
+        h.run_steps(3);
+        assert_eq!(h.state().performed.last(), Some(&Action::Open));
+        // Closing the window with unsaved edits asks too.
+        h.state_mut().pending = None;
+        h.event(egui::Event::WindowFocused(true));
+        h.input_mut().viewports.entry(egui::ViewportId::ROOT).or_default().events.push(egui::ViewportEvent::Close);
+        h.run_steps(2);
+        assert!(h.query_by_label_contains("Close the planner").is_some());
     }
 }

@@ -3,6 +3,7 @@
 
 pub mod app;
 pub mod files;
+pub mod history;
 pub mod render;
 pub mod settings;
 pub mod ui;

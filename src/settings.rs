@@ -24,6 +24,10 @@ pub struct Settings {
     pub paused: bool,
     /// Show planning times in the metrics (off for reproducible screenshots).
     pub show_timings: bool,
+    /// Show the map legend.
+    pub show_legend: bool,
+    /// Plan files opened or saved lately, newest first (desktop).
+    pub recent_files: Vec<String>,
 }
 
 impl Default for Settings {
@@ -36,11 +40,23 @@ impl Default for Settings {
             steps_per_second: 60.0,
             paused: false,
             show_timings: true,
+            show_legend: true,
+            recent_files: Vec::new(),
         }
     }
 }
 
+/// Most recent files remembered.
+pub const RECENT_FILES: usize = 8;
+
 impl Settings {
+    /// Puts `path` first in the recent files (once, at most [`RECENT_FILES`]).
+    pub fn remember_file(&mut self, path: &str) {
+        self.recent_files.retain(|p| p != path);
+        self.recent_files.insert(0, path.to_owned());
+        self.recent_files.truncate(RECENT_FILES);
+    }
+
     /// The worker's pacing for these settings.
     pub fn mode(&self) -> RunMode {
         if self.paused {

@@ -58,6 +58,26 @@ fn hide_timings(h: &mut Harness<'static, HexfleetApp>) {
     assert!(!h.state().settings().show_timings);
 }
 
+/// Drags the UAV slider from its left end over `fraction` of its rail in 20
+/// moves, one frame each, and releases it; returns the values it went through.
+fn drag_uav_slider(h: &mut Harness<'static, HexfleetApp>, fraction: f32) -> std::collections::BTreeSet<usize> {
+    let rect = h.get_by_role_and_label(egui::accesskit::Role::Slider, "UAVs").rect();
+    let y = rect.center().y;
+    let x = |f: f32| rect.left() + 2.0 + (rect.width() - 2.0) * f;
+    let mut seen = std::collections::BTreeSet::new();
+    h.hover_at(egui::pos2(x(0.0), y));
+    h.drag_at(egui::pos2(x(0.0), y));
+    h.step();
+    for k in 1..=20 {
+        h.hover_at(egui::pos2(x(fraction * k as f32 / 20.0), y));
+        h.step();
+        seen.insert(h.state().scenario().uavs);
+    }
+    h.drop_at(egui::pos2(x(fraction), y));
+    h.step();
+    seen
+}
+
 fn failed_status(app: &HexfleetApp) -> String {
     match app.file_status() {
         Some(FileStatus::Failed(text)) => text.clone(),
@@ -141,22 +161,7 @@ fn many_quick_edits_end_on_the_last_value() {
 fn dragging_the_uav_slider_replans_once_for_the_value_it_ends_on() {
     let mut h = harness();
     wait_for_plan(&mut h);
-    let rect = h.get_by_role_and_label(egui::accesskit::Role::Slider, "UAVs").rect();
-    let y = rect.center().y;
-    // Press on the handle's side of the rail, drag right in small moves, release.
-    let mut seen = std::collections::BTreeSet::new();
-    let start = egui::pos2(rect.left() + 2.0, y);
-    h.hover_at(start);
-    h.drag_at(start);
-    h.step();
-    for k in 1..=20 {
-        let x = rect.left() + 2.0 + (rect.width() * 0.55 - 2.0) * k as f32 / 20.0;
-        h.hover_at(egui::pos2(x, y));
-        h.step();
-        seen.insert(h.state().scenario().uavs);
-    }
-    h.drop_at(egui::pos2(rect.left() + rect.width() * 0.55, y));
-    h.step();
+    let seen = drag_uav_slider(&mut h, 0.55);
     let last = h.state().scenario().uavs;
     // The drag went through several values; the plan is the last one's.
     assert!(seen.len() >= 4, "the drag set only {seen:?}");
@@ -367,4 +372,191 @@ fn exporting_writes_the_files_and_reports_them() {
     assert!(message.contains("choose a new folder"), "{message}");
     assert_eq!(std::fs::read_to_string(root.join("notes.txt")).unwrap(), "mine");
     std::fs::remove_dir_all(&root).unwrap();
+}
+
+/// Every text egui painted in the last frame, with where it starts.
+fn painted_texts(h: &Harness<'static, HexfleetApp>) -> Vec<(egui::Pos2, String)> {
+    fn walk(shape: &egui::Shape, out: &mut Vec<(egui::Pos2, String)>) {
+        match shape {
+            egui::Shape::Text(text) => out.push((text.pos, text.galley.text().to_owned())),
+            egui::Shape::Vec(shapes) => shapes.iter().for_each(|s| walk(s, out)),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    for clipped in &h.output().shapes {
+        walk(&clipped.shape, &mut out);
+    }
+    out
+}
+
+fn press(h: &mut Harness<'static, HexfleetApp>, modifiers: egui::Modifiers, key: egui::Key) {
+    h.key_press_modifiers(modifiers, key);
+    h.step();
+}
+
+fn shift_command() -> egui::Modifiers {
+    egui::Modifiers { shift: true, ..egui::Modifiers::COMMAND }
+}
+
+#[test]
+fn undo_and_redo_of_a_uav_change_and_a_sink_click_give_back_the_same_plans() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let original = h.state().plan_text().unwrap();
+    assert!(!h.state().can_undo());
+    h.get_by_label("+").click();
+    wait_for_plan(&mut h);
+    let five = h.state().plan_text().unwrap();
+    // A click on the map: the sink.
+    let pos = h.state().cell_screen_pos(20).unwrap();
+    h.hover_at(pos);
+    h.drag_at(pos);
+    h.drop_at(pos);
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().scenario().sink, Some(20));
+    let moved = h.state().plan_text().unwrap();
+    press(&mut h, egui::Modifiers::COMMAND, egui::Key::Z);
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().scenario().sink, None);
+    assert_eq!(h.state().plan_text().unwrap(), five, "undoing the sink click");
+    press(&mut h, egui::Modifiers::COMMAND, egui::Key::Z);
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().plan_text().unwrap(), original, "undoing the UAV change");
+    assert!(!h.state().can_undo());
+    // Redo, both ways it is bound.
+    press(&mut h, shift_command(), egui::Key::Z);
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().plan_text().unwrap(), five);
+    press(&mut h, egui::Modifiers::COMMAND, egui::Key::Y);
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().plan_text().unwrap(), moved);
+}
+
+#[test]
+fn a_slider_drag_is_undone_in_one_step_from_the_edit_menu() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let original = h.state().plan_text().unwrap();
+    drag_uav_slider(&mut h, 0.5);
+    wait_for_plan(&mut h);
+    assert!(h.state().scenario().uavs > 5);
+    // The Edit menu shows Undo with its shortcut; one click undoes the whole drag.
+    h.get_by_label("Edit").click();
+    h.run_steps(2);
+    let undo = h.get_by_label_contains("Undo");
+    assert!(undo.value().is_none_or(|v| v.is_empty()));
+    assert!(painted_texts(&h).iter().any(|(_, t)| t == "Ctrl+Z"), "no shortcut shown in the menu");
+    undo.click();
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().scenario().uavs, 4);
+    assert_eq!(h.state().plan_text().unwrap(), original);
+    assert!(!h.state().can_undo(), "the drag took more than one step");
+}
+
+#[test]
+fn f_fits_the_map_and_not_while_typing() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let fitted = h.state().settings().view;
+    let centre = h.state().cell_screen_pos(46).unwrap();
+    h.hover_at(centre);
+    h.event(egui::Event::Zoom(3.0));
+    h.run_steps(2);
+    assert_ne!(h.state().settings().view, fitted);
+    press(&mut h, egui::Modifiers::NONE, egui::Key::F);
+    h.run_steps(2);
+    assert_eq!(h.state().settings().view, fitted);
+}
+
+#[test]
+fn a_paused_animated_run_shows_its_partial_counts_and_dims_the_previous_plan() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    h.get_by_label("Animate the assigners").click();
+    h.run_steps(2);
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    h.get_by_label("+").click();
+    h.run_steps(2);
+    for _ in 0..6 {
+        h.get_by_label("Step").click();
+        h.run_steps(3);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    h.run_steps(3);
+    assert!(!h.state().is_idle());
+    assert!(h.query_by_label("Running plan").is_some());
+    assert!(h.query_by_label_contains("Previous plan").is_some());
+    assert!(h.query_by_label("cells so far").is_some());
+    // Five rows of partial counts: the new fleet's, not the previous plan's four.
+    let texts = painted_texts(&h);
+    let status = texts.iter().find(|(_, t)| t.starts_with("assigning cells")).map(|(_, t)| t.clone());
+    assert!(status.is_some(), "no progress line in the metrics");
+    let heading = h.get_by_label("Running plan").rect();
+    let rows: Vec<&String> = texts
+        .iter()
+        .filter(|(p, t)| {
+            p.x > heading.left() && p.y > heading.bottom() && p.y < heading.bottom() + 200.0 && t.len() == 1
+        })
+        .map(|(_, t)| t)
+        .collect();
+    for uav in ["0", "1", "2", "3", "4"] {
+        assert!(rows.iter().any(|t| t.as_str() == uav), "UAV {uav} missing from the running table: {rows:?}");
+    }
+}
+
+#[test]
+fn the_charts_label_every_uav_and_the_legend_lists_them() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    h.get_by_label("+").click();
+    wait_for_plan(&mut h);
+    for (title, unit) in [("Cells per UAV", "cells"), ("Tour length per UAV", "m")] {
+        // Bring the chart into view (the metrics panel scrolls).
+        h.get_by_label(title).scroll_to_me();
+        h.run_steps(3);
+        let texts = painted_texts(&h);
+        let top = h.get_by_label(title).rect().bottom();
+        let in_chart: Vec<&str> =
+            texts.iter().filter(|(p, _)| p.y > top && p.y < top + 125.0).map(|(_, t)| t.as_str()).collect();
+        for uav in ["0", "1", "2", "3", "4"] {
+            assert!(in_chart.contains(&uav), "{title}: no x label {uav} in {in_chart:?}");
+        }
+        assert!(in_chart.contains(&"UAV") && in_chart.contains(&unit), "{title}: axis names in {in_chart:?}");
+    }
+    // The legend: every UAV with its cells, the sink and the start cells; it collapses.
+    let plan = h.state().plan().unwrap().clone();
+    for (uav, u) in plan.metrics.per_uav.iter().enumerate() {
+        assert!(h.query_by_label(&format!("UAV {uav} · {} cells", u.cells)).is_some(), "legend row {uav}");
+    }
+    assert!(h.query_by_label("Sink (cell 46)").is_some());
+    h.get_by_label("Legend").click();
+    h.run_steps(3);
+    assert!(h.query_by_label("Sink (cell 46)").is_none(), "the legend did not collapse");
+}
+
+#[test]
+fn the_title_marks_unsaved_edits_until_the_plan_is_saved() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().window_title(), "untitled — hexfleet");
+    h.get_by_label("+").click();
+    wait_for_plan(&mut h);
+    assert!(h.state().has_unsaved_changes());
+    assert_eq!(h.state().window_title(), "• untitled — hexfleet");
+    let dir = std::env::temp_dir().join(format!("hexfleet-app-save-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("five.json");
+    h.state_mut().save_to(&path);
+    h.run_steps(2);
+    assert_eq!(h.state().window_title(), "five.json — hexfleet");
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), h.state().plan_text().unwrap());
+    assert_eq!(h.state().settings().recent_files.first(), Some(&path.display().to_string()));
+    // Opening a plan is not an edit.
+    let other = common::plan(&Scenario::paper(200.0, Method::Cluster)).to_json();
+    h.state_mut().load_plan_text("other.json", &other);
+    h.run_steps(2);
+    assert_eq!(h.state().window_title(), "other.json — hexfleet");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -70,6 +70,14 @@ test("the browser build plans, redraws on edits and matches the desktop", async 
     const started = Date.now();
     await page.goto(`http://127.0.0.1:${port}/`);
     const first = await summary(page, 4);
+    // Nothing edited yet: leaving the page would not ask.
+    assert.equal(await page.title(), "untitled — hexfleet");
+    const quiet = await page.evaluate(() => {
+      const e = new Event("beforeunload", { cancelable: true });
+      window.onbeforeunload(e);
+      return e.defaultPrevented;
+    });
+    assert.equal(quiet, false, "the page asks before leaving with nothing edited");
     const firstPlanMs = Date.now() - started;
     await page.waitForTimeout(500); // a frame or two after the plan
     const shot1 = await page.screenshot({ path: path.join(out, "web-4-uavs.png") });
@@ -89,6 +97,16 @@ test("the browser build plans, redraws on edits and matches the desktop", async 
     assert.ok(b.counts[4] > 1000, `fifth UAV not drawn: ${b.counts}`);
     assert.notDeepEqual(a.counts, b.counts, "map did not change");
     assert.deepEqual(errors, []);
+    // The edit is unsaved: the title says so and leaving the page would ask
+    // (the page's before-unload handler cancels the event; headless Chromium
+    // shows no dialog, so the handler is called directly).
+    assert.equal(await page.title(), "• untitled — hexfleet");
+    const asks = await page.evaluate(() => {
+      const e = new Event("beforeunload", { cancelable: true });
+      const text = window.onbeforeunload(e);
+      return { prevented: e.defaultPrevented, text: String(text) };
+    });
+    assert.deepEqual(asks, { prevented: true, text: "There are unsaved edits." });
     console.log(`first plan after ${firstPlanMs} ms; screenshots in ${out}`);
   } finally {
     await browser.close();

@@ -8,7 +8,7 @@ mod native;
 mod web;
 
 #[cfg(not(target_arch = "wasm32"))]
-pub use native::{Files, export_into, read};
+pub use native::{Files, export_into, read, save_to};
 #[cfg(target_arch = "wasm32")]
 pub use web::Files;
 

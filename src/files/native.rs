@@ -25,6 +25,12 @@ pub fn read(path: &Path) -> Opened {
     Opened { name: path.display().to_string(), text: std::fs::read_to_string(path).map_err(|e| e.to_string()) }
 }
 
+/// Writes the plan `text` to `path` atomically: the path, or why not.
+pub fn save_to(path: &Path, text: &str) -> Result<String, String> {
+    let name = path.display().to_string();
+    write_atomic(path, text.as_bytes()).map(|()| name.clone()).map_err(|err| format!("cannot save {name}: {err}"))
+}
+
 /// Writes `files` as the export folder `folder`, whole or not at all.
 pub fn export_into(folder: &Path, format: Format, files: &[ExportFile]) -> FileStatus {
     let entries: Vec<(&str, &[u8])> = files.iter().map(|f| (f.name.as_str(), f.contents.as_bytes())).collect();
@@ -44,20 +50,21 @@ impl Files {
         }
     }
 
+    /// Nothing to do natively: the window title is a viewport command, and
+    /// the app asks before closing itself.
+    pub fn document_changed(&mut self, _title: &str, _unsaved: bool) {}
+
     /// The file picked since the last call, if any.
     pub fn take_opened(&mut self) -> Option<Opened> {
         self.opened.take()
     }
 
-    /// Asks where to save `text` and writes it atomically; `None` if the user cancelled.
-    pub fn save_plan(&mut self, text: &str) -> Option<FileStatus> {
+    /// Asks where to save `text` and writes it atomically: the path saved
+    /// to, or why not; `None` if the user cancelled.
+    pub fn save_plan(&mut self, text: &str) -> Option<Result<String, String>> {
         let path =
             rfd::FileDialog::new().add_filter("hexfleet plan", &["json"]).set_file_name("plan.json").save_file()?;
-        let name = path.display().to_string();
-        Some(match write_atomic(&path, text.as_bytes()) {
-            Ok(()) => FileStatus::Done(format!("saved {name}")),
-            Err(err) => FileStatus::Failed(format!("cannot save {name}: {err}")),
-        })
+        Some(save_to(&path, text))
     }
 
     /// Asks for the export folder to create and writes `files` into it; `None` if cancelled.

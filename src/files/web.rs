@@ -3,14 +3,22 @@
 use std::cell::RefCell;
 use std::rc::Rc;
 
+use eframe::wasm_bindgen::closure::Closure;
+use eframe::wasm_bindgen::{JsCast as _, JsValue};
 use hexfleet_core::export::{ExportFile, Format};
 
 use super::{FileStatus, Opened};
 
 /// The browser's picker (asynchronous: the file arrives in a later frame) and downloads.
-#[derive(Debug, Default)]
+#[derive(Default)]
 pub struct Files {
     picked: Rc<RefCell<Option<Opened>>>,
+    /// Whether the page has unsaved edits (read by the before-unload hook).
+    unsaved: Rc<std::cell::Cell<bool>>,
+    /// The before-unload hook, kept alive while the app runs.
+    unload_hook: Option<
+        eframe::wasm_bindgen::closure::Closure<dyn FnMut(eframe::web_sys::Event) -> eframe::wasm_bindgen::JsValue>,
+    >,
 }
 
 /// Offers `files` (name, contents) as downloads.
@@ -46,9 +54,36 @@ impl Files {
 
     /// Offers `text` as the download `plan.json`.
     #[allow(clippy::unnecessary_wraps)] // the native back-end's signature
-    pub fn save_plan(&mut self, text: &str) -> Option<FileStatus> {
+    pub fn save_plan(&mut self, text: &str) -> Option<Result<String, String>> {
         download(vec![("plan.json".into(), text.to_owned())]);
-        Some(FileStatus::Done("plan offered as a download".into()))
+        Some(Ok("plan.json (a download)".into()))
+    }
+
+    /// Shows `title` as the page's title, and makes the browser ask before
+    /// leaving the page while `unsaved`.
+    pub fn document_changed(&mut self, title: &str, unsaved: bool) {
+        if let Some(document) = eframe::web_sys::window().and_then(|w| w.document()) {
+            document.set_title(title);
+        }
+        self.unsaved.set(unsaved);
+        if self.unload_hook.is_none() {
+            let flag = Rc::clone(&self.unsaved);
+            let hook =
+                Closure::<dyn FnMut(eframe::web_sys::Event) -> JsValue>::new(move |event: eframe::web_sys::Event| {
+                    if flag.get() {
+                        // The browser shows its own "leave the page?" prompt (the
+                        // returned text is the older browsers' way of asking).
+                        event.prevent_default();
+                        JsValue::from_str("There are unsaved edits.")
+                    } else {
+                        JsValue::UNDEFINED
+                    }
+                });
+            if let Some(window) = eframe::web_sys::window() {
+                window.set_onbeforeunload(Some(hook.as_ref().unchecked_ref()));
+            }
+            self.unload_hook = Some(hook);
+        }
     }
 
     /// Offers the export files as downloads (a browser has no folders to write).

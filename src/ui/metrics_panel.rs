@@ -66,13 +66,10 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
         });
     });
     ui.add_space(8.0);
-    bar_chart_ui(ui, "cells_chart", "Cells per UAV", &m.per_uav.iter().map(|u| u.cells as f64).collect::<Vec<_>>());
-    bar_chart_ui(
-        ui,
-        "distance_chart",
-        "Tour length per UAV (m)",
-        &m.per_uav.iter().map(|u| u.distance_m).collect::<Vec<_>>(),
-    );
+    let cells: Vec<f64> = m.per_uav.iter().map(|u| u.cells as f64).collect();
+    bar_chart_ui(ui, "cells_chart", "Cells per UAV", "cells", &cells);
+    let lengths: Vec<f64> = m.per_uav.iter().map(|u| u.distance_m).collect();
+    bar_chart_ui(ui, "distance_chart", "Tour length per UAV", "m", &lengths);
 }
 
 /// The comparison table (or the button that asks for it); returns whether it was clicked.
@@ -102,7 +99,16 @@ pub fn comparison_ui(ui: &mut egui::Ui, rows: Option<&[CompareRow]>, running: bo
     clicked
 }
 
-fn bar_chart_ui(ui: &mut egui::Ui, id: &str, title: &str, values: &[f64]) {
+/// Where the x axis of a per-UAV chart has a mark: every UAV up to 16,
+/// every k-th beyond (so the labels never collide).
+fn uav_marks(uavs: usize) -> Vec<egui_plot::GridMark> {
+    let step = uavs.div_ceil(16).max(1);
+    (0..uavs).step_by(step).map(|uav| egui_plot::GridMark { value: uav as f64, step_size: step as f64 }).collect()
+}
+
+/// A per-UAV bar chart: every UAV labelled on the x axis, the y axis from 0
+/// with its unit, the value on hover.
+fn bar_chart_ui(ui: &mut egui::Ui, id: &str, title: &str, unit: &'static str, values: &[f64]) {
     use egui_plot::{Bar, BarChart, Plot};
     ui.label(title);
     let bars: Vec<Bar> = values
@@ -110,6 +116,9 @@ fn bar_chart_ui(ui: &mut egui::Ui, id: &str, title: &str, values: &[f64]) {
         .enumerate()
         .map(|(uav, &v)| Bar::new(uav as f64, v).width(0.7).fill(uav_color32(uav)).name(format!("UAV {uav}")))
         .collect();
+    let uavs = values.len();
+    let chart = BarChart::new(title, bars)
+        .element_formatter(Box::new(move |bar, _| format!("{}: {:.0} {unit}", bar.name, bar.value)));
     Plot::new(id)
         .height(120.0)
         .allow_drag(false)
@@ -117,5 +126,38 @@ fn bar_chart_ui(ui: &mut egui::Ui, id: &str, title: &str, values: &[f64]) {
         .allow_scroll(false)
         .show_grid(false)
         .include_y(0.0)
-        .show(ui, |plot_ui| plot_ui.bar_chart(BarChart::new(title, bars)));
+        .include_x(-0.5)
+        .include_x(uavs as f64 - 0.5)
+        .x_grid_spacer(move |_| uav_marks(uavs))
+        .custom_x_axes(vec![
+            egui_plot::AxisHints::new_x()
+                .label("UAV")
+                .formatter(|mark, _| format!("{}", mark.value.round()))
+                // Label every mark that fits (the default wants 60 pt between labels).
+                .label_spacing(12.0..=14.0),
+        ])
+        .y_axis_label(unit)
+        .y_axis_min_width(28.0)
+        .show(ui, |plot_ui| plot_ui.bar_chart(chart));
+}
+
+/// The run in progress: its phase and the cells each UAV holds so far.
+pub fn running_ui(ui: &mut egui::Ui, status: &str, counts: &[usize]) {
+    ui.heading("Running plan");
+    ui.label(status);
+    egui::ScrollArea::vertical().id_salt("running_table").max_height(160.0).show(ui, |ui| {
+        egui::Grid::new("running_grid").num_columns(3).striped(true).show(ui, |ui| {
+            ui.strong("");
+            ui.strong("UAV");
+            ui.strong("cells so far");
+            ui.end_row();
+            for (uav, &cells) in counts.iter().enumerate() {
+                let (rect, _) = ui.allocate_exact_size(egui::vec2(14.0, 14.0), egui::Sense::hover());
+                ui.painter().rect_filled(rect, 2.0, uav_color32(uav));
+                ui.label(uav.to_string());
+                ui.label(cells.to_string());
+                ui.end_row();
+            }
+        });
+    });
 }

@@ -1,5 +1,6 @@
 //! Panels and the map view.
 
+pub mod legend;
 pub mod map_view;
 pub mod metrics_panel;
 pub mod scenario_panel;
