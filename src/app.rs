@@ -17,6 +17,7 @@ use crate::files::{FileStatus, Files, Opened};
 use crate::history::History;
 use crate::render::scene::{MapView, Scene, SceneInput};
 use crate::settings::Settings;
+use crate::shortcuts::{self, Action, take_shortcut};
 use crate::ui::map_view::{self, MapInput};
 use crate::ui::{metrics_panel, scenario_panel};
 use crate::worker::{Command, CompareRow, PhaseKind, Timings, Update, Worker, WorkerGone};
@@ -25,68 +26,6 @@ use crate::worker::{Command, CompareRow, PhaseKind, Timings, Update, Worker, Wor
 const DRAIN_BUDGET: Duration = Duration::from_millis(4);
 /// Longest time a frame gives the web worker's time slice.
 const WORKER_SLICE: Duration = Duration::from_millis(6);
-
-/// Keyboard shortcuts (Ctrl on Linux and Windows, Cmd on macOS).
-pub mod shortcuts {
-    use egui::{Key, KeyboardShortcut, Modifiers};
-
-    /// File → Open plan.
-    pub const OPEN: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
-    /// File → Save plan.
-    pub const SAVE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
-    /// File → Export, in the format used last (QGroundControl at first).
-    pub const EXPORT: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::E);
-    /// Edit → Undo.
-    pub const UNDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
-    /// Edit → Redo.
-    pub const REDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers { shift: true, ..Modifiers::COMMAND }, Key::Z);
-    /// Edit → Redo, the other common binding.
-    pub const REDO_Y: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Y);
-    /// View → Fit to area.
-    pub const FIT: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::F);
-}
-
-/// What menus and shortcuts ask of the app.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Action {
-    /// Open a plan file.
-    Open,
-    /// Save the plan.
-    Save,
-    /// Export the plan in the format used last.
-    Export,
-    /// Undo the last scenario edit.
-    Undo,
-    /// Redo what was undone.
-    Redo,
-    /// Fit the map to the area.
-    Fit,
-}
-
-/// The action of a shortcut pressed this frame, if any (consumed). Undo,
-/// redo and fit are left to a text field that has the keyboard.
-pub fn take_shortcut(ctx: &egui::Context) -> Option<Action> {
-    let typing = ctx.egui_wants_keyboard_input();
-    ctx.input_mut(|i| {
-        if i.consume_shortcut(&shortcuts::OPEN) {
-            Some(Action::Open)
-        } else if i.consume_shortcut(&shortcuts::SAVE) {
-            Some(Action::Save)
-        } else if i.consume_shortcut(&shortcuts::EXPORT) {
-            Some(Action::Export)
-        } else if typing {
-            None
-        } else if i.consume_shortcut(&shortcuts::REDO) || i.consume_shortcut(&shortcuts::REDO_Y) {
-            Some(Action::Redo)
-        } else if i.consume_shortcut(&shortcuts::UNDO) {
-            Some(Action::Undo)
-        } else if i.consume_shortcut(&shortcuts::FIT) {
-            Some(Action::Fit)
-        } else {
-            None
-        }
-    })
-}
 
 /// What waits for the user's answer about unsaved changes.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -136,8 +75,9 @@ pub struct HexfleetApp {
     comparing: bool,
     /// Undo / redo of scenario edits.
     history: History,
-    /// Edits since the plan was last opened or saved.
-    unsaved: bool,
+    /// The scenario as last opened or saved (or as the app started): the
+    /// scenario has unsaved edits while it differs from this.
+    saved: Scenario,
     /// The plan file's name, once opened or saved.
     document: Option<String>,
     /// The window title last sent.
@@ -195,7 +135,7 @@ impl HexfleetApp {
             comparison: None,
             comparing: false,
             history: History::new(&settings_scenario),
-            unsaved: false,
+            saved: settings_scenario.clone(),
             document: None,
             title: String::new(),
             last_export: Format::Qgc,
@@ -318,7 +258,7 @@ impl HexfleetApp {
                 self.scene_dirty = true;
                 self.fit_requested = true;
                 self.history = History::new(&self.settings.scenario);
-                self.unsaved = false;
+                self.saved = self.settings.scenario.clone();
                 self.document = Some(name.to_owned());
                 self.file_status = Some(FileStatus::Done(format!("opened {name}")));
             }
@@ -348,6 +288,9 @@ impl HexfleetApp {
     /// Writes the current plan in `format` as the folder `folder`, whole or not at all.
     #[cfg(not(target_arch = "wasm32"))]
     pub fn export_to(&mut self, format: Format, folder: &std::path::Path) {
+        if !self.check_current() {
+            return;
+        }
         let Some(plan) = &self.plan else { return };
         self.file_status = Some(match hexfleet_core::export::export(plan, format) {
             Ok(files) => crate::files::export_into(folder, format, &files),
@@ -362,6 +305,9 @@ impl HexfleetApp {
 
     #[cfg_attr(test, allow(dead_code))] // tests record the action instead of opening a dialog
     fn save_dialog(&mut self) {
+        if !self.check_current() {
+            return;
+        }
         if let Some(text) = self.plan_text()
             && let Some(saved) = self.files.save_plan(&text)
         {
@@ -372,6 +318,9 @@ impl HexfleetApp {
     /// Saves the current plan to `path` (atomically), as File → Save does.
     #[cfg(not(target_arch = "wasm32"))]
     pub fn save_to(&mut self, path: &std::path::Path) {
+        if !self.check_current() {
+            return;
+        }
         if let Some(text) = self.plan_text() {
             let saved = crate::files::save_to(path, &text);
             self.on_saved(saved);
@@ -381,8 +330,12 @@ impl HexfleetApp {
     fn on_saved(&mut self, saved: Result<String, String>) {
         self.file_status = Some(match saved {
             Ok(name) => {
-                self.unsaved = false;
+                // A browser download cannot tell whether it was kept: the edits
+                // stay marked (and the leave-page prompt armed) there.
                 if !cfg!(target_arch = "wasm32") {
+                    if let Some(plan) = &self.plan {
+                        self.saved = plan.scenario.clone();
+                    }
                     self.settings.remember_file(&name);
                 }
                 let status = FileStatus::Done(format!("saved {name}"));
@@ -396,12 +349,30 @@ impl HexfleetApp {
     /// The window title: the file's name, with "•" while there are unsaved edits.
     pub fn window_title(&self) -> String {
         let name = self.document.as_deref().map_or("untitled", |d| d.rsplit(['/', '\\']).next().unwrap_or(d));
-        format!("{}{name} — hexfleet", if self.unsaved { "• " } else { "" })
+        format!("{}{name} — hexfleet", if self.has_unsaved_changes() { "• " } else { "" })
     }
 
     /// Whether the scenario was edited since the plan was last opened or saved.
     pub fn has_unsaved_changes(&self) -> bool {
-        self.unsaved
+        self.settings.scenario != self.saved
+    }
+
+    /// Whether the plan shown is the current scenario's, finished: what Save
+    /// and Export write (not a previous plan while a run is going or after an
+    /// edit that was not planned).
+    pub fn plan_is_current(&self) -> bool {
+        !self.live.running && self.plan.as_ref().is_some_and(|p| p.scenario == self.settings.scenario)
+    }
+
+    /// Says why there is nothing to save or export yet; true when there is.
+    fn check_current(&mut self) -> bool {
+        let current = self.plan_is_current();
+        if !current {
+            self.file_status = Some(FileStatus::Failed(
+                "the plan is not ready: wait for the run of the current scenario to finish".into(),
+            ));
+        }
+        current
     }
 
     /// Whether there is an edit to undo.
@@ -411,7 +382,9 @@ impl HexfleetApp {
 
     /// Does what a menu entry or shortcut asked.
     fn perform(&mut self, action: Action) {
+        let dragging = self.ctx.input(|i| i.pointer.any_down());
         match action {
+            Action::Undo | Action::Redo if dragging => {} // the drag is not over: nothing to undo yet
             Action::Undo => {
                 if let Some(previous) = self.history.undo(&self.settings.scenario) {
                     self.set_scenario(previous);
@@ -441,7 +414,6 @@ impl HexfleetApp {
     fn set_scenario(&mut self, scenario: Scenario) {
         let area_changed = scenario.grid_spec() != self.settings.scenario.grid_spec();
         self.settings.scenario = scenario;
-        self.unsaved = true;
         self.fit_requested |= area_changed;
         if self.settings.auto_replan {
             self.replan();
@@ -450,7 +422,7 @@ impl HexfleetApp {
 
     /// Runs `pending` now, or asks first when there are unsaved edits.
     fn ask_before(&mut self, pending: Pending) {
-        if self.unsaved && self.plan.is_some() {
+        if self.has_unsaved_changes() {
             self.pending = Some(pending);
         } else {
             self.run_pending(pending);
@@ -512,13 +484,16 @@ impl HexfleetApp {
         let title = self.window_title();
         if title != self.title {
             ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
-            self.files.document_changed(&title, self.unsaved);
+            self.files.document_changed(&title, self.has_unsaved_changes());
             self.title = title;
         }
     }
 
     fn export_dialog(&mut self, format: Format) {
         self.last_export = format;
+        if !self.check_current() {
+            return;
+        }
         let Some(plan) = &self.plan else { return };
         match hexfleet_core::export::export(plan, format) {
             Ok(files) => {
@@ -605,10 +580,13 @@ impl HexfleetApp {
                 self.comparison = Some(rows);
                 self.comparing = false;
             }
+            Update::CompareFailed { error, .. } => {
+                self.comparing = false;
+                self.file_status = Some(FileStatus::Failed(format!("comparison failed: {error}")));
+            }
             Update::Failed { error, .. } => {
                 self.error = Some(error);
                 self.live.running = false;
-                self.comparing = false;
             }
         }
     }
@@ -657,11 +635,12 @@ impl HexfleetApp {
                         });
                     });
                 }
-                if ui.add_enabled(self.plan.is_some(), with_key("Save plan…", &shortcuts::SAVE)).clicked() {
+                let current = self.plan_is_current();
+                if ui.add_enabled(current, with_key("Save plan…", &shortcuts::SAVE)).clicked() {
                     action = Some(Action::Save);
                     ui.close();
                 }
-                ui.add_enabled_ui(self.plan.is_some(), |ui| {
+                ui.add_enabled_ui(current, |ui| {
                     ui.menu_button("Export", |ui| {
                         for format in Format::ALL {
                             let button = if format == self.last_export {
@@ -699,7 +678,9 @@ impl HexfleetApp {
                 if ui.button("Reset to the paper's 300 m × 300 m").clicked() {
                     self.settings.scenario = Scenario::default();
                     self.fit_requested = true;
-                    self.replan();
+                    if self.settings.auto_replan {
+                        self.replan();
+                    }
                     ui.close();
                 }
             });
@@ -821,7 +802,7 @@ impl eframe::App for HexfleetApp {
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
-        if ctx.input(|i| i.viewport().close_requested()) && self.unsaved && !self.close_confirmed {
+        if ctx.input(|i| i.viewport().close_requested()) && self.has_unsaved_changes() && !self.close_confirmed {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
             self.pending = Some(Pending::Close);
         }
@@ -883,10 +864,12 @@ impl eframe::App for HexfleetApp {
                 crate::ui::legend::legend_ui(ui.ctx(), rect, &self.live_counts(), self.live.sink);
             }
             if let Some(cell) = response.clicked
-                && self.settings.scenario.sink != Some(cell)
+                && cell != self.live.sink
             {
                 self.settings.scenario.sink = Some(cell);
-                self.replan();
+                if self.settings.auto_replan {
+                    self.replan();
+                }
             }
         });
         if self.fit_requested
@@ -902,8 +885,8 @@ impl eframe::App for HexfleetApp {
             ui.ctx().request_repaint();
         }
         // An edit is one undo step once no pointer button is held (a drag is one edit).
-        if !ctx.input(|i| i.pointer.any_down()) && self.history.commit(&self.settings.scenario) {
-            self.unsaved = true;
+        if !ctx.input(|i| i.pointer.any_down()) {
+            self.history.commit(&self.settings.scenario);
         }
         self.confirm_ui(&ctx);
         self.update_title(&ctx);
@@ -978,7 +961,7 @@ mod tests {
 }
 
 #[cfg(test)]
-mod shortcut_tests {
+mod file_action_tests {
     #![allow(clippy::unwrap_used)]
 
     use std::time::{Duration, Instant};
@@ -987,35 +970,6 @@ mod shortcut_tests {
     use egui_kittest::kittest::Queryable as _;
 
     use super::*;
-
-    #[test]
-    fn each_shortcut_gives_its_action() {
-        let mut h = Harness::new_ui_state(
-            |ui, seen: &mut Vec<Action>| {
-                if let Some(action) = take_shortcut(ui.ctx()) {
-                    seen.push(action);
-                }
-            },
-            Vec::new(),
-        );
-        let shift = egui::Modifiers { shift: true, ..egui::Modifiers::COMMAND };
-        for (modifiers, key) in [
-            (egui::Modifiers::COMMAND, egui::Key::O),
-            (egui::Modifiers::COMMAND, egui::Key::S),
-            (egui::Modifiers::COMMAND, egui::Key::E),
-            (egui::Modifiers::COMMAND, egui::Key::Z),
-            (shift, egui::Key::Z),
-            (egui::Modifiers::COMMAND, egui::Key::Y),
-            (egui::Modifiers::NONE, egui::Key::F),
-            (egui::Modifiers::NONE, egui::Key::G),
-        ] {
-            h.key_press_modifiers(modifiers, key);
-            h.step();
-        }
-        let expected =
-            [Action::Open, Action::Save, Action::Export, Action::Undo, Action::Redo, Action::Redo, Action::Fit];
-        assert_eq!(h.state().as_slice(), expected.as_slice());
-    }
 
     #[test]
     fn file_shortcuts_reach_the_app_and_opening_over_unsaved_edits_asks_first() {
@@ -1049,11 +1003,23 @@ mod shortcut_tests {
         h.get_by_label("Discard edits").click();
         h.run_steps(3);
         assert_eq!(h.state().performed.last(), Some(&Action::Open));
-        // Closing the window with unsaved edits asks too.
-        h.state_mut().pending = None;
-        h.event(egui::Event::WindowFocused(true));
+        // Closing the window with unsaved edits asks too, and "Discard edits" closes.
+        h.get_by_label("+").click();
+        h.run_steps(3);
+        assert!(h.state().has_unsaved_changes());
         h.input_mut().viewports.entry(egui::ViewportId::ROOT).or_default().events.push(egui::ViewportEvent::Close);
+        h.step();
+        let commands = |h: &Harness<'static, HexfleetApp>| {
+            h.output().viewport_output.get(&egui::ViewportId::ROOT).map(|v| v.commands.clone()).unwrap_or_default()
+        };
+        assert!(commands(&h).contains(&egui::ViewportCommand::CancelClose), "the close was not held back");
         h.run_steps(2);
         assert!(h.query_by_label_contains("Close the planner").is_some());
+        h.get_by_label("Discard edits").click();
+        h.step();
+        assert!(commands(&h).contains(&egui::ViewportCommand::Close), "Discard edits did not close");
+        h.input_mut().viewports.entry(egui::ViewportId::ROOT).or_default().events.push(egui::ViewportEvent::Close);
+        h.step();
+        assert!(!commands(&h).contains(&egui::ViewportCommand::CancelClose), "the confirmed close was held back");
     }
 }

@@ -6,6 +6,7 @@ pub mod files;
 pub mod history;
 pub mod render;
 pub mod settings;
+pub mod shortcuts;
 pub mod ui;
 pub mod worker;
 

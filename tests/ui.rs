@@ -201,8 +201,61 @@ fn a_loaded_plan_is_shown_unchanged_and_saves_byte_identical() {
         assert!(h.state().file_status().is_some_and(FileStatus::is_ok));
         assert_eq!(h.state().scenario(), &scenario);
         assert!(h.state().is_idle(), "the loaded plan was re-planned");
+        assert!(!h.state().has_unsaved_changes());
         assert_eq!(h.state().plan_text().unwrap(), text, "the loaded plan changed");
+        // Saved again: the same bytes.
+        let path = std::env::temp_dir().join(format!("hexfleet-resave-{}.json", std::process::id()));
+        h.state_mut().save_to(&path);
+        assert!(h.state().file_status().is_some_and(FileStatus::is_ok));
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), text, "the re-saved file differs");
+        std::fs::remove_file(&path).unwrap();
     }
+}
+
+#[test]
+fn clicking_the_sink_of_a_loaded_plan_changes_nothing() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    // A file whose sink is the default (the centre, `null` in the file).
+    let text = common::plan(&Scenario::paper(250.0, Method::Cluster)).to_json();
+    h.state_mut().load_plan_text("centre.json", &text);
+    h.run_steps(4);
+    let sink = h.state().plan().unwrap().sink;
+    let pos = h.state().cell_screen_pos(sink).unwrap();
+    h.hover_at(pos);
+    h.drag_at(pos);
+    h.drop_at(pos);
+    h.run_steps(4);
+    assert_eq!(h.state().scenario().sink, None);
+    assert!(h.state().is_idle() && !h.state().has_unsaved_changes() && !h.state().can_undo());
+    assert_eq!(h.state().plan_text().unwrap(), text);
+}
+
+#[test]
+fn saving_or_exporting_waits_for_the_current_scenarios_plan() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    h.get_by_label("+").click();
+    h.run_steps(4);
+    // The plan on screen is the 4-UAV one; the scenario has 5: nothing is written.
+    let dir = std::env::temp_dir().join(format!("hexfleet-app-stale-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    h.state_mut().save_to(&dir.join("plan.json"));
+    assert!(failed_status(h.state()).contains("not ready"));
+    h.state_mut().export_to(hexfleet_core::export::Format::Csv, &dir.join("csv"));
+    assert!(failed_status(h.state()).contains("not ready"));
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    assert!(h.state().has_unsaved_changes());
+    // Once the run is over, saving works and the marker goes.
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Run").click();
+    wait_for_plan(&mut h);
+    h.state_mut().save_to(&dir.join("plan.json"));
+    assert!(h.state().file_status().is_some_and(FileStatus::is_ok));
+    assert!(!h.state().has_unsaved_changes());
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -464,6 +517,15 @@ fn f_fits_the_map_and_not_while_typing() {
     h.event(egui::Event::Zoom(3.0));
     h.run_steps(2);
     assert_ne!(h.state().settings().view, fitted);
+    let zoomed = h.state().settings().view;
+    // While a number field has the keyboard, F is typed, not a shortcut.
+    h.get_by_label("Sensing radius").click();
+    h.run_steps(2);
+    press(&mut h, egui::Modifiers::NONE, egui::Key::F);
+    h.run_steps(2);
+    assert_eq!(h.state().settings().view, zoomed, "F fitted the map while typing");
+    h.key_press(egui::Key::Escape);
+    h.run_steps(2);
     press(&mut h, egui::Modifiers::NONE, egui::Key::F);
     h.run_steps(2);
     assert_eq!(h.state().settings().view, fitted);
@@ -544,6 +606,13 @@ fn the_title_marks_unsaved_edits_until_the_plan_is_saved() {
     h.get_by_label("+").click();
     wait_for_plan(&mut h);
     assert!(h.state().has_unsaved_changes());
+    assert_eq!(h.state().window_title(), "• untitled — hexfleet");
+    // Undone back to where it started: nothing unsaved any more.
+    press(&mut h, egui::Modifiers::COMMAND, egui::Key::Z);
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().window_title(), "untitled — hexfleet");
+    press(&mut h, shift_command(), egui::Key::Z);
+    wait_for_plan(&mut h);
     assert_eq!(h.state().window_title(), "• untitled — hexfleet");
     let dir = std::env::temp_dir().join(format!("hexfleet-app-save-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

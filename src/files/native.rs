@@ -38,7 +38,7 @@ pub fn export_into(folder: &Path, format: Format, files: &[ExportFile]) -> FileS
         Ok(()) => {
             FileStatus::Done(format!("exported {} {} file(s) to {}", files.len(), format.name(), folder.display()))
         }
-        Err(err) => FileStatus::Failed(format!("export failed: {err}")),
+        Err(err) => FileStatus::Failed(format!("export to {} failed: {err}", folder.display())),
     }
 }
 

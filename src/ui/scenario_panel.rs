@@ -13,7 +13,12 @@ use crate::settings::Settings;
 
 /// A drag value over `range` that leaves a shown value alone.
 fn drag<'a>(value: &'a mut f64, range: std::ops::RangeInclusive<f64>, speed: f64, suffix: &str) -> egui::DragValue<'a> {
-    egui::DragValue::new(value).range(range).clamp_existing_to_range(false).speed(speed).suffix(suffix)
+    egui::DragValue::new(value)
+        .range(range)
+        .clamp_existing_to_range(false)
+        .update_while_editing(false)
+        .speed(speed)
+        .suffix(suffix)
 }
 
 /// Scenario inputs; returns whether any changed.

@@ -102,10 +102,13 @@ impl Engine {
     }
 
     /// Queues a comparison of every method on `scenario` (replacing an older
-    /// one). A run of another generation is stale and is dropped.
+    /// one). A run of an older generation is stale and is dropped; a
+    /// comparison older than the run is itself stale and ignored.
     pub fn compare(&mut self, generation: u64, scenario: &Scenario) {
-        if self.job.as_ref().is_some_and(|j| j.generation != generation) {
-            self.job = None;
+        match self.job.as_ref().map(|j| j.generation) {
+            Some(running) if running > generation => return,
+            Some(running) if running < generation => self.job = None,
+            _ => {}
         }
         let mut methods = Method::ALL.to_vec();
         methods.reverse(); // popped from the back: display order
@@ -192,7 +195,7 @@ impl Engine {
                 if let Some(error) = error {
                     let generation = cmp.generation;
                     self.compare = None;
-                    emit(Update::Failed { generation, error });
+                    emit(Update::CompareFailed { generation, error });
                     return;
                 }
             }
@@ -204,7 +207,7 @@ impl Engine {
                     Err(message) => {
                         let generation = cmp.generation;
                         self.compare = None;
-                        emit(Update::Failed { generation, error: internal_error(&message) });
+                        emit(Update::CompareFailed { generation, error: internal_error(&message) });
                         return;
                     }
                 };
@@ -481,5 +484,11 @@ mod tests {
         let updates = drain(&mut engine);
         assert!(updates.iter().any(|u| matches!(u, Update::Compared { generation: 2, .. })));
         assert!(!engine.is_comparing());
+        // A comparison older than the run is stale itself: the run stays.
+        let _ = start(&mut engine, 4, &Scenario::default());
+        engine.compare(3, &Scenario::default());
+        assert!(engine.is_running() && !engine.is_comparing());
+        engine.set_mode(RunMode::Instant);
+        assert_eq!(finished(&drain(&mut engine))[0].0, 4);
     }
 }

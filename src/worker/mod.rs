@@ -145,6 +145,13 @@ pub enum Update {
         /// One row per method.
         rows: Vec<CompareRow>,
     },
+    /// The comparison could not be made (the run itself goes on).
+    CompareFailed {
+        /// The scenario's generation.
+        generation: u64,
+        /// Why, in one line.
+        error: String,
+    },
     /// The scenario was refused.
     Failed {
         /// The scenario's generation.
@@ -179,6 +186,7 @@ impl Update {
             Update::Started { generation, .. }
             | Update::Finished { generation, .. }
             | Update::Compared { generation, .. }
+            | Update::CompareFailed { generation, .. }
             | Update::Failed { generation, .. } => *generation,
             Update::Snapshot(s) => s.generation,
         }

@@ -71,7 +71,14 @@ impl Worker {
         {
             let mut mailbox = self.shared.mailbox.lock().unwrap_or_else(PoisonError::into_inner);
             match command {
-                Command::Plan { generation, scenario } => mailbox.plan = Some((generation, scenario)),
+                Command::Plan { generation, scenario } => {
+                    // Steps and comparisons asked for the older scenario are stale.
+                    mailbox.steps = 0;
+                    if mailbox.compare.as_ref().is_some_and(|(g, _)| *g != generation) {
+                        mailbox.compare = None;
+                    }
+                    mailbox.plan = Some((generation, scenario));
+                }
                 Command::Cancel => {
                     mailbox.plan = None;
                     mailbox.compare = None;
@@ -238,6 +245,18 @@ mod tests {
             }
             std::thread::sleep(Duration::from_millis(1));
         }
+    }
+
+    #[test]
+    fn a_plan_queued_after_a_comparison_of_the_older_scenario_still_finishes() {
+        let worker = Worker::new(|| {});
+        let big = Scenario { uavs: 6, ..Scenario::paper(1500.0, hexfleet_core::Method::Balanced) };
+        worker.send(Command::Plan { generation: 1, scenario: big.clone() });
+        worker.send(Command::Compare { generation: 1, scenario: big });
+        worker.send(Command::Step(5));
+        worker.send(Command::Plan { generation: 2, scenario: Scenario::default() });
+        let done = wait_for(&worker, |u| matches!(u, Update::Finished { generation: 2, .. }));
+        assert!(matches!(done, Update::Finished { generation: 2, .. }));
     }
 
     #[test]
