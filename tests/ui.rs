@@ -78,6 +78,18 @@ fn drag_uav_slider(h: &mut Harness<'static, HexfleetApp>, fraction: f32) -> std:
     seen
 }
 
+/// The app after its first plan, paused, with one UAV more: the new run waits for Step / Run.
+fn paused_run_of_one_uav_more() -> Harness<'static, HexfleetApp> {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    h.get_by_label("+").click();
+    h.run_steps(4);
+    assert!(!h.state().is_idle());
+    h
+}
+
 fn failed_status(app: &HexfleetApp) -> String {
     match app.file_status() {
         Some(FileStatus::Failed(text)) => text.clone(),
@@ -233,12 +245,7 @@ fn clicking_the_sink_of_a_loaded_plan_changes_nothing() {
 
 #[test]
 fn saving_or_exporting_waits_for_the_current_scenarios_plan() {
-    let mut h = harness();
-    wait_for_plan(&mut h);
-    h.get_by_label("Pause").click();
-    h.run_steps(2);
-    h.get_by_label("+").click();
-    h.run_steps(4);
+    let mut h = paused_run_of_one_uav_more();
     // The plan on screen is the 4-UAV one; the scenario has 5: nothing is written.
     let dir = std::env::temp_dir().join(format!("hexfleet-app-stale-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -282,14 +289,7 @@ fn opening_a_missing_file_or_a_wrong_plan_says_why_and_keeps_the_plan() {
 
 #[test]
 fn comparing_after_opening_a_file_during_a_paused_run_finishes() {
-    let mut h = harness();
-    wait_for_plan(&mut h);
-    // Pause, then edit: the new run waits for Step / Run.
-    h.get_by_label("Pause").click();
-    h.run_steps(2);
-    h.get_by_label("+").click();
-    h.run_steps(4);
-    assert!(!h.state().is_idle());
+    let mut h = paused_run_of_one_uav_more();
     let other = common::plan(&Scenario::paper(250.0, Method::Coalition)).to_json();
     h.state_mut().load_plan_text("other.json", &other);
     h.run_steps(2);
