@@ -10,17 +10,26 @@ const B: i32 = 8;
 /// Words of an owner mask (256 UAVs at most).
 const MASK_WORDS: usize = 4;
 
-/// Assigned cells binned into square-ish buckets of the lattice, with a
-/// per-bucket mask of the owners present, so a query skips buckets that hold
-/// only the asking UAV's cells.
+/// An owner mask: bit `u` set when UAV `u` owns a cell in the block.
+type Mask = [u64; MASK_WORDS];
+
+/// Whether `mask` holds an owner other than the one of (`word`, `bit`).
+fn has_others(mask: &Mask, word: usize, bit: u64) -> bool {
+    mask.iter().enumerate().any(|(w, m)| if w == word { m & !bit != 0 } else { *m != 0 })
+}
+
+/// Assigned cells binned into square-ish buckets of the lattice, with owner
+/// masks per bucket and per block of 2ᵏ × 2ᵏ buckets (a pyramid up to one
+/// block), so a query skips, at the coarsest level that allows it, every
+/// region holding no cell or only the asking UAV's cells.
 #[derive(Debug, Clone)]
 pub struct OwnerIndex {
     row_first: i32,
     hx_first: i32,
-    rows: i32,
     cols: i32,
     cells: Vec<Vec<(LatticePos, UavId)>>,
-    masks: Vec<[u64; MASK_WORDS]>,
+    /// `levels[k]`: (block rows, block cols, masks) of blocks of 2ᵏ × 2ᵏ buckets.
+    levels: Vec<(i32, i32, Vec<Mask>)>,
 }
 
 impl OwnerIndex {
@@ -39,14 +48,21 @@ impl OwnerIndex {
         }
         let rows = (row_max - row_min) / B + 1;
         let cols = (hx_max - hx_min) / (2 * B) + 1;
-        let buckets = (rows * cols) as usize;
+        let mut levels = Vec::new();
+        let (mut r, mut c) = (rows, cols);
+        loop {
+            levels.push((r, c, vec![[0; MASK_WORDS]; (r * c) as usize]));
+            if r == 1 && c == 1 {
+                break;
+            }
+            (r, c) = ((r + 1) / 2, (c + 1) / 2);
+        }
         OwnerIndex {
             row_first: row_min,
             hx_first: hx_min,
-            rows,
             cols,
-            cells: vec![Vec::new(); buckets],
-            masks: vec![[0; MASK_WORDS]; buckets],
+            cells: vec![Vec::new(); (rows * cols) as usize],
+            levels,
         }
     }
 
@@ -57,55 +73,77 @@ impl OwnerIndex {
     /// Records that the cell at `p` now belongs to `uav`.
     pub fn insert(&mut self, p: LatticePos, uav: UavId) {
         let (br, bc) = self.bucket_of(p);
-        let b = (br * self.cols + bc) as usize;
-        self.cells[b].push((p, uav));
-        self.masks[b][uav as usize / 64] |= 1 << (uav % 64);
+        self.cells[(br * self.cols + bc) as usize].push((p, uav));
+        for (k, (_, cols, masks)) in self.levels.iter_mut().enumerate() {
+            let b = ((br >> k) * *cols + (bc >> k)) as usize;
+            masks[b][uav as usize / 64] |= 1 << (uav % 64);
+        }
+    }
+
+    /// A lower bound of the squared lattice distance from `p` to any cell of
+    /// block (`r`, `c`) of level `k`: every cell there differs from `p` by at
+    /// least the gaps to the block's row and column ranges.
+    fn lower_bound(&self, p: LatticePos, k: usize, r: i32, c: i32) -> i64 {
+        let rows = B << k;
+        let cols = (2 * B) << k;
+        let row0 = self.row_first + r * rows;
+        let hx0 = self.hx_first + c * cols;
+        let gap = |x: i32, lo: i32, hi: i32| i64::from((lo - x).max(x - hi).max(0));
+        let dy = gap(p.row, row0, row0 + rows - 1);
+        let dx = gap(p.hx, hx0, hx0 + cols - 1);
+        dx * dx + 3 * dy * dy
     }
 
     /// Exact squared lattice distance (units of `(d/2)²`) from `p` to the
     /// nearest indexed cell not owned by `uav`; `i64::MAX` if there is none.
     ///
-    /// Visits bucket rings outward until no closer cell can exist.
+    /// Depth-first down the pyramid, nearest block first: blocks without
+    /// another owner are never opened, and a block whose lower bound is not
+    /// below the best distance found so far is pruned with all it holds.
     pub fn nearest_excluding(&self, p: LatticePos, uav: UavId) -> i64 {
-        let (br, bc) = self.bucket_of(p);
-        let word = uav as usize / 64;
-        let bit = 1u64 << (uav % 64);
+        let query = Query { p, uav, word: uav as usize / 64, bit: 1u64 << (uav % 64) };
+        let top = self.levels.len() - 1;
         let mut best = i64::MAX;
-        let max_ring = self.rows.max(self.cols);
-        for ring in 0..=max_ring {
-            if ring >= 1 {
-                // A cell `ring` buckets away differs by at least (ring-1)·B rows
-                // or (ring-1)·2B doubled columns: at least 3·((ring-1)·B)².
-                let gap = i64::from((ring - 1) * B);
-                if 3 * gap * gap >= best {
-                    break;
-                }
-            }
-            for r in (br - ring)..=(br + ring) {
-                if r < 0 || r >= self.rows {
-                    continue;
-                }
-                let edge_row = r == br - ring || r == br + ring;
-                let step = if edge_row { 1 } else { (2 * ring).max(1) };
-                let mut c = bc - ring;
-                while c <= bc + ring {
-                    if c >= 0 && c < self.cols {
-                        let b = (r * self.cols + c) as usize;
-                        let mask = self.masks[b];
-                        let others =
-                            mask.iter().enumerate().any(|(w, m)| if w == word { m & !bit != 0 } else { *m != 0 });
-                        if others {
-                            for &(q, owner) in &self.cells[b] {
-                                if owner != uav {
-                                    best = best.min(p.dist2(q));
-                                }
-                            }
-                        }
-                    }
-                    c += step;
-                }
-            }
+        if has_others(&self.levels[top].2[0], query.word, query.bit) {
+            self.visit(&query, top, 0, 0, &mut best);
         }
         best
     }
+
+    fn visit(&self, q: &Query, k: usize, r: i32, c: i32, best: &mut i64) {
+        if k == 0 {
+            for &(cell, owner) in &self.cells[(r * self.cols + c) as usize] {
+                if owner != q.uav {
+                    *best = (*best).min(q.p.dist2(cell));
+                }
+            }
+            return;
+        }
+        let (rows, cols, masks) = &self.levels[k - 1];
+        let mut children = [(i64::MAX, 0, 0); 4];
+        let mut n = 0;
+        for (cr, cc) in [(2 * r, 2 * c), (2 * r, 2 * c + 1), (2 * r + 1, 2 * c), (2 * r + 1, 2 * c + 1)] {
+            if cr < *rows && cc < *cols && has_others(&masks[(cr * cols + cc) as usize], q.word, q.bit) {
+                children[n] = (self.lower_bound(q.p, k - 1, cr, cc), cr, cc);
+                n += 1;
+            }
+        }
+        let children = &mut children[..n];
+        children.sort_unstable();
+        for &(bound, cr, cc) in children.iter() {
+            if bound >= *best {
+                break;
+            }
+            self.visit(q, k - 1, cr, cc, best);
+        }
+    }
+}
+
+/// What a nearest-cell query asks: from `p`, a cell of any UAV but `uav`
+/// (whose mask bit is `bit` in word `word`).
+struct Query {
+    p: LatticePos,
+    uav: UavId,
+    word: usize,
+    bit: u64,
 }
