@@ -41,7 +41,13 @@
 //! `|j − c|/(s+1)`) and computed exactly only when the bounds straddle the
 //! limit. Every decision equals the straightforward O(|C|) evaluation of
 //! the test-only `reference` module, which the unit tests check.
+//!
+//! A round visits only the frontier (cells next to another UAV coalition,
+//! kept in an ordered set as switches change it) in increasing id order:
+//! every other player would find no coalition to join. That keeps a round
+//! O(frontier · log n) instead of O(cells), for the same play.
 
+use std::collections::BTreeSet;
 use std::sync::Arc;
 
 use super::cluster::Reach;
@@ -95,6 +101,11 @@ pub struct CoalitionFormation {
     switched_this_round: bool,
     reach: Reach,
     done: bool,
+    /// The players that can switch under [`Reach::Adjacent`]: cells (not the
+    /// sink, not a start) next to a UAV coalition other than their own. The
+    /// others' `play` would find no coalition to join, so a round visits just
+    /// these, in increasing id order, as a full pass would.
+    frontier: BTreeSet<CellId>,
 }
 
 fn numerator(p: LatticePos, s: i64, sums: (i64, i64)) -> i128 {
@@ -168,10 +179,14 @@ impl CoalitionFormation {
             switched_this_round: false,
             reach: Reach::Adjacent,
             done: false,
+            frontier: BTreeSet::new(),
         };
         for (uav, &cell) in starts.iter().enumerate() {
             machine.is_start[cell as usize] = true;
             machine.add(uav as UavId, cell);
+        }
+        for cell in 0..n_cells as CellId {
+            machine.refresh_frontier(cell);
         }
         machine.assigned = starts.len();
         machine.done = machine.assigned == players;
@@ -299,6 +314,19 @@ impl CoalitionFormation {
         out.retain(|&u| Some(u) != current);
     }
 
+    /// Puts `cell` into the frontier, or takes it out, from its neighbours' owners.
+    fn refresh_frontier(&mut self, cell: CellId) {
+        let own = self.assignment.owner[cell as usize];
+        let can_play = cell != self.assignment.sink && !self.is_start[cell as usize];
+        let next_to_other = can_play
+            && self.grid.neighbours(cell).any(|nb| self.assignment.owner[nb as usize].is_some_and(|o| Some(o) != own));
+        if next_to_other {
+            self.frontier.insert(cell);
+        } else {
+            self.frontier.remove(&cell);
+        }
+    }
+
     fn switch(&mut self, cell: CellId, uav: UavId) {
         let old = self.assignment.owner[cell as usize];
         self.assignment.owner[cell as usize] = Some(uav);
@@ -311,6 +339,11 @@ impl CoalitionFormation {
         }
         self.add(uav, cell);
         self.assignment.stats.switches += 1;
+        self.refresh_frontier(cell);
+        let neighbours: Vec<CellId> = self.grid.neighbours(cell).collect();
+        for nb in neighbours {
+            self.refresh_frontier(nb);
+        }
     }
 
     /// Lets player `cell` play once; returns whether it switched.
@@ -359,10 +392,21 @@ impl StepMachine for CoalitionFormation {
         }
         let mut scratch = Vec::with_capacity(8);
         for _ in 0..PLAYERS_PER_STEP {
-            let cell = self.next as CellId;
-            let switched = self.play(cell, &mut scratch);
+            // Under the adjacency rule only frontier cells can switch: skip to the next one.
+            let cell = if self.reach == Reach::Adjacent {
+                self.frontier.range(self.next as CellId..).next().copied()
+            } else {
+                Some(self.next as CellId)
+            };
+            let switched = if let Some(cell) = cell {
+                let switched = self.play(cell, &mut scratch);
+                self.next = cell as usize + 1;
+                switched
+            } else {
+                self.next = self.grid.len(); // no frontier cell left: the round is over
+                false
+            };
             self.switched_this_round |= switched;
-            self.next += 1;
             if self.next == self.grid.len() {
                 self.next = 0;
                 self.assignment.stats.rounds += 1;
