@@ -28,10 +28,10 @@
 //! in a max-heap keyed by a score that is an upper bound of the true one; the
 //! top is re-scored exactly (nearest other-UAV cell, from the [`OwnerIndex`]
 //! pyramid, which never opens a block holding only the asking UAV's cells)
-//! and taken once its stored score is exact. Measured growth: about n^1.3
-//! from 100k to 1M cells (the re-scoring queries, not yet near-linear). That is the same choice,
+//! and taken once its stored score is exact. That is the same choice,
 //! tie-breaking included, as a full scan (the test-only `reference` module
-//! keeps that straightforward O(cells²) version as the oracle).
+//! keeps that straightforward O(cells²) version as the oracle). Measured
+//! growth: about n^1.3 from 100k to 1M cells, from the re-scoring queries.
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;

@@ -1,5 +1,5 @@
 //! Straightforward versions of the paper's assigners: the oracles that the
-//! near-linear [`super::cluster`] and [`super::coalition`] are tested against
+//! indexed [`super::cluster`] and [`super::coalition`] are tested against
 //! (same inputs, same assignment, same counters). Built for the unit tests
 //! only; not part of the crate's API.
 
@@ -8,7 +8,7 @@ pub mod coalition;
 
 #[cfg(test)] // the whole module is test-only; this keeps the tests so if it ever is not
 mod tests {
-    //! The near-linear assigners make exactly the choices of the
+    //! The indexed assigners make exactly the choices of the
     //! straightforward reference versions (same owners, same counters) on
     //! small inputs.
     #![allow(clippy::unwrap_used)] // tests
