@@ -23,6 +23,14 @@ fn swatch(ui: &mut egui::Ui, fill: egui::Color32, mark: Option<egui::Color32>) {
 /// Draws the legend at the top-right corner of `map`: one row per UAV
 /// (`counts[uav]` cells), the sink (`sink`) and the start cells.
 pub fn legend_ui(ctx: &egui::Context, map: egui::Rect, counts: &[usize], sink: u32) {
+    // A scroll area sizes itself from the last frame: when the fleet changes
+    // size, draw once more so the legend fits at once (a paused run sends no
+    // further frames by itself).
+    let rows_id = egui::Id::unique("map_legend_rows");
+    if ctx.data(|d| d.get_temp::<usize>(rows_id)) != Some(counts.len()) {
+        ctx.data_mut(|d| d.insert_temp(rows_id, counts.len()));
+        ctx.request_repaint();
+    }
     egui::Area::new(egui::Id::unique("map_legend"))
         .pivot(egui::Align2::RIGHT_TOP)
         .fixed_pos(map.right_top() + egui::vec2(-8.0, 8.0))
