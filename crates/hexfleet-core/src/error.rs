@@ -38,6 +38,18 @@ pub enum PlanError {
         /// Cell radius in metres.
         radius_m: f64,
     },
+    /// A polygon area holds no cell at all.
+    #[error("the area holds no cell of radius {radius_m} m (is it smaller than one cell?)")]
+    EmptyArea {
+        /// Cell radius in metres.
+        radius_m: f64,
+    },
+    /// A polygon area or its no-fly zones are unusable.
+    #[error("invalid area: {0}")]
+    Area(#[from] crate::area::AreaError),
+    /// The sink lies in a no-fly zone.
+    #[error("invalid sink: {0}")]
+    SinkInNoFly(String),
     /// The sink cell id does not exist.
     #[error("invalid sink: cell {sink} does not exist (the grid has cells 0 to {last})")]
     NoSuchSink {

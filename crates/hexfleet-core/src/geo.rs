@@ -9,7 +9,7 @@
 //! directions from the corner are exact; over a 20 km area the frame differs
 //! from a local tangent plane by less than a few centimetres.
 
-use geographiclib_rs::{DirectGeodesic, Geodesic};
+use geographiclib_rs::{DirectGeodesic, Geodesic, InverseGeodesic};
 use glam::DVec2;
 
 use crate::mission::Mission;
@@ -45,6 +45,33 @@ impl GeoFrame {
         // Heading turns the area clockwise: x from east towards south.
         let (s, c) = self.heading_rad.sin_cos();
         DVec2::new(p.x * c + p.y * s, -p.x * s + p.y * c)
+    }
+
+    /// The local vector whose east and north components are `en` (inverse of [`GeoFrame::east_north`]).
+    pub fn from_east_north(&self, en: DVec2) -> DVec2 {
+        let (s, c) = self.heading_rad.sin_cos();
+        DVec2::new(en.x * c - en.y * s, en.x * s + en.y * c)
+    }
+
+    /// Local point (metres) of WGS84 position `at`: the inverse of [`GeoFrame::to_wgs84`]
+    /// (the inverse geodesic problem from the origin).
+    ///
+    /// ```
+    /// use glam::DVec2;
+    /// use hexfleet_core::geo::GeoFrame;
+    /// use hexfleet_core::mission::Mission;
+    /// let frame = GeoFrame::new(&Mission { heading_deg: 30.0, ..Mission::default() });
+    /// let p = DVec2::new(1234.5, -678.9);
+    /// assert!(frame.to_local(frame.to_wgs84(p)).distance(p) < 1e-6);
+    /// ```
+    pub fn to_local(&self, at: LatLon) -> DVec2 {
+        let (distance, azimuth_deg, _, _): (f64, f64, f64, f64) =
+            self.geodesic.inverse(self.origin.lat_deg, self.origin.lon_deg, at.lat_deg, at.lon_deg);
+        if distance == 0.0 {
+            return DVec2::ZERO;
+        }
+        let (s, c) = azimuth_deg.to_radians().sin_cos();
+        self.from_east_north(DVec2::new(distance * s, distance * c))
     }
 
     /// WGS84 position of local point `p` (metres).

@@ -20,9 +20,14 @@
 //!
 //! Cells are numbered row-major from the southernmost row, west to east.
 
+use std::collections::HashMap;
+use std::sync::{Arc, RwLock};
+
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
+use crate::area::tessellate::{Lattice, tessellate};
+use crate::area::{AreaError, LocalArea, Router};
 use crate::error::PlanError;
 use crate::limits;
 
@@ -109,6 +114,77 @@ struct Row {
     len: u32,
     /// Id of the row's first cell.
     first: CellId,
+    /// Whether the row's cells are consecutive lattice positions (no gaps).
+    dense: bool,
+}
+
+/// What a polygon area adds to its grid: the area, the router around its
+/// no-fly zones, the flown point of every cell and per-cell caches.
+pub struct AreaGrid {
+    local: LocalArea,
+    router: Router,
+    /// Where the UAV flies over each cell: its centre, or for a cover cell
+    /// whose centre lies in a no-fly zone, the nearest point of the zone's edge.
+    points: Vec<DVec2>,
+    /// Distance from each cell's point to the nearest zone edge.
+    clearance: Vec<f64>,
+    /// The bends visible from each cell's point, computed on first use.
+    visible: RwLock<HashMap<CellId, Arc<[u32]>>>,
+}
+
+impl std::fmt::Debug for AreaGrid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AreaGrid").field("zones", &self.router.zones().len()).field("cells", &self.points.len()).finish()
+    }
+}
+
+impl PartialEq for AreaGrid {
+    fn eq(&self, other: &AreaGrid) -> bool {
+        self.local == other.local && self.points == other.points
+    }
+}
+
+impl AreaGrid {
+    /// The area as used.
+    pub fn local(&self) -> &LocalArea {
+        &self.local
+    }
+
+    /// The router around the no-fly zones.
+    pub fn router(&self) -> &Router {
+        &self.router
+    }
+
+    /// Flown distance between two cells' points (see [`Grid::distance_m`]).
+    pub fn distance_m(&self, a: CellId, b: CellId) -> f64 {
+        let (p, q) = (self.points[a as usize], self.points[b as usize]);
+        let d = p.distance(q);
+        if self.clearance[a as usize] > d || self.clearance[b as usize] > d || !self.router.blocked(p, q) {
+            return d;
+        }
+        self.router.leg_m(p, q, &self.visible(a), &self.visible(b))
+    }
+
+    /// The points where the leg from `a` to `b` bends (see [`Grid::leg_bends`]).
+    pub fn leg_bends(&self, a: CellId, b: CellId) -> Vec<DVec2> {
+        let (p, q) = (self.points[a as usize], self.points[b as usize]);
+        let d = p.distance(q);
+        if self.clearance[a as usize] > d || self.clearance[b as usize] > d {
+            return Vec::new();
+        }
+        self.router.leg_bends(p, q, &self.visible(a), &self.visible(b))
+    }
+
+    fn visible(&self, cell: CellId) -> Arc<[u32]> {
+        if let Some(v) = self.visible.read().ok().and_then(|m| m.get(&cell).cloned()) {
+            return v;
+        }
+        let v: Arc<[u32]> = self.router.visible_bends(self.points[cell as usize]).into();
+        if let Ok(mut map) = self.visible.write() {
+            map.insert(cell, Arc::clone(&v));
+        }
+        v
+    }
 }
 
 /// A tessellated area: cell centres, lattice coordinates, adjacency and picking.
@@ -121,6 +197,9 @@ pub struct Grid {
     rows: Vec<Row>,
     lattice: Vec<LatticePos>,
     centres: Vec<DVec2>,
+    area: Option<Arc<AreaGrid>>,
+    /// South-west corner of the area's bounding box (zero for a rectangle).
+    origin_of_bounds: DVec2,
 }
 
 impl Grid {
@@ -165,19 +244,130 @@ impl Grid {
         if total > max_cells as u64 {
             return Err(PlanError::TooManyCells { estimated: total, max_cells });
         }
-        let mut rows = Vec::with_capacity(counts.len());
-        let mut lattice = Vec::with_capacity(total as usize);
-        let mut centres = Vec::with_capacity(total as usize);
-        for (index, &(hx_first, len)) in counts.iter().enumerate() {
-            let row = row_first + index as i32;
-            rows.push(Row { hx_first, len, first: lattice.len() as CellId });
-            for k in 0..len as i32 {
-                let pos = LatticePos { hx: hx_first + 2 * k, row };
+        let rows: Vec<Vec<i32>> =
+            counts.iter().map(|&(hx_first, len)| (0..len as i32).map(|k| hx_first + 2 * k).collect()).collect();
+        Ok(Grid::from_lattice(*spec, &Lattice { origin, row_first, rows }))
+    }
+
+    fn from_lattice(spec: GridSpec, lattice_rows: &Lattice) -> Grid {
+        let spacing_m = 3f64.sqrt() * spec.radius_m;
+        let pitch_m = 1.5 * spec.radius_m;
+        let total: usize = lattice_rows.rows.iter().map(Vec::len).sum();
+        let mut rows = Vec::with_capacity(lattice_rows.rows.len());
+        let mut lattice = Vec::with_capacity(total);
+        let mut centres = Vec::with_capacity(total);
+        let origin = lattice_rows.origin;
+        for (index, hxs) in lattice_rows.rows.iter().enumerate() {
+            let row = lattice_rows.row_first + index as i32;
+            let hx_first = hxs.first().copied().unwrap_or(row.rem_euclid(2));
+            let dense = hxs.last().is_none_or(|&last| last - hx_first == 2 * (hxs.len() as i32 - 1));
+            rows.push(Row { hx_first, len: hxs.len() as u32, first: lattice.len() as CellId, dense });
+            for &hx in hxs {
+                let pos = LatticePos { hx, row };
                 lattice.push(pos);
-                centres.push(origin + geometry.offset(pos));
+                centres.push(origin + DVec2::new(f64::from(hx) * (spacing_m / 2.0), f64::from(row) * pitch_m));
             }
         }
-        Ok(Grid { spec: *spec, spacing_m, origin, row_first, rows, lattice, centres })
+        Grid { spec, spacing_m, origin, row_first: lattice_rows.row_first, rows, lattice, centres, area: None, origin_of_bounds: DVec2::ZERO }
+    }
+
+    /// Tessellates a polygon area's allowed region (see
+    /// [`crate::area::tessellate`]), refusing more than `max_cells` cells.
+    ///
+    /// The grid's [`GridSpec`] holds the region's bounding-box extents.
+    pub fn from_area(local: &LocalArea, radius_m: f64, layout: Layout, max_cells: usize) -> Result<Grid, PlanError> {
+        let radius_m = limits::check("radius_m", radius_m, &limits::RADIUS_M, " m")?;
+        let allowed = local.allowed();
+        let lattice = tessellate(&allowed, radius_m, layout, max_cells)?;
+        let (lo, hi) = local.bounds();
+        let spec = GridSpec { length_m: hi.x - lo.x, width_m: hi.y - lo.y, radius_m, layout };
+        let mut grid = Grid::from_lattice(spec, &lattice);
+        if grid.is_empty() {
+            return Err(PlanError::EmptyArea { radius_m });
+        }
+        grid.origin_of_bounds = lo;
+        let router = Router::new(local.zones())?;
+        let points: Vec<DVec2> = grid
+            .centres
+            .iter()
+            .map(|&c| {
+                if !router.inside(c) {
+                    return c;
+                }
+                // On the zone's edge, a millimetre outside it.
+                let edge = router.nearest_boundary_point(c);
+                edge + (edge - c).normalize_or_zero() * 1e-3
+            })
+            .collect();
+        let clearance = if router.is_empty() {
+            vec![f64::INFINITY; points.len()]
+        } else {
+            points.iter().map(|&p| router.clearance(p)).collect()
+        };
+        grid.area = Some(Arc::new(AreaGrid {
+            local: local.clone(),
+            router,
+            points,
+            clearance,
+            visible: RwLock::new(HashMap::new()),
+        }));
+        Ok(grid)
+    }
+
+    /// The polygon area of this grid, if it is not a rectangle.
+    pub fn area(&self) -> Option<&AreaGrid> {
+        self.area.as_deref()
+    }
+
+    /// Where the UAV flies over `cell`: its centre, except for a cover cell
+    /// whose centre lies in a no-fly zone (the nearest point of the zone's edge).
+    pub fn point(&self, cell: CellId) -> DVec2 {
+        match &self.area {
+            Some(area) => area.points[cell as usize],
+            None => self.centres[cell as usize],
+        }
+    }
+
+    /// The points where the flown leg from `a` to `b` bends around no-fly
+    /// zones (empty when it is straight).
+    pub fn leg_bends(&self, a: CellId, b: CellId) -> Vec<DVec2> {
+        self.area.as_ref().map_or_else(Vec::new, |area| area.leg_bends(a, b))
+    }
+
+    /// The polygon area of this grid, shared.
+    pub fn area_shared(&self) -> Option<Arc<AreaGrid>> {
+        self.area.clone()
+    }
+
+    /// Checks that every cell can be reached from `sink` around the zones
+    /// (a cell enclosed by a no-fly zone cannot).
+    pub fn check_reachable(&self, sink: CellId) -> Result<(), PlanError> {
+        let Some(area) = &self.area else { return Ok(()) };
+        if area.router.is_empty() {
+            return Ok(());
+        }
+        // Enclosed points lie in a zone's hole; only cells there need a test.
+        let holes: Vec<geo::Polygon<f64>> = area
+            .router
+            .zones()
+            .iter()
+            .flat_map(|z| z.interiors().iter().map(|h| geo::Polygon::new(h.clone(), Vec::new())))
+            .collect();
+        if holes.is_empty() {
+            return Ok(());
+        }
+        use geo::Contains;
+        let hole_of = |p: DVec2| holes.iter().position(|h| h.contains(&geo::Point::new(p.x, p.y)));
+        let sink_hole = hole_of(self.point(sink));
+        for cell in 0..self.len() as CellId {
+            if hole_of(self.point(cell)) != sink_hole {
+                return Err(PlanError::Area(AreaError::Ring {
+                    place: format!("cell {cell}"),
+                    reason: "cannot be reached from the sink: a no-fly zone encloses one of them".into(),
+                }));
+            }
+        }
+        Ok(())
     }
 
     /// The inputs this grid was built from.
@@ -220,9 +410,14 @@ impl Grid {
         self.lattice[cell as usize]
     }
 
-    /// Euclidean distance between two cell centres in metres.
+    /// Flown distance between two cells in metres: the straight distance
+    /// between their points, or around the no-fly zones where a straight leg
+    /// would cross one (infinite when no leg exists).
     pub fn distance_m(&self, a: CellId, b: CellId) -> f64 {
-        self.centre(a).distance(self.centre(b))
+        match &self.area {
+            Some(area) => area.distance_m(a, b),
+            None => self.centres[a as usize].distance(self.centres[b as usize]),
+        }
     }
 
     /// Exact squared distance between two centres in units of `(d/2)²`.
@@ -253,10 +448,14 @@ impl Grid {
         let index = usize::try_from(pos.row - self.row_first).ok()?;
         let row = self.rows.get(index)?;
         let k = pos.hx - row.hx_first;
-        if k < 0 || k % 2 != 0 || (k / 2) as u32 >= row.len {
+        if k < 0 || k % 2 != 0 {
             return None;
         }
-        Some(row.first + (k / 2) as CellId)
+        if row.dense {
+            return (((k / 2) as u32) < row.len).then_some(row.first + (k / 2) as CellId);
+        }
+        let cells = &self.lattice[row.first as usize..(row.first + row.len) as usize];
+        cells.binary_search_by_key(&pos.hx, |p| p.hx).ok().map(|i| row.first + i as CellId)
     }
 
     /// The cells adjacent to `cell` (centres `d` apart), counter-clockwise from east.
@@ -313,9 +512,20 @@ impl Grid {
         best
     }
 
-    /// The default sink: the cell nearest to the area's centre.
+    /// The default sink: the cell nearest to the centre of the area's
+    /// bounding box (of a polygon area, among the cells whose centre lies
+    /// outside every no-fly zone).
     pub fn default_sink(&self) -> CellId {
-        self.nearest(DVec2::new(self.spec.length_m / 2.0, self.spec.width_m / 2.0))
+        let target = self.origin_of_bounds + DVec2::new(self.spec.length_m / 2.0, self.spec.width_m / 2.0);
+        let Some(area) = &self.area else { return self.nearest(target) };
+        let mut best: Option<(f64, CellId)> = None;
+        for (id, (c, p)) in self.centres.iter().zip(&area.points).enumerate() {
+            let d2 = c.distance_squared(target);
+            if c == p && best.is_none_or(|(b, _)| d2 < b) {
+                best = Some((d2, id as CellId));
+            }
+        }
+        best.map_or_else(|| self.nearest(target), |(_, id)| id)
     }
 
     /// The six corners of `cell`'s hexagon, counter-clockwise from the top.
@@ -347,10 +557,6 @@ struct Geometry {
 type RowPlan = (DVec2, i32, Vec<(i32, u32)>);
 
 impl Geometry {
-    fn offset(&self, pos: LatticePos) -> DVec2 {
-        DVec2::new(f64::from(pos.hx) * (self.spacing_m / 2.0), f64::from(pos.row) * self.pitch_m)
-    }
-
     fn eps(&self) -> f64 {
         1e-9 * self.length_m.max(self.width_m).max(self.radius_m)
     }

@@ -32,6 +32,9 @@ pub const SPEED_MPS: RangeInclusive<f64> = 0.1..=200.0;
 /// Hover time over each cell, seconds.
 pub const HOVER_S: RangeInclusive<f64> = 0.0..=3600.0;
 
+/// Clearance kept around no-fly zones, metres.
+pub const NO_FLY_MARGIN_M: RangeInclusive<f64> = 0.0..=10_000.0;
+
 /// Returns `value` if it is finite and within `range`, else an error naming `field`.
 pub fn check(field: &'static str, value: f64, range: &RangeInclusive<f64>, unit: &str) -> Result<f64, PlanError> {
     if !value.is_finite() {

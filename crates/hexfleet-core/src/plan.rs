@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use crate::area::LocalArea;
 use crate::assign::{AssignStats, Assigner, Assignment, UavId};
 use crate::error::{LoadError, PlanError};
 use crate::grid::{CellId, Grid};
@@ -15,8 +16,13 @@ use crate::scenario::{Prepared, Scenario};
 use crate::step::{Progress, Step, StepMachine};
 use crate::tour::{Tour, TourPlanner};
 
-/// The plan file schema version this build writes and reads.
-pub const SCHEMA_VERSION: u32 = 1;
+/// The plan file schema version this build writes.
+///
+/// Version 2 added polygon areas (`scenario.area` and the plan's `area`);
+/// version-1 files (rectangles only) still load, as version 2.
+pub const SCHEMA_VERSION: u32 = 2;
+/// The oldest schema version this build reads.
+pub const OLDEST_SCHEMA_VERSION: u32 = 1;
 
 /// One cell of a plan: id and centre.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -46,6 +52,10 @@ pub struct Plan {
     pub owner: Vec<Option<UavId>>,
     /// One closed tour per UAV, starting at the sink.
     pub tours: Vec<Tour>,
+    /// A polygon area's rings in the local frame, as the plan used them
+    /// (absent for a rectangle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub area: Option<LocalArea>,
     /// Fleet metrics.
     pub metrics: FleetMetrics,
 }
@@ -68,6 +78,7 @@ impl Plan {
             cells,
             owner: assignment.owner,
             tours,
+            area: grid.area().map(|a| a.local().clone()),
             metrics,
         }
     }
@@ -85,7 +96,7 @@ impl Plan {
         let value: serde_json::Value = serde_json::from_str(text).map_err(|e| syntax(&e))?;
         let version = value.get("schema_version").and_then(serde_json::Value::as_u64);
         match version {
-            Some(v) if v == u64::from(SCHEMA_VERSION) => {}
+            Some(v) if (u64::from(OLDEST_SCHEMA_VERSION)..=u64::from(SCHEMA_VERSION)).contains(&v) => {}
             Some(v) => return Err(LoadError::Version { found: v, supported: SCHEMA_VERSION }),
             None => {
                 return Err(LoadError::Field {
@@ -94,14 +105,33 @@ impl Plan {
                 });
             }
         }
-        let plan: Plan = serde_json::from_str(text).map_err(|e| syntax(&e))?;
+        let mut plan: Plan = serde_json::from_str(text).map_err(|e| syntax(&e))?;
+        if version == Some(1) && (plan.area.is_some() || plan.scenario.area.is_some()) {
+            let reason = "polygon areas need schema_version 2".into();
+            return Err(LoadError::Field { field: "area".into(), reason });
+        }
+        plan.schema_version = SCHEMA_VERSION;
         plan.check()?;
         Ok(plan)
     }
 
     /// Checks that the plan is consistent with its own scenario.
     pub fn check(&self) -> Result<(), LoadError> {
-        let prepared = self.scenario.prepare()?;
+        let local = self.scenario.local_area()?;
+        match (&local, &self.area) {
+            (None, None) => {}
+            (Some(_), None) => return Err(LoadError::Field { field: "area".into(), reason: "missing".into() }),
+            (None, Some(_)) => {
+                let reason = "given, but the scenario has no polygon area".into();
+                return Err(LoadError::Field { field: "area".into(), reason });
+            }
+            (Some(computed), Some(stored)) if !computed.matches(stored) => {
+                let reason = "does not match the scenario's area and geo-reference".into();
+                return Err(LoadError::Field { field: "area".into(), reason });
+            }
+            _ => {}
+        }
+        let prepared = self.scenario.prepare_with(self.area.as_ref())?;
         let grid = &prepared.grid;
         let field = |field: &str, reason: String| LoadError::Field { field: field.into(), reason };
         if self.cells.len() != grid.len() {

@@ -4,6 +4,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use crate::area::{AreaSpec, LocalArea};
 use crate::assign::Method;
 use crate::error::PlanError;
 use crate::grid::{CellId, Grid, GridSpec, Layout};
@@ -30,6 +31,10 @@ pub struct Scenario {
     /// Geo-reference and flight parameters (defaults when absent from a file).
     #[serde(default)]
     pub mission: Mission,
+    /// A polygon area with no-fly zones instead of the `length_m` ×
+    /// `width_m` rectangle (which then holds the area's extent, for display).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub area: Option<AreaSpec>,
 }
 
 impl Default for Scenario {
@@ -52,6 +57,38 @@ impl Scenario {
             sink: None,
             method,
             mission: Mission::default(),
+            area: None,
+        }
+    }
+
+    /// A polygon-area scenario over `area` (r = 20 m, 4 UAVs, cluster
+    /// formation), its local frame's origin at the south-west corner of the
+    /// boundary's bounding box and `length_m` × `width_m` its extent.
+    pub fn polygon(area: AreaSpec) -> Result<Scenario, PlanError> {
+        area.validate()?;
+        let corner = area.south_west();
+        let mission = Mission { origin_lat_deg: corner.lat_deg, origin_lon_deg: corner.lon_deg, ..Mission::default() };
+        let mut scenario = Scenario { area: Some(area), mission, ..Scenario::paper(100.0, Method::Cluster) };
+        scenario.fit_extent()?;
+        Ok(scenario)
+    }
+
+    /// Sets `length_m` × `width_m` to a polygon area's extent (nothing for a rectangle).
+    pub fn fit_extent(&mut self) -> Result<(), PlanError> {
+        if let Some(local) = self.local_area()? {
+            let (lo, hi) = local.bounds();
+            self.length_m = hi.x - lo.x;
+            self.width_m = hi.y - lo.y;
+        }
+        Ok(())
+    }
+
+    /// The polygon area in the local frame (`None` for a rectangle).
+    pub fn local_area(&self) -> Result<Option<LocalArea>, PlanError> {
+        self.mission.validate()?;
+        match &self.area {
+            Some(area) => Ok(Some(area.to_local(&self.mission)?)),
+            None => Ok(None),
         }
     }
 
@@ -62,8 +99,18 @@ impl Scenario {
 
     /// Builds the grid, resolves the sink and chooses the start cells.
     pub fn prepare(&self) -> Result<Prepared, PlanError> {
+        let local = self.local_area()?;
+        self.prepare_with(local.as_ref())
+    }
+
+    /// Like [`Scenario::prepare`], with a polygon area's local rings given
+    /// (those a plan file stores) rather than computed.
+    pub fn prepare_with(&self, local: Option<&LocalArea>) -> Result<Prepared, PlanError> {
         self.mission.validate()?;
-        let grid = Grid::new(&self.grid_spec())?;
+        let grid = match local {
+            Some(local) => Grid::from_area(local, self.radius_m, self.layout, crate::limits::MAX_CELLS)?,
+            None => Grid::new(&self.grid_spec())?,
+        };
         let sink = match self.sink {
             Some(sink) if sink as usize >= grid.len() => {
                 return Err(PlanError::NoSuchSink { sink, last: grid.len() as CellId - 1 });
@@ -71,6 +118,12 @@ impl Scenario {
             Some(sink) => sink,
             None => grid.default_sink(),
         };
+        if let Some(area) = grid.area()
+            && area.router().inside(grid.centre(sink))
+        {
+            return Err(PlanError::SinkInNoFly(format!("the centre of cell {sink} lies in a no-fly zone")));
+        }
+        grid.check_reachable(sink)?;
         let starts = start_cells(&grid, sink, self.uavs)?;
         Ok(Prepared { grid: Arc::new(grid), sink, starts })
     }

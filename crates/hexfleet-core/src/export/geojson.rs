@@ -33,6 +33,15 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
             })
         })
         .collect();
+    for (zone, rings) in w.zone_rings().iter().enumerate() {
+        let rings: Vec<Vec<Value>> =
+            rings.iter().map(|r| r.iter().map(|p| json!([deg7(p.lon_deg), deg7(p.lat_deg)])).collect()).collect();
+        features.push(json!({
+            "type": "Feature",
+            "geometry": { "type": "Polygon", "coordinates": rings },
+            "properties": { "kind": "no-fly", "zone": zone },
+        }));
+    }
     for (uav, flight) in w.flights.iter().enumerate() {
         let line: Vec<Value> = flight.iter().map(|wp| json!([deg7(wp.geo.lon_deg), deg7(wp.geo.lat_deg)])).collect();
         features.push(json!({

@@ -33,6 +33,9 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
         "<Style id=\"sink\"><PolyStyle><color>{}</color></PolyStyle></Style>",
         kml_color(palette::SINK, 0xcc)
     );
+    if plan.area.is_some() {
+        k.push_str("<Style id=\"nofly\"><LineStyle><color>ff2020d0</color><width>2</width></LineStyle><PolyStyle><color>552020d0</color></PolyStyle></Style>\n");
+    }
     k.push_str("<Folder><name>Cells</name>\n");
     for cell in 0..plan.cells.len() as CellId {
         let style = match plan.owner[cell as usize] {
@@ -47,7 +50,23 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
             coords.join(" ")
         );
     }
-    k.push_str("</Folder>\n<Folder><name>Tours</name>\n");
+    k.push_str("</Folder>\n");
+    let zones = w.zone_rings();
+    if !zones.is_empty() {
+        k.push_str("<Folder><name>No-fly zones</name>\n");
+        let ring = |r: &[crate::geo::LatLon]| {
+            r.iter().map(|p| format!("{:.7},{:.7},0", p.lon_deg, p.lat_deg)).collect::<Vec<_>>().join(" ")
+        };
+        for (zone, rings) in zones.iter().enumerate() {
+            let mut body = format!("<outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs>", ring(&rings[0]));
+            for hole in &rings[1..] {
+                let _ = write!(body, "<innerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></innerBoundaryIs>", ring(hole));
+            }
+            let _ = writeln!(k, "<Placemark><name>no-fly zone {zone}</name><styleUrl>#nofly</styleUrl><Polygon>{body}</Polygon></Placemark>");
+        }
+        k.push_str("</Folder>\n");
+    }
+    k.push_str("<Folder><name>Tours</name>\n");
     for (uav, flight) in w.flights.iter().enumerate() {
         let last = flight.len() - 1;
         let coords: Vec<String> = flight

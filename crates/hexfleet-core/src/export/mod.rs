@@ -92,6 +92,8 @@ pub struct Waypoint {
     pub geo: LatLon,
     /// Estimated arrival time from take-off, seconds.
     pub eta_s: f64,
+    /// A turn point around a no-fly zone on the way to `cell` (no hover).
+    pub detour: bool,
 }
 
 /// Every UAV's flight as waypoints, and what the formats need besides.
@@ -104,7 +106,8 @@ pub struct Waypoints<'a> {
     pub grid: Grid,
     /// Local → WGS84.
     pub frame: GeoFrame,
-    /// Per UAV: sink, its cells in flying order, sink again.
+    /// Per UAV: sink, its cells in flying order with the turn points around
+    /// no-fly zones between them, sink again: the flown polyline.
     pub flights: Vec<Vec<Waypoint>>,
 }
 
@@ -115,33 +118,40 @@ impl<'a> Waypoints<'a> {
     pub fn new(plan: &'a Plan) -> Result<Waypoints<'a>, ExportError> {
         plan.check()?;
         let mission = plan.scenario.mission;
-        let grid = Grid::new(&plan.scenario.grid_spec()).map_err(LoadError::from)?;
+        let grid = plan.scenario.prepare_with(plan.area.as_ref()).map_err(LoadError::from)?.grid;
+        let grid = Grid::clone(&grid);
         let frame = GeoFrame::new(&mission);
         let flights = plan
             .tours
             .iter()
             .map(|tour| {
                 let mut eta = 0.0;
-                let mut previous: Option<DVec2> = None;
+                let mut flight: Vec<Waypoint> = Vec::with_capacity(tour.len() + 1);
                 let mut stops: Vec<CellId> = tour.clone();
                 stops.push(plan.sink);
-                stops
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &cell)| {
-                        let p = grid.centre(cell);
-                        if let Some(q) = previous {
-                            // Arrival after flying from the previous stop and hovering there.
-                            let hovered = if k >= 2 { mission.hover_s } else { 0.0 };
-                            eta += hovered + q.distance(p) / mission.speed_mps;
+                for (k, &cell) in stops.iter().enumerate() {
+                    let bends = if k == 0 { Vec::new() } else { grid.leg_bends(stops[k - 1], cell) };
+                    let points = bends.into_iter().map(|p| (p, true)).chain([(grid.point(cell), false)]);
+                    for (p, detour) in points {
+                        if let Some(q) = flight.last() {
+                            // Arrival after hovering over the previous cell and flying from it.
+                            let hovered = if flight.len() >= 2 && !q.detour { mission.hover_s } else { 0.0 };
+                            eta += hovered + q.local_m.distance(p) / mission.speed_mps;
                         }
-                        previous = Some(p);
-                        Waypoint { cell, local_m: p, geo: frame.to_wgs84(p), eta_s: eta }
-                    })
-                    .collect()
+                        flight.push(Waypoint { cell, local_m: p, geo: frame.to_wgs84(p), eta_s: eta, detour });
+                    }
+                }
+                flight
             })
             .collect();
         Ok(Waypoints { plan, mission, grid, frame, flights })
+    }
+
+    /// The no-fly zones (as flown around) as WGS84 rings, outer ring first.
+    pub fn zone_rings(&self) -> Vec<Vec<Vec<LatLon>>> {
+        let Some(area) = &self.plan.area else { return Vec::new() };
+        let to = |&[x, y]: &[f64; 2]| self.frame.to_wgs84(DVec2::new(x, y));
+        area.no_fly_m.iter().map(|rings| rings.iter().map(|r| r.iter().map(to).collect()).collect()).collect()
     }
 
     /// The hexagon of `cell` as a closed counter-clockwise ring of WGS84 points.

@@ -49,7 +49,7 @@ pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
                     items.len() + 1,
                     MAV_CMD_NAV_WAYPOINT,
                     [
-                        json!(m.hover_s),
+                        json!(if wp.detour { 0.0 } else { m.hover_s }),
                         json!(0),
                         json!(0),
                         Value::Null,

@@ -30,7 +30,8 @@ pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
             line(1, 0, 3, 22, 0.0, home.lat_deg, home.lon_deg, m.altitude_m);
             let cells = &flight[1..flight.len() - 1];
             for (k, wp) in cells.iter().enumerate() {
-                line(k + 2, 0, 3, 16, m.hover_s, wp.geo.lat_deg, wp.geo.lon_deg, m.altitude_m);
+                let hold = if wp.detour { 0.0 } else { m.hover_s };
+                line(k + 2, 0, 3, 16, hold, wp.geo.lat_deg, wp.geo.lon_deg, m.altitude_m);
             }
             line(cells.len() + 2, 0, 3, 20, 0.0, 0.0, 0.0, 0.0);
             ExportFile { name: format!("{}.waypoints", uav_name(uav)), contents: text }

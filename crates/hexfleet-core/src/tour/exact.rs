@@ -14,7 +14,12 @@ pub const MAX_POINTS: usize = 12;
 /// Ties go to the first tour found (lowest indices first), so the result is
 /// deterministic.
 pub fn optimal_order(points: &[DVec2]) -> Option<Vec<u32>> {
-    let n = points.len();
+    optimal_order_by(points.len(), |a, b| points[a].distance(points[b]))
+}
+
+/// Like [`optimal_order`] for `n` points whose distances `d(a, b)` are given
+/// (flown distances around no-fly zones, say).
+pub fn optimal_order_by(n: usize, d: impl Fn(usize, usize) -> f64) -> Option<Vec<u32>> {
     if n > MAX_POINTS {
         return None;
     }
@@ -22,7 +27,9 @@ pub fn optimal_order(points: &[DVec2]) -> Option<Vec<u32>> {
         return Some((0..n as u32).collect());
     }
     let full = 1usize << (n - 1);
-    let d = |a: usize, b: usize| points[a].distance(points[b]);
+    // Cache the n² distances (flown ones cost more than a subtraction).
+    let table: Vec<f64> = (0..n * n).map(|k| d(k / n, k % n)).collect();
+    let d = |a: usize, b: usize| table[a * n + b];
     // cost[set][j]: shortest path from 0 through the points of `set` (bit k-1
     // stands for point k), ending at j; parent[set][j]: the point before j.
     let mut cost = vec![f64::INFINITY; full * n];

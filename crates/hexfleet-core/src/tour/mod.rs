@@ -33,11 +33,34 @@ pub struct TourOptions {
     pub or_opt: bool,
 }
 
-/// Length in metres of the closed tour `tour` (back to its first cell).
+/// Flown length in metres of the closed tour `tour` (back to its first
+/// cell), around no-fly zones where a straight leg would cross one.
 pub fn tour_length_m(grid: &Grid, tour: &[CellId]) -> f64 {
-    let points: Vec<DVec2> = tour.iter().map(|&c| grid.centre(c)).collect();
-    let order: Vec<u32> = (0..tour.len() as u32).collect();
-    two_opt::closed_length(&points, &order)
+    if tour.len() < 2 {
+        return 0.0;
+    }
+    if grid.area().is_none() {
+        let points: Vec<DVec2> = tour.iter().map(|&c| grid.centre(c)).collect();
+        let order: Vec<u32> = (0..tour.len() as u32).collect();
+        return two_opt::closed_length(&points, &order);
+    }
+    (0..tour.len()).map(|k| grid.distance_m(tour[k], tour[(k + 1) % tour.len()])).sum()
+}
+
+/// The flown polyline of a closed tour: the points of its cells in order,
+/// the bends around no-fly zones between them, and the first cell's point
+/// again at the end.
+pub fn flown_path(grid: &Grid, tour: &[CellId]) -> Vec<DVec2> {
+    let mut path = Vec::with_capacity(tour.len() + 1);
+    for k in 0..tour.len() {
+        let (a, b) = (tour[k], tour[(k + 1) % tour.len()]);
+        path.push(grid.point(a));
+        path.extend(grid.leg_bends(a, b));
+    }
+    if let Some(&first) = tour.first() {
+        path.push(grid.point(first));
+    }
+    path
 }
 
 /// Builds and 2-opts the tour of one UAV visiting `cells` from `sink`.
@@ -102,16 +125,18 @@ impl TourJob {
         let mut ids = Vec::with_capacity(cells.len() + 1);
         ids.push(sink);
         ids.extend(cells.iter().copied().filter(|&c| c != sink));
-        let points: Vec<DVec2> = ids.iter().map(|&c| grid.centre(c)).collect();
-        let order = initial
-            .and_then(|tour| order_of(&ids, tour))
-            .unwrap_or_else(|| construct::nearest_neighbour(&points, grid.spacing_m()));
+        let points: Vec<DVec2> = ids.iter().map(|&c| grid.point(c)).collect();
+        let metric = grid.area_shared().map(|area| two_opt::Metric::new(area, ids.clone().into()));
+        let order = initial.and_then(|tour| order_of(&ids, tour)).unwrap_or_else(|| {
+            let flown = metric.as_ref().map(|m| |a: u32, b: u32| m.distance(a, b));
+            construct::nearest_neighbour_by(&points, grid.spacing_m(), flown)
+        });
         let two_opt = if options.or_opt {
             TwoOpt::with_or_opt(points, order, grid.spacing_m())
         } else {
             TwoOpt::new(points, order, grid.spacing_m())
         };
-        TourJob { ids, two_opt }
+        TourJob { ids, two_opt: two_opt.with_metric(metric) }
     }
 
     /// The finished tour: the local optimum, or with Or-opt on and few enough
@@ -119,7 +144,8 @@ impl TourJob {
     fn finish(&self, grid: &Grid, options: TourOptions) -> Tour {
         let tour = self.current();
         if options.or_opt
-            && let Some(order) = exact::optimal_order(self.two_opt.points())
+            && let Some(order) =
+                exact::optimal_order_by(self.two_opt.points().len(), |a, b| self.two_opt.distance(a as u32, b as u32))
         {
             let exact: Tour = order.iter().map(|&i| self.ids[i as usize]).collect();
             if tour_length_m(grid, &exact) < tour_length_m(grid, &tour) - two_opt::MIN_GAIN_M {

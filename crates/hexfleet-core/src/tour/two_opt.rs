@@ -20,10 +20,40 @@
 //! lattice tours is close to linear in the number of points.
 
 use std::collections::VecDeque;
+use std::sync::Arc;
 
 use glam::DVec2;
 
+use crate::grid::{AreaGrid, CellId};
 use crate::spatial::BucketGrid;
+
+/// Flown distances between a tour's points, where they differ from straight
+/// ones: point `i` is cell `ids[i]` of a polygon area's grid. Candidate
+/// points still come from straight-line neighbourhoods, which is exact for
+/// 2-opt: a flown distance is never shorter than the straight one.
+#[derive(Clone)]
+pub struct Metric {
+    area: Arc<AreaGrid>,
+    ids: Arc<[CellId]>,
+}
+
+impl std::fmt::Debug for Metric {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Metric").field("points", &self.ids.len()).finish()
+    }
+}
+
+impl Metric {
+    /// Flown distances between the cells `ids` of `area`'s grid.
+    pub fn new(area: Arc<AreaGrid>, ids: Arc<[CellId]>) -> Metric {
+        Metric { area, ids }
+    }
+
+    /// Flown distance between points `a` and `b`.
+    pub fn distance(&self, a: u32, b: u32) -> f64 {
+        self.area.distance_m(self.ids[a as usize], self.ids[b as usize])
+    }
+}
 
 /// Gains below this many metres are treated as no gain (rounding noise).
 pub const MIN_GAIN_M: f64 = 1e-7;
@@ -84,6 +114,8 @@ pub struct TwoOpt {
     done: bool,
     /// Or-opt neighbour lists (empty when Or-opt is off).
     neighbours: Vec<Vec<u32>>,
+    /// Flown distances, when they differ from straight ones.
+    metric: Option<Metric>,
 }
 
 impl TwoOpt {
@@ -108,7 +140,15 @@ impl TwoOpt {
             moves: 0,
             done: n < 4,
             neighbours: Vec::new(),
+            metric: None,
         }
+    }
+
+    /// Measures legs with `metric` (flown distances) from now on.
+    #[must_use]
+    pub fn with_metric(mut self, metric: Option<Metric>) -> TwoOpt {
+        self.metric = metric;
+        self
     }
 
     /// Like [`TwoOpt::new`], with Or-opt segment moves as well.
@@ -147,7 +187,16 @@ impl TwoOpt {
     }
 
     fn dist(&self, a: u32, b: u32) -> f64 {
-        self.points[a as usize].distance(self.points[b as usize])
+        match &self.metric {
+            Some(metric) => metric.distance(a, b),
+            None => self.points[a as usize].distance(self.points[b as usize]),
+        }
+    }
+
+    /// The distance the run measures between points `a` and `b` (flown, when
+    /// a metric is set).
+    pub fn distance(&self, a: u32, b: u32) -> f64 {
+        self.dist(a, b)
     }
 
     fn at(&self, i: usize) -> u32 {

@@ -1,0 +1,282 @@
+//! Polygon areas with no-fly zones, checked independently of the router:
+//! every cell once, every centre in the allowed region, no flown segment
+//! through a zone (geo's DE-9IM `relate`), exports equal to the flown path.
+#![allow(clippy::unwrap_used)]
+
+use geo::{Contains, Distance, Euclidean, Intersects, Line, LineString, Point, Polygon, Relate, coord};
+use glam::DVec2;
+use hexfleet_core::area::{AreaSpec, Rings, polygon_of};
+use hexfleet_core::export::{Format, Waypoints, export};
+use hexfleet_core::geo::GeoFrame;
+use hexfleet_core::mission::Mission;
+use hexfleet_core::tour::flown_path;
+use hexfleet_core::{Layout, Method, Plan, PlanError, Scenario, plan};
+use proptest::prelude::*;
+
+/// Local metres → a WGS84 ring around Paris (x east, y north).
+fn ring(points: &[(f64, f64)]) -> Rings {
+    let frame = GeoFrame::new(&Mission::default());
+    let mut ring: Vec<[f64; 2]> = points
+        .iter()
+        .map(|&(x, y)| {
+            let p = frame.to_wgs84(DVec2::new(x, y));
+            [p.lon_deg, p.lat_deg]
+        })
+        .collect();
+    ring.push(ring[0]);
+    vec![ring]
+}
+
+fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Rings {
+    ring(&[(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+}
+
+fn scenario(boundary: Vec<Rings>, no_fly: Vec<Rings>, margin: f64, method: Method, layout: Layout) -> Scenario {
+    let area = AreaSpec { boundary, no_fly, no_fly_margin_m: margin };
+    let mut s = Scenario::polygon(area).unwrap();
+    s.method = method;
+    s.layout = layout;
+    s
+}
+
+fn l_shape() -> Vec<Rings> {
+    vec![ring(&[(0.0, 0.0), (600.0, 0.0), (600.0, 250.0), (250.0, 250.0), (250.0, 600.0), (0.0, 600.0)])]
+}
+
+/// Every check of a polygon plan, against geo predicates only.
+fn check(plan: &Plan, margin: f64, raw_zones: &[Polygon<f64>]) {
+    plan.check().unwrap();
+    let area = plan.area.as_ref().expect("a polygon plan stores its local area");
+    let allowed = polygon_multi(&area.allowed_m);
+    let zones: Vec<Polygon<f64>> = area.no_fly_m.iter().map(polygon_of).collect();
+    let prepared = plan.scenario.prepare_with(Some(area)).unwrap();
+    let grid = &prepared.grid;
+    if plan.scenario.layout == Layout::Paper {
+        for c in &plan.cells {
+            let p = Point::new(c.x_m, c.y_m);
+            assert!(allowed.intersects(&p), "cell {} centre outside the allowed region", c.id);
+        }
+    }
+    for (uav, tour) in plan.tours.iter().enumerate() {
+        let path = flown_path(grid, tour);
+        for w in path.windows(2) {
+            let line = Line::new(coord! { x: w[0].x, y: w[0].y }, coord! { x: w[1].x, y: w[1].y });
+            for (z, zone) in zones.iter().enumerate() {
+                let crosses = line.relate(zone).matches("T********").unwrap();
+                assert!(!crosses, "UAV {uav}: leg {:?} → {:?} crosses no-fly zone {z}", w[0], w[1]);
+            }
+            if margin > 0.0 {
+                for zone in raw_zones {
+                    let d = Euclidean.distance(&line, zone);
+                    assert!(d >= margin * 0.98, "UAV {uav}: leg {:?} → {:?} only {d} m from a zone", w[0], w[1]);
+                }
+            }
+        }
+        // The tour's length is the flown polyline's.
+        let polyline: f64 = path.windows(2).map(|w| w[0].distance(w[1])).sum();
+        let stored = plan.metrics.per_uav[uav].distance_m;
+        assert!((polyline - stored).abs() < 1e-6 * stored.max(1.0), "UAV {uav}: {polyline} vs {stored}");
+    }
+    // Exports hold the flown polyline, waypoint for waypoint.
+    let w = Waypoints::new(plan).unwrap();
+    let frame = GeoFrame::new(&plan.scenario.mission);
+    let csv = &export(plan, Format::Csv).unwrap()[0].contents;
+    for (uav, tour) in plan.tours.iter().enumerate() {
+        let path = flown_path(grid, tour);
+        let flight: Vec<DVec2> = w.flights[uav].iter().map(|wp| wp.local_m).collect();
+        assert_eq!(flight, path, "UAV {uav}: exported waypoints differ from the flown path");
+        let rows: Vec<(f64, f64)> = csv
+            .lines()
+            .skip(1)
+            .filter(|l| l.split(',').next() == Some(&uav.to_string()))
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                (f[5].parse().unwrap(), f[6].parse().unwrap())
+            })
+            .collect();
+        assert_eq!(rows.len(), path.len());
+        for (row, p) in rows.iter().zip(&path) {
+            let g = frame.to_wgs84(*p);
+            assert!((row.0 - g.lat_deg).abs() < 1e-6 && (row.1 - g.lon_deg).abs() < 1e-6);
+        }
+    }
+}
+
+fn polygon_multi(rings: &[Rings]) -> geo::MultiPolygon<f64> {
+    geo::MultiPolygon::new(rings.iter().map(polygon_of).collect())
+}
+
+fn local(rings: &Rings, s: &Scenario) -> Polygon<f64> {
+    let frame = GeoFrame::new(&s.mission);
+    let pts: Vec<_> = rings[0]
+        .iter()
+        .map(|&[lon_deg, lat_deg]| {
+            let p = frame.to_local(hexfleet_core::geo::LatLon { lat_deg, lon_deg });
+            coord! { x: p.x, y: p.y }
+        })
+        .collect();
+    Polygon::new(LineString::new(pts), Vec::new())
+}
+
+#[test]
+fn a_concave_field_is_covered_once_by_every_method_without_zones() {
+    for method in Method::ALL {
+        for layout in Layout::ALL {
+            let s = scenario(l_shape(), Vec::new(), 0.0, method, layout);
+            let p = plan(&s).unwrap();
+            check(&p, 0.0, &[]);
+            // No cell in the L's missing square (cover cells reach r past the edge).
+            let reach = if layout == Layout::Cover { 20.0 } else { 0.0 };
+            for c in &p.cells {
+                assert!(!(c.x_m > 250.0 + reach && c.y_m > 250.0 + reach), "{method:?} {layout:?}: cell {}", c.id);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_zone_that_splits_the_field_is_flown_around_by_every_method() {
+    // A band across the whole field, wider than it: two pieces.
+    let zones = vec![rect(-50.0, 280.0, 650.0, 330.0)];
+    for method in Method::ALL {
+        let s = scenario(vec![rect(0.0, 0.0, 600.0, 600.0)], zones.clone(), 0.0, method, Layout::Paper);
+        let p = plan(&s).unwrap();
+        check(&p, 0.0, &[]);
+        let north = p.cells.iter().filter(|c| c.y_m >= 329.9).count();
+        let south = p.cells.iter().filter(|c| c.y_m <= 280.1).count();
+        assert!(north > 50 && south > 50 && north + south == p.cells.len(), "{north} + {south} of {}", p.cells.len());
+        // Some tour crosses from one piece to the other, around the band.
+        let grid = p.scenario.prepare_with(p.area.as_ref()).unwrap().grid;
+        let bends: usize = p.tours.iter().map(|t| flown_path(&grid, t).len() - t.len() - 1).sum();
+        assert!(bends > 0, "{method:?}: no leg bends around the band");
+    }
+}
+
+#[test]
+fn twenty_small_zones_with_a_margin_are_never_entered() {
+    let mut zones = Vec::new();
+    for i in 0..5 {
+        for j in 0..4 {
+            let (x, y) = (80.0 + 110.0 * f64::from(i), 90.0 + 130.0 * f64::from(j));
+            zones.push(ring(&[(x, y), (x + 30.0, y + 5.0), (x + 25.0, y + 35.0), (x - 5.0, y + 20.0)]));
+        }
+    }
+    for method in Method::ALL {
+        for layout in Layout::ALL {
+            let s = scenario(vec![rect(0.0, 0.0, 600.0, 600.0)], zones.clone(), 10.0, method, layout);
+            let raw: Vec<Polygon<f64>> = zones.iter().map(|z| local(z, &s)).collect();
+            let p = plan(&s).unwrap();
+            check(&p, 10.0, &raw);
+            if layout == Layout::Paper {
+                for c in &p.cells {
+                    let centre = Point::new(c.x_m, c.y_m);
+                    assert!(raw.iter().all(|z| Euclidean.distance(&centre, z) >= 9.99), "cell {} too close", c.id);
+                }
+            } else {
+                // Cover: every allowed point lies in some cell's hexagon (sampled).
+                let grid = p.scenario.prepare_with(p.area.as_ref()).unwrap().grid;
+                let allowed = polygon_multi(&p.area.as_ref().unwrap().allowed_m);
+                for k in 0..2000 {
+                    let q = DVec2::new(f64::from(k % 50) * 12.1 + 1.0, f64::from(k / 50) * 14.7 + 1.0);
+                    if allowed.contains(&Point::new(q.x, q.y)) {
+                        assert!(grid.locate(q).is_some(), "{method:?}: allowed point {q} in no cell");
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn polygon_plans_round_trip_through_their_file_byte_for_byte() {
+    let s = scenario(l_shape(), vec![rect(100.0, 100.0, 150.0, 180.0)], 5.0, Method::Balanced, Layout::Cover);
+    let p = plan(&s).unwrap();
+    let text = p.to_json();
+    assert!(text.contains("\"schema_version\": 2"));
+    let back = Plan::from_json(&text).unwrap();
+    assert_eq!(back.to_json(), text);
+    assert_eq!(plan(&s).unwrap().to_json(), text, "the same inputs give the same bytes");
+    // An edited local ring is refused.
+    let edited = text.replacen("\"allowed_m\": [", "\"allowed_m\": [[[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]]], \"x\": [", 1);
+    assert!(Plan::from_json(&edited).is_err());
+}
+
+#[test]
+fn bad_areas_get_one_clear_error() {
+    let field = vec![rect(0.0, 0.0, 300.0, 300.0)];
+    let all_no_fly = AreaSpec { boundary: field.clone(), no_fly: vec![rect(-10.0, -10.0, 310.0, 310.0)], no_fly_margin_m: 0.0 };
+    let err = Scenario::polygon(all_no_fly).and_then(|s| plan(&s).map(|_| ())).unwrap_err();
+    assert_eq!(err.to_string(), "invalid area: the boundary lies entirely inside no-fly zones");
+
+    // A ring-shaped zone encloses part of the field, away from the sink.
+    let mut ring_zone = rect(20.0, 20.0, 120.0, 120.0);
+    let hole = rect(50.0, 50.0, 90.0, 90.0).remove(0);
+    ring_zone.push(hole.into_iter().rev().collect());
+    let s = scenario(field.clone(), vec![ring_zone], 0.0, Method::Cluster, Layout::Paper);
+    let err = plan(&s).unwrap_err();
+    assert!(err.to_string().contains("cannot be reached from the sink"), "{err}");
+
+    // The sink's centre in a zone (cover layout keeps such cells).
+    let s = scenario(field.clone(), vec![rect(130.0, 130.0, 170.0, 170.0)], 0.0, Method::Cluster, Layout::Cover);
+    let prepared = s.prepare().unwrap();
+    let inside = (0..prepared.grid.len() as u32)
+        .find(|&c| {
+            let p = prepared.grid.centre(c);
+            p.x > 135.0 && p.x < 165.0 && p.y > 135.0 && p.y < 165.0
+        })
+        .unwrap();
+    let err = plan(&Scenario { sink: Some(inside), ..s }).unwrap_err();
+    assert!(matches!(err, PlanError::SinkInNoFly(_)), "{err}");
+
+    let margin = AreaSpec { boundary: field, no_fly: Vec::new(), no_fly_margin_m: -1.0 };
+    let err = Scenario::polygon(margin).unwrap_err().to_string();
+    assert!(err.contains("no-fly margin") && err.contains("0 to 10000"), "{err}");
+}
+
+/// A random star-shaped (hence simple) polygon around `centre`.
+fn star(centre: (f64, f64), radii: &[f64]) -> Vec<(f64, f64)> {
+    let n = radii.len();
+    (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            (centre.0 + radii[k] * a.cos(), centre.1 + radii[k] * a.sin())
+        })
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Random simple fields with random holes and zones: every method plans
+    /// them, every cell once, no leg through a zone.
+    #[test]
+    fn random_fields_with_holes_are_planned_around_their_zones(
+        radii in prop::collection::vec(150.0..400.0f64, 5..12),
+        zones in prop::collection::vec((-200.0..200.0f64, -200.0..200.0f64, prop::collection::vec(15.0..50.0f64, 3..7)), 0..5),
+        hole in prop::option::of(prop::collection::vec(20.0..60.0f64, 3..6)),
+        method in prop::sample::select(Method::ALL.to_vec()),
+        cover in any::<bool>(),
+        margin in prop::sample::select(vec![0.0, 4.0]),
+    ) {
+        let mut boundary = ring(&star((500.0, 500.0), &radii));
+        if let Some(h) = hole {
+            let mut r = ring(&star((500.0, 500.0), &h)).remove(0);
+            r.reverse();
+            boundary.push(r);
+        }
+        let zones: Vec<Rings> = zones.iter().map(|(x, y, r)| ring(&star((500.0 + x, 500.0 + y), r))).collect();
+        let layout = if cover { Layout::Cover } else { Layout::Paper };
+        let area = AreaSpec { boundary: vec![boundary], no_fly: zones, no_fly_margin_m: margin };
+        let Ok(mut s) = Scenario::polygon(area) else { return Ok(()) };
+        s.method = method;
+        s.layout = layout;
+        s.radius_m = 25.0;
+        match plan(&s) {
+            Ok(p) => check(&p, 0.0, &[]),
+            // A zone may enclose cells or swallow the sink's neighbourhood: a clear error, never a panic.
+            Err(e) => prop_assert!(matches!(e, PlanError::Area(_) | PlanError::SinkInNoFly(_) | PlanError::InvalidUavCount { .. }), "{e}"),
+        }
+    }
+}
+
+
