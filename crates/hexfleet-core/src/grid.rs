@@ -294,9 +294,7 @@ impl Grid {
                 if !router.inside(c) {
                     return c;
                 }
-                // On the zone's edge, a millimetre outside it.
-                let edge = router.nearest_boundary_point(c);
-                edge + (edge - c).normalize_or_zero() * 1e-3
+                router.just_outside(c)
             })
             .collect();
         let clearance = if router.is_empty() {

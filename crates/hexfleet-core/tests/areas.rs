@@ -245,7 +245,7 @@ fn star(centre: (f64, f64), radii: &[f64]) -> Vec<(f64, f64)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
 
     /// Random simple fields with random holes and zones: every method plans
     /// them, every cell once, no leg through a zone.
@@ -278,5 +278,8 @@ proptest! {
         }
     }
 }
+
+
+
 
 

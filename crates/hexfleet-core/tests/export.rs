@@ -112,7 +112,7 @@ fn each_format_puts_latitude_and_longitude_in_its_own_order() {
     // CSV: lat column before lon column.
     let csv = &export(&p, Format::Csv).unwrap()[0].contents;
     let mut rows = csv.lines();
-    assert_eq!(rows.next(), Some("uav,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s"));
+    assert_eq!(rows.next(), Some("uav,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind"));
     let row: Vec<&str> = rows.next().unwrap().split(',').collect();
     assert!(is_lat(row[5].parse().unwrap()) && is_lon(row[6].parse().unwrap()));
     assert_eq!(csv.lines().count(), 1 + p.tours.iter().map(|t| t.len() + 1).sum::<usize>());
@@ -200,14 +200,14 @@ fn csv_waypoints_lie_on_their_cells_centres() {
         let frame = GeoFrame::new(&p.scenario.mission);
         let csv = &export(&p, Format::Csv).unwrap()[0].contents;
         let mut lines = csv.lines();
-        assert_eq!(lines.next(), Some("uav,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s"));
+        assert_eq!(lines.next(), Some("uav,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind"));
         let mut rows_of = vec![Vec::new(); p.tours.len()];
         for line in lines {
             let f: Vec<&str> = line.split(',').collect();
-            assert_eq!(f.len(), 9, "{line}");
+            assert_eq!(f.len(), 10, "{line}");
             let (uav, seq, cell): (usize, usize, u32) =
                 (f[0].parse().unwrap(), f[1].parse().unwrap(), f[2].parse().unwrap());
-            let v: Vec<f64> = f[3..].iter().map(|x| x.parse().unwrap()).collect();
+            let v: Vec<f64> = f[3..9].iter().map(|x| x.parse().unwrap()).collect();
             let (local, lat, lon) = (DVec2::new(v[0], v[1]), v[2], v[3]);
             assert_eq!(seq, rows_of[uav].len(), "{line}");
             rows_of[uav].push(cell);

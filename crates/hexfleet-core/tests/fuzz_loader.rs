@@ -60,8 +60,11 @@ fn assert_names_what_is_wrong(err: &LoadError) -> Result<(), TestCaseError> {
         LoadError::Scenario(e) => {
             let names = match e {
                 PlanError::InvalidValue { field, .. } => SCENARIO_FIELDS.contains(field) && message.contains(field),
-                PlanError::TooManyCells { .. } | PlanError::EmptyGrid { .. } => message.contains("radius"),
-                PlanError::NoSuchSink { .. } => message.contains("sink"),
+                PlanError::TooManyCells { .. } | PlanError::EmptyGrid { .. } | PlanError::EmptyArea { .. } => {
+                    message.contains("radius")
+                }
+                PlanError::Area(_) => message.contains("area"),
+                PlanError::NoSuchSink { .. } | PlanError::SinkInNoFly(_) => message.contains("sink"),
                 PlanError::InvalidUavCount { .. } => message.contains("uavs"),
             };
             prop_assert!(names, "the message names no scenario input: {}", message);

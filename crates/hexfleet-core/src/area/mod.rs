@@ -21,7 +21,7 @@ pub mod tessellate;
 pub mod validate;
 
 use geo::algorithm::buffer::{BufferStyle, LineJoin};
-use geo::{Area, BooleanOps, Buffer, Coord, LineString, MultiPolygon, Orient, Polygon, Simplify, orient::Direction};
+use geo::{Area, BooleanOps, Buffer, Coord, LineString, MultiPolygon, Orient, Polygon, orient::Direction};
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -211,7 +211,39 @@ fn merge_zones(zones: &[Polygon<f64>], margin_m: f64) -> MultiPolygon<f64> {
     } else {
         geo::algorithm::bool_ops::unary_union(zones.iter())
     };
-    MultiPolygon::new(merged.into_iter().map(|p| p.simplify(ZONE_SIMPLIFY_M).orient(Direction::Default)).collect())
+    let simplified = merged.into_iter().map(|p| {
+        let exterior = drop_collinear(p.exterior());
+        let holes = p.interiors().iter().map(drop_collinear).collect();
+        Polygon::new(exterior, holes).orient(Direction::Default)
+    });
+    MultiPolygon::new(simplified.collect())
+}
+
+/// `ring` without the corners closer than [`ZONE_SIMPLIFY_M`] to the line
+/// through their neighbours (the ring is cyclic: its first corner too).
+fn drop_collinear(ring: &LineString<f64>) -> LineString<f64> {
+    let mut pts: Vec<DVec2> = ring.coords().map(|c| DVec2::new(c.x, c.y)).collect();
+    pts.pop(); // the closing point
+    let mut k = 0;
+    let mut kept_in_a_row = 0;
+    while pts.len() > 3 && kept_in_a_row < pts.len() {
+        let n = pts.len();
+        let (a, b, c) = (pts[(k + n - 1) % n], pts[k % n], pts[(k + 1) % n]);
+        let base = c - a;
+        let deviation = if base.length() > 0.0 { (base.perp_dot(b - a) / base.length()).abs() } else { b.distance(a) };
+        if deviation < ZONE_SIMPLIFY_M {
+            pts.remove(k % n);
+            kept_in_a_row = 0;
+        } else {
+            kept_in_a_row += 1;
+            k = (k % n) + 1;
+        }
+    }
+    let mut coords: Vec<Coord<f64>> = pts.iter().map(|p| Coord { x: p.x, y: p.y }).collect();
+    if let Some(&first) = coords.first() {
+        coords.push(first);
+    }
+    LineString::new(coords)
 }
 
 impl LocalArea {

@@ -135,34 +135,30 @@ fn segment_distance2(a: DVec2, b: DVec2, p: DVec2) -> f64 {
     (a + d * t).distance_squared(p)
 }
 
-/// Parameters `t` along `a → b` where it meets segment `c → d` (both ends of
-/// a collinear overlap).
+/// Parameters `t` along `a → b` where it meets segment `c → d`: where
+/// they cross, and where an end of `c → d` lies on `a → b` (within the
+/// touching tolerance, so nearly collinear edges split the segment too).
 fn meeting_params(a: DVec2, b: DVec2, c: DVec2, d: DVec2, out: &mut Vec<f64>) {
     let r = b - a;
-    let s = d - c;
-    let denom = cross(r, s);
-    let qp = c - a;
-    if denom.abs() <= 1e-12 * r.length() * s.length() {
-        // Parallel: collinear overlap only.
-        if cross(qp, r).abs() > EPS_M * r.length() {
-            return;
-        }
-        let len2 = r.length_squared();
-        if len2 == 0.0 {
-            return;
-        }
-        for e in [c, d] {
-            let t = (e - a).dot(r) / len2;
-            if (0.0..=1.0).contains(&t) {
-                out.push(t);
-            }
-        }
+    let len2 = r.length_squared();
+    if len2 == 0.0 {
         return;
     }
+    for e in [c, d] {
+        if segment_distance2(a, b, e) <= EPS_M * EPS_M {
+            out.push(((e - a).dot(r) / len2).clamp(0.0, 1.0));
+        }
+    }
+    let s = d - c;
+    let denom = cross(r, s);
+    if denom.abs() <= 1e-12 * r.length() * s.length() {
+        return; // parallel: only the ends found above
+    }
+    let qp = c - a;
     let t = cross(qp, s) / denom;
     let u = cross(qp, r) / denom;
-    if (-1e-12..=1.0 + 1e-12).contains(&t) && (-1e-12..=1.0 + 1e-12).contains(&u) {
-        out.push(t.clamp(0.0, 1.0));
+    if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u) {
+        out.push(t);
     }
 }
 
@@ -319,6 +315,31 @@ impl Router {
         let len2 = d.length_squared();
         let t = if len2 > 0.0 { ((p - e.a).dot(d) / len2).clamp(0.0, 1.0) } else { 0.0 };
         e.a + d * t
+    }
+
+    /// A point just outside the zone nearest to `p` (a point inside it): on
+    /// the zone's nearest edge, a millimetre out (farther where a corner
+    /// needs it).
+    pub fn just_outside(&self, p: DVec2) -> DVec2 {
+        let Some(e) = self.edges.nearest_neighbor(p.to_array()) else { return p };
+        let d = e.b - e.a;
+        let len = d.length();
+        if len == 0.0 {
+            return e.a;
+        }
+        let t = ((p - e.a).dot(d) / (len * len)).clamp(0.0, 1.0);
+        let q = e.a + d * t;
+        // The zone lies to the left of its edges: outwards is to the right.
+        let normal = DVec2::new(d.y, -d.x) / len;
+        let towards_middle = e.a + d * (t + (0.5 - t).clamp(-0.01 / len, 0.01 / len));
+        for step in [1e-3, 1e-2, 1e-1] {
+            for candidate in [q + (q - p).normalize_or_zero() * step, q + normal * step, towards_middle + normal * step] {
+                if !self.inside(candidate) && self.clearance(candidate) > 0.5 * step {
+                    return candidate;
+                }
+            }
+        }
+        q
     }
 
     /// Whether the straight segment `a → b` enters the interior of a zone.

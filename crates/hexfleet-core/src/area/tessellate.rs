@@ -195,14 +195,16 @@ mod tests {
     }
 
     #[test]
-    fn a_square_polygon_gives_the_paper_rectangle_cells() {
-        // The paper's 300 m square as a polygon: the same 85 centres.
+    fn a_square_polygon_keeps_the_centres_in_the_closed_square() {
+        // The paper's 300 m square as a polygon: its 85 centres, plus the five
+        // odd-row centres on the west edge x = 0 (the rectangle's columns
+        // start at x = d/2; a polygon's boundary counts as inside).
         let square = MultiPolygon::new(vec![
             polygon![(x: 0.0, y: 0.0), (x: 300.0, y: 0.0), (x: 300.0, y: 300.0), (x: 0.0, y: 300.0)],
         ]);
         let lattice = tessellate(&square, 20.0, Layout::Paper, 1000).unwrap();
         let total: usize = lattice.rows.iter().map(Vec::len).sum();
-        assert_eq!(total, 85);
+        assert_eq!(total, 90);
         assert_eq!(lattice.row_first, 0);
     }
 }
