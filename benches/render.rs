@@ -54,6 +54,7 @@ fn scene(cells: usize) -> Scene {
             tours: &tours,
             area_m: DVec2::splat(side),
             radius_m: 20.0,
+            grid: None,
         },
         // Each scene its own version, so the renderer uploads each one.
         cells as u64,

@@ -13,12 +13,15 @@ use hexfleet_core::grid::{CellId, Grid};
 use hexfleet_core::tour::Tour;
 use web_time::Duration;
 
-use crate::files::{FileStatus, Files, Opened};
+use hexfleet_core::area::AreaSpec;
+
+use crate::files::{FileStatus, Files, OpenKind, Opened};
 use crate::history::History;
 use crate::render::scene::{MapView, Scene, SceneInput};
 use crate::settings::Settings;
 use crate::shortcuts::{self, Action, take_shortcut};
 use crate::ui::map_view::{self, MapInput};
+use crate::ui::area_editor::{self, AreaEditor};
 use crate::ui::{metrics_panel, scenario_panel};
 use crate::worker::{Command, CompareRow, PhaseKind, Timings, Update, Worker, WorkerGone};
 
@@ -75,6 +78,8 @@ pub struct HexfleetApp {
     comparing: bool,
     /// Undo / redo of scenario edits.
     history: History,
+    /// Drawing and editing the polygon area on the map.
+    editor: AreaEditor,
     /// The scenario as last opened or saved (or as the app started): the
     /// scenario has unsaved edits while it differs from this.
     saved: Scenario,
@@ -135,6 +140,7 @@ impl HexfleetApp {
             comparison: None,
             comparing: false,
             history: History::new(&settings_scenario),
+            editor: AreaEditor::default(),
             saved: settings_scenario.clone(),
             document: None,
             title: String::new(),
@@ -196,6 +202,16 @@ impl HexfleetApp {
         ((cell as usize) < grid.len()).then(|| map_view::screen_pos(&self.settings.view, rect, grid.centre(cell)))
     }
 
+    /// Where the local point `p_m` (metres) is drawn on screen, if the map is shown.
+    pub fn world_screen_pos(&self, p_m: DVec2) -> Option<egui::Pos2> {
+        Some(map_view::screen_pos(&self.settings.view, self.map_rect?, p_m))
+    }
+
+    /// Why the polygon being drawn or edited cannot be used, if it cannot.
+    pub fn area_problem(&self) -> Option<&str> {
+        self.editor.problem.as_deref()
+    }
+
     /// The side-by-side metrics of every method, once computed.
     pub fn comparison(&self) -> Option<&[CompareRow]> {
         self.comparison.as_deref()
@@ -231,7 +247,7 @@ impl HexfleetApp {
     /// A loaded plan is shown as it is (never re-planned) until the next edit.
     pub fn load_plan_text(&mut self, name: &str, text: &str) {
         match Plan::from_json(text).map_err(|e| e.to_string()).and_then(|plan| {
-            let prepared = plan.scenario.prepare().map_err(|e| e.to_string())?;
+            let prepared = plan.scenario.prepare_with(plan.area.as_ref()).map_err(|e| e.to_string())?;
             Ok((plan, prepared))
         }) {
             Ok((plan, prepared)) => {
@@ -266,8 +282,55 @@ impl HexfleetApp {
         }
     }
 
+    /// Reads an area file (GeoJSON or KML) as the new boundary
+    /// ([`OpenKind::Area`]) or as more no-fly zones ([`OpenKind::NoFly`]);
+    /// an edit like any other (undoable, re-planned). On error the scenario
+    /// and the plan stay as they are and the status says why.
+    pub fn load_area_text(&mut self, kind: OpenKind, name: &str, text: &str) {
+        let result = hexfleet_core::area::file::read_polygons(name, text.as_bytes())
+            .map_err(|e| e.to_string())
+            .and_then(|polygons| {
+                let mut scenario = self.settings.scenario.clone();
+                match (kind, &mut scenario.area) {
+                    (OpenKind::NoFly, Some(area)) => {
+                        area.no_fly.extend(polygons.iter().map(hexfleet_core::area::rings_of));
+                    }
+                    (OpenKind::NoFly, None) => return Err("open or draw an area first: no-fly zones need one".into()),
+                    _ => {
+                        let margin = scenario.area.as_ref().map_or(0.0, |a| a.no_fly_margin_m);
+                        let area = AreaSpec::from_polygons(&polygons, &[], margin);
+                        area.validate().map_err(|e| e.to_string())?;
+                        let corner = area.south_west();
+                        scenario.mission.origin_lat_deg = corner.lat_deg;
+                        scenario.mission.origin_lon_deg = corner.lon_deg;
+                        scenario.area = Some(area);
+                        scenario.sink = None;
+                    }
+                }
+                scenario.fit_extent().map_err(|e| e.to_string())?;
+                Ok(scenario)
+            });
+        match result {
+            Ok(scenario) => {
+                let what = if kind == OpenKind::NoFly { "no-fly zones" } else { "area" };
+                self.file_status = Some(FileStatus::Done(format!("opened {what} {name}")));
+                self.fit_requested = true;
+                self.settings.scenario = scenario;
+                self.replan();
+            }
+            Err(err) => self.file_status = Some(FileStatus::Failed(format!("{name}: {err}"))),
+        }
+    }
+
     /// Loads a file the user picked (or says why it could not be read).
     fn load_opened(&mut self, opened: Opened) {
+        if opened.kind != OpenKind::Plan {
+            match &opened.text {
+                Ok(text) => self.load_area_text(opened.kind, &opened.name, text),
+                Err(err) => self.file_status = Some(FileStatus::Failed(format!("{}: {err}", opened.name))),
+            }
+            return;
+        }
         match opened.text {
             Ok(text) => {
                 self.load_plan_text(&opened.name, &text);
@@ -282,7 +345,7 @@ impl HexfleetApp {
     /// Opens the plan file at `path`; on error keeps the current plan and says why.
     #[cfg(not(target_arch = "wasm32"))]
     pub fn open_path(&mut self, path: &std::path::Path) {
-        self.load_opened(crate::files::read(path));
+        self.load_opened(crate::files::read(path, OpenKind::Plan));
     }
 
     /// Writes the current plan in `format` as the folder `folder`, whole or not at all.
@@ -381,6 +444,14 @@ impl HexfleetApp {
     }
 
     /// Does what a menu entry or shortcut asked.
+    /// Asks for an area file (the boundary, or more no-fly zones).
+    fn open_area(&mut self, kind: OpenKind) {
+        #[cfg(not(test))]
+        self.files.open_dialog(kind);
+        #[cfg(test)]
+        let _ = kind;
+    }
+
     fn perform(&mut self, action: Action) {
         let dragging = self.ctx.input(|i| i.pointer.any_down());
         match action {
@@ -412,7 +483,8 @@ impl HexfleetApp {
 
     /// Puts `scenario` in place (an undo or redo) and re-plans like any edit.
     fn set_scenario(&mut self, scenario: Scenario) {
-        let area_changed = scenario.grid_spec() != self.settings.scenario.grid_spec();
+        let area_changed = scenario.grid_spec() != self.settings.scenario.grid_spec()
+            || scenario.area != self.settings.scenario.area;
         self.settings.scenario = scenario;
         self.fit_requested |= area_changed;
         if self.settings.auto_replan {
@@ -436,7 +508,7 @@ impl HexfleetApp {
                 #[cfg(test)]
                 self.performed.push(Action::Open);
                 #[cfg(not(test))]
-                self.files.open_dialog();
+                self.files.open_dialog(OpenKind::Plan);
             }
             #[cfg(not(target_arch = "wasm32"))]
             Pending::Open(Some(path)) => self.open_path(std::path::Path::new(&path)),
@@ -607,6 +679,7 @@ impl HexfleetApp {
             tours: &self.live.tours,
             area_m: DVec2::new(spec.length_m, spec.width_m),
             radius_m: spec.radius_m,
+            grid: Some(grid),
         };
         self.scene = Arc::new(Scene::build(&input, self.scene_version));
     }
@@ -621,6 +694,18 @@ impl HexfleetApp {
             ui.menu_button("File", |ui| {
                 if ui.add(with_key("Open plan…", &shortcuts::OPEN)).clicked() {
                     action = Some(Action::Open);
+                    ui.close();
+                }
+                if ui.button("Open area…").on_hover_text("A GeoJSON or KML polygon: the new boundary").clicked() {
+                    self.open_area(OpenKind::Area);
+                    ui.close();
+                }
+                if ui
+                    .add_enabled(self.settings.scenario.area.is_some(), egui::Button::new("Open no-fly zones…"))
+                    .on_hover_text("A GeoJSON or KML file whose every polygon is a no-fly zone")
+                    .clicked()
+                {
+                    self.open_area(OpenKind::NoFly);
                     ui.close();
                 }
                 if !cfg!(target_arch = "wasm32") {
@@ -692,7 +777,11 @@ impl HexfleetApp {
 
     fn left_panel_ui(&mut self, ui: &mut egui::Ui) {
         ui.heading("Scenario");
-        if scenario_panel::scenario_ui(ui, &mut self.settings.scenario) && self.settings.auto_replan {
+        let area_before = self.settings.scenario.area.is_some();
+        let mut changed = area_editor::panel_ui(ui, &mut self.settings.scenario, &mut self.editor);
+        changed |= scenario_panel::scenario_ui(ui, &mut self.settings.scenario);
+        self.fit_requested |= area_before != self.settings.scenario.area.is_some();
+        if changed && self.settings.auto_replan {
             self.replan();
         }
         ui.separator();
@@ -848,15 +937,28 @@ impl eframe::App for HexfleetApp {
             });
         });
         egui::CentralPanel::no_frame().show(ui, |ui| {
+            let press = ui.input(|i| i.pointer.press_origin());
+            let grabs = self.map_rect.is_some_and(|rect| {
+                self.editor.grabs(&self.settings.scenario, &self.settings.view, rect, press)
+            });
             let input = MapInput {
                 grid: self.live.grid.as_ref(),
                 owner: &self.live.owner,
                 sink: self.live.sink,
                 scene: &self.scene,
                 gpu: self.gpu,
+                pan: !grabs,
+                click_sets_sink: !self.editor.takes_clicks(),
+                mission: &self.settings.scenario.mission,
             };
             let response = map_view::map_ui(ui, &mut self.settings.view, &input);
             self.map_rect = response.rect;
+            if let (Some(map), Some(rect)) = (&response.response, response.rect)
+                && self.editor.ui(ui, map, &self.settings.view, rect, &mut self.settings.scenario)
+                && self.settings.auto_replan
+            {
+                self.replan();
+            }
             if self.settings.show_legend
                 && let Some(rect) = response.rect
                 && self.live.grid.is_some()

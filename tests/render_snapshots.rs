@@ -12,7 +12,7 @@ use hexfleet_app::render::scene::{MapView, Scene, SceneInput};
 use hexfleet_core::{Method, Plan, Scenario};
 
 fn scene_of(plan: &Plan) -> Scene {
-    let grid = hexfleet_core::Grid::new(&plan.scenario.grid_spec()).unwrap();
+    let grid = plan.scenario.prepare_with(plan.area.as_ref()).unwrap().grid;
     let s = &plan.scenario;
     Scene::build(
         &SceneInput {
@@ -23,6 +23,7 @@ fn scene_of(plan: &Plan) -> Scene {
             tours: &plan.tours,
             area_m: DVec2::new(s.length_m, s.width_m),
             radius_m: s.radius_m,
+            grid: Some(&grid),
         },
         1,
     )
@@ -33,7 +34,7 @@ fn render(plan: &Plan, size: u32) -> image::RgbaImage {
     let mut renderer = MapRenderer::new(&gpu.device, hexfleet_app::render::offscreen::FORMAT, 1);
     let target = Offscreen::new(&gpu.device, size, size);
     let scene = scene_of(plan);
-    let grid = hexfleet_core::Grid::new(&plan.scenario.grid_spec()).unwrap();
+    let grid = plan.scenario.prepare_with(plan.area.as_ref()).unwrap().grid;
     let size_pt = DVec2::splat(f64::from(size));
     let view = MapView::fit_grid(&grid, size_pt).uniform(size_pt, 1.0, scene.hex_radius_m);
     let rgba = target.render_to_rgba(&gpu.device, &gpu.queue, &mut renderer, &scene, &view).unwrap();

@@ -629,3 +629,118 @@ fn the_title_marks_unsaved_edits_until_the_plan_is_saved() {
     assert_eq!(h.state().window_title(), "other.json — hexfleet");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Clicks at the local point `(x, y)` (metres) of the map.
+fn click_world(h: &mut Harness<'static, HexfleetApp>, x: f64, y: f64) {
+    let pos = h.state().world_screen_pos(glam::DVec2::new(x, y)).unwrap();
+    h.hover_at(pos);
+    h.drag_at(pos);
+    h.drop_at(pos);
+    h.run_steps(2);
+}
+
+#[test]
+fn a_polygon_and_a_no_fly_zone_drawn_on_the_map_are_planned() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    assert!(h.state().scenario().area.is_none());
+    // An L: the 300 m square without its north-east quarter.
+    h.get_by_label("Draw boundary").click();
+    h.run_steps(2);
+    for (x, y) in [(0.0, 0.0), (300.0, 0.0), (300.0, 150.0), (150.0, 150.0), (150.0, 300.0), (0.0, 300.0)] {
+        click_world(&mut h, x, y);
+    }
+    assert!(h.state().scenario().area.is_none(), "nothing changes before the polygon is closed");
+    click_world(&mut h, 0.0, 0.0); // the first vertex closes it
+    wait_for_plan(&mut h);
+    let plan = h.state().plan().unwrap();
+    let area = plan.scenario.area.as_ref().expect("a polygon area");
+    assert_eq!(area.boundary.len(), 1);
+    assert_eq!(area.boundary[0][0].len(), 7, "six vertices and the closing point");
+    plan.check().unwrap();
+    let cells_l = plan.cells.len();
+    assert!(cells_l > 40 && cells_l < 85, "{cells_l} cells");
+    // Local frame moved to the L's south-west corner, which was (0, 0) already.
+    for c in &plan.cells {
+        assert!(!(c.x_m > 151.0 && c.y_m > 151.0), "cell {} in the missing quarter", c.id);
+    }
+
+    // A bow tie cannot be finished: the reason is shown and nothing changes.
+    h.get_by_label("Draw no-fly zone").click();
+    h.run_steps(2);
+    for (x, y) in [(20.0, 20.0), (100.0, 100.0), (100.0, 20.0), (20.0, 100.0)] {
+        click_world(&mut h, x, y);
+    }
+    h.key_press(egui::Key::Enter);
+    h.run_steps(2);
+    let problem = h.state().area_problem().unwrap_or_default().to_owned();
+    assert!(problem.contains("cannot finish") && problem.contains("crosses itself"), "{problem}");
+    assert!(h.state().scenario().area.as_ref().unwrap().no_fly.is_empty());
+    h.key_press(egui::Key::Escape);
+    h.run_steps(2);
+
+    // A square zone, finished with Enter.
+    for (x, y) in [(40.0, 40.0), (110.0, 40.0), (110.0, 110.0), (40.0, 110.0)] {
+        click_world(&mut h, x, y);
+    }
+    h.key_press(egui::Key::Enter);
+    wait_for_plan(&mut h);
+    let plan = h.state().plan().unwrap();
+    assert_eq!(plan.scenario.area.as_ref().unwrap().no_fly.len(), 1);
+    plan.check().unwrap();
+    assert!(plan.cells.len() < cells_l);
+    for c in &plan.cells {
+        assert!(!(c.x_m > 40.5 && c.x_m < 109.5 && c.y_m > 40.5 && c.y_m < 109.5), "cell {} in the zone", c.id);
+    }
+
+    // Dragging a vertex moves it and re-plans; Ctrl+Z gives the plan back.
+    let before = h.state().plan_text().unwrap();
+    h.get_by_label("Edit vertices").click();
+    h.run_steps(2);
+    let from = h.state().world_screen_pos(glam::DVec2::new(300.0, 0.0)).unwrap();
+    let to = h.state().world_screen_pos(glam::DVec2::new(360.0, 0.0)).unwrap();
+    h.hover_at(from);
+    h.drag_at(from);
+    h.step();
+    for k in 1..=10 {
+        h.hover_at(from + (to - from) * (k as f32 / 10.0));
+        h.step();
+    }
+    h.drop_at(to);
+    wait_for_plan(&mut h);
+    let moved = h.state().plan().unwrap();
+    let max_x = moved.cells.iter().map(|c| c.x_m).fold(0.0, f64::max);
+    assert!(max_x > 320.0, "the east edge did not move: {max_x}");
+    press(&mut h, egui::Modifiers::COMMAND, egui::Key::Z);
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().plan_text().unwrap(), before, "one undo step for the whole drag");
+}
+
+#[test]
+fn the_example_area_opens_with_its_zones_and_a_broken_one_keeps_the_plan() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let before = h.state().plan_text().unwrap();
+    let field = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/examples/field.geojson")).unwrap();
+    let zones = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/examples/no-fly.geojson")).unwrap();
+    use hexfleet_app::files::OpenKind;
+    // No-fly zones need an area first.
+    h.state_mut().load_area_text(OpenKind::NoFly, "no-fly.geojson", &zones);
+    h.run_steps(2);
+    assert!(failed_status(h.state()).contains("open or draw an area first"));
+    // A broken area file: the error names the file and the place; the plan stays.
+    h.state_mut().load_area_text(OpenKind::Area, "bad.geojson", "{\"type\": \"Polygon\", \"coordinates\": [[[2.35, 48.85], [2.36, 48.85], [2.36, 48.86]]]}");
+    h.run_steps(2);
+    let message = failed_status(h.state());
+    assert!(message.contains("bad.geojson") && message.contains("not closed"), "{message}");
+    assert_eq!(h.state().plan_text().unwrap(), before);
+    h.state_mut().load_area_text(OpenKind::Area, "field.geojson", &field);
+    wait_for_plan(&mut h);
+    h.state_mut().load_area_text(OpenKind::NoFly, "no-fly.geojson", &zones);
+    wait_for_plan(&mut h);
+    let plan = h.state().plan().unwrap();
+    plan.check().unwrap();
+    // The field's hole (a pond) and the file's two zones.
+    assert_eq!(plan.area.as_ref().unwrap().no_fly_m.len(), 3);
+    assert_eq!(plan.scenario.area.as_ref().unwrap().no_fly.len(), 2);
+}

@@ -9,8 +9,14 @@ mod web;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub use native::{Files, export_into, read, save_to};
+
+/// Largest file the app reads, bytes (the core's limit for area files).
+pub const MAX_FILE_BYTES: usize = hexfleet_core::area::file::MAX_FILE_BYTES;
 #[cfg(target_arch = "wasm32")]
 pub use web::Files;
+#[cfg(target_arch = "wasm32")]
+/// Largest file the app reads, bytes (the core's limit for area files).
+pub const MAX_FILE_BYTES: usize = hexfleet_core::area::file::MAX_FILE_BYTES;
 
 /// The outcome of the last file action, shown under the run controls.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -35,9 +41,33 @@ impl FileStatus {
     }
 }
 
+/// What a picked file is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OpenKind {
+    /// A plan file (JSON).
+    #[default]
+    Plan,
+    /// A polygon area (GeoJSON or KML): the new boundary.
+    Area,
+    /// No-fly zones (GeoJSON or KML), added to the area's.
+    NoFly,
+}
+
+impl OpenKind {
+    /// The picker's filter: a name and the extensions.
+    pub fn filter(self) -> (&'static str, &'static [&'static str]) {
+        match self {
+            OpenKind::Plan => ("hexfleet plan", &["json"]),
+            OpenKind::Area | OpenKind::NoFly => ("GeoJSON or KML", &["geojson", "json", "kml"]),
+        }
+    }
+}
+
 /// A file the user picked: its name and text, or why it could not be read.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Opened {
+    /// What it was picked for.
+    pub kind: OpenKind,
     /// The file's name (a path natively).
     pub name: String,
     /// Its text, or the read error.

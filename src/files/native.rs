@@ -7,7 +7,7 @@ use std::path::Path;
 use hexfleet_core::export::{ExportFile, Format, is_export_file_name};
 use hexfleet_core::io::{write_atomic, write_dir_atomic};
 
-use super::{FileStatus, Opened};
+use super::{FileStatus, MAX_FILE_BYTES, OpenKind, Opened};
 
 /// The default name of an export folder for `format`.
 fn export_folder_name(format: Format) -> String {
@@ -20,9 +20,16 @@ pub struct Files {
     opened: Option<Opened>,
 }
 
-/// Reads the plan file at `path`.
-pub fn read(path: &Path) -> Opened {
-    Opened { name: path.display().to_string(), text: std::fs::read_to_string(path).map_err(|e| e.to_string()) }
+/// Reads the file at `path` (a plan, or an area file for `kind`), refusing
+/// files over [`MAX_FILE_BYTES`].
+pub fn read(path: &Path, kind: OpenKind) -> Opened {
+    let text = match std::fs::metadata(path) {
+        Ok(meta) if meta.len() > MAX_FILE_BYTES as u64 => {
+            Err(format!("{} bytes, more than the limit of {MAX_FILE_BYTES} bytes", meta.len()))
+        }
+        _ => std::fs::read_to_string(path).map_err(|e| e.to_string()),
+    };
+    Opened { kind, name: path.display().to_string(), text }
 }
 
 /// Writes the plan `text` to `path` atomically: the path, or why not.
@@ -43,10 +50,11 @@ pub fn export_into(folder: &Path, format: Format, files: &[ExportFile]) -> FileS
 }
 
 impl Files {
-    /// Asks for a plan file to open; [`Files::take_opened`] then has it.
-    pub fn open_dialog(&mut self) {
-        if let Some(path) = rfd::FileDialog::new().add_filter("hexfleet plan", &["json"]).pick_file() {
-            self.opened = Some(read(&path));
+    /// Asks for a file of `kind` to open; [`Files::take_opened`] then has it.
+    pub fn open_dialog(&mut self, kind: OpenKind) {
+        let (name, extensions) = kind.filter();
+        if let Some(path) = rfd::FileDialog::new().add_filter(name, extensions).pick_file() {
+            self.opened = Some(read(&path, kind));
         }
     }
 

@@ -7,7 +7,7 @@ use eframe::wasm_bindgen::closure::Closure;
 use eframe::wasm_bindgen::{JsCast as _, JsValue};
 use hexfleet_core::export::{ExportFile, Format};
 
-use super::{FileStatus, Opened};
+use super::{FileStatus, MAX_FILE_BYTES, OpenKind, Opened};
 
 /// The browser's picker (asynchronous: the file arrives in a later frame) and downloads.
 #[derive(Default)]
@@ -35,14 +35,20 @@ fn download(files: Vec<(String, String)>) {
 }
 
 impl Files {
-    /// Opens the browser's file picker; the file arrives in [`Files::take_opened`].
-    pub fn open_dialog(&mut self) {
+    /// Opens the browser's file picker for a file of `kind`; the file
+    /// arrives in [`Files::take_opened`].
+    pub fn open_dialog(&mut self, kind: OpenKind) {
         let slot = Rc::clone(&self.picked);
+        let (name, extensions) = kind.filter();
         wasm_bindgen_futures::spawn_local(async move {
-            if let Some(file) = rfd::AsyncFileDialog::new().add_filter("hexfleet plan", &["json"]).pick_file().await {
+            if let Some(file) = rfd::AsyncFileDialog::new().add_filter(name, extensions).pick_file().await {
                 let bytes = file.read().await;
-                let text = String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_owned());
-                *slot.borrow_mut() = Some(Opened { name: file.file_name(), text });
+                let text = if bytes.len() > MAX_FILE_BYTES {
+                    Err(format!("{} bytes, more than the limit of {MAX_FILE_BYTES} bytes", bytes.len()))
+                } else {
+                    String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_owned())
+                };
+                *slot.borrow_mut() = Some(Opened { kind, name: file.file_name(), text });
             }
         });
     }

@@ -5,7 +5,8 @@
 use bytemuck::{Pod, Zeroable};
 use glam::DVec2;
 use hexfleet_core::assign::UavId;
-use hexfleet_core::grid::CellId;
+use hexfleet_core::area::Rings;
+use hexfleet_core::grid::{CellId, Grid};
 
 use super::palette::{self, Rgba8};
 
@@ -25,6 +26,10 @@ pub const TOUR_WIDTH_PT: f32 = 2.0;
 pub const ARROW_PT: f32 = 8.0;
 /// Area outline width in points.
 pub const OUTLINE_WIDTH_PT: f32 = 1.5;
+/// No-fly zone outline width in points.
+pub const ZONE_WIDTH_PT: f32 = 2.0;
+/// No-fly zone hatching width in points.
+pub const HATCH_WIDTH_PT: f32 = 1.0;
 
 /// One hexagon to draw.
 #[repr(C)]
@@ -75,6 +80,10 @@ pub struct SceneInput<'a> {
     pub area_m: DVec2,
     /// Cell radius in metres.
     pub radius_m: f64,
+    /// The grid, for a polygon area: its outline and no-fly zones are drawn
+    /// instead of the rectangle, and tours follow the flown legs around the
+    /// zones.
+    pub grid: Option<&'a Grid>,
 }
 
 /// Instance data of the whole map.
@@ -119,18 +128,36 @@ impl Scene {
 
         let legs: usize = input.tours.iter().map(Vec::len).sum();
         let mut segments = Vec::with_capacity(4 + legs);
-        let (l, w) = (input.area_m.x, input.area_m.y);
-        let corners = [DVec2::ZERO, DVec2::new(l, 0.0), DVec2::new(l, w), DVec2::new(0.0, w)];
-        for k in 0..4 {
-            segments.push(SegmentInstance {
-                a_m: point(corners[k]),
-                b_m: point(corners[(k + 1) % 4]),
-                color: palette::OUTLINE,
-                width_pt: OUTLINE_WIDTH_PT,
-                arrow_pt: 0.0,
-                pad: 0.0,
-            });
+        let line = |a: DVec2, b: DVec2, color: Rgba8, width_pt: f32, arrow_pt: f32| SegmentInstance {
+            a_m: point(a),
+            b_m: point(b),
+            color,
+            width_pt,
+            arrow_pt,
+            pad: 0.0,
+        };
+        match input.grid.and_then(Grid::area) {
+            None => {
+                let (l, w) = (input.area_m.x, input.area_m.y);
+                let corners = [DVec2::ZERO, DVec2::new(l, 0.0), DVec2::new(l, w), DVec2::new(0.0, w)];
+                for k in 0..4 {
+                    segments.push(line(corners[k], corners[(k + 1) % 4], palette::OUTLINE, OUTLINE_WIDTH_PT, 0.0));
+                }
+            }
+            Some(area) => {
+                let local = area.local();
+                for rings in &local.boundary_m {
+                    push_rings(&mut segments, rings, palette::OUTLINE, OUTLINE_WIDTH_PT);
+                }
+                for rings in &local.no_fly_m {
+                    for (a, b) in hatch(rings, input.radius_m.max(1e-3)) {
+                        segments.push(line(a, b, palette::NO_FLY_HATCH, HATCH_WIDTH_PT, 0.0));
+                    }
+                    push_rings(&mut segments, rings, palette::NO_FLY, ZONE_WIDTH_PT);
+                }
+            }
         }
+        let routed = input.grid.filter(|g| g.area().is_some());
         for (uav, tour) in input.tours.iter().enumerate() {
             let color = palette::tour_color(uav);
             let n = tour.len();
@@ -138,20 +165,72 @@ impl Scene {
                 continue;
             }
             for k in 0..n {
-                let (a, b) = (tour[k] as usize, tour[(k + 1) % n] as usize);
-                let (Some(pa), Some(pb)) = (input.centres.get(a), input.centres.get(b)) else { continue };
-                segments.push(SegmentInstance {
-                    a_m: point(*pa),
-                    b_m: point(*pb),
-                    color,
-                    width_pt: TOUR_WIDTH_PT,
-                    arrow_pt: ARROW_PT,
-                    pad: 0.0,
-                });
+                let (a, b) = (tour[k], tour[(k + 1) % n]);
+                let (Some(pa), Some(pb)) = (input.centres.get(a as usize), input.centres.get(b as usize)) else {
+                    continue;
+                };
+                match routed {
+                    Some(grid) => {
+                        let mut from = grid.point(a);
+                        for bend in grid.leg_bends(a, b) {
+                            segments.push(line(from, bend, color, TOUR_WIDTH_PT, 0.0));
+                            from = bend;
+                        }
+                        segments.push(line(from, grid.point(b), color, TOUR_WIDTH_PT, ARROW_PT));
+                    }
+                    None => segments.push(line(*pa, *pb, color, TOUR_WIDTH_PT, ARROW_PT)),
+                }
             }
         }
         Scene { version, hex_radius_m: input.radius_m as f32, cells, segments }
     }
+}
+
+/// Pushes the edges of `rings` (closed) as segments.
+fn push_rings(segments: &mut Vec<SegmentInstance>, rings: &Rings, color: Rgba8, width_pt: f32) {
+    for ring in rings {
+        for w in ring.windows(2) {
+            segments.push(SegmentInstance {
+                a_m: [w[0][0] as f32, w[0][1] as f32],
+                b_m: [w[1][0] as f32, w[1][1] as f32],
+                color,
+                width_pt,
+                arrow_pt: 0.0,
+                pad: 0.0,
+            });
+        }
+    }
+}
+
+/// Diagonal hatching of the polygon `rings` (even-odd rule), lines
+/// `spacing_m` apart: each line along `x + y = c` is cut where it crosses
+/// the rings.
+pub fn hatch(rings: &Rings, spacing_m: f64) -> Vec<(DVec2, DVec2)> {
+    // In the frame u = (x + y)/√2, v = (y − x)/√2, hatch lines are u = const.
+    let to = |p: &[f64; 2]| DVec2::new(p[0] + p[1], p[1] - p[0]) / 2f64.sqrt();
+    let from = |q: DVec2| DVec2::new(q.x - q.y, q.x + q.y) / 2f64.sqrt();
+    let edges: Vec<(DVec2, DVec2)> = rings.iter().flat_map(|r| r.windows(2).map(|w| (to(&w[0]), to(&w[1])))).collect();
+    let (lo, hi) = edges.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (a, _)| (lo.min(a.x), hi.max(a.x)));
+    let mut out = Vec::new();
+    if !lo.is_finite() || (hi - lo) / spacing_m > 10_000.0 {
+        return out;
+    }
+    let mut u = (lo / spacing_m).ceil() * spacing_m;
+    let mut crossings = Vec::new();
+    while u <= hi {
+        crossings.clear();
+        for &(a, b) in &edges {
+            if (a.x <= u) != (b.x <= u) {
+                crossings.push(a.y + (u - a.x) * (b.y - a.y) / (b.x - a.x));
+            }
+        }
+        crossings.sort_by(f64::total_cmp);
+        for pair in crossings.chunks_exact(2) {
+            out.push((from(DVec2::new(u, pair[0])), from(DVec2::new(u, pair[1]))));
+        }
+        u += spacing_m;
+    }
+    out
 }
 
 /// The map's view: which world point sits at the viewport's centre and how
@@ -186,6 +265,17 @@ impl MapView {
         let mut min = DVec2::ZERO;
         let mut max = DVec2::new(spec.length_m, spec.width_m);
         let half = DVec2::new(grid.spacing_m() / 2.0, grid.radius_m());
+        if let Some(area) = grid.area() {
+            // A polygon area: its rings and zones (legs fly around zones that
+            // reach beyond the boundary), not the origin.
+            min = DVec2::splat(f64::INFINITY);
+            max = DVec2::splat(f64::NEG_INFINITY);
+            let local = area.local();
+            for &[x, y] in local.boundary_m.iter().chain(&local.no_fly_m).flatten().flatten() {
+                min = min.min(DVec2::new(x, y));
+                max = max.max(DVec2::new(x, y));
+            }
+        }
         for c in grid.centres() {
             min = min.min(*c - half);
             max = max.max(*c + half);

@@ -23,15 +23,23 @@ pub struct MapInput<'a> {
     pub scene: &'a Arc<Scene>,
     /// Whether a wgpu renderer is there to draw them.
     pub gpu: bool,
+    /// Whether a drag pans the map (not while the area editor holds a vertex).
+    pub pan: bool,
+    /// Whether a click picks the sink (not while an area tool takes clicks).
+    pub click_sets_sink: bool,
+    /// The geo-reference, for the cursor's latitude and longitude.
+    pub mission: &'a hexfleet_core::mission::Mission,
 }
 
 /// What happened on the map this frame.
-#[derive(Debug, Default, Clone, Copy, PartialEq)]
+#[derive(Debug, Default, Clone)]
 pub struct MapResponse {
     /// A cell was clicked (make it the sink).
     pub clicked: Option<CellId>,
     /// The map's rectangle, in points.
     pub rect: Option<egui::Rect>,
+    /// The map's response, for the area editor.
+    pub response: Option<egui::Response>,
 }
 
 fn dvec(v: egui::Vec2) -> DVec2 {
@@ -52,7 +60,7 @@ pub fn map_ui(ui: &mut egui::Ui, view: &mut MapView, input: &MapInput<'_>) -> Ma
     let [r, g, b, _] = palette::BACKGROUND;
     painter.rect_filled(rect, 0.0, egui::Color32::from_rgb(r, g, b));
 
-    if response.dragged() {
+    if response.dragged() && input.pan {
         view.pan(dvec(response.drag_delta()));
     }
     if response.hovered() {
@@ -79,15 +87,29 @@ pub fn map_ui(ui: &mut egui::Ui, view: &mut MapView, input: &MapInput<'_>) -> Ma
         );
     }
 
-    let mut out = MapResponse { clicked: None, rect: Some(rect) };
+    let mut out = MapResponse { clicked: None, rect: Some(rect), response: Some(response.clone()) };
     let Some(grid) = input.grid else { return out };
     let cell_under = |pos: egui::Pos2| grid.locate(view.world_from_screen(dvec(pos - rect.center())));
     if response.clicked()
+        && input.click_sets_sink
         && let Some(cell) = response.interact_pointer_pos().and_then(cell_under)
     {
         out.clicked = Some(cell);
     }
-    if let Some(cell) = response.hover_pos().and_then(cell_under) {
+    let frame = hexfleet_core::geo::GeoFrame::new(input.mission);
+    let lat_lon = |pos: egui::Pos2| {
+        let g = frame.to_wgs84(view.world_from_screen(dvec(pos - rect.center())));
+        format!("{:.6}, {:.6}", g.lat_deg, g.lon_deg)
+    };
+    if let Some(pos) = response.hover_pos().filter(|_| !input.click_sets_sink) {
+        response.clone().on_hover_ui_at_pointer(|ui| {
+            ui.label(lat_lon(pos));
+        });
+        return out;
+    }
+    if let Some(pos) = response.hover_pos()
+        && let Some(cell) = cell_under(pos)
+    {
         let c = grid.centre(cell);
         let owner = if cell == input.sink {
             "sink".to_string()
@@ -100,6 +122,7 @@ pub fn map_ui(ui: &mut egui::Ui, view: &mut MapView, input: &MapInput<'_>) -> Ma
         response.on_hover_ui_at_pointer(|ui| {
             ui.label(format!("cell {cell}"));
             ui.label(format!("x {:.1} m, y {:.1} m", c.x, c.y));
+            ui.label(format!("lat, lon {}", lat_lon(pos)));
             ui.label(owner);
         });
     }

@@ -1,5 +1,6 @@
 //! Panels and the map view.
 
+pub mod area_editor;
 pub mod legend;
 pub mod map_view;
 pub mod metrics_panel;

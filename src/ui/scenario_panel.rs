@@ -25,12 +25,15 @@ fn drag<'a>(value: &'a mut f64, range: std::ops::RangeInclusive<f64>, speed: f64
 pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
     let before = scenario.clone();
     egui::Grid::new("scenario_grid").num_columns(2).spacing([8.0, 6.0]).show(ui, |ui| {
-        let label = ui.label("Length (x)");
-        ui.add(drag(&mut scenario.length_m, limits::SIDE_M, 2.0, " m")).labelled_by(label.id);
-        ui.end_row();
-        let label = ui.label("Width (y)");
-        ui.add(drag(&mut scenario.width_m, limits::SIDE_M, 2.0, " m")).labelled_by(label.id);
-        ui.end_row();
+        // A polygon area's extent follows its rings: nothing to edit here.
+        if scenario.area.is_none() {
+            let label = ui.label("Length (x)");
+            ui.add(drag(&mut scenario.length_m, limits::SIDE_M, 2.0, " m")).labelled_by(label.id);
+            ui.end_row();
+            let label = ui.label("Width (y)");
+            ui.add(drag(&mut scenario.width_m, limits::SIDE_M, 2.0, " m")).labelled_by(label.id);
+            ui.end_row();
+        }
         let label = ui.label("Sensing radius");
         ui.add(drag(&mut scenario.radius_m, limits::RADIUS_M, 0.2, " m")).labelled_by(label.id);
         ui.end_row();

@@ -1,4 +1,6 @@
-//! `hexfleet bench`: how the methods scale (1k, 10k, 100k cells; 4 and 16 UAVs).
+//! `hexfleet bench`: how the methods scale (1k, 10k, 100k cells; 4 and 16
+//! UAVs), and how polygon areas with no-fly zones do (about 100k cells, 16
+//! UAVs, balanced; 0 to 64 zones).
 
 use std::fmt::Write as _;
 
@@ -19,6 +21,50 @@ pub struct Args {
     /// Only these methods (default: all).
     #[arg(long, value_enum, value_delimiter = ',')]
     pub methods: Option<Vec<Method>>,
+    /// Numbers of no-fly zones of the polygon-area rows (about 100k cells,
+    /// 16 UAVs, balanced, 10 m margin); empty to skip them.
+    #[arg(long, value_delimiter = ',', default_values_t = [0, 1, 4, 20, 64])]
+    pub zones: Vec<usize>,
+    /// Cells of the polygon-area rows (approximately).
+    #[arg(long, default_value_t = 100_000)]
+    pub polygon_cells: usize,
+}
+
+/// A concave field (a square with a notch cut from its north side) of about
+/// `cells` cells at r = 20 m, with `zones` small no-fly quadrilaterals spread
+/// over it, as a scenario in WGS84 around the default origin.
+pub fn polygon_scenario(cells: usize, zones: usize) -> Result<Scenario> {
+    use glam::DVec2;
+    use hexfleet_core::area::AreaSpec;
+    use hexfleet_core::geo::GeoFrame;
+    let side = (cells as f64 * CELL_AREA_M2 / 0.9).sqrt();
+    let frame = GeoFrame::new(&hexfleet_core::mission::Mission::default());
+    let ring = |points: &[(f64, f64)]| -> Vec<Vec<[f64; 2]>> {
+        let mut ring: Vec<[f64; 2]> = points
+            .iter()
+            .map(|&(x, y)| {
+                let g = frame.to_wgs84(DVec2::new(x * side, y * side));
+                [g.lon_deg, g.lat_deg]
+            })
+            .collect();
+        ring.push(ring[0]);
+        vec![ring]
+    };
+    let field = ring(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.65, 1.0), (0.6, 0.7), (0.4, 0.7), (0.35, 1.0), (0.0, 1.0)]);
+    let per_row = (zones as f64).sqrt().ceil().max(1.0) as usize;
+    let no_fly = (0..zones)
+        .map(|k| {
+            let (i, j) = ((k % per_row) as f64, (k / per_row) as f64);
+            let (x, y) = ((i + 0.5) / per_row as f64 * 0.9 + 0.05, (j + 0.5) / per_row as f64 * 0.6 + 0.05);
+            let s = 0.25 / per_row as f64;
+            ring(&[(x, y), (x + s, y + 0.1 * s), (x + 0.8 * s, y + s), (x - 0.15 * s, y + 0.6 * s)])
+        })
+        .collect();
+    let area = AreaSpec { boundary: vec![field], no_fly, no_fly_margin_m: 10.0 };
+    let mut scenario = Scenario::polygon(area)?;
+    scenario.uavs = 16;
+    scenario.method = Method::Balanced;
+    Ok(scenario)
 }
 
 /// Area of one paper-layout cell at r = 20 m: d × 1.5 r.
@@ -63,6 +109,7 @@ pub fn run(args: &Args) -> Result<()> {
                     sink: None,
                     method,
                     mission: hexfleet_core::mission::Mission::default(),
+                    area: None,
                 };
                 let measured = reset_peak();
                 let (plan, t) = timed::plan(&scenario)?;
@@ -81,6 +128,28 @@ pub fn run(args: &Args) -> Result<()> {
                 );
             }
         }
+    }
+    if !args.zones.is_empty() {
+        println!(
+            "\npolygon area, 16 UAVs, balanced\n{:>7} {:>6} {:>10} {:>10} {:>10} {:>10} {:>9} {:>8}",
+            "cells", "zones", "prepare", "assign", "tours", "total", "peak MiB", "J(dist)"
+        );
+    }
+    for &zones in &args.zones {
+        let scenario = polygon_scenario(args.polygon_cells, zones)?;
+        let measured = reset_peak();
+        let (plan, t) = timed::plan(&scenario)?;
+        let peak = if measured { peak_mib() } else { None };
+        println!(
+            "{:>7} {zones:>6} {:>10} {:>10} {:>10} {:>10} {:>9} {:>8.4}",
+            plan.cells.len(),
+            human(t.prepare),
+            human(t.assign),
+            human(t.tours),
+            human(t.prepare + t.assign + t.tours),
+            peak.map_or_else(|| "n/a".to_string(), |p| format!("{p:.0}")),
+            plan.metrics.jain_distance
+        );
     }
     println!(
         "\nTimes are wall clock of one run each (release builds give the real figures); peak MiB is the\nprocess's peak resident memory during that run (planning, metrics and the plan in memory)."

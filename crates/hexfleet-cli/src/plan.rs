@@ -1,9 +1,11 @@
 //! `hexfleet plan`: plans one scenario; prints the per-UAV table and fleet
 //! metrics (or the plan as JSON) and can save the plan file.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use hexfleet_core::area::{AreaSpec, file};
+use hexfleet_core::geo::{GeoFrame, LatLon};
 use hexfleet_core::io::write_atomic;
 use hexfleet_core::metrics::clock;
 use hexfleet_core::mission::{Firmware, Mission};
@@ -24,9 +26,23 @@ pub struct Args {
     /// Number of UAVs.
     #[arg(long, default_value_t = 4)]
     pub uavs: usize,
-    /// Sink cell id (default: the cell nearest to the area's centre).
-    #[arg(long)]
-    pub sink: Option<u32>,
+    /// Sink: a cell id, or `LAT,LON` (the cell containing that point);
+    /// default: the cell nearest to the centre of the area's bounding box.
+    #[arg(long, value_parser = parse_sink, allow_hyphen_values = true)]
+    pub sink: Option<Sink>,
+    /// A polygon area instead of --area: GeoJSON (Polygon, MultiPolygon,
+    /// Feature, FeatureCollection) or KML (Polygon with inner boundaries);
+    /// holes are no-fly zones. The local frame's origin defaults to the
+    /// south-west corner of its bounding box.
+    #[arg(long, value_name = "FILE")]
+    pub area_file: Option<PathBuf>,
+    /// A GeoJSON or KML file whose every polygon is a no-fly zone
+    /// (repeatable; needs --area-file).
+    #[arg(long, value_name = "FILE")]
+    pub no_fly: Vec<PathBuf>,
+    /// Clearance kept around every no-fly zone, metres.
+    #[arg(long, value_name = "M", default_value_t = 0.0)]
+    pub no_fly_margin: f64,
     /// Cell assignment method.
     #[arg(long, value_enum, default_value_t = Method::Cluster)]
     pub method: Method,
@@ -47,12 +63,13 @@ pub struct Args {
 /// Mission (geo-reference and flight) arguments of `hexfleet plan`.
 #[derive(Debug, clap::Args)]
 pub struct MissionArgs {
-    /// Latitude of the area's south-west corner, degrees.
-    #[arg(long, default_value_t = Mission::default().origin_lat_deg)]
-    pub lat: f64,
-    /// Longitude of the area's south-west corner, degrees.
-    #[arg(long, default_value_t = Mission::default().origin_lon_deg)]
-    pub lon: f64,
+    /// Latitude of the local origin (the area's south-west corner), degrees
+    /// [default: 48.8566, or the south-west of --area-file's bounding box].
+    #[arg(long)]
+    pub lat: Option<f64>,
+    /// Longitude of the local origin, degrees [default: 2.3522, or as --lat].
+    #[arg(long)]
+    pub lon: Option<f64>,
     /// Rotation of the area, degrees clockwise from "x points east".
     #[arg(long, default_value_t = 0.0)]
     pub heading: f64,
@@ -71,11 +88,12 @@ pub struct MissionArgs {
 }
 
 impl MissionArgs {
-    /// The mission these arguments describe.
-    pub fn mission(&self) -> Mission {
+    /// The mission these arguments describe, its origin at `origin` unless
+    /// --lat/--lon are given.
+    pub fn mission(&self, origin: LatLon) -> Mission {
         Mission {
-            origin_lat_deg: self.lat,
-            origin_lon_deg: self.lon,
+            origin_lat_deg: self.lat.unwrap_or(origin.lat_deg),
+            origin_lon_deg: self.lon.unwrap_or(origin.lon_deg),
             heading_deg: self.heading,
             altitude_m: self.altitude,
             speed_mps: self.speed,
@@ -85,20 +103,87 @@ impl MissionArgs {
     }
 }
 
+/// A sink given on the command line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Sink {
+    /// A cell id.
+    Cell(u32),
+    /// The cell containing this point.
+    At(LatLon),
+}
+
+/// Parses `46` (a cell id) or `48.857,2.352` (latitude, longitude).
+fn parse_sink(text: &str) -> Result<Sink> {
+    if let Some((lat, lon)) = text.split_once(',') {
+        let lat_deg: f64 = lat.trim().parse().with_context(|| format!("latitude '{lat}' is not a number"))?;
+        let lon_deg: f64 = lon.trim().parse().with_context(|| format!("longitude '{lon}' is not a number"))?;
+        if !(-90.0..=90.0).contains(&lat_deg) || !(-180.0..=180.0).contains(&lon_deg) {
+            bail!("LAT,LON out of range: latitude within ±90, longitude within ±180 (swapped?)");
+        }
+        return Ok(Sink::At(LatLon { lat_deg, lon_deg }));
+    }
+    let cell: u32 = text.trim().parse().with_context(|| format!("'{text}' is neither a cell id nor LAT,LON"))?;
+    Ok(Sink::Cell(cell))
+}
+
+/// Reads the polygons of an area file, naming the file in every error.
+fn read_polygons(path: &Path) -> Result<Vec<geo_types::Polygon<f64>>> {
+    let name = path.display().to_string();
+    let size = std::fs::metadata(path).with_context(|| format!("cannot read {name}"))?.len();
+    if size > file::MAX_FILE_BYTES as u64 {
+        bail!("{name}: {size} bytes, more than the limit of {} bytes", file::MAX_FILE_BYTES);
+    }
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
+    Ok(file::read_polygons(&name, &bytes)?)
+}
+
 impl Args {
-    /// The scenario these arguments describe.
-    pub fn scenario(&self) -> Scenario {
-        Scenario {
+    /// The scenario these arguments describe (reading the area files).
+    pub fn scenario(&self) -> Result<Scenario> {
+        let default = Mission::default();
+        let mut scenario = Scenario {
             length_m: self.area.0,
             width_m: self.area.1,
             radius_m: self.radius,
             layout: self.layout,
             uavs: self.uavs,
-            sink: self.sink,
+            sink: None,
             method: self.method,
-            mission: self.mission.mission(),
+            mission: self.mission.mission(LatLon { lat_deg: default.origin_lat_deg, lon_deg: default.origin_lon_deg }),
+            area: None,
+        };
+        if let Some(path) = &self.area_file {
+            let boundary = read_polygons(path)?;
+            let mut zones = Vec::new();
+            for path in &self.no_fly {
+                zones.extend(read_polygons(path)?);
+            }
+            let area = AreaSpec::from_polygons(&boundary, &zones, self.no_fly_margin);
+            area.validate().map_err(|e| anyhow::anyhow!("--area-file/--no-fly: {e}"))?;
+            scenario.mission = self.mission.mission(area.south_west());
+            scenario.area = Some(area);
+            scenario.fit_extent().map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?;
+        } else if !self.no_fly.is_empty() {
+            bail!("--no-fly needs a polygon area (--area-file)");
         }
+        scenario.sink = match self.sink {
+            None => None,
+            Some(Sink::Cell(cell)) => Some(cell),
+            Some(Sink::At(at)) => Some(sink_at(&scenario, at)?),
+        };
+        Ok(scenario)
     }
+}
+
+/// The cell of `scenario` whose hexagon contains `at`.
+fn sink_at(scenario: &Scenario, at: LatLon) -> Result<u32> {
+    let local = scenario.local_area().map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?;
+    let grid = scenario.prepare_with(local.as_ref()).map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?.grid;
+    let p = GeoFrame::new(&scenario.mission).to_local(at);
+    if grid.area().is_some_and(|a| a.router().inside(p)) {
+        bail!("--sink: {},{} lies in a no-fly zone", at.lat_deg, at.lon_deg);
+    }
+    grid.locate(p).with_context(|| format!("--sink: {},{} lies in no cell of the area", at.lat_deg, at.lon_deg))
 }
 
 /// Parses `300x300` (also `300X300`, `300*300`) into metres.
@@ -113,7 +198,7 @@ fn parse_area(text: &str) -> Result<(f64, f64)> {
 
 /// Runs `hexfleet plan`.
 pub fn run(args: &Args) -> Result<()> {
-    let scenario = args.scenario();
+    let scenario = args.scenario()?;
     let (plan, timings) = timed::plan(&scenario).map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?;
     let json = plan.to_json();
     if let Some(path) = &args.out {
@@ -141,8 +226,9 @@ fn flag_for(err: &PlanError) -> &'static str {
         PlanError::InvalidValue { field: "speed_mps", .. } => "--speed",
         PlanError::InvalidValue { field: "hover_s", .. } => "--hover",
         PlanError::InvalidValue { .. } | PlanError::EmptyGrid { .. } => "--area",
-        PlanError::TooManyCells { .. } => "--area/--radius",
-        PlanError::NoSuchSink { .. } => "--sink",
+        PlanError::TooManyCells { .. } | PlanError::EmptyArea { .. } => "--area/--radius",
+        PlanError::Area(_) => "--area-file/--no-fly",
+        PlanError::NoSuchSink { .. } | PlanError::SinkInNoFly(_) => "--sink",
         PlanError::InvalidUavCount { .. } => "--uavs",
     }
 }
@@ -155,9 +241,10 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "area {} m x {} m, r = {} m, {} layout, {} cells, sink {}, {} UAVs, {} formation",
-        s.length_m,
-        s.width_m,
+        "{} {} m x {} m, r = {} m, {} layout, {} cells, sink {}, {} UAVs, {} formation",
+        if s.area.is_some() { format!("polygon area ({} no-fly zones),", plan.area.as_ref().map_or(0, |a| a.no_fly_m.len())) } else { "area".into() },
+        s.length_m.round(),
+        s.width_m.round(),
         s.radius_m,
         s.layout.name(),
         plan.cells.len(),

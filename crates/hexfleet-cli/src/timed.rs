@@ -9,6 +9,8 @@ use hexfleet_core::{Plan, PlanError, Scenario};
 /// Wall-clock time of each phase.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Timings {
+    /// Tessellation (and, for polygon areas, zones and router).
+    pub prepare: Duration,
     /// Cell assignment.
     pub assign: Duration,
     /// Tour construction and optimisation.
@@ -17,7 +19,9 @@ pub struct Timings {
 
 /// Plans `scenario`, timing the phases.
 pub fn plan(scenario: &Scenario) -> Result<(Plan, Timings), PlanError> {
+    let started = Instant::now();
     let prepared = scenario.prepare()?;
+    let prepare = started.elapsed();
     let started = Instant::now();
     let assignment = scenario.method.assigner(Arc::clone(&prepared.grid), prepared.sink, &prepared.starts).run_to_end();
     let assign = started.elapsed();
@@ -25,23 +29,27 @@ pub fn plan(scenario: &Scenario) -> Result<(Plan, Timings), PlanError> {
     let tours = tour_planner(scenario, &prepared.grid, &assignment).finish();
     let tours_time = started.elapsed();
     let plan = Plan::assemble(scenario, &prepared.grid, assignment, tours);
-    Ok((plan, Timings { assign, tours: tours_time }))
+    Ok((plan, Timings { prepare, assign, tours: tours_time }))
 }
 
 /// Plans `scenario` `runs` times and keeps the median time of each phase.
 pub fn plan_median(scenario: &Scenario, runs: usize) -> Result<(Plan, Timings), PlanError> {
+    let mut prepare = Vec::new();
     let mut assign = Vec::new();
     let mut tours = Vec::new();
     let mut last = None;
     for _ in 0..runs.max(1) {
         let (plan, t) = plan(scenario)?;
+        prepare.push(t.prepare);
         assign.push(t.assign);
         tours.push(t.tours);
         last = Some(plan);
     }
+    prepare.sort_unstable();
     assign.sort_unstable();
     tours.sort_unstable();
-    let timings = Timings { assign: assign[assign.len() / 2], tours: tours[tours.len() / 2] };
+    let timings =
+        Timings { prepare: prepare[prepare.len() / 2], assign: assign[assign.len() / 2], tours: tours[tours.len() / 2] };
     match last {
         Some(plan) => Ok((plan, timings)),
         None => plan(scenario),

@@ -14,6 +14,10 @@ pub const SINK_MARK: Rgba8 = [250, 250, 250, 255];
 pub const START_MARK: Rgba8 = [30, 30, 30, 230];
 /// The area outline.
 pub const OUTLINE: Rgba8 = [60, 64, 72, 255];
+/// No-fly zone outlines (a dark crimson, apart from every UAV colour).
+pub const NO_FLY: Rgba8 = [150, 0, 40, 255];
+/// No-fly zone hatching.
+pub const NO_FLY_HATCH: Rgba8 = [150, 0, 40, 140];
 /// The map background.
 pub const BACKGROUND: Rgba8 = [236, 238, 242, 255];
 

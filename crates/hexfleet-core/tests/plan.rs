@@ -59,11 +59,21 @@ fn json_round_trip_is_byte_identical() {
 }
 
 #[test]
+fn version_1_files_load_as_version_2_with_the_same_plan() {
+    for method in Method::ALL {
+        let text = plan(&Scenario::paper(250.0, method)).unwrap().to_json();
+        let v1 = text.replacen("\"schema_version\": 2", "\"schema_version\": 1", 1);
+        assert_ne!(v1, text);
+        assert_eq!(Plan::from_json(&v1).unwrap().to_json(), text);
+    }
+}
+
+#[test]
 fn broken_files_name_what_is_wrong() {
     let text = plan(&Scenario::paper(200.0, Method::Cluster)).unwrap().to_json();
     let err = Plan::from_json("{\n  \"schema_version\": 1,\n  oops").unwrap_err();
     assert!(matches!(err, LoadError::Syntax { line: 3, .. }), "{err}");
-    let err = Plan::from_json(&text.replacen("\"schema_version\": 1", "\"schema_version\": 99", 1)).unwrap_err();
+    let err = Plan::from_json(&text.replacen("\"schema_version\": 2", "\"schema_version\": 99", 1)).unwrap_err();
     assert!(matches!(err, LoadError::Version { found: 99, .. }), "{err}");
     let err = Plan::from_json(&text.replacen("\"radius_m\": 20.0", "\"radius_m\": -3.0", 1)).unwrap_err();
     assert!(err.to_string().contains("radius_m"), "{err}");
