@@ -38,7 +38,8 @@ ls /usr/share/vulkan/icd.d/ 2>/dev/null | grep -q lvp || { echo "lavapipe is not
 step "tests"
 # The UI tests write the desktop app's plan summary here for the browser test.
 desktop_summary="$CARGO_TARGET_DIR/tmp/desktop-summary.json"
-rm -f "$desktop_summary"
+desktop_area_summary="$CARGO_TARGET_DIR/tmp/desktop-area-summary.json"
+rm -f "$desktop_summary" "$desktop_area_summary"
 cargo test --workspace --lib --bins --tests --locked
 cargo test --workspace --doc --locked
 
@@ -52,6 +53,8 @@ mkdir -p "$e2e_out"
 # What the desktop app (driven by egui_kittest in tests/ui.rs) planned for the
 # same default scenario: the browser's summary must equal it.
 [ -s "$desktop_summary" ] || { echo "the UI tests wrote no desktop summary ($desktop_summary)" >&2; exit 1; }
+[ -s "$desktop_area_summary" ] || { echo "the UI tests wrote no area summary ($desktop_area_summary)" >&2; exit 1; }
 echo "browser screenshots go to $e2e_out/web-4-uavs.png and web-5-uavs.png"
-(cd .ci/e2e && HEXFLEET_DIST="$PWD/../../dist" HEXFLEET_EXPECTED="$desktop_summary" E2E_OUT="$e2e_out" \
+(cd .ci/e2e && HEXFLEET_DIST="$PWD/../../dist" HEXFLEET_EXPECTED="$desktop_summary" \
+  HEXFLEET_EXPECTED_AREA="$desktop_area_summary" HEXFLEET_EXAMPLE="$PWD/../../assets/examples/field.geojson" E2E_OUT="$e2e_out" \
   node --test web.test.mjs)

@@ -105,3 +105,32 @@ fn instance_buffers_are_rewritten_only_when_the_scene_changes() {
     scene.version += 1;
     assert!(renderer.upload_scene(&gpu.device, &gpu.queue, &scene));
 }
+
+/// The example field (assets/examples) at r = 40 m, with its two no-fly zones
+/// and a 10 m margin.
+fn example_field_plan() -> Plan {
+    let read = |name: &str| {
+        let path = format!("{}/assets/examples/{name}", env!("CARGO_MANIFEST_DIR"));
+        hexfleet_core::area::file::read_polygons(name, &std::fs::read(path).unwrap()).unwrap()
+    };
+    let area = hexfleet_core::area::AreaSpec::from_polygons(&read("field.geojson"), &read("no-fly.geojson"), 10.0);
+    let mut scenario = Scenario::polygon(area).unwrap();
+    scenario.radius_m = 40.0;
+    scenario.method = Method::Balanced;
+    common::plan(&scenario)
+}
+
+#[test]
+fn polygon_area_with_no_fly_zones_and_detours() {
+    let plan = example_field_plan();
+    let image = render(&plan, 400);
+    for uav in 0..4 {
+        assert!(count(&image, palette::uav_color(uav)) > 300, "UAV {uav} not drawn");
+    }
+    // The zones' crimson outlines (three: the road, the buildings, the pond).
+    let zone_px = count(&image, palette::NO_FLY);
+    assert!(zone_px > 400, "no-fly outlines: {zone_px} px");
+    // The field's outline, not a rectangle's.
+    assert!(count(&image, palette::OUTLINE) > 300);
+    check("render_field_no_fly", &image);
+}

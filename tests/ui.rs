@@ -736,6 +736,11 @@ fn the_example_area_opens_with_its_zones_and_a_broken_one_keeps_the_plan() {
     assert_eq!(h.state().plan_text().unwrap(), before);
     h.state_mut().load_area_text(OpenKind::Area, "field.geojson", &field);
     wait_for_plan(&mut h);
+    // The browser's end-to-end test opens the same file and must plan the same.
+    let summary = hexfleet_app::app::plan_summary(h.state().plan().unwrap());
+    assert!(summary["cells"].as_u64().unwrap() > 500, "{summary}");
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("desktop-area-summary.json");
+    hexfleet_core::io::write_atomic(&path, summary.to_string().as_bytes()).unwrap();
     h.state_mut().load_area_text(OpenKind::NoFly, "no-fly.geojson", &zones);
     wait_for_plan(&mut h);
     let plan = h.state().plan().unwrap();

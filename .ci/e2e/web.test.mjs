@@ -14,6 +14,8 @@ import { test } from "node:test";
 
 const dist = path.resolve(process.env.HEXFLEET_DIST ?? "dist");
 const expected = JSON.parse(fs.readFileSync(process.env.HEXFLEET_EXPECTED, "utf8"));
+const expectedArea = JSON.parse(fs.readFileSync(process.env.HEXFLEET_EXPECTED_AREA, "utf8"));
+const example = path.resolve(process.env.HEXFLEET_EXAMPLE ?? "../../assets/examples/field.geojson");
 const out = process.env.E2E_OUT ?? "/tmp/hexfleet-e2e";
 fs.mkdirSync(out, { recursive: true });
 
@@ -55,14 +57,52 @@ async function summary(page, uavs) {
   return JSON.parse(await page.textContent("#plan_summary"));
 }
 
-test("the browser build plans, redraws on edits and matches the desktop", async () => {
-  const server = await serve();
-  const port = server.address().port;
-  const browser = await chromium.launch({
+function launch() {
+  return chromium.launch({
     executablePath: "/usr/bin/chromium",
     args: ["--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
       "--disable-background-networking", "--disable-component-update", "--disable-sync"],
   });
+}
+
+test("the browser opens the example field through its file input and plans it as the desktop does", async () => {
+  const server = await serve();
+  const port = server.address().port;
+  const browser = await launch();
+  try {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
+    const errors = [];
+    page.on("pageerror", (e) => errors.push(String(e)));
+    await page.goto(`http://127.0.0.1:${port}/`);
+    await summary(page, 4);
+    // File → Open area…: the app asks rfd for a file, rfd adds its <input type=file>.
+    await page.mouse.click(19, 12);
+    await page.waitForTimeout(300);
+    await page.screenshot({ path: path.join(out, "web-file-menu.png") });
+    await page.mouse.click(60, 59);
+    await page.waitForSelector("#rfd-input", { state: "attached", timeout: 10_000 });
+    await page.setInputFiles("#rfd-input", example);
+    await page.waitForFunction((n) => {
+      const t = document.getElementById("plan_summary")?.textContent;
+      return t && JSON.parse(t).cells === n;
+    }, expectedArea.cells, { timeout: 120_000 });
+    const area = JSON.parse(await page.textContent("#plan_summary"));
+    assert.deepEqual(area, expectedArea, "the browser's plan of the example field differs from the desktop app's");
+    await page.waitForTimeout(800);
+    const shot = await page.screenshot({ path: path.join(out, "web-field.png") });
+    const c = colourCounts(PNG.sync.read(shot), { x0: 320, y0: 60, x1: 950, y1: 760 });
+    assert.ok(c.counts.slice(0, 4).every((n) => n > 1000), `field not drawn: ${c.counts}`);
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+    server.close();
+  }
+});
+
+test("the browser build plans, redraws on edits and matches the desktop", async () => {
+  const server = await serve();
+  const port = server.address().port;
+  const browser = await launch();
   try {
     const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
     const errors = [];
