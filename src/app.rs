@@ -447,7 +447,7 @@ impl HexfleetApp {
     /// Asks for an area file (the boundary, or more no-fly zones).
     fn open_area(&mut self, kind: OpenKind) {
         #[cfg(not(test))]
-        self.files.open_dialog(kind);
+        self.files.open_dialog(kind, &self.ctx.clone());
         #[cfg(test)]
         let _ = kind;
     }
@@ -508,7 +508,7 @@ impl HexfleetApp {
                 #[cfg(test)]
                 self.performed.push(Action::Open);
                 #[cfg(not(test))]
-                self.files.open_dialog(OpenKind::Plan);
+                self.files.open_dialog(OpenKind::Plan, &self.ctx.clone());
             }
             #[cfg(not(target_arch = "wasm32"))]
             Pending::Open(Some(path)) => self.open_path(std::path::Path::new(&path)),

@@ -79,9 +79,13 @@ test("the browser opens the example field through its file input and plans it as
     await page.mouse.click(19, 12);
     await page.waitForTimeout(300);
     await page.screenshot({ path: path.join(out, "web-file-menu.png") });
-    await page.mouse.click(60, 59);
-    await page.waitForSelector("#rfd-input", { state: "attached", timeout: 10_000 });
-    await page.setInputFiles("#rfd-input", example);
+    // rfd clicks its input at once (the click is a user activation), which
+    // opens the browser's file chooser: answer it with the example file.
+    const chooser = page.waitForEvent("filechooser", { timeout: 20_000 });
+    await page.mouse.move(50, 62);
+    await page.waitForTimeout(200);
+    await page.mouse.click(50, 62);
+    await (await chooser).setFiles(example);
     await page.waitForFunction((n) => {
       const t = document.getElementById("plan_summary")?.textContent;
       return t && JSON.parse(t).cells === n;
@@ -128,7 +132,7 @@ test("the browser build plans, redraws on edits and matches the desktop", async 
     const a = colourCounts(PNG.sync.read(shot1), map);
     assert.ok(a.counts.slice(0, 4).every((n) => n > 2000), `map not drawn: ${a.counts}`);
     // One UAV more: the "+" beside the UAV slider.
-    await page.mouse.click(273, 165);
+    await page.mouse.click(273, 234);
     const second = await summary(page, 5);
     await page.waitForTimeout(500);
     const shot2 = await page.screenshot({ path: path.join(out, "web-5-uavs.png") });

@@ -14,9 +14,6 @@ pub use native::{Files, export_into, read, save_to};
 pub const MAX_FILE_BYTES: usize = hexfleet_core::area::file::MAX_FILE_BYTES;
 #[cfg(target_arch = "wasm32")]
 pub use web::Files;
-#[cfg(target_arch = "wasm32")]
-/// Largest file the app reads, bytes (the core's limit for area files).
-pub const MAX_FILE_BYTES: usize = hexfleet_core::area::file::MAX_FILE_BYTES;
 
 /// The outcome of the last file action, shown under the run controls.
 #[derive(Debug, Clone, PartialEq, Eq)]

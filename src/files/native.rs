@@ -50,8 +50,9 @@ pub fn export_into(folder: &Path, format: Format, files: &[ExportFile]) -> FileS
 }
 
 impl Files {
-    /// Asks for a file of `kind` to open; [`Files::take_opened`] then has it.
-    pub fn open_dialog(&mut self, kind: OpenKind) {
+    /// Asks for a file of `kind` to open; [`Files::take_opened`] then has it
+    /// (the dialog blocks, so `ctx` has nothing to wait for).
+    pub fn open_dialog(&mut self, kind: OpenKind, _ctx: &egui::Context) {
         let (name, extensions) = kind.filter();
         if let Some(path) = rfd::FileDialog::new().add_filter(name, extensions).pick_file() {
             self.opened = Some(read(&path, kind));

@@ -36,9 +36,11 @@ fn download(files: Vec<(String, String)>) {
 
 impl Files {
     /// Opens the browser's file picker for a file of `kind`; the file
-    /// arrives in [`Files::take_opened`].
-    pub fn open_dialog(&mut self, kind: OpenKind) {
+    /// arrives in [`Files::take_opened`] (a repaint of `ctx` is requested
+    /// then, so an idle page takes it at once).
+    pub fn open_dialog(&mut self, kind: OpenKind, ctx: &egui::Context) {
         let slot = Rc::clone(&self.picked);
+        let ctx = ctx.clone();
         let (name, extensions) = kind.filter();
         wasm_bindgen_futures::spawn_local(async move {
             if let Some(file) = rfd::AsyncFileDialog::new().add_filter(name, extensions).pick_file().await {
@@ -49,6 +51,7 @@ impl Files {
                     String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_owned())
                 };
                 *slot.borrow_mut() = Some(Opened { kind, name: file.file_name(), text });
+                ctx.request_repaint();
             }
         });
     }
