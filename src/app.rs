@@ -20,8 +20,8 @@ use crate::history::History;
 use crate::render::scene::{MapView, Scene, SceneInput};
 use crate::settings::Settings;
 use crate::shortcuts::{self, Action, take_shortcut};
-use crate::ui::map_view::{self, MapInput};
 use crate::ui::area_editor::{self, AreaEditor};
+use crate::ui::map_view::{self, MapInput};
 use crate::ui::{metrics_panel, scenario_panel};
 use crate::worker::{Command, CompareRow, PhaseKind, Timings, Update, Worker, WorkerGone};
 
@@ -80,6 +80,9 @@ pub struct HexfleetApp {
     history: History,
     /// Drawing and editing the polygon area on the map.
     editor: AreaEditor,
+    /// Area files asked for (unit tests only: no dialogs there).
+    #[cfg(test)]
+    opened_kinds: Vec<OpenKind>,
     /// The scenario as last opened or saved (or as the app started): the
     /// scenario has unsaved edits while it differs from this.
     saved: Scenario,
@@ -141,6 +144,8 @@ impl HexfleetApp {
             comparing: false,
             history: History::new(&settings_scenario),
             editor: AreaEditor::default(),
+            #[cfg(test)]
+            opened_kinds: Vec::new(),
             saved: settings_scenario.clone(),
             document: None,
             title: String::new(),
@@ -444,12 +449,13 @@ impl HexfleetApp {
     }
 
     /// Does what a menu entry or shortcut asked.
-    /// Asks for an area file (the boundary, or more no-fly zones).
+    /// Asks for an area file (the boundary, or more no-fly zones); unit
+    /// tests record the request instead of opening a dialog.
     fn open_area(&mut self, kind: OpenKind) {
         #[cfg(not(test))]
         self.files.open_dialog(kind, &self.ctx.clone());
         #[cfg(test)]
-        let _ = kind;
+        self.opened_kinds.push(kind);
     }
 
     fn perform(&mut self, action: Action) {
@@ -483,8 +489,8 @@ impl HexfleetApp {
 
     /// Puts `scenario` in place (an undo or redo) and re-plans like any edit.
     fn set_scenario(&mut self, scenario: Scenario) {
-        let area_changed = scenario.grid_spec() != self.settings.scenario.grid_spec()
-            || scenario.area != self.settings.scenario.area;
+        let area_changed =
+            scenario.grid_spec() != self.settings.scenario.grid_spec() || scenario.area != self.settings.scenario.area;
         self.settings.scenario = scenario;
         self.fit_requested |= area_changed;
         if self.settings.auto_replan {
@@ -938,9 +944,9 @@ impl eframe::App for HexfleetApp {
         });
         egui::CentralPanel::no_frame().show(ui, |ui| {
             let press = ui.input(|i| i.pointer.press_origin());
-            let grabs = self.map_rect.is_some_and(|rect| {
-                self.editor.grabs(&self.settings.scenario, &self.settings.view, rect, press)
-            });
+            let grabs = self
+                .map_rect
+                .is_some_and(|rect| self.editor.grabs(&self.settings.scenario, &self.settings.view, rect, press));
             let input = MapInput {
                 grid: self.live.grid.as_ref(),
                 owner: &self.live.owner,

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use hexfleet_app::HexfleetApp;
-use hexfleet_app::files::FileStatus;
+use hexfleet_app::files::{FileStatus, OpenKind};
 use hexfleet_core::{Layout, Method, Scenario};
 
 fn harness() -> Harness<'static, HexfleetApp> {
@@ -722,14 +722,18 @@ fn the_example_area_opens_with_its_zones_and_a_broken_one_keeps_the_plan() {
     wait_for_plan(&mut h);
     let before = h.state().plan_text().unwrap();
     let field = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/examples/field.geojson")).unwrap();
-    let zones = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/examples/no-fly.geojson")).unwrap();
-    use hexfleet_app::files::OpenKind;
+    let zones =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/examples/no-fly.geojson")).unwrap();
     // No-fly zones need an area first.
     h.state_mut().load_area_text(OpenKind::NoFly, "no-fly.geojson", &zones);
     h.run_steps(2);
     assert!(failed_status(h.state()).contains("open or draw an area first"));
     // A broken area file: the error names the file and the place; the plan stays.
-    h.state_mut().load_area_text(OpenKind::Area, "bad.geojson", "{\"type\": \"Polygon\", \"coordinates\": [[[2.35, 48.85], [2.36, 48.85], [2.36, 48.86]]]}");
+    h.state_mut().load_area_text(
+        OpenKind::Area,
+        "bad.geojson",
+        "{\"type\": \"Polygon\", \"coordinates\": [[[2.35, 48.85], [2.36, 48.85], [2.36, 48.86]]]}",
+    );
     h.run_steps(2);
     let message = failed_status(h.state());
     assert!(message.contains("bad.geojson") && message.contains("not closed"), "{message}");

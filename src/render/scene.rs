@@ -4,8 +4,8 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::DVec2;
-use hexfleet_core::assign::UavId;
 use hexfleet_core::area::Rings;
+use hexfleet_core::assign::UavId;
 use hexfleet_core::grid::{CellId, Grid};
 
 use super::palette::{self, Rgba8};

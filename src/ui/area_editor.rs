@@ -86,10 +86,8 @@ fn local_rings(area: &AreaSpec, frame: &GeoFrame) -> Vec<(bool, usize, usize, Ve
         for (p, rings) in polygons.iter().enumerate() {
             for (r, ring) in rings.iter().enumerate() {
                 let n = ring.len().saturating_sub(1);
-                let points = ring[..n]
-                    .iter()
-                    .map(|&[lon_deg, lat_deg]| frame.to_local(LatLon { lat_deg, lon_deg }))
-                    .collect();
+                let points =
+                    ring[..n].iter().map(|&[lon_deg, lat_deg]| frame.to_local(LatLon { lat_deg, lon_deg })).collect();
                 out.push((zone, p, r, points));
             }
         }
@@ -123,7 +121,8 @@ impl AreaEditor {
         if self.dragging.is_some() {
             return true;
         }
-        self.tool == Tool::EditVertices && press.is_some_and(|p| self.vertex_at(scenario, view, rect, p).is_some())
+        self.tool == Tool::EditVertices
+            && press.is_some_and(|p| AreaEditor::vertex_at(scenario, view, rect, p).is_some())
     }
 
     /// Whether clicks belong to the editor (not to the sink).
@@ -131,7 +130,7 @@ impl AreaEditor {
         self.tool != Tool::Navigate
     }
 
-    fn vertex_at(&self, scenario: &Scenario, view: &MapView, rect: egui::Rect, pos: egui::Pos2) -> Option<Vertex> {
+    fn vertex_at(scenario: &Scenario, view: &MapView, rect: egui::Rect, pos: egui::Pos2) -> Option<Vertex> {
         let area = scenario.area.as_ref()?;
         let frame = GeoFrame::new(&scenario.mission);
         let mut best: Option<(f32, Vertex)> = None;
@@ -146,7 +145,7 @@ impl AreaEditor {
         best.map(|(_, v)| v)
     }
 
-    fn ring_mut<'a>(area: &'a mut AreaSpec, v: Vertex) -> Option<&'a mut Ring> {
+    fn ring_mut(area: &mut AreaSpec, v: Vertex) -> Option<&mut Ring> {
         let polygons = if v.zone { &mut area.no_fly } else { &mut area.boundary };
         polygons.get_mut(v.polygon)?.get_mut(v.ring)
     }
@@ -163,11 +162,15 @@ impl AreaEditor {
     ) -> bool {
         let painter = ui.painter_at(rect);
         let frame = GeoFrame::new(&scenario.mission);
-        let to_world = |pos: egui::Pos2| view.world_from_screen(DVec2::new(f64::from((pos - rect.center()).x), f64::from((pos - rect.center()).y)));
+        let to_world = |pos: egui::Pos2| {
+            view.world_from_screen(DVec2::new(f64::from((pos - rect.center()).x), f64::from((pos - rect.center()).y)))
+        };
         let mut changed = false;
         match self.tool {
             Tool::Navigate => {}
-            Tool::DrawBoundary | Tool::DrawZone => changed = self.draw_ui(ui, response, view, rect, scenario, &to_world),
+            Tool::DrawBoundary | Tool::DrawZone => {
+                changed = self.draw_ui(ui, response, view, rect, scenario, &to_world);
+            }
             Tool::EditVertices => changed = self.edit_ui(ui, response, view, rect, scenario, &to_world),
         }
         // The area's rings as they stand (they may be ahead of the plan).
@@ -243,7 +246,8 @@ impl AreaEditor {
                 .map_err(|e| e.to_string())
         };
         let painter = ui.painter_at(rect);
-        let color = if check.is_ok() { egui::Color32::from_rgb(20, 90, 200) } else { egui::Color32::from_rgb(220, 30, 30) };
+        let color =
+            if check.is_ok() { egui::Color32::from_rgb(20, 90, 200) } else { egui::Color32::from_rgb(220, 30, 30) };
         let mut screen: Vec<egui::Pos2> = self.draft.iter().map(|&p| screen_pos(view, rect, p)).collect();
         if let Some(hover) = response.hover_pos() {
             screen.push(hover);
@@ -262,22 +266,19 @@ impl AreaEditor {
         if !finish || self.draft.is_empty() || check.is_err() {
             return false;
         }
-        match self.tool {
-            Tool::DrawBoundary => {
-                let area = scenario.area.get_or_insert_with(|| AreaSpec {
-                    boundary: Vec::new(),
-                    no_fly: Vec::new(),
-                    no_fly_margin_m: 0.0,
-                });
-                area.boundary = vec![vec![ring]];
-            }
-            _ => match scenario.area.as_mut() {
-                Some(area) => area.no_fly.push(vec![ring]),
-                None => {
-                    self.problem = Some("draw or open a boundary first".into());
-                    return false;
-                }
-            },
+        if self.tool == Tool::DrawBoundary {
+            let area = scenario.area.get_or_insert_with(|| AreaSpec {
+                boundary: Vec::new(),
+                no_fly: Vec::new(),
+                no_fly_margin_m: 0.0,
+            });
+            area.boundary = vec![vec![ring]];
+        } else {
+            let Some(area) = scenario.area.as_mut() else {
+                self.problem = Some("draw or open a boundary first".into());
+                return false;
+            };
+            area.no_fly.push(vec![ring]);
         }
         scenario.sink = None;
         let _ = scenario.fit_extent();
@@ -300,7 +301,7 @@ impl AreaEditor {
         if response.drag_started()
             && let Some(press) = ui.input(|i| i.pointer.press_origin())
         {
-            self.dragging = self.vertex_at(scenario, view, rect, press);
+            self.dragging = AreaEditor::vertex_at(scenario, view, rect, press);
         }
         if let (Some(v), Some(pos)) = (self.dragging, response.interact_pointer_pos())
             && response.dragged()
@@ -318,9 +319,9 @@ impl AreaEditor {
         if response.drag_stopped() {
             self.dragging = None;
         }
-        let hovered = response.hover_pos().and_then(|p| self.vertex_at(scenario, view, rect, p));
+        let hovered = response.hover_pos().and_then(|p| AreaEditor::vertex_at(scenario, view, rect, p));
         let remove = if response.secondary_clicked() {
-            response.interact_pointer_pos().and_then(|p| self.vertex_at(scenario, view, rect, p))
+            response.interact_pointer_pos().and_then(|p| AreaEditor::vertex_at(scenario, view, rect, p))
         } else if ui.input(|i| i.key_pressed(egui::Key::Delete)) {
             hovered
         } else {
@@ -351,7 +352,8 @@ impl AreaEditor {
             for (zone, polygon, ring, points) in local_rings(area, &frame) {
                 let n = points.len();
                 for index in 0..n {
-                    let (a, b) = (screen_pos(view, rect, points[index]), screen_pos(view, rect, points[(index + 1) % n]));
+                    let (a, b) =
+                        (screen_pos(view, rect, points[index]), screen_pos(view, rect, points[(index + 1) % n]));
                     let d = distance_to_segment(pos, a, b);
                     if d <= PICK_PT && best.is_none_or(|(bd, _)| d < bd) {
                         best = Some((d, Vertex { zone, polygon, ring, index }));

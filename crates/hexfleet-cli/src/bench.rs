@@ -50,7 +50,8 @@ pub fn polygon_scenario(cells: usize, zones: usize) -> Result<Scenario> {
         ring.push(ring[0]);
         vec![ring]
     };
-    let field = ring(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.65, 1.0), (0.6, 0.7), (0.4, 0.7), (0.35, 1.0), (0.0, 1.0)]);
+    let field =
+        ring(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.65, 1.0), (0.6, 0.7), (0.4, 0.7), (0.35, 1.0), (0.0, 1.0)]);
     let per_row = (zones as f64).sqrt().ceil().max(1.0) as usize;
     let no_fly = (0..zones)
         .map(|k| {

@@ -30,9 +30,9 @@ pub struct Args {
     /// default: the cell nearest to the centre of the area's bounding box.
     #[arg(long, value_parser = parse_sink, allow_hyphen_values = true)]
     pub sink: Option<Sink>,
-    /// A polygon area instead of --area: GeoJSON (Polygon, MultiPolygon,
-    /// Feature, FeatureCollection) or KML (Polygon with inner boundaries);
-    /// holes are no-fly zones. The local frame's origin defaults to the
+    /// A polygon area instead of --area: GeoJSON (a polygon or multipolygon,
+    /// bare or in features) or KML (polygons with inner boundaries); holes
+    /// are no-fly zones. The local frame's origin defaults to the
     /// south-west corner of its bounding box.
     #[arg(long, value_name = "FILE")]
     pub area_file: Option<PathBuf>,
@@ -242,7 +242,11 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     let _ = writeln!(
         out,
         "{} {} m x {} m, r = {} m, {} layout, {} cells, sink {}, {} UAVs, {} formation",
-        if s.area.is_some() { format!("polygon area ({} no-fly zones),", plan.area.as_ref().map_or(0, |a| a.no_fly_m.len())) } else { "area".into() },
+        if s.area.is_some() {
+            format!("polygon area ({} no-fly zones),", plan.area.as_ref().map_or(0, |a| a.no_fly_m.len()))
+        } else {
+            "area".into()
+        },
         s.length_m.round(),
         s.width_m.round(),
         s.radius_m,

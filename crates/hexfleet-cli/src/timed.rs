@@ -48,8 +48,11 @@ pub fn plan_median(scenario: &Scenario, runs: usize) -> Result<(Plan, Timings), 
     prepare.sort_unstable();
     assign.sort_unstable();
     tours.sort_unstable();
-    let timings =
-        Timings { prepare: prepare[prepare.len() / 2], assign: assign[assign.len() / 2], tours: tours[tours.len() / 2] };
+    let timings = Timings {
+        prepare: prepare[prepare.len() / 2],
+        assign: assign[assign.len() / 2],
+        tours: tours[tours.len() / 2],
+    };
     match last {
         Some(plan) => Ok((plan, timings)),
         None => plan(scenario),

@@ -167,10 +167,25 @@ fn killing_a_save_leaves_the_old_or_the_new_file_whole() {
 
 #[test]
 fn bench_prints_a_row_per_method_with_the_cell_count() {
-    let o = hexfleet(&["bench", "--cells", "300", "--uavs", "2", "--methods", "cluster,balanced"]);
+    let o = hexfleet(&[
+        "bench", "--cells", "300", "--uavs", "2", "--methods", "cluster,balanced", "--zones", "0,3", "--polygon-cells",
+        "400",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
-    let rows: Vec<Vec<&str>> = text
+    let (grid_rows, polygon_rows) = text.split_once("polygon area").expect("a polygon-area table");
+    // Polygon areas: one row per zone count, about 400 cells each.
+    let polygon: Vec<Vec<&str>> = polygon_rows
+        .lines()
+        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+        .filter(|f| f.len() > 3 && f[0].parse::<usize>().is_ok())
+        .collect();
+    assert_eq!(polygon.iter().map(|f| f[1]).collect::<Vec<_>>(), ["0", "3"], "{text}");
+    for f in &polygon {
+        let cells: usize = f[0].parse().unwrap();
+        assert!((300..=500).contains(&cells), "about 400 cells expected:\n{text}");
+    }
+    let rows: Vec<Vec<&str>> = grid_rows
         .lines()
         .map(|l| l.split_whitespace().collect::<Vec<_>>())
         .filter(|f| f.len() > 3 && f[0].parse::<usize>().is_ok())
@@ -247,4 +262,69 @@ fn export_writes_whole_folders_replaces_only_earlier_exports_and_refuses_a_bad_p
     assert!(stderr(&o).contains("--plan") && stderr(&o).contains("schema_version 7"), "{}", stderr(&o));
     assert!(!dir.join("x").exists());
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn example(name: &str) -> String {
+    format!("{}/../../assets/examples/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn a_polygon_field_with_no_fly_zones_is_planned_and_exported_with_its_detours() {
+    let dir = std::env::temp_dir().join(format!("hexfleet-cli-area-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("field.json");
+    let (field, zones) = (example("field.geojson"), example("no-fly.geojson"));
+    let o = hexfleet(&[
+        "plan", "--area-file", &field, "--no-fly", &zones, "--no-fly-margin", "10", "--uavs", "4", "--method",
+        "balanced", "--out", out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.starts_with("polygon area (3 no-fly zones)"), "{text}");
+    let plan = hexfleet_core::Plan::from_json(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(plan.scenario.area.as_ref().unwrap().no_fly.len(), 2);
+    // The KML field gives the same cells as the GeoJSON one.
+    let kml = hexfleet(&["plan", "--area-file", &example("field.kml"), "--json"]);
+    let geojson = hexfleet(&["plan", "--area-file", &field, "--json"]);
+    assert!(kml.status.success(), "{}", stderr(&kml));
+    let cells = |o: &Output| hexfleet_core::Plan::from_json(&stdout(o)).unwrap().cells.len();
+    assert_eq!(cells(&kml), cells(&geojson));
+    // The CSV export carries turn points around the zones.
+    let folder = dir.join("csv");
+    let o = hexfleet(&["export", "--plan", out.to_str().unwrap(), "--format", "csv", "--out", folder.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(folder.join("waypoints.csv")).unwrap();
+    assert!(csv.lines().any(|l| l.ends_with(",detour")), "no detour waypoints");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn sinks_by_position_and_bad_area_files_get_clear_errors() {
+    let field = example("field.geojson");
+    let zones = example("no-fly.geojson");
+    // LAT,LON: the cell containing that point.
+    let o = hexfleet(&["plan", "--area-file", &field, "--sink", "48.3115,1.7500", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let plan = hexfleet_core::Plan::from_json(&stdout(&o)).unwrap();
+    assert_eq!(plan.scenario.sink, Some(plan.sink));
+    // A point in the road corridor (a no-fly zone).
+    let o = hexfleet(&["plan", "--area-file", &field, "--no-fly", &zones, "--sink", "48.3143,1.7550"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--sink") && stderr(&o).contains("no-fly zone"), "{}", stderr(&o));
+    // Swapped coordinates in a file.
+    let dir = std::env::temp_dir().join(format!("hexfleet-cli-bad-area-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("swapped.geojson");
+    std::fs::write(&bad, r#"{"type":"Polygon","coordinates":[[[48.85,2.35],[48.86,2.35],[48.86,120.0],[48.85,2.35]]]}"#)
+        .unwrap();
+    let o = hexfleet(&["plan", "--area-file", bad.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(err.contains("swapped.geojson") && err.contains("latitude 120") && err.contains("swapped"), "{err}");
+    let o = hexfleet(&["plan", "--no-fly", &zones]);
+    assert!(!o.status.success() && stderr(&o).contains("--area-file"), "{}", stderr(&o));
+    let o = hexfleet(&["plan", "--area-file", "/nonexistent/area.kml"]);
+    assert!(!o.status.success() && stderr(&o).contains("/nonexistent/area.kml"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
 }

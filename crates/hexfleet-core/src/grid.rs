@@ -134,7 +134,10 @@ pub struct AreaGrid {
 
 impl std::fmt::Debug for AreaGrid {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("AreaGrid").field("zones", &self.router.zones().len()).field("cells", &self.points.len()).finish()
+        f.debug_struct("AreaGrid")
+            .field("zones", &self.router.zones().len())
+            .field("cells", &self.points.len())
+            .finish_non_exhaustive()
     }
 }
 
@@ -268,7 +271,17 @@ impl Grid {
                 centres.push(origin + DVec2::new(f64::from(hx) * (spacing_m / 2.0), f64::from(row) * pitch_m));
             }
         }
-        Grid { spec, spacing_m, origin, row_first: lattice_rows.row_first, rows, lattice, centres, area: None, origin_of_bounds: DVec2::ZERO }
+        Grid {
+            spec,
+            spacing_m,
+            origin,
+            row_first: lattice_rows.row_first,
+            rows,
+            lattice,
+            centres,
+            area: None,
+            origin_of_bounds: DVec2::ZERO,
+        }
     }
 
     /// Tessellates a polygon area's allowed region (see
@@ -354,8 +367,7 @@ impl Grid {
         if holes.is_empty() {
             return Ok(());
         }
-        use geo::Contains;
-        let hole_of = |p: DVec2| holes.iter().position(|h| h.contains(&geo::Point::new(p.x, p.y)));
+        let hole_of = |p: DVec2| holes.iter().position(|h| geo::Contains::contains(h, &geo::Point::new(p.x, p.y)));
         let sink_hole = hole_of(self.point(sink));
         for cell in 0..self.len() as CellId {
             if hole_of(self.point(cell)) != sink_hole {

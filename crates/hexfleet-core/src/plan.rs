@@ -119,7 +119,6 @@ impl Plan {
     pub fn check(&self) -> Result<(), LoadError> {
         let local = self.scenario.local_area()?;
         match (&local, &self.area) {
-            (None, None) => {}
             (Some(_), None) => return Err(LoadError::Field { field: "area".into(), reason: "missing".into() }),
             (None, Some(_)) => {
                 let reason = "given, but the scenario has no polygon area".into();

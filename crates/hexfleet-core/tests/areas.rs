@@ -197,14 +197,19 @@ fn polygon_plans_round_trip_through_their_file_byte_for_byte() {
     assert_eq!(back.to_json(), text);
     assert_eq!(plan(&s).unwrap().to_json(), text, "the same inputs give the same bytes");
     // An edited local ring is refused.
-    let edited = text.replacen("\"allowed_m\": [", "\"allowed_m\": [[[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]]], \"x\": [", 1);
+    let edited = text.replacen(
+        "\"allowed_m\": [",
+        "\"allowed_m\": [[[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]]], \"x\": [",
+        1,
+    );
     assert!(Plan::from_json(&edited).is_err());
 }
 
 #[test]
 fn bad_areas_get_one_clear_error() {
     let field = vec![rect(0.0, 0.0, 300.0, 300.0)];
-    let all_no_fly = AreaSpec { boundary: field.clone(), no_fly: vec![rect(-10.0, -10.0, 310.0, 310.0)], no_fly_margin_m: 0.0 };
+    let all_no_fly =
+        AreaSpec { boundary: field.clone(), no_fly: vec![rect(-10.0, -10.0, 310.0, 310.0)], no_fly_margin_m: 0.0 };
     let err = Scenario::polygon(all_no_fly).and_then(|s| plan(&s).map(|_| ())).unwrap_err();
     assert_eq!(err.to_string(), "invalid area: the boundary lies entirely inside no-fly zones");
 
@@ -278,8 +283,3 @@ proptest! {
         }
     }
 }
-
-
-
-
-

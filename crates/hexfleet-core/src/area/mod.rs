@@ -116,7 +116,8 @@ impl AreaSpec {
         }
         limits::check("no_fly_margin_m", self.no_fly_margin_m, &limits::NO_FLY_MARGIN_M, " m")
             .map_err(|e| AreaError::Ring { place: "the no-fly margin".into(), reason: e.to_string() })?;
-        let all = self.boundary.iter().map(|p| ("boundary polygon", p)).chain(self.no_fly.iter().map(|p| ("no-fly zone", p)));
+        let all =
+            self.boundary.iter().map(|p| ("boundary polygon", p)).chain(self.no_fly.iter().map(|p| ("no-fly zone", p)));
         let mut counts = [0usize; 2];
         for (role, rings) in all {
             let k = usize::from(role == "no-fly zone");
@@ -180,7 +181,8 @@ impl AreaSpec {
                 zones.push(Polygon::new(hole.clone(), Vec::new()).orient(Direction::Default));
             }
         }
-        let outline = MultiPolygon::new(boundary.iter().map(|p| Polygon::new(p.exterior().clone(), Vec::new())).collect());
+        let outline =
+            MultiPolygon::new(boundary.iter().map(|p| Polygon::new(p.exterior().clone(), Vec::new())).collect());
         let zones = merge_zones(&zones, self.no_fly_margin_m);
         let allowed = outline.difference(&zones);
         let allowed = MultiPolygon::new(allowed.into_iter().map(|p| p.orient(Direction::Default)).collect());
@@ -189,7 +191,12 @@ impl AreaSpec {
         }
         let rounded = |m: &MultiPolygon<f64>| -> Vec<Rings> {
             m.iter()
-                .map(|p| rings_of(p).into_iter().map(|r| r.into_iter().map(|[x, y]| [round_local(x), round_local(y)]).collect()).collect())
+                .map(|p| {
+                    rings_of(p)
+                        .into_iter()
+                        .map(|r| r.into_iter().map(|[x, y]| [round_local(x), round_local(y)]).collect())
+                        .collect()
+                })
                 .collect()
         };
         Ok(LocalArea {
@@ -282,6 +289,8 @@ impl LocalArea {
                         })
                 })
         };
-        same(&self.boundary_m, &other.boundary_m) && same(&self.no_fly_m, &other.no_fly_m) && same(&self.allowed_m, &other.allowed_m)
+        same(&self.boundary_m, &other.boundary_m)
+            && same(&self.no_fly_m, &other.no_fly_m)
+            && same(&self.allowed_m, &other.allowed_m)
     }
 }

@@ -188,9 +188,9 @@ impl Router {
         let mut bends = Vec::new();
         let mut boxes = Vec::new();
         for zone in &zones {
-            let (lo, hi) = zone
-                .bounding_rect()
-                .map_or((DVec2::ZERO, DVec2::ZERO), |r| (DVec2::new(r.min().x, r.min().y), DVec2::new(r.max().x, r.max().y)));
+            let (lo, hi) = zone.bounding_rect().map_or((DVec2::ZERO, DVec2::ZERO), |r| {
+                (DVec2::new(r.min().x, r.min().y), DVec2::new(r.max().x, r.max().y))
+            });
             boxes.push((lo, hi));
             for ring in std::iter::once(zone.exterior()).chain(zone.interiors()) {
                 let pts: Vec<DVec2> = ring.coords().map(|c| DVec2::new(c.x, c.y)).collect();
@@ -215,14 +215,8 @@ impl Router {
                 ),
             });
         }
-        let mut router = Router {
-            zones,
-            boxes,
-            edges: RTree::bulk_load(edges),
-            bends,
-            dist: Vec::new(),
-            via: Vec::new(),
-        };
+        let mut router =
+            Router { zones, boxes, edges: RTree::bulk_load(edges), bends, dist: Vec::new(), via: Vec::new() };
         router.shortest_paths();
         Ok(router)
     }
@@ -297,9 +291,11 @@ impl Router {
     /// tolerance from its boundary.
     pub fn inside(&self, p: DVec2) -> bool {
         let point = Point::new(p.x, p.y);
-        let in_zone = self.zones.iter().zip(&self.boxes).any(|(zone, (lo, hi))| {
-            p.x > lo.x && p.x < hi.x && p.y > lo.y && p.y < hi.y && zone.contains(&point)
-        });
+        let in_zone = self
+            .zones
+            .iter()
+            .zip(&self.boxes)
+            .any(|(zone, (lo, hi))| p.x > lo.x && p.x < hi.x && p.y > lo.y && p.y < hi.y && zone.contains(&point));
         in_zone && self.clearance(p) > EPS_M
     }
 
@@ -333,7 +329,8 @@ impl Router {
         let normal = DVec2::new(d.y, -d.x) / len;
         let towards_middle = e.a + d * (t + (0.5 - t).clamp(-0.01 / len, 0.01 / len));
         for step in [1e-3, 1e-2, 1e-1] {
-            for candidate in [q + (q - p).normalize_or_zero() * step, q + normal * step, towards_middle + normal * step] {
+            for candidate in [q + (q - p).normalize_or_zero() * step, q + normal * step, towards_middle + normal * step]
+            {
                 if !self.inside(candidate) && self.clearance(candidate) > 0.5 * step {
                     return candidate;
                 }

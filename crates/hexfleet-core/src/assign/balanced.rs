@@ -19,6 +19,15 @@
 //!
 //! A UAV's start cell is never moved: it stays with its UAV.
 //!
+//! In a polygon area every length is a flown length: legs that would cross
+//! a no-fly zone go around it ([`Grid::distance_m`]), in the tours and in
+//! the transfer costs alike. **Pieces that adjacency does not connect** (a
+//! zone across the field, islands) come from the seed, cluster formation,
+//! which shares them out once its clusters cannot grow (see
+//! [`super::cluster`]); a transfer still needs a neighbouring taker, so a
+//! piece changes hands only along the borders inside it, and the giver's
+//! region is only kept connected where it was connected.
+//!
 //! Every choice is deterministic (ties: lowest cell, then lowest UAV). The
 //! final tours go to the tour planner as starting orders, so the plan's
 //! tours are never longer than the ones balanced here.

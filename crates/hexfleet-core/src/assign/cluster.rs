@@ -15,13 +15,21 @@
 //! - the other UAVs' cells include their start cells; with a single UAV every
 //!   candidate scores +∞ and the lowest id wins;
 //! - the sink is never free and never a candidate;
-//! - when a whole round passes without a pick while cells are still free (the
-//!   grid minus the sink falls apart, as in a one-row area), free cells
-//!   adjacent to the sink become candidates of every UAV (the UAVs fly from
-//!   the sink); if that still leaves a round without a pick (a grid that is
-//!   itself disconnected, possible only in degenerate narrow areas), every
-//!   free cell becomes a candidate. Neither fallback occurs in an ordinary
-//!   area.
+//! - when a whole round passes without a pick while cells are still free,
+//!   free cells adjacent to the sink become candidates of every UAV (the UAVs
+//!   fly from the sink); if that still leaves a round without a pick, every
+//!   free cell becomes a candidate of every UAV, and stays one (the reach is
+//!   never narrowed again).
+//!
+//! **Pieces no cluster reaches by adjacency.** A polygon area may fall apart:
+//! a no-fly zone across the field, islands, a one-row strip cut by the sink.
+//! Then the two fallbacks above apply: once the pieces the clusters can grow
+//! in are taken, a round passes without a pick, the reach widens to "any free
+//! cell", and each UAV in turn takes the free cell farthest from the other
+//! UAVs' cells, wherever it lies. The far pieces are thus shared out by the
+//! same max-min rule, and every cell is still assigned exactly once; a
+//! cluster that spans pieces is no longer connected (its tour flies between
+//! them, around the zones).
 //!
 //! Data structures: a candidate's score (its distance to the other clusters)
 //! only ever shrinks, since clusters only grow. Each UAV keeps its candidates

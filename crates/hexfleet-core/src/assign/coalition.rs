@@ -26,11 +26,17 @@
 //!   paper's "switches = cells − 5" for 4 UAVs);
 //! - a round is one pass over all players; "iterations" are rounds played,
 //!   the last one (without a switch) included;
-//! - when a round ends without a switch but singletons remain (unreachable
-//!   cells: the grid minus the sink falls apart), cells adjacent to the sink
-//!   count as adjacent to every UAV coalition; if still stuck, every UAV
-//!   coalition counts as adjacent to every singleton. This never happens in
-//!   an ordinary area.
+//! - when a round ends without a switch but singletons remain, cells
+//!   adjacent to the sink count as adjacent to every UAV coalition; if still
+//!   stuck, every UAV coalition counts as adjacent to every singleton.
+//!
+//! **Pieces no coalition reaches by adjacency** (a polygon area cut in two
+//! by a no-fly zone, islands): their cells stay singletons while the game
+//! plays out where the coalitions are. When a round ends with singletons
+//! left, the reach widens as above and the next rounds let each remaining
+//! singleton join the UAV coalition its payoff prefers (ties: lowest UAV),
+//! so every cell is assigned exactly once; the game then goes on with the
+//! usual switching rule under the widened reach.
 //!
 //! The paper ran 2-opt inside the payoff (12,300 s for 161 cells). Here each
 //! coalition keeps its size, integer lattice sums (its centroid) and, per

@@ -58,11 +58,21 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
             r.iter().map(|p| format!("{:.7},{:.7},0", p.lon_deg, p.lat_deg)).collect::<Vec<_>>().join(" ")
         };
         for (zone, rings) in zones.iter().enumerate() {
-            let mut body = format!("<outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs>", ring(&rings[0]));
+            let mut body = format!(
+                "<outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs>",
+                ring(&rings[0])
+            );
             for hole in &rings[1..] {
-                let _ = write!(body, "<innerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></innerBoundaryIs>", ring(hole));
+                let _ = write!(
+                    body,
+                    "<innerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></innerBoundaryIs>",
+                    ring(hole)
+                );
             }
-            let _ = writeln!(k, "<Placemark><name>no-fly zone {zone}</name><styleUrl>#nofly</styleUrl><Polygon>{body}</Polygon></Placemark>");
+            let _ = writeln!(
+                k,
+                "<Placemark><name>no-fly zone {zone}</name><styleUrl>#nofly</styleUrl><Polygon>{body}</Polygon></Placemark>"
+            );
         }
         k.push_str("</Folder>\n");
     }

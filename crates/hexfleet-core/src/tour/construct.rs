@@ -10,14 +10,14 @@ use crate::spatial::BucketGrid;
 /// nearby buckets, widening while nothing is left there: near-linear on
 /// lattice points, O(n²) at worst.
 pub fn nearest_neighbour(points: &[DVec2], bucket_m: f64) -> Vec<u32> {
-    nearest_neighbour_by(points, bucket_m, None::<fn(u32, u32) -> f64>)
+    nearest_neighbour_by(points, bucket_m, None)
 }
 
 /// Like [`nearest_neighbour`], nearest by the flown distance `flown(a, b)`
 /// when given (never shorter than the straight one): where the straight
 /// nearest point lies behind a no-fly zone, every remaining point within its
 /// flown distance is compared by flown distance.
-pub fn nearest_neighbour_by(points: &[DVec2], bucket_m: f64, flown: Option<impl Fn(u32, u32) -> f64>) -> Vec<u32> {
+pub fn nearest_neighbour_by(points: &[DVec2], bucket_m: f64, flown: Option<&dyn Fn(u32, u32) -> f64>) -> Vec<u32> {
     let mut order = Vec::with_capacity(points.len());
     if points.is_empty() {
         return order;
@@ -30,7 +30,7 @@ pub fn nearest_neighbour_by(points: &[DVec2], bucket_m: f64, flown: Option<impl 
         let Some(mut next) = buckets.nearest(points, points[current as usize]) else {
             break;
         };
-        if let Some(flown) = &flown {
+        if let Some(flown) = flown {
             let here = points[current as usize];
             let straight = here.distance(points[next as usize]);
             let mut best = flown(current, next);

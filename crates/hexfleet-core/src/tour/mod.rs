@@ -128,8 +128,12 @@ impl TourJob {
         let points: Vec<DVec2> = ids.iter().map(|&c| grid.point(c)).collect();
         let metric = grid.area_shared().map(|area| two_opt::Metric::new(area, ids.clone().into()));
         let order = initial.and_then(|tour| order_of(&ids, tour)).unwrap_or_else(|| {
-            let flown = metric.as_ref().map(|m| |a: u32, b: u32| m.distance(a, b));
-            construct::nearest_neighbour_by(&points, grid.spacing_m(), flown)
+            let flown = metric.as_ref().map(|m| move |a: u32, b: u32| m.distance(a, b));
+            construct::nearest_neighbour_by(
+                &points,
+                grid.spacing_m(),
+                flown.as_ref().map(|f| f as &dyn Fn(u32, u32) -> f64),
+            )
         });
         let two_opt = if options.or_opt {
             TwoOpt::with_or_opt(points, order, grid.spacing_m())

@@ -39,7 +39,7 @@ pub struct Metric {
 
 impl std::fmt::Debug for Metric {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Metric").field("points", &self.ids.len()).finish()
+        f.debug_struct("Metric").field("points", &self.ids.len()).finish_non_exhaustive()
     }
 }
 
