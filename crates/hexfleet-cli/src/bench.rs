@@ -28,6 +28,24 @@ pub struct Args {
     /// Cells of the polygon-area rows (approximately).
     #[arg(long, default_value_t = 100_000)]
     pub polygon_cells: usize,
+    /// Also write each polygon-area row's field and zones as GeoJSON into
+    /// this folder (`field.geojson`, `no-fly-N.geojson`), to time
+    /// `hexfleet plan --area-file … --no-fly …` on them.
+    #[arg(long, value_name = "DIR")]
+    pub save_areas: Option<std::path::PathBuf>,
+}
+
+/// Writes `polygons` (WGS84 rings) as a GeoJSON feature collection at `path`.
+fn write_geojson(path: &std::path::Path, polygons: &[Vec<Vec<[f64; 2]>>]) -> Result<()> {
+    let features: Vec<serde_json::Value> = polygons
+        .iter()
+        .map(|rings| {
+            serde_json::json!({ "type": "Feature", "properties": {}, "geometry": { "type": "Polygon", "coordinates": rings } })
+        })
+        .collect();
+    let text = serde_json::json!({ "type": "FeatureCollection", "features": features }).to_string();
+    hexfleet_core::io::write_atomic(path, text.as_bytes())?;
+    Ok(())
 }
 
 /// A concave field (a square with a notch cut from its north side) of about
@@ -138,6 +156,11 @@ pub fn run(args: &Args) -> Result<()> {
     }
     for &zones in &args.zones {
         let scenario = polygon_scenario(args.polygon_cells, zones)?;
+        if let (Some(dir), Some(area)) = (&args.save_areas, &scenario.area) {
+            std::fs::create_dir_all(dir)?;
+            write_geojson(&dir.join("field.geojson"), &area.boundary)?;
+            write_geojson(&dir.join(format!("no-fly-{zones}.geojson")), &area.no_fly)?;
+        }
         let measured = reset_peak();
         let (plan, t) = timed::plan(&scenario)?;
         let peak = if measured { peak_mib() } else { None };

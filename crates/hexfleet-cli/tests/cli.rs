@@ -168,7 +168,16 @@ fn killing_a_save_leaves_the_old_or_the_new_file_whole() {
 #[test]
 fn bench_prints_a_row_per_method_with_the_cell_count() {
     let o = hexfleet(&[
-        "bench", "--cells", "300", "--uavs", "2", "--methods", "cluster,balanced", "--zones", "0,3", "--polygon-cells",
+        "bench",
+        "--cells",
+        "300",
+        "--uavs",
+        "2",
+        "--methods",
+        "cluster,balanced",
+        "--zones",
+        "0,3",
+        "--polygon-cells",
         "400",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -276,8 +285,19 @@ fn a_polygon_field_with_no_fly_zones_is_planned_and_exported_with_its_detours() 
     let out = dir.join("field.json");
     let (field, zones) = (example("field.geojson"), example("no-fly.geojson"));
     let o = hexfleet(&[
-        "plan", "--area-file", &field, "--no-fly", &zones, "--no-fly-margin", "10", "--uavs", "4", "--method",
-        "balanced", "--out", out.to_str().unwrap(),
+        "plan",
+        "--area-file",
+        &field,
+        "--no-fly",
+        &zones,
+        "--no-fly-margin",
+        "10",
+        "--uavs",
+        "4",
+        "--method",
+        "balanced",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
@@ -292,7 +312,8 @@ fn a_polygon_field_with_no_fly_zones_is_planned_and_exported_with_its_detours() 
     assert_eq!(cells(&kml), cells(&geojson));
     // The CSV export carries turn points around the zones.
     let folder = dir.join("csv");
-    let o = hexfleet(&["export", "--plan", out.to_str().unwrap(), "--format", "csv", "--out", folder.to_str().unwrap()]);
+    let o =
+        hexfleet(&["export", "--plan", out.to_str().unwrap(), "--format", "csv", "--out", folder.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = std::fs::read_to_string(folder.join("waypoints.csv")).unwrap();
     assert!(csv.lines().any(|l| l.ends_with(",detour")), "no detour waypoints");
@@ -316,8 +337,11 @@ fn sinks_by_position_and_bad_area_files_get_clear_errors() {
     let dir = std::env::temp_dir().join(format!("hexfleet-cli-bad-area-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("swapped.geojson");
-    std::fs::write(&bad, r#"{"type":"Polygon","coordinates":[[[48.85,2.35],[48.86,2.35],[48.86,120.0],[48.85,2.35]]]}"#)
-        .unwrap();
+    std::fs::write(
+        &bad,
+        r#"{"type":"Polygon","coordinates":[[[48.85,2.35],[48.86,2.35],[48.86,120.0],[48.85,2.35]]]}"#,
+    )
+    .unwrap();
     let o = hexfleet(&["plan", "--area-file", bad.to_str().unwrap()]);
     assert!(!o.status.success());
     let err = stderr(&o);

@@ -21,7 +21,8 @@
 //! Cells are numbered row-major from the southernmost row, west to east.
 
 use std::collections::HashMap;
-use std::sync::{Arc, RwLock};
+use std::hash::{BuildHasherDefault, Hasher};
+use std::sync::{Arc, Mutex};
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -128,9 +129,38 @@ pub struct AreaGrid {
     points: Vec<DVec2>,
     /// Distance from each cell's point to the nearest zone edge.
     clearance: Vec<f64>,
-    /// The bends visible from each cell's point, computed on first use.
-    visible: RwLock<HashMap<CellId, Arc<[u32]>>>,
+    /// Flown lengths of legs that pass near a zone, computed on first use
+    /// and shared by every search of the plan (sharded to keep threads apart).
+    near_legs: Vec<Mutex<HashMap<(CellId, CellId), f64, BuildHasherDefault<PairHasher>>>>,
 }
+
+/// A multiplicative hash of cell-id pairs (the default SipHash is several
+/// times slower, and these keys come from the planner, not from outside).
+#[derive(Default)]
+struct PairHasher(u64);
+
+impl Hasher for PairHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u32(&mut self, n: u32) {
+        self.write_u64(u64::from(n));
+    }
+
+    fn write_u64(&mut self, n: u64) {
+        self.0 = (self.0.rotate_left(29) ^ n).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+}
+
+/// Shards of [`AreaGrid`]'s leg cache.
+const LEG_SHARDS: usize = 64;
 
 impl std::fmt::Debug for AreaGrid {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -158,35 +188,44 @@ impl AreaGrid {
         &self.router
     }
 
+    /// Distance from `cell`'s point to the nearest zone edge (infinite without zones).
+    pub fn clearance_m(&self, cell: CellId) -> f64 {
+        self.clearance[cell as usize]
+    }
+
     /// Flown distance between two cells' points (see [`Grid::distance_m`]).
     pub fn distance_m(&self, a: CellId, b: CellId) -> f64 {
         let (p, q) = (self.points[a as usize], self.points[b as usize]);
         let d = p.distance(q);
-        if self.clearance[a as usize] > d || self.clearance[b as usize] > d || !self.router.blocked(p, q) {
+        if !self.may_cross(a, b, d) {
             return d;
         }
-        self.router.leg_m(p, q, &self.visible(a), &self.visible(b))
+        let key = (a.min(b), a.max(b));
+        let shard = &self.near_legs[(key.0 as usize).wrapping_mul(31).wrapping_add(key.1 as usize) % LEG_SHARDS];
+        if let Some(&known) = shard.lock().ok().as_ref().and_then(|m| m.get(&key)) {
+            return known;
+        }
+        let flown = if self.router.blocked(p, q) { self.router.detour_m(p, q) } else { d };
+        if let Ok(mut map) = shard.lock() {
+            map.insert(key, flown);
+        }
+        flown
     }
 
     /// The points where the leg from `a` to `b` bends (see [`Grid::leg_bends`]).
     pub fn leg_bends(&self, a: CellId, b: CellId) -> Vec<DVec2> {
         let (p, q) = (self.points[a as usize], self.points[b as usize]);
-        let d = p.distance(q);
-        if self.clearance[a as usize] > d || self.clearance[b as usize] > d {
+        if !self.may_cross(a, b, p.distance(q)) {
             return Vec::new();
         }
-        self.router.leg_bends(p, q, &self.visible(a), &self.visible(b))
+        self.router.leg_bends(p, q)
     }
 
-    fn visible(&self, cell: CellId) -> Arc<[u32]> {
-        if let Some(v) = self.visible.read().ok().and_then(|m| m.get(&cell).cloned()) {
-            return v;
-        }
-        let v: Arc<[u32]> = self.router.visible_bends(self.points[cell as usize]).into();
-        if let Ok(mut map) = self.visible.write() {
-            map.insert(cell, Arc::clone(&v));
-        }
-        v
+    /// Whether the straight leg between cells `a` and `b` (`d` metres) may
+    /// cross a zone: only if `d` reaches past both ends' clearances (every
+    /// point of the leg is within `d` of both ends together).
+    fn may_cross(&self, a: CellId, b: CellId, d: f64) -> bool {
+        self.clearance[a as usize] + self.clearance[b as usize] <= d
     }
 }
 
@@ -320,7 +359,7 @@ impl Grid {
             router,
             points,
             clearance,
-            visible: RwLock::new(HashMap::new()),
+            near_legs: (0..LEG_SHARDS).map(|_| Mutex::new(HashMap::default())).collect(),
         }));
         Ok(grid)
     }

@@ -353,48 +353,77 @@ impl Router {
         params.windows(2).any(|w| (w[1] - w[0]) * length > EPS_M && self.inside(a.lerp(b, 0.5 * (w[0] + w[1]))))
     }
 
-    /// The bends a shortest leg from `p` may go to first: tangent from `p`
-    /// and visible from it. O(bends · segment test).
-    pub fn visible_bends(&self, p: DVec2) -> Vec<u32> {
-        (0..self.bends.len())
-            .filter(|&i| self.tangent(p, i) && !self.blocked(p, self.bends[i].p))
-            .map(|i| i as u32)
-            .collect()
-    }
-
-    /// The best pair of bends for a blocked leg, and its length.
-    fn best_pair(&self, p: DVec2, q: DVec2, from_p: &[u32], from_q: &[u32]) -> Option<(f64, u32, u32)> {
+    /// The shortest blocked leg `p → q` as its length and its first and last
+    /// bends, if one exists.
+    ///
+    /// Exact without testing every bend's visibility: for each bend `i`
+    /// tangent from `p`, `|p − i| + |i − q|` is a lower bound of every leg
+    /// through `i` first; bends are tried in the order of that bound, and
+    /// within one, the last bends `j` tangent from `q` in the order of
+    /// `|p − i| + D[i][j] + |j − q|`, testing visibility only until the bound
+    /// reaches the best leg found. Typically a handful of segment tests and
+    /// rows instead of one per bend.
+    fn detour(&self, p: DVec2, q: DVec2) -> Option<(f64, u32, u32)> {
         let n = self.bends.len();
+        let from_p: Vec<usize> = (0..n).filter(|&i| self.tangent(p, i)).collect();
+        let from_q: Vec<usize> = (0..n).filter(|&j| self.tangent(q, j)).collect();
+        let tail: Vec<f64> = from_q.iter().map(|&j| self.bends[j].p.distance(q)).collect();
+        // |p − i| + |i − q| bounds every leg through first bend i from below.
+        let mut firsts: Vec<(f64, usize)> =
+            from_p.iter().map(|&i| (p.distance(self.bends[i].p) + self.bends[i].p.distance(q), i)).collect();
+        firsts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut seen_from_q: Vec<Option<bool>> = vec![None; from_q.len()];
         let mut best: Option<(f64, u32, u32)> = None;
-        for &i in from_p {
-            let head = p.distance(self.bends[i as usize].p);
-            for &j in from_q {
-                let total = head + self.dist[i as usize * n + j as usize] + self.bends[j as usize].p.distance(q);
-                if total.is_finite() && best.is_none_or(|(b, _, _)| total < b) {
-                    best = Some((total, i, j));
+        for (bound, i) in firsts {
+            if best.is_some_and(|(b, _, _)| bound >= b) {
+                break;
+            }
+            if self.blocked(p, self.bends[i].p) {
+                continue;
+            }
+            let head = p.distance(self.bends[i].p);
+            let row = &self.dist[i * n..(i + 1) * n];
+            let mut lasts: Vec<(f64, usize)> = (0..from_q.len())
+                .map(|k| (head + row[from_q[k]] + tail[k], k))
+                .filter(|(t, _)| t.is_finite())
+                .collect();
+            lasts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for (total, k) in lasts {
+                if best.is_some_and(|(b, _, _)| total >= b) {
+                    break;
+                }
+                let j = from_q[k];
+                let visible = *seen_from_q[k].get_or_insert_with(|| !self.blocked(q, self.bends[j].p));
+                if visible {
+                    best = Some((total, i as u32, j as u32));
+                    break;
                 }
             }
         }
         best
     }
 
-    /// Length of the shortest leg `p → q` around the zones, given the bends
-    /// visible from each end ([`Router::visible_bends`]); infinite when no
+    /// Length of the shortest leg `p → q` around the zones; infinite when no
     /// leg exists (an end enclosed by a zone).
-    pub fn leg_m(&self, p: DVec2, q: DVec2, from_p: &[u32], from_q: &[u32]) -> f64 {
+    pub fn leg_m(&self, p: DVec2, q: DVec2) -> f64 {
         if !self.blocked(p, q) {
             return p.distance(q);
         }
-        self.best_pair(p, q, from_p, from_q).map_or(f64::INFINITY, |(d, _, _)| d)
+        self.detour_m(p, q)
+    }
+
+    /// Length of the shortest leg `p → q` when the straight one is blocked.
+    pub fn detour_m(&self, p: DVec2, q: DVec2) -> f64 {
+        self.detour(p, q).map_or(f64::INFINITY, |(d, _, _)| d)
     }
 
     /// The points where the shortest leg `p → q` bends (empty when straight
     /// or impossible).
-    pub fn leg_bends(&self, p: DVec2, q: DVec2, from_p: &[u32], from_q: &[u32]) -> Vec<DVec2> {
+    pub fn leg_bends(&self, p: DVec2, q: DVec2) -> Vec<DVec2> {
         if !self.blocked(p, q) {
             return Vec::new();
         }
-        let Some((_, mut i, j)) = self.best_pair(p, q, from_p, from_q) else { return Vec::new() };
+        let Some((_, mut i, j)) = self.detour(p, q) else { return Vec::new() };
         let n = self.bends.len();
         let mut out = vec![self.bends[i as usize].p];
         while i != j {
@@ -422,12 +451,11 @@ mod tests {
         let router = Router::new(vec![square(0.0, 0.0, 10.0)]).unwrap();
         let (p, q) = (DVec2::new(-5.0, 4.0), DVec2::new(15.0, 4.0));
         assert!(router.blocked(p, q));
-        let (vp, vq) = (router.visible_bends(p), router.visible_bends(q));
-        let d = router.leg_m(p, q, &vp, &vq);
+        let d = router.leg_m(p, q);
         // Round the bottom: (-5,4) → (0,0) → (10,0) → (15,4).
         let expected = 2.0 * (25.0f64 + 16.0).sqrt() + 10.0;
         assert!((d - expected).abs() < 1e-9, "{d} vs {expected}");
-        let bends = router.leg_bends(p, q, &vp, &vq);
+        let bends = router.leg_bends(p, q);
         assert_eq!(bends, vec![DVec2::new(0.0, 0.0), DVec2::new(10.0, 0.0)]);
     }
 
@@ -450,7 +478,7 @@ mod tests {
         ring_zone.interiors_push(hole.exterior().clone().into_inner().into_iter().rev().collect::<Vec<_>>());
         let router = Router::new(vec![ring_zone]).unwrap();
         let (p, q) = (DVec2::new(15.0, 15.0), DVec2::new(-10.0, 15.0));
-        let d = router.leg_m(p, q, &router.visible_bends(p), &router.visible_bends(q));
+        let d = router.leg_m(p, q);
         assert!(d.is_infinite());
     }
 }

@@ -126,9 +126,14 @@ impl TourJob {
         ids.push(sink);
         ids.extend(cells.iter().copied().filter(|&c| c != sink));
         let points: Vec<DVec2> = ids.iter().map(|&c| grid.point(c)).collect();
-        let metric = grid.area_shared().map(|area| two_opt::Metric::new(area, ids.clone().into()));
+        let metric = grid
+            .area_shared()
+            .filter(|area| !area.router().is_empty())
+            .map(|area| two_opt::Metric::new(area, ids.clone().into()));
         let order = initial.and_then(|tour| order_of(&ids, tour)).unwrap_or_else(|| {
-            let flown = metric.as_ref().map(|m| move |a: u32, b: u32| m.distance(a, b));
+            let flown = metric
+                .as_ref()
+                .map(|m| |a: u32, b: u32| m.distance(a, b, points[a as usize].distance(points[b as usize])));
             construct::nearest_neighbour_by(
                 &points,
                 grid.spacing_m(),

@@ -31,10 +31,15 @@ use crate::spatial::BucketGrid;
 /// ones: point `i` is cell `ids[i]` of a polygon area's grid. Candidate
 /// points still come from straight-line neighbourhoods, which is exact for
 /// 2-opt: a flown distance is never shorter than the straight one.
+///
+/// Each point's clearance (its distance to the nearest zone) is copied in,
+/// so the common case, a leg far from every zone, is decided from the
+/// search's own arrays.
 #[derive(Clone)]
 pub struct Metric {
     area: Arc<AreaGrid>,
     ids: Arc<[CellId]>,
+    clearance: Vec<f64>,
 }
 
 impl std::fmt::Debug for Metric {
@@ -46,11 +51,15 @@ impl std::fmt::Debug for Metric {
 impl Metric {
     /// Flown distances between the cells `ids` of `area`'s grid.
     pub fn new(area: Arc<AreaGrid>, ids: Arc<[CellId]>) -> Metric {
-        Metric { area, ids }
+        let clearance = ids.iter().map(|&c| area.clearance_m(c)).collect();
+        Metric { area, ids, clearance }
     }
 
-    /// Flown distance between points `a` and `b`.
-    pub fn distance(&self, a: u32, b: u32) -> f64 {
+    /// Flown distance between points `a` and `b`, `straight` metres apart.
+    pub fn distance(&self, a: u32, b: u32, straight: f64) -> f64 {
+        if self.clearance[a as usize] + self.clearance[b as usize] > straight {
+            return straight;
+        }
         self.area.distance_m(self.ids[a as usize], self.ids[b as usize])
     }
 }
@@ -187,9 +196,10 @@ impl TwoOpt {
     }
 
     fn dist(&self, a: u32, b: u32) -> f64 {
+        let straight = self.points[a as usize].distance(self.points[b as usize]);
         match &self.metric {
-            Some(metric) => metric.distance(a, b),
-            None => self.points[a as usize].distance(self.points[b as usize]),
+            Some(metric) => metric.distance(a, b, straight),
+            None => straight,
         }
     }
 
@@ -303,24 +313,26 @@ impl TwoOpt {
         let radius = self.dist(a, succ).max(self.dist(pred, a));
         let mut best: Option<Move> = None;
         let pa = self.points[a as usize];
+        let (d_succ, d_pred) = (self.dist(a, succ), self.dist(pred, a));
         self.buckets.for_each_near(pa, radius, |c| {
-            if c == a {
+            // A flown distance is never shorter than the straight one: test that first.
+            if c == a || pa.distance(self.points[c as usize]) >= radius {
                 return;
             }
             let d_ac = self.dist(a, c);
             let j = self.pos[c as usize] as usize;
             // Successor side: (a, succ), (c, c+1) -> (a, c), (succ, c+1).
             let c_next = self.at(j + 1);
-            if c != succ && c_next != a && d_ac < self.dist(a, succ) {
-                let gain = self.dist(a, succ) + self.dist(c, c_next) - d_ac - self.dist(succ, c_next);
+            if c != succ && c_next != a && d_ac < d_succ {
+                let gain = d_succ + self.dist(c, c_next) - d_ac - self.dist(succ, c_next);
                 if gain > MIN_GAIN_M && best.is_none_or(|m: Move| gain > m.gain()) {
                     best = Some(Move::Reverse { gain, from: (i + 1) % n, to: j });
                 }
             }
             // Predecessor side: (pred, a), (c-1, c) -> (c, a), (pred, c-1).
             let c_prev = self.at(j + n - 1);
-            if c != pred && c_prev != a && d_ac < self.dist(pred, a) {
-                let gain = self.dist(pred, a) + self.dist(c_prev, c) - d_ac - self.dist(pred, c_prev);
+            if c != pred && c_prev != a && d_ac < d_pred {
+                let gain = d_pred + self.dist(c_prev, c) - d_ac - self.dist(pred, c_prev);
                 if gain > MIN_GAIN_M && best.is_none_or(|m: Move| gain > m.gain()) {
                     best = Some(Move::Reverse { gain, from: i, to: (j + n - 1) % n });
                 }
