@@ -20,13 +20,12 @@
 //!
 //! Cells are numbered row-major from the southernmost row, west to east.
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
+use crate::area::flown::AreaGrid;
 use crate::area::tessellate::{Lattice, tessellate};
 use crate::area::{AreaError, LocalArea, Router};
 use crate::error::PlanError;
@@ -117,116 +116,6 @@ struct Row {
     first: CellId,
     /// Whether the row's cells are consecutive lattice positions (no gaps).
     dense: bool,
-}
-
-/// What a polygon area adds to its grid: the area, the router around its
-/// no-fly zones, the flown point of every cell and per-cell caches.
-pub struct AreaGrid {
-    local: LocalArea,
-    router: Router,
-    /// Where the UAV flies over each cell: its centre, or for a cover cell
-    /// whose centre lies in a no-fly zone, the nearest point of the zone's edge.
-    points: Vec<DVec2>,
-    /// Distance from each cell's point to the nearest zone edge.
-    clearance: Vec<f64>,
-    /// Flown lengths of legs that pass near a zone, computed on first use
-    /// and shared by every search of the plan (sharded to keep threads apart).
-    near_legs: Vec<Mutex<HashMap<(CellId, CellId), f64, BuildHasherDefault<PairHasher>>>>,
-}
-
-/// A multiplicative hash of cell-id pairs (the default SipHash is several
-/// times slower, and these keys come from the planner, not from outside).
-#[derive(Default)]
-struct PairHasher(u64);
-
-impl Hasher for PairHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-
-    fn write_u32(&mut self, n: u32) {
-        self.write_u64(u64::from(n));
-    }
-
-    fn write_u64(&mut self, n: u64) {
-        self.0 = (self.0.rotate_left(29) ^ n).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    }
-}
-
-/// Shards of [`AreaGrid`]'s leg cache.
-const LEG_SHARDS: usize = 64;
-
-impl std::fmt::Debug for AreaGrid {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("AreaGrid")
-            .field("zones", &self.router.zones().len())
-            .field("cells", &self.points.len())
-            .finish_non_exhaustive()
-    }
-}
-
-impl PartialEq for AreaGrid {
-    fn eq(&self, other: &AreaGrid) -> bool {
-        self.local == other.local && self.points == other.points
-    }
-}
-
-impl AreaGrid {
-    /// The area as used.
-    pub fn local(&self) -> &LocalArea {
-        &self.local
-    }
-
-    /// The router around the no-fly zones.
-    pub fn router(&self) -> &Router {
-        &self.router
-    }
-
-    /// Distance from `cell`'s point to the nearest zone edge (infinite without zones).
-    pub fn clearance_m(&self, cell: CellId) -> f64 {
-        self.clearance[cell as usize]
-    }
-
-    /// Flown distance between two cells' points (see [`Grid::distance_m`]).
-    pub fn distance_m(&self, a: CellId, b: CellId) -> f64 {
-        let (p, q) = (self.points[a as usize], self.points[b as usize]);
-        let d = p.distance(q);
-        if !self.may_cross(a, b, d) {
-            return d;
-        }
-        let key = (a.min(b), a.max(b));
-        let shard = &self.near_legs[(key.0 as usize).wrapping_mul(31).wrapping_add(key.1 as usize) % LEG_SHARDS];
-        if let Some(&known) = shard.lock().ok().as_ref().and_then(|m| m.get(&key)) {
-            return known;
-        }
-        let flown = if self.router.blocked(p, q) { self.router.detour_m(p, q) } else { d };
-        if let Ok(mut map) = shard.lock() {
-            map.insert(key, flown);
-        }
-        flown
-    }
-
-    /// The points where the leg from `a` to `b` bends (see [`Grid::leg_bends`]).
-    pub fn leg_bends(&self, a: CellId, b: CellId) -> Vec<DVec2> {
-        let (p, q) = (self.points[a as usize], self.points[b as usize]);
-        if !self.may_cross(a, b, p.distance(q)) {
-            return Vec::new();
-        }
-        self.router.leg_bends(p, q)
-    }
-
-    /// Whether the straight leg between cells `a` and `b` (`d` metres) may
-    /// cross a zone: only if `d` reaches past both ends' clearances (every
-    /// point of the leg is within `d` of both ends together).
-    fn may_cross(&self, a: CellId, b: CellId, d: f64) -> bool {
-        self.clearance[a as usize] + self.clearance[b as usize] <= d
-    }
 }
 
 /// A tessellated area: cell centres, lattice coordinates, adjacency and picking.
@@ -354,13 +243,7 @@ impl Grid {
         } else {
             points.iter().map(|&p| router.clearance(p)).collect()
         };
-        grid.area = Some(Arc::new(AreaGrid {
-            local: local.clone(),
-            router,
-            points,
-            clearance,
-            near_legs: (0..LEG_SHARDS).map(|_| Mutex::new(HashMap::default())).collect(),
-        }));
+        grid.area = Some(Arc::new(AreaGrid::new(local.clone(), router, points, clearance)));
         Ok(grid)
     }
 
@@ -373,7 +256,7 @@ impl Grid {
     /// whose centre lies in a no-fly zone (the nearest point of the zone's edge).
     pub fn point(&self, cell: CellId) -> DVec2 {
         match &self.area {
-            Some(area) => area.points[cell as usize],
+            Some(area) => area.point(cell),
             None => self.centres[cell as usize],
         }
     }
@@ -393,12 +276,12 @@ impl Grid {
     /// (a cell enclosed by a no-fly zone cannot).
     pub fn check_reachable(&self, sink: CellId) -> Result<(), PlanError> {
         let Some(area) = &self.area else { return Ok(()) };
-        if area.router.is_empty() {
+        if area.router().is_empty() {
             return Ok(());
         }
         // Enclosed points lie in a zone's hole; only cells there need a test.
         let holes: Vec<geo::Polygon<f64>> = area
-            .router
+            .router()
             .zones()
             .iter()
             .flat_map(|z| z.interiors().iter().map(|h| geo::Polygon::new(h.clone(), Vec::new())))
@@ -568,7 +451,7 @@ impl Grid {
         let target = self.origin_of_bounds + DVec2::new(self.spec.length_m / 2.0, self.spec.width_m / 2.0);
         let Some(area) = &self.area else { return self.nearest(target) };
         let mut best: Option<(f64, CellId)> = None;
-        for (id, (c, p)) in self.centres.iter().zip(&area.points).enumerate() {
+        for (id, (c, p)) in self.centres.iter().zip(area.points()).enumerate() {
             let d2 = c.distance_squared(target);
             if c == p && best.is_none_or(|(b, _)| d2 < b) {
                 best = Some((d2, id as CellId));

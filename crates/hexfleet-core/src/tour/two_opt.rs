@@ -24,7 +24,8 @@ use std::sync::Arc;
 
 use glam::DVec2;
 
-use crate::grid::{AreaGrid, CellId};
+use crate::area::flown::AreaGrid;
+use crate::grid::CellId;
 use crate::spatial::BucketGrid;
 
 /// Flown distances between a tour's points, where they differ from straight
