@@ -279,6 +279,7 @@ impl HexfleetApp {
                 self.scene_dirty = true;
                 self.fit_requested = true;
                 self.history = History::new(&self.settings.scenario);
+                self.editor.reset();
                 self.saved = self.settings.scenario.clone();
                 self.document = Some(name.to_owned());
                 self.file_status = Some(FileStatus::Done(format!("opened {name}")));
@@ -299,6 +300,7 @@ impl HexfleetApp {
                 match (kind, &mut scenario.area) {
                     (OpenKind::NoFly, Some(area)) => {
                         area.no_fly.extend(polygons.iter().map(hexfleet_core::area::rings_of));
+                        scenario.sink = None; // the cells are numbered anew
                     }
                     (OpenKind::NoFly, None) => return Err("open or draw an area first: no-fly zones need one".into()),
                     _ => {
@@ -321,6 +323,7 @@ impl HexfleetApp {
                 self.file_status = Some(FileStatus::Done(format!("opened {what} {name}")));
                 self.fit_requested = true;
                 self.settings.scenario = scenario;
+                self.editor.reset();
                 self.replan();
             }
             Err(err) => self.file_status = Some(FileStatus::Failed(format!("{name}: {err}"))),
@@ -493,6 +496,9 @@ impl HexfleetApp {
             scenario.grid_spec() != self.settings.scenario.grid_spec() || scenario.area != self.settings.scenario.area;
         self.settings.scenario = scenario;
         self.fit_requested |= area_changed;
+        if area_changed {
+            self.editor.reset();
+        }
         if self.settings.auto_replan {
             self.replan();
         }

@@ -116,6 +116,14 @@ fn distance_to_segment(p: egui::Pos2, a: egui::Pos2, b: egui::Pos2) -> f32 {
 }
 
 impl AreaEditor {
+    /// Forgets a drag and a drawing (the area was replaced from outside).
+    pub fn reset(&mut self) {
+        self.dragging = None;
+        self.draft.clear();
+        self.refused = false;
+        self.problem = None;
+    }
+
     /// Whether a press at `press` would grab a vertex (so the map must not pan).
     pub fn grabs(&self, scenario: &Scenario, view: &MapView, rect: egui::Rect, press: Option<egui::Pos2>) -> bool {
         if self.dragging.is_some() {
@@ -310,11 +318,15 @@ impl AreaEditor {
         {
             let g = frame.to_wgs84(to_world(pos));
             let n = ring.len();
-            ring[v.index] = [g.lon_deg, g.lat_deg];
-            if v.index == 0 && n > 1 {
-                ring[n - 1] = ring[0];
+            if let Some(vertex) = ring.get_mut(v.index).filter(|_| v.index + 1 < n) {
+                *vertex = [g.lon_deg, g.lat_deg];
+                if v.index == 0 {
+                    ring[n - 1] = ring[0];
+                }
+                changed = true;
+            } else {
+                self.dragging = None; // the ring changed under the drag
             }
-            changed = true;
         }
         if response.drag_stopped() {
             self.dragging = None;
@@ -331,8 +343,9 @@ impl AreaEditor {
             && let Some(area) = scenario.area.as_mut()
             && let Some(ring) = AreaEditor::ring_mut(area, v)
         {
-            if ring.len() > 4 {
+            if ring.len() > 4 && v.index + 1 < ring.len() {
                 ring.remove(v.index);
+                self.dragging = None;
                 if v.index == 0 {
                     let n = ring.len();
                     ring[n - 1] = ring[0];
@@ -364,7 +377,8 @@ impl AreaEditor {
                 && let Some(ring) = AreaEditor::ring_mut(area, v)
             {
                 let g = frame.to_wgs84(to_world(pos));
-                ring.insert(v.index + 1, [g.lon_deg, g.lat_deg]);
+                ring.insert((v.index + 1).min(ring.len()), [g.lon_deg, g.lat_deg]);
+                self.dragging = None;
                 changed = true;
             }
         }

@@ -289,10 +289,15 @@ impl Grid {
         if holes.is_empty() {
             return Ok(());
         }
-        let hole_of = |p: DVec2| holes.iter().position(|h| geo::Contains::contains(h, &geo::Point::new(p.x, p.y)));
-        let sink_hole = hole_of(self.point(sink));
+        // Two points can reach each other iff the same holes contain them
+        // (holes of nested ring-shaped zones nest too).
+        let holes_of = |p: DVec2| -> Vec<usize> {
+            let point = geo::Point::new(p.x, p.y);
+            (0..holes.len()).filter(|&h| geo::Contains::contains(&holes[h], &point)).collect()
+        };
+        let sink_holes = holes_of(self.point(sink));
         for cell in 0..self.len() as CellId {
-            if hole_of(self.point(cell)) != sink_hole {
+            if holes_of(self.point(cell)) != sink_holes {
                 return Err(PlanError::Area(AreaError::Ring {
                     place: format!("cell {cell}"),
                     reason: "cannot be reached from the sink: a no-fly zone encloses one of them".into(),

@@ -238,6 +238,57 @@ fn bad_areas_get_one_clear_error() {
     assert!(err.contains("no-fly margin") && err.contains("0 to 10000"), "{err}");
 }
 
+#[test]
+fn nested_ring_zones_enclosing_the_sink_are_refused_not_planned_with_endless_legs() {
+    // Zone A rings the whole field; zone B, a ring inside it, encloses the sink.
+    let mut a = rect(-100.0, -100.0, 700.0, 700.0);
+    a.push(rect(20.0, 20.0, 580.0, 580.0).remove(0).into_iter().rev().collect());
+    let mut b = rect(200.0, 200.0, 400.0, 400.0);
+    b.push(rect(250.0, 250.0, 350.0, 350.0).remove(0).into_iter().rev().collect());
+    for zones in [vec![a.clone(), b.clone()], vec![b, a]] {
+        let s = scenario(vec![rect(0.0, 0.0, 600.0, 600.0)], zones, 0.0, Method::Cluster, Layout::Paper);
+        let err = plan(&s).unwrap_err();
+        assert!(err.to_string().contains("cannot be reached from the sink"), "{err}");
+    }
+}
+
+#[test]
+fn overlapping_boundary_parts_are_merged() {
+    let s = scenario(
+        vec![rect(0.0, 0.0, 200.0, 200.0), rect(100.0, 0.0, 300.0, 200.0)],
+        Vec::new(),
+        0.0,
+        Method::Cluster,
+        Layout::Paper,
+    );
+    let p = plan(&s).unwrap();
+    p.check().unwrap();
+    let overlap = p.cells.iter().filter(|c| c.x_m > 110.0 && c.x_m < 190.0).count();
+    assert!(overlap > 10, "the overlap of the two parts holds {overlap} cells");
+}
+
+#[test]
+fn areas_too_far_apart_or_with_too_many_rows_are_refused_before_tessellating() {
+    // Two 10 m squares 1,200 km apart: few cells, but wider than a plan may span.
+    let far = AreaSpec {
+        boundary: vec![rect(0.0, 0.0, 10.0, 10.0), rect(0.0, 1.2e6, 10.0, 1.2e6 + 10.0)],
+        no_fly: Vec::new(),
+        no_fly_margin_m: 0.0,
+    };
+    let err = Scenario::polygon(far).unwrap_err().to_string();
+    assert!(err.contains("spans 1200 km"), "{err}");
+    // 500 km apart at r = 1 cm: 200 m² of cells, but 33 million lattice rows.
+    let tall = AreaSpec {
+        boundary: vec![rect(0.0, 0.0, 10.0, 10.0), rect(0.0, 5e5, 10.0, 5e5 + 10.0)],
+        no_fly: Vec::new(),
+        no_fly_margin_m: 0.0,
+    };
+    let mut s = Scenario::polygon(tall).unwrap();
+    s.radius_m = 0.01;
+    let err = plan(&s).unwrap_err();
+    assert!(matches!(err, PlanError::TooManyCells { .. }), "{err}");
+}
+
 /// A random star-shaped (hence simple) polygon around `centre`.
 fn star(centre: (f64, f64), radii: &[f64]) -> Vec<(f64, f64)> {
     let n = radii.len();

@@ -182,13 +182,26 @@ impl AreaSpec {
                 zones.push(Polygon::new(hole.clone(), Vec::new()).orient(Direction::Default));
             }
         }
-        let outline =
-            MultiPolygon::new(boundary.iter().map(|p| Polygon::new(p.exterior().clone(), Vec::new())).collect());
+        // Overlapping boundary parts are merged (taken as one multipolygon,
+        // geo's even-odd rule would leave their overlap out).
+        let outline = boundary
+            .iter()
+            .map(|p| Polygon::new(p.exterior().clone(), Vec::new()))
+            .fold(MultiPolygon::new(Vec::new()), |acc, part| acc.union(&part));
         let zones = merge_zones(&zones, self.no_fly_margin_m);
         let allowed = outline.difference(&zones);
         let allowed = MultiPolygon::new(allowed.into_iter().map(|p| p.orient(Direction::Default)).collect());
         if allowed.unsigned_area() <= 1e-6 {
             return Err(AreaError::AllNoFly);
+        }
+        let extent = geo::BoundingRect::bounding_rect(&allowed).map_or(0.0, |r| r.width().max(r.height()));
+        if extent > *limits::SIDE_M.end() {
+            let reason = format!(
+                "spans {:.0} km, more than the {:.0} km a plan may span",
+                extent / 1e3,
+                limits::SIDE_M.end() / 1e3
+            );
+            return Err(AreaError::Ring { place: "the area".into(), reason });
         }
         let rounded = |m: &MultiPolygon<f64>| -> Vec<Rings> {
             m.iter()

@@ -339,8 +339,10 @@ impl Router {
         q
     }
 
-    /// Whether the straight segment `a → b` enters the interior of a zone.
+    /// Whether the straight segment `a → b` enters the interior of a zone
+    /// (the same answer both ways: the ends are put in a fixed order first).
     pub fn blocked(&self, a: DVec2, b: DVec2) -> bool {
+        let (a, b, _) = ordered(a, b);
         let mut params = vec![0.0, 1.0];
         for e in self.edges.locate_with_selection_function(AlongSegment { a, b }) {
             meeting_params(a, b, e.a, e.b, &mut params);
@@ -406,20 +408,24 @@ impl Router {
     /// Length of the shortest leg `p → q` around the zones; infinite when no
     /// leg exists (an end enclosed by a zone).
     pub fn leg_m(&self, p: DVec2, q: DVec2) -> f64 {
+        let (p, q, _) = ordered(p, q);
         if !self.blocked(p, q) {
             return p.distance(q);
         }
         self.detour_m(p, q)
     }
 
-    /// Length of the shortest leg `p → q` when the straight one is blocked.
+    /// Length of the shortest leg `p → q` when the straight one is blocked
+    /// (the same both ways, to the last bit).
     pub fn detour_m(&self, p: DVec2, q: DVec2) -> f64 {
+        let (p, q, _) = ordered(p, q);
         self.detour(p, q).map_or(f64::INFINITY, |(d, _, _)| d)
     }
 
     /// The points where the shortest leg `p → q` bends (empty when straight
     /// or impossible).
     pub fn leg_bends(&self, p: DVec2, q: DVec2) -> Vec<DVec2> {
+        let (p, q, swapped) = ordered(p, q);
         if !self.blocked(p, q) {
             return Vec::new();
         }
@@ -433,8 +439,17 @@ impl Router {
             }
             out.push(self.bends[i as usize].p);
         }
+        if swapped {
+            out.reverse();
+        }
         out
     }
+}
+
+/// `(p, q)` in a fixed order (by x, then y), and whether they were swapped:
+/// floating-point sums then do not depend on the direction of a leg.
+fn ordered(p: DVec2, q: DVec2) -> (DVec2, DVec2, bool) {
+    if p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y)).is_gt() { (q, p, true) } else { (p, q, false) }
 }
 
 #[cfg(test)]
@@ -457,6 +472,18 @@ mod tests {
         assert!((d - expected).abs() < 1e-9, "{d} vs {expected}");
         let bends = router.leg_bends(p, q);
         assert_eq!(bends, vec![DVec2::new(0.0, 0.0), DVec2::new(10.0, 0.0)]);
+    }
+
+    #[test]
+    fn a_leg_is_as_long_both_ways_to_the_last_bit_and_bends_at_the_same_corners() {
+        let router = Router::new(vec![square(0.0, 0.0, 10.0)]).unwrap();
+        let (p, q) =
+            (DVec2::new(-10.270550393206761, 4.097774129046511), DVec2::new(40.7181225868834, 1.6307501119329344));
+        assert!(router.blocked(p, q) && router.blocked(q, p));
+        assert_eq!(router.leg_m(p, q).to_bits(), router.leg_m(q, p).to_bits());
+        let mut back = router.leg_bends(q, p);
+        back.reverse();
+        assert_eq!(router.leg_bends(p, q), back);
     }
 
     #[test]

@@ -98,6 +98,17 @@ pub(crate) fn tessellate(
         lo = lo.min(a);
         hi = hi.max(a);
     }
+    // The lattice's rows and columns must fit too (an area of two small
+    // parts far apart has few cells but a huge extent).
+    let (rows_needed, columns_needed) =
+        ((hi.y - lo.y) / pitch + 4.0, (hi - lo).x.max(hi.x.abs().max(lo.x.abs())) / (d / 2.0));
+    if !(rows_needed.is_finite() && columns_needed.is_finite())
+        || rows_needed > max_cells as f64
+        || columns_needed > f64::from(i32::MAX / 8)
+    {
+        let estimated = (rows_needed.max(columns_needed)).min(u64::MAX as f64) as u64;
+        return Err(PlanError::TooManyCells { estimated, max_cells });
+    }
     let origin = DVec2::new(d / 2.0, radius_m / 2.0);
     let row_first = ((lo.y - radius_m - origin.y) / pitch).floor() as i32;
     let row_last = ((hi.y + radius_m - origin.y) / pitch).ceil() as i32;
