@@ -477,8 +477,10 @@ mod tests {
     #[test]
     fn a_leg_is_as_long_both_ways_to_the_last_bit_and_bends_at_the_same_corners() {
         let router = Router::new(vec![square(0.0, 0.0, 10.0)]).unwrap();
-        let (p, q) =
-            (DVec2::new(-10.270550393206761, 4.097774129046511), DVec2::new(40.7181225868834, 1.6307501119329344));
+        let (p, q) = (
+            DVec2::new(-10.270_550_393_206_761, 4.097_774_129_046_511),
+            DVec2::new(40.718_122_586_883_4, 1.630_750_111_932_934_4),
+        );
         assert!(router.blocked(p, q) && router.blocked(q, p));
         assert_eq!(router.leg_m(p, q).to_bits(), router.leg_m(q, p).to_bits());
         let mut back = router.leg_bends(q, p);
