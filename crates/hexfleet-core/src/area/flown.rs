@@ -25,7 +25,18 @@ pub struct AreaGrid {
     /// Flown lengths of legs that pass near a zone, computed on first use
     /// and shared by every search of the plan (sharded to keep threads apart).
     near_legs: Vec<Mutex<LegCache>>,
+    /// The turn points of the legs that do bend, computed on first use (for
+    /// drawing and exporting; cell order lowest first).
+    bends: Vec<Mutex<BendCache>>,
 }
+
+/// The shard of a leg's caches.
+fn shard_of(key: (CellId, CellId)) -> usize {
+    (key.0 as usize).wrapping_mul(31).wrapping_add(key.1 as usize) % LEG_SHARDS
+}
+
+/// Turn points of legs, by their cells (lowest first).
+type BendCache = HashMap<(CellId, CellId), Vec<DVec2>, BuildHasherDefault<PairHasher>>;
 
 /// Flown lengths of legs, by their cells (lowest first).
 type LegCache = HashMap<(CellId, CellId), f64, BuildHasherDefault<PairHasher>>;
@@ -78,7 +89,8 @@ impl AreaGrid {
     /// zones, and each cell's flown point and clearance.
     pub(crate) fn new(local: LocalArea, router: Router, points: Vec<DVec2>, clearance: Vec<f64>) -> AreaGrid {
         let near_legs = (0..LEG_SHARDS).map(|_| Mutex::new(HashMap::default())).collect();
-        AreaGrid { local, router, points, clearance, near_legs }
+        let bends = (0..LEG_SHARDS).map(|_| Mutex::new(HashMap::default())).collect();
+        AreaGrid { local, router, points, clearance, near_legs, bends }
     }
 
     /// The area as used.
@@ -114,7 +126,7 @@ impl AreaGrid {
             return d;
         }
         let key = (a.min(b), a.max(b));
-        let shard = &self.near_legs[(key.0 as usize).wrapping_mul(31).wrapping_add(key.1 as usize) % LEG_SHARDS];
+        let shard = &self.near_legs[shard_of(key)];
         if let Some(&known) = shard.lock().ok().as_ref().and_then(|m| m.get(&key)) {
             return known;
         }
@@ -128,10 +140,26 @@ impl AreaGrid {
     /// The points where the leg from `a` to `b` bends (see [`Grid::leg_bends`]).
     pub fn leg_bends(&self, a: CellId, b: CellId) -> Vec<DVec2> {
         let (p, q) = (self.points[a as usize], self.points[b as usize]);
-        if !self.may_cross(a, b, p.distance(q)) {
+        // A straight leg is flown exactly its straight length (cached); a
+        // flown leg is never shorter.
+        if !self.may_cross(a, b, p.distance(q)) || self.distance_m(a, b) <= p.distance(q) {
             return Vec::new();
         }
-        self.router.leg_bends(p, q)
+        let key = (a.min(b), a.max(b));
+        let shard = &self.bends[shard_of(key)];
+        let known = shard.lock().ok().and_then(|m| m.get(&key).cloned());
+        let mut bends = known.unwrap_or_else(|| {
+            let (from, to) = (self.points[key.0 as usize], self.points[key.1 as usize]);
+            let bends = self.router.leg_bends(from, to);
+            if let Ok(mut map) = shard.lock() {
+                map.insert(key, bends.clone());
+            }
+            bends
+        });
+        if a > b {
+            bends.reverse();
+        }
+        bends
     }
 
     /// Whether the straight leg between cells `a` and `b` (`d` metres) may
