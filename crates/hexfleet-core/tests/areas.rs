@@ -334,3 +334,43 @@ proptest! {
         }
     }
 }
+
+/// A small polygon plan's file (an L with one zone, r = 40 m), once.
+fn polygon_plan_text() -> &'static str {
+    static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    TEXT.get_or_init(|| {
+        let mut s = scenario(l_shape(), vec![rect(100.0, 100.0, 160.0, 170.0)], 5.0, Method::Balanced, Layout::Cover);
+        s.radius_m = 40.0;
+        plan(&s).unwrap().to_json()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    /// An edited polygon plan file (digits changed, bytes cut or dropped, in
+    /// its area's rings as anywhere) is refused with an error or loads to a
+    /// plan that passes its check; it never panics.
+    #[test]
+    fn edited_polygon_plan_files_are_refused_or_consistent(
+        edits in prop::collection::vec((any::<prop::sample::Index>(), 0u8..3, 0u8..10), 1..4),
+    ) {
+        let mut bytes = polygon_plan_text().as_bytes().to_vec();
+        for (at, kind, digit) in edits {
+            if bytes.is_empty() {
+                break;
+            }
+            let i = at.index(bytes.len());
+            match kind {
+                0 if bytes[i].is_ascii_digit() => bytes[i] = b'0' + digit,
+                0 | 1 => { bytes.remove(i); }
+                _ => bytes.truncate(i),
+            }
+        }
+        let text = String::from_utf8_lossy(&bytes);
+        if let Ok(loaded) = Plan::from_json(&text) {
+            prop_assert!(loaded.check().is_ok());
+            prop_assert_eq!(Plan::from_json(&loaded.to_json()).unwrap(), loaded);
+        }
+    }
+}
