@@ -1,6 +1,7 @@
 //! `hexfleet bench`: how the methods scale (1k, 10k, 100k cells; 4 and 16
-//! UAVs), and how polygon areas with no-fly zones do (about 100k cells, 16
-//! UAVs, balanced; 0 to 64 zones).
+//! UAVs), how polygon areas with no-fly zones do (about 100k cells, 16
+//! UAVs, balanced; 0 to 64 zones), and how battery-bound fleets do (about
+//! 100k cells, 16 UAVs, sorties within an endurance; uniform and mixed).
 
 use std::fmt::Write as _;
 
@@ -33,6 +34,38 @@ pub struct Args {
     /// `hexfleet plan --area-file … --no-fly …` on them.
     #[arg(long, value_name = "DIR")]
     pub save_areas: Option<std::path::PathBuf>,
+    /// Endurances (s) of the fleet rows (about --fleet-cells cells, 16
+    /// UAVs, 120 s turnaround, 20 % reserve); empty to skip them.
+    #[arg(long, value_delimiter = ',', default_values_t = [2400.0])]
+    pub endurances: Vec<f64>,
+    /// Cells of the fleet rows (approximately; square areas at r = 20 m).
+    #[arg(long, default_value_t = 100_000)]
+    pub fleet_cells: usize,
+}
+
+/// The fleet rows' scenario: a square of about `cells` cells, 16 UAVs,
+/// `method`, every UAV with `endurance_s`, or (`mixed`) half of them twice as
+/// fast with 1.5 times the endurance.
+pub fn fleet_scenario(cells: usize, endurance_s: f64, method: Method, mixed: bool) -> Scenario {
+    use hexfleet_core::fleet::{Fleet, UavType};
+    let side = (cells as f64 * CELL_AREA_M2).sqrt().round();
+    let mut scenario = Scenario { uavs: 16, ..Scenario::paper(side, method) };
+    let m = scenario.mission;
+    scenario.fleet = Fleet { endurance_s: Some(endurance_s), ..Fleet::default() };
+    if mixed {
+        scenario.fleet.uavs = (0..16)
+            .map(|k| {
+                let fast = k % 2 == 0;
+                UavType {
+                    name: if fast { format!("fast {k}") } else { format!("slow {k}") },
+                    speed_mps: if fast { 2.0 * m.speed_mps } else { m.speed_mps },
+                    hover_s: m.hover_s,
+                    endurance_s: Some(if fast { 1.5 * endurance_s } else { endurance_s }),
+                }
+            })
+            .collect();
+    }
+    scenario
 }
 
 /// Writes `polygons` (WGS84 rings) as a GeoJSON feature collection at `path`.
@@ -129,6 +162,7 @@ pub fn run(args: &Args) -> Result<()> {
                     method,
                     mission: hexfleet_core::mission::Mission::default(),
                     area: None,
+                    fleet: hexfleet_core::fleet::Fleet::default(),
                 };
                 let measured = reset_peak();
                 let (plan, t) = timed::plan(&scenario)?;
@@ -175,8 +209,58 @@ pub fn run(args: &Args) -> Result<()> {
             plan.metrics.jain_distance
         );
     }
+    fleet_rows(args)?;
     println!(
-        "\nTimes are wall clock of one run each (release builds give the real figures); peak MiB is the\nprocess's peak resident memory during that run (planning, metrics and the plan in memory)."
+        "\nTimes are wall clock of one run each (release builds give the real figures); peak MiB is the\nprocess's peak resident memory during that run (planning, metrics and the plan in memory).\n/mix: a mixed fleet, every other UAV twice as fast with 1.5 times the endurance."
     );
+    Ok(())
+}
+
+/// The fleet rows of `hexfleet bench`.
+fn fleet_rows(args: &Args) -> Result<()> {
+    if !args.endurances.is_empty() {
+        println!(
+            "\nfleets, 16 UAVs, 120 s turnaround, 20 % reserve\n{:>7} {:>6} {:<12} {:>10} {:>10} {:>10} {:>10} {:>9} {:>7} {:>9} {:>9} {:>6} {:>7}",
+            "cells",
+            "endur.",
+            "method",
+            "assign",
+            "tours",
+            "sorties",
+            "total",
+            "peak MiB",
+            "sorties",
+            "makespan",
+            "bound",
+            "ratio",
+            "J(time)"
+        );
+    }
+    for &endurance in &args.endurances {
+        for (method, mixed) in
+            [(Method::Cluster, false), (Method::Balanced, false), (Method::Cluster, true), (Method::Balanced, true)]
+        {
+            let scenario = fleet_scenario(args.fleet_cells, endurance, method, mixed);
+            let measured = reset_peak();
+            let (plan, t) = timed::plan(&scenario)?;
+            let peak = if measured { peak_mib() } else { None };
+            let m = &plan.metrics;
+            println!(
+                "{:>7} {endurance:>6} {:<12} {:>10} {:>10} {:>10} {:>10} {:>9} {:>7} {:>9} {:>9} {:>6.3} {:>7.4}",
+                plan.cells.len(),
+                format!("{}{}", method.name(), if mixed { "/mix" } else { "" }),
+                human(t.assign),
+                human(t.tours),
+                human(t.sorties),
+                human(t.prepare + t.assign + t.tours + t.sorties),
+                peak.map_or_else(|| "n/a".to_string(), |p| format!("{p:.0}")),
+                m.sorties,
+                hexfleet_core::metrics::clock(m.makespan_s),
+                hexfleet_core::metrics::clock(m.makespan_lower_bound_s),
+                m.makespan_s / m.makespan_lower_bound_s.max(1e-9),
+                m.jain_mission_time
+            );
+        }
+    }
     Ok(())
 }

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use hexfleet_core::area::{AreaSpec, file};
+use hexfleet_core::fleet::{Fleet, parse_fleet};
 use hexfleet_core::geo::{GeoFrame, LatLon};
 use hexfleet_core::io::write_atomic;
 use hexfleet_core::metrics::clock;
@@ -23,9 +24,9 @@ pub struct Args {
     /// Hexagon radius (sensing range) in metres.
     #[arg(long, default_value_t = 20.0)]
     pub radius: f64,
-    /// Number of UAVs.
-    #[arg(long, default_value_t = 4)]
-    pub uavs: usize,
+    /// Number of UAVs [default: 4, or the length of --fleet's list].
+    #[arg(long)]
+    pub uavs: Option<usize>,
     /// Sink: a cell id, or `LAT,LON` (the cell containing that point);
     /// default: the cell nearest to the centre of the area's bounding box.
     #[arg(long, value_parser = parse_sink, allow_hyphen_values = true)]
@@ -58,6 +59,53 @@ pub struct Args {
     /// Geo-reference and flight parameters.
     #[command(flatten)]
     pub mission: MissionArgs,
+    /// Fleet: endurance, battery swaps, mixed UAV types.
+    #[command(flatten)]
+    pub fleet: FleetArgs,
+}
+
+/// Fleet arguments of `hexfleet plan`.
+#[derive(Debug, clap::Args)]
+pub struct FleetArgs {
+    /// Endurance of every UAV: seconds of flight per battery, hover
+    /// included. Each UAV then flies sorties from the sink, each within
+    /// (1 − reserve) × endurance [default: unlimited, one sortie].
+    #[arg(long, value_name = "S", conflicts_with = "fleet")]
+    pub endurance: Option<f64>,
+    /// Time at the sink between two sorties of a UAV (battery swap), seconds.
+    #[arg(long, value_name = "S", default_value_t = Fleet::default().turnaround_s)]
+    pub turnaround: f64,
+    /// Fraction of the endurance kept unused.
+    #[arg(long, value_name = "F", default_value_t = Fleet::default().reserve)]
+    pub reserve: f64,
+    /// A fleet file: a JSON list of objects with a name, a speed in m/s, a
+    /// hover time and an endurance in s, one per UAV (see the README);
+    /// --speed and --hover then do not apply.
+    #[arg(long, value_name = "FILE.json")]
+    pub fleet: Option<PathBuf>,
+}
+
+/// Largest fleet file read, bytes.
+const MAX_FLEET_FILE_BYTES: u64 = 1 << 20;
+
+impl FleetArgs {
+    /// The fleet these arguments describe (reading the fleet file).
+    pub fn fleet(&self) -> Result<Fleet> {
+        let uavs = match &self.fleet {
+            None => Vec::new(),
+            Some(path) => {
+                let name = path.display();
+                let size = std::fs::metadata(path).with_context(|| format!("--fleet: cannot read {name}"))?.len();
+                if size > MAX_FLEET_FILE_BYTES {
+                    bail!("--fleet: {name}: {size} bytes, more than the limit of {MAX_FLEET_FILE_BYTES} bytes");
+                }
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("--fleet: cannot read {name} as UTF-8 text"))?;
+                parse_fleet(&text).map_err(|e| anyhow::anyhow!("--fleet: {name}: {e}"))?
+            }
+        };
+        Ok(Fleet { uavs, endurance_s: self.endurance, turnaround_s: self.turnaround, reserve: self.reserve })
+    }
 }
 
 /// Mission (geo-reference and flight) arguments of `hexfleet plan`.
@@ -141,16 +189,25 @@ impl Args {
     /// The scenario these arguments describe (reading the area files).
     pub fn scenario(&self) -> Result<Scenario> {
         let default = Mission::default();
+        let fleet = self.fleet.fleet()?;
+        let uavs = match (self.uavs, fleet.uavs.len()) {
+            (None, 0) => 4,
+            (None, n) => n,
+            (Some(u), 0) => u,
+            (Some(u), n) if u == n => u,
+            (Some(u), n) => bail!("--uavs {u}: the --fleet file lists {n} UAVs"),
+        };
         let mut scenario = Scenario {
             length_m: self.area.0,
             width_m: self.area.1,
             radius_m: self.radius,
             layout: self.layout,
-            uavs: self.uavs,
+            uavs,
             sink: None,
             method: self.method,
             mission: self.mission.mission(LatLon { lat_deg: default.origin_lat_deg, lon_deg: default.origin_lon_deg }),
             area: None,
+            fleet,
         };
         if let Some(path) = &self.area_file {
             let boundary = read_polygons(path)?;
@@ -225,6 +282,11 @@ fn flag_for(err: &PlanError) -> &'static str {
         PlanError::InvalidValue { field: "altitude_m", .. } => "--altitude",
         PlanError::InvalidValue { field: "speed_mps", .. } => "--speed",
         PlanError::InvalidValue { field: "hover_s", .. } => "--hover",
+        PlanError::InvalidValue { field: "endurance_s", .. } => "--endurance",
+        PlanError::InvalidValue { field: "turnaround_s", .. } => "--turnaround",
+        PlanError::InvalidValue { field: "reserve", .. } => "--reserve",
+        PlanError::Fleet(_) => "--fleet",
+        PlanError::OutOfEndurance { .. } => "--endurance/--fleet",
         PlanError::InvalidValue { .. } | PlanError::EmptyGrid { .. } => "--area",
         PlanError::TooManyCells { .. } | PlanError::EmptyArea { .. } => "--area/--radius",
         PlanError::Area(_) => "--area-file/--no-fly",
@@ -232,6 +294,9 @@ fn flag_for(err: &PlanError) -> &'static str {
         PlanError::InvalidUavCount { .. } => "--uavs",
     }
 }
+
+/// Most sorties the report lists one by one.
+const LISTED_SORTIES: usize = 64;
 
 /// The human-readable report of a plan.
 pub fn render(plan: &Plan, timings: &Timings) -> String {
@@ -256,39 +321,126 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         s.uavs,
         s.method.name()
     );
+    let _ = writeln!(out, "fleet: {}", fleet_line(s));
     let _ = writeln!(out);
+    let width = m.per_uav.iter().map(|u| u.name.chars().count()).max().unwrap_or(4).max(4);
     let _ = writeln!(
         out,
-        "{:>4} {:>6} {:>6} {:>12} {:>7} {:>10}",
-        "UAV", "start", "cells", "distance_m", "share", "flight"
+        "{:>4}  {:<width$} {:>6} {:>6} {:>12} {:>7} {:>7} {:>9} {:>9} {:>9}",
+        "UAV", "name", "start", "cells", "distance_m", "share", "sorties", "flight", "mission", "idle"
     );
     for (uav, u) in m.per_uav.iter().enumerate() {
         let share = if m.total_distance_m > 0.0 { 100.0 * u.distance_m / m.total_distance_m } else { 0.0 };
         let _ = writeln!(
             out,
-            "{uav:>4} {:>6} {:>6} {:>12.1} {share:>6.1}% {:>10}",
+            "{uav:>4}  {:<width$} {:>6} {:>6} {:>12.1} {share:>6.1}% {:>7} {:>9} {:>9} {:>9}",
+            u.name,
             plan.starts[uav],
             u.cells,
             u.distance_m,
-            clock(u.flight_time_s)
+            u.sorties.len(),
+            clock(u.flight_time_s),
+            clock(u.mission_time_s),
+            clock(u.idle_s)
         );
+    }
+    if s.fleet.has_endurance() {
+        out.push_str(&sortie_table(plan));
     }
     let _ = writeln!(out);
     let _ = writeln!(out, "Jain (cells)        {:.4}", m.jain_cells);
     let _ = writeln!(out, "Jain (distance)     {:.4}", m.jain_distance);
+    let _ = writeln!(out, "Jain (mission time) {:.4}", m.jain_mission_time);
     let _ = writeln!(out, "average distance    {:.1} m", m.average_distance_m);
-    let _ = writeln!(out, "longest tour        {:.1} m", m.max_distance_m);
+    let _ = writeln!(out, "longest distance    {:.1} m", m.max_distance_m);
     let _ = writeln!(out, "total distance      {:.1} m", m.total_distance_m);
     let _ = writeln!(out, "lattice lower bound {:.1} m (efficiency {:.3})", m.lower_bound_m, m.efficiency);
+    let _ = writeln!(out, "sorties             {}", m.sorties);
     let _ = writeln!(
         out,
-        "mission time        {} (longest flight; {} m/s, {} s hover a cell)",
-        clock(m.max_flight_time_s),
-        s.mission.speed_mps,
-        s.mission.hover_s
+        "makespan            {} (last landing; lower bound {}, ratio {:.3})",
+        clock(m.makespan_s),
+        clock(m.makespan_lower_bound_s),
+        if m.makespan_lower_bound_s > 0.0 { m.makespan_s / m.makespan_lower_bound_s } else { 1.0 }
     );
+    let _ = writeln!(out, "idle at the sink    {} in all", clock(m.idle_s));
+    if m.reassigned > 0 {
+        let _ = writeln!(out, "reassigned          {} cells their owner could not reach", m.reassigned);
+    }
     let _ = writeln!(out, "rounds {}, switches {}", m.rounds, m.switches);
     let _ = writeln!(out, "assignment time     {}", human(timings.assign));
     let _ = writeln!(out, "tour time           {}", human(timings.tours));
+    if s.fleet.has_endurance() {
+        let _ = writeln!(out, "sortie time         {}", human(timings.sorties));
+    }
     out
+}
+
+/// The sorties of a plan, one line each (takeoff and landing from the
+/// mission's start), or their count when there are many.
+fn sortie_table(plan: &Plan) -> String {
+    use std::fmt::Write as _;
+    let s = &plan.scenario;
+    let m = &plan.metrics;
+    let mut out = String::new();
+    let _ = writeln!(out);
+    if m.sorties <= LISTED_SORTIES {
+        let _ = writeln!(
+            out,
+            "{:>4} {:>6} {:>6} {:>12} {:>9} {:>9} {:>9}",
+            "UAV", "sortie", "cells", "distance_m", "flight", "takeoff", "landing"
+        );
+        for (uav, u) in m.per_uav.iter().enumerate() {
+            let mut clock_s = 0.0;
+            for (k, sortie) in u.sorties.iter().enumerate() {
+                if k > 0 {
+                    clock_s += s.fleet.turnaround_s;
+                }
+                let _ = writeln!(
+                    out,
+                    "{uav:>4} {:>6} {:>6} {:>12.1} {:>9} {:>9} {:>9}",
+                    k + 1,
+                    sortie.cells,
+                    sortie.distance_m,
+                    clock(sortie.flight_time_s),
+                    clock(clock_s),
+                    clock(clock_s + sortie.flight_time_s)
+                );
+                clock_s += sortie.flight_time_s;
+            }
+        }
+    } else {
+        let _ = writeln!(out, "{} sorties in all (--json or --out lists each one)", m.sorties);
+    }
+    out
+}
+
+/// One line about the fleet: uniform or mixed, speeds, endurance, swaps.
+fn fleet_line(s: &Scenario) -> String {
+    let f = &s.fleet;
+    let endurance =
+        |e: Option<f64>| e.map_or_else(|| "unlimited endurance".to_string(), |e| format!("{e} s endurance"));
+    let mut line = if f.uavs.is_empty() {
+        format!(
+            "{} × {} m/s, {} s hover a cell, {}",
+            s.uavs,
+            s.mission.speed_mps,
+            s.mission.hover_s,
+            endurance(f.endurance_s)
+        )
+    } else {
+        let kinds: Vec<String> = f
+            .uavs
+            .iter()
+            .map(|u| format!("{} ({} m/s, {} s hover, {})", u.name, u.speed_mps, u.hover_s, endurance(u.endurance_s)))
+            .collect();
+        kinds.join("; ")
+    };
+    if f.has_endurance() {
+        let _ = std::fmt::Write::write_fmt(
+            &mut line,
+            format_args!("; {} s turnaround, {:.0} % reserve", f.turnaround_s, f.reserve * 100.0),
+        );
+    }
+    line
 }

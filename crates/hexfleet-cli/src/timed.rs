@@ -1,9 +1,8 @@
 //! Planning with the assignment and the tours timed separately.
 
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use hexfleet_core::plan::tour_planner;
+use hexfleet_core::plan::{fix_reach, sortie_planner, tour_planner};
 use hexfleet_core::{Plan, PlanError, Scenario};
 
 /// Wall-clock time of each phase.
@@ -15,6 +14,8 @@ pub struct Timings {
     pub assign: Duration,
     /// Tour construction and optimisation.
     pub tours: Duration,
+    /// Splitting the tours into sorties (and improving them).
+    pub sorties: Duration,
 }
 
 /// Plans `scenario`, timing the phases.
@@ -23,13 +24,17 @@ pub fn plan(scenario: &Scenario) -> Result<(Plan, Timings), PlanError> {
     let prepared = scenario.prepare()?;
     let prepare = started.elapsed();
     let started = Instant::now();
-    let assignment = scenario.method.assigner(Arc::clone(&prepared.grid), prepared.sink, &prepared.starts).run_to_end();
+    let mut assignment = scenario.method.assigner_for(&prepared).run_to_end();
+    fix_reach(&prepared, &mut assignment);
     let assign = started.elapsed();
     let started = Instant::now();
     let tours = tour_planner(scenario, &prepared.grid, &assignment).finish();
     let tours_time = started.elapsed();
-    let plan = Plan::assemble(scenario, &prepared.grid, assignment, tours);
-    Ok((plan, Timings { prepare, assign, tours: tours_time }))
+    let started = Instant::now();
+    let sorties = sortie_planner(&prepared, tours).finish();
+    let sorties_time = started.elapsed();
+    let plan = Plan::assemble(scenario, &prepared, assignment, sorties);
+    Ok((plan, Timings { prepare, assign, tours: tours_time, sorties: sorties_time }))
 }
 
 /// Plans `scenario` `runs` times and keeps the median time of each phase.
@@ -37,21 +42,25 @@ pub fn plan_median(scenario: &Scenario, runs: usize) -> Result<(Plan, Timings), 
     let mut prepare = Vec::new();
     let mut assign = Vec::new();
     let mut tours = Vec::new();
+    let mut sorties = Vec::new();
     let mut last = None;
     for _ in 0..runs.max(1) {
         let (plan, t) = plan(scenario)?;
         prepare.push(t.prepare);
         assign.push(t.assign);
         tours.push(t.tours);
+        sorties.push(t.sorties);
         last = Some(plan);
     }
     prepare.sort_unstable();
     assign.sort_unstable();
     tours.sort_unstable();
+    sorties.sort_unstable();
     let timings = Timings {
         prepare: prepare[prepare.len() / 2],
         assign: assign[assign.len() / 2],
         tours: tours[tours.len() / 2],
+        sorties: sorties[sorties.len() / 2],
     };
     match last {
         Some(plan) => Ok((plan, timings)),

@@ -58,6 +58,25 @@ pub enum PlanError {
         /// The highest cell id of the grid.
         last: u32,
     },
+    /// The fleet (a fleet file, or a UAV of the fleet table) is unusable.
+    #[error("invalid fleet: {0}")]
+    Fleet(String),
+    /// No UAV of the fleet can reach a cell and come back within its usable endurance.
+    #[error(
+        "cell {cell} is {distance_m:.0} m from the sink: a sortie to it takes at least {needed_s:.0} s, more than any UAV's usable endurance (at best {usable_s:.0} s); it needs an endurance of at least {endurance_s:.0} s"
+    )]
+    OutOfEndurance {
+        /// The cell no UAV reaches.
+        cell: u32,
+        /// Its flown distance from the sink, metres.
+        distance_m: f64,
+        /// The shortest sortie to it (out, hover, back) over the fleet, seconds.
+        needed_s: f64,
+        /// The largest usable endurance of the fleet, seconds.
+        usable_s: f64,
+        /// The endurance (before the reserve) the quickest UAV would need, seconds.
+        endurance_s: f64,
+    },
     /// The number of UAVs is out of range.
     #[error("invalid uavs: {uavs} ({reason})")]
     InvalidUavCount {

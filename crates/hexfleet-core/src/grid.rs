@@ -327,6 +327,16 @@ impl Grid {
         self.spacing_m
     }
 
+    /// A lower bound on the length of any leg between two distinct cells'
+    /// flown points: the spacing, less twice the largest distance between a
+    /// cell's flown point and its centre (cover-layout cells of a polygon
+    /// area fly a point inside the area).
+    pub fn min_leg_m(&self) -> f64 {
+        let shift =
+            (0..self.len() as CellId).map(|c| self.point(c).distance(self.centres[c as usize])).fold(0.0, f64::max);
+        (self.spacing_m - 2.0 * shift).max(0.0)
+    }
+
     /// Hexagon circumradius in metres.
     pub fn radius_m(&self) -> f64 {
         self.spec.radius_m

@@ -32,6 +32,13 @@ pub const SPEED_MPS: RangeInclusive<f64> = 0.1..=200.0;
 /// Hover time over each cell, seconds.
 pub const HOVER_S: RangeInclusive<f64> = 0.0..=3600.0;
 
+/// Endurance of a UAV (seconds of flight per battery, hover included).
+pub const ENDURANCE_S: RangeInclusive<f64> = 1.0..=86_400.0;
+/// Time at the sink between two sorties (battery swap), seconds.
+pub const TURNAROUND_S: RangeInclusive<f64> = 0.0..=86_400.0;
+/// Fraction of the endurance kept unused.
+pub const RESERVE: RangeInclusive<f64> = 0.0..=0.9;
+
 /// Clearance kept around no-fly zones, metres.
 pub const NO_FLY_MARGIN_M: RangeInclusive<f64> = 0.0..=10_000.0;
 

@@ -3,8 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::assign::{AssignStats, Assignment};
-use crate::grid::Grid;
-use crate::mission::Mission;
+use crate::fleet::Uav;
+use crate::grid::{CellId, Grid};
 use crate::tour::{Tour, tour_length_m};
 
 /// Jain's fairness index `(Σx)² / (n·Σx²)`: 1 when all values are equal, `1/n`
@@ -54,15 +54,39 @@ pub fn clock(seconds: f64) -> String {
     format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
 }
 
+/// Metrics of one sortie.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SortieMetrics {
+    /// Cells it visits (the sink not counted).
+    pub cells: usize,
+    /// Flown length of the closed sortie, metres.
+    pub distance_m: f64,
+    /// Flight time: distance / speed + hover × cells, seconds.
+    pub flight_time_s: f64,
+}
+
 /// Metrics of one UAV.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UavMetrics {
+    /// The UAV's name.
+    #[serde(default)]
+    pub name: String,
     /// Cells the UAV visits (its start cell included, the sink not).
     pub cells: usize,
-    /// Length of its closed tour from the sink, in metres.
+    /// Flown length of all its sorties, in metres.
     pub distance_m: f64,
-    /// Estimated flight time: distance / speed + hover × cells, seconds.
+    /// Flight time of all its sorties (no turnarounds), seconds.
     pub flight_time_s: f64,
+    /// Each sortie, in flying order.
+    #[serde(default)]
+    pub sorties: Vec<SortieMetrics>,
+    /// Mission time: flight times plus a turnaround between each two sorties, seconds.
+    #[serde(default)]
+    pub mission_time_s: f64,
+    /// Time spent waiting at the sink after its last sortie until the
+    /// fleet's last UAV lands (makespan − mission time), seconds.
+    #[serde(default)]
+    pub idle_s: f64,
 }
 
 /// Metrics of the whole fleet. Deterministic: no timings (see the CLI for those).
@@ -72,15 +96,15 @@ pub struct FleetMetrics {
     pub per_uav: Vec<UavMetrics>,
     /// Jain's index of the cells per UAV.
     pub jain_cells: f64,
-    /// Jain's index of the tour lengths.
+    /// Jain's index of the flown distances.
     pub jain_distance: f64,
-    /// Mean tour length in metres.
+    /// Mean flown distance per UAV in metres.
     pub average_distance_m: f64,
-    /// Longest tour in metres.
+    /// Longest flown distance of a UAV in metres.
     pub max_distance_m: f64,
-    /// Longest estimated flight time (the mission's duration), seconds.
+    /// Longest flight time of a UAV (no turnarounds), seconds.
     pub max_flight_time_s: f64,
-    /// Sum of all tour lengths in metres.
+    /// Sum of all flown distances in metres.
     pub total_distance_m: f64,
     /// Lattice lower bound on the total, `(cells to visit + UAVs)·d`, in metres.
     pub lower_bound_m: f64,
@@ -90,32 +114,84 @@ pub struct FleetMetrics {
     pub rounds: usize,
     /// Coalition switches (0 for other methods).
     pub switches: usize,
+    /// Cells given to another UAV because their owner could not reach them.
+    #[serde(default)]
+    pub reassigned: usize,
+    /// Sorties of the whole fleet.
+    #[serde(default)]
+    pub sorties: usize,
+    /// The largest mission time: when the last UAV lands, seconds.
+    #[serde(default)]
+    pub makespan_s: f64,
+    /// A lower bound on any plan's makespan ([`makespan_lower_bound_s`]), seconds.
+    #[serde(default)]
+    pub makespan_lower_bound_s: f64,
+    /// Jain's index of the mission times.
+    #[serde(default)]
+    pub jain_mission_time: f64,
+    /// Idle time of all UAVs at the sink (Σ makespan − mission time), seconds.
+    #[serde(default)]
+    pub idle_s: f64,
 }
 
 impl FleetMetrics {
-    /// Computes the metrics of `tours` (one per UAV) over `grid`, with flight
-    /// times for `mission`.
-    pub fn compute(grid: &Grid, assignment: &Assignment, tours: &[Tour], mission: &Mission) -> FleetMetrics {
+    /// Computes the metrics of `sorties` (per UAV, each sortie starting at
+    /// the sink) over `grid`, flown by `uavs` with `turnaround_s` between
+    /// two sorties.
+    pub fn compute(
+        grid: &Grid,
+        assignment: &Assignment,
+        sorties: &[Vec<Tour>],
+        uavs: &[Uav],
+        turnaround_s: f64,
+    ) -> FleetMetrics {
         let counts = assignment.counts();
-        let per_uav: Vec<UavMetrics> = counts
+        let mut per_uav: Vec<UavMetrics> = counts
             .iter()
             .enumerate()
-            .map(|(uav, &cells)| {
-                let distance_m = tours.get(uav).map_or(0.0, |t| tour_length_m(grid, t));
-                UavMetrics { cells, distance_m, flight_time_s: mission.flight_time_s(distance_m, cells) }
+            .map(|(k, &cells)| {
+                let uav = &uavs[k];
+                let list: Vec<SortieMetrics> = sorties
+                    .get(k)
+                    .map(Vec::as_slice)
+                    .unwrap_or_default()
+                    .iter()
+                    .map(|s| {
+                        let distance_m = tour_length_m(grid, s);
+                        let cells = s.len().saturating_sub(1);
+                        SortieMetrics { cells, distance_m, flight_time_s: uav.flight_time_s(distance_m, cells) }
+                    })
+                    .collect();
+                let distance_m = list.iter().map(|s| s.distance_m).sum();
+                let flight_time_s: f64 = list.iter().map(|s| s.flight_time_s).sum();
+                let mission_time_s = flight_time_s + turnaround_s * list.len().saturating_sub(1) as f64;
+                UavMetrics {
+                    name: uav.name.clone(),
+                    cells,
+                    distance_m,
+                    flight_time_s,
+                    sorties: list,
+                    mission_time_s,
+                    idle_s: 0.0,
+                }
             })
             .collect();
+        let makespan_s = per_uav.iter().map(|u| u.mission_time_s).fold(0.0, f64::max);
+        for u in &mut per_uav {
+            u.idle_s = makespan_s - u.mission_time_s;
+        }
         let cells: Vec<f64> = per_uav.iter().map(|m| m.cells as f64).collect();
         let distances: Vec<f64> = per_uav.iter().map(|m| m.distance_m).collect();
+        let times: Vec<f64> = per_uav.iter().map(|m| m.mission_time_s).collect();
         let total_distance_m: f64 = distances.iter().sum();
-        let uavs = per_uav.len();
+        let n_uavs = per_uav.len();
         let tasks: usize = counts.iter().sum();
-        let lower_bound_m = (tasks + uavs) as f64 * grid.spacing_m();
-        let AssignStats { rounds, switches } = assignment.stats;
+        let lower_bound_m = (tasks + n_uavs) as f64 * grid.spacing_m();
+        let AssignStats { rounds, switches, reassigned } = assignment.stats;
         FleetMetrics {
             jain_cells: jain(&cells),
             jain_distance: jain(&distances),
-            average_distance_m: if uavs == 0 { 0.0 } else { total_distance_m / uavs as f64 },
+            average_distance_m: if n_uavs == 0 { 0.0 } else { total_distance_m / n_uavs as f64 },
             max_distance_m: distances.iter().copied().fold(0.0, f64::max),
             max_flight_time_s: per_uav.iter().map(|u| u.flight_time_s).fold(0.0, f64::max),
             total_distance_m,
@@ -123,7 +199,76 @@ impl FleetMetrics {
             efficiency: if total_distance_m > 0.0 { lower_bound_m / total_distance_m } else { 1.0 },
             rounds,
             switches,
+            reassigned,
+            sorties: per_uav.iter().map(|u| u.sorties.len()).sum(),
+            makespan_s,
+            makespan_lower_bound_s: makespan_lower_bound_s(grid, assignment.sink, tasks, uavs, turnaround_s),
+            jain_mission_time: jain(&times),
+            idle_s: per_uav.iter().map(|u| u.idle_s).sum(),
             per_uav,
         }
     }
+}
+
+/// A lower bound on the makespan of any plan that visits `tasks` cells of
+/// `grid` from `sink` with `uavs`, the larger of two bounds:
+///
+/// - **Work.** Any two flown points are at least `d` apart
+///   ([`Grid::min_leg_m`]), so a sortie over `k` cells flies at least
+///   `(k + 1)·d`, and holds at most `K = ⌊(usable − d/v) / (d/v + h)⌋`
+///   cells. A UAV flying `n` cells thus needs at least
+///   `f(n) = (n + s)·d/v + n·h + (s − 1)·T` with `s = max(1, ⌈n/K⌉)`
+///   sorties. In a time `M` it flies at most the largest `n` with
+///   `f(n) ≤ M`; the bound is the least `M` (by bisection) at which the
+///   fleet's capacities add up to `tasks`.
+/// - **Reach.** The cell farthest from the sink (straight-line distance
+///   `D` between flown points) is flown by some UAV: at least `min over UAVs of 2·D/v + h`.
+pub fn makespan_lower_bound_s(grid: &Grid, sink: CellId, tasks: usize, uavs: &[Uav], turnaround_s: f64) -> f64 {
+    if tasks == 0 || uavs.is_empty() {
+        return 0.0;
+    }
+    let d = grid.min_leg_m();
+    let per_sortie = |u: &Uav| -> f64 {
+        let leg = d / u.speed_mps;
+        if !u.limited() || leg + u.hover_s <= 0.0 {
+            return f64::INFINITY;
+        }
+        ((u.usable_s - leg) / (leg + u.hover_s)).floor().max(1.0)
+    };
+    let work = |u: &Uav, n: f64, k: f64| {
+        let s = if k.is_finite() { (n / k).ceil().max(1.0) } else { 1.0 };
+        (n + s) * d / u.speed_mps + n * u.hover_s + (s - 1.0) * turnaround_s
+    };
+    let caps: Vec<f64> = uavs.iter().map(per_sortie).collect();
+    let total = tasks as f64;
+    // The largest n ≤ tasks with work(n) ≤ m, by bisection on the integer n.
+    let capacity = |u: &Uav, k: f64, m: f64| -> f64 {
+        if work(u, 1.0, k) > m {
+            return 0.0;
+        }
+        let (mut lo, mut hi) = (1.0_f64, total);
+        while hi - lo > 0.5 {
+            let mid = f64::midpoint(lo, hi).ceil();
+            if work(u, mid, k) <= m { lo = mid } else { hi = mid - 1.0 }
+        }
+        lo
+    };
+    let enough = |m: f64| uavs.iter().zip(&caps).map(|(u, &k)| capacity(u, k, m)).sum::<f64>() >= total;
+    let (mut lo, mut hi) =
+        (0.0_f64, uavs.iter().zip(&caps).map(|(u, &k)| work(u, total, k)).fold(f64::INFINITY, f64::min));
+    for _ in 0..100 {
+        let mid = f64::midpoint(lo, hi);
+        if enough(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+        if hi - lo <= 1e-9 * hi.max(1.0) {
+            break;
+        }
+    }
+    let here = grid.point(sink);
+    let farthest = (0..grid.len() as CellId).map(|c| grid.point(c).distance(here)).fold(0.0, f64::max);
+    let reach = uavs.iter().map(|u| 2.0 * farthest / u.speed_mps + u.hover_s).fold(f64::INFINITY, f64::min);
+    lo.max(reach)
 }

@@ -10,17 +10,21 @@ use serde::{Deserialize, Serialize};
 use crate::area::LocalArea;
 use crate::assign::{AssignStats, Assigner, Assignment, UavId};
 use crate::error::{LoadError, PlanError};
+use crate::fleet::fits;
 use crate::grid::{CellId, Grid};
 use crate::metrics::FleetMetrics;
 use crate::scenario::{Prepared, Scenario};
+use crate::sortie::{SortiePlanner, reassign_unreachable, sortie_time_s};
 use crate::step::{Progress, Step, StepMachine};
 use crate::tour::{Tour, TourPlanner};
 
 /// The plan file schema version this build writes.
 ///
 /// Version 2 added polygon areas (`scenario.area` and the plan's `area`);
-/// version-1 files (rectangles only) still load, as version 2.
-pub const SCHEMA_VERSION: u32 = 2;
+/// version 3 the fleet (`scenario.fleet`), per-UAV `sorties` and the
+/// mission-time metrics. Older files still load, as version 3: their UAVs
+/// fly one sortie each.
+pub const SCHEMA_VERSION: u32 = 3;
 /// The oldest schema version this build reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 1;
 
@@ -50,8 +54,13 @@ pub struct Plan {
     pub cells: Vec<CellRecord>,
     /// Owner of each cell (`null` for the sink).
     pub owner: Vec<Option<UavId>>,
-    /// One closed tour per UAV, starting at the sink.
+    /// One entry per UAV: the sink, then the UAV's cells in flying order
+    /// across all its sorties.
     pub tours: Vec<Tour>,
+    /// Per UAV, its sorties in flying order: each the sink first, then its
+    /// cells (closed back to the sink). One sortie per UAV without an endurance.
+    #[serde(default)]
+    pub sorties: Vec<Vec<Tour>>,
     /// A polygon area's rings in the local frame, as the plan used them
     /// (absent for a rectangle).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -61,9 +70,19 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// Assembles a plan from its parts.
-    pub fn assemble(scenario: &Scenario, grid: &Grid, assignment: Assignment, tours: Vec<Tour>) -> Plan {
-        let metrics = FleetMetrics::compute(grid, &assignment, &tours, &scenario.mission);
+    /// Assembles a plan from its parts: `sorties[i]` are the sorties of UAV
+    /// `i` (its tour is their concatenation).
+    pub fn assemble(scenario: &Scenario, prepared: &Prepared, assignment: Assignment, sorties: Vec<Vec<Tour>>) -> Plan {
+        let grid = &prepared.grid;
+        let metrics = FleetMetrics::compute(grid, &assignment, &sorties, &prepared.uavs, prepared.turnaround_s);
+        let tours = sorties
+            .iter()
+            .map(|list| {
+                let mut tour = vec![assignment.sink];
+                tour.extend(list.iter().flat_map(|s| s.iter().skip(1).copied()));
+                tour
+            })
+            .collect();
         let cells = grid
             .centres()
             .iter()
@@ -78,6 +97,7 @@ impl Plan {
             cells,
             owner: assignment.owner,
             tours,
+            sorties,
             area: grid.area().map(|a| a.local().clone()),
             metrics,
         }
@@ -110,13 +130,55 @@ impl Plan {
             let reason = "polygon areas need schema_version 2".into();
             return Err(LoadError::Field { field: "area".into(), reason });
         }
+        let legacy = version.is_some_and(|v| v < 3);
+        if legacy {
+            if plan.scenario.fleet != crate::fleet::Fleet::default() || !plan.sorties.is_empty() {
+                let reason = "fleets and sorties need schema_version 3".into();
+                return Err(LoadError::Field { field: "sorties".into(), reason });
+            }
+            plan.sorties = plan.tours.iter().map(|t| vec![t.clone()]).collect();
+        }
         plan.schema_version = SCHEMA_VERSION;
-        plan.check()?;
+        let expected = plan.verify()?;
+        if legacy {
+            // Older files lack the mission-time metrics: take them as computed;
+            // the fields the file has must still match.
+            let m = &mut plan.metrics;
+            for (have, want) in m.per_uav.iter_mut().zip(&expected.per_uav) {
+                have.name.clone_from(&want.name);
+                have.sorties.clone_from(&want.sorties);
+                have.mission_time_s = want.mission_time_s;
+                have.idle_s = want.idle_s;
+            }
+            m.reassigned = expected.reassigned;
+            m.sorties = expected.sorties;
+            m.makespan_s = expected.makespan_s;
+            m.makespan_lower_bound_s = expected.makespan_lower_bound_s;
+            m.jain_mission_time = expected.jain_mission_time;
+            m.idle_s = expected.idle_s;
+        }
+        if plan.metrics != expected {
+            return Err(LoadError::Field {
+                field: "metrics".into(),
+                reason: "do not match the tours (edited by hand?)".into(),
+            });
+        }
         Ok(plan)
     }
 
     /// Checks that the plan is consistent with its own scenario.
     pub fn check(&self) -> Result<(), LoadError> {
+        if self.metrics != self.verify()? {
+            return Err(LoadError::Field {
+                field: "metrics".into(),
+                reason: "do not match the tours (edited by hand?)".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Checks everything but the metrics, and returns the metrics the plan should have.
+    fn verify(&self) -> Result<FleetMetrics, LoadError> {
         let local = self.scenario.local_area()?;
         match (&local, &self.area) {
             (Some(_), None) => return Err(LoadError::Field { field: "area".into(), reason: "missing".into() }),
@@ -193,20 +255,61 @@ impl Plan {
                 ));
             }
         }
-        // Derived data must be what the scenario, owners and tours give.
+        self.check_sorties(&prepared)?;
+        // Derived data must be what the scenario, owners and sorties give.
         let assignment = Assignment {
             sink: self.sink,
             starts: self.starts.clone(),
             owner: self.owner.clone(),
-            stats: AssignStats { rounds: self.metrics.rounds, switches: self.metrics.switches },
+            stats: AssignStats {
+                rounds: self.metrics.rounds,
+                switches: self.metrics.switches,
+                reassigned: self.metrics.reassigned,
+            },
             tours_hint: None,
         };
-        let expected = Plan::assemble(&self.scenario, grid, assignment, self.tours.clone());
+        let expected = Plan::assemble(&self.scenario, &prepared, assignment, self.sorties.clone());
         if let Some(i) = (0..grid.len()).find(|&i| self.cells[i] != expected.cells[i]) {
             return Err(field(&format!("cells[{i}]"), "does not match the scenario's tessellation".into()));
         }
-        if self.metrics != expected.metrics {
-            return Err(field("metrics", "do not match the tours (edited by hand?)".into()));
+        Ok(expected.metrics)
+    }
+
+    /// Checks the sorties: one list per UAV, each sortie from the sink,
+    /// flying its tour's cells in order, within the UAV's usable endurance.
+    /// (The tours are checked first, so the sorties' cells exist.)
+    fn check_sorties(&self, prepared: &Prepared) -> Result<(), LoadError> {
+        let field = |field: &str, reason: String| LoadError::Field { field: field.into(), reason };
+        let grid = &prepared.grid;
+        let uavs = self.scenario.uavs;
+        if self.sorties.len() != uavs {
+            return Err(field("sorties", format!("{} entries for {uavs} UAVs", self.sorties.len())));
+        }
+        for (k, (list, tour)) in self.sorties.iter().zip(&self.tours).enumerate() {
+            let uav = &prepared.uavs[k];
+            let name = format!("sorties[{k}]");
+            if list.is_empty() {
+                return Err(field(&name, "no sortie".into()));
+            }
+            if !uav.limited() && list.len() != 1 {
+                return Err(field(&name, format!("{} sorties for a UAV without an endurance", list.len())));
+            }
+            for (j, sortie) in list.iter().enumerate() {
+                if sortie.first() != Some(&self.sink) || sortie.len() < 2 {
+                    return Err(field(&format!("{name}[{j}]"), "must start at the sink and visit a cell".into()));
+                }
+            }
+            let flown = list.iter().flat_map(|s| s[1..].iter());
+            if !flown.eq(tour[1..].iter()) {
+                return Err(field(&name, format!("do not fly the cells of tours[{k}] in its order")));
+            }
+            for (j, sortie) in list.iter().enumerate() {
+                let time = sortie_time_s(grid, sortie, uav);
+                if !fits(time, uav.usable_s) {
+                    let reason = format!("takes {time:.1} s, more than the usable {:.1} s", uav.usable_s);
+                    return Err(field(&format!("{name}[{j}]"), reason));
+                }
+            }
         }
         Ok(())
     }
@@ -223,11 +326,13 @@ pub enum Phase {
     Assigning(Box<dyn Assigner + Send>),
     /// Optimising tours of a finished assignment.
     Touring(Assignment, TourPlanner),
+    /// Splitting the tours into sorties within each UAV's endurance.
+    Splitting(Assignment, SortiePlanner),
     /// Finished.
     Done(Box<Plan>),
 }
 
-/// A whole planning run (assignment, then tours) as one step machine.
+/// A whole planning run (assignment, tours, sorties) as one step machine.
 pub struct PlanRun {
     scenario: Scenario,
     prepared: Prepared,
@@ -238,7 +343,7 @@ impl PlanRun {
     /// Validates the scenario and prepares the run.
     pub fn new(scenario: &Scenario) -> Result<PlanRun, PlanError> {
         let prepared = scenario.prepare()?;
-        let assigner = scenario.method.assigner(Arc::clone(&prepared.grid), prepared.sink, &prepared.starts);
+        let assigner = scenario.method.assigner_for(&prepared);
         Ok(PlanRun { scenario: scenario.clone(), prepared, phase: Phase::Assigning(assigner) })
     }
 
@@ -264,10 +369,16 @@ impl StepMachine for PlanRun {
     fn step(&mut self) -> Step<Plan> {
         let grid = Arc::clone(&self.prepared.grid);
         let cells = grid.len();
+        let uavs = self.prepared.uavs.len();
+        let total = 2 * cells + uavs;
         let next = match &mut self.phase {
             Phase::Assigning(assigner) => match assigner.step() {
-                Step::Running(p) => return Step::Running(Progress { done: p.done, total: p.total + cells }),
-                Step::Done(assignment) => {
+                Step::Running(p) => {
+                    let done = p.done * cells / p.total.max(1);
+                    return Step::Running(Progress { done, total });
+                }
+                Step::Done(mut assignment) => {
+                    fix_reach(&self.prepared, &mut assignment);
                     let tours = tour_planner(&self.scenario, &grid, &assignment);
                     Phase::Touring(assignment, tours)
                 }
@@ -275,33 +386,66 @@ impl StepMachine for PlanRun {
             Phase::Touring(assignment, tours) => match tours.step() {
                 Step::Running(p) => {
                     let done = cells + p.done * cells / p.total.max(1);
-                    return Step::Running(Progress { done, total: 2 * cells });
+                    return Step::Running(Progress { done, total });
                 }
-                Step::Done(tours) => {
-                    Phase::Done(Box::new(Plan::assemble(&self.scenario, &grid, assignment.clone(), tours)))
+                Step::Done(tours) => Phase::Splitting(assignment.clone(), sortie_planner(&self.prepared, tours)),
+            },
+            Phase::Splitting(assignment, sorties) => match sorties.step() {
+                Step::Running(p) => return Step::Running(Progress { done: 2 * cells + p.done, total }),
+                Step::Done(sorties) => {
+                    Phase::Done(Box::new(Plan::assemble(&self.scenario, &self.prepared, assignment.clone(), sorties)))
                 }
             },
             Phase::Done(plan) => return Step::Done((**plan).clone()),
         };
+        let done = match next {
+            Phase::Assigning(_) => 0,
+            Phase::Touring(..) => cells,
+            Phase::Splitting(..) => 2 * cells,
+            Phase::Done(_) => total,
+        };
         self.phase = next;
-        Step::Running(Progress { done: cells, total: 2 * cells })
+        Step::Running(Progress { done, total })
     }
 
-    /// Runs to the end, optimising the tours in parallel natively (the same
-    /// plan as stepping).
+    /// Runs to the end, optimising the tours and sorties in parallel
+    /// natively (the same plan as stepping).
     fn run_to_end(&mut self) -> Plan {
         loop {
-            if let Phase::Touring(assignment, tours) = &mut self.phase {
-                let tours = tours.finish();
-                let plan = Plan::assemble(&self.scenario, &self.prepared.grid, assignment.clone(), tours);
-                self.phase = Phase::Done(Box::new(plan.clone()));
-                return plan;
-            }
-            if let Step::Done(plan) = self.step() {
-                return plan;
+            match &mut self.phase {
+                Phase::Touring(assignment, tours) => {
+                    let tours = tours.finish();
+                    self.phase = Phase::Splitting(assignment.clone(), sortie_planner(&self.prepared, tours));
+                }
+                Phase::Splitting(assignment, sorties) => {
+                    let sorties = sorties.finish();
+                    let plan = Plan::assemble(&self.scenario, &self.prepared, assignment.clone(), sorties);
+                    self.phase = Phase::Done(Box::new(plan.clone()));
+                    return plan;
+                }
+                _ => {
+                    if let Step::Done(plan) = self.step() {
+                        return plan;
+                    }
+                }
             }
         }
     }
+}
+
+/// Gives cells their owner cannot reach to a UAV that can (counted in the
+/// assignment's stats).
+pub fn fix_reach(prepared: &Prepared, assignment: &mut Assignment) {
+    let moved = reassign_unreachable(&prepared.grid, assignment, &prepared.uavs);
+    if moved > 0 {
+        assignment.stats.reassigned += moved;
+        assignment.tours_hint = None;
+    }
+}
+
+/// The sortie planner for finished `tours`.
+pub fn sortie_planner(prepared: &Prepared, tours: Vec<Tour>) -> SortiePlanner {
+    SortiePlanner::new(Arc::clone(&prepared.grid), prepared.sink, tours, prepared.uavs.clone(), prepared.turnaround_s)
 }
 
 /// The tour planner for a finished assignment of `scenario` (starting from

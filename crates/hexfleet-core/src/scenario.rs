@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::area::{AreaSpec, LocalArea};
 use crate::assign::Method;
 use crate::error::PlanError;
+use crate::fleet::{Fleet, Uav};
 use crate::grid::{CellId, Grid, GridSpec, Layout};
 use crate::mission::Mission;
 use crate::starts::start_cells;
@@ -35,6 +36,10 @@ pub struct Scenario {
     /// `width_m` rectangle (which then holds the area's extent, for display).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub area: Option<AreaSpec>,
+    /// The fleet: UAV types, endurance, turnaround and reserve (a uniform
+    /// fleet without endurance when absent from a file).
+    #[serde(default)]
+    pub fleet: Fleet,
 }
 
 impl Default for Scenario {
@@ -58,6 +63,7 @@ impl Scenario {
             method,
             mission: Mission::default(),
             area: None,
+            fleet: Fleet::default(),
         }
     }
 
@@ -125,7 +131,9 @@ impl Scenario {
         }
         grid.check_reachable(sink)?;
         let starts = start_cells(&grid, sink, self.uavs)?;
-        Ok(Prepared { grid: Arc::new(grid), sink, starts })
+        let uavs = self.fleet.resolve(self.uavs, &self.mission)?;
+        crate::sortie::check_reachable(&grid, sink, &starts, &uavs)?;
+        Ok(Prepared { grid: Arc::new(grid), sink, starts, uavs, turnaround_s: self.fleet.turnaround_s })
     }
 }
 
@@ -138,4 +146,8 @@ pub struct Prepared {
     pub sink: CellId,
     /// One start cell per UAV.
     pub starts: Vec<CellId>,
+    /// Every UAV as the fleet gives it (`uavs[i]` flies from `starts[i]`).
+    pub uavs: Vec<Uav>,
+    /// Time at the sink between two sorties, seconds.
+    pub turnaround_s: f64,
 }

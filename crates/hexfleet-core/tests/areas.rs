@@ -83,7 +83,7 @@ fn check(plan: &Plan, margin: f64, raw_zones: &[Polygon<f64>]) {
     let csv = &export(plan, Format::Csv).unwrap()[0].contents;
     for (uav, tour) in plan.tours.iter().enumerate() {
         let path = flown_path(grid, tour);
-        let flight: Vec<DVec2> = w.flights[uav].iter().map(|wp| wp.local_m).collect();
+        let flight: Vec<DVec2> = w.flights[uav].waypoints.iter().map(|wp| wp.local_m).collect();
         assert_eq!(flight, path, "UAV {uav}: exported waypoints differ from the flown path");
         let rows: Vec<(f64, f64)> = csv
             .lines()
@@ -91,7 +91,7 @@ fn check(plan: &Plan, margin: f64, raw_zones: &[Polygon<f64>]) {
             .filter(|l| l.split(',').next() == Some(&uav.to_string()))
             .map(|l| {
                 let f: Vec<&str> = l.split(',').collect();
-                (f[5].parse().unwrap(), f[6].parse().unwrap())
+                (f[6].parse().unwrap(), f[7].parse().unwrap())
             })
             .collect();
         assert_eq!(rows.len(), path.len());
@@ -192,7 +192,7 @@ fn polygon_plans_round_trip_through_their_file_byte_for_byte() {
     let s = scenario(l_shape(), vec![rect(100.0, 100.0, 150.0, 180.0)], 5.0, Method::Balanced, Layout::Cover);
     let p = plan(&s).unwrap();
     let text = p.to_json();
-    assert!(text.contains("\"schema_version\": 2"));
+    assert!(text.contains("\"schema_version\": 3"));
     let back = Plan::from_json(&text).unwrap();
     assert_eq!(back.to_json(), text);
     assert_eq!(plan(&s).unwrap().to_json(), text, "the same inputs give the same bytes");

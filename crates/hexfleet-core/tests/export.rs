@@ -112,9 +112,9 @@ fn each_format_puts_latitude_and_longitude_in_its_own_order() {
     // CSV: lat column before lon column.
     let csv = &export(&p, Format::Csv).unwrap()[0].contents;
     let mut rows = csv.lines();
-    assert_eq!(rows.next(), Some("uav,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind"));
+    assert_eq!(rows.next(), Some("uav,sortie,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind"));
     let row: Vec<&str> = rows.next().unwrap().split(',').collect();
-    assert!(is_lat(row[5].parse().unwrap()) && is_lon(row[6].parse().unwrap()));
+    assert!(is_lat(row[6].parse().unwrap()) && is_lon(row[7].parse().unwrap()));
     assert_eq!(csv.lines().count(), 1 + p.tours.iter().map(|t| t.len() + 1).sum::<usize>());
 }
 
@@ -179,9 +179,10 @@ fn waypoints_lie_on_their_cells_centres() {
             let w = Waypoints::new(&p).unwrap();
             assert_eq!(w.flights.len(), p.tours.len());
             for (uav, flight) in w.flights.iter().enumerate() {
-                let cells: Vec<u32> = flight.iter().map(|wp| wp.cell).collect();
+                assert_eq!((flight.uav, flight.sortie), (uav, 1), "one sortie per UAV without an endurance");
+                let cells: Vec<u32> = flight.waypoints.iter().map(|wp| wp.cell).collect();
                 assert_eq!(cells, stops(&p, uav), "{method:?} heading {heading}: UAV {uav}");
-                for wp in flight {
+                for wp in &flight.waypoints {
                     let centre = grid.centre(wp.cell);
                     assert_eq!(grid.nearest(wp.local_m), wp.cell);
                     assert_eq!(wp.local_m, centre, "{method:?} heading {heading}: cell {}", wp.cell);
@@ -200,14 +201,15 @@ fn csv_waypoints_lie_on_their_cells_centres() {
         let frame = GeoFrame::new(&p.scenario.mission);
         let csv = &export(&p, Format::Csv).unwrap()[0].contents;
         let mut lines = csv.lines();
-        assert_eq!(lines.next(), Some("uav,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind"));
+        assert_eq!(lines.next(), Some("uav,sortie,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind"));
         let mut rows_of = vec![Vec::new(); p.tours.len()];
         for line in lines {
             let f: Vec<&str> = line.split(',').collect();
-            assert_eq!(f.len(), 10, "{line}");
+            assert_eq!(f.len(), 11, "{line}");
+            assert_eq!(f[1], "1", "one sortie: {line}");
             let (uav, seq, cell): (usize, usize, u32) =
-                (f[0].parse().unwrap(), f[1].parse().unwrap(), f[2].parse().unwrap());
-            let v: Vec<f64> = f[3..9].iter().map(|x| x.parse().unwrap()).collect();
+                (f[0].parse().unwrap(), f[2].parse().unwrap(), f[3].parse().unwrap());
+            let v: Vec<f64> = f[4..10].iter().map(|x| x.parse().unwrap()).collect();
             let (local, lat, lon) = (DVec2::new(v[0], v[1]), v[2], v[3]);
             assert_eq!(seq, rows_of[uav].len(), "{line}");
             rows_of[uav].push(cell);
@@ -242,6 +244,7 @@ fn a_heading_turns_the_bearings_between_waypoints() {
     let (a, b) = (Waypoints::new(&north).unwrap(), Waypoints::new(&turned_30).unwrap());
     let mut legs = 0;
     for (fa, fb) in a.flights.iter().zip(&b.flights) {
+        let (fa, fb) = (&fa.waypoints, &fb.waypoints);
         for k in 1..fa.len() {
             let (p0, p1, q0, q1) = (fa[k - 1], fa[k], fb[k - 1], fb[k]);
             if p0.cell == p1.cell {
@@ -279,9 +282,10 @@ fn the_last_arrival_is_the_plans_flight_time() {
             let mut last_csv = vec![f64::NAN; p.tours.len()];
             for line in csv.lines().skip(1) {
                 let f: Vec<&str> = line.split(',').collect();
-                last_csv[f[0].parse::<usize>().unwrap()] = f[8].parse().unwrap();
+                last_csv[f[0].parse::<usize>().unwrap()] = f[9].parse().unwrap();
             }
             for (uav, flight) in w.flights.iter().enumerate() {
+                let flight = &flight.waypoints;
                 let flight_time = p.metrics.per_uav[uav].flight_time_s;
                 let eta = flight.last().unwrap().eta_s;
                 assert!(
@@ -292,7 +296,7 @@ fn the_last_arrival_is_the_plans_flight_time() {
                 // Arrivals never go back in time.
                 assert!(flight.windows(2).all(|w| w[0].eta_s <= w[1].eta_s));
             }
-            let latest = w.flights.iter().map(|f| f.last().unwrap().eta_s).fold(0.0, f64::max);
+            let latest = w.flights.iter().map(|f| f.waypoints.last().unwrap().eta_s).fold(0.0, f64::max);
             assert!((latest - p.metrics.max_flight_time_s).abs() < 1e-6);
         }
     }
@@ -301,7 +305,7 @@ fn the_last_arrival_is_the_plans_flight_time() {
 /// `p` with its start cell of UAV 0 moved to UAV 1 (owner, tours and metrics
 /// otherwise consistent): an assignment the assigners never make.
 fn start_given_away(p: &Plan) -> Plan {
-    let grid = Grid::new(&p.scenario.grid_spec()).unwrap();
+    let prepared = p.scenario.prepare().unwrap();
     let start = p.starts[0];
     let mut owner = p.owner.clone();
     owner[start as usize] = Some(1);
@@ -312,10 +316,10 @@ fn start_given_away(p: &Plan) -> Plan {
         sink: p.sink,
         starts: p.starts.clone(),
         owner,
-        stats: AssignStats { rounds: p.metrics.rounds, switches: p.metrics.switches },
+        stats: AssignStats { rounds: p.metrics.rounds, switches: p.metrics.switches, reassigned: 0 },
         tours_hint: None,
     };
-    Plan::assemble(&p.scenario, &grid, assignment, tours)
+    Plan::assemble(&p.scenario, &prepared, assignment, tours.into_iter().map(|t| vec![t]).collect())
 }
 
 /// An edit of a plan, as a user's editor or a bug could make it.

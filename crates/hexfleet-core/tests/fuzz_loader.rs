@@ -13,18 +13,31 @@ use hexfleet_core::starts::start_cells;
 use hexfleet_core::{Grid, LoadError, Method, Plan, PlanError, Scenario, plan};
 use proptest::prelude::*;
 
-/// One valid plan file per method.
+/// One valid plan file per method, then one whose UAVs fly battery-bound sorties.
 fn valid(method: usize) -> &'static str {
     static TEXTS: OnceLock<Vec<String>> = OnceLock::new();
-    &TEXTS.get_or_init(|| Method::ALL.iter().map(|&m| plan(&Scenario::paper(200.0, m)).unwrap().to_json()).collect())
-        [method]
+    &TEXTS.get_or_init(|| {
+        let mut texts: Vec<String> =
+            Method::ALL.iter().map(|&m| plan(&Scenario::paper(200.0, m)).unwrap().to_json()).collect();
+        let mut sorties = Scenario::paper(200.0, Method::Balanced);
+        sorties.fleet.endurance_s = Some(150.0);
+        texts.push(plan(&sorties).unwrap().to_json());
+        texts
+    })[method]
 }
 
+/// How many valid files [`valid`] has.
+const VALID: usize = Method::ALL.len() + 1;
+
 /// The top-level fields of a plan file.
-const PLAN_FIELDS: [&str; 8] = ["schema_version", "scenario", "sink", "starts", "cells", "owner", "tours", "metrics"];
+const PLAN_FIELDS: [&str; 9] =
+    ["schema_version", "scenario", "sink", "starts", "cells", "owner", "tours", "sorties", "metrics"];
 
 /// The inputs of a scenario (its mission's included), as named in a file.
-const SCENARIO_FIELDS: [&str; 14] = [
+const SCENARIO_FIELDS: [&str; 17] = [
+    "endurance_s",
+    "turnaround_s",
+    "reserve",
     "length_m",
     "width_m",
     "radius_m",
@@ -66,6 +79,8 @@ fn assert_names_what_is_wrong(err: &LoadError) -> Result<(), TestCaseError> {
                 PlanError::Area(_) => message.contains("area"),
                 PlanError::NoSuchSink { .. } | PlanError::SinkInNoFly(_) => message.contains("sink"),
                 PlanError::InvalidUavCount { .. } => message.contains("uavs"),
+                PlanError::Fleet(_) => message.contains("fleet") || message.contains("UAV"),
+                PlanError::OutOfEndurance { .. } => message.contains("endurance"),
             };
             prop_assert!(names, "the message names no scenario input: {}", message);
         }
@@ -115,18 +130,24 @@ fn assert_consistent(p: &Plan) -> Result<(), TestCaseError> {
     // Metrics, recomputed from the centres.
     let m = &p.metrics;
     prop_assert_eq!(m.per_uav.len(), uavs);
-    let mission = &s.mission;
+    prop_assert!(s.fleet.uavs.is_empty(), "the fuzzed files have uniform fleets");
+    prop_assert_eq!(p.sorties.len(), uavs);
     let mut distances = Vec::new();
-    for (uav, tour) in p.tours.iter().enumerate() {
-        let length: f64 =
-            (0..tour.len()).map(|k| grid.centre(tour[k]).distance(grid.centre(tour[(k + 1) % tour.len()]))).sum();
-        let u = &m.per_uav[uav];
-        prop_assert!((u.distance_m - length).abs() < 1e-6, "UAV {}: {} m, the tour is {} m", uav, u.distance_m, length);
-        prop_assert_eq!(u.cells, tour.len() - 1);
-        let time = length / mission.speed_mps + mission.hover_s * (tour.len() - 1) as f64;
-        prop_assert!((u.flight_time_s - time).abs() < 1e-6, "UAV {}: {} s, expected {} s", uav, u.flight_time_s, time);
+    let mut missions = Vec::new();
+    for uav in 0..uavs {
+        let (length, mission_time) = sortie_figures(p, &grid, uav)?;
         distances.push(length);
+        missions.push(mission_time);
     }
+    let makespan = missions.iter().copied().fold(0.0, f64::max);
+    prop_assert!((m.makespan_s - makespan).abs() < 1e-6, "makespan {} vs {}", m.makespan_s, makespan);
+    prop_assert!(
+        m.makespan_lower_bound_s <= makespan + 1e-6,
+        "lower bound {} above {}",
+        m.makespan_lower_bound_s,
+        makespan
+    );
+    prop_assert!((m.jain_mission_time - jain(&missions)).abs() < 1e-6);
     let total: f64 = distances.iter().sum();
     let max = distances.iter().copied().fold(0.0, f64::max);
     let max_time = m.per_uav.iter().map(|u| u.flight_time_s).fold(0.0, f64::max);
@@ -142,6 +163,41 @@ fn assert_consistent(p: &Plan) -> Result<(), TestCaseError> {
     prop_assert!(close(m.jain_cells, jain(&cells)), "jain_cells {}", m.jain_cells);
     prop_assert!(close(m.jain_distance, jain(&distances)), "jain_distance {}", m.jain_distance);
     Ok(())
+}
+
+/// Checks UAV `uav`'s sorties (from the sink, within the usable endurance,
+/// flying its tour's cells in order) and its metrics; returns its flown
+/// length and mission time.
+fn sortie_figures(p: &Plan, grid: &Grid, uav: usize) -> Result<(f64, f64), TestCaseError> {
+    let (mission, fleet, m, tour) = (&p.scenario.mission, &p.scenario.fleet, &p.metrics, &p.tours[uav]);
+    let usable = fleet.endurance_s.map_or(f64::INFINITY, |e| e * (1.0 - fleet.reserve));
+    let closed = |t: &[u32]| -> f64 {
+        (0..t.len()).map(|k| grid.centre(t[k]).distance(grid.centre(t[(k + 1) % t.len()]))).sum()
+    };
+    let list = &p.sorties[uav];
+    prop_assert!(!list.is_empty() && (fleet.endurance_s.is_some() || list.len() == 1), "UAV {} sorties", uav);
+    let mut flown = Vec::new();
+    let mut length = 0.0;
+    let mut flying = 0.0;
+    for sortie in list {
+        prop_assert_eq!(sortie.first(), Some(&p.sink));
+        prop_assert!(sortie.len() >= 2, "an empty sortie");
+        let d = closed(sortie);
+        let t = d / mission.speed_mps + mission.hover_s * (sortie.len() - 1) as f64;
+        prop_assert!(t <= usable * (1.0 + 1e-9), "UAV {}: a sortie of {} s, usable {} s", uav, t, usable);
+        flown.extend_from_slice(&sortie[1..]);
+        length += d;
+        flying += t;
+    }
+    prop_assert_eq!(&flown[..], &tour[1..], "UAV {}: sorties and tour differ", uav);
+    let u = &m.per_uav[uav];
+    prop_assert!((u.distance_m - length).abs() < 1e-6, "UAV {}: {} m, the sorties are {} m", uav, u.distance_m, length);
+    prop_assert_eq!(u.cells, tour.len() - 1);
+    prop_assert_eq!(u.sorties.len(), list.len());
+    prop_assert!((u.flight_time_s - flying).abs() < 1e-6, "UAV {}: {} s, expected {} s", uav, u.flight_time_s, flying);
+    let mission_time = flying + fleet.turnaround_s * (list.len() - 1) as f64;
+    prop_assert!((u.mission_time_s - mission_time).abs() < 1e-6, "UAV {}: mission {} s", uav, u.mission_time_s);
+    Ok((length, mission_time))
 }
 
 #[derive(Debug, Clone)]
@@ -229,7 +285,7 @@ fn apply(text: &str, mutations: &[Mutation]) -> Vec<u8> {
 
 #[test]
 fn the_unmutated_files_pass_the_independent_check() {
-    for method in 0..Method::ALL.len() {
+    for method in 0..VALID {
         let p = Plan::from_json(valid(method)).unwrap();
         assert_consistent(&p).unwrap();
     }
@@ -240,7 +296,7 @@ proptest! {
 
     #[test]
     fn mutated_plans_are_refused_by_name_or_consistent(
-        method in 0..Method::ALL.len(),
+        method in 0..VALID,
         mutations in prop::collection::vec(mutation(), 1..4),
     ) {
         let bytes = apply(valid(method), &mutations);

@@ -58,13 +58,49 @@ fn json_round_trip_is_byte_identical() {
     assert!(text.contains(&format!("\"schema_version\": {SCHEMA_VERSION}")));
 }
 
+/// Plan files the previous release (schema version 2) wrote.
+const VERSION_2_FILES: [(&str, &str); 4] = [
+    ("cluster", include_str!("data/v2-250m-cluster.json")),
+    ("coalition", include_str!("data/v2-250m-coalition.json")),
+    ("balanced", include_str!("data/v2-250m-balanced.json")),
+    ("polygon", include_str!("data/v2-field-balanced.json")),
+];
+
 #[test]
-fn version_1_files_load_as_version_2_with_the_same_plan() {
-    for method in Method::ALL {
-        let text = plan(&Scenario::paper(250.0, method)).unwrap().to_json();
-        let v1 = text.replacen("\"schema_version\": 2", "\"schema_version\": 1", 1);
-        assert_ne!(v1, text);
-        assert_eq!(Plan::from_json(&v1).unwrap().to_json(), text);
+fn version_1_and_2_files_load_with_one_sortie_per_uav() {
+    for (name, v2) in VERSION_2_FILES {
+        let old: serde_json::Value = serde_json::from_str(v2).unwrap();
+        let loaded = Plan::from_json(v2).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(loaded.schema_version, SCHEMA_VERSION);
+        // The file's plan, unchanged: its tours, each flown as one sortie.
+        assert_eq!(serde_json::to_value(&loaded.tours).unwrap(), old["tours"], "{name}");
+        assert_eq!(serde_json::to_value(&loaded.owner).unwrap(), old["owner"], "{name}");
+        let one_each: Vec<Vec<Vec<u32>>> = loaded.tours.iter().map(|t| vec![t.clone()]).collect();
+        assert_eq!(loaded.sorties, one_each, "{name}");
+        let m = &loaded.metrics;
+        assert_eq!(serde_json::to_value(m.total_distance_m).unwrap(), old["metrics"]["total_distance_m"]);
+        let longest = m.per_uav.iter().map(|u| u.flight_time_s).fold(0.0, f64::max);
+        assert!(
+            (m.makespan_s - longest).abs() < 1e-9,
+            "{name}: one sortie each, so the makespan is the longest flight"
+        );
+        // Saved again, it is a version-3 file that loads to the same plan.
+        let again = Plan::from_json(&loaded.to_json()).unwrap();
+        assert_eq!(again, loaded, "{name}");
+        // The paper's methods plan the same today.
+        if name == "cluster" || name == "coalition" {
+            let method = if name == "cluster" { Method::Cluster } else { Method::Coalition };
+            assert_eq!(plan(&Scenario::paper(250.0, method)).unwrap(), loaded, "{name}");
+        }
+        // A version-1 file is a version-2 file of a rectangle.
+        if name != "polygon" {
+            let v1 = v2.replacen("\"schema_version\": 2", "\"schema_version\": 1", 1);
+            assert_ne!(v1, v2);
+            assert_eq!(Plan::from_json(&v1).unwrap(), loaded, "{name}");
+        }
+        // Edited metrics of an old file are still refused.
+        let edited = v2.replacen("\"total_distance_m\": ", "\"total_distance_m\": 1", 1);
+        assert!(Plan::from_json(&edited).unwrap_err().to_string().contains("metrics"), "{name}");
     }
 }
 
@@ -73,7 +109,7 @@ fn broken_files_name_what_is_wrong() {
     let text = plan(&Scenario::paper(200.0, Method::Cluster)).unwrap().to_json();
     let err = Plan::from_json("{\n  \"schema_version\": 1,\n  oops").unwrap_err();
     assert!(matches!(err, LoadError::Syntax { line: 3, .. }), "{err}");
-    let err = Plan::from_json(&text.replacen("\"schema_version\": 2", "\"schema_version\": 99", 1)).unwrap_err();
+    let err = Plan::from_json(&text.replacen("\"schema_version\": 3", "\"schema_version\": 99", 1)).unwrap_err();
     assert!(matches!(err, LoadError::Version { found: 99, .. }), "{err}");
     let err = Plan::from_json(&text.replacen("\"radius_m\": 20.0", "\"radius_m\": -3.0", 1)).unwrap_err();
     assert!(err.to_string().contains("radius_m"), "{err}");
@@ -117,7 +153,7 @@ fn out_of_range_values_name_their_field() {
 fn a_plan_whose_start_cell_belongs_to_another_uav_is_refused() {
     use hexfleet_core::assign::{AssignStats, Assignment};
     let original = plan(&Scenario::default()).unwrap();
-    let grid = hexfleet_core::Grid::new(&original.scenario.grid_spec()).unwrap();
+    let prepared = original.scenario.prepare().unwrap();
     // Hand UAV 0's start cell to UAV 1, tours and metrics kept consistent.
     let start = original.starts[0];
     let mut owner = original.owner.clone();
@@ -129,10 +165,11 @@ fn a_plan_whose_start_cell_belongs_to_another_uav_is_refused() {
         sink: original.sink,
         starts: original.starts.clone(),
         owner,
-        stats: AssignStats { rounds: original.metrics.rounds, switches: original.metrics.switches },
+        stats: AssignStats { rounds: original.metrics.rounds, switches: original.metrics.switches, reassigned: 0 },
         tours_hint: None,
     };
-    let edited = Plan::assemble(&original.scenario, &grid, assignment, tours);
+    let sorties = tours.into_iter().map(|t| vec![t]).collect();
+    let edited = Plan::assemble(&original.scenario, &prepared, assignment, sorties);
     match edited.check() {
         Err(LoadError::Field { field, reason }) => {
             assert_eq!(field, format!("owner[{start}]"));

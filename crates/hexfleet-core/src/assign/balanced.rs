@@ -1,18 +1,38 @@
-//! The balanced assigner: contiguous regions balanced on tour *distance*
+//! The balanced assigner: contiguous regions balanced on *mission time*
 //! (min-max), beyond the paper.
 //!
-//! 1. **Seed**: cluster formation (connected, balanced on cell counts).
+//! A uniform fleet without endurance balances tour *length* (its mission
+//! times are the lengths over one speed plus the same hover time a cell;
+//! balancing lengths keeps the plans of the releases before fleets). Any
+//! other fleet balances mission time, estimated from the tour as its flight
+//! time `F = length / speed + hover × cells` (the UAV's own speed and hover
+//! time) plus, for a UAV with an endurance, `(s − 1) · c` for the sorties
+//! its tour needs, counted fractionally: `s = max(1, F / C)`, where a
+//! sortie holds `C` seconds of flight and one more sortie costs `c` (its
+//! return to the sink and the turnaround), both measured from the optimal
+//! split of its tour ([`crate::sortie`]) whenever the tour is optimised
+//! (`C` is the usable endurance while the tour fits one sortie). The
+//! estimate is exact at a measured tour with several sorties, and charges
+//! every cell its share of the returns and swaps; a whole-sortie step
+//! would leave single-cell moves stuck in front of it.
+//!
+//! 1. **Seed**: cluster formation (connected, balanced on cell counts); for
+//!    a mixed fleet with turns weighted by each UAV's cells per second,
+//!    `1 / (d / speed + hover)`. Cells a UAV cannot reach within its
+//!    endurance then go to one that can ([`crate::sortie::reassign_unreachable`]),
+//!    and no move below ever gives a cell to a UAV that cannot reach it.
 //! 2. **Tours**: each region's tour by nearest neighbour, 2-opt and Or-opt.
-//! 3. **Balance**: the UAV with the longest tour gives one boundary cell to a
-//!    neighbouring UAV when that makes the longer of the two tours shorter
-//!    than the longest was. Lengths are estimated incrementally: the giver
+//! 3. **Balance**: the UAV with the longest mission gives one boundary cell
+//!    to a neighbouring UAV when that makes the longer of the two missions
+//!    shorter than the longest was. Lengths are estimated incrementally: the giver
 //!    saves `d(p,c) + d(c,n) − d(p,n)` around the cell, the taker pays the
 //!    cheapest insertion next to one of its tour points adjacent to the cell.
 //!    The giver's region must stay connected (a local test on the six
 //!    neighbours, a search only when that is not conclusive).
 //! 4. **Polish**: when the longest tour cannot shrink, one sweep lets each
 //!    UAV give its best boundary cell to a neighbour if that shortens the sum
-//!    of their tours without making either longer than the longest.
+//!    of their tours without making either longer than the longest
+//!    (balancing mission times: than the longer of the two).
 //! 5. The changed tours are optimised again and the next pass begins; the
 //!    run ends when a pass changes nothing (or after a bounded number of
 //!    passes and moves).
@@ -36,12 +56,16 @@ use std::sync::Arc;
 
 use super::cluster::ClusterFormation;
 use super::{Assigner, Assignment, UavId};
+use crate::fleet::Uav;
 use crate::grid::{CellId, Grid, LatticePos};
+use crate::sortie;
 use crate::step::{Progress, Step, StepMachine};
 use crate::tour::{Tour, TourOptions, optimise_all, tour_length_m};
 
 /// Lengths within this many metres count as equal.
 const EPS_M: f64 = 1e-6;
+/// Times within this many seconds count as equal.
+const EPS_S: f64 = 1e-7;
 /// Tour re-optimisation passes at most.
 const MAX_PASSES: usize = 5;
 
@@ -50,6 +74,19 @@ enum Phase {
     Tours,
     Balance,
     Done,
+}
+
+/// How a UAV's flight time packs into sorties: the flight time a sortie
+/// holds on average, and what one more sortie costs.
+#[derive(Debug, Clone, Copy)]
+struct Packing {
+    capacity_s: f64,
+    extra_sortie_s: f64,
+}
+
+impl Packing {
+    /// One sortie, whatever the flight time.
+    const UNLIMITED: Packing = Packing { capacity_s: f64::INFINITY, extra_sortie_s: 0.0 };
 }
 
 /// A move of one cell from one UAV to a neighbouring one.
@@ -78,12 +115,44 @@ pub struct Balanced {
     moves: usize,
     max_moves: usize,
     passes: usize,
+    uavs: Vec<Uav>,
+    turnaround_s: f64,
+    /// Per UAV: how its flight time packs into sorties, as last measured.
+    packing: Vec<Packing>,
+    /// Per UAV: its mission time (optimally split sorties), as last measured.
+    missions: Vec<f64>,
+    /// Balancing mission times: the assignment and tours of the smallest
+    /// measured makespan so far (the moves work on estimates, so a pass can
+    /// make the real makespan worse).
+    best: Option<(f64, Vec<Option<UavId>>, Vec<Tour>)>,
+    /// Balance tour lengths (a uniform fleet without endurance), not times.
+    by_length: bool,
+    /// Costs within this much count as equal (metres or seconds).
+    eps: f64,
 }
 
 impl Balanced {
-    /// Prepares a run; `starts` holds one distinct start cell per UAV, none of them the sink.
+    /// Prepares a run for a uniform fleet without endurance (10 m/s, 5 s
+    /// hover); `starts` holds one distinct start cell per UAV, none of them the sink.
     pub fn new(grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> Balanced {
-        let seed = ClusterFormation::new(Arc::clone(&grid), sink, starts);
+        let mission = crate::mission::Mission::default();
+        let uavs = crate::fleet::Fleet::default().resolve(starts.len(), &mission).unwrap_or_default();
+        Balanced::for_fleet(grid, sink, starts, uavs, 0.0)
+    }
+
+    /// Prepares a run for `uavs` (one per start cell), with `turnaround_s`
+    /// between two sorties.
+    pub fn for_fleet(grid: Arc<Grid>, sink: CellId, starts: &[CellId], uavs: Vec<Uav>, turnaround_s: f64) -> Balanced {
+        let step = |u: &Uav| grid.spacing_m() / u.speed_mps + u.hover_s;
+        let same = uavs.windows(2).all(|w| step(&w[0]).to_bits() == step(&w[1]).to_bits());
+        let by_length = uavs.windows(2).all(|w| (w[0].speed_mps, w[0].hover_s) == (w[1].speed_mps, w[1].hover_s))
+            && uavs.iter().all(|u| !u.limited());
+        let seed = if same || uavs.len() != starts.len() {
+            ClusterFormation::new(Arc::clone(&grid), sink, starts)
+        } else {
+            let weights = uavs.iter().map(|u| 1.0 / step(u).max(1e-9)).collect();
+            ClusterFormation::weighted(Arc::clone(&grid), sink, starts, weights)
+        };
         let assignment = Assignment::with_starts(grid.len(), sink, starts);
         let n = grid.len();
         let mut is_start = vec![false; n];
@@ -101,6 +170,13 @@ impl Balanced {
             moves: 0,
             max_moves: 4 * n + 100,
             passes: 0,
+            packing: vec![Packing::UNLIMITED; uavs.len()],
+            missions: vec![0.0; uavs.len()],
+            best: None,
+            by_length,
+            eps: if by_length { EPS_M } else { EPS_S },
+            uavs,
+            turnaround_s,
             grid,
         }
     }
@@ -127,9 +203,16 @@ impl Balanced {
         }
         for (&u, tour) in uavs.iter().zip(optimised) {
             self.lengths[u] = tour_length_m(&self.grid, &tour);
+            (self.packing[u], self.missions[u]) = self.measure_packing(u, &tour, self.lengths[u]);
             self.tours[u] = tour;
             self.dirty[u] = false;
             self.index_tour(u);
+        }
+        if !self.by_length {
+            let makespan = self.missions.iter().copied().fold(0.0, f64::max);
+            if self.best.as_ref().is_none_or(|(b, _, _)| makespan < b - EPS_S) {
+                self.best = Some((makespan, self.assignment.owner.clone(), self.tours.clone()));
+            }
         }
     }
 
@@ -139,8 +222,59 @@ impl Balanced {
         }
     }
 
+    /// How `uav`'s flight time packs into sorties when it flies `tour` (of
+    /// flown length `length`) in optimally split sorties, and its mission time.
+    fn measure_packing(&self, uav: usize, tour: &[CellId], length: f64) -> (Packing, f64) {
+        let u = &self.uavs[uav];
+        let flight = u.flight_time_s(length, tour.len().saturating_sub(1));
+        if !u.limited() || tour.len() <= 1 {
+            return (Packing::UNLIMITED, flight);
+        }
+        let Ok(sorties) = sortie::split(&self.grid, self.sink(), &tour[1..], u, self.turnaround_s) else {
+            return (Packing::UNLIMITED, flight);
+        };
+        let mission = sortie::mission_time_s(&self.grid, &sorties, u, self.turnaround_s);
+        let count = sorties.len().max(1) as f64;
+        let extra_sortie = if count > 1.0 {
+            (mission - flight) / (count - 1.0)
+        } else {
+            // No return measured yet: a turnaround and a flight out and back
+            // to the tour's mean distance from the sink.
+            let mean = tour[1..].iter().map(|&c| self.dist(self.sink(), c)).sum::<f64>() / (tour.len() - 1) as f64;
+            self.turnaround_s + 2.0 * mean / u.speed_mps
+        };
+        // One sortie holds up to the usable endurance; several hold what they hold on average.
+        let capacity = if count > 1.0 { (flight / count).min(u.usable_s) } else { u.usable_s };
+        (Packing { capacity_s: capacity, extra_sortie_s: extra_sortie.max(0.0) }, mission)
+    }
+
+    /// Estimated mission time of `uav` with a tour of `length` over `cells` cells.
+    fn time(&self, uav: usize, length: f64, cells: usize) -> f64 {
+        if self.by_length {
+            return length;
+        }
+        let flight = self.uavs[uav].flight_time_s(length, cells);
+        let p = &self.packing[uav];
+        if !p.capacity_s.is_finite() {
+            return flight;
+        }
+        let sorties = (flight / p.capacity_s).max(1.0);
+        flight + (sorties - 1.0) * p.extra_sortie_s
+    }
+
+    /// Passes at most: balancing mission times measures the sorties anew
+    /// after each pass, and takes a few more.
+    fn max_passes(&self) -> usize {
+        if self.by_length { MAX_PASSES } else { 2 * MAX_PASSES }
+    }
+
+    /// Estimated mission time of `uav` now.
+    fn time_now(&self, uav: usize) -> f64 {
+        self.time(uav, self.lengths[uav], self.tours[uav].len().saturating_sub(1))
+    }
+
     fn longest(&self) -> f64 {
-        self.lengths.iter().copied().fold(0.0, f64::max)
+        (0..self.lengths.len()).map(|u| self.time_now(u)).fold(0.0, f64::max)
     }
 
     /// Whether removing `cell` keeps `uav`'s region connected.
@@ -179,7 +313,8 @@ impl Balanced {
     }
 
     /// The best transfer of a boundary cell of `from` (none if no move helps).
-    /// `accept(from_len, to_len, from_old, to_old)` says which moves count.
+    /// `accept(from_time, to_time, from_old, to_old)` (estimated mission
+    /// times after and before) says which moves count.
     fn best_transfer(&self, from: UavId, accept: &dyn Fn(f64, f64, f64, f64) -> bool) -> Option<Transfer> {
         let tour = &self.tours[from as usize];
         let m = tour.len();
@@ -194,13 +329,15 @@ impl Balanced {
             }
             let (p, n) = (tour[k - 1], tour[(k + 1) % m]);
             let saving = self.dist(p, cell) + self.dist(cell, n) - self.dist(p, n);
-            let from_len = self.lengths[from as usize] - saving;
+            let from_time = self.time(from as usize, self.lengths[from as usize] - saving, m - 2);
+            let from_old = self.time_now(from as usize);
+            let sink_distance = self.dist(self.sink(), cell);
             let sink_adjacent = self.grid.adjacent(cell, self.sink());
             let mut takers: Vec<UavId> =
                 self.grid.neighbours(cell).filter_map(|nb| self.assignment.owner[nb as usize]).collect();
             takers.sort_unstable();
             takers.dedup();
-            for &to in takers.iter().filter(|&&t| t != from) {
+            for &to in takers.iter().filter(|&&t| t != from && self.uavs[t as usize].reaches(sink_distance)) {
                 let target = &self.tours[to as usize];
                 let t = target.len();
                 // Insertion next to the taker's points adjacent to the cell (and the sink).
@@ -225,15 +362,15 @@ impl Balanced {
                         }
                     }
                 }
-                let to_len = self.lengths[to as usize] + cost;
-                if !accept(from_len, to_len, self.lengths[from as usize], self.lengths[to as usize]) {
+                let to_time = self.time(to as usize, self.lengths[to as usize] + cost, t);
+                if !accept(from_time, to_time, from_old, self.time_now(to as usize)) {
                     continue;
                 }
-                let score = from_len.max(to_len);
+                let score = from_time.max(to_time);
                 let candidate = Transfer { cell, from, to, after };
-                let better = best
-                    .as_ref()
-                    .is_none_or(|(s, b)| score < s - EPS_M || (score <= s + EPS_M && (cell, to) < (b.cell, b.to)));
+                let better = best.as_ref().is_none_or(|(s, b)| {
+                    score < s - self.eps || (score <= s + self.eps && (cell, to) < (b.cell, b.to))
+                });
                 if better && self.stays_connected(cell, from) {
                     best = Some((score, candidate));
                 }
@@ -261,9 +398,10 @@ impl Balanced {
     /// One move that shortens the longest tour; false when none is left.
     fn shrink_once(&mut self) -> bool {
         let longest = self.longest();
-        // The longest tour first (ties: lowest UAV).
-        let top = (0..self.lengths.len()).find(|&u| self.lengths[u] >= longest - EPS_M).unwrap_or(0) as UavId;
-        let shrink = |from_len: f64, to_len: f64, from_old: f64, _to_old: f64| from_len.max(to_len) < from_old - EPS_M;
+        // The longest mission first (ties: lowest UAV).
+        let eps = self.eps;
+        let top = (0..self.lengths.len()).find(|&u| self.time_now(u) >= longest - eps).unwrap_or(0) as UavId;
+        let shrink = |from_t: f64, to_t: f64, from_old: f64, _to_old: f64| from_t.max(to_t) < from_old - eps;
         match self.best_transfer(top, &shrink) {
             Some(t) => {
                 self.apply(t);
@@ -274,11 +412,18 @@ impl Balanced {
     }
 
     /// One sweep over every UAV: each takes its best move that shortens the
-    /// sum of the two tours without making either longer than the longest.
+    /// sum of the two tours without making either longer than the longest
+    /// (balancing lengths), or, balancing mission times, without making the
+    /// longer of the two missions longer: a faster UAV's missions are
+    /// cheaper per cell, and filling it up to the longest would only take
+    /// away the slack the next pass balances with.
     fn polish_sweep(&mut self) -> bool {
         let longest = self.longest();
-        let polish = move |from_len: f64, to_len: f64, from_old: f64, to_old: f64| {
-            from_len + to_len < from_old + to_old - EPS_M && from_len.max(to_len) <= longest + EPS_M
+        let eps = self.eps;
+        let by_length = self.by_length;
+        let polish = move |from_t: f64, to_t: f64, from_old: f64, to_old: f64| {
+            let cap = if by_length { longest } else { from_old.max(to_old) };
+            from_t + to_t < from_old + to_old - eps && from_t.max(to_t) <= cap + eps
         };
         let mut moved = false;
         for from in 0..self.lengths.len() as UavId {
@@ -299,6 +444,15 @@ impl Balanced {
     }
 
     fn finish(&mut self) -> Assignment {
+        if !self.by_length {
+            if self.dirty.iter().any(|&d| d) {
+                self.optimise(false);
+            }
+            if let Some((_, owner, tours)) = self.best.take() {
+                self.assignment.owner = owner;
+                self.tours = tours;
+            }
+        }
         self.assignment.stats.rounds = self.passes;
         self.assignment.stats.switches = self.moves;
         self.assignment.tours_hint = Some(self.tours.clone());
@@ -315,6 +469,8 @@ impl StepMachine for Balanced {
             Phase::Seed(seed) => {
                 if let Step::Done(a) = seed.step() {
                     self.assignment = Assignment { stats: super::AssignStats::default(), ..a };
+                    let moved = sortie::reassign_unreachable(&self.grid, &mut self.assignment, &self.uavs);
+                    self.assignment.stats.reassigned = moved;
                     self.phase = Phase::Tours;
                 }
             }
@@ -336,7 +492,7 @@ impl StepMachine for Balanced {
                     let polished = self.moves < self.max_moves && self.polish_sweep();
                     self.passes += 1;
                     let changed = self.dirty.iter().any(|&d| d);
-                    if (changed || polished) && self.passes < MAX_PASSES && self.moves < self.max_moves {
+                    if (changed || polished) && self.passes < self.max_passes() && self.moves < self.max_moves {
                         self.optimise(false);
                     } else {
                         return Step::Done(self.finish());

@@ -31,6 +31,13 @@
 //! cluster that spans pieces is no longer connected (its tour flies between
 //! them, around the zones).
 //!
+//! **Weighted turns** (beyond the paper, for the balanced method's seed
+//! with a mixed fleet): [`ClusterFormation::weighted`] gives UAV `u` turns in
+//! proportion to a weight `w_u` (its cells per second): the next turn goes
+//! to the UAV with the least `(picks + 1) / w_u` (ties: lowest UAV) among
+//! those that still have candidates; when none has, the reach widens as
+//! above.
+//!
 //! Data structures: a candidate's score (its distance to the other clusters)
 //! only ever shrinks, since clusters only grow. Each UAV keeps its candidates
 //! in a max-heap keyed by a score that is an upper bound of the true one; the
@@ -90,6 +97,15 @@ pub struct ClusterFormation {
     picked_this_round: bool,
     reach: Reach,
     done: bool,
+    /// Weighted turns: each UAV's weight, picks and whether it is out of candidates.
+    weighted: Option<Weighted>,
+}
+
+/// The state of weighted turns.
+struct Weighted {
+    weights: Vec<f64>,
+    picks: Vec<f64>,
+    blocked: Vec<bool>,
 }
 
 impl ClusterFormation {
@@ -111,12 +127,50 @@ impl ClusterFormation {
             picked_this_round: false,
             reach: Reach::Adjacent,
             done: false,
+            weighted: None,
         };
         for (uav, &cell) in starts.iter().enumerate() {
             machine.join(uav as UavId, cell);
         }
         machine.done = machine.free_left == 0;
         machine
+    }
+
+    /// Like [`ClusterFormation::new`], with turns in proportion to
+    /// `weights` (one positive, finite weight per UAV; see the module
+    /// documentation).
+    pub fn weighted(grid: Arc<Grid>, sink: CellId, starts: &[CellId], weights: Vec<f64>) -> ClusterFormation {
+        let mut machine = ClusterFormation::new(grid, sink, starts);
+        let n = starts.len();
+        machine.weighted = Some(Weighted { weights, picks: vec![0.0; n], blocked: vec![false; n] });
+        machine
+    }
+
+    /// One weighted turn.
+    fn weighted_step(&mut self) {
+        let Some(w) = &self.weighted else { return };
+        let next = (0..w.weights.len())
+            .filter(|&u| !w.blocked[u])
+            .map(|u| ((w.picks[u] + 1.0) / w.weights[u], u))
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let Some((_, uav)) = next else {
+            self.widen();
+            self.assignment.stats.rounds += 1;
+            if let Some(w) = &mut self.weighted {
+                w.blocked.iter_mut().for_each(|b| *b = false);
+            }
+            return;
+        };
+        let picked = self.best_candidate(uav as UavId);
+        if let Some(cell) = picked {
+            self.join(uav as UavId, cell);
+        }
+        if let Some(w) = &mut self.weighted {
+            match picked {
+                Some(_) => w.picks[uav] += 1.0,
+                None => w.blocked[uav] = true,
+            }
+        }
     }
 
     /// Gives `cell` to `uav` and makes its free neighbours candidates of `uav`.
@@ -176,6 +230,14 @@ impl StepMachine for ClusterFormation {
     fn step(&mut self) -> Step<Assignment> {
         if self.done {
             return Step::Done(self.assignment.clone());
+        }
+        if self.weighted.is_some() {
+            self.weighted_step();
+            if self.free_left == 0 {
+                self.done = true;
+                return Step::Done(self.assignment.clone());
+            }
+            return Step::Running(self.progress_now());
         }
         let uavs = self.assignment.uavs();
         let uav = self.turn as UavId;

@@ -31,7 +31,7 @@ pub enum Method {
     Cluster,
     /// The paper's coalition formation, a hedonic game (Algorithm 2).
     Coalition,
-    /// Beyond the paper: regions balanced on tour distance (min-max), with
+    /// Beyond the paper: regions balanced on mission time (min-max), with
     /// 2-opt + Or-opt tours.
     Balanced,
 }
@@ -55,7 +55,24 @@ impl Method {
         TourOptions { or_opt: self == Method::Balanced }
     }
 
-    /// Builds the method's step machine for `grid`, `sink` and the given start cells.
+    /// Builds the method's step machine for a prepared scenario (the
+    /// balanced method balances its fleet's mission times).
+    pub fn assigner_for(self, prepared: &crate::scenario::Prepared) -> Box<dyn Assigner + Send> {
+        let grid = Arc::clone(&prepared.grid);
+        match self {
+            Method::Balanced => Box::new(balanced::Balanced::for_fleet(
+                grid,
+                prepared.sink,
+                &prepared.starts,
+                prepared.uavs.clone(),
+                prepared.turnaround_s,
+            )),
+            _ => self.assigner(grid, prepared.sink, &prepared.starts),
+        }
+    }
+
+    /// Builds the method's step machine for `grid`, `sink` and the given
+    /// start cells (the balanced method for a uniform fleet without endurance).
     pub fn assigner(self, grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> Box<dyn Assigner + Send> {
         match self {
             Method::Cluster => Box::new(cluster::ClusterFormation::new(grid, sink, starts)),
@@ -73,6 +90,10 @@ pub struct AssignStats {
     pub rounds: usize,
     /// Coalition switches (cluster formation: 0; balanced: cells moved).
     pub switches: usize,
+    /// Cells given to another UAV after the assignment because their owner
+    /// could not reach them within its endurance.
+    #[serde(default)]
+    pub reassigned: usize,
 }
 
 /// A (possibly partial) assignment of cells to UAVs.

@@ -1,5 +1,6 @@
-//! GeoJSON (RFC 7946): a FeatureCollection of the cells (polygons) and the
-//! tours (one LineString per UAV). Positions are `[longitude, latitude]`;
+//! GeoJSON (RFC 7946): a FeatureCollection of the cells (polygons, with
+//! their UAV, sortie and visit index) and the sorties (one LineString per
+//! sortie of each UAV, `kind` "tour"). Positions are `[longitude, latitude]`;
 //! rings are closed and counter-clockwise, as RFC 7946 asks of exterior rings.
 
 use serde_json::{Value, json};
@@ -10,11 +11,19 @@ use crate::grid::CellId;
 /// The fleet's `plan.geojson`.
 pub fn file(w: &Waypoints<'_>) -> ExportFile {
     let plan = w.plan;
-    // Visit index of each cell in its UAV's tour (the sink: 0).
+    // Visit index of each cell in its UAV's tour (the sink: 0), and its sortie (1-based).
     let mut index = vec![0usize; plan.cells.len()];
     for tour in &plan.tours {
         for (k, &c) in tour.iter().enumerate().skip(1) {
             index[c as usize] = k;
+        }
+    }
+    let mut sortie_of = vec![0usize; plan.cells.len()];
+    for list in &plan.sorties {
+        for (k, sortie) in list.iter().enumerate() {
+            for &c in &sortie[1..] {
+                sortie_of[c as usize] = k + 1;
+            }
         }
     }
     let mut features: Vec<Value> = (0..plan.cells.len() as CellId)
@@ -29,6 +38,7 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
                     "cell": cell,
                     "owner": plan.owner[cell as usize],
                     "index": index[cell as usize],
+                    "sortie": sortie_of[cell as usize],
                 },
             })
         })
@@ -42,15 +52,20 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
             "properties": { "kind": "no-fly", "zone": zone },
         }));
     }
-    for (uav, flight) in w.flights.iter().enumerate() {
-        let line: Vec<Value> = flight.iter().map(|wp| json!([deg7(wp.geo.lon_deg), deg7(wp.geo.lat_deg)])).collect();
+    for f in &w.flights {
+        let (uav, sortie) = (f.uav, f.sortie);
+        let stats = plan.metrics.per_uav.get(uav).and_then(|u| u.sorties.get(sortie - 1));
+        let line: Vec<Value> =
+            f.waypoints.iter().map(|wp| json!([deg7(wp.geo.lon_deg), deg7(wp.geo.lat_deg)])).collect();
         features.push(json!({
             "type": "Feature",
             "geometry": { "type": "LineString", "coordinates": line },
             "properties": {
                 "kind": "tour",
                 "uav": uav,
-                "length_m": plan.metrics.per_uav.get(uav).map_or(0.0, |u| u.distance_m),
+                "sortie": sortie,
+                "length_m": stats.map_or(0.0, |s| s.distance_m),
+                "flight_time_s": stats.map_or(0.0, |s| s.flight_time_s),
             },
         }));
     }

@@ -1,4 +1,4 @@
-//! KML 2.2: cells as polygons coloured per UAV, tours as line strings.
+//! KML 2.2: cells as polygons coloured per UAV, sorties as line strings.
 //! Coordinates are `longitude,latitude,altitude` as KML requires.
 
 use std::fmt::Write as _;
@@ -77,7 +77,8 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
         k.push_str("</Folder>\n");
     }
     k.push_str("<Folder><name>Tours</name>\n");
-    for (uav, flight) in w.flights.iter().enumerate() {
+    for f in &w.flights {
+        let (uav, flight) = (f.uav, &f.waypoints);
         let last = flight.len() - 1;
         let coords: Vec<String> = flight
             .iter()
@@ -89,7 +90,9 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
             .collect();
         let _ = writeln!(
             k,
-            "<Placemark><name>UAV {uav}</name><styleUrl>#uav{uav}</styleUrl><LineString><altitudeMode>relativeToGround</altitudeMode><coordinates>{}</coordinates></LineString></Placemark>",
+            "<Placemark><name>UAV {uav}, sortie {}</name><styleUrl>#uav{uav}</styleUrl><ExtendedData><Data name=\"uav\"><value>{uav}</value></Data><Data name=\"sortie\"><value>{}</value></Data></ExtendedData><LineString><altitudeMode>relativeToGround</altitudeMode><coordinates>{}</coordinates></LineString></Placemark>",
+            f.sortie,
+            f.sortie,
             coords.join(" ")
         );
     }

@@ -1,16 +1,21 @@
 //! Exports of a plan for ground-control software and GIS tools.
 //!
-//! Every format is built from [`Waypoints`]: each UAV's tour as geo-referenced
-//! waypoints (take-off at the sink, one waypoint per cell in flying order,
-//! back to the sink). Coordinates are written with 7 decimals (about 1 cm).
+//! Every format is built from [`Waypoints`]: each sortie of each UAV as
+//! geo-referenced waypoints (take-off at the sink, one waypoint per cell in
+//! flying order, back to the sink). Coordinates are written with 7 decimals
+//! (about 1 cm).
 //!
 //! | format | files | content |
 //! | --- | --- | --- |
-//! | [`Format::Qgc`] | `uav-NN.plan` per UAV | QGroundControl mission (JSON) |
-//! | [`Format::Wpl`] | `uav-NN.waypoints` per UAV | QGC WPL 110 text (Mission Planner) |
-//! | [`Format::Kml`] | `plan.kml` | cells as coloured polygons, tours as line strings |
-//! | [`Format::GeoJson`] | `plan.geojson` | RFC 7946 features: cells and tours |
+//! | [`Format::Qgc`] | `uav-NN.plan` per UAV, or `uav-NN-sKK.plan` per sortie | QGroundControl mission (JSON) |
+//! | [`Format::Wpl`] | `uav-NN.waypoints`, or `uav-NN-sKK.waypoints` | QGC WPL 110 text (Mission Planner) |
+//! | [`Format::Kml`] | `plan.kml` | cells as coloured polygons, sorties as line strings |
+//! | [`Format::GeoJson`] | `plan.geojson` | RFC 7946 features: cells and sorties |
 //! | [`Format::Csv`] | `waypoints.csv` | one row per waypoint |
+//!
+//! When the fleet has an endurance, every mission file is one sortie (one
+//! battery), named `uav-NN-sKK` with `KK` counting from 01; otherwise each
+//! UAV flies one sortie, named `uav-NN`.
 
 mod csv;
 mod geojson;
@@ -96,7 +101,24 @@ pub struct Waypoint {
     pub detour: bool,
 }
 
-/// Every UAV's flight as waypoints, and what the formats need besides.
+/// One sortie of one UAV as waypoints: sink, its cells in flying order with
+/// the turn points around no-fly zones between them, sink again (the flown
+/// polyline).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flight {
+    /// The UAV (0-based).
+    pub uav: usize,
+    /// The sortie (1-based, in flying order).
+    pub sortie: usize,
+    /// The UAV's cruise speed, m/s.
+    pub speed_mps: f64,
+    /// The UAV's hover time over each cell, s.
+    pub hover_s: f64,
+    /// The waypoints; `eta_s` counts from this sortie's take-off.
+    pub waypoints: Vec<Waypoint>,
+}
+
+/// Every sortie's flight as waypoints, and what the formats need besides.
 pub struct Waypoints<'a> {
     /// The plan.
     pub plan: &'a Plan,
@@ -106,9 +128,10 @@ pub struct Waypoints<'a> {
     pub grid: Grid,
     /// Local → WGS84.
     pub frame: GeoFrame,
-    /// Per UAV: sink, its cells in flying order with the turn points around
-    /// no-fly zones between them, sink again: the flown polyline.
-    pub flights: Vec<Vec<Waypoint>>,
+    /// Every sortie, UAV by UAV.
+    pub flights: Vec<Flight>,
+    /// Whether mission files are named per sortie (`uav-NN-sKK`): the fleet has an endurance.
+    pub per_sortie: bool,
 }
 
 impl<'a> Waypoints<'a> {
@@ -121,30 +144,42 @@ impl<'a> Waypoints<'a> {
         let grid = plan.scenario.prepare_with(plan.area.as_ref()).map_err(LoadError::from)?.grid;
         let grid = Grid::clone(&grid);
         let frame = GeoFrame::new(&mission);
-        let flights = plan
-            .tours
-            .iter()
-            .map(|tour| {
+        let uavs = plan.scenario.fleet.resolve(plan.scenario.uavs, &mission).map_err(LoadError::from)?;
+        let mut flights = Vec::new();
+        for (uav, (list, spec)) in plan.sorties.iter().zip(&uavs).enumerate() {
+            for (k, sortie) in list.iter().enumerate() {
                 let mut eta = 0.0;
-                let mut flight: Vec<Waypoint> = Vec::with_capacity(tour.len() + 1);
-                let mut stops: Vec<CellId> = tour.clone();
+                let mut flight: Vec<Waypoint> = Vec::with_capacity(sortie.len() + 1);
+                let mut stops: Vec<CellId> = sortie.clone();
                 stops.push(plan.sink);
-                for (k, &cell) in stops.iter().enumerate() {
-                    let bends = if k == 0 { Vec::new() } else { grid.leg_bends(stops[k - 1], cell) };
+                for (j, &cell) in stops.iter().enumerate() {
+                    let bends = if j == 0 { Vec::new() } else { grid.leg_bends(stops[j - 1], cell) };
                     let points = bends.into_iter().map(|p| (p, true)).chain([(grid.point(cell), false)]);
                     for (p, detour) in points {
                         if let Some(q) = flight.last() {
                             // Arrival after hovering over the previous cell and flying from it.
-                            let hovered = if flight.len() >= 2 && !q.detour { mission.hover_s } else { 0.0 };
-                            eta += hovered + q.local_m.distance(p) / mission.speed_mps;
+                            let hovered = if flight.len() >= 2 && !q.detour { spec.hover_s } else { 0.0 };
+                            eta += hovered + q.local_m.distance(p) / spec.speed_mps;
                         }
                         flight.push(Waypoint { cell, local_m: p, geo: frame.to_wgs84(p), eta_s: eta, detour });
                     }
                 }
-                flight
-            })
-            .collect();
-        Ok(Waypoints { plan, mission, grid, frame, flights })
+                flights.push(Flight {
+                    uav,
+                    sortie: k + 1,
+                    speed_mps: spec.speed_mps,
+                    hover_s: spec.hover_s,
+                    waypoints: flight,
+                });
+            }
+        }
+        let per_sortie = plan.scenario.fleet.has_endurance();
+        Ok(Waypoints { plan, mission, grid, frame, flights, per_sortie })
+    }
+
+    /// The file stem of a flight's mission: `uav-NN`, or `uav-NN-sKK` per sortie.
+    pub fn stem(&self, flight: &Flight) -> String {
+        if self.per_sortie { format!("{}-s{:02}", uav_name(flight.uav), flight.sortie) } else { uav_name(flight.uav) }
     }
 
     /// The no-fly zones (as flown around) as WGS84 rings, outer ring first.
@@ -181,13 +216,16 @@ pub enum ExportError {
 }
 
 /// Whether `name` is a file name that some export writes (`uav-NN.plan`,
-/// `uav-NN.waypoints`, `plan.kml`, `plan.geojson`, `waypoints.csv`): the
-/// files an export folder may hold and a new export may replace.
+/// `uav-NN-sKK.plan`, the same with `.waypoints`, `plan.kml`,
+/// `plan.geojson`, `waypoints.csv`): the files an export folder may hold
+/// and a new export may replace.
 pub fn is_export_file_name(name: &str) -> bool {
+    let number = |n: &str| n.len() >= 2 && n.bytes().all(|b| b.is_ascii_digit());
     let per_uav = |ext: &str| {
-        name.strip_prefix("uav-")
-            .and_then(|rest| rest.strip_suffix(ext))
-            .is_some_and(|n| n.len() >= 2 && n.bytes().all(|b| b.is_ascii_digit()))
+        name.strip_prefix("uav-").and_then(|rest| rest.strip_suffix(ext)).is_some_and(|n| match n.split_once("-s") {
+            Some((uav, sortie)) => number(uav) && number(sortie),
+            None => number(n),
+        })
     };
     matches!(name, "plan.kml" | "plan.geojson" | "waypoints.csv") || per_uav(".plan") || per_uav(".waypoints")
 }

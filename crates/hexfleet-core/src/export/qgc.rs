@@ -1,4 +1,4 @@
-//! QGroundControl `.plan` files (JSON), one per UAV.
+//! QGroundControl `.plan` files (JSON), one per sortie (one per UAV without an endurance).
 //!
 //! Layout as QGroundControl's plan file format documents it: `fileType`
 //! "Plan", `version` 1, `groundStation`, a `mission` (version 2) of
@@ -10,7 +10,7 @@
 
 use serde_json::{Value, json};
 
-use super::{ExportFile, Waypoints, deg7, uav_name};
+use super::{ExportFile, Waypoints, deg7};
 
 const MAV_CMD_NAV_WAYPOINT: u32 = 16;
 const MAV_CMD_NAV_RETURN_TO_LAUNCH: u32 = 20;
@@ -30,13 +30,13 @@ fn item(jump_id: usize, command: u32, params: [Value; 7]) -> Value {
     })
 }
 
-/// One `.plan` per UAV.
+/// One `.plan` per sortie.
 pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
     let m = &w.mission;
     w.flights
         .iter()
-        .enumerate()
-        .map(|(uav, flight)| {
+        .map(|f| {
+            let flight = &f.waypoints;
             let home = flight[0].geo;
             let (lat, lon) = (deg7(home.lat_deg), deg7(home.lon_deg));
             let mut items = vec![item(
@@ -49,7 +49,7 @@ pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
                     items.len() + 1,
                     MAV_CMD_NAV_WAYPOINT,
                     [
-                        json!(if wp.detour { 0.0 } else { m.hover_s }),
+                        json!(if wp.detour { 0.0 } else { f.hover_s }),
                         json!(0),
                         json!(0),
                         Value::Null,
@@ -68,8 +68,8 @@ pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
                     "version": 2,
                     "firmwareType": m.firmware.mav_autopilot(),
                     "vehicleType": VEHICLE_QUADROTOR,
-                    "cruiseSpeed": m.speed_mps,
-                    "hoverSpeed": m.speed_mps,
+                    "cruiseSpeed": f.speed_mps,
+                    "hoverSpeed": f.speed_mps,
                     "plannedHomePosition": [lat, lon, 0],
                     "items": items,
                 },
@@ -78,7 +78,7 @@ pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
             });
             let mut contents = serde_json::to_string_pretty(&plan).unwrap_or_default();
             contents.push('\n');
-            ExportFile { name: format!("{}.plan", uav_name(uav)), contents }
+            ExportFile { name: format!("{}.plan", w.stem(f)), contents }
         })
         .collect()
 }

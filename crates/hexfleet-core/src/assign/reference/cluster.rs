@@ -178,7 +178,7 @@ impl StepMachine for ClusterFormation {
         }
         self.turn += 1;
         if self.free.is_empty() {
-            self.assignment.stats = AssignStats { rounds: self.assignment.stats.rounds + 1, switches: 0 };
+            self.assignment.stats = AssignStats { rounds: self.assignment.stats.rounds + 1, ..AssignStats::default() };
             self.done = true;
             return Step::Done(self.assignment.clone());
         }

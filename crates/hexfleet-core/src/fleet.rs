@@ -1,0 +1,241 @@
+//! The fleet: what each UAV can fly (speed, hover time, endurance) and the
+//! battery swaps between its sorties.
+//!
+//! A scenario's [`Fleet`] is either *uniform* (`uavs` identical UAVs flying
+//! the mission's speed and hover time, with one optional endurance) or a
+//! list of [`UavType`]s, one per UAV, which may mix types. [`Fleet::resolve`]
+//! checks it and gives every UAV as a [`Uav`].
+//!
+//! A sortie may use at most `(1 − reserve) × endurance` seconds of flight,
+//! hover included: the *usable* endurance. A UAV without an endurance flies
+//! all its cells in one sortie.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::PlanError;
+use crate::limits;
+use crate::mission::Mission;
+
+/// Longest UAV name, in characters.
+pub const MAX_NAME_CHARS: usize = 64;
+
+/// One UAV of a mixed fleet, as a fleet file or the fleet table gives it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UavType {
+    /// What the operator calls it.
+    pub name: String,
+    /// Cruise speed, metres per second.
+    pub speed_mps: f64,
+    /// Hover (data collection) time over each cell, seconds.
+    pub hover_s: f64,
+    /// Seconds of flight per battery, hover included; `None`: unlimited (one sortie).
+    #[serde(default)]
+    pub endurance_s: Option<f64>,
+}
+
+/// The fleet of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Fleet {
+    /// One entry per UAV; empty for a uniform fleet (the mission's speed
+    /// and hover time, [`Fleet::endurance_s`]).
+    pub uavs: Vec<UavType>,
+    /// Endurance of every UAV of a uniform fleet, seconds; `None`: unlimited.
+    pub endurance_s: Option<f64>,
+    /// Time at the sink between two sorties of a UAV (battery swap), seconds.
+    pub turnaround_s: f64,
+    /// Fraction of the endurance kept unused (0.2: a sortie uses at most 80 %).
+    pub reserve: f64,
+}
+
+impl Default for Fleet {
+    /// A uniform fleet without endurance, 120 s swaps, a 20 % reserve.
+    fn default() -> Fleet {
+        Fleet { uavs: Vec::new(), endurance_s: None, turnaround_s: 120.0, reserve: 0.2 }
+    }
+}
+
+/// A UAV as the planner uses it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Uav {
+    /// Its name.
+    pub name: String,
+    /// Cruise speed, metres per second.
+    pub speed_mps: f64,
+    /// Hover time over each cell, seconds.
+    pub hover_s: f64,
+    /// Endurance per battery, seconds (`None`: unlimited).
+    pub endurance_s: Option<f64>,
+    /// Flight time a sortie may use, seconds: `(1 − reserve) × endurance`,
+    /// or +∞ without an endurance.
+    pub usable_s: f64,
+}
+
+impl Uav {
+    /// Flight time of a sortie: `distance / speed + hover × cells`, seconds.
+    pub fn flight_time_s(&self, distance_m: f64, cells: usize) -> f64 {
+        distance_m / self.speed_mps + self.hover_s * cells as f64
+    }
+
+    /// Whether a sortie to a single cell `distance_m` from the sink (and
+    /// back) fits the usable endurance.
+    pub fn reaches(&self, distance_m: f64) -> bool {
+        fits(self.flight_time_s(2.0 * distance_m, 1), self.usable_s)
+    }
+
+    /// Whether the UAV flies battery-bound sorties.
+    pub fn limited(&self) -> bool {
+        self.usable_s.is_finite()
+    }
+}
+
+/// Whether a flight of `time_s` fits `usable_s` (with a relative tolerance
+/// of 1e-9 for rounding).
+pub fn fits(time_s: f64, usable_s: f64) -> bool {
+    time_s <= usable_s * (1.0 + 1e-9)
+}
+
+impl Fleet {
+    /// Whether any UAV has an endurance (the plan has battery-bound sorties).
+    pub fn has_endurance(&self) -> bool {
+        if self.uavs.is_empty() {
+            self.endurance_s.is_some()
+        } else {
+            self.uavs.iter().any(|u| u.endurance_s.is_some())
+        }
+    }
+
+    /// Checks the fleet and gives its `count` UAVs (a uniform fleet flies
+    /// `mission`'s speed and hover time).
+    pub fn resolve(&self, count: usize, mission: &Mission) -> Result<Vec<Uav>, PlanError> {
+        limits::check("turnaround_s", self.turnaround_s, &limits::TURNAROUND_S, " s")?;
+        limits::check("reserve", self.reserve, &limits::RESERVE, "")?;
+        let usable = |endurance: Option<f64>| endurance.map_or(f64::INFINITY, |e| e * (1.0 - self.reserve));
+        if self.uavs.is_empty() {
+            if let Some(e) = self.endurance_s {
+                limits::check("endurance_s", e, &limits::ENDURANCE_S, " s")?;
+            }
+            return Ok((0..count)
+                .map(|k| Uav {
+                    name: format!("UAV {k}"),
+                    speed_mps: mission.speed_mps,
+                    hover_s: mission.hover_s,
+                    endurance_s: self.endurance_s,
+                    usable_s: usable(self.endurance_s),
+                })
+                .collect());
+        }
+        if self.uavs.len() != count {
+            return Err(PlanError::InvalidUavCount {
+                uavs: count,
+                reason: format!("the fleet lists {} UAVs", self.uavs.len()),
+            });
+        }
+        self.uavs
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                t.validate().map_err(|e| PlanError::Fleet(format!("UAV {k} ({}): {e}", t.name)))?;
+                Ok(Uav {
+                    name: t.name.clone(),
+                    speed_mps: t.speed_mps,
+                    hover_s: t.hover_s,
+                    endurance_s: t.endurance_s,
+                    usable_s: usable(t.endurance_s),
+                })
+            })
+            .collect()
+    }
+}
+
+impl UavType {
+    /// Checks name, speed, hover time and endurance, naming the first one wrong.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if self.name.trim().is_empty() {
+            return Err(PlanError::Fleet("name: must not be empty".into()));
+        }
+        if self.name.chars().count() > MAX_NAME_CHARS {
+            return Err(PlanError::Fleet(format!("name: longer than {MAX_NAME_CHARS} characters")));
+        }
+        limits::check("speed_mps", self.speed_mps, &limits::SPEED_MPS, " m/s")?;
+        limits::check("hover_s", self.hover_s, &limits::HOVER_S, " s")?;
+        if let Some(e) = self.endurance_s {
+            limits::check("endurance_s", e, &limits::ENDURANCE_S, " s")?;
+        }
+        Ok(())
+    }
+
+    /// A few common UAV types, for the fleet table.
+    pub fn presets() -> Vec<UavType> {
+        let preset = |name: &str, speed_mps, hover_s, endurance_s| UavType {
+            name: name.into(),
+            speed_mps,
+            hover_s,
+            endurance_s: Some(endurance_s),
+        };
+        vec![
+            preset("Quadrotor, 25 min", 10.0, 5.0, 1500.0),
+            preset("Long-range quadrotor, 40 min", 12.0, 5.0, 2400.0),
+            preset("Hexacopter, 18 min", 8.0, 5.0, 1080.0),
+            preset("VTOL fixed-wing, 90 min", 20.0, 0.0, 5400.0),
+        ]
+    }
+}
+
+/// Parses a fleet file: a JSON list of `{ "name", "speed_mps", "hover_s",
+/// "endurance_s" }`, one per UAV (`endurance_s` may be `null` or left out:
+/// unlimited). Unknown fields, an empty list and out-of-range values are
+/// errors naming the entry.
+pub fn parse_fleet(text: &str) -> Result<Vec<UavType>, PlanError> {
+    let uavs: Vec<UavType> = serde_json::from_str(text)
+        .map_err(|e| PlanError::Fleet(format!("line {}, column {}: {e}", e.line(), e.column())))?;
+    if uavs.is_empty() {
+        return Err(PlanError::Fleet("the fleet is empty (list at least one UAV)".into()));
+    }
+    if uavs.len() > limits::MAX_UAVS {
+        return Err(PlanError::Fleet(format!("{} UAVs, more than the limit of {}", uavs.len(), limits::MAX_UAVS)));
+    }
+    for (k, t) in uavs.iter().enumerate() {
+        t.validate().map_err(|e| PlanError::Fleet(format!("UAV {k}: {e}")))?;
+    }
+    Ok(uavs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fleet_file_is_read_and_bad_ones_are_refused_by_name() {
+        let ok = r#"[{"name":"fast","speed_mps":15,"hover_s":2,"endurance_s":1800},
+                     {"name":"slow","speed_mps":6,"hover_s":5}]"#;
+        let uavs = parse_fleet(ok).unwrap();
+        assert_eq!(uavs.len(), 2);
+        assert_eq!(uavs[1].endurance_s, None);
+        let msg = |t: &str| parse_fleet(t).unwrap_err().to_string();
+        assert!(msg("[]").contains("empty"), "{}", msg("[]"));
+        assert!(msg(r#"[{"name":"a","speed_mps":1,"hover_s":1,"colour":3}]"#).contains("unknown field `colour`"));
+        assert!(msg(r#"[{"name":"a","speed_mps":0,"hover_s":1}]"#).contains("speed_mps"));
+        assert!(msg(r#"[{"name":"a","speed_mps":5,"hover_s":1,"endurance_s":-3}]"#).contains("endurance_s"));
+        assert!(msg(r#"[{"name":" ","speed_mps":5,"hover_s":1}]"#).contains("name"));
+        assert!(msg("[{").contains("line 1"));
+    }
+
+    #[test]
+    fn resolving_checks_counts_and_ranges() {
+        let mission = Mission::default();
+        let uniform = Fleet { endurance_s: Some(300.0), ..Fleet::default() };
+        let uavs = uniform.resolve(3, &mission).unwrap();
+        assert_eq!(uavs.len(), 3);
+        assert!((uavs[0].usable_s - 240.0).abs() < 1e-9);
+        assert!(Fleet::default().resolve(2, &mission).unwrap().iter().all(|u| !u.limited()));
+        let bad = Fleet { endurance_s: Some(f64::NAN), ..Fleet::default() };
+        assert!(bad.resolve(1, &mission).is_err());
+        let bad = Fleet { reserve: 1.0, ..Fleet::default() };
+        assert!(bad.resolve(1, &mission).unwrap_err().to_string().contains("reserve"));
+        let mixed = Fleet { uavs: UavType::presets(), ..Fleet::default() };
+        assert!(mixed.resolve(4, &mission).is_ok());
+        assert!(mixed.resolve(3, &mission).unwrap_err().to_string().contains("lists 4"));
+    }
+}
