@@ -47,6 +47,8 @@ struct Live {
     starts: Vec<CellId>,
     owner: Vec<Option<UavId>>,
     tours: Vec<Tour>,
+    /// Sorties of the UAVs split so far (all of them in a finished plan).
+    sorties: Vec<Vec<Tour>>,
     phase: Option<PhaseKind>,
     assigned: usize,
     to_assign: usize,
@@ -268,6 +270,7 @@ impl HexfleetApp {
                     starts: plan.starts.clone(),
                     owner: plan.owner.clone(),
                     tours: plan.tours.clone(),
+                    sorties: plan.sorties.clone(),
                     phase: None,
                     assigned: plan.cells.len().saturating_sub(1),
                     to_assign: plan.cells.len().saturating_sub(1),
@@ -632,6 +635,7 @@ impl HexfleetApp {
                     starts,
                     owner,
                     tours: Vec::new(),
+                    sorties: Vec::new(),
                     phase: Some(PhaseKind::Assigning),
                     assigned: 0,
                     to_assign: cells.saturating_sub(1),
@@ -644,6 +648,7 @@ impl HexfleetApp {
             Update::Snapshot(s) => {
                 self.live.owner = s.owner;
                 self.live.tours = s.tours;
+                self.live.sorties = s.sorties;
                 self.live.phase = Some(s.phase);
                 self.live.assigned = s.assigned;
                 self.live.to_assign = s.to_assign;
@@ -652,6 +657,7 @@ impl HexfleetApp {
             Update::Finished { plan, timings, .. } => {
                 self.live.owner.clone_from(&plan.owner);
                 self.live.tours.clone_from(&plan.tours);
+                self.live.sorties.clone_from(&plan.sorties);
                 self.live.assigned = self.live.to_assign;
                 self.live.phase = None;
                 self.live.running = false;
@@ -689,6 +695,7 @@ impl HexfleetApp {
             sink: self.live.sink,
             starts: &self.live.starts,
             tours: &self.live.tours,
+            sorties: &self.live.sorties,
             area_m: DVec2::new(spec.length_m, spec.width_m),
             radius_m: spec.radius_m,
             grid: Some(grid),
@@ -770,6 +777,7 @@ impl HexfleetApp {
                 }
                 ui.checkbox(&mut self.settings.show_timings, "Show planning times");
                 ui.checkbox(&mut self.settings.show_legend, "Show the legend");
+                ui.checkbox(&mut self.settings.show_timeline, "Show the timeline");
             });
             ui.menu_button("Scenario", |ui| {
                 if ui.button("Reset to the paper's 300 m × 300 m").clicked() {
@@ -831,10 +839,13 @@ impl HexfleetApp {
     /// The run's progress: the fraction done and what it is doing.
     fn progress(&self) -> (f32, String) {
         let live = &self.live;
-        if live.phase == Some(PhaseKind::Touring) {
-            let uavs = self.settings.scenario.uavs.max(1);
+        let uavs = self.settings.scenario.uavs.max(1);
+        if live.phase == Some(PhaseKind::Splitting) {
+            let done = live.sorties.len().min(uavs);
+            (0.9 + 0.1 * done as f32 / uavs as f32, format!("splitting sorties {done}/{uavs}"))
+        } else if live.phase == Some(PhaseKind::Touring) {
             let done = live.tours.len().saturating_sub(1).min(uavs);
-            (0.5 + 0.5 * done as f32 / uavs as f32, format!("optimising tours {done}/{uavs}"))
+            (0.5 + 0.4 * done as f32 / uavs as f32, format!("optimising tours {done}/{uavs}"))
         } else {
             let total = live.to_assign.max(1);
             (0.5 * live.assigned as f32 / total as f32, format!("assigning cells {}/{}", live.assigned, live.to_assign))
@@ -948,6 +959,17 @@ impl eframe::App for HexfleetApp {
                 }
             });
         });
+        if self.settings.show_timeline
+            && let Some(plan) = &self.plan
+        {
+            let height = crate::ui::timeline::panel_height(plan.metrics.per_uav.len(), ui.available_height());
+            egui::Panel::bottom("timeline").resizable(false).exact_size(height).show(ui, |ui| {
+                if self.live.running {
+                    ui.multiply_opacity(0.45);
+                }
+                crate::ui::timeline::timeline_ui(ui, plan);
+            });
+        }
         egui::CentralPanel::no_frame().show(ui, |ui| {
             let press = ui.input(|i| i.pointer.press_origin());
             let grabs = self

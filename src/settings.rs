@@ -26,6 +26,8 @@ pub struct Settings {
     pub show_timings: bool,
     /// Show the map legend.
     pub show_legend: bool,
+    /// Show the timeline of sorties below the map.
+    pub show_timeline: bool,
     /// Plan files opened or saved lately, newest first (desktop).
     pub recent_files: Vec<String>,
 }
@@ -41,6 +43,7 @@ impl Default for Settings {
             paused: false,
             show_timings: true,
             show_legend: true,
+            show_timeline: true,
             recent_files: Vec::new(),
         }
     }

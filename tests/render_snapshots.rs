@@ -21,6 +21,7 @@ fn scene_of(plan: &Plan) -> Scene {
             sink: plan.sink,
             starts: &plan.starts,
             tours: &plan.tours,
+            sorties: &plan.sorties,
             area_m: DVec2::new(s.length_m, s.width_m),
             radius_m: s.radius_m,
             grid: Some(&grid),
@@ -133,4 +134,21 @@ fn polygon_area_with_no_fly_zones_and_detours() {
     // The field's outline, not a rectangle's.
     assert!(count(&image, palette::OUTLINE) > 300);
     check("render_field_no_fly", &image);
+}
+
+#[test]
+fn sorties_are_drawn_in_alternating_shades() {
+    let mut scenario = Scenario::paper(400.0, Method::Balanced);
+    scenario.fleet.endurance_s = Some(200.0);
+    let plan = common::plan(&scenario);
+    assert!(plan.sorties.iter().all(|s| s.len() >= 3), "every UAV flies three sorties or more");
+    let image = render(&plan, 400);
+    // Each UAV's first three sorties, each in its own shade.
+    for uav in 0..4 {
+        for sortie in 0..3 {
+            let px = count(&image, palette::sortie_color(uav, sortie));
+            assert!(px > 40, "UAV {uav} sortie {sortie}: {px} px");
+        }
+    }
+    check("render_400m_sorties", &image);
 }

@@ -76,6 +76,10 @@ pub struct SceneInput<'a> {
     pub starts: &'a [CellId],
     /// Tours (finished or partial), one per UAV, each from the sink.
     pub tours: &'a [Vec<CellId>],
+    /// The sorties of the first UAVs (all of them once a plan is done): a
+    /// UAV with sorties is drawn sortie by sortie, each closed at the sink,
+    /// in alternating shades ([`palette::sortie_color`]), instead of its tour.
+    pub sorties: &'a [Vec<Vec<CellId>>],
     /// Area size in metres (length, width).
     pub area_m: DVec2,
     /// Cell radius in metres.
@@ -126,7 +130,8 @@ impl Scene {
             cells.push(CellInstance { centre_m: point(*c), scale: SINK_MARK_SCALE, color: palette::SINK_MARK });
         }
 
-        let legs: usize = input.tours.iter().map(Vec::len).sum();
+        let legs: usize =
+            input.tours.iter().map(Vec::len).sum::<usize>() + input.sorties.iter().map(Vec::len).sum::<usize>();
         let mut segments = Vec::with_capacity(4 + legs);
         let line = |a: DVec2, b: DVec2, color: Rgba8, width_pt: f32, arrow_pt: f32| SegmentInstance {
             a_m: point(a),
@@ -158,8 +163,18 @@ impl Scene {
             }
         }
         let routed = input.grid.filter(|g| g.area().is_some());
-        for (uav, tour) in input.tours.iter().enumerate() {
-            let color = palette::tour_color(uav);
+        let drawn: Vec<(usize, Rgba8, &Vec<CellId>)> = input
+            .tours
+            .iter()
+            .enumerate()
+            .flat_map(|(uav, tour)| match input.sorties.get(uav) {
+                Some(list) => {
+                    list.iter().enumerate().map(|(k, s)| (uav, palette::sortie_color(uav, k), s)).collect::<Vec<_>>()
+                }
+                None => vec![(uav, palette::tour_color(uav), tour)],
+            })
+            .collect();
+        for (_, color, tour) in drawn {
             let n = tour.len();
             if n < 2 {
                 continue;

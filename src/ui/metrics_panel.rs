@@ -30,7 +30,14 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
         row("Jain (distance)", format!("{:.4}", m.jain_distance));
         row("Average tour", format!("{:.1} m", m.average_distance_m));
         row("Longest tour", format!("{:.1} m", m.max_distance_m));
-        row("Mission time", clock(m.max_flight_time_s));
+        row("Sorties", m.sorties.to_string());
+        row("Makespan", clock(m.makespan_s));
+        row("Makespan bound", clock(m.makespan_lower_bound_s));
+        row("Jain (mission time)", format!("{:.4}", m.jain_mission_time));
+        row("Idle at the sink", clock(m.idle_s));
+        if m.reassigned > 0 {
+            row("Reassigned cells", m.reassigned.to_string());
+        }
         row("Total", format!("{:.1} m", m.total_distance_m));
         row("Lower bound", format!("{:.1} m", m.lower_bound_m));
         row("Efficiency", format!("{:.1} %", 100.0 * m.efficiency));
@@ -49,18 +56,22 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
             ui.strong("UAV");
             ui.strong("cells");
             ui.strong("distance");
-            ui.strong("share");
-            ui.strong("flight");
+            ui.strong("sorties");
+            ui.strong("mission");
             ui.end_row();
             for (uav, u) in m.per_uav.iter().enumerate() {
                 let (rect, _) = ui.allocate_exact_size(egui::vec2(14.0, 14.0), egui::Sense::hover());
                 ui.painter().rect_filled(rect, 2.0, uav_color32(uav));
-                ui.label(uav.to_string());
+                ui.label(uav.to_string()).on_hover_text(&u.name);
                 ui.label(u.cells.to_string());
-                ui.label(format!("{:.0} m", u.distance_m));
                 let share = if m.total_distance_m > 0.0 { 100.0 * u.distance_m / m.total_distance_m } else { 0.0 };
-                ui.label(format!("{share:.1} %"));
-                ui.label(clock(u.flight_time_s));
+                ui.label(format!("{:.0} m", u.distance_m)).on_hover_text(format!("{share:.1} % of the fleet's"));
+                ui.label(u.sorties.len().to_string());
+                ui.label(clock(u.mission_time_s)).on_hover_text(format!(
+                    "flying {}, idle {} after landing",
+                    clock(u.flight_time_s),
+                    clock(u.idle_s)
+                ));
                 ui.end_row();
             }
         });

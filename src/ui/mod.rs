@@ -5,3 +5,4 @@ pub mod legend;
 pub mod map_view;
 pub mod metrics_panel;
 pub mod scenario_panel;
+pub mod timeline;

@@ -5,6 +5,7 @@
 //! and never clamps a value it merely shows: a plan loaded from a file stays
 //! as it is until the user edits it.
 
+use hexfleet_core::fleet::UavType;
 use hexfleet_core::limits::{self, MAX_UAVS};
 use hexfleet_core::mission::{Firmware, Mission};
 use hexfleet_core::{Layout, Method, Scenario};
@@ -92,7 +93,153 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
     });
     ui.label(egui::RichText::new("Click a cell on the map to make it the sink.").small().weak());
     egui::CollapsingHeader::new("Mission").id_salt("mission").show(ui, |ui| mission_ui(ui, &mut scenario.mission));
+    // A mixed fleet follows the UAV count (new UAVs copy the last one).
+    if !scenario.fleet.uavs.is_empty() && scenario.uavs != scenario.fleet.uavs.len() {
+        resize_fleet(&mut scenario.fleet.uavs, scenario.uavs);
+    }
+    egui::CollapsingHeader::new("Fleet").id_salt("fleet").default_open(true).show(ui, |ui| fleet_ui(ui, scenario));
+    if !scenario.fleet.uavs.is_empty() {
+        scenario.uavs = scenario.fleet.uavs.len();
+    }
     *scenario != before
+}
+
+/// Grows (copying the last UAV) or shrinks a mixed fleet to `count` UAVs.
+fn resize_fleet(uavs: &mut Vec<UavType>, count: usize) {
+    uavs.truncate(count);
+    while let Some(last) = uavs.last().cloned()
+        && uavs.len() < count
+    {
+        uavs.push(UavType { name: format!("UAV {}", uavs.len()), ..last });
+    }
+}
+
+/// Endurance (optional), in seconds, with its minutes shown beside it.
+fn endurance_ui(ui: &mut egui::Ui, endurance: &mut Option<f64>, label: &str) {
+    let mut on = endurance.is_some();
+    if ui.checkbox(&mut on, label).on_hover_text("Seconds of flight per battery, hover included").changed() {
+        *endurance = on.then_some(1500.0);
+    }
+    if let Some(e) = endurance {
+        ui.add(drag(e, limits::ENDURANCE_S, 5.0, " s").max_decimals(0));
+    }
+}
+
+/// The fleet: uniform (the mission's speed and hover, one endurance) or a
+/// table of UAVs; battery swaps and the reserve.
+fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
+    let mission = scenario.mission;
+    let mixed = !scenario.fleet.uavs.is_empty();
+    ui.horizontal(|ui| {
+        if ui.radio(!mixed, "Uniform").on_hover_text("Every UAV flies the mission's speed and hover time").clicked() {
+            scenario.fleet.uavs.clear();
+        }
+        if ui.radio(mixed, "Mixed").on_hover_text("A table of UAVs, each with its own figures").clicked() && !mixed {
+            scenario.fleet.uavs = (0..scenario.uavs)
+                .map(|k| UavType {
+                    name: format!("UAV {k}"),
+                    speed_mps: mission.speed_mps,
+                    hover_s: mission.hover_s,
+                    endurance_s: scenario.fleet.endurance_s,
+                })
+                .collect();
+        }
+    });
+    let fleet = &mut scenario.fleet;
+    if fleet.uavs.is_empty() {
+        ui.horizontal(|ui| endurance_ui(ui, &mut fleet.endurance_s, "Endurance"));
+    } else {
+        fleet_table_ui(ui, &mut fleet.uavs);
+    }
+    ui.add_enabled_ui(fleet.has_endurance(), |ui| {
+        egui::Grid::new("fleet_grid").num_columns(2).spacing([8.0, 6.0]).show(ui, |ui| {
+            let label = ui.label("Battery swap");
+            ui.add(drag(&mut fleet.turnaround_s, limits::TURNAROUND_S, 1.0, " s").max_decimals(0))
+                .on_hover_text("Time at the sink between two sorties")
+                .labelled_by(label.id);
+            ui.end_row();
+            let label = ui.label("Reserve");
+            ui.add(
+                drag(&mut fleet.reserve, limits::RESERVE, 0.005, "")
+                    .custom_formatter(|v, _| format!("{:.0} %", v * 100.0))
+                    .custom_parser(|s| s.trim().trim_end_matches('%').trim().parse::<f64>().ok().map(|p| p / 100.0)),
+            )
+            .on_hover_text("Share of the endurance a sortie leaves unused")
+            .labelled_by(label.id);
+            ui.end_row();
+        });
+    });
+}
+
+/// A table cell's endurance: a drag value from 0 ("none": unlimited, one
+/// sortie) up; 0 means no endurance, never a zero one.
+fn endurance_cell_ui(ui: &mut egui::Ui, endurance: &mut Option<f64>) {
+    let mut value = endurance.unwrap_or(0.0);
+    let response = ui
+        .add(
+            egui::DragValue::new(&mut value)
+                .range(0.0..=*limits::ENDURANCE_S.end())
+                .clamp_existing_to_range(false)
+                .update_while_editing(false)
+                .speed(5.0)
+                .max_decimals(0)
+                .custom_formatter(|v, _| if v <= 0.0 { "none".into() } else { format!("{v:.0}") })
+                .custom_parser(|s| if s.trim() == "none" { Some(0.0) } else { s.trim().parse().ok() }),
+        )
+        .on_hover_text("Seconds of flight per battery; none: one sortie, however long");
+    if response.changed() {
+        *endurance = (value > 0.0).then_some(value.max(*limits::ENDURANCE_S.start()));
+    }
+}
+
+/// The mixed fleet's table: name, speed, hover, endurance per UAV; remove
+/// and add (presets of common types).
+fn fleet_table_ui(ui: &mut egui::Ui, uavs: &mut Vec<UavType>) {
+    let mut remove = None;
+    egui::Grid::new("fleet_table").num_columns(6).min_col_width(8.0).spacing([3.0, 4.0]).striped(true).show(ui, |ui| {
+        for head in ["", "name", "m/s", "hover s", "endur. s", ""] {
+            ui.label(egui::RichText::new(head).small().weak());
+        }
+        ui.end_row();
+        let count = uavs.len();
+        for (k, t) in uavs.iter_mut().enumerate() {
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(8.0, 10.0), egui::Sense::hover());
+            ui.painter().rect_filled(rect, 2.0, crate::ui::metrics_panel::uav_color32(k));
+            let name = egui::TextEdit::singleline(&mut t.name)
+                .desired_width(92.0)
+                .char_limit(hexfleet_core::fleet::MAX_NAME_CHARS);
+            ui.add_sized([92.0, 18.0], name).on_hover_text(format!("UAV {k}: {}", t.name));
+            ui.add(drag(&mut t.speed_mps, limits::SPEED_MPS, 0.1, "").max_decimals(1));
+            ui.add(drag(&mut t.hover_s, limits::HOVER_S, 0.1, "").max_decimals(1));
+            endurance_cell_ui(ui, &mut t.endurance_s);
+            let remove_button = egui::Button::new("×").small();
+            if ui.add_enabled(count > 1, remove_button).on_hover_text(format!("Remove UAV {k}")).clicked() {
+                remove = Some(k);
+            }
+            ui.end_row();
+        }
+    });
+    if let Some(k) = remove {
+        uavs.remove(k);
+    }
+    ui.horizontal(|ui| {
+        let full = uavs.len() >= MAX_UAVS;
+        ui.add_enabled_ui(!full, |ui| {
+            egui::ComboBox::from_id_salt("add_uav").selected_text("Add a UAV…").show_ui(ui, |ui| {
+                if let Some(last) = uavs.last().cloned()
+                    && ui.selectable_label(false, "a copy of the last").clicked()
+                {
+                    uavs.push(UavType { name: format!("UAV {}", uavs.len()), ..last });
+                }
+                for preset in UavType::presets() {
+                    let text = format!("{}: {} m/s", preset.name, preset.speed_mps);
+                    if ui.selectable_label(false, text).clicked() {
+                        uavs.push(preset);
+                    }
+                }
+            });
+        });
+    });
 }
 
 /// Geo-reference and flight parameters.
@@ -134,7 +281,7 @@ pub fn method_label(method: Method) -> &'static str {
     match method {
         Method::Cluster => "cluster formation",
         Method::Coalition => "coalition formation",
-        Method::Balanced => "balanced (min-max distance)",
+        Method::Balanced => "balanced (min-max)",
     }
 }
 

@@ -318,10 +318,15 @@ impl Engine {
 }
 
 fn snapshot(job: &Job) -> Snapshot {
-    let (owner, tours, phase) = match job.run.phase() {
-        Phase::Assigning(assigner) => (assigner.assignment().owner.clone(), Vec::new(), PhaseKind::Assigning),
-        Phase::Touring(assignment, tours) => (assignment.owner.clone(), tours.tours(), PhaseKind::Touring),
-        Phase::Done(plan) => (plan.owner.clone(), plan.tours.clone(), PhaseKind::Touring),
+    let (owner, tours, sorties, phase) = match job.run.phase() {
+        Phase::Assigning(assigner) => {
+            (assigner.assignment().owner.clone(), Vec::new(), Vec::new(), PhaseKind::Assigning)
+        }
+        Phase::Touring(assignment, tours) => (assignment.owner.clone(), tours.tours(), Vec::new(), PhaseKind::Touring),
+        Phase::Splitting(assignment, planner) => {
+            (assignment.owner.clone(), planner.tours().to_vec(), planner.sorties().to_vec(), PhaseKind::Splitting)
+        }
+        Phase::Done(plan) => (plan.owner.clone(), plan.tours.clone(), plan.sorties.clone(), PhaseKind::Splitting),
     };
     let grid_len = job.run.prepared().grid.len();
     let assigned = owner.iter().filter(|o| o.is_some()).count();
@@ -329,6 +334,7 @@ fn snapshot(job: &Job) -> Snapshot {
         generation: job.generation,
         owner,
         tours,
+        sorties,
         phase,
         assigned,
         to_assign: grid_len.saturating_sub(1),

@@ -90,6 +90,8 @@ pub enum PhaseKind {
     Assigning,
     /// Optimising tours.
     Touring,
+    /// Splitting tours into sorties.
+    Splitting,
 }
 
 /// A run's partial state, for animation and progress.
@@ -101,6 +103,8 @@ pub struct Snapshot {
     pub owner: Vec<Option<UavId>>,
     /// Tours so far (finished ones and the one in progress).
     pub tours: Vec<Tour>,
+    /// Sorties of the UAVs split so far (one entry per UAV done).
+    pub sorties: Vec<Vec<Tour>>,
     /// Current phase.
     pub phase: PhaseKind,
     /// Cells assigned (start cells included).

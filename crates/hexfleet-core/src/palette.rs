@@ -54,6 +54,19 @@ pub fn tour_color(uav: usize) -> Rgba8 {
     [dark(r), dark(g), dark(b), 255]
 }
 
+/// The line colour of sortie `sortie` (0-based) of UAV `uav`: its tour
+/// colour, then lighter, then darker, in turn, so that neighbouring sorties
+/// of one UAV tell apart on the map and in the timeline.
+pub fn sortie_color(uav: usize, sortie: usize) -> Rgba8 {
+    let [r, g, b, _] = uav_color(uav);
+    let shade = |c: u8| match sortie % 3 {
+        0 => f32::from(c) * 0.55,
+        1 => f32::from(c) + (255.0 - f32::from(c)) * 0.7,
+        _ => f32::from(c) * 0.22,
+    };
+    [shade(r) as u8, shade(g) as u8, shade(b) as u8, 255]
+}
+
 /// HSL (hue in degrees, saturation and lightness in [0, 1]) to sRGB bytes.
 fn hsl(hue: f32, saturation: f32, lightness: f32) -> Rgba8 {
     let c = (1.0 - (2.0 * lightness - 1.0).abs()) * saturation;

@@ -1,0 +1,208 @@
+//! The timeline (a Gantt chart) of a plan: one row per UAV, its sorties as
+//! bars in their map shades, the turnarounds (battery swaps) between them,
+//! and the makespan marked.
+
+use hexfleet_core::Plan;
+use hexfleet_core::metrics::clock;
+
+use crate::render::palette;
+
+/// What a UAV does over one stretch of the mission.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Activity {
+    /// Flying sortie `k` (0-based) over `cells` cells.
+    Sortie {
+        /// Sortie index in flying order.
+        k: usize,
+        /// Cells it visits.
+        cells: usize,
+    },
+    /// At the sink between two sorties.
+    Turnaround,
+}
+
+/// One stretch of one UAV's mission.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bar {
+    /// The UAV.
+    pub uav: usize,
+    /// When it starts, seconds from the mission's start.
+    pub start_s: f64,
+    /// When it ends.
+    pub end_s: f64,
+    /// What it is.
+    pub activity: Activity,
+}
+
+/// Every UAV's sorties and turnarounds, in order; all UAVs take off at 0.
+pub fn bars(plan: &Plan) -> Vec<Bar> {
+    let turnaround = plan.scenario.fleet.turnaround_s;
+    let mut out = Vec::new();
+    for (uav, u) in plan.metrics.per_uav.iter().enumerate() {
+        let mut t = 0.0;
+        for (k, s) in u.sorties.iter().enumerate() {
+            if k > 0 {
+                out.push(Bar { uav, start_s: t, end_s: t + turnaround, activity: Activity::Turnaround });
+                t += turnaround;
+            }
+            out.push(Bar {
+                uav,
+                start_s: t,
+                end_s: t + s.flight_time_s,
+                activity: Activity::Sortie { k, cells: s.cells },
+            });
+            t += s.flight_time_s;
+        }
+    }
+    out
+}
+
+fn color32(c: palette::Rgba8) -> egui::Color32 {
+    egui::Color32::from_rgba_unmultiplied(c[0], c[1], c[2], c[3])
+}
+
+/// Height of one UAV's row, points.
+const ROW_PT: f32 = 16.0;
+/// Width of the UAV labels, points.
+const LABEL_PT: f32 = 100.0;
+
+/// The timeline of `plan`: header, rows, time axis.
+pub fn timeline_ui(ui: &mut egui::Ui, plan: &Plan) {
+    let m = &plan.metrics;
+    ui.horizontal(|ui| {
+        ui.strong("Timeline");
+        ui.label(format!(
+            "makespan {} (lower bound {}), {} sorties, {} idle at the sink",
+            clock(m.makespan_s),
+            clock(m.makespan_lower_bound_s),
+            m.sorties,
+            clock(m.idle_s)
+        ));
+    });
+    let uavs = m.per_uav.len();
+    let all = bars(plan);
+    let span = m.makespan_s.max(1.0);
+    egui::ScrollArea::vertical().id_salt("timeline_rows").show(ui, |ui| {
+        let width = ui.available_width().max(LABEL_PT + 40.0);
+        let height = ROW_PT * uavs as f32 + 18.0;
+        let (rect, response) = ui.allocate_exact_size(egui::vec2(width, height), egui::Sense::hover());
+        let painter = ui.painter_at(rect);
+        let visuals = ui.visuals();
+        let left = rect.left() + LABEL_PT;
+        let right = rect.right() - 28.0;
+        let x = |t: f64| left + (right - left) * (t / span) as f32;
+        let row_top = |uav: usize| rect.top() + ROW_PT * uav as f32;
+        let font = egui::FontId::proportional(11.0);
+        for (uav, u) in m.per_uav.iter().enumerate() {
+            let y = row_top(uav) + ROW_PT / 2.0;
+            let full = format!("{uav} {}", u.name);
+            let name: String =
+                if full.chars().count() > 16 { full.chars().take(15).chain(['…']).collect() } else { full };
+            painter.text(
+                egui::pos2(rect.left() + 2.0, y),
+                egui::Align2::LEFT_CENTER,
+                name,
+                font.clone(),
+                visuals.text_color(),
+            );
+        }
+        let mut hovered = None;
+        for bar in &all {
+            let top = row_top(bar.uav) + 2.0;
+            let r = egui::Rect::from_min_max(
+                egui::pos2(x(bar.start_s), top),
+                egui::pos2(x(bar.end_s).max(x(bar.start_s) + 1.0), top + ROW_PT - 4.0),
+            );
+            match bar.activity {
+                Activity::Sortie { k, .. } => {
+                    painter.rect_filled(r, 2.0, color32(palette::uav_color(bar.uav)));
+                    painter.rect_stroke(
+                        r,
+                        2.0,
+                        egui::Stroke::new(1.5, color32(palette::sortie_color(bar.uav, k))),
+                        egui::StrokeKind::Inside,
+                    );
+                }
+                Activity::Turnaround => {
+                    let mid = r.center().y;
+                    painter.line_segment(
+                        [egui::pos2(r.left(), mid), egui::pos2(r.right(), mid)],
+                        egui::Stroke::new(2.0, visuals.weak_text_color()),
+                    );
+                }
+            }
+            if response.hover_pos().is_some_and(|p| r.expand2(egui::vec2(0.0, 2.0)).contains(p)) {
+                hovered = Some(*bar);
+            }
+        }
+        // The makespan and the time axis.
+        let axis_y = rect.top() + ROW_PT * uavs as f32 + 2.0;
+        let stroke = egui::Stroke::new(1.0, visuals.weak_text_color());
+        painter.line_segment([egui::pos2(left, axis_y), egui::pos2(right, axis_y)], stroke);
+        for k in 0..=4 {
+            let t = span * f64::from(k) / 4.0;
+            painter.text(
+                egui::pos2(x(t), axis_y + 2.0),
+                egui::Align2::CENTER_TOP,
+                clock(t),
+                font.clone(),
+                visuals.weak_text_color(),
+            );
+        }
+        let end = x(m.makespan_s);
+        painter.line_segment(
+            [egui::pos2(end, rect.top()), egui::pos2(end, axis_y)],
+            egui::Stroke::new(1.5, color32(palette::NO_FLY)),
+        );
+        if let Some(bar) = hovered {
+            let text = match bar.activity {
+                Activity::Sortie { k, cells } => format!(
+                    "{}, sortie {}: {cells} cells, {} to {} ({})",
+                    m.per_uav[bar.uav].name,
+                    k + 1,
+                    clock(bar.start_s),
+                    clock(bar.end_s),
+                    clock(bar.end_s - bar.start_s)
+                ),
+                Activity::Turnaround => {
+                    format!("{}: battery swap, {} to {}", m.per_uav[bar.uav].name, clock(bar.start_s), clock(bar.end_s))
+                }
+            };
+            response.on_hover_text_at_pointer(text);
+        }
+    });
+}
+
+/// Height the timeline panel wants for `uavs` UAVs (at most 40 % of `available`).
+pub fn panel_height(uavs: usize, available: f32) -> f32 {
+    (ROW_PT * uavs as f32 + 48.0).min(0.4 * available).max(60.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hexfleet_core::{Method, Scenario, plan};
+
+    #[test]
+    fn bars_follow_each_uav_from_takeoff_to_its_last_landing() {
+        let mut s = Scenario::paper(400.0, Method::Balanced);
+        s.fleet.endurance_s = Some(300.0);
+        let p = plan(&s).unwrap();
+        let all = bars(&p);
+        for (uav, u) in p.metrics.per_uav.iter().enumerate() {
+            let mine: Vec<&Bar> = all.iter().filter(|b| b.uav == uav).collect();
+            let sorties = mine.iter().filter(|b| matches!(b.activity, Activity::Sortie { .. })).count();
+            assert_eq!(sorties, u.sorties.len());
+            assert_eq!(mine.len(), 2 * sorties - 1, "a swap between each two sorties");
+            assert!(mine[0].start_s == 0.0);
+            assert!(mine.windows(2).all(|w| (w[0].end_s - w[1].start_s).abs() < 1e-9), "no gaps");
+            let last = mine.last().unwrap().end_s;
+            assert!((last - u.mission_time_s).abs() < 1e-6, "UAV {uav} lands at {last}, mission {}", u.mission_time_s);
+            for b in mine.iter().filter(|b| b.activity == Activity::Turnaround) {
+                assert!((b.end_s - b.start_s - s.fleet.turnaround_s).abs() < 1e-9);
+            }
+        }
+        let latest = all.iter().map(|b| b.end_s).fold(0.0, f64::max);
+        assert!((latest - p.metrics.makespan_s).abs() < 1e-6);
+    }
+}
