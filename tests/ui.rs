@@ -753,3 +753,46 @@ fn the_example_area_opens_with_its_zones_and_a_broken_one_keeps_the_plan() {
     assert_eq!(plan.area.as_ref().unwrap().no_fly_m.len(), 3);
     assert_eq!(plan.scenario.area.as_ref().unwrap().no_fly.len(), 2);
 }
+
+#[test]
+fn an_endurance_and_a_mixed_fleet_set_in_the_panel_plan_sorties_shown_on_the_timeline() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    assert!(h.query_by_label_contains("makespan").is_some(), "the timeline shows from the start");
+    // Endurance on (1500 s: one sortie each here), then 100 s typed in.
+    h.get_by_label("Endurance").click();
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().scenario().fleet.endurance_s, Some(1500.0));
+    h.get_by_value("1500 s").click();
+    h.run_steps(2);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.event(egui::Event::Text("100".into()));
+    h.key_press(egui::Key::Enter);
+    wait_for_plan(&mut h);
+    let plan = h.state().plan().unwrap();
+    assert_eq!(plan.scenario.fleet.endurance_s, Some(100.0));
+    assert!(plan.metrics.sorties >= 12, "{} sorties", plan.metrics.sorties);
+    assert!(plan.metrics.per_uav.iter().flat_map(|u| &u.sorties).all(|s| s.flight_time_s <= 80.0 + 1e-9));
+    let header = format!("makespan {}", hexfleet_core::metrics::clock(plan.metrics.makespan_s));
+    assert!(h.query_by_label_contains(&header).is_some(), "the timeline header names {header}");
+    // A mixed fleet: the table starts as the uniform fleet, a preset adds a fifth UAV.
+    h.get_by_label("Mixed").click();
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().scenario().fleet.uavs.len(), 4);
+    h.get_by_label("Add a UAV").click();
+    h.run_steps(2);
+    h.get_by_label_contains("VTOL fixed-wing").click();
+    wait_for_plan(&mut h);
+    let plan = h.state().plan().unwrap();
+    assert_eq!(plan.scenario.uavs, 5);
+    assert_eq!(plan.metrics.per_uav[4].name, "VTOL fixed-wing, 90 min");
+    // The fast VTOL UAV takes the most cells of the balanced plan.
+    h.get_by_label("Method").click();
+    h.run_steps(2);
+    h.get_by_label("balanced (min-max)").click();
+    wait_for_plan(&mut h);
+    let m = &h.state().plan().unwrap().metrics;
+    let most = (0..5).max_by_key(|&u| m.per_uav[u].cells).unwrap();
+    assert_eq!(most, 4, "cells: {:?}", m.per_uav.iter().map(|u| u.cells).collect::<Vec<_>>());
+    assert!(h.state().plan().unwrap().check().is_ok());
+}

@@ -224,8 +224,9 @@ fn fleet_table_ui(ui: &mut egui::Ui, uavs: &mut Vec<UavType>) {
     }
     ui.horizontal(|ui| {
         let full = uavs.len() >= MAX_UAVS;
+        let label = ui.label("Add a UAV");
         ui.add_enabled_ui(!full, |ui| {
-            egui::ComboBox::from_id_salt("add_uav").selected_text("Add a UAV…").show_ui(ui, |ui| {
+            let combo = egui::ComboBox::from_id_salt("add_uav").selected_text("type…").show_ui(ui, |ui| {
                 if let Some(last) = uavs.last().cloned()
                     && ui.selectable_label(false, "a copy of the last").clicked()
                 {
@@ -238,6 +239,7 @@ fn fleet_table_ui(ui: &mut egui::Ui, uavs: &mut Vec<UavType>) {
                     }
                 }
             });
+            combo.response.labelled_by(label.id);
         });
     });
 }
