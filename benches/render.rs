@@ -52,6 +52,7 @@ fn scene(cells: usize) -> Scene {
             sink,
             starts: &starts,
             tours: &tours,
+            sorties: &[],
             area_m: DVec2::splat(side),
             radius_m: 20.0,
             grid: None,

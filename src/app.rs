@@ -863,6 +863,57 @@ impl HexfleetApp {
         counts
     }
 
+    /// The right panel: the comparison, the run in progress and the plan's metrics.
+    fn metrics_panel(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::right("metrics").resizable(false).exact_size(320.0).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                if metrics_panel::comparison_ui(ui, self.comparison.as_deref(), self.comparing) {
+                    self.compare_methods();
+                }
+                ui.add_space(4.0);
+                if self.live.running {
+                    let (_, status) = self.progress();
+                    metrics_panel::running_ui(ui, &status, &self.live_counts());
+                    ui.add_space(6.0);
+                }
+                match &self.plan {
+                    Some(plan) if self.live.running => {
+                        ui.label(
+                            egui::RichText::new("Previous plan (replaced when the new one is ready)").italics().weak(),
+                        );
+                        ui.scope(|ui| {
+                            ui.multiply_opacity(0.45);
+                            metrics_panel::metrics_ui(ui, plan, None);
+                        });
+                    }
+                    Some(plan) => metrics_panel::metrics_ui(
+                        ui,
+                        plan,
+                        self.timings.as_ref().filter(|_| self.settings.show_timings),
+                    ),
+                    None => {
+                        ui.label("No plan yet.");
+                    }
+                }
+            });
+        });
+    }
+
+    /// The timeline below the map (dimmed while a new plan runs).
+    fn timeline_panel(&self, ui: &mut egui::Ui) {
+        if self.settings.show_timeline
+            && let Some(plan) = &self.plan
+        {
+            let height = crate::ui::timeline::panel_height(plan.metrics.per_uav.len(), ui.available_height());
+            egui::Panel::bottom("timeline").resizable(false).exact_size(height).show(ui, |ui| {
+                if self.live.running {
+                    ui.multiply_opacity(0.45);
+                }
+                crate::ui::timeline::timeline_ui(ui, plan);
+            });
+        }
+    }
+
     fn progress_ui(&self, ui: &mut egui::Ui) {
         if !self.live.running {
             let text = if self.error.is_some() || self.worker_gone.is_some() { "stopped" } else { "plan ready" };
@@ -927,49 +978,8 @@ impl eframe::App for HexfleetApp {
         egui::Panel::left("scenario").resizable(false).exact_size(300.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.left_panel_ui(ui));
         });
-        egui::Panel::right("metrics").resizable(false).exact_size(320.0).show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| {
-                if metrics_panel::comparison_ui(ui, self.comparison.as_deref(), self.comparing) {
-                    self.compare_methods();
-                }
-                ui.add_space(4.0);
-                if self.live.running {
-                    let (_, status) = self.progress();
-                    metrics_panel::running_ui(ui, &status, &self.live_counts());
-                    ui.add_space(6.0);
-                }
-                match &self.plan {
-                    Some(plan) if self.live.running => {
-                        ui.label(
-                            egui::RichText::new("Previous plan (replaced when the new one is ready)").italics().weak(),
-                        );
-                        ui.scope(|ui| {
-                            ui.multiply_opacity(0.45);
-                            metrics_panel::metrics_ui(ui, plan, None);
-                        });
-                    }
-                    Some(plan) => metrics_panel::metrics_ui(
-                        ui,
-                        plan,
-                        self.timings.as_ref().filter(|_| self.settings.show_timings),
-                    ),
-                    None => {
-                        ui.label("No plan yet.");
-                    }
-                }
-            });
-        });
-        if self.settings.show_timeline
-            && let Some(plan) = &self.plan
-        {
-            let height = crate::ui::timeline::panel_height(plan.metrics.per_uav.len(), ui.available_height());
-            egui::Panel::bottom("timeline").resizable(false).exact_size(height).show(ui, |ui| {
-                if self.live.running {
-                    ui.multiply_opacity(0.45);
-                }
-                crate::ui::timeline::timeline_ui(ui, plan);
-            });
-        }
+        self.metrics_panel(ui);
+        self.timeline_panel(ui);
         egui::CentralPanel::no_frame().show(ui, |ui| {
             let press = ui.input(|i| i.pointer.press_origin());
             let grabs = self

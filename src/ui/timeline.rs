@@ -155,22 +155,25 @@ pub fn timeline_ui(ui: &mut egui::Ui, plan: &Plan) {
             egui::Stroke::new(1.5, color32(palette::NO_FLY)),
         );
         if let Some(bar) = hovered {
-            let text = match bar.activity {
-                Activity::Sortie { k, cells } => format!(
-                    "{}, sortie {}: {cells} cells, {} to {} ({})",
-                    m.per_uav[bar.uav].name,
-                    k + 1,
-                    clock(bar.start_s),
-                    clock(bar.end_s),
-                    clock(bar.end_s - bar.start_s)
-                ),
-                Activity::Turnaround => {
-                    format!("{}: battery swap, {} to {}", m.per_uav[bar.uav].name, clock(bar.start_s), clock(bar.end_s))
-                }
-            };
+            let text = describe(plan, &bar);
             response.on_hover_text_at_pointer(text);
         }
     });
+}
+
+/// What a bar is, for its tooltip.
+fn describe(plan: &Plan, bar: &Bar) -> String {
+    let name = &plan.metrics.per_uav[bar.uav].name;
+    match bar.activity {
+        Activity::Sortie { k, cells } => format!(
+            "{name}, sortie {}: {cells} cells, {} to {} ({})",
+            k + 1,
+            clock(bar.start_s),
+            clock(bar.end_s),
+            clock(bar.end_s - bar.start_s)
+        ),
+        Activity::Turnaround => format!("{name}: battery swap, {} to {}", clock(bar.start_s), clock(bar.end_s)),
+    }
 }
 
 /// Height the timeline panel wants for `uavs` UAVs (at most 40 % of `available`).

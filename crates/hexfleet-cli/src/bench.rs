@@ -23,8 +23,8 @@ pub struct Args {
     #[arg(long, value_enum, value_delimiter = ',')]
     pub methods: Option<Vec<Method>>,
     /// Numbers of no-fly zones of the polygon-area rows (about 100k cells,
-    /// 16 UAVs, balanced, 10 m margin); empty to skip them.
-    #[arg(long, value_delimiter = ',', default_values_t = [0, 1, 4, 20, 64])]
+    /// 16 UAVs, balanced, 10 m margin); `--zones` alone skips them.
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = [0, 1, 4, 20, 64])]
     pub zones: Vec<usize>,
     /// Cells of the polygon-area rows (approximately).
     #[arg(long, default_value_t = 100_000)]
@@ -35,8 +35,8 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     pub save_areas: Option<std::path::PathBuf>,
     /// Endurances (s) of the fleet rows (about --fleet-cells cells, 16
-    /// UAVs, 120 s turnaround, 20 % reserve); empty to skip them.
-    #[arg(long, value_delimiter = ',', default_values_t = [2400.0])]
+    /// UAVs, 120 s turnaround, 20 % reserve); `--endurances` alone skips them.
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = [2400.0])]
     pub endurances: Vec<f64>,
     /// Cells of the fleet rows (approximately; square areas at r = 20 m).
     #[arg(long, default_value_t = 100_000)]

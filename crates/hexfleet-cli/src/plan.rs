@@ -323,18 +323,30 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     );
     let _ = writeln!(out, "fleet: {}", fleet_line(s));
     let _ = writeln!(out);
-    let width = m.per_uav.iter().map(|u| u.name.chars().count()).max().unwrap_or(4).max(4);
+    // Names only for a mixed fleet (a uniform one's are "UAV k").
+    let named = !s.fleet.uavs.is_empty();
+    let width = if named { m.per_uav.iter().map(|u| u.name.chars().count() + 1).max().unwrap_or(5).max(5) } else { 0 };
+    let name_of = |name: &str| if named { format!("{name:<width$}") } else { String::new() };
     let _ = writeln!(
         out,
-        "{:>4}  {:<width$} {:>6} {:>6} {:>12} {:>7} {:>7} {:>9} {:>9} {:>9}",
-        "UAV", "name", "start", "cells", "distance_m", "share", "sorties", "flight", "mission", "idle"
+        "{:>4} {}{:>6} {:>6} {:>12} {:>7} {:>7} {:>9} {:>9} {:>9}",
+        "UAV",
+        name_of("name"),
+        "start",
+        "cells",
+        "distance_m",
+        "share",
+        "sorties",
+        "flight",
+        "mission",
+        "idle"
     );
     for (uav, u) in m.per_uav.iter().enumerate() {
         let share = if m.total_distance_m > 0.0 { 100.0 * u.distance_m / m.total_distance_m } else { 0.0 };
         let _ = writeln!(
             out,
-            "{uav:>4}  {:<width$} {:>6} {:>6} {:>12.1} {share:>6.1}% {:>7} {:>9} {:>9} {:>9}",
-            u.name,
+            "{uav:>4} {}{:>6} {:>6} {:>12.1} {share:>6.1}% {:>7} {:>9} {:>9} {:>9}",
+            name_of(&u.name),
             plan.starts[uav],
             u.cells,
             u.distance_m,

@@ -179,10 +179,33 @@ fn bench_prints_a_row_per_method_with_the_cell_count() {
         "0,3",
         "--polygon-cells",
         "400",
+        "--endurances",
+        "200",
+        "--fleet-cells",
+        "400",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
-    let (grid_rows, polygon_rows) = text.split_once("polygon area").expect("a polygon-area table");
+    let (grid_rows, rest) = text.split_once("polygon area").expect("a polygon-area table");
+    let (polygon_rows, fleet_rows) = rest.split_once("fleets").expect("a fleet table");
+    // Fleets: uniform and mixed, cluster and balanced, about 400 cells, several sorties each.
+    let fleet: Vec<Vec<&str>> = fleet_rows
+        .lines()
+        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+        .filter(|f| f.len() > 10 && f[0].parse::<usize>().is_ok())
+        .collect();
+    let kinds: Vec<&str> = fleet.iter().map(|f| f[2]).collect();
+    assert_eq!(kinds, ["cluster", "balanced", "cluster/mix", "balanced/mix"], "{text}");
+    for f in &fleet {
+        let cells: usize = f[0].parse().unwrap();
+        assert!((300..=500).contains(&cells) && f[1] == "200", "{text}");
+        // (Durations hold a space: read the last columns from the end.)
+        let n = f.len();
+        let sorties: usize = f[n - 5].parse().unwrap();
+        assert!(sorties > 16, "16 UAVs of 200 s need more than one sortie each:\n{text}");
+        let ratio: f64 = f[n - 2].parse().unwrap();
+        assert!(ratio >= 1.0, "the makespan is never below its lower bound:\n{text}");
+    }
     // Polygon areas: one row per zone count, about 400 cells each.
     let polygon: Vec<Vec<&str>> = polygon_rows
         .lines()
@@ -350,5 +373,92 @@ fn sinks_by_position_and_bad_area_files_get_clear_errors() {
     assert!(!o.status.success() && stderr(&o).contains("--area-file"), "{}", stderr(&o));
     let o = hexfleet(&["plan", "--area-file", "/nonexistent/area.kml"]);
     assert!(!o.status.success() && stderr(&o).contains("/nonexistent/area.kml"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn endurance_and_fleet_files_plan_sorties_print_them_and_export_one_mission_each() {
+    let dir = std::env::temp_dir().join(format!("hexfleet-fleet-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // The paper's 400 m square, 300 s endurance: the sortie table and the makespan.
+    let o = hexfleet(&["plan", "--area", "400x400", "--endurance", "300", "--method", "balanced"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("300 s endurance; 120 s turnaround, 20 % reserve"), "{text}");
+    let sorties: Vec<Vec<&str>> = text
+        .lines()
+        .skip_while(|l| !l.contains("takeoff"))
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty())
+        .map(|l| l.split_whitespace().collect())
+        .collect();
+    assert!(sorties.len() >= 8, "{text}");
+    for f in &sorties {
+        // UAV, sortie, cells, distance, flight h:mm:ss within 240 s usable.
+        let flight: Vec<u64> = f[4].split(':').map(|x| x.parse().unwrap()).collect();
+        assert!(flight[0] * 3600 + flight[1] * 60 + flight[2] <= 240, "{f:?}");
+    }
+    assert!(text.lines().any(|l| l.starts_with("makespan") && l.contains("lower bound")), "{text}");
+    // A mixed fleet from a file: names in the table, one sortie or more each.
+    let fleet = example("mixed-fleet.json");
+    let plan_path = dir.join("mixed.json");
+    let o = hexfleet(&[
+        "plan",
+        "--area",
+        "400x400",
+        "--fleet",
+        &fleet,
+        "--method",
+        "balanced",
+        "--out",
+        plan_path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("4 UAVs") && text.contains("Long-range quad A") && text.contains("Small quad D"), "{text}");
+    // Exports: one QGroundControl mission per sortie.
+    let out = dir.join("qgc");
+    let o =
+        hexfleet(&["export", "--plan", plan_path.to_str().unwrap(), "--format", "qgc", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let plan: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&plan_path).unwrap()).unwrap();
+    let mut expected = Vec::new();
+    for (u, list) in plan["sorties"].as_array().unwrap().iter().enumerate() {
+        for k in 1..=list.as_array().unwrap().len() {
+            expected.push(format!("uav-{u:02}-s{k:02}.plan"));
+        }
+    }
+    assert!(expected.len() > 4);
+    assert_eq!(names(&out), expected);
+    // Bad fleets: one line naming what is wrong, nothing written.
+    let bad = dir.join("bad.json");
+    let check = |args: &[&str], wants: &[&str]| {
+        let o = hexfleet(args);
+        assert!(!o.status.success(), "{args:?} accepted");
+        let err = stderr(&o);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        for w in wants {
+            assert!(err.contains(w), "{args:?}: {err} (wants {w})");
+        }
+    };
+    std::fs::write(&bad, r#"[{"name":"a","speed_mps":10,"hover_s":5,"endurance_s":600,"battery":"x"}]"#).unwrap();
+    check(&["plan", "--fleet", bad.to_str().unwrap()], &["--fleet", "bad.json", "unknown field `battery`"]);
+    std::fs::write(&bad, "[]").unwrap();
+    check(&["plan", "--fleet", bad.to_str().unwrap()], &["--fleet", "empty"]);
+    std::fs::write(&bad, r#"[{"name":"a","speed_mps":-2,"hover_s":5}]"#).unwrap();
+    check(&["plan", "--fleet", bad.to_str().unwrap()], &["--fleet", "UAV 0", "speed_mps"]);
+    check(&["plan", "--fleet", dir.join("missing.json").to_str().unwrap()], &["--fleet", "cannot read"]);
+    check(&["plan", "--uavs", "3", "--fleet", &fleet], &["--uavs 3", "lists 4 UAVs"]);
+    check(&["plan", "--endurance", "-5"], &["--endurance", "endurance_s"]);
+    check(&["plan", "--endurance", "NaN"], &["--endurance", "endurance_s"]);
+    check(&["plan", "--endurance", "300", "--reserve", "1.5"], &["--reserve"]);
+    check(
+        &["plan", "--area", "400x400", "--endurance", "31.25"],
+        &["--endurance/--fleet", "cell", "needs an endurance of at least"],
+    );
+    // (A clash of flags is clap's error, with its usage lines.)
+    let o = hexfleet(&["plan", "--endurance", "300", "--fleet", &fleet]);
+    assert!(!o.status.success() && stderr(&o).contains("'--endurance <S>' cannot be used with '--fleet"));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -211,7 +211,7 @@ impl FleetMetrics {
 }
 
 /// A lower bound on the makespan of any plan that visits `tasks` cells of
-/// `grid` from `sink` with `uavs`, the larger of two bounds:
+/// `grid` from `sink` with `uavs`, the largest of three bounds:
 ///
 /// - **Work.** Any two flown points are at least `d` apart
 ///   ([`Grid::min_leg_m`]), so a sortie over `k` cells flies at least
@@ -223,6 +223,17 @@ impl FleetMetrics {
 ///   fleet's capacities add up to `tasks`.
 /// - **Reach.** The cell farthest from the sink (straight-line distance
 ///   `D` between flown points) is flown by some UAV: at least `min over UAVs of 2·D/v + h`.
+/// - **Far cells.** For a distance `ρ`, let `F` cells lie at least `ρ`
+///   from the sink. A sortie that visits `f ≥ 1` of them flies at least
+///   `2ρ + (f − 1)·d` (out to the first, between them, back from the
+///   last), so it holds at most `K = ⌊(usable − (2ρ − d)/v) / (d/v + h)⌋`
+///   of them, and at least `⌈F/K⌉` sorties go that far. Adding their
+///   flights, `d/v` for each far cell, every cell's hover and a
+///   turnaround per sortie, the fleet's mission times plus one turnaround
+///   each sum to at least `W = ⌈F/K⌉·((2ρ − d)/v + T) + F·d/v + N·h`, so
+///   the makespan is at least `W / UAVs − T`. (The fleet's fastest speed,
+///   shortest hover and longest usable endurance stand for every UAV;
+///   `ρ` takes 64 quantiles of the distances; only with endurances.)
 pub fn makespan_lower_bound_s(grid: &Grid, sink: CellId, tasks: usize, uavs: &[Uav], turnaround_s: f64) -> f64 {
     if tasks == 0 || uavs.is_empty() {
         return 0.0;
@@ -268,7 +279,38 @@ pub fn makespan_lower_bound_s(grid: &Grid, sink: CellId, tasks: usize, uavs: &[U
         }
     }
     let here = grid.point(sink);
-    let farthest = (0..grid.len() as CellId).map(|c| grid.point(c).distance(here)).fold(0.0, f64::max);
+    let mut radii: Vec<f64> =
+        (0..grid.len() as CellId).filter(|&c| c != sink).map(|c| grid.point(c).distance(here)).collect();
+    radii.sort_unstable_by(|a, b| b.total_cmp(a));
+    let farthest = radii.first().copied().unwrap_or(0.0);
     let reach = uavs.iter().map(|u| 2.0 * farthest / u.speed_mps + u.hover_s).fold(f64::INFINITY, f64::min);
-    lo.max(reach)
+    lo.max(reach).max(far_cells_bound_s(&radii, d, uavs, turnaround_s))
+}
+
+/// The far-cells bound of [`makespan_lower_bound_s`] over cells at
+/// straight-line distances `radii` (descending) from the sink.
+fn far_cells_bound_s(radii: &[f64], d: f64, uavs: &[Uav], turnaround_s: f64) -> f64 {
+    // The fleet's best figures: every UAV does no better.
+    let speed = uavs.iter().map(|u| u.speed_mps).fold(0.0, f64::max);
+    let hover = uavs.iter().map(|u| u.hover_s).fold(f64::INFINITY, f64::min);
+    let usable = uavs.iter().map(|u| u.usable_s).fold(0.0, f64::max);
+    if radii.is_empty() || !usable.is_finite() || speed <= 0.0 {
+        return 0.0;
+    }
+    let n = radii.len() as f64;
+    let fleet = uavs.len() as f64;
+    let mut best = 0.0_f64;
+    // ρ at 64 quantiles of the distances.
+    for q in 1..=64 {
+        let far = (radii.len() * q).div_ceil(64).max(1);
+        let rho = radii[far - 1];
+        let per_sortie = ((usable - (2.0 * rho - d) / speed) / (d / speed + hover)).floor();
+        if per_sortie < 1.0 {
+            continue;
+        }
+        let sorties = (far as f64 / per_sortie).ceil();
+        let work = sorties * ((2.0 * rho - d) / speed + turnaround_s) + far as f64 * d / speed + n * hover;
+        best = best.max(work / fleet - turnaround_s);
+    }
+    best
 }

@@ -37,7 +37,7 @@ use crate::step::{Progress, Step, StepMachine};
 use crate::tour::{Tour, TourOptions, optimise_tour_with, tour_length_m};
 
 /// Improvement rounds at most.
-pub const MAX_ROUNDS: usize = 4;
+pub const MAX_ROUNDS: usize = 2;
 /// Gains below this many seconds are not moves.
 const MIN_GAIN_S: f64 = 1e-7;
 

@@ -16,9 +16,10 @@
 //! every cell its share of the returns and swaps; a whole-sortie step
 //! would leave single-cell moves stuck in front of it.
 //!
-//! 1. **Seed**: cluster formation (connected, balanced on cell counts); for
-//!    a mixed fleet with turns weighted by each UAV's cells per second,
-//!    `1 / (d / speed + hover)`. Cells a UAV cannot reach within its
+//! 1. **Seed**: cluster formation (connected, balanced on cell counts);
+//!    balancing mission times, with turns by what the cells cost each UAV
+//!    (its lattice step and hover time, and for a UAV with an endurance a
+//!    share of the returns to the sink, see `seed_cost`). Cells a UAV cannot reach within its
 //!    endurance then go to one that can ([`crate::sortie::reassign_unreachable`]),
 //!    and no move below ever gives a cell to a UAV that cannot reach it.
 //! 2. **Tours**: each region's tour by nearest neighbour, 2-opt and Or-opt.
@@ -76,6 +77,110 @@ enum Phase {
     Done,
 }
 
+/// Which cluster formation seeds a balanced run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Seed {
+    /// The paper's turns: balanced on cell counts.
+    ByCount,
+    /// Turns by what the cells cost each UAV (`seed_cost`).
+    ByCost,
+}
+
+/// Most cells for which a balanced run of mission times tries both seeds.
+pub const BOTH_SEEDS_UP_TO_CELLS: usize = 20_000;
+
+/// The balanced method for a fleet: balancing mission times on at most
+/// [`BOTH_SEEDS_UP_TO_CELLS`] cells, it balances from both seeds (cell
+/// counts, then costs) and keeps the smaller measured makespan (ties: the
+/// first); otherwise one run from the costs seed (or, balancing lengths,
+/// from the paper's).
+pub struct BalancedFleet {
+    runs: Vec<Balanced>,
+    done: Vec<(f64, Assignment)>,
+}
+
+impl BalancedFleet {
+    /// Prepares the run(s) for `uavs` (one per start cell).
+    pub fn new(grid: &Arc<Grid>, sink: CellId, starts: &[CellId], uavs: &[Uav], turnaround_s: f64) -> BalancedFleet {
+        let both = !Balanced::balances_lengths(uavs) && grid.len() <= BOTH_SEEDS_UP_TO_CELLS;
+        let seeds: &[Seed] = if both { &[Seed::ByCount, Seed::ByCost] } else { &[Seed::ByCost] };
+        let runs = seeds
+            .iter()
+            .rev()
+            .map(|&seed| Balanced::with_seed(Arc::clone(grid), sink, starts, uavs.to_vec(), turnaround_s, seed))
+            .collect();
+        BalancedFleet { runs, done: Vec::new() }
+    }
+}
+
+impl StepMachine for BalancedFleet {
+    type Output = Assignment;
+
+    fn step(&mut self) -> Step<Assignment> {
+        if let Some(run) = self.runs.last_mut() {
+            if let Step::Done(a) = run.step() {
+                let makespan = run.measured_makespan();
+                self.done.push((makespan, a));
+                self.runs.pop();
+            }
+            if let Some(run) = self.runs.last() {
+                // The runs one after the other, on one scale.
+                let p = run.progress();
+                let (k, n) = (self.done.len(), self.done.len() + self.runs.len());
+                return Step::Running(Progress { done: k * p.total + p.done, total: n * p.total });
+            }
+        }
+        // The smallest makespan; ties: the first run.
+        let best = self.done.iter().enumerate().min_by(|a, b| a.1.0.total_cmp(&b.1.0).then(a.0.cmp(&b.0)));
+        match best {
+            Some((_, (_, a))) => Step::Done(a.clone()),
+            None => Step::Done(Assignment::with_starts(0, 0, &[])),
+        }
+    }
+}
+
+impl Assigner for BalancedFleet {
+    fn assignment(&self) -> &Assignment {
+        match (self.runs.last(), self.done.last()) {
+            (Some(run), _) => run.assignment(),
+            (None, Some((_, a))) => a,
+            (None, None) => unreachable_assignment(),
+        }
+    }
+}
+
+/// An empty assignment (a fleet run always has a run or a result; this is
+/// only there so that `assignment` never panics).
+fn unreachable_assignment() -> &'static Assignment {
+    static EMPTY: std::sync::OnceLock<Assignment> = std::sync::OnceLock::new();
+    EMPTY.get_or_init(|| Assignment::with_starts(0, 0, &[]))
+}
+
+/// What a cell costs each UAV in the seed's turns: its flight time, the
+/// lattice step and the hover, plus its share of a sortie's return to the
+/// sink and battery swap, `(2r / speed + turnaround) / K`, where `r` is the
+/// cell's distance from the sink and `K` the most cells a sortie reaching
+/// that far holds (the makespan bound's share, [`crate::metrics`]).
+fn seed_cost(grid: &Arc<Grid>, sink: CellId, uavs: &[Uav], turnaround_s: f64) -> super::cluster::CellCost {
+    let grid = Arc::clone(grid);
+    let uavs = uavs.to_vec();
+    let home = grid.point(sink);
+    let d = grid.spacing_m();
+    Box::new(move |uav, cell| {
+        let u = &uavs[uav];
+        let step = d / u.speed_mps + u.hover_s;
+        if !u.limited() {
+            return step;
+        }
+        let r = grid.point(cell).distance(home);
+        let by_hover =
+            if u.hover_s > 0.0 { ((u.usable_s - 2.0 * r / u.speed_mps) / u.hover_s).floor() } else { f64::INFINITY };
+        let by_legs = ((u.usable_s - d / u.speed_mps) / step).floor();
+        let per_sortie = by_hover.min(by_legs).max(1.0);
+        step + (2.0 * r / u.speed_mps + turnaround_s) / per_sortie
+    })
+}
+
 /// How a UAV's flight time packs into sorties: the flight time a sortie
 /// holds on average, and what one more sortie costs.
 #[derive(Debug, Clone, Copy)]
@@ -112,6 +217,15 @@ pub struct Balanced {
     is_start: Vec<bool>,
     /// UAVs whose tours changed since they were last optimised.
     dirty: Vec<bool>,
+    /// Per cell: how many of its neighbours another UAV owns.
+    others: Vec<u8>,
+    /// Per UAV: whether its region is connected (pieces of a polygon area may not be).
+    connected: Vec<bool>,
+    /// Visited marks of the connectivity search: the current stamp, and
+    /// each cell's last stamp.
+    marks: std::cell::RefCell<(u32, Vec<u32>)>,
+    /// Per UAV: its cells that border another UAV's (the only ones a transfer moves).
+    boundary: Vec<std::collections::HashSet<CellId>>,
     moves: usize,
     max_moves: usize,
     passes: usize,
@@ -125,6 +239,8 @@ pub struct Balanced {
     /// measured makespan so far (the moves work on estimates, so a pass can
     /// make the real makespan worse).
     best: Option<(f64, Vec<Option<UavId>>, Vec<Tour>)>,
+    /// The makespan of the kept assignment, once finished.
+    best_makespan: f64,
     /// Balance tour lengths (a uniform fleet without endurance), not times.
     by_length: bool,
     /// Costs within this much count as equal (metres or seconds).
@@ -143,15 +259,30 @@ impl Balanced {
     /// Prepares a run for `uavs` (one per start cell), with `turnaround_s`
     /// between two sorties.
     pub fn for_fleet(grid: Arc<Grid>, sink: CellId, starts: &[CellId], uavs: Vec<Uav>, turnaround_s: f64) -> Balanced {
-        let step = |u: &Uav| grid.spacing_m() / u.speed_mps + u.hover_s;
-        let same = uavs.windows(2).all(|w| step(&w[0]).to_bits() == step(&w[1]).to_bits());
-        let by_length = uavs.windows(2).all(|w| (w[0].speed_mps, w[0].hover_s) == (w[1].speed_mps, w[1].hover_s))
-            && uavs.iter().all(|u| !u.limited());
-        let seed = if same || uavs.len() != starts.len() {
+        Balanced::with_seed(grid, sink, starts, uavs, turnaround_s, Seed::ByCost)
+    }
+
+    /// Whether `uavs` balance tour lengths (a uniform fleet without endurance).
+    fn balances_lengths(uavs: &[Uav]) -> bool {
+        uavs.windows(2).all(|w| (w[0].speed_mps, w[0].hover_s) == (w[1].speed_mps, w[1].hover_s))
+            && uavs.iter().all(|u| !u.limited())
+    }
+
+    /// Like [`Balanced::for_fleet`], from the given seed (balancing lengths
+    /// always seeds by cell counts).
+    fn with_seed(
+        grid: Arc<Grid>,
+        sink: CellId,
+        starts: &[CellId],
+        uavs: Vec<Uav>,
+        turnaround_s: f64,
+        seed: Seed,
+    ) -> Balanced {
+        let by_length = Balanced::balances_lengths(&uavs);
+        let seed = if by_length || uavs.len() != starts.len() || seed == Seed::ByCount {
             ClusterFormation::new(Arc::clone(&grid), sink, starts)
         } else {
-            let weights = uavs.iter().map(|u| 1.0 / step(u).max(1e-9)).collect();
-            ClusterFormation::weighted(Arc::clone(&grid), sink, starts, weights)
+            ClusterFormation::by_cost(Arc::clone(&grid), sink, starts, seed_cost(&grid, sink, &uavs, turnaround_s))
         };
         let assignment = Assignment::with_starts(grid.len(), sink, starts);
         let n = grid.len();
@@ -167,12 +298,17 @@ impl Balanced {
             lengths: Vec::new(),
             position: vec![0; n],
             dirty: vec![false; starts.len()],
+            others: Vec::new(),
+            marks: std::cell::RefCell::new((0, Vec::new())),
+            connected: Vec::new(),
+            boundary: Vec::new(),
             moves: 0,
             max_moves: 4 * n + 100,
             passes: 0,
             packing: vec![Packing::UNLIMITED; uavs.len()],
             missions: vec![0.0; uavs.len()],
             best: None,
+            best_makespan: f64::INFINITY,
             by_length,
             eps: if by_length { EPS_M } else { EPS_S },
             uavs,
@@ -262,12 +398,6 @@ impl Balanced {
         flight + (sorties - 1.0) * p.extra_sortie_s
     }
 
-    /// Passes at most: balancing mission times measures the sorties anew
-    /// after each pass, and takes a few more.
-    fn max_passes(&self) -> usize {
-        if self.by_length { MAX_PASSES } else { 2 * MAX_PASSES }
-    }
-
     /// Estimated mission time of `uav` now.
     fn time_now(&self, uav: usize) -> f64 {
         self.time(uav, self.lengths[uav], self.tours[uav].len().saturating_sub(1))
@@ -296,20 +426,68 @@ impl Balanced {
         if runs <= 1 {
             return true; // the neighbours form one arc: removal is local
         }
+        // A region in pieces (a polygon area's) stays in pieces: the search
+        // below would find it disconnected whatever the cell.
+        if !self.connected[uav as usize] {
+            return false;
+        }
+        // A connected region stays connected iff the cell's neighbours in it
+        // still reach each other: first look for that near the cell.
+        if self.ring_reconnects_nearby(cell, uav) {
+            return true;
+        }
         // Otherwise search the region without `cell`.
         let region: Vec<CellId> = self.tours[uav as usize][1..].iter().copied().filter(|&c| c != cell).collect();
         let Some(&first) = region.first() else { return false };
-        let mut seen = std::collections::HashSet::with_capacity(region.len());
+        // Visited marks: a stamp per search, so the array is never cleared.
+        let mut marks = self.marks.borrow_mut();
+        let (stamp, seen) = &mut *marks;
+        *stamp = stamp.wrapping_add(1);
+        if *stamp == 0 {
+            seen.fill(0);
+            *stamp = 1;
+        }
+        let stamp = *stamp;
+        seen.resize(self.grid.len(), 0);
+        let mut found = 1;
         let mut stack = vec![first];
-        seen.insert(first);
+        seen[first as usize] = stamp;
         while let Some(c) = stack.pop() {
             for nb in self.grid.neighbours(c) {
-                if nb != cell && self.assignment.owner[nb as usize] == Some(uav) && seen.insert(nb) {
+                if nb != cell && self.assignment.owner[nb as usize] == Some(uav) && seen[nb as usize] != stamp {
+                    seen[nb as usize] = stamp;
+                    found += 1;
                     stack.push(nb);
                 }
             }
         }
-        seen.len() == region.len()
+        found == region.len()
+    }
+
+    /// Whether the neighbours of `cell` that `uav` owns reach each other
+    /// through `uav`'s cells within two steps of `cell`, avoiding `cell`.
+    fn ring_reconnects_nearby(&self, cell: CellId, uav: UavId) -> bool {
+        let mine = |c: CellId| self.assignment.owner[c as usize] == Some(uav);
+        let ring: Vec<CellId> = self.grid.neighbours(cell).filter(|&nb| mine(nb)).collect();
+        let Some(&first) = ring.first() else { return false };
+        let centre = self.grid.lattice_pos(cell);
+        let near = |c: CellId| {
+            let p = self.grid.lattice_pos(c);
+            let (dx, dy) = (p.hx - centre.hx, p.row - centre.row);
+            // Hexagonal distance in doubled-x coordinates.
+            dy.abs() + ((dx.abs() - dy.abs()).max(0) / 2) <= 2
+        };
+        let mut seen: Vec<CellId> = vec![first];
+        let mut stack = vec![first];
+        while let Some(c) = stack.pop() {
+            for nb in self.grid.neighbours(c) {
+                if nb != cell && mine(nb) && near(nb) && !seen.contains(&nb) {
+                    seen.push(nb);
+                    stack.push(nb);
+                }
+            }
+        }
+        ring.iter().all(|r| seen.contains(r))
     }
 
     /// The best transfer of a boundary cell of `from` (none if no move helps).
@@ -322,22 +500,33 @@ impl Balanced {
             return None; // keep at least one cell
         }
         let mut best: Option<(f64, Transfer)> = None;
-        for k in 1..m {
+        let from_old = self.time_now(from as usize);
+        let mut takers: Vec<UavId> = Vec::with_capacity(6);
+        // The boundary cells, in tour order (as a scan of the whole tour would meet them).
+        let mut candidates: Vec<usize> =
+            self.boundary[from as usize].iter().map(|&c| self.position[c as usize] as usize).collect();
+        candidates.sort_unstable();
+        for k in candidates {
             let cell = tour[k];
             if self.is_start[cell as usize] {
                 continue; // a start cell stays with its UAV
             }
+            // Only boundary cells move: look at the neighbours' owners first.
+            takers.clear();
+            takers.extend(
+                self.grid.neighbours(cell).filter_map(|nb| self.assignment.owner[nb as usize]).filter(|&t| t != from),
+            );
+            if takers.is_empty() {
+                continue;
+            }
+            takers.sort_unstable();
+            takers.dedup();
             let (p, n) = (tour[k - 1], tour[(k + 1) % m]);
             let saving = self.dist(p, cell) + self.dist(cell, n) - self.dist(p, n);
             let from_time = self.time(from as usize, self.lengths[from as usize] - saving, m - 2);
-            let from_old = self.time_now(from as usize);
             let sink_distance = self.dist(self.sink(), cell);
             let sink_adjacent = self.grid.adjacent(cell, self.sink());
-            let mut takers: Vec<UavId> =
-                self.grid.neighbours(cell).filter_map(|nb| self.assignment.owner[nb as usize]).collect();
-            takers.sort_unstable();
-            takers.dedup();
-            for &to in takers.iter().filter(|&&t| t != from && self.uavs[t as usize].reaches(sink_distance)) {
+            for &to in takers.iter().filter(|&&t| self.uavs[t as usize].reaches(sink_distance)) {
                 let target = &self.tours[to as usize];
                 let t = target.len();
                 // Insertion next to the taker's points adjacent to the cell (and the sink).
@@ -379,6 +568,69 @@ impl Balanced {
         best.map(|(_, t)| t)
     }
 
+    /// Counts every cell's neighbours of other UAVs and lists each UAV's boundary.
+    fn build_boundary(&mut self) {
+        let n = self.grid.len();
+        self.others = vec![0; n];
+        self.boundary = vec![std::collections::HashSet::new(); self.assignment.uavs()];
+        for cell in 0..n as CellId {
+            let Some(owner) = self.assignment.owner[cell as usize] else { continue };
+            let count = self
+                .grid
+                .neighbours(cell)
+                .filter(|&nb| self.assignment.owner[nb as usize].is_some_and(|o| o != owner))
+                .count();
+            self.others[cell as usize] = count as u8;
+            if count > 0 {
+                self.boundary[owner as usize].insert(cell);
+            }
+        }
+        self.connected = (0..self.assignment.uavs()).map(|u| self.region_connected(u as UavId)).collect();
+    }
+
+    /// Whether `uav`'s cells form one connected region.
+    fn region_connected(&self, uav: UavId) -> bool {
+        let region = &self.tours[uav as usize][1..];
+        let Some(&first) = region.first() else { return true };
+        let mut seen = vec![false; self.grid.len()];
+        seen[first as usize] = true;
+        let mut found = 1;
+        let mut stack = vec![first];
+        while let Some(c) = stack.pop() {
+            for nb in self.grid.neighbours(c) {
+                if self.assignment.owner[nb as usize] == Some(uav) && !seen[nb as usize] {
+                    seen[nb as usize] = true;
+                    found += 1;
+                    stack.push(nb);
+                }
+            }
+        }
+        found == region.len()
+    }
+
+    /// Keeps the boundary counts and lists right as `cell` goes from `from` to `to`.
+    fn move_boundary(&mut self, cell: CellId, from: UavId, to: UavId) {
+        let mut own = 0;
+        for nb in self.grid.neighbours(cell) {
+            let Some(x) = self.assignment.owner[nb as usize] else { continue };
+            let before = u8::from(x != from);
+            let after = u8::from(x != to);
+            own += after;
+            let c = &mut self.others[nb as usize];
+            *c = *c - before + after;
+            if *c > 0 {
+                self.boundary[x as usize].insert(nb);
+            } else {
+                self.boundary[x as usize].remove(&nb);
+            }
+        }
+        self.others[cell as usize] = own;
+        self.boundary[from as usize].remove(&cell);
+        if own > 0 {
+            self.boundary[to as usize].insert(cell);
+        }
+    }
+
     fn apply(&mut self, t: Transfer) {
         let from = t.from as usize;
         let to = t.to as usize;
@@ -386,10 +638,15 @@ impl Balanced {
         self.tours[from].remove(k);
         self.tours[to].insert(t.after + 1, t.cell);
         self.assignment.owner[t.cell as usize] = Some(t.to);
+        self.move_boundary(t.cell, t.from, t.to);
         self.lengths[from] = tour_length_m(&self.grid, &self.tours[from]);
         self.lengths[to] = tour_length_m(&self.grid, &self.tours[to]);
         self.index_tour(from);
         self.index_tour(to);
+        if !self.connected[to] {
+            // A cell may join the pieces of a region.
+            self.connected[to] = self.region_connected(t.to);
+        }
         self.dirty[from] = true;
         self.dirty[to] = true;
         self.moves += 1;
@@ -443,14 +700,21 @@ impl Balanced {
         }
     }
 
+    /// The makespan of the plan's tours in optimally split sorties, as
+    /// measured when they were last optimised (+∞ balancing lengths).
+    fn measured_makespan(&self) -> f64 {
+        if self.by_length { f64::INFINITY } else { self.best_makespan }
+    }
+
     fn finish(&mut self) -> Assignment {
         if !self.by_length {
             if self.dirty.iter().any(|&d| d) {
                 self.optimise(false);
             }
-            if let Some((_, owner, tours)) = self.best.take() {
+            if let Some((makespan, owner, tours)) = self.best.take() {
                 self.assignment.owner = owner;
                 self.tours = tours;
+                self.best_makespan = makespan;
             }
         }
         self.assignment.stats.rounds = self.passes;
@@ -476,6 +740,7 @@ impl StepMachine for Balanced {
             }
             Phase::Tours => {
                 self.optimise(true);
+                self.build_boundary();
                 self.phase = Phase::Balance;
             }
             Phase::Balance => {
@@ -492,7 +757,7 @@ impl StepMachine for Balanced {
                     let polished = self.moves < self.max_moves && self.polish_sweep();
                     self.passes += 1;
                     let changed = self.dirty.iter().any(|&d| d);
-                    if (changed || polished) && self.passes < self.max_passes() && self.moves < self.max_moves {
+                    if (changed || polished) && self.passes < MAX_PASSES && self.moves < self.max_moves {
                         self.optimise(false);
                     } else {
                         return Step::Done(self.finish());

@@ -31,12 +31,11 @@
 //! cluster that spans pieces is no longer connected (its tour flies between
 //! them, around the zones).
 //!
-//! **Weighted turns** (beyond the paper, for the balanced method's seed
-//! with a mixed fleet): [`ClusterFormation::weighted`] gives UAV `u` turns in
-//! proportion to a weight `w_u` (its cells per second): the next turn goes
-//! to the UAV with the least `(picks + 1) / w_u` (ties: lowest UAV) among
-//! those that still have candidates; when none has, the reach widens as
-//! above.
+//! **Turns by cost** (beyond the paper, for the balanced method's seed when
+//! it balances mission times): [`ClusterFormation::by_cost`] gives the next
+//! turn to the UAV whose cells so far cost least (`cost(uav, cell)`, its
+//! start cell included; ties: lowest UAV) among those that still have
+//! candidates; when none has, the reach widens as above.
 //!
 //! Data structures: a candidate's score (its distance to the other clusters)
 //! only ever shrinks, since clusters only grow. Each UAV keeps its candidates
@@ -97,14 +96,17 @@ pub struct ClusterFormation {
     picked_this_round: bool,
     reach: Reach,
     done: bool,
-    /// Weighted turns: each UAV's weight, picks and whether it is out of candidates.
+    /// Turns by cost: what each UAV's cells cost so far, and whether it is out of candidates.
     weighted: Option<Weighted>,
 }
 
-/// The state of weighted turns.
+/// What a cell costs a UAV, for turns by cost.
+pub type CellCost = Box<dyn Fn(usize, CellId) -> f64 + Send>;
+
+/// The state of turns by cost.
 struct Weighted {
-    weights: Vec<f64>,
-    picks: Vec<f64>,
+    cost: CellCost,
+    spent: Vec<f64>,
     blocked: Vec<bool>,
 }
 
@@ -136,22 +138,21 @@ impl ClusterFormation {
         machine
     }
 
-    /// Like [`ClusterFormation::new`], with turns in proportion to
-    /// `weights` (one positive, finite weight per UAV; see the module
-    /// documentation).
-    pub fn weighted(grid: Arc<Grid>, sink: CellId, starts: &[CellId], weights: Vec<f64>) -> ClusterFormation {
+    /// Like [`ClusterFormation::new`], with turns by `cost` (finite and
+    /// positive; see the module documentation).
+    pub fn by_cost(grid: Arc<Grid>, sink: CellId, starts: &[CellId], cost: CellCost) -> ClusterFormation {
         let mut machine = ClusterFormation::new(grid, sink, starts);
-        let n = starts.len();
-        machine.weighted = Some(Weighted { weights, picks: vec![0.0; n], blocked: vec![false; n] });
+        let spent = starts.iter().enumerate().map(|(u, &s)| cost(u, s)).collect();
+        machine.weighted = Some(Weighted { cost, spent, blocked: vec![false; starts.len()] });
         machine
     }
 
     /// One weighted turn.
     fn weighted_step(&mut self) {
         let Some(w) = &self.weighted else { return };
-        let next = (0..w.weights.len())
+        let next = (0..w.spent.len())
             .filter(|&u| !w.blocked[u])
-            .map(|u| ((w.picks[u] + 1.0) / w.weights[u], u))
+            .map(|u| (w.spent[u], u))
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let Some((_, uav)) = next else {
             self.widen();
@@ -167,7 +168,7 @@ impl ClusterFormation {
         }
         if let Some(w) = &mut self.weighted {
             match picked {
-                Some(_) => w.picks[uav] += 1.0,
+                Some(cell) => w.spent[uav] += (w.cost)(uav, cell),
                 None => w.blocked[uav] = true,
             }
         }

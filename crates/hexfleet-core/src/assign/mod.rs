@@ -60,11 +60,11 @@ impl Method {
     pub fn assigner_for(self, prepared: &crate::scenario::Prepared) -> Box<dyn Assigner + Send> {
         let grid = Arc::clone(&prepared.grid);
         match self {
-            Method::Balanced => Box::new(balanced::Balanced::for_fleet(
-                grid,
+            Method::Balanced => Box::new(balanced::BalancedFleet::new(
+                &grid,
                 prepared.sink,
                 &prepared.starts,
-                prepared.uavs.clone(),
+                &prepared.uavs,
                 prepared.turnaround_s,
             )),
             _ => self.assigner(grid, prepared.sink, &prepared.starts),
