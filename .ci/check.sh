@@ -39,6 +39,7 @@ step "tests"
 # The UI tests write the desktop app's plan summary here for the browser test.
 desktop_summary="$CARGO_TARGET_DIR/tmp/desktop-summary.json"
 desktop_area_summary="$CARGO_TARGET_DIR/tmp/desktop-area-summary.json"
+desktop_fleet_summary="$CARGO_TARGET_DIR/tmp/desktop-fleet-summary.json"
 rm -f "$desktop_summary" "$desktop_area_summary"
 cargo test --workspace --lib --bins --tests --locked
 cargo test --workspace --doc --locked
@@ -56,5 +57,5 @@ mkdir -p "$e2e_out"
 [ -s "$desktop_area_summary" ] || { echo "the UI tests wrote no area summary ($desktop_area_summary)" >&2; exit 1; }
 echo "browser screenshots go to $e2e_out/web-4-uavs.png and web-5-uavs.png"
 (cd .ci/e2e && HEXFLEET_DIST="$PWD/../../dist" HEXFLEET_EXPECTED="$desktop_summary" \
-  HEXFLEET_EXPECTED_AREA="$desktop_area_summary" HEXFLEET_EXAMPLE="$PWD/../../assets/examples/field.geojson" E2E_OUT="$e2e_out" \
+  HEXFLEET_EXPECTED_AREA="$desktop_area_summary" HEXFLEET_EXPECTED_FLEET="$desktop_fleet_summary" HEXFLEET_EXAMPLE="$PWD/../../assets/examples/field.geojson" E2E_OUT="$e2e_out" \
   node --test web.test.mjs)

@@ -927,13 +927,14 @@ impl HexfleetApp {
 }
 
 /// A finished plan's key figures, as the app publishes them: fleet size,
-/// cells, sink and metrics. The browser's end-to-end test compares the
+/// cells, sink, the fleet and metrics. The browser's end-to-end test compares the
 /// browser's summary with the desktop app's.
 pub fn plan_summary(plan: &Plan) -> serde_json::Value {
     serde_json::json!({
         "uavs": plan.scenario.uavs,
         "cells": plan.cells.len(),
         "sink": plan.sink,
+        "fleet": plan.scenario.fleet,
         "metrics": plan.metrics,
     })
 }

@@ -775,6 +775,10 @@ fn an_endurance_and_a_mixed_fleet_set_in_the_panel_plan_sorties_shown_on_the_tim
     assert!(plan.metrics.per_uav.iter().flat_map(|u| &u.sorties).all(|s| s.flight_time_s <= 80.0 + 1e-9));
     let header = format!("makespan {}", hexfleet_core::metrics::clock(plan.metrics.makespan_s));
     assert!(h.query_by_label_contains(&header).is_some(), "the timeline header names {header}");
+    // The browser's end-to-end test makes the same edits and compares its plan with this one.
+    let summary = hexfleet_app::app::plan_summary(plan);
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("desktop-fleet-summary.json");
+    hexfleet_core::io::write_atomic(&path, summary.to_string().as_bytes()).unwrap();
     // A mixed fleet: the table starts as the uniform fleet, a preset adds a fifth UAV.
     h.get_by_label("Mixed").click();
     wait_for_plan(&mut h);

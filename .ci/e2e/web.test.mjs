@@ -15,6 +15,7 @@ import { test } from "node:test";
 const dist = path.resolve(process.env.HEXFLEET_DIST ?? "dist");
 const expected = JSON.parse(fs.readFileSync(process.env.HEXFLEET_EXPECTED, "utf8"));
 const expectedArea = JSON.parse(fs.readFileSync(process.env.HEXFLEET_EXPECTED_AREA, "utf8"));
+const expectedFleet = JSON.parse(fs.readFileSync(process.env.HEXFLEET_EXPECTED_FLEET, "utf8"));
 const example = path.resolve(process.env.HEXFLEET_EXAMPLE ?? "../../assets/examples/field.geojson");
 const out = process.env.E2E_OUT ?? "/tmp/hexfleet-e2e";
 fs.mkdirSync(out, { recursive: true });
@@ -152,6 +153,45 @@ test("the browser build plans, redraws on edits and matches the desktop", async 
     });
     assert.deepEqual(asks, { prevented: true, text: "There are unsaved edits." });
     console.log(`first plan after ${firstPlanMs} ms; screenshots in ${out}`);
+  } finally {
+    await browser.close();
+    server.close();
+  }
+});
+
+test("the browser splits sorties within an endurance as the desktop does", async () => {
+  const server = await serve();
+  const port = server.address().port;
+  const browser = await launch();
+  try {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
+    const errors = [];
+    page.on("pageerror", (e) => errors.push(String(e)));
+    await page.goto(`http://127.0.0.1:${port}/`);
+    await summary(page, 4);
+    // Fleet → Endurance (1500 s: one sortie each), then 100 s typed into its value.
+    await page.mouse.click(33, 391);
+    await page.waitForFunction(() => {
+      const t = document.getElementById("plan_summary")?.textContent;
+      return t && JSON.parse(t).fleet.endurance_s === 1500;
+    }, null, { timeout: 120_000 });
+    await page.waitForTimeout(300);
+    await page.mouse.click(130, 391);
+    await page.waitForTimeout(300);
+    await page.keyboard.press("Control+A");
+    await page.keyboard.type("100");
+    await page.keyboard.press("Enter");
+    await page.waitForFunction((n) => {
+      const t = document.getElementById("plan_summary")?.textContent;
+      return t && JSON.parse(t).metrics.sorties === n;
+    }, expectedFleet.metrics.sorties, { timeout: 120_000 });
+    const fleet = JSON.parse(await page.textContent("#plan_summary"));
+    assert.deepEqual(fleet, expectedFleet, "the browser's sorties differ from the desktop app's");
+    await page.waitForTimeout(500);
+    const shot = await page.screenshot({ path: path.join(out, "web-sorties.png") });
+    const c = colourCounts(PNG.sync.read(shot), { x0: 320, y0: 60, x1: 950, y1: 660 });
+    assert.ok(c.counts.slice(0, 4).every((n) => n > 1000), `map not drawn: ${c.counts}`);
+    assert.deepEqual(errors, []);
   } finally {
     await browser.close();
     server.close();
