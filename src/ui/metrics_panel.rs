@@ -45,7 +45,7 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
         row("Switches", m.switches.to_string());
         if let Some(t) = timings {
             row("Assignment time", human_duration(t.assign));
-            row("Tour time", human_duration(t.tours));
+            row("Tour and sortie time", human_duration(t.tours));
         }
     });
     ui.add_space(8.0);
@@ -91,7 +91,7 @@ pub fn comparison_ui(ui: &mut egui::Ui, rows: Option<&[CompareRow]>, running: bo
         .clicked();
     if let Some(rows) = rows {
         egui::Grid::new("comparison_grid").num_columns(5).striped(true).show(ui, |ui| {
-            for head in ["method", "J(cells)", "J(dist)", "longest", "eff"] {
+            for head in ["method", "J(cells)", "J(dist)", "makespan", "eff"] {
                 ui.strong(head);
             }
             ui.end_row();
@@ -101,7 +101,7 @@ pub fn comparison_ui(ui: &mut egui::Ui, rows: Option<&[CompareRow]>, running: bo
                     .on_hover_text(format!("planned in {}", human_duration(row.timings.assign + row.timings.tours)));
                 ui.label(format!("{:.3}", m.jain_cells));
                 ui.label(format!("{:.3}", m.jain_distance));
-                ui.label(format!("{:.0} m", m.max_distance_m));
+                ui.label(clock(m.makespan_s)).on_hover_text(format!("longest distance {:.0} m", m.max_distance_m));
                 ui.label(format!("{:.1}%", 100.0 * m.efficiency));
                 ui.end_row();
             }

@@ -131,7 +131,11 @@ fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
     let mission = scenario.mission;
     let mixed = !scenario.fleet.uavs.is_empty();
     ui.horizontal(|ui| {
-        if ui.radio(!mixed, "Uniform").on_hover_text("Every UAV flies the mission's speed and hover time").clicked() {
+        if ui.radio(!mixed, "Uniform").on_hover_text("Every UAV flies the mission's speed and hover time").clicked()
+            && mixed
+        {
+            // The first UAV's endurance becomes the fleet's.
+            scenario.fleet.endurance_s = scenario.fleet.uavs.first().and_then(|u| u.endurance_s);
             scenario.fleet.uavs.clear();
         }
         if ui.radio(mixed, "Mixed").on_hover_text("A table of UAVs, each with its own figures").clicked() && !mixed {
@@ -143,6 +147,8 @@ fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
                     endurance_s: scenario.fleet.endurance_s,
                 })
                 .collect();
+            // Each row holds its endurance now.
+            scenario.fleet.endurance_s = None;
         }
     });
     let fleet = &mut scenario.fleet;

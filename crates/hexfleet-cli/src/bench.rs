@@ -53,6 +53,7 @@ pub fn fleet_scenario(cells: usize, endurance_s: f64, method: Method, mixed: boo
     let m = scenario.mission;
     scenario.fleet = Fleet { endurance_s: Some(endurance_s), ..Fleet::default() };
     if mixed {
+        scenario.fleet.endurance_s = None;
         scenario.fleet.uavs = (0..16)
             .map(|k| {
                 let fast = k % 2 == 0;

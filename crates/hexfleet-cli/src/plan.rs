@@ -286,7 +286,7 @@ fn flag_for(err: &PlanError) -> &'static str {
         PlanError::InvalidValue { field: "turnaround_s", .. } => "--turnaround",
         PlanError::InvalidValue { field: "reserve", .. } => "--reserve",
         PlanError::Fleet(_) => "--fleet",
-        PlanError::OutOfEndurance { .. } => "--endurance/--fleet",
+        PlanError::OutOfEndurance { .. } | PlanError::StartOutOfReach(_) => "--endurance/--fleet",
         PlanError::InvalidValue { .. } | PlanError::EmptyGrid { .. } => "--area",
         PlanError::TooManyCells { .. } | PlanError::EmptyArea { .. } => "--area/--radius",
         PlanError::Area(_) => "--area-file/--no-fly",

@@ -451,6 +451,7 @@ fn endurance_and_fleet_files_plan_sorties_print_them_and_export_one_mission_each
     check(&["plan", "--fleet", dir.join("missing.json").to_str().unwrap()], &["--fleet", "cannot read"]);
     check(&["plan", "--uavs", "3", "--fleet", &fleet], &["--uavs 3", "lists 4 UAVs"]);
     check(&["plan", "--endurance", "-5"], &["--endurance", "endurance_s"]);
+    check(&["plan", "--endurance", "10"], &["--endurance/--fleet", "cannot reach even its start cell"]);
     check(&["plan", "--endurance", "NaN"], &["--endurance", "endurance_s"]);
     check(&["plan", "--endurance", "300", "--reserve", "1.5"], &["--reserve"]);
     check(

@@ -58,6 +58,9 @@ pub enum PlanError {
         /// The highest cell id of the grid.
         last: u32,
     },
+    /// A UAV cannot reach even its start cell within its usable endurance.
+    #[error("invalid endurance: {0}")]
+    StartOutOfReach(String),
     /// The fleet (a fleet file, or a UAV of the fleet table) is unusable.
     #[error("invalid fleet: {0}")]
     Fleet(String),
@@ -101,7 +104,7 @@ pub enum LoadError {
         message: String,
     },
     /// The file was written by an unknown schema version.
-    #[error("unsupported schema_version {found} (this build reads version {supported})")]
+    #[error("unsupported schema_version {found} (this build reads versions 1 to {supported})")]
     Version {
         /// The version in the file.
         found: u64,

@@ -126,6 +126,10 @@ impl Fleet {
                 })
                 .collect());
         }
+        if self.endurance_s.is_some() {
+            let reason = "endurance_s is the uniform fleet's; give each listed UAV its endurance_s";
+            return Err(PlanError::Fleet(reason.into()));
+        }
         if self.uavs.len() != count {
             return Err(PlanError::InvalidUavCount {
                 uavs: count,
@@ -136,7 +140,7 @@ impl Fleet {
             .iter()
             .enumerate()
             .map(|(k, t)| {
-                t.validate().map_err(|e| PlanError::Fleet(format!("UAV {k} ({}): {e}", t.name)))?;
+                t.validate().map_err(|e| PlanError::Fleet(format!("UAV {k} ({}): {}", t.name, detail(e))))?;
                 Ok(Uav {
                     name: t.name.clone(),
                     speed_mps: t.speed_mps,
@@ -183,6 +187,14 @@ impl UavType {
     }
 }
 
+/// What is wrong, without the "invalid fleet" of an error about a fleet.
+fn detail(e: PlanError) -> String {
+    match e {
+        PlanError::Fleet(inner) => inner,
+        other => other.to_string(),
+    }
+}
+
 /// Parses a fleet file: a JSON list of `{ "name", "speed_mps", "hover_s",
 /// "endurance_s" }`, one per UAV (`endurance_s` may be `null` or left out:
 /// unlimited). Unknown fields, an empty list and out-of-range values are
@@ -197,7 +209,7 @@ pub fn parse_fleet(text: &str) -> Result<Vec<UavType>, PlanError> {
         return Err(PlanError::Fleet(format!("{} UAVs, more than the limit of {}", uavs.len(), limits::MAX_UAVS)));
     }
     for (k, t) in uavs.iter().enumerate() {
-        t.validate().map_err(|e| PlanError::Fleet(format!("UAV {k}: {e}")))?;
+        t.validate().map_err(|e| PlanError::Fleet(format!("UAV {k}: {}", detail(e))))?;
     }
     Ok(uavs)
 }

@@ -202,7 +202,7 @@ impl FleetMetrics {
             reassigned,
             sorties: per_uav.iter().map(|u| u.sorties.len()).sum(),
             makespan_s,
-            makespan_lower_bound_s: makespan_lower_bound_s(grid, assignment.sink, tasks, uavs, turnaround_s),
+            makespan_lower_bound_s: makespan_lower_bound_s(grid, assignment.sink, uavs, turnaround_s),
             jain_mission_time: jain(&times),
             idle_s: per_uav.iter().map(|u| u.idle_s).sum(),
             per_uav,
@@ -210,8 +210,9 @@ impl FleetMetrics {
     }
 }
 
-/// A lower bound on the makespan of any plan that visits `tasks` cells of
-/// `grid` from `sink` with `uavs`, the largest of three bounds:
+/// A lower bound on the makespan of any plan that visits every cell of
+/// `grid` but `sink` from `sink` with `uavs` (`turnaround_s` between two
+/// sorties), the largest of three bounds:
 ///
 /// - **Work.** Any two flown points are at least `d` apart
 ///   ([`Grid::min_leg_m`]), so a sortie over `k` cells flies at least
@@ -234,7 +235,8 @@ impl FleetMetrics {
 ///   the makespan is at least `W / UAVs − T`. (The fleet's fastest speed,
 ///   shortest hover and longest usable endurance stand for every UAV;
 ///   `ρ` takes 64 quantiles of the distances; only with endurances.)
-pub fn makespan_lower_bound_s(grid: &Grid, sink: CellId, tasks: usize, uavs: &[Uav], turnaround_s: f64) -> f64 {
+pub fn makespan_lower_bound_s(grid: &Grid, sink: CellId, uavs: &[Uav], turnaround_s: f64) -> f64 {
+    let tasks = grid.len().saturating_sub(1);
     if tasks == 0 || uavs.is_empty() {
         return 0.0;
     }
@@ -244,7 +246,8 @@ pub fn makespan_lower_bound_s(grid: &Grid, sink: CellId, tasks: usize, uavs: &[U
         if !u.limited() || leg + u.hover_s <= 0.0 {
             return f64::INFINITY;
         }
-        ((u.usable_s - leg) / (leg + u.hover_s)).floor().max(1.0)
+        // (With the tolerance a sortie is allowed, [`crate::fleet::fits`].)
+        ((u.usable_s * (1.0 + 1e-9) - leg) / (leg + u.hover_s)).floor().max(1.0)
     };
     let work = |u: &Uav, n: f64, k: f64| {
         let s = if k.is_finite() { (n / k).ceil().max(1.0) } else { 1.0 };
@@ -293,7 +296,7 @@ fn far_cells_bound_s(radii: &[f64], d: f64, uavs: &[Uav], turnaround_s: f64) -> 
     // The fleet's best figures: every UAV does no better.
     let speed = uavs.iter().map(|u| u.speed_mps).fold(0.0, f64::max);
     let hover = uavs.iter().map(|u| u.hover_s).fold(f64::INFINITY, f64::min);
-    let usable = uavs.iter().map(|u| u.usable_s).fold(0.0, f64::max);
+    let usable = uavs.iter().map(|u| u.usable_s * (1.0 + 1e-9)).fold(0.0, f64::max);
     if radii.is_empty() || !usable.is_finite() || speed <= 0.0 {
         return 0.0;
     }

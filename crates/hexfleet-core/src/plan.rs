@@ -140,9 +140,14 @@ impl Plan {
         }
         plan.schema_version = SCHEMA_VERSION;
         let expected = plan.verify()?;
+        // The makespan's lower bound is a property of the scenario, not of
+        // the plan, and may get tighter from one release to the next: it is
+        // taken as this build computes it.
+        plan.metrics.makespan_lower_bound_s = expected.makespan_lower_bound_s;
         if legacy {
-            // Older files lack the mission-time metrics: take them as computed;
-            // the fields the file has must still match.
+            // Older files lack the mission-time metrics: they are taken as
+            // computed (whatever such fields an old file holds); the fields
+            // of their schema must still match.
             let m = &mut plan.metrics;
             for (have, want) in m.per_uav.iter_mut().zip(&expected.per_uav) {
                 have.name.clone_from(&want.name);
@@ -167,8 +172,11 @@ impl Plan {
     }
 
     /// Checks that the plan is consistent with its own scenario.
+    /// (The makespan's lower bound is not compared: see [`Plan::from_json`].)
     pub fn check(&self) -> Result<(), LoadError> {
-        if self.metrics != self.verify()? {
+        let mut expected = self.verify()?;
+        expected.makespan_lower_bound_s = self.metrics.makespan_lower_bound_s;
+        if self.metrics != expected {
             return Err(LoadError::Field {
                 field: "metrics".into(),
                 reason: "do not match the tours (edited by hand?)".into(),

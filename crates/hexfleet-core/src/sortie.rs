@@ -115,8 +115,10 @@ pub fn plan_sorties(grid: &Grid, sink: CellId, tour: &[CellId], uav: &Uav, turna
         return vec![tour.to_vec()];
     }
     let split_or_single = |order: &[CellId]| {
-        // Unreachable cells are refused when the run is prepared; should one
-        // slip through, it flies alone rather than being dropped.
+        // Cells out of reach are refused or handed over when the run is
+        // prepared, so the split succeeds; were one left, every cell would
+        // fly a sortie of its own (that cell's over the endurance, which the
+        // plan's check refuses) rather than be dropped.
         split(grid, sink, order, uav, turnaround_s).unwrap_or_else(|_| order.iter().map(|&c| vec![sink, c]).collect())
     };
     let mut sorties = split_or_single(&tour[1..]);
@@ -259,7 +261,7 @@ pub fn check_reachable(grid: &Grid, sink: CellId, starts: &[CellId], uavs: &[Uav
     for (k, (&start, uav)) in starts.iter().zip(uavs).enumerate() {
         let distance = grid.distance_m(sink, start);
         if !uav.reaches(distance) {
-            return Err(PlanError::Fleet(format!(
+            return Err(PlanError::StartOutOfReach(format!(
                 "UAV {k} ({}) cannot reach even its start cell {start}, {distance:.0} m from the sink: a sortie there takes {:.0} s, its usable endurance is {:.0} s",
                 uav.name,
                 uav.flight_time_s(2.0 * distance, 1),

@@ -281,7 +281,14 @@ fn cells_out_of_reach_and_bad_fleets_are_refused_by_name() {
     }
     let mut s = mixed(300.0, Method::Balanced);
     s.fleet.uavs[2].speed_mps = 0.0;
-    assert!(plan(&s).unwrap_err().to_string().contains("UAV 2 (fast C): invalid speed_mps"));
+    let err = plan(&s).unwrap_err().to_string();
+    assert!(err.starts_with("invalid fleet: UAV 2 (fast C): invalid speed_mps"), "{err}");
+    assert_eq!(err.matches("invalid fleet").count(), 1, "{err}");
+    s.fleet.uavs[2].speed_mps = 16.0;
+    s.fleet.endurance_s = Some(600.0);
+    let err = plan(&s).unwrap_err().to_string();
+    assert!(err.contains("endurance_s is the uniform fleet's"), "a list with a uniform endurance: {err}");
+    s.fleet.endurance_s = None;
     s.fleet.uavs.pop();
     assert!(plan(&s).unwrap_err().to_string().contains("the fleet lists 3 UAVs"));
 }

@@ -80,7 +80,7 @@ fn assert_names_what_is_wrong(err: &LoadError) -> Result<(), TestCaseError> {
                 PlanError::NoSuchSink { .. } | PlanError::SinkInNoFly(_) => message.contains("sink"),
                 PlanError::InvalidUavCount { .. } => message.contains("uavs"),
                 PlanError::Fleet(_) => message.contains("fleet") || message.contains("UAV"),
-                PlanError::OutOfEndurance { .. } => message.contains("endurance"),
+                PlanError::OutOfEndurance { .. } | PlanError::StartOutOfReach(_) => message.contains("endurance"),
             };
             prop_assert!(names, "the message names no scenario input: {}", message);
         }

@@ -179,3 +179,24 @@ fn a_plan_whose_start_cell_belongs_to_another_uav_is_refused() {
     }
     assert!(Plan::from_json(&edited.to_json()).is_err());
 }
+
+#[test]
+fn the_makespan_bound_of_a_file_is_recomputed_not_compared() {
+    let mut s = Scenario::paper(300.0, Method::Balanced);
+    s.fleet.endurance_s = Some(200.0);
+    let text = plan(&s).unwrap().to_json();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let bound = v["metrics"]["makespan_lower_bound_s"].as_f64().unwrap();
+    assert!(bound > 0.0);
+    // A file from a build whose bound was weaker still loads, with this build's bound.
+    let weaker = text.replacen(&format!("\"makespan_lower_bound_s\": {bound}"), "\"makespan_lower_bound_s\": 1.0", 1);
+    assert_ne!(weaker, text);
+    let loaded = Plan::from_json(&weaker).unwrap();
+    assert_eq!(loaded.metrics.makespan_lower_bound_s, bound);
+    assert_eq!(loaded.to_json(), text);
+    // The makespan itself is still checked.
+    let makespan = v["metrics"]["makespan_s"].as_f64().unwrap();
+    let edited = text.replacen(&format!("\"makespan_s\": {makespan}"), "\"makespan_s\": 1.0", 1);
+    assert_ne!(edited, text);
+    assert!(Plan::from_json(&edited).unwrap_err().to_string().contains("metrics"));
+}

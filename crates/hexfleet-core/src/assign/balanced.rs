@@ -156,11 +156,11 @@ fn unreachable_assignment() -> &'static Assignment {
     EMPTY.get_or_init(|| Assignment::with_starts(0, 0, &[]))
 }
 
-/// What a cell costs each UAV in the seed's turns: its flight time, the
-/// lattice step and the hover, plus its share of a sortie's return to the
-/// sink and battery swap, `(2r / speed + turnaround) / K`, where `r` is the
-/// cell's distance from the sink and `K` the most cells a sortie reaching
-/// that far holds (the makespan bound's share, [`crate::metrics`]).
+/// What a cell costs each UAV in the seed's turns: the lattice step and the
+/// hover, plus its share of a sortie's return to the sink and battery swap,
+/// `(2r / speed + turnaround) / K`, where `r` is the cell's distance from
+/// the sink and `K` the most cells a sortie reaching that far could hold (at
+/// most the lattice's and the hover's limit: an estimate, not a bound).
 fn seed_cost(grid: &Arc<Grid>, sink: CellId, uavs: &[Uav], turnaround_s: f64) -> super::cluster::CellCost {
     let grid = Arc::clone(grid);
     let uavs = uavs.to_vec();
@@ -262,6 +262,15 @@ impl Balanced {
         Balanced::with_seed(grid, sink, starts, uavs, turnaround_s, Seed::ByCost)
     }
 
+    /// `uavs`, or the default uniform fleet when they are not one per start cell.
+    fn one_per_start(uavs: Vec<Uav>, starts: usize) -> Vec<Uav> {
+        if uavs.len() == starts {
+            return uavs;
+        }
+        let mission = crate::mission::Mission::default();
+        crate::fleet::Fleet::default().resolve(starts, &mission).unwrap_or_default()
+    }
+
     /// Whether `uavs` balance tour lengths (a uniform fleet without endurance).
     fn balances_lengths(uavs: &[Uav]) -> bool {
         uavs.windows(2).all(|w| (w[0].speed_mps, w[0].hover_s) == (w[1].speed_mps, w[1].hover_s))
@@ -278,6 +287,7 @@ impl Balanced {
         turnaround_s: f64,
         seed: Seed,
     ) -> Balanced {
+        let uavs = Balanced::one_per_start(uavs, starts.len());
         let by_length = Balanced::balances_lengths(&uavs);
         let seed = if by_length || uavs.len() != starts.len() || seed == Seed::ByCount {
             ClusterFormation::new(Arc::clone(&grid), sink, starts)
