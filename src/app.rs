@@ -20,7 +20,11 @@ use crate::history::History;
 use crate::render::scene::{MapView, Scene, SceneInput};
 use crate::settings::Settings;
 use crate::shortcuts::{self, Action, take_shortcut};
+use crate::tiles::Background;
+use crate::tiles::layer::Drawn;
 use crate::ui::area_editor::{self, AreaEditor};
+use crate::ui::background::MapBackground;
+use crate::ui::image_export::{self, ImageExport};
 use crate::ui::map_view::{self, MapInput};
 use crate::ui::{metrics_panel, scenario_panel};
 use crate::worker::{Command, CompareRow, PhaseKind, Timings, Update, Worker, WorkerGone};
@@ -101,6 +105,31 @@ pub struct HexfleetApp {
     /// Tests only: the file actions asked for (no dialog opens in tests).
     #[cfg(test)]
     performed: Vec<Action>,
+    /// The map's tiles.
+    background: MapBackground,
+    /// What the map's tile layer drew last frame.
+    tiles_drawn: Option<Drawn>,
+    /// File → Export image…
+    image_export: ImageExport,
+    /// The GPU, for exported images.
+    render_state: Option<egui_wgpu::RenderState>,
+}
+
+/// How the app starts: what the command line (natively) or the page's
+/// address (in the browser) asks for beyond the stored settings.
+#[derive(Debug, Clone, Default)]
+pub struct Startup {
+    /// The map background to use instead of the stored one.
+    pub background: Option<Background>,
+    /// Where tiles are cached on disk (default: the platform's cache folder).
+    pub tile_cache_dir: Option<std::path::PathBuf>,
+}
+
+impl Startup {
+    /// No map background (tests, which must not reach for a network).
+    pub fn offline() -> Startup {
+        Startup { background: Some(Background::off()), tile_cache_dir: None }
+    }
 }
 
 /// A worker that asks `ctx` for a repaint after each update.
@@ -113,16 +142,35 @@ impl HexfleetApp {
     /// Creates the app: installs the map renderer, restores the last settings
     /// (or the paper's 300 m × 300 m scenario) and starts planning.
     pub fn new(cc: &eframe::CreationContext<'_>) -> HexfleetApp {
+        HexfleetApp::with_startup(cc, Startup::default())
+    }
+
+    /// [`HexfleetApp::new`] with `startup`'s choices over the stored settings.
+    pub fn with_startup(cc: &eframe::CreationContext<'_>, startup: Startup) -> HexfleetApp {
         let gpu = cc.wgpu_render_state.as_ref().is_some_and(|rs| {
             crate::render::egui_bridge::install(rs);
             true
         });
         let stored: Option<Settings> = cc.storage.and_then(|s| eframe::get_value(s, eframe::APP_KEY));
         let fit_requested = stored.is_none();
-        HexfleetApp::with_settings(&cc.egui_ctx, stored.unwrap_or_default(), gpu, fit_requested)
+        let mut settings = stored.unwrap_or_default();
+        if let Some(background) = startup.background {
+            settings.background = background;
+        }
+        let cache_dir = startup.tile_cache_dir.or_else(crate::tiles::default_cache_dir);
+        let mut app = HexfleetApp::with_settings(&cc.egui_ctx, settings, gpu, fit_requested, cache_dir);
+        app.render_state.clone_from(&cc.wgpu_render_state);
+        app
     }
 
-    fn with_settings(ctx: &egui::Context, settings: Settings, gpu: bool, fit_requested: bool) -> HexfleetApp {
+    fn with_settings(
+        ctx: &egui::Context,
+        settings: Settings,
+        gpu: bool,
+        fit_requested: bool,
+        tile_cache_dir: Option<std::path::PathBuf>,
+    ) -> HexfleetApp {
+        let background = MapBackground::new(tile_cache_dir, &settings.background);
         let settings_scenario = settings.scenario.clone();
         let mut app = HexfleetApp {
             settings,
@@ -156,6 +204,10 @@ impl HexfleetApp {
             close_confirmed: false,
             #[cfg(test)]
             performed: Vec::new(),
+            background,
+            tiles_drawn: None,
+            image_export: ImageExport::default(),
+            render_state: None,
         };
         app.worker.send(Command::SetMode(app.settings.mode()));
         app.replan();
@@ -190,6 +242,16 @@ impl HexfleetApp {
     /// The outcome of the last file action.
     pub fn file_status(&self) -> Option<&FileStatus> {
         self.file_status.as_ref()
+    }
+
+    /// The map's tile store, while a background is on.
+    pub fn tile_store(&self) -> Option<&crate::tiles::TileStore> {
+        self.background.store()
+    }
+
+    /// What the map's tile layer drew last frame (`None` with no background).
+    pub fn tiles_drawn(&self) -> Option<Drawn> {
+        self.tiles_drawn
     }
 
     /// Whether no run is in progress.
@@ -744,6 +806,17 @@ impl HexfleetApp {
                     action = Some(Action::Save);
                     ui.close();
                 }
+                if ui
+                    .add_enabled(
+                        self.live.grid.is_some() && !self.image_export.busy(),
+                        egui::Button::new("Export image…"),
+                    )
+                    .on_hover_text("The map as shown, as a PNG picture at a size of your choice")
+                    .clicked()
+                {
+                    self.image_export.open_dialog();
+                    ui.close();
+                }
                 ui.add_enabled_ui(current, |ui| {
                     ui.menu_button("Export", |ui| {
                         for format in Format::ALL {
@@ -778,6 +851,16 @@ impl HexfleetApp {
                 ui.checkbox(&mut self.settings.show_timings, "Show planning times");
                 ui.checkbox(&mut self.settings.show_legend, "Show the legend");
                 ui.checkbox(&mut self.settings.show_timeline, "Show the timeline");
+                if ui
+                    .checkbox(&mut self.settings.north_up, "North up")
+                    .on_hover_text("Turn the map so north is up (else the area's x axis runs across)")
+                    .changed()
+                {
+                    self.fit_requested = true;
+                }
+                ui.menu_button("Background", |ui| {
+                    self.background.menu_ui(ui, &mut self.settings.background);
+                });
             });
             ui.menu_button("Scenario", |ui| {
                 if ui.button("Reset to the paper's 300 m × 300 m").clicked() {
@@ -962,6 +1045,19 @@ impl eframe::App for HexfleetApp {
         self.worker.tick(WORKER_SLICE);
         self.drain_updates();
         self.rebuild_scene();
+        if self.image_export.busy() {
+            let legend = self.settings.show_legend.then(|| (self.live_counts(), self.live.sink));
+            let source = image_export::Source {
+                scene: &self.scene,
+                mission: &self.settings.scenario.mission,
+                legend,
+                tiles: self.background.store_mut(),
+            };
+            if let Some(status) = self.image_export.advance(self.render_state.as_ref(), source) {
+                self.file_status = Some(status);
+            }
+            self.ctx.request_repaint_after(Duration::from_millis(30));
+        }
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
@@ -975,6 +1071,7 @@ impl eframe::App for HexfleetApp {
         {
             self.perform(action);
         }
+        self.background.sync(&self.settings.background, &ctx);
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
         egui::Panel::left("scenario").resizable(false).exact_size(300.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.left_panel_ui(ui));
@@ -996,8 +1093,11 @@ impl eframe::App for HexfleetApp {
                 click_sets_sink: !self.editor.takes_clicks(),
                 mission: &self.settings.scenario.mission,
             };
-            let response = map_view::map_ui(ui, &mut self.settings.view, &input);
+            self.settings.view.rotation_rad =
+                if self.settings.north_up { -self.settings.scenario.mission.heading_deg.to_radians() } else { 0.0 };
+            let response = map_view::map_ui(ui, &mut self.settings.view, &input, self.background.tiles());
             self.map_rect = response.rect;
+            self.tiles_drawn = response.tiles;
             if let (Some(map), Some(rect)) = (&response.response, response.rect)
                 && self.editor.ui(ui, map, &self.settings.view, rect, &mut self.settings.scenario)
                 && self.settings.auto_replan
@@ -1023,7 +1123,7 @@ impl eframe::App for HexfleetApp {
             && let (Some(rect), Some(grid)) = (self.map_rect, &self.live.grid)
         {
             let size = DVec2::new(f64::from(rect.width()), f64::from(rect.height()));
-            self.settings.view = MapView::fit_grid(grid, size);
+            self.settings.view = MapView::fit_grid_turned(grid, size, self.settings.view.rotation_rad);
             self.fit_requested = false;
             ui.ctx().request_repaint();
         }
@@ -1035,6 +1135,8 @@ impl eframe::App for HexfleetApp {
         if !ctx.input(|i| i.pointer.any_down()) {
             self.history.commit(&self.settings.scenario);
         }
+        let map_pt = self.map_rect.map(|r| DVec2::new(f64::from(r.width()), f64::from(r.height())));
+        self.image_export.dialog_ui(&ctx, &self.settings.view, map_pt);
         self.confirm_ui(&ctx);
         self.update_title(&ctx);
     }
@@ -1057,7 +1159,9 @@ mod tests {
     use crate::worker::engine::Engine;
 
     fn harness() -> Harness<'static, HexfleetApp> {
-        Harness::builder().with_size([1280.0, 800.0]).build_eframe(|cc| HexfleetApp::new(cc))
+        Harness::builder()
+            .with_size([1280.0, 800.0])
+            .build_eframe(|cc| HexfleetApp::with_startup(cc, Startup::offline()))
     }
 
     /// Steps until `done` holds (a minute at most).
@@ -1120,7 +1224,9 @@ mod file_action_tests {
 
     #[test]
     fn file_shortcuts_reach_the_app_and_opening_over_unsaved_edits_asks_first() {
-        let mut h = Harness::builder().with_size([1280.0, 800.0]).build_eframe(|cc| HexfleetApp::new(cc));
+        let mut h = Harness::builder()
+            .with_size([1280.0, 800.0])
+            .build_eframe(|cc| HexfleetApp::with_startup(cc, Startup::offline()));
         let deadline = Instant::now() + Duration::from_mins(1);
         while h.state().plan.is_none() {
             h.step();

@@ -3,10 +3,15 @@
 
 pub mod app;
 pub mod files;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod headless;
 pub mod history;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod launch;
 pub mod render;
 pub mod settings;
 pub mod shortcuts;
+pub mod tiles;
 pub mod ui;
 pub mod worker;
 

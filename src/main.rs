@@ -1,11 +1,48 @@
 //! Entry points of the hexfleet planner: native and web.
 //!
 //! Natively, `hexfleet-app [PLAN.json]` opens the planner, on the given plan
-//! file if there is one.
+//! file if there is one; `hexfleet-app --render PLAN.json --out MAP.png`
+//! writes a picture of a plan without a window (see [`hexfleet_app::launch`]).
 
 #[cfg(not(target_arch = "wasm32"))]
-fn main() -> eframe::Result {
-    let plan_path = std::env::args_os().nth(1).map(std::path::PathBuf::from);
+fn main() -> std::process::ExitCode {
+    use hexfleet_app::launch::{self, Launch};
+    use std::process::ExitCode;
+
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match launch::parse(&args) {
+        Err(err) => {
+            eprintln!("hexfleet-app: {err}");
+            ExitCode::from(2)
+        }
+        Ok(Launch::Help) => {
+            println!("{}", launch::USAGE);
+            ExitCode::SUCCESS
+        }
+        Ok(Launch::Render(job)) => match hexfleet_app::headless::render(&job) {
+            Ok(done) => {
+                println!("{done}");
+                ExitCode::SUCCESS
+            }
+            Err(err) => {
+                eprintln!("hexfleet-app: {err}");
+                ExitCode::FAILURE
+            }
+        },
+        Ok(Launch::App { plan, background, tile_cache_dir }) => {
+            match run_app(plan, Launch::startup(background, tile_cache_dir)) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(err) => {
+                    eprintln!("hexfleet-app: {err}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn run_app(plan_path: Option<std::path::PathBuf>, startup: hexfleet_app::app::Startup) -> eframe::Result {
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default()
@@ -19,7 +56,7 @@ fn main() -> eframe::Result {
         "hexfleet",
         options,
         Box::new(move |cc| {
-            let mut app = hexfleet_app::HexfleetApp::new(cc);
+            let mut app = hexfleet_app::HexfleetApp::with_startup(cc, startup);
             if let Some(path) = &plan_path {
                 app.open_path(path);
             }

@@ -4,6 +4,7 @@ use hexfleet_core::Scenario;
 use serde::{Deserialize, Serialize};
 
 use crate::render::scene::MapView;
+use crate::tiles::Background;
 use crate::worker::RunMode;
 
 /// What is restored on the next start.
@@ -30,6 +31,10 @@ pub struct Settings {
     pub show_timeline: bool,
     /// Plan files opened or saved lately, newest first (desktop).
     pub recent_files: Vec<String>,
+    /// The map's background.
+    pub background: Background,
+    /// Show the map north up (else turned so the area's x axis is across).
+    pub north_up: bool,
 }
 
 impl Default for Settings {
@@ -45,6 +50,8 @@ impl Default for Settings {
             show_legend: true,
             show_timeline: true,
             recent_files: Vec::new(),
+            background: Background::default(),
+            north_up: false,
         }
     }
 }

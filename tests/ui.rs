@@ -9,13 +9,17 @@ use std::time::{Duration, Instant};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use hexfleet_app::HexfleetApp;
+use hexfleet_app::app::Startup;
 use hexfleet_app::files::{FileStatus, OpenKind};
 use hexfleet_core::{Layout, Method, Scenario};
 
 fn harness() -> Harness<'static, HexfleetApp> {
     // The test GPU must exist: build it first so a missing adapter fails loudly.
     let _ = common::gpu();
-    Harness::builder().with_size([1280.0, 800.0]).wgpu().build_eframe(|cc| HexfleetApp::new(cc))
+    Harness::builder()
+        .with_size([1280.0, 800.0])
+        .wgpu()
+        .build_eframe(|cc| HexfleetApp::with_startup(cc, Startup::offline()))
 }
 
 /// Steps the UI until the worker has delivered the plan of the current scenario.
@@ -362,7 +366,7 @@ fn the_last_scenario_and_view_are_restored_on_the_next_start() {
     let storage: &'static MemoryStorage = Box::leak(Box::new(storage));
     let mut h = Harness::builder().with_size([1280.0, 800.0]).wgpu().build_eframe(|cc| {
         cc.storage = Some(storage);
-        HexfleetApp::new(cc)
+        HexfleetApp::with_startup(cc, Startup::offline())
     });
     wait_for_plan(&mut h);
     assert_eq!(h.state().settings().scenario, saved.scenario);
@@ -799,4 +803,60 @@ fn an_endurance_and_a_mixed_fleet_set_in_the_panel_plan_sorties_shown_on_the_tim
     let most = (0..5).max_by_key(|&u| m.per_uav[u].cells).unwrap();
     assert_eq!(most, 4, "cells: {:?}", m.per_uav.iter().map(|u| u.cells).collect::<Vec<_>>());
     assert!(h.state().plan().unwrap().check().is_ok());
+}
+
+fn harness_with_tiles(template: &str, cache: &std::path::Path) -> Harness<'static, HexfleetApp> {
+    let _ = common::gpu();
+    let startup = Startup {
+        background: Some(hexfleet_app::tiles::Background::custom(template, "test tiles")),
+        tile_cache_dir: Some(cache.to_owned()),
+    };
+    Harness::builder().with_size([1280.0, 800.0]).wgpu().build_eframe(move |cc| HexfleetApp::with_startup(cc, startup))
+}
+
+/// Steps until `done`, for at most 20 s.
+fn step_until(h: &mut Harness<'static, HexfleetApp>, what: &str, done: impl Fn(&HexfleetApp) -> bool) {
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while !done(h.state()) {
+        assert!(Instant::now() < deadline, "{what} did not happen");
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    h.step();
+}
+
+#[test]
+fn the_map_draws_the_tiles_of_the_loopback_server_with_their_attribution() {
+    let server = common::tiles::TileServer::start();
+    let cache = common::tiles::temp_dir("ui-tiles");
+    let mut h = harness_with_tiles(&server.template(), &cache);
+    wait_for_plan(&mut h);
+    step_until(&mut h, "every tile drawn", |app| {
+        app.tiles_drawn().is_some_and(|d| d.exact > 0 && d.missing == 0 && d.coarser == 0)
+    });
+    let drawn = h.state().tiles_drawn().unwrap();
+    assert!(server.served() >= drawn.exact, "{} served, {} drawn", server.served(), drawn.exact);
+    let texts: Vec<String> = painted_texts(&h).into_iter().map(|(_, t)| t).collect();
+    assert!(texts.iter().any(|t| t == "test tiles"), "attribution shown: {texts:?}");
+    assert!(!texts.iter().any(|t| t == hexfleet_app::ui::map_view::TILES_UNAVAILABLE));
+    // The scale bar and the north arrow are there too.
+    assert!(texts.iter().any(|t| t.ends_with(" m")), "{texts:?}");
+    assert!(texts.iter().any(|t| t == "N"), "{texts:?}");
+}
+
+#[test]
+fn with_the_tile_server_down_the_app_plans_and_says_so_once_quietly() {
+    let dead = {
+        let server = common::tiles::TileServer::start();
+        server.template()
+    };
+    let cache = common::tiles::temp_dir("ui-dead");
+    let mut h = harness_with_tiles(&dead, &cache);
+    wait_for_plan(&mut h);
+    assert_complete(h.state(), 4, h.state().plan().unwrap().sink);
+    step_until(&mut h, "the notice", |app| app.tile_store().is_some_and(|s| s.unavailable().is_some()));
+    let notices =
+        painted_texts(&h).into_iter().filter(|(_, t)| t == hexfleet_app::ui::map_view::TILES_UNAVAILABLE).count();
+    assert_eq!(notices, 1, "one quiet notice");
+    assert!(h.state().error().is_none(), "no error: {:?}", h.state().error());
 }

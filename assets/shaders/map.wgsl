@@ -20,8 +20,13 @@ struct View {
     // 0: cells are hexagons (12 vertices); 1: cells are a few pixels wide and
     // drawn as the rectangles of a brick tiling with the same centres (6 vertices).
     cell_mode: u32,
+    // The view's rotation (cosine, sine), applied before the scale.
+    rotation: vec2<f32>,
+    // Opacity of the cells (below 1 over a map background); markers stay opaque.
+    cell_alpha: f32,
     _pad1: f32,
     _pad2: f32,
+    _pad3: f32,
 };
 
 @group(0) @binding(0) var<uniform> view: View;
@@ -32,7 +37,9 @@ struct VertexOut {
 };
 
 fn clip_from_world(p: vec2<f32>) -> vec2<f32> {
-    return p * view.clip_per_m + view.clip_offset;
+    let r = view.rotation;
+    let turned = vec2<f32>(r.x * p.x - r.y * p.y, r.y * p.x + r.x * p.y);
+    return turned * view.clip_per_m + view.clip_offset;
 }
 
 // Unit hexagon corners at 90°, 150°, ..., 30° (pointy top).
@@ -75,7 +82,7 @@ fn vs_cell(
     let offset = unit * radius;
     var out: VertexOut;
     out.position = vec4<f32>(clip_from_world(centre_m + offset), 0.0, 1.0);
-    out.color = color;
+    out.color = vec4<f32>(color.rgb, color.a * select(1.0, view.cell_alpha, scale >= 1.0));
     return out;
 }
 

@@ -13,7 +13,7 @@ pub use native::{Files, export_into, read, save_to};
 /// Largest file the app reads, bytes (the core's limit for area files).
 pub const MAX_FILE_BYTES: usize = hexfleet_core::area::file::MAX_FILE_BYTES;
 #[cfg(target_arch = "wasm32")]
-pub use web::Files;
+pub use web::{Files, download_bytes};
 
 /// The outcome of the last file action, shown under the run controls.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -21,6 +21,18 @@ pub struct Files {
     >,
 }
 
+/// Offers `bytes` as the download `name`.
+pub fn download_bytes(name: &str, bytes: Vec<u8>) {
+    let name = name.to_owned();
+    wasm_bindgen_futures::spawn_local(async move {
+        if let Some(handle) = rfd::AsyncFileDialog::new().set_file_name(&name).save_file().await
+            && let Err(err) = handle.write(&bytes).await
+        {
+            log::error!("download of {name} failed: {err}");
+        }
+    });
+}
+
 /// Offers `files` (name, contents) as downloads.
 fn download(files: Vec<(String, String)>) {
     for (name, contents) in files {

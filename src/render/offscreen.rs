@@ -3,6 +3,7 @@
 //! pipelines as the app.
 
 use std::sync::mpsc;
+#[cfg(not(target_arch = "wasm32"))]
 use std::time::Duration;
 
 use super::palette::BACKGROUND;
@@ -35,7 +36,8 @@ impl std::fmt::Display for RenderError {
 impl std::error::Error for RenderError {}
 
 /// Waits (30 s at most) until the GPU has finished submission `index`.
-fn wait(device: &wgpu::Device, index: wgpu::SubmissionIndex) -> Result<(), RenderError> {
+#[cfg(not(target_arch = "wasm32"))]
+pub fn wait(device: &wgpu::Device, index: wgpu::SubmissionIndex) -> Result<(), RenderError> {
     device
         .poll(wgpu::PollType::Wait { submission_index: Some(index), timeout: Some(Duration::from_secs(30)) })
         .map(drop)
@@ -68,6 +70,7 @@ impl Offscreen {
     }
 
     /// Draws `scene` with `view` and waits for the GPU (no readback).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn render(
         &self,
         device: &wgpu::Device,
@@ -82,6 +85,7 @@ impl Offscreen {
     }
 
     /// Draws `scene` and returns the image as tightly packed RGBA rows.
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn render_to_rgba(
         &self,
         device: &wgpu::Device,
@@ -90,7 +94,35 @@ impl Offscreen {
         scene: &Scene,
         view: &ViewUniform,
     ) -> Result<Vec<u8>, RenderError> {
-        let mut encoder = self.encode(device, queue, renderer, scene, view);
+        let encoder = self.encode(device, queue, renderer, scene, view);
+        let (index, receiver) = self.submit_readback(queue, Vec::new(), encoder);
+        wait(device, index)?;
+        receiver
+            .recv()
+            .map_err(|e| RenderError(format!("readback lost: {e}")))?
+            .map_err(|e| RenderError(format!("readback failed: {e}")))?;
+        self.read_mapped()
+    }
+
+    /// The target's view, to render into.
+    pub fn view(&self) -> &wgpu::TextureView {
+        &self.view
+    }
+
+    /// The target's size in pixels.
+    pub fn size(&self) -> [u32; 2] {
+        [self.width, self.height]
+    }
+
+    /// Copies the target into the readback buffer at the end of `encoder`,
+    /// submits `first` and then `encoder`, and starts mapping the buffer: the
+    /// receiver answers once it is mapped (then call [`Offscreen::read_mapped`]).
+    pub fn submit_readback(
+        &self,
+        queue: &wgpu::Queue,
+        first: Vec<wgpu::CommandBuffer>,
+        mut encoder: wgpu::CommandEncoder,
+    ) -> (wgpu::SubmissionIndex, mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>) {
         encoder.copy_texture_to_buffer(
             self.texture.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
@@ -103,15 +135,15 @@ impl Offscreen {
             },
             wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
         );
-        let index = queue.submit([encoder.finish()]);
-        let slice = self.readback.slice(..);
+        let index = queue.submit(first.into_iter().chain(std::iter::once(encoder.finish())));
         let (sender, receiver) = mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| drop(sender.send(r)));
-        wait(device, index)?;
-        receiver
-            .recv()
-            .map_err(|e| RenderError(format!("readback lost: {e}")))?
-            .map_err(|e| RenderError(format!("readback failed: {e}")))?;
+        self.readback.slice(..).map_async(wgpu::MapMode::Read, move |r| drop(sender.send(r)));
+        (index, receiver)
+    }
+
+    /// The mapped readback buffer as tightly packed RGBA rows (unmaps it).
+    pub fn read_mapped(&self) -> Result<Vec<u8>, RenderError> {
+        let slice = self.readback.slice(..);
         let mut rgba = Vec::with_capacity((self.width * self.height * 4) as usize);
         {
             let data = slice.get_mapped_range().map_err(|e| RenderError(format!("readback range: {e}")))?;

@@ -108,6 +108,25 @@ fn point(p: DVec2) -> [f32; 2] {
 }
 
 impl Scene {
+    /// The instances of a finished `plan` on its `grid`, tagged with `version`.
+    pub fn of_plan(plan: &hexfleet_core::Plan, grid: &Grid, version: u64) -> Scene {
+        let spec = grid.spec();
+        Scene::build(
+            &SceneInput {
+                centres: grid.centres(),
+                owner: &plan.owner,
+                sink: plan.sink,
+                starts: &plan.starts,
+                tours: &plan.tours,
+                sorties: &plan.sorties,
+                area_m: DVec2::new(spec.length_m, spec.width_m),
+                radius_m: spec.radius_m,
+                grid: Some(grid),
+            },
+            version,
+        )
+    }
+
     /// Builds the instances of `input`, tagged with `version`.
     ///
     /// O(cells + tour legs).
@@ -257,11 +276,15 @@ pub struct MapView {
     pub centre_m: DVec2,
     /// Zoom: points per metre.
     pub points_per_m: f64,
+    /// Rotation of the map on screen, radians counter-clockwise: 0 shows the
+    /// area's x axis to the right; minus the heading shows north up.
+    #[serde(default)]
+    pub rotation_rad: f64,
 }
 
 impl Default for MapView {
     fn default() -> MapView {
-        MapView { centre_m: DVec2::new(150.0, 150.0), points_per_m: 2.0 }
+        MapView { centre_m: DVec2::new(150.0, 150.0), points_per_m: 2.0, rotation_rad: 0.0 }
     }
 }
 
@@ -271,54 +294,87 @@ impl MapView {
         let margin = 0.94;
         let extent = (max_m - min_m).max(DVec2::splat(1e-9));
         let zoom = (size_pt.x / extent.x).min(size_pt.y / extent.y) * margin;
-        MapView { centre_m: (min_m + max_m) / 2.0, points_per_m: zoom.max(1e-9) }
+        MapView { centre_m: (min_m + max_m) / 2.0, points_per_m: zoom.max(1e-9), rotation_rad: 0.0 }
     }
 
     /// The view that shows the whole area and every hexagon of `grid`.
     pub fn fit_grid(grid: &hexfleet_core::Grid, size_pt: DVec2) -> MapView {
+        MapView::fit_grid_turned(grid, size_pt, 0.0)
+    }
+
+    /// [`MapView::fit_grid`] for a view turned by `rotation_rad`.
+    pub fn fit_grid_turned(grid: &hexfleet_core::Grid, size_pt: DVec2, rotation_rad: f64) -> MapView {
+        let turn = DVec2::from_angle(rotation_rad);
         let spec = grid.spec();
-        let mut min = DVec2::ZERO;
-        let mut max = DVec2::new(spec.length_m, spec.width_m);
-        let half = DVec2::new(grid.spacing_m() / 2.0, grid.radius_m());
+        let mut min = DVec2::splat(f64::INFINITY);
+        let mut max = DVec2::splat(f64::NEG_INFINITY);
+        let mut add = |p: DVec2| {
+            let q = turn.rotate(p);
+            min = min.min(q);
+            max = max.max(q);
+        };
         if let Some(area) = grid.area() {
             // A polygon area: its rings and zones (legs fly around zones that
             // reach beyond the boundary), not the origin.
-            min = DVec2::splat(f64::INFINITY);
-            max = DVec2::splat(f64::NEG_INFINITY);
             let local = area.local();
             for &[x, y] in local.boundary_m.iter().chain(&local.no_fly_m).flatten().flatten() {
-                min = min.min(DVec2::new(x, y));
-                max = max.max(DVec2::new(x, y));
+                add(DVec2::new(x, y));
             }
+        } else {
+            for corner in [DVec2::ZERO, DVec2::new(spec.length_m, 0.0), DVec2::new(0.0, spec.width_m)] {
+                add(corner);
+            }
+            add(DVec2::new(spec.length_m, spec.width_m));
         }
+        let half = if rotation_rad == 0.0 {
+            DVec2::new(grid.spacing_m() / 2.0, grid.radius_m())
+        } else {
+            DVec2::splat(grid.radius_m())
+        };
         for c in grid.centres() {
-            min = min.min(*c - half);
-            max = max.max(*c + half);
+            let q = turn.rotate(*c);
+            min = min.min(q - half);
+            max = max.max(q + half);
         }
-        MapView::fit(min, max, size_pt)
+        let mut view = MapView::fit(min, max, size_pt);
+        view.centre_m = DVec2::new(turn.x, -turn.y).rotate(view.centre_m);
+        view.rotation_rad = rotation_rad;
+        view
+    }
+
+    /// The screen rotation as a unit vector (cos, sin).
+    fn turn(&self) -> DVec2 {
+        let (s, c) = self.rotation_rad.sin_cos();
+        DVec2::new(c, s)
     }
 
     /// Point offset from the viewport's centre (y down) of world point `p`.
     pub fn screen_from_world(&self, p: DVec2) -> DVec2 {
-        let d = (p - self.centre_m) * self.points_per_m;
+        let d = self.turn().rotate(p - self.centre_m) * self.points_per_m;
         DVec2::new(d.x, -d.y)
+    }
+
+    /// The world vector (metres) a screen offset of `offset_pt` (y down) spans.
+    fn world_vector(&self, offset_pt: DVec2) -> DVec2 {
+        let t = self.turn();
+        DVec2::new(t.x, -t.y).rotate(DVec2::new(offset_pt.x, -offset_pt.y)) / self.points_per_m
     }
 
     /// World point of a point offset from the viewport's centre (y down).
     pub fn world_from_screen(&self, offset_pt: DVec2) -> DVec2 {
-        self.centre_m + DVec2::new(offset_pt.x, -offset_pt.y) / self.points_per_m
+        self.centre_m + self.world_vector(offset_pt)
     }
 
     /// Zooms by `factor` keeping the world point under `offset_pt` in place.
     pub fn zoom_around(&mut self, offset_pt: DVec2, factor: f64) {
         let anchor = self.world_from_screen(offset_pt);
         self.points_per_m = (self.points_per_m * factor).clamp(1e-6, 1e4);
-        self.centre_m = anchor - DVec2::new(offset_pt.x, -offset_pt.y) / self.points_per_m;
+        self.centre_m = anchor - self.world_vector(offset_pt);
     }
 
     /// Moves the view by a drag of `delta_pt` (the content follows the pointer).
     pub fn pan(&mut self, delta_pt: DVec2) {
-        self.centre_m -= DVec2::new(delta_pt.x, -delta_pt.y) / self.points_per_m;
+        self.centre_m -= self.world_vector(delta_pt);
     }
 
     /// The GPU uniform for a viewport of `size_pt` points at `pixels_per_point`.
@@ -327,19 +383,34 @@ impl MapView {
     /// 8 points across; below 4 points the gap fades out, so far views show
     /// solid regions instead of moiré.
     pub fn uniform(&self, size_pt: DVec2, pixels_per_point: f32, hex_radius_m: f32) -> ViewUniform {
+        self.uniform_with(size_pt, pixels_per_point, hex_radius_m, 1.0)
+    }
+
+    /// [`MapView::uniform`] with cells drawn at `cell_alpha` opacity (below 1
+    /// over a map background, so the map shows through).
+    pub fn uniform_with(
+        &self,
+        size_pt: DVec2,
+        pixels_per_point: f32,
+        hex_radius_m: f32,
+        cell_alpha: f32,
+    ) -> ViewUniform {
         let sx = (2.0 * self.points_per_m / size_pt.x.max(1e-9)) as f32;
         let sy = (2.0 * self.points_per_m / size_pt.y.max(1e-9)) as f32;
         let radius_pt = f64::from(hex_radius_m) * self.points_per_m;
         let fade = ((radius_pt - 4.0) / 4.0).clamp(0.0, 1.0);
+        let turned_centre = self.turn().rotate(self.centre_m);
         ViewUniform {
             clip_per_m: [sx, sy],
-            clip_offset: [-(self.centre_m.x as f32) * sx, -(self.centre_m.y as f32) * sy],
+            clip_offset: [-(turned_centre.x as f32) * sx, -(turned_centre.y as f32) * sy],
             viewport_px: [(size_pt.x as f32) * pixels_per_point, (size_pt.y as f32) * pixels_per_point],
             hex_radius_m,
             pixels_per_point,
             gap_m: (fade * GAP_PT / self.points_per_m) as f32,
             cell_mode: u32::from(radius_pt * f64::from(pixels_per_point) < BRICK_BELOW_PX),
-            pad: [0.0; 2],
+            rotation: [self.rotation_rad.cos() as f32, self.rotation_rad.sin() as f32],
+            cell_alpha,
+            pad: [0.0; 3],
         }
     }
 }
@@ -362,8 +433,12 @@ pub struct ViewUniform {
     pub gap_m: f32,
     /// 0: hexagons; 1: cells so small on screen that they are drawn as bricks.
     pub cell_mode: u32,
-    /// Padding to 48 bytes.
-    pub pad: [f32; 2],
+    /// The view's rotation: cosine and sine.
+    pub rotation: [f32; 2],
+    /// Opacity of the cells (not of the markers).
+    pub cell_alpha: f32,
+    /// Padding to 64 bytes.
+    pub pad: [f32; 3],
 }
 
 impl ViewUniform {
@@ -379,7 +454,7 @@ impl ViewUniform {
         if leg_px > ARROW_PT * self.pixels_per_point * 2.5 { 9 } else { 6 }
     }
 }
-const _: () = assert!(std::mem::size_of::<ViewUniform>() == 48);
+const _: () = assert!(std::mem::size_of::<ViewUniform>() == 64);
 
 #[cfg(test)]
 mod tests {
@@ -387,13 +462,39 @@ mod tests {
 
     #[test]
     fn zooming_keeps_the_point_under_the_cursor() {
-        let mut view = MapView { centre_m: DVec2::new(100.0, 50.0), points_per_m: 2.0 };
+        let mut view = MapView { centre_m: DVec2::new(100.0, 50.0), points_per_m: 2.0, rotation_rad: 0.0 };
         let cursor = DVec2::new(37.0, -12.0);
         let before = view.world_from_screen(cursor);
         view.zoom_around(cursor, 1.7);
         let after = view.world_from_screen(cursor);
         assert!((before - after).length() < 1e-9);
         assert!((view.screen_from_world(before) - cursor).length() < 1e-9);
+    }
+
+    #[test]
+    fn a_turned_view_maps_screen_and_world_both_ways() {
+        let mut view = MapView { centre_m: DVec2::new(100.0, 50.0), points_per_m: 2.0, rotation_rad: 0.5 };
+        let p = DVec2::new(130.0, 20.0);
+        let s = view.screen_from_world(p);
+        assert!((view.world_from_screen(s) - p).length() < 1e-9);
+        // A quarter turn: world +x points up on screen (y down).
+        view.rotation_rad = std::f64::consts::FRAC_PI_2;
+        let up = view.screen_from_world(view.centre_m + DVec2::X);
+        assert!((up - DVec2::new(0.0, -2.0)).length() < 1e-9, "{up:?}");
+        // Panning follows the pointer whatever the rotation.
+        let before = view.screen_from_world(p);
+        view.pan(DVec2::new(7.0, -3.0));
+        assert!((view.screen_from_world(p) - before - DVec2::new(7.0, -3.0)).length() < 1e-9);
+        // The uniform agrees with screen_from_world.
+        let size = DVec2::new(400.0, 300.0);
+        let u = view.uniform(size, 1.0, 5.0);
+        let (c, s) = (f64::from(u.rotation[0]), f64::from(u.rotation[1]));
+        let turned = DVec2::new(c * p.x - s * p.y, s * p.x + c * p.y);
+        let clip = turned * DVec2::new(f64::from(u.clip_per_m[0]), f64::from(u.clip_per_m[1]))
+            + DVec2::new(f64::from(u.clip_offset[0]), f64::from(u.clip_offset[1]));
+        let screen = view.screen_from_world(p);
+        let expect = DVec2::new(screen.x / (size.x / 2.0), -screen.y / (size.y / 2.0));
+        assert!((clip - expect).length() < 1e-4, "{clip:?} vs {expect:?}");
     }
 
     #[test]

@@ -10,6 +10,9 @@ use hexfleet_core::grid::{CellId, Grid};
 use crate::render::egui_bridge;
 use crate::render::palette;
 use crate::render::scene::{MapView, Scene};
+use crate::tiles::TileStore;
+use crate::tiles::layer::{Drawn, TileLayer};
+use crate::ui::map_overlay;
 
 /// What the map reads.
 pub struct MapInput<'a> {
@@ -40,6 +43,8 @@ pub struct MapResponse {
     pub rect: Option<egui::Rect>,
     /// The map's response, for the area editor.
     pub response: Option<egui::Response>,
+    /// What the tile layer drew, if it is on.
+    pub tiles: Option<Drawn>,
 }
 
 fn dvec(v: egui::Vec2) -> DVec2 {
@@ -52,13 +57,52 @@ pub fn screen_pos(view: &MapView, rect: egui::Rect, p: DVec2) -> egui::Pos2 {
     rect.center() + egui::vec2(s.x as f32, s.y as f32)
 }
 
-/// Shows the map filling `ui`'s remaining space.
-pub fn map_ui(ui: &mut egui::Ui, view: &mut MapView, input: &MapInput<'_>) -> MapResponse {
+/// Opacity of the cells over a map background.
+pub const CELL_ALPHA_OVER_TILES: f32 = 0.6;
+/// The map's notice while tiles do not come.
+pub const TILES_UNAVAILABLE: &str = "tiles unavailable";
+
+/// The map background: the tile layer and the store it draws from.
+pub type Tiles<'a> = (&'a mut TileLayer, &'a mut TileStore);
+
+/// Paints the map's picture in `rect`: the background (tiles, if any), the
+/// cells and tours, the graticule, the scale bar, the north arrow and the
+/// attribution. The app's map and exported images both draw through here.
+pub fn paint_picture(
+    painter: &egui::Painter,
+    rect: egui::Rect,
+    view: &MapView,
+    scene: &Arc<Scene>,
+    mission: &hexfleet_core::mission::Mission,
+    tiles: Option<Tiles<'_>>,
+) -> Option<Drawn> {
+    let [r, g, b, _] = palette::BACKGROUND;
+    painter.rect_filled(rect, 0.0, egui::Color32::from_rgb(r, g, b));
+    let mut attribution = None;
+    let mut notice = None;
+    let drawn = tiles.map(|(layer, store)| {
+        let drawn = layer.paint(painter, rect, view, mission, store);
+        attribution = Some(store.source().attribution.clone());
+        notice = store.unavailable().map(|_| TILES_UNAVAILABLE);
+        drawn
+    });
+    let alpha = if drawn.is_some() { CELL_ALPHA_OVER_TILES } else { 1.0 };
+    let size_pt = dvec(rect.size());
+    let uniform = view.uniform_with(size_pt, painter.ctx().pixels_per_point(), scene.hex_radius_m, alpha);
+    egui_bridge::paint_map(painter, rect, Arc::clone(scene), uniform);
+    let frame = hexfleet_core::geo::GeoFrame::new(mission);
+    map_overlay::graticule(painter, rect, view, &frame);
+    map_overlay::scale_bar(painter, rect, view);
+    map_overlay::north_arrow(painter, rect, view, &frame);
+    map_overlay::attribution(painter, rect, attribution.as_deref(), notice);
+    drawn
+}
+
+/// Shows the map filling `ui`'s remaining space, over `tiles` if given.
+pub fn map_ui(ui: &mut egui::Ui, view: &mut MapView, input: &MapInput<'_>, tiles: Option<Tiles<'_>>) -> MapResponse {
     let rect = ui.available_rect_before_wrap();
     let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
     let painter = ui.painter_at(rect);
-    let [r, g, b, _] = palette::BACKGROUND;
-    painter.rect_filled(rect, 0.0, egui::Color32::from_rgb(r, g, b));
 
     if response.dragged() && input.pan {
         view.pan(dvec(response.drag_delta()));
@@ -73,11 +117,8 @@ pub fn map_ui(ui: &mut egui::Ui, view: &mut MapView, input: &MapInput<'_>) -> Ma
         }
     }
 
-    let size_pt = dvec(rect.size());
-    let uniform = view.uniform(size_pt, ui.ctx().pixels_per_point(), input.scene.hex_radius_m);
-    if input.gpu {
-        egui_bridge::paint_map(&painter, rect, Arc::clone(input.scene), uniform);
-    } else {
+    let drawn = paint_picture(&painter, rect, view, input.scene, input.mission, tiles);
+    if !input.gpu {
         painter.text(
             rect.center(),
             egui::Align2::CENTER_CENTER,
@@ -87,7 +128,11 @@ pub fn map_ui(ui: &mut egui::Ui, view: &mut MapView, input: &MapInput<'_>) -> Ma
         );
     }
 
-    let mut out = MapResponse { clicked: None, rect: Some(rect), response: Some(response.clone()) };
+    let frame = hexfleet_core::geo::GeoFrame::new(input.mission);
+    if let Some(pos) = response.hover_pos() {
+        map_overlay::cursor_position(&painter, rect, frame.to_wgs84(view.world_from_screen(dvec(pos - rect.center()))));
+    }
+    let mut out = MapResponse { clicked: None, rect: Some(rect), response: Some(response.clone()), tiles: drawn };
     let Some(grid) = input.grid else { return out };
     let cell_under = |pos: egui::Pos2| grid.locate(view.world_from_screen(dvec(pos - rect.center())));
     if response.clicked()
@@ -96,7 +141,6 @@ pub fn map_ui(ui: &mut egui::Ui, view: &mut MapView, input: &MapInput<'_>) -> Ma
     {
         out.clicked = Some(cell);
     }
-    let frame = hexfleet_core::geo::GeoFrame::new(input.mission);
     let lat_lon = |pos: egui::Pos2| {
         let g = frame.to_wgs84(view.world_from_screen(dvec(pos - rect.center())));
         format!("{:.6}, {:.6}", g.lat_deg, g.lon_deg)

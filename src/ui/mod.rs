@@ -1,7 +1,10 @@
 //! Panels and the map view.
 
 pub mod area_editor;
+pub mod background;
+pub mod image_export;
 pub mod legend;
+pub mod map_overlay;
 pub mod map_view;
 pub mod metrics_panel;
 pub mod scenario_panel;

@@ -1,6 +1,8 @@
 //! Shared helpers of the app's tests: one GPU, one snapshot tolerance.
 #![allow(dead_code, clippy::unwrap_used)]
 
+pub mod tiles;
+
 use std::sync::OnceLock;
 
 use egui_kittest::SnapshotOptions;

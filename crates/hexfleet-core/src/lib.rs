@@ -27,6 +27,7 @@ pub mod sortie;
 pub mod spatial;
 pub mod starts;
 pub mod step;
+pub mod tiles;
 pub mod tour;
 
 pub use assign::Method;

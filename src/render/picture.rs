@@ -1,0 +1,183 @@
+//! Pictures of a plan for reports: the map as the app draws it (tiles,
+//! cells, tours, area, zones) with its legend, scale bar, north arrow and
+//! attribution, at any size, rendered offscreen.
+//!
+//! The picture is laid out by its own egui context (two passes, so the
+//! legend sizes itself), with the app's own drawing code
+//! ([`crate::ui::map_view::paint_picture`], [`crate::ui::legend`]), and
+//! rendered by egui-wgpu with the map's pipelines into an [`Offscreen`]
+//! target. Natively [`render_rgba`] waits for the GPU; in the browser a
+//! [`PendingPicture`] is polled frame by frame.
+
+use std::sync::{Arc, mpsc};
+
+use hexfleet_core::grid::CellId;
+use hexfleet_core::mission::Mission;
+
+use super::offscreen::{FORMAT, Offscreen, RenderError};
+use super::palette::BACKGROUND;
+use super::pipeline::MapRenderer;
+use super::scene::{MapView, Scene};
+use crate::tiles::TileStore;
+use crate::tiles::layer::TileLayer;
+
+/// Largest picture side, pixels.
+pub const MAX_SIDE: u32 = 8192;
+
+/// What a picture shows.
+pub struct PictureInput<'a> {
+    /// Width and height in pixels.
+    pub size: [u32; 2],
+    /// The view (centre, zoom in points a metre, rotation) at one pixel a point.
+    pub view: MapView,
+    /// The map's instances.
+    pub scene: Arc<Scene>,
+    /// The geo-reference.
+    pub mission: &'a Mission,
+    /// The legend: cells per UAV and the sink; `None` for no legend.
+    pub legend: Option<(Vec<usize>, CellId)>,
+    /// The tiles to draw under the plan (what the store holds: ask for them first).
+    pub tiles: Option<&'a mut TileStore>,
+}
+
+/// Checks a picture size.
+pub fn check_size(size: [u32; 2]) -> Result<(), RenderError> {
+    if size.iter().any(|&s| s == 0 || s > MAX_SIDE) {
+        return Err(RenderError(format!(
+            "picture size {}×{} is not between 1 and {MAX_SIDE} pixels a side",
+            size[0], size[1]
+        )));
+    }
+    Ok(())
+}
+
+/// Lays the picture out: its primitives and the textures they need.
+fn layout(input: PictureInput<'_>) -> (Vec<egui::ClippedPrimitive>, Vec<egui::TexturesDelta>, [u32; 2]) {
+    let ctx = egui::Context::default();
+    // No fade-in: the picture is one frame, not an animation.
+    ctx.all_styles_mut(|style| style.animation_time = 0.0);
+    let [w, h] = input.size;
+    let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(w as f32, h as f32));
+    let raw = egui::RawInput { screen_rect: Some(rect), ..Default::default() };
+    let mut layer = TileLayer::default();
+    let mut tiles = input.tiles;
+    let mut deltas = Vec::new();
+    let mut shapes = Vec::new();
+    // The first pass sizes the legend; the second is drawn.
+    for _ in 0..2 {
+        let output = ctx.run_ui(raw.clone(), |ui| {
+            let painter = ui.painter_at(rect);
+            let layers = tiles.as_deref_mut().map(|store| (&mut layer, store));
+            crate::ui::map_view::paint_picture(&painter, rect, &input.view, &input.scene, input.mission, layers);
+            if let Some((counts, sink)) = &input.legend {
+                crate::ui::legend::legend_ui(ui.ctx(), rect, counts, *sink);
+            }
+        });
+        deltas.push(output.textures_delta);
+        shapes = output.shapes;
+    }
+    (ctx.tessellate(shapes, 1.0), deltas, input.size)
+}
+
+/// A picture on its way back from the GPU.
+pub struct PendingPicture {
+    target: Offscreen,
+    mapped: mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
+}
+
+impl PendingPicture {
+    /// The picture as RGBA rows once the GPU has it, `None` before.
+    pub fn poll(&self, device: &wgpu::Device) -> Option<Result<Vec<u8>, RenderError>> {
+        #[cfg(not(target_arch = "wasm32"))]
+        drop(device.poll(wgpu::PollType::Poll));
+        #[cfg(target_arch = "wasm32")]
+        let _ = device;
+        match self.mapped.try_recv() {
+            Ok(Ok(())) => Some(self.target.read_mapped()),
+            Ok(Err(err)) => Some(Err(RenderError(format!("readback failed: {err}")))),
+            Err(mpsc::TryRecvError::Empty) => None,
+            Err(mpsc::TryRecvError::Disconnected) => Some(Err(RenderError("readback lost".into()))),
+        }
+    }
+
+    /// Natively: waits for the picture.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn wait(self, device: &wgpu::Device, index: wgpu::SubmissionIndex) -> Result<Vec<u8>, RenderError> {
+        super::offscreen::wait(device, index)?;
+        self.mapped
+            .recv()
+            .map_err(|e| RenderError(format!("readback lost: {e}")))?
+            .map_err(|e| RenderError(format!("readback failed: {e}")))?;
+        self.target.read_mapped()
+    }
+}
+
+/// Starts rendering the picture: poll the result, or wait for it natively.
+pub fn submit(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    input: PictureInput<'_>,
+) -> Result<(PendingPicture, wgpu::SubmissionIndex), RenderError> {
+    check_size(input.size)?;
+    let (primitives, deltas, [w, h]) = layout(input);
+    let mut renderer = egui_wgpu::Renderer::new(device, FORMAT, egui_wgpu::RendererOptions::PREDICTABLE);
+    renderer.callback_resources.insert(MapRenderer::new(device, FORMAT, 1));
+    for mut delta in deltas {
+        for (id, images) in std::mem::take(&mut delta.set) {
+            for image in &images {
+                renderer.update_texture(device, queue, id, image);
+            }
+        }
+        // The renderer is dropped with the picture: nothing to free.
+        delta.clear();
+    }
+    let target = Offscreen::new(device, w, h);
+    let screen = egui_wgpu::ScreenDescriptor { size_in_pixels: [w, h], pixels_per_point: 1.0 };
+    let mut encoder =
+        device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hexfleet picture encoder") });
+    let first = renderer.update_buffers(device, queue, &mut encoder, &primitives, &screen);
+    {
+        let [r, g, b, a] = BACKGROUND.map(|c| f64::from(c) / 255.0);
+        let mut pass = encoder
+            .begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("hexfleet picture pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target.view(),
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            })
+            .forget_lifetime();
+        renderer.render(&mut pass, &primitives, &screen);
+    }
+    let (index, mapped) = target.submit_readback(queue, first, encoder);
+    Ok((PendingPicture { target, mapped }, index))
+}
+
+/// Natively: renders the picture and waits for it (RGBA rows).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn render_rgba(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    input: PictureInput<'_>,
+) -> Result<Vec<u8>, RenderError> {
+    let (pending, index) = submit(device, queue, input)?;
+    pending.wait(device, index)
+}
+
+/// Encodes RGBA rows of `size` as a PNG file.
+pub fn encode_png(rgba: Vec<u8>, size: [u32; 2]) -> Result<Vec<u8>, RenderError> {
+    let image = image::RgbaImage::from_raw(size[0], size[1], rgba)
+        .ok_or_else(|| RenderError("picture has the wrong number of pixels".into()))?;
+    let mut png = std::io::Cursor::new(Vec::new());
+    image.write_to(&mut png, image::ImageFormat::Png).map_err(|e| RenderError(format!("PNG encoding failed: {e}")))?;
+    Ok(png.into_inner())
+}

@@ -1,0 +1,243 @@
+//! Places tiles in the plan's local frame and draws them as textured egui
+//! meshes, under the map's cells.
+//!
+//! A tile's square in Web Mercator is not a square in the plan's frame (an
+//! azimuthal equidistant frame at the area's corner, turned by its heading),
+//! so each tile is drawn as a grid of small quads whose corners are exact:
+//! tile coordinates → latitude and longitude → local metres
+//! (`GeoFrame::to_local`) → screen. Those corners are cached per tile until
+//! the plan's origin or heading changes. While a tile loads, the part of a
+//! coarser tile that covers it is drawn instead.
+
+use std::collections::HashMap;
+
+use glam::DVec2;
+use hexfleet_core::geo::{GeoFrame, LatLon};
+use hexfleet_core::mission::Mission;
+use hexfleet_core::tiles::{self, TileKey};
+
+use super::TileStore;
+use crate::render::scene::MapView;
+
+/// Coarsest zoom level drawn: coarser tiles span continents, far beyond
+/// where a plan's local frame means anything.
+pub const MIN_ZOOM: u8 = 3;
+/// Most tiles drawn at once (the zoom level coarsens beyond it).
+pub const MAX_VISIBLE: usize = 80;
+/// No tiles where the view's centre is farther than this from the plan's
+/// origin (metres).
+const MAX_REACH_M: f64 = 2_000_000.0;
+/// Coarser levels tried while a tile loads.
+const FALLBACK_LEVELS: u8 = 6;
+
+/// The tiles a view shows: their zoom level and keys, nearest the centre first.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Visible {
+    /// The zoom level.
+    pub zoom: u8,
+    /// The tiles.
+    pub keys: Vec<TileKey>,
+}
+
+/// Where a view of `size_pt` points at `pixels_per_point` lies in tiles.
+pub fn visible_tiles(view: &MapView, size_pt: DVec2, pixels_per_point: f32, frame: &GeoFrame, max_zoom: u8) -> Visible {
+    if view.centre_m.length() > MAX_REACH_M || size_pt.min_element() <= 0.0 {
+        return Visible::default();
+    }
+    let centre = frame.to_wgs84(view.centre_m);
+    let metres_per_px = 1.0 / (view.points_per_m * f64::from(pixels_per_point));
+    let mut zoom = tiles::zoom_for(centre.lat_deg, metres_per_px, max_zoom);
+    if zoom < MIN_ZOOM {
+        return Visible::default();
+    }
+    let half = size_pt / 2.0;
+    let samples: Vec<LatLon> = [-1.0, 0.0, 1.0]
+        .into_iter()
+        .flat_map(|sx| [-1.0, 0.0, 1.0].map(|sy| DVec2::new(sx * half.x, sy * half.y)))
+        .map(|offset| frame.to_wgs84(view.world_from_screen(offset)))
+        .collect();
+    loop {
+        let n = f64::from(TileKey::tiles_per_side(zoom));
+        let mut min = DVec2::splat(f64::INFINITY);
+        let mut max = DVec2::splat(f64::NEG_INFINITY);
+        for &at in &samples {
+            let t = tiles::tile_of(at, zoom);
+            min = min.min(t);
+            max = max.max(t);
+        }
+        let lo = min.floor().clamp(DVec2::ZERO, DVec2::splat(n - 1.0));
+        let hi = max.floor().clamp(DVec2::ZERO, DVec2::splat(n - 1.0));
+        let count = (hi.x - lo.x + 1.0) * (hi.y - lo.y + 1.0);
+        if count > MAX_VISIBLE as f64 && zoom > MIN_ZOOM {
+            zoom -= 1;
+            continue;
+        }
+        if count > MAX_VISIBLE as f64 {
+            return Visible::default();
+        }
+        let centre_tile = tiles::tile_of(centre, zoom);
+        let mut keys: Vec<TileKey> = (lo.y as u32..=hi.y as u32)
+            .flat_map(|y| (lo.x as u32..=hi.x as u32).map(move |x| TileKey { z: zoom, x, y }))
+            .collect();
+        keys.sort_by(|a, b| {
+            let da = (DVec2::new(f64::from(a.x), f64::from(a.y)) + 0.5).distance_squared(centre_tile);
+            let db = (DVec2::new(f64::from(b.x), f64::from(b.y)) + 0.5).distance_squared(centre_tile);
+            da.total_cmp(&db).then(a.cmp(b))
+        });
+        return Visible { zoom, keys };
+    }
+}
+
+/// Quads per tile side: more for coarse tiles, which bend more in the frame.
+fn subdivisions(zoom: u8) -> u32 {
+    if zoom >= 12 { 4 } else { 8 }
+}
+
+/// The textures of the tiles, per egui context, and the tiles' corners.
+#[derive(Default)]
+pub struct TileLayer {
+    /// Corners of each tile in local metres, row by row.
+    corners: HashMap<TileKey, Vec<DVec2>>,
+    /// The frame the corners are in: origin latitude, longitude and heading bits.
+    frame_of_corners: Option<[u64; 3]>,
+    textures: HashMap<TileKey, egui::TextureHandle>,
+}
+
+/// What a draw showed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Drawn {
+    /// The zoom level drawn.
+    pub zoom: u8,
+    /// Tiles drawn at their own level.
+    pub exact: usize,
+    /// Tiles drawn from a coarser one while they load.
+    pub coarser: usize,
+    /// Tiles not drawn at all yet.
+    pub missing: usize,
+}
+
+impl TileLayer {
+    fn corners_of(&mut self, key: TileKey, frame: &GeoFrame) -> &[DVec2] {
+        self.corners.entry(key).or_insert_with(|| {
+            let n = subdivisions(key.z);
+            let mut out = Vec::with_capacity(((n + 1) * (n + 1)) as usize);
+            for j in 0..=n {
+                for i in 0..=n {
+                    let t = DVec2::new(f64::from(key.x), f64::from(key.y))
+                        + DVec2::new(f64::from(i), f64::from(j)) / f64::from(n);
+                    out.push(frame.to_local(tiles::lat_lon_of(t, key.z)));
+                }
+            }
+            out
+        })
+    }
+
+    fn texture(&mut self, ctx: &egui::Context, store: &mut TileStore, key: TileKey) -> Option<egui::TextureId> {
+        if let Some(handle) = self.textures.get(&key) {
+            if store.is_ready(key) {
+                store.image(key);
+                return Some(handle.id());
+            }
+            self.textures.remove(&key);
+        }
+        let image = store.image(key)?;
+        let handle = ctx.load_texture(format!("tile {key}"), (*image).clone(), egui::TextureOptions::LINEAR);
+        let id = handle.id();
+        self.textures.insert(key, handle);
+        Some(id)
+    }
+
+    /// Draws the tiles under `view` in `rect` (asking `store` for the missing
+    /// ones), `opacity` from 0 to 1.
+    pub fn paint(
+        &mut self,
+        painter: &egui::Painter,
+        rect: egui::Rect,
+        view: &MapView,
+        mission: &Mission,
+        store: &mut TileStore,
+    ) -> Drawn {
+        let frame_bits = [mission.origin_lat_deg, mission.origin_lon_deg, mission.heading_deg].map(f64::to_bits);
+        if self.frame_of_corners != Some(frame_bits) || self.corners.len() > 4 * super::MEMORY_TILES {
+            self.corners.clear();
+            self.frame_of_corners = Some(frame_bits);
+        }
+        self.textures.retain(|key, _| store.is_ready(*key));
+        let frame = GeoFrame::new(mission);
+        let size = DVec2::new(f64::from(rect.width()), f64::from(rect.height()));
+        let ppp = painter.ctx().pixels_per_point();
+        let visible = visible_tiles(view, size, ppp, &frame, store.source().max_zoom);
+        store.request(&visible.keys);
+        let mut drawn = Drawn { zoom: visible.zoom, ..Drawn::default() };
+        // Coarsest first, so finer tiles cover the stand-ins of their neighbours.
+        let mut quads: Vec<(u8, TileKey, egui::TextureId, DVec2, f64)> = Vec::new();
+        for &key in &visible.keys {
+            let found = (0..=FALLBACK_LEVELS.min(key.z)).find_map(|levels| {
+                let (source, offset, scale) = key.ancestor(levels)?;
+                let texture = self.texture(painter.ctx(), store, source)?;
+                Some((levels, texture, offset, scale))
+            });
+            match found {
+                Some((0, texture, offset, scale)) => {
+                    drawn.exact += 1;
+                    quads.push((0, key, texture, offset, scale));
+                }
+                Some((levels, texture, offset, scale)) => {
+                    drawn.coarser += 1;
+                    quads.push((levels, key, texture, offset, scale));
+                }
+                None => drawn.missing += 1,
+            }
+        }
+        quads.sort_by_key(|q| std::cmp::Reverse(q.0));
+        for (_, key, texture, offset, scale) in quads {
+            let n = subdivisions(key.z);
+            let corners = self.corners_of(key, &frame);
+            let mut mesh = egui::Mesh::with_texture(texture);
+            for (index, &p) in corners.iter().enumerate() {
+                let (i, j) = (index as u32 % (n + 1), index as u32 / (n + 1));
+                let s = view.screen_from_world(p);
+                let uv = offset + DVec2::new(f64::from(i), f64::from(j)) / f64::from(n) * scale;
+                mesh.vertices.push(egui::epaint::Vertex {
+                    pos: rect.center() + egui::vec2(s.x as f32, s.y as f32),
+                    uv: egui::pos2(uv.x as f32, uv.y as f32),
+                    color: egui::Color32::WHITE,
+                });
+            }
+            for j in 0..n {
+                for i in 0..n {
+                    let a = j * (n + 1) + i;
+                    let (b, c, d) = (a + 1, a + n + 1, a + n + 2);
+                    mesh.add_triangle(a, b, d);
+                    mesh.add_triangle(a, d, c);
+                }
+            }
+            painter.add(egui::Shape::mesh(mesh));
+        }
+        drawn
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_view_of_the_papers_area_needs_few_tiles_at_street_zoom() {
+        let mission = Mission::default();
+        let frame = GeoFrame::new(&mission);
+        let view = MapView { centre_m: DVec2::new(150.0, 150.0), points_per_m: 2.0, rotation_rad: 0.0 };
+        let visible = visible_tiles(&view, DVec2::new(800.0, 600.0), 1.0, &frame, 19);
+        // Half a metre a pixel at 48.86° N: zoom 18 (0.39 m) or 17 (0.79 m).
+        assert_eq!(visible.zoom, 18);
+        assert!((4..=30).contains(&visible.keys.len()), "{}", visible.keys.len());
+        // The area's centre is in the first tile.
+        let first = visible.keys[0];
+        let t = tiles::tile_of(frame.to_wgs84(view.centre_m), visible.zoom);
+        assert_eq!((first.x, first.y), (t.x.floor() as u32, t.y.floor() as u32));
+        // Capped by the source's deepest level, and nothing at continental zoom.
+        assert_eq!(visible_tiles(&view, DVec2::new(800.0, 600.0), 1.0, &frame, 16).zoom, 16);
+        let far = MapView { points_per_m: 1e-6, ..view };
+        assert!(visible_tiles(&far, DVec2::new(800.0, 600.0), 1.0, &frame, 19).keys.is_empty());
+    }
+}

@@ -1,0 +1,493 @@
+//! The map background: XYZ raster tiles (`{z}/{x}/{y}`, Web Mercator) under
+//! the plan.
+//!
+//! [`TileStore`] fetches tiles off the UI thread (natively: one short-lived
+//! thread per tile, at most [`MAX_IN_FLIGHT`] at once; in the browser: the
+//! page's asynchronous `fetch`), decodes them (natively on that thread; in
+//! the browser a few a frame), and keeps at most [`MEMORY_TILES`] decoded
+//! tiles, the least recently drawn going first. Natively a disk cache (the
+//! platform's cache folder) keeps every tile once fetched, so a field visited
+//! once shows offline. Only the tiles the map shows are asked for: no
+//! prefetch. No network is a normal state: the store says so
+//! ([`TileStore::unavailable`]) and the map shows a quiet notice.
+//!
+//! [`layer`] places the tiles in the plan's local frame and draws them.
+
+pub mod layer;
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::{Arc, mpsc};
+
+use hexfleet_core::tiles::{TemplateError, TileKey, UrlTemplate};
+use serde::{Deserialize, Serialize};
+use web_time::{Duration, Instant};
+
+/// OpenStreetMap's standard tiles.
+pub const OSM_TEMPLATE: &str = "https://tile.openstreetmap.org/{z}/{x}/{y}.png";
+/// The attribution OpenStreetMap's licence requires.
+pub const OSM_ATTRIBUTION: &str = "© OpenStreetMap contributors";
+/// The deepest zoom OpenStreetMap's standard tiles offer.
+pub const OSM_MAX_ZOOM: u8 = 19;
+/// Tile requests in flight at once (the tile policies ask for few).
+pub const MAX_IN_FLIGHT: usize = 4;
+/// Decoded tiles kept in memory (256 KiB each for 256-pixel tiles).
+pub const MEMORY_TILES: usize = 192;
+/// A tile that failed is asked for again after this long, if still shown.
+pub const RETRY_AFTER: Duration = Duration::from_secs(30);
+/// How long one tile request may take.
+pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(10);
+/// The User-Agent of tile requests (native; a browser sends its own).
+pub const USER_AGENT: &str = concat!("hexfleet/", env!("CARGO_PKG_VERSION"), " (UAV area-monitoring planner)");
+
+/// Which background the map shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum BackgroundKind {
+    /// No tiles: the plain background.
+    Off,
+    /// OpenStreetMap's standard tiles.
+    #[default]
+    Map,
+    /// Tiles from a URL template of the user's.
+    Custom,
+}
+
+/// The map background setting (persisted).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Background {
+    /// Which background.
+    pub kind: BackgroundKind,
+    /// The custom source's URL template.
+    pub custom_url: String,
+    /// The custom source's attribution (shown on the map and in images).
+    pub custom_attribution: String,
+}
+
+impl Default for Background {
+    fn default() -> Background {
+        Background { kind: BackgroundKind::Map, custom_url: String::new(), custom_attribution: String::new() }
+    }
+}
+
+impl Background {
+    /// No background.
+    pub fn off() -> Background {
+        Background { kind: BackgroundKind::Off, ..Background::default() }
+    }
+
+    /// Tiles from `template` with `attribution`.
+    pub fn custom(template: &str, attribution: &str) -> Background {
+        Background {
+            kind: BackgroundKind::Custom,
+            custom_url: template.to_owned(),
+            custom_attribution: attribution.to_owned(),
+        }
+    }
+
+    /// The tile source this setting names: `None` for no background, or why
+    /// the custom template is not usable.
+    pub fn source(&self) -> Result<Option<TileSource>, TemplateError> {
+        match self.kind {
+            BackgroundKind::Off => Ok(None),
+            BackgroundKind::Map => Ok(Some(TileSource {
+                template: UrlTemplate::parse(OSM_TEMPLATE)?,
+                attribution: OSM_ATTRIBUTION.to_owned(),
+                max_zoom: OSM_MAX_ZOOM,
+            })),
+            BackgroundKind::Custom => {
+                let template = UrlTemplate::parse(&self.custom_url)?;
+                let attribution = if self.custom_attribution.trim().is_empty() {
+                    format!("Tiles: {}", host_of(template.as_str()))
+                } else {
+                    self.custom_attribution.trim().to_owned()
+                };
+                Ok(Some(TileSource { template, attribution, max_zoom: 20 }))
+            }
+        }
+    }
+}
+
+/// The host part of `url` (for a default attribution).
+fn host_of(url: &str) -> &str {
+    let rest = url.split_once("://").map_or(url, |(_, r)| r);
+    rest.split('/').next().unwrap_or(rest)
+}
+
+/// Where tiles come from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TileSource {
+    /// The URL template.
+    pub template: UrlTemplate,
+    /// What the map must show while these tiles are drawn.
+    pub attribution: String,
+    /// The deepest zoom level the source has.
+    pub max_zoom: u8,
+}
+
+/// Where a tile came from (counted for tests and the status line).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Origin {
+    /// Fetched over the network.
+    Network,
+    /// Read from the disk cache.
+    Disk,
+}
+
+/// Counts of what the store did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct TileStats {
+    /// Tiles fetched over the network.
+    pub from_network: usize,
+    /// Tiles read from the disk cache.
+    pub from_disk: usize,
+    /// Requests that failed.
+    pub failed: usize,
+}
+
+/// Why a tile did not load.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum FetchError {
+    /// No answer: the network or the server is down (the map's notice).
+    Unreachable(String),
+    /// An answer, but no tile (404, not an image).
+    Missing(String),
+}
+
+/// What a finished request hands back.
+enum Loaded {
+    /// A decoded tile.
+    Image(egui::ColorImage, Origin),
+    /// Bytes still to decode (in the browser, decoded on the UI thread a few a frame).
+    #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+    Bytes(Vec<u8>),
+}
+
+struct Fetched {
+    key: TileKey,
+    result: Result<Loaded, FetchError>,
+}
+
+enum Entry {
+    Loading,
+    Ready { image: Arc<egui::ColorImage>, used: u64 },
+    Failed { at: Instant },
+}
+
+/// Tiles of one source: requests, decoded images and the caches.
+pub struct TileStore {
+    source: TileSource,
+    cache_dir: Option<PathBuf>,
+    entries: HashMap<TileKey, Entry>,
+    clock: u64,
+    in_flight: usize,
+    sender: mpsc::Sender<Fetched>,
+    receiver: mpsc::Receiver<Fetched>,
+    wake: Arc<dyn Fn() + Send + Sync>,
+    undecoded: Vec<(TileKey, Vec<u8>)>,
+    unavailable: Option<String>,
+    stats: TileStats,
+}
+
+/// Tiles decoded per frame in the browser (the UI thread decodes there).
+const DECODES_PER_FRAME: usize = 2;
+
+/// Decodes a PNG or JPEG tile.
+fn decode(bytes: &[u8]) -> Result<egui::ColorImage, String> {
+    let image = image::load_from_memory(bytes).map_err(|e| format!("not a tile image: {e}"))?.to_rgba8();
+    let size = [image.width() as usize, image.height() as usize];
+    Ok(egui::ColorImage::from_rgba_unmultiplied(size, image.as_raw()))
+}
+
+/// A stable name of `template` for its disk cache folder (FNV-1a, 64 bits).
+fn template_folder(template: &str) -> String {
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for byte in template.bytes() {
+        hash ^= u64::from(byte);
+        hash = hash.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{hash:016x}")
+}
+
+/// The platform's cache folder for tiles (`~/.cache/hexfleet/tiles` on Linux).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn default_cache_dir() -> Option<PathBuf> {
+    directories::ProjectDirs::from("", "", "hexfleet").map(|d| d.cache_dir().join("tiles"))
+}
+
+/// No disk cache in the browser (the browser's own HTTP cache serves).
+#[cfg(target_arch = "wasm32")]
+pub fn default_cache_dir() -> Option<PathBuf> {
+    None
+}
+
+impl TileStore {
+    /// A store for `source`, caching on disk under `cache_dir` (natively; a
+    /// folder per template inside it); `wake` is called from other threads
+    /// when a tile arrives (ask the UI for a repaint there).
+    pub fn new(source: TileSource, cache_dir: Option<PathBuf>, wake: Arc<dyn Fn() + Send + Sync>) -> TileStore {
+        let (sender, receiver) = mpsc::channel();
+        let cache_dir = cache_dir.map(|d| d.join(template_folder(source.template.as_str())));
+        TileStore {
+            source,
+            cache_dir,
+            entries: HashMap::new(),
+            clock: 0,
+            in_flight: 0,
+            sender,
+            receiver,
+            wake,
+            undecoded: Vec::new(),
+            unavailable: None,
+            stats: TileStats::default(),
+        }
+    }
+
+    /// The source.
+    pub fn source(&self) -> &TileSource {
+        &self.source
+    }
+
+    /// Why tiles are not coming, while the last request failed for want of
+    /// an answer (cleared by the next tile that arrives).
+    pub fn unavailable(&self) -> Option<&str> {
+        self.unavailable.as_deref()
+    }
+
+    /// What the store did so far.
+    pub fn stats(&self) -> TileStats {
+        self.stats
+    }
+
+    /// Requests in flight.
+    pub fn in_flight(&self) -> usize {
+        self.in_flight
+    }
+
+    /// The decoded tile `key`, marking it used now.
+    pub fn image(&mut self, key: TileKey) -> Option<Arc<egui::ColorImage>> {
+        match self.entries.get_mut(&key) {
+            Some(Entry::Ready { image, used }) => {
+                *used = self.clock;
+                Some(Arc::clone(image))
+            }
+            _ => None,
+        }
+    }
+
+    /// Whether tile `key` is decoded and held.
+    pub fn is_ready(&self, key: TileKey) -> bool {
+        matches!(self.entries.get(&key), Some(Entry::Ready { .. }))
+    }
+
+    /// Whether tile `key` has an answer (a tile, or a failure) rather than
+    /// none yet.
+    pub fn is_settled(&self, key: TileKey) -> bool {
+        matches!(self.entries.get(&key), Some(Entry::Ready { .. } | Entry::Failed { .. }))
+    }
+
+    /// Starts a new frame: takes what arrived and decodes (in the browser) a
+    /// few tiles. Returns whether anything new is ready.
+    pub fn poll(&mut self) -> bool {
+        self.clock += 1;
+        let mut changed = false;
+        while let Ok(fetched) = self.receiver.try_recv() {
+            self.in_flight = self.in_flight.saturating_sub(1);
+            changed |= self.take(fetched);
+        }
+        for _ in 0..DECODES_PER_FRAME.min(self.undecoded.len()) {
+            let (key, bytes) = self.undecoded.remove(0);
+            let result = decode(&bytes).map(|i| Loaded::Image(i, Origin::Network)).map_err(FetchError::Missing);
+            changed |= self.take(Fetched { key, result });
+        }
+        changed
+    }
+
+    fn take(&mut self, fetched: Fetched) -> bool {
+        match fetched.result {
+            Ok(Loaded::Image(image, origin)) => {
+                match origin {
+                    Origin::Network => self.stats.from_network += 1,
+                    Origin::Disk => self.stats.from_disk += 1,
+                }
+                self.unavailable = None;
+                self.entries.insert(fetched.key, Entry::Ready { image: Arc::new(image), used: self.clock });
+                self.evict();
+                true
+            }
+            Ok(Loaded::Bytes(bytes)) => {
+                self.undecoded.push((fetched.key, bytes));
+                false
+            }
+            Err(err) => {
+                self.stats.failed += 1;
+                if let FetchError::Unreachable(why) = &err {
+                    if self.unavailable.is_none() {
+                        log::info!("map tiles unavailable: {why}");
+                    }
+                    self.unavailable = Some(why.clone());
+                }
+                self.entries.insert(fetched.key, Entry::Failed { at: Instant::now() });
+                false
+            }
+        }
+    }
+
+    /// Drops the least recently drawn tiles beyond [`MEMORY_TILES`].
+    fn evict(&mut self) {
+        let ready = self.entries.values().filter(|e| matches!(e, Entry::Ready { .. })).count();
+        if ready <= MEMORY_TILES {
+            return;
+        }
+        let mut by_use: Vec<(u64, TileKey)> = self
+            .entries
+            .iter()
+            .filter_map(|(k, e)| match e {
+                Entry::Ready { used, .. } => Some((*used, *k)),
+                _ => None,
+            })
+            .collect();
+        by_use.sort_unstable();
+        for (_, key) in by_use.into_iter().take(ready - MEMORY_TILES) {
+            self.entries.remove(&key);
+        }
+    }
+
+    /// Asks for `keys` (most wanted first) that are not held, as long as
+    /// fewer than [`MAX_IN_FLIGHT`] requests are out; marks held ones used.
+    pub fn request(&mut self, keys: &[TileKey]) {
+        for &key in keys {
+            match self.entries.get_mut(&key) {
+                Some(Entry::Ready { used, .. }) => *used = self.clock,
+                Some(Entry::Loading) => {}
+                Some(Entry::Failed { at }) if at.elapsed() < RETRY_AFTER => {}
+                _ if self.in_flight < MAX_IN_FLIGHT => {
+                    self.entries.insert(key, Entry::Loading);
+                    self.in_flight += 1;
+                    self.start(key);
+                }
+                _ => {}
+            }
+        }
+    }
+
+    fn cache_path(&self, key: TileKey) -> Option<PathBuf> {
+        self.cache_dir
+            .as_ref()
+            .map(|d| d.join(key.z.to_string()).join(key.x.to_string()).join(format!("{}.tile", key.y)))
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    fn start(&mut self, key: TileKey) {
+        let url = self.source.template.url(key);
+        let path = self.cache_path(key);
+        let sender = self.sender.clone();
+        let wake = Arc::clone(&self.wake);
+        let spawned = std::thread::Builder::new().name("hexfleet tile".into()).spawn(move || {
+            let result = load_native(&url, path.as_deref());
+            drop(sender.send(Fetched { key, result }));
+            wake();
+        });
+        if let Err(err) = spawned {
+            drop(self.sender.send(Fetched { key, result: Err(FetchError::Unreachable(format!("no thread: {err}"))) }));
+        }
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn start(&mut self, key: TileKey) {
+        let url = self.source.template.url(key);
+        let sender = self.sender.clone();
+        let wake = Arc::clone(&self.wake);
+        let request = ehttp::Request::get(&url).with_timeout(Some(REQUEST_TIMEOUT));
+        ehttp::fetch(request, move |response| {
+            let result = match response {
+                Err(err) => Err(FetchError::Unreachable(err)),
+                Ok(r) if r.ok => Ok(Loaded::Bytes(r.bytes)),
+                Ok(r) if r.status >= 500 => {
+                    Err(FetchError::Unreachable(format!("HTTP {} {}", r.status, r.status_text)))
+                }
+                Ok(r) => Err(FetchError::Missing(format!("HTTP {} {}", r.status, r.status_text))),
+            };
+            drop(sender.send(Fetched { key, result }));
+            wake();
+        });
+    }
+
+    /// Natively: waits until every one of `keys` has an answer, or until
+    /// `timeout` passes, asking for them as slots free up (for pictures
+    /// rendered without a window). Returns whether all of them are settled.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn wait_for(&mut self, keys: &[TileKey], timeout: Duration) -> bool {
+        let deadline = Instant::now() + timeout;
+        loop {
+            self.poll();
+            self.request(keys);
+            if keys.iter().all(|&k| self.is_settled(k)) {
+                return true;
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return false;
+            }
+            if let Ok(fetched) = self.receiver.recv_timeout(left.min(Duration::from_millis(50))) {
+                self.in_flight = self.in_flight.saturating_sub(1);
+                self.take(fetched);
+            }
+        }
+    }
+}
+
+/// Natively: the tile from the disk cache, or else from the network (then
+/// written to the cache atomically).
+#[cfg(not(target_arch = "wasm32"))]
+fn load_native(url: &str, cache: Option<&std::path::Path>) -> Result<Loaded, FetchError> {
+    if let Some(path) = cache
+        && let Ok(bytes) = std::fs::read(path)
+        && let Ok(image) = decode(&bytes)
+    {
+        return Ok(Loaded::Image(image, Origin::Disk));
+    }
+    let mut request = ehttp::Request::get(url).with_timeout(Some(REQUEST_TIMEOUT));
+    request.headers.insert("User-Agent", USER_AGENT);
+    let response = ehttp::fetch_blocking(&request).map_err(FetchError::Unreachable)?;
+    if !response.ok {
+        let why = format!("HTTP {} {}", response.status, response.status_text);
+        return Err(if response.status >= 500 { FetchError::Unreachable(why) } else { FetchError::Missing(why) });
+    }
+    let image = decode(&response.bytes).map_err(FetchError::Missing)?;
+    if let Some(path) = cache {
+        let written = path
+            .parent()
+            .map_or(Ok(()), std::fs::create_dir_all)
+            .and_then(|()| hexfleet_core::io::write_atomic(path, &response.bytes));
+        if let Err(err) = written {
+            log::warn!("tile cache {}: {err}", path.display());
+        }
+    }
+    Ok(Loaded::Image(image, Origin::Network))
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    #[test]
+    fn backgrounds_name_their_sources_and_bad_templates() {
+        assert_eq!(Background::off().source().unwrap(), None);
+        let osm = Background::default().source().unwrap().unwrap();
+        assert_eq!(osm.attribution, OSM_ATTRIBUTION);
+        assert_eq!(osm.template.url(TileKey { z: 2, x: 1, y: 3 }), "https://tile.openstreetmap.org/2/1/3.png");
+        let custom = Background::custom("http://127.0.0.1:9/t/{z}/{x}/{y}.png", "").source().unwrap().unwrap();
+        assert_eq!(custom.attribution, "Tiles: 127.0.0.1:9");
+        let err = Background::custom("http://127.0.0.1:9/{z}.png", "").source().unwrap_err();
+        assert!(err.0.contains("{x} and {y}"), "{err}");
+    }
+
+    #[test]
+    fn cache_folders_differ_per_template_and_stay_the_same() {
+        assert_eq!(template_folder(OSM_TEMPLATE), template_folder(OSM_TEMPLATE));
+        assert_ne!(template_folder(OSM_TEMPLATE), template_folder("http://127.0.0.1/{z}/{x}/{y}.png"));
+    }
+}
