@@ -765,6 +765,32 @@ impl HexfleetApp {
         self.scene = Arc::new(Scene::build(&input, self.scene_version));
     }
 
+    /// The View menu.
+    fn view_menu(
+        &mut self,
+        ui: &mut egui::Ui,
+        action: &mut Option<Action>,
+        with_key: &dyn Fn(&str, &egui::KeyboardShortcut) -> egui::Button<'static>,
+    ) {
+        if ui.add(with_key("Fit to area", &shortcuts::FIT)).clicked() {
+            *action = Some(Action::Fit);
+            ui.close();
+        }
+        ui.checkbox(&mut self.settings.show_timings, "Show planning times");
+        ui.checkbox(&mut self.settings.show_legend, "Show the legend");
+        ui.checkbox(&mut self.settings.show_timeline, "Show the timeline");
+        if ui
+            .checkbox(&mut self.settings.north_up, "North up")
+            .on_hover_text("Turn the map so north is up (else the area's x axis runs across)")
+            .changed()
+        {
+            self.fit_requested = true;
+        }
+        ui.menu_button("Background", |ui| {
+            self.background.menu_ui(ui, &mut self.settings.background);
+        });
+    }
+
     fn menu_ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         let with_key = |text: &str, shortcut: &egui::KeyboardShortcut| {
@@ -843,25 +869,7 @@ impl HexfleetApp {
                     ui.close();
                 }
             });
-            ui.menu_button("View", |ui| {
-                if ui.add(with_key("Fit to area", &shortcuts::FIT)).clicked() {
-                    action = Some(Action::Fit);
-                    ui.close();
-                }
-                ui.checkbox(&mut self.settings.show_timings, "Show planning times");
-                ui.checkbox(&mut self.settings.show_legend, "Show the legend");
-                ui.checkbox(&mut self.settings.show_timeline, "Show the timeline");
-                if ui
-                    .checkbox(&mut self.settings.north_up, "North up")
-                    .on_hover_text("Turn the map so north is up (else the area's x axis runs across)")
-                    .changed()
-                {
-                    self.fit_requested = true;
-                }
-                ui.menu_button("Background", |ui| {
-                    self.background.menu_ui(ui, &mut self.settings.background);
-                });
-            });
+            ui.menu_button("View", |ui| self.view_menu(ui, &mut action, &with_key));
             ui.menu_button("Scenario", |ui| {
                 if ui.button("Reset to the paper's 300 m × 300 m").clicked() {
                     self.settings.scenario = Scenario::default();

@@ -68,7 +68,7 @@ pub fn render(job: &RenderJob) -> Result<String, String> {
         let ready = visible.keys.iter().filter(|&&k| store.is_ready(k)).count();
         note = format!(", {ready} of {} tiles at zoom {}", visible.keys.len(), visible.zoom);
         if let Some(why) = store.unavailable() {
-            note.push_str(&format!(" (tiles unavailable: {why})"));
+            note = format!("{note} (tiles unavailable: {why})");
         }
     }
     let legend = job.legend.then(|| (plan.metrics.per_uav.iter().map(|m| m.cells).collect(), plan.sink));

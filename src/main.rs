@@ -79,11 +79,17 @@ fn main() {
             log::error!("no <canvas id=\"the_canvas_id\"> in the page");
             return;
         };
+        // `?tiles=osm|off|TEMPLATE` picks the map background (for local tile servers and tests).
+        let search = eframe::web_sys::window().and_then(|w| w.location().search().ok()).unwrap_or_default();
+        let startup = hexfleet_app::app::Startup {
+            background: hexfleet_app::tiles::background_from_query(&search),
+            tile_cache_dir: None,
+        };
         let started = eframe::WebRunner::new()
             .start(
                 canvas,
                 eframe::WebOptions::default(),
-                Box::new(|cc| Ok(Box::new(hexfleet_app::HexfleetApp::new(cc)))),
+                Box::new(move |cc| Ok(Box::new(hexfleet_app::HexfleetApp::with_startup(cc, startup)))),
             )
             .await;
         if let Some(loading) = document.get_element_by_id("loading_text") {

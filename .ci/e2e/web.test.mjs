@@ -11,6 +11,7 @@ import fs from "node:fs";
 import path from "node:path";
 import assert from "node:assert/strict";
 import { test } from "node:test";
+import { startTileServer, tileColour } from "./tile-server.mjs";
 
 const dist = path.resolve(process.env.HEXFLEET_DIST ?? "dist");
 const expected = JSON.parse(fs.readFileSync(process.env.HEXFLEET_EXPECTED, "utf8"));
@@ -74,7 +75,7 @@ test("the browser opens the example field through its file input and plans it as
     const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
     const errors = [];
     page.on("pageerror", (e) => errors.push(String(e)));
-    await page.goto(`http://127.0.0.1:${port}/`);
+    await page.goto(`http://127.0.0.1:${port}/?tiles=off`);
     await summary(page, 4);
     // File → Open area…: the app asks rfd for a file, rfd adds its <input type=file>.
     await page.mouse.click(19, 12);
@@ -113,7 +114,7 @@ test("the browser build plans, redraws on edits and matches the desktop", async 
     const errors = [];
     page.on("pageerror", (e) => errors.push(String(e)));
     const started = Date.now();
-    await page.goto(`http://127.0.0.1:${port}/`);
+    await page.goto(`http://127.0.0.1:${port}/?tiles=off`);
     const first = await summary(page, 4);
     // Nothing edited yet: leaving the page would not ask.
     assert.equal(await page.title(), "untitled — hexfleet");
@@ -167,7 +168,7 @@ test("the browser splits sorties within an endurance as the desktop does", async
     const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
     const errors = [];
     page.on("pageerror", (e) => errors.push(String(e)));
-    await page.goto(`http://127.0.0.1:${port}/`);
+    await page.goto(`http://127.0.0.1:${port}/?tiles=off`);
     await summary(page, 4);
     // Fleet → Endurance (1500 s: one sortie each), then 100 s typed into its value.
     await page.mouse.click(33, 391);
@@ -195,5 +196,57 @@ test("the browser splits sorties within an endurance as the desktop does", async
   } finally {
     await browser.close();
     server.close();
+  }
+});
+
+test("the browser draws the example field over the loopback tile server's tiles", async () => {
+  const server = await serve();
+  const port = server.address().port;
+  const tiles = await startTileServer();
+  const template = `http://127.0.0.1:${tiles.port}/{z}/{x}/{y}.png`;
+  const browser = await launch();
+  try {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
+    const errors = [];
+    page.on("pageerror", (e) => errors.push(String(e)));
+    await page.goto(`http://127.0.0.1:${port}/?tiles=${encodeURIComponent(template)}`);
+    await summary(page, 4);
+    await page.mouse.click(19, 12);
+    await page.waitForTimeout(300);
+    const chooser = page.waitForEvent("filechooser", { timeout: 20_000 });
+    await page.mouse.move(50, 62);
+    await page.waitForTimeout(200);
+    await page.mouse.click(50, 62);
+    await (await chooser).setFiles(example);
+    await page.waitForFunction((n) => {
+      const t = document.getElementById("plan_summary")?.textContent;
+      return t && JSON.parse(t).cells === n;
+    }, expectedArea.cells, { timeout: 120_000 });
+    // Tiles arrive asynchronously: wait until the server has answered and the page drew them.
+    const deadline = Date.now() + 30_000;
+    let shot, tilePixels = 0;
+    const served = () => new Set(tiles.served);
+    while (Date.now() < deadline) {
+      await page.waitForTimeout(700);
+      shot = await page.screenshot({ path: path.join(out, "web-field-tiles.png") });
+      const png = PNG.sync.read(shot);
+      const colours = [...served()].map((k) => tileColour(...k.split("/").map(Number)));
+      tilePixels = 0;
+      for (let y = 60; y < 640; y++) {
+        for (let x = 310; x < 950; x++) {
+          const i = (y * png.width + x) * 4;
+          if (colours.some((c) => png.data[i] === c[0] && png.data[i + 1] === c[1] && png.data[i + 2] === c[2])) tilePixels++;
+        }
+      }
+      if (tilePixels > 3000) break;
+    }
+    assert.ok(tiles.served.length >= 4, `tiles served: ${tiles.served}`);
+    assert.ok(tiles.served.every((k) => k.startsWith("16/") || k.startsWith("17/") || k.startsWith("15/")), `zoom levels: ${tiles.served}`);
+    assert.ok(tilePixels > 3000, `tiles not drawn: ${tilePixels} pixels of tile colour`);
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+    server.close();
+    tiles.server.close();
   }
 });

@@ -6,8 +6,11 @@ use std::sync::mpsc;
 #[cfg(not(target_arch = "wasm32"))]
 use std::time::Duration;
 
+#[cfg(not(target_arch = "wasm32"))]
 use super::palette::BACKGROUND;
+#[cfg(not(target_arch = "wasm32"))]
 use super::pipeline::MapRenderer;
+#[cfg(not(target_arch = "wasm32"))]
 use super::scene::{Scene, ViewUniform};
 
 /// The colour format of offscreen targets (egui's own choice of a non-sRGB target).
@@ -155,6 +158,7 @@ impl Offscreen {
         Ok(rgba)
     }
 
+    #[cfg(not(target_arch = "wasm32"))]
     fn encode(
         &self,
         device: &wgpu::Device,

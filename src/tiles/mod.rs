@@ -108,6 +108,52 @@ impl Background {
     }
 }
 
+/// The background a page address asks for with `?tiles=osm|off|TEMPLATE`
+/// (the template percent-encoded), if it does and the value is usable.
+///
+/// ```
+/// use hexfleet_app::tiles::{BackgroundKind, background_from_query};
+/// let b = background_from_query("?x=1&tiles=http%3A%2F%2F127.0.0.1%3A8765%2F%7Bz%7D%2F%7Bx%7D%2F%7By%7D.png").unwrap();
+/// assert_eq!((b.kind, b.custom_url.as_str()), (BackgroundKind::Custom, "http://127.0.0.1:8765/{z}/{x}/{y}.png"));
+/// assert_eq!(background_from_query("?tiles=off").unwrap().kind, BackgroundKind::Off);
+/// assert!(background_from_query("?tiles=nonsense").is_none());
+/// ```
+pub fn background_from_query(search: &str) -> Option<Background> {
+    let value = search.trim_start_matches('?').split('&').find_map(|pair| pair.strip_prefix("tiles="))?;
+    let value = percent_decode(value)?;
+    let background = match value.as_str() {
+        "osm" | "map" => Background::default(),
+        "off" | "none" => Background::off(),
+        url => Background::custom(url, ""),
+    };
+    background.source().ok().map(|_| background)
+}
+
+/// Decodes `%XX` escapes (and `+` as a space); `None` if malformed.
+fn percent_decode(text: &str) -> Option<String> {
+    let bytes = text.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'%' => {
+                let hex = text.get(i + 1..i + 3)?;
+                out.push(u8::from_str_radix(hex, 16).ok()?);
+                i += 3;
+            }
+            b'+' => {
+                out.push(b' ');
+                i += 1;
+            }
+            b => {
+                out.push(b);
+                i += 1;
+            }
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
 /// The host part of `url` (for a default attribution).
 fn host_of(url: &str) -> &str {
     let rest = url.split_once("://").map_or(url, |(_, r)| r);
@@ -177,6 +223,7 @@ enum Entry {
 /// Tiles of one source: requests, decoded images and the caches.
 pub struct TileStore {
     source: TileSource,
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     cache_dir: Option<PathBuf>,
     entries: HashMap<TileKey, Entry>,
     clock: u64,
@@ -371,6 +418,7 @@ impl TileStore {
         }
     }
 
+    #[cfg(not(target_arch = "wasm32"))]
     fn cache_path(&self, key: TileKey) -> Option<PathBuf> {
         self.cache_dir
             .as_ref()

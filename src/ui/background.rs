@@ -106,8 +106,8 @@ impl MapBackground {
             let entered =
                 (url.lost_focus() || attribution.lost_focus()) && ui.input(|i| i.key_pressed(egui::Key::Enter));
             if ui.button("Use").clicked() || entered {
-                setting.custom_url = self.draft_url.trim().to_owned();
-                setting.custom_attribution = self.draft_attribution.trim().to_owned();
+                self.draft_url.trim().clone_into(&mut setting.custom_url);
+                self.draft_attribution.trim().clone_into(&mut setting.custom_attribution);
             }
         });
         if let Some(problem) = &self.problem {

@@ -164,6 +164,7 @@ fn pick_target() -> Option<Target> {
 }
 
 #[cfg(target_arch = "wasm32")]
+#[allow(clippy::unnecessary_wraps)] // the desktop's dialog may be cancelled
 fn pick_target() -> Option<Target> {
     Some(Target::Download)
 }

@@ -117,7 +117,7 @@ fn degrees(value: f64, step: f64, positive: char, negative: char) -> String {
 /// least [`GRATICULE_FROM_M`] wide, labelled at the map's edges.
 pub fn graticule(painter: &egui::Painter, rect: egui::Rect, view: &MapView, frame: &GeoFrame) {
     let width_m = f64::from(rect.width()) / view.points_per_m;
-    if width_m < GRATICULE_FROM_M || width_m > 3_000_000.0 {
+    if !(GRATICULE_FROM_M..=3_000_000.0).contains(&width_m) {
         return;
     }
     let half = DVec2::new(f64::from(rect.width()), f64::from(rect.height())) / 2.0;
@@ -200,6 +200,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::float_cmp)] // round numbers, exactly
     fn round_lengths_and_labels() {
         assert_eq!(round_length_m(60.0), 50.0);
         assert_eq!(round_length_m(199.0), 100.0);

@@ -185,7 +185,7 @@ mod tests {
             assert_eq!((t.x.floor() as u32, t.y.floor() as u32), (x, y), "{lat_deg}, {lon_deg} at {z}");
         }
         let paris = tile_of(LatLon { lat_deg: 48.8566, lon_deg: 2.3522 }, 12);
-        assert!((paris.x - 2074.762_808_888_889).abs() < 1e-9 && (paris.y - 1409.140_338_964_800_3).abs() < 1e-9);
+        assert!((paris.x - 2_074.762_808_888_889).abs() < 1e-9 && (paris.y - 1_409.140_338_964_800_3).abs() < 1e-9);
     }
 
     #[test]
