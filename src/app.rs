@@ -249,6 +249,16 @@ impl HexfleetApp {
         self.background.store()
     }
 
+    /// Exports the map as shown as a PNG of `size` to `path` (what File →
+    /// Export image… does after its dialogs); the outcome arrives in
+    /// [`HexfleetApp::file_status`] a few frames later.
+    pub fn export_image_to(&mut self, path: &std::path::Path, size: [u32; 2]) {
+        if let Some(rect) = self.map_rect {
+            let map_pt = DVec2::new(f64::from(rect.width()), f64::from(rect.height()));
+            self.image_export.start(&self.settings.view, map_pt, size, image_export::Target::File(path.to_owned()));
+        }
+    }
+
     /// What the map's tile layer drew last frame (`None` with no background).
     pub fn tiles_drawn(&self) -> Option<Drawn> {
         self.tiles_drawn

@@ -860,3 +860,31 @@ fn with_the_tile_server_down_the_app_plans_and_says_so_once_quietly() {
     assert_eq!(notices, 1, "one quiet notice");
     assert!(h.state().error().is_none(), "no error: {:?}", h.state().error());
 }
+
+#[test]
+fn export_image_writes_the_map_as_shown_over_its_tiles() {
+    let server = common::tiles::TileServer::start();
+    let dir = common::tiles::temp_dir("ui-export-image");
+    let mut h = harness_with_tiles(&server.template(), &dir.join("cache"));
+    wait_for_plan(&mut h);
+    let out = dir.join("map.png");
+    h.state_mut().export_image_to(&out, [900, 600]);
+    step_until(&mut h, "the image", |app| app.file_status().is_some());
+    let status = h.state().file_status().unwrap().clone();
+    assert!(status.is_ok() && status.text().contains("900×600"), "{status:?}");
+    let image = image::open(&out).unwrap().to_rgba8();
+    assert_eq!(image.dimensions(), (900, 600));
+    // The tiles show through (their colours, from the server's formula, in the margins)
+    // and every UAV is drawn over them.
+    let tile_pixels =
+        image.pixels().filter(|p| (96..=236).contains(&p[0]) && (p[2] == 230 - 17 * 6 || p[2] == 230 - 18 * 6)).count();
+    assert!(tile_pixels > 5000, "{tile_pixels} pixels of tile colour");
+    let blended = |uav: usize| {
+        let c = hexfleet_app::render::palette::uav_color(uav);
+        image
+            .pixels()
+            .filter(|p| p[0].abs_diff(c[0]) < 80 && p[1].abs_diff(c[1]) < 80 && p[2].abs_diff(c[2]) < 80)
+            .count()
+    };
+    assert!((0..4).all(|u| blended(u) > 2000));
+}

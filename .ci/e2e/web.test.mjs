@@ -224,7 +224,7 @@ test("the browser draws the example field over the loopback tile server's tiles"
     }, expectedArea.cells, { timeout: 120_000 });
     // Tiles arrive asynchronously: wait until the server has answered and the page drew them.
     const deadline = Date.now() + 30_000;
-    let shot, tilePixels = 0;
+    let shot, tilePixels = 0, previous = -1;
     const served = () => new Set(tiles.served);
     while (Date.now() < deadline) {
       await page.waitForTimeout(700);
@@ -238,10 +238,13 @@ test("the browser draws the example field over the loopback tile server's tiles"
           if (colours.some((c) => png.data[i] === c[0] && png.data[i + 1] === c[1] && png.data[i + 2] === c[2])) tilePixels++;
         }
       }
-      if (tilePixels > 3000) break;
+      // Drawn, and no tile still arriving (two looks alike).
+      if (tilePixels > 3000 && tilePixels === previous) break;
+      previous = tilePixels;
     }
     assert.ok(tiles.served.length >= 4, `tiles served: ${tiles.served}`);
-    assert.ok(tiles.served.every((k) => k.startsWith("16/") || k.startsWith("17/") || k.startsWith("15/")), `zoom levels: ${tiles.served}`);
+    // The paper's area first (street-level tiles), then the field's (a few levels coarser).
+    assert.ok(tiles.served.some((k) => /^1[5-7]\//.test(k)), `the field's tiles: ${tiles.served}`);
     assert.ok(tilePixels > 3000, `tiles not drawn: ${tilePixels} pixels of tile colour`);
     assert.deepEqual(errors, []);
   } finally {

@@ -347,6 +347,10 @@ impl TileStore {
             let result = decode(&bytes).map(|i| Loaded::Image(i, Origin::Network)).map_err(FetchError::Missing);
             changed |= self.take(Fetched { key, result });
         }
+        if !self.undecoded.is_empty() {
+            // More to decode: the next frame must come even if nothing else asks for it.
+            (self.wake)();
+        }
         changed
     }
 

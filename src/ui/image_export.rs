@@ -110,10 +110,14 @@ impl ImageExport {
             self.dialog = None;
             self.last_size = Some(size);
             if let Some(target) = pick_target() {
-                self.waiting =
-                    Some(Waiting { size, view: picture_view(view, map_pt, size), since: Instant::now(), target });
+                self.start(view, map_pt, size, target);
             }
         }
+    }
+
+    /// Starts a picture of `size` of the map `view` shown in `map_pt` points, for `target`.
+    pub fn start(&mut self, view: &MapView, map_pt: DVec2, size: [u32; 2], target: Target) {
+        self.waiting = Some(Waiting { size, view: picture_view(view, map_pt, size), since: Instant::now(), target });
     }
 
     /// Advances the export by a frame; returns the outcome once there is one.
