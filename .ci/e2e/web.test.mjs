@@ -246,6 +246,32 @@ test("the browser draws the example field over the loopback tile server's tiles"
     // The paper's area first (street-level tiles), then the field's (a few levels coarser).
     assert.ok(tiles.served.some((k) => /^1[5-7]\//.test(k)), `the field's tiles: ${tiles.served}`);
     assert.ok(tilePixels > 3000, `tiles not drawn: ${tilePixels} pixels of tile colour`);
+
+    // File → Export image… → Export PNG…: the picture arrives as a download
+    // (rfd's link in the page), 1920 × 1080, with the tiles under the plan.
+    await page.mouse.click(19, 12);
+    await page.waitForTimeout(300);
+    await page.mouse.move(60, 131);
+    await page.waitForTimeout(200);
+    await page.mouse.click(60, 131);
+    await page.waitForTimeout(500);
+    await page.screenshot({ path: path.join(out, "web-export-image.png") });
+    await page.mouse.move(70, 146);
+    await page.waitForTimeout(200);
+    await page.mouse.click(70, 146);
+    await page.waitForSelector("#rfd-output", { timeout: 60_000 });
+    const download = page.waitForEvent("download", { timeout: 30_000 });
+    await page.click("#rfd-output");
+    const file = path.join(out, "web-exported-map.png");
+    await (await download).saveAs(file);
+    const picture = PNG.sync.read(fs.readFileSync(file));
+    assert.deepEqual([picture.width, picture.height], [1920, 1080]);
+    const colours = [...served()].map((k) => tileColour(...k.split("/").map(Number)));
+    let exported = 0;
+    for (let i = 0; i < picture.data.length; i += 4 * 7) {
+      if (colours.some((c) => picture.data[i] === c[0] && picture.data[i + 1] === c[1] && picture.data[i + 2] === c[2])) exported++;
+    }
+    assert.ok(exported > 3000, `the exported picture shows no tiles (${exported} samples)`);
     assert.deepEqual(errors, []);
   } finally {
     await browser.close();

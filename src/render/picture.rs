@@ -28,7 +28,7 @@ pub const MAX_SIDE: u32 = 8192;
 pub struct PictureInput<'a> {
     /// Width and height in pixels.
     pub size: [u32; 2],
-    /// The view (centre, zoom in points a metre, rotation) at one pixel a point.
+    /// The view (centre, rotation, and the zoom in pixels a metre).
     pub view: MapView,
     /// The map's instances.
     pub scene: Arc<Scene>,
@@ -51,14 +51,23 @@ pub fn check_size(size: [u32; 2]) -> Result<(), RenderError> {
     Ok(())
 }
 
+/// Pixels a point in a picture of `size`: 1 up to 1920 × 1200, more for
+/// larger pictures, so the legend, scale bar and texts keep their share.
+pub fn pixels_per_point(size: [u32; 2]) -> f32 {
+    (size[0] as f32 / 1920.0).min(size[1] as f32 / 1200.0).max(1.0)
+}
+
 /// Lays the picture out: its primitives and the textures they need.
-fn layout(input: PictureInput<'_>) -> (Vec<egui::ClippedPrimitive>, Vec<egui::TexturesDelta>, [u32; 2]) {
+fn layout(input: PictureInput<'_>) -> (Vec<egui::ClippedPrimitive>, Vec<egui::TexturesDelta>, f32) {
     let ctx = egui::Context::default();
     // No fade-in: the picture is one frame, not an animation.
     ctx.all_styles_mut(|style| style.animation_time = 0.0);
     let [w, h] = input.size;
-    let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(w as f32, h as f32));
-    let raw = egui::RawInput { screen_rect: Some(rect), ..Default::default() };
+    let ppp = pixels_per_point(input.size);
+    let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(w as f32, h as f32) / ppp);
+    let mut raw = egui::RawInput { screen_rect: Some(rect), ..Default::default() };
+    raw.viewports.entry(egui::ViewportId::ROOT).or_default().native_pixels_per_point = Some(ppp);
+    let view = MapView { points_per_m: input.view.points_per_m / f64::from(ppp), ..input.view };
     let mut layer = TileLayer::default();
     let mut tiles = input.tiles;
     let mut deltas = Vec::new();
@@ -68,7 +77,7 @@ fn layout(input: PictureInput<'_>) -> (Vec<egui::ClippedPrimitive>, Vec<egui::Te
         let output = ctx.run_ui(raw.clone(), |ui| {
             let painter = ui.painter_at(rect);
             let layers = tiles.as_deref_mut().map(|store| (&mut layer, store));
-            crate::ui::map_view::paint_picture(&painter, rect, &input.view, &input.scene, input.mission, layers);
+            crate::ui::map_view::paint_picture(&painter, rect, &view, &input.scene, input.mission, layers);
             if let Some((counts, sink)) = &input.legend {
                 crate::ui::legend::legend_ui(ui.ctx(), rect, counts, *sink);
             }
@@ -76,7 +85,7 @@ fn layout(input: PictureInput<'_>) -> (Vec<egui::ClippedPrimitive>, Vec<egui::Te
         deltas.push(output.textures_delta);
         shapes = output.shapes;
     }
-    (ctx.tessellate(shapes, 1.0), deltas, input.size)
+    (ctx.tessellate(shapes, ppp), deltas, ppp)
 }
 
 /// A picture on its way back from the GPU.
@@ -88,10 +97,8 @@ pub struct PendingPicture {
 impl PendingPicture {
     /// The picture as RGBA rows once the GPU has it, `None` before.
     pub fn poll(&self, device: &wgpu::Device) -> Option<Result<Vec<u8>, RenderError>> {
-        #[cfg(not(target_arch = "wasm32"))]
+        // WebGL and native backends map buffers when polled (WebGPU by itself).
         drop(device.poll(wgpu::PollType::Poll));
-        #[cfg(target_arch = "wasm32")]
-        let _ = device;
         match self.mapped.try_recv() {
             Ok(Ok(())) => Some(self.target.read_mapped()),
             Ok(Err(err)) => Some(Err(RenderError(format!("readback failed: {err}")))),
@@ -119,7 +126,8 @@ pub fn submit(
     input: PictureInput<'_>,
 ) -> Result<(PendingPicture, wgpu::SubmissionIndex), RenderError> {
     check_size(input.size)?;
-    let (primitives, deltas, [w, h]) = layout(input);
+    let [w, h] = input.size;
+    let (primitives, deltas, ppp) = layout(input);
     let mut renderer = egui_wgpu::Renderer::new(device, FORMAT, egui_wgpu::RendererOptions::PREDICTABLE);
     renderer.callback_resources.insert(MapRenderer::new(device, FORMAT, 1));
     for mut delta in deltas {
@@ -132,7 +140,7 @@ pub fn submit(
         delta.clear();
     }
     let target = Offscreen::new(device, w, h);
-    let screen = egui_wgpu::ScreenDescriptor { size_in_pixels: [w, h], pixels_per_point: 1.0 };
+    let screen = egui_wgpu::ScreenDescriptor { size_in_pixels: [w, h], pixels_per_point: ppp };
     let mut encoder =
         device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hexfleet picture encoder") });
     let first = renderer.update_buffers(device, queue, &mut encoder, &primitives, &screen);

@@ -22,8 +22,18 @@ use crate::render::scene::MapView;
 /// Coarsest zoom level drawn: coarser tiles span continents, far beyond
 /// where a plan's local frame means anything.
 pub const MIN_ZOOM: u8 = 3;
-/// Most tiles drawn at once (the zoom level coarsens beyond it).
+/// Most tiles drawn at once in a view of up to 1280 × 800 pixels (the zoom
+/// level coarsens beyond it); larger pictures may take more, up to
+/// [`MAX_VISIBLE_LARGE`].
 pub const MAX_VISIBLE: usize = 80;
+/// Most tiles of any view: well within what the store keeps in memory.
+pub const MAX_VISIBLE_LARGE: usize = super::MEMORY_TILES - 32;
+
+/// Most tiles a view of `size_px` pixels draws.
+pub fn max_visible(size_px: DVec2) -> usize {
+    let share = size_px.x * size_px.y / (1280.0 * 800.0);
+    ((MAX_VISIBLE as f64 * share) as usize).clamp(MAX_VISIBLE, MAX_VISIBLE_LARGE)
+}
 /// No tiles where the view's centre is farther than this from the plan's
 /// origin (metres).
 const MAX_REACH_M: f64 = 2_000_000.0;
@@ -50,6 +60,7 @@ pub fn visible_tiles(view: &MapView, size_pt: DVec2, pixels_per_point: f32, fram
     if zoom < MIN_ZOOM {
         return Visible::default();
     }
+    let cap = max_visible(size_pt * f64::from(pixels_per_point)) as f64;
     let half = size_pt / 2.0;
     let samples: Vec<LatLon> = [-1.0, 0.0, 1.0]
         .into_iter()
@@ -68,11 +79,11 @@ pub fn visible_tiles(view: &MapView, size_pt: DVec2, pixels_per_point: f32, fram
         let lo = min.floor().clamp(DVec2::ZERO, DVec2::splat(n - 1.0));
         let hi = max.floor().clamp(DVec2::ZERO, DVec2::splat(n - 1.0));
         let count = (hi.x - lo.x + 1.0) * (hi.y - lo.y + 1.0);
-        if count > MAX_VISIBLE as f64 && zoom > MIN_ZOOM {
+        if count > cap && zoom > MIN_ZOOM {
             zoom -= 1;
             continue;
         }
-        if count > MAX_VISIBLE as f64 {
+        if count > cap {
             return Visible::default();
         }
         let centre_tile = tiles::tile_of(centre, zoom);

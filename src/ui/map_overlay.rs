@@ -106,6 +106,22 @@ pub fn graticule_step(span_deg: f64) -> f64 {
     GRATICULE_STEPS.into_iter().find(|&s| span_deg / s <= 8.0).unwrap_or(10.0)
 }
 
+/// Where the polyline `line` first crosses the level `side(p) = 0`: the
+/// `coordinate` there, interpolated between the samples around it.
+fn crossing(
+    line: &[egui::Pos2],
+    side: impl Fn(egui::Pos2) -> f32,
+    coordinate: impl Fn(egui::Pos2) -> f32,
+) -> Option<f32> {
+    line.windows(2).find_map(|w| {
+        let (a, b) = (side(w[0]), side(w[1]));
+        ((a <= 0.0) != (b <= 0.0)).then(|| {
+            let t = a / (a - b);
+            coordinate(w[0]) + (coordinate(w[1]) - coordinate(w[0])) * t
+        })
+    })
+}
+
 /// `value` degrees as a graticule label (`N`/`S` or `E`/`W`).
 fn degrees(value: f64, step: f64, positive: char, negative: char) -> String {
     let decimals = (-step.log10()).ceil().max(0.0) as usize;
@@ -142,14 +158,11 @@ pub fn graticule(painter: &egui::Painter, rect: egui::Rect, view: &MapView, fram
         let line: Vec<egui::Pos2> =
             (0..=samples).map(|i| to_screen(lat0 + (lat1 - lat0) * f64::from(i) / f64::from(samples), lon)).collect();
         painter.add(egui::Shape::line(line.clone(), stroke));
-        if let Some(p) = line.iter().filter(|p| rect.contains(**p)).max_by(|a, b| a.y.total_cmp(&b.y)) {
-            label(
-                painter,
-                egui::pos2(p.x, rect.bottom() - 40.0),
-                egui::Align2::CENTER_BOTTOM,
-                &degrees(lon, step, 'E', 'W'),
-                10.0,
-            );
+        let y = rect.bottom() - 40.0;
+        if let Some(x) =
+            crossing(&line, |p| p.y - y, |p| p.x).filter(|x| (rect.left() + 40.0..=rect.right() - 40.0).contains(x))
+        {
+            label(painter, egui::pos2(x, y), egui::Align2::CENTER_BOTTOM, &degrees(lon, step, 'E', 'W'), 10.0);
         }
         lon += step;
     }
@@ -158,14 +171,11 @@ pub fn graticule(painter: &egui::Painter, rect: egui::Rect, view: &MapView, fram
         let line: Vec<egui::Pos2> =
             (0..=samples).map(|i| to_screen(lat, lon0 + (lon1 - lon0) * f64::from(i) / f64::from(samples))).collect();
         painter.add(egui::Shape::line(line.clone(), stroke));
-        if let Some(p) = line.iter().filter(|p| rect.contains(**p)).max_by(|a, b| a.x.total_cmp(&b.x)) {
-            label(
-                painter,
-                egui::pos2(rect.right() - 6.0, p.y),
-                egui::Align2::RIGHT_CENTER,
-                &degrees(lat, step, 'N', 'S'),
-                10.0,
-            );
+        let x = rect.right() - 6.0;
+        if let Some(y) =
+            crossing(&line, |p| p.x - x, |p| p.y).filter(|y| (rect.top() + 20.0..=rect.bottom() - 60.0).contains(y))
+        {
+            label(painter, egui::pos2(x, y), egui::Align2::RIGHT_CENTER, &degrees(lat, step, 'N', 'S'), 10.0);
         }
         lat += step;
     }
