@@ -109,6 +109,9 @@ pub struct HexfleetApp {
     background: MapBackground,
     /// What the map's tile layer drew last frame.
     tiles_drawn: Option<Drawn>,
+    /// The background the command line or page address asked for (not saved;
+    /// a choice in View → Background replaces it).
+    background_override: Option<Background>,
     /// File → Export image…
     image_export: ImageExport,
     /// The GPU, for exported images.
@@ -153,13 +156,12 @@ impl HexfleetApp {
         });
         let stored: Option<Settings> = cc.storage.and_then(|s| eframe::get_value(s, eframe::APP_KEY));
         let fit_requested = stored.is_none();
-        let mut settings = stored.unwrap_or_default();
-        if let Some(background) = startup.background {
-            settings.background = background;
-        }
+        let settings = stored.unwrap_or_default();
         let cache_dir = startup.tile_cache_dir.or_else(crate::tiles::default_cache_dir);
         let mut app = HexfleetApp::with_settings(&cc.egui_ctx, settings, gpu, fit_requested, cache_dir);
         app.render_state.clone_from(&cc.wgpu_render_state);
+        // For this run only: the stored choice comes back on the next start.
+        app.background_override = startup.background;
         app
     }
 
@@ -206,6 +208,7 @@ impl HexfleetApp {
             performed: Vec::new(),
             background,
             tiles_drawn: None,
+            background_override: None,
             image_export: ImageExport::default(),
             render_state: None,
         };
@@ -242,6 +245,11 @@ impl HexfleetApp {
     /// The outcome of the last file action.
     pub fn file_status(&self) -> Option<&FileStatus> {
         self.file_status.as_ref()
+    }
+
+    /// The map background in use: the start-up choice, else the saved one.
+    pub fn background_setting(&self) -> &Background {
+        self.background_override.as_ref().unwrap_or(&self.settings.background)
     }
 
     /// The map's tile store, while a background is on.
@@ -797,7 +805,11 @@ impl HexfleetApp {
             self.fit_requested = true;
         }
         ui.menu_button("Background", |ui| {
-            self.background.menu_ui(ui, &mut self.settings.background);
+            let mut chosen = self.background_setting().clone();
+            if self.background.menu_ui(ui, &mut chosen) {
+                self.settings.background = chosen;
+                self.background_override = None;
+            }
         });
     }
 
@@ -1089,7 +1101,8 @@ impl eframe::App for HexfleetApp {
         {
             self.perform(action);
         }
-        self.background.sync(&self.settings.background, &ctx);
+        let background = self.background_setting().clone();
+        self.background.sync(&background, &ctx);
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
         egui::Panel::left("scenario").resizable(false).exact_size(300.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.left_panel_ui(ui));

@@ -73,6 +73,7 @@ pub fn parse(args: &[String]) -> Result<Launch, String> {
     let mut render = None;
     let mut out = None;
     let mut size = [1920, 1080];
+    let mut size_given = false;
     let mut background = None;
     let mut tile_cache_dir = None;
     let mut north_up = false;
@@ -84,7 +85,10 @@ pub fn parse(args: &[String]) -> Result<Launch, String> {
             "-h" | "--help" => return Ok(Launch::Help),
             "--render" => render = Some(PathBuf::from(value("--render")?)),
             "--out" => out = Some(PathBuf::from(value("--out")?)),
-            "--size" => size = parse_size(&value("--size")?)?,
+            "--size" => {
+                size = parse_size(&value("--size")?)?;
+                size_given = true;
+            }
             "--tiles" => background = Some(parse_background(&value("--tiles")?)?),
             "--tile-cache" => tile_cache_dir = Some(PathBuf::from(value("--tile-cache")?)),
             "--north-up" => north_up = true,
@@ -110,7 +114,7 @@ pub fn parse(args: &[String]) -> Result<Launch, String> {
                 legend,
             }))
         }
-        None if out.is_some() || north_up || !legend => {
+        None if out.is_some() || size_given || north_up || !legend => {
             Err(format!("--out, --size, --north-up and --no-legend go with --render\n{USAGE}"))
         }
         None => Ok(Launch::App { plan, background, tile_cache_dir }),
@@ -150,6 +154,7 @@ mod tests {
             ("--render p.json --out m.png --size big", "width x height"),
             ("--tiles http://x/{z}.png", "lacks {x} and {y}"),
             ("--out m.png", "go with --render"),
+            ("--size 10x10", "go with --render"),
             ("--frobnicate", "unknown option"),
             ("a.json b.json", "one plan file"),
             ("--tiles", "needs a value"),

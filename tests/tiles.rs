@@ -207,17 +207,24 @@ fn unreachable_tiles_leave_the_plan_drawn_with_a_quiet_notice() {
     assert!(tiles.unavailable().is_some(), "the store says tiles are unavailable");
     assert_eq!(tiles.stats().from_network + tiles.stats().from_disk, 0);
     assert!(tiles.stats().failed >= 1);
-    // Every UAV is still drawn (at the cells' opacity over the plain background).
+    // The plan is drawn as without tiles: every pixel the same but where the
+    // notice and the attribution sit (the bottom-right corner).
     let plain = picture(None);
+    let differing: Vec<(u32, u32)> = pic
+        .image
+        .enumerate_pixels()
+        .filter(|(x, y, p)| plain.image.get_pixel(*x, *y) != *p)
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    assert!(!differing.is_empty(), "the notice is drawn");
+    assert!(
+        differing.iter().all(|&(x, y)| x > W / 2 && y > H - 30),
+        "{:?}",
+        differing.iter().find(|&&(x, y)| x <= W / 2 || y <= H - 30)
+    );
     for uav in 0..4 {
         let c = hexfleet_app::render::palette::uav_color(uav);
-        let bg = hexfleet_app::render::palette::BACKGROUND;
-        let blended: [u8; 3] = std::array::from_fn(|i| {
-            (f32::from(c[i]) * CELL_ALPHA_OVER_TILES + f32::from(bg[i]) * (1.0 - CELL_ALPHA_OVER_TILES)).round() as u8
-        });
-        let n = pic.image.pixels().filter(|p| close([p[0], p[1], p[2]], blended, 2)).count();
-        let full = plain.image.pixels().filter(|p| p.0 == c).count();
-        assert!(n > 1000 && n.abs_diff(full) < full / 5, "UAV {uav}: {n} pixels, {full} without tiles");
+        assert!(pic.image.pixels().filter(|p| p.0 == c).count() > 1000, "UAV {uav} drawn");
     }
 }
 
@@ -248,9 +255,13 @@ fn render_writes_a_picture_without_a_window_and_refuses_bad_sizes() {
     let image = image::open(&out).unwrap().to_rgba8();
     assert_eq!(image.dimensions(), (800, 500));
     assert!(server.served() > 0);
-    // Every UAV shows (over the tiles).
-    let distinct: std::collections::HashSet<[u8; 4]> = image.pixels().map(|p| p.0).collect();
-    assert!(distinct.len() > 50, "{} colours", distinct.len());
+    // The tiles of the zoom it names show, in their exact colours.
+    let zoom: u8 =
+        said.split("tiles at zoom ").nth(1).unwrap().trim_end_matches(|c: char| !c.is_ascii_digit()).parse().unwrap();
+    let colours: std::collections::HashSet<[u8; 3]> =
+        (0..8).flat_map(|x| (0..8).map(move |y| tile_colour(zoom, x, y))).collect();
+    let tile_pixels = image.pixels().filter(|p| colours.contains(&[p[0], p[1], p[2]])).count();
+    assert!(tile_pixels > 20_000, "{tile_pixels} pixels of zoom-{zoom} tiles");
 
     let bad = run(&["--size", "0x500"]);
     assert_eq!(bad.status.code(), Some(2));
@@ -264,4 +275,29 @@ fn render_writes_a_picture_without_a_window_and_refuses_bad_sizes() {
     assert_eq!(missing.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/plan.json"));
     assert!(!dir.join("x.png").exists());
+}
+
+#[test]
+fn a_server_that_never_answers_frees_its_slots_and_says_tiles_are_unavailable() {
+    // A listener that accepts connections and never answers them.
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let held = std::thread::spawn(move || {
+        let mut open = Vec::new();
+        for stream in listener.incoming().take(8) {
+            open.push(stream);
+        }
+        std::thread::sleep(std::time::Duration::from_secs(5));
+    });
+    let cache = temp_dir("silent");
+    let template = format!("http://127.0.0.1:{port}/{{z}}/{{x}}/{{y}}.png");
+    let mut tiles = store(&template, &cache).with_timeout(Duration::from_millis(400));
+    let keys: Vec<hexfleet_core::tiles::TileKey> =
+        (0..6).map(|x| hexfleet_core::tiles::TileKey { z: 17, x: 66392 + x, y: 45093 }).collect();
+    assert!(tiles.wait_for(&keys, Duration::from_secs(5)), "every tile settles (as failed)");
+    assert_eq!(tiles.in_flight(), 0, "every slot is free again");
+    assert!(tiles.unavailable().unwrap().contains("no answer"), "{:?}", tiles.unavailable());
+    assert_eq!(tiles.notices(), 1, "one notice for all of them");
+    assert!(keys.iter().all(|&k| tiles.is_failed(k)));
+    drop(held);
 }

@@ -859,6 +859,22 @@ fn with_the_tile_server_down_the_app_plans_and_says_so_once_quietly() {
         painted_texts(&h).into_iter().filter(|(_, t)| t == hexfleet_app::ui::map_view::TILES_UNAVAILABLE).count();
     assert_eq!(notices, 1, "one quiet notice");
     assert!(h.state().error().is_none(), "no error: {:?}", h.state().error());
+    // Frames later, with every visible tile failed, still one notice, given once.
+    for _ in 0..20 {
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+        let shown =
+            painted_texts(&h).iter().filter(|(_, t)| t == hexfleet_app::ui::map_view::TILES_UNAVAILABLE).count();
+        assert_eq!(shown, 1);
+    }
+    let store = h.state().tile_store().unwrap();
+    assert!(store.stats().failed >= 2, "{:?}", store.stats());
+    assert_eq!(store.notices(), 1);
+    // Offline, the cells are drawn opaque, as without tiles.
+    assert_eq!(h.state().tiles_drawn().map(|d| d.exact + d.coarser), Some(0));
+    // The start-up background is for this run: the saved setting is untouched.
+    assert_eq!(h.state().settings().background, hexfleet_app::tiles::Background::default());
+    assert_eq!(h.state().background_setting().kind, hexfleet_app::tiles::BackgroundKind::Custom);
 }
 
 #[test]
@@ -874,17 +890,32 @@ fn export_image_writes_the_map_as_shown_over_its_tiles() {
     assert!(status.is_ok() && status.text().contains("900×600"), "{status:?}");
     let image = image::open(&out).unwrap().to_rgba8();
     assert_eq!(image.dimensions(), (900, 600));
-    // The tiles show through (their colours, from the server's formula, in the margins)
-    // and every UAV is drawn over them.
-    let tile_pixels =
-        image.pixels().filter(|p| (96..=236).contains(&p[0]) && (p[2] == 230 - 17 * 6 || p[2] == 230 - 18 * 6)).count();
-    assert!(tile_pixels > 5000, "{tile_pixels} pixels of tile colour");
-    let blended = |uav: usize| {
+    // The tiles show in their exact colours (in the margins), and every UAV's
+    // cells are its colour at 60 % over one of those tiles.
+    let zoom = (15..=19u8)
+        .max_by_key(|&z| {
+            image
+                .pixels()
+                .filter(|p| (0..8).any(|x| (0..8).any(|y| common::tiles::tile_colour(z, x, y) == [p[0], p[1], p[2]])))
+                .count()
+        })
+        .unwrap();
+    let tiles: Vec<[u8; 3]> =
+        (0..8).flat_map(|x| (0..8).map(move |y| common::tiles::tile_colour(zoom, x, y))).collect();
+    let tile_pixels = image.pixels().filter(|p| tiles.contains(&[p[0], p[1], p[2]])).count();
+    assert!(tile_pixels > 5000, "{tile_pixels} pixels of zoom-{zoom} tile colour");
+    let alpha = hexfleet_app::ui::map_view::CELL_ALPHA_OVER_TILES;
+    for uav in 0..4 {
         let c = hexfleet_app::render::palette::uav_color(uav);
-        image
+        let blends: Vec<[u8; 3]> = tiles
+            .iter()
+            .map(|t| std::array::from_fn(|i| (f32::from(c[i]) * alpha + f32::from(t[i]) * (1.0 - alpha)).round() as u8))
+            .collect();
+        let n = image
             .pixels()
-            .filter(|p| p[0].abs_diff(c[0]) < 80 && p[1].abs_diff(c[1]) < 80 && p[2].abs_diff(c[2]) < 80)
-            .count()
-    };
-    assert!((0..4).all(|u| blended(u) > 2000));
+            .step_by(3)
+            .filter(|p| blends.iter().any(|b| b.iter().zip(&p.0).all(|(x, y)| x.abs_diff(*y) <= 3)))
+            .count();
+        assert!(n > 1000, "UAV {uav}: {n} samples of its colour over a tile");
+    }
 }

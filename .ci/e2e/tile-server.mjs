@@ -10,7 +10,7 @@ import { pathToFileURL } from "node:url";
 
 // The colour of tile z/x/y (the Rust tests use the same formula).
 export function tileColour(z, x, y) {
-  return [96 + (x % 8) * 20, 96 + (y % 8) * 20, 230 - z * 6];
+  return [96 + (x % 8) * 20, 96 + (y % 8) * 20, Math.max(0, 230 - z * 6)];
 }
 
 // 3×5 digits and the slash, one row of 3 bits each.

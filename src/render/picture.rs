@@ -21,8 +21,14 @@ use super::scene::{MapView, Scene};
 use crate::tiles::TileStore;
 use crate::tiles::layer::TileLayer;
 
-/// Largest picture side, pixels.
+/// Largest picture side, pixels (less in the browser, where the picture and
+/// its PNG are made on the page's one thread and in its memory).
+#[cfg(not(target_arch = "wasm32"))]
 pub const MAX_SIDE: u32 = 8192;
+/// Largest picture side, pixels (less in the browser, where the picture and
+/// its PNG are made on the page's one thread and in its memory).
+#[cfg(target_arch = "wasm32")]
+pub const MAX_SIDE: u32 = 4096;
 
 /// What a picture shows.
 pub struct PictureInput<'a> {

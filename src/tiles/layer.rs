@@ -26,8 +26,16 @@ pub const MIN_ZOOM: u8 = 3;
 /// level coarsens beyond it); larger pictures may take more, up to
 /// [`MAX_VISIBLE_LARGE`].
 pub const MAX_VISIBLE: usize = 80;
-/// Most tiles of any view: well within what the store keeps in memory.
-pub const MAX_VISIBLE_LARGE: usize = super::MEMORY_TILES - 32;
+/// Most tiles of any view: at most half of what the store keeps in memory,
+/// so the screen and a picture being made fit together.
+pub const MAX_VISIBLE_LARGE: usize = 144;
+const _: () = assert!(2 * MAX_VISIBLE_LARGE <= super::MEMORY_TILES);
+
+/// `lon_deg` moved by whole turns to within half a turn of `around_deg`
+/// (so views across the antimeridian have one continuous longitude range).
+pub fn unwrap_lon(lon_deg: f64, around_deg: f64) -> f64 {
+    around_deg + (lon_deg - around_deg + 180.0).rem_euclid(360.0) - 180.0
+}
 
 /// Most tiles a view of `size_px` pixels draws.
 pub fn max_visible(size_px: DVec2) -> usize {
@@ -66,6 +74,7 @@ pub fn visible_tiles(view: &MapView, size_pt: DVec2, pixels_per_point: f32, fram
         .into_iter()
         .flat_map(|sx| [-1.0, 0.0, 1.0].map(|sy| DVec2::new(sx * half.x, sy * half.y)))
         .map(|offset| frame.to_wgs84(view.world_from_screen(offset)))
+        .map(|at| LatLon { lon_deg: unwrap_lon(at.lon_deg, centre.lon_deg), ..at })
         .collect();
     loop {
         let n = f64::from(TileKey::tiles_per_side(zoom));
@@ -76,8 +85,9 @@ pub fn visible_tiles(view: &MapView, size_pt: DVec2, pixels_per_point: f32, fram
             min = min.min(t);
             max = max.max(t);
         }
-        let lo = min.floor().clamp(DVec2::ZERO, DVec2::splat(n - 1.0));
-        let hi = max.floor().clamp(DVec2::ZERO, DVec2::splat(n - 1.0));
+        // Columns wrap around the antimeridian (at most once round); rows stop at the poles.
+        let lo = DVec2::new(min.x.floor(), min.y.floor().clamp(0.0, n - 1.0));
+        let hi = DVec2::new(max.x.floor().min(min.x.floor() + n - 1.0), max.y.floor().clamp(0.0, n - 1.0));
         let count = (hi.x - lo.x + 1.0) * (hi.y - lo.y + 1.0);
         if count > cap && zoom > MIN_ZOOM {
             zoom -= 1;
@@ -87,15 +97,16 @@ pub fn visible_tiles(view: &MapView, size_pt: DVec2, pixels_per_point: f32, fram
             return Visible::default();
         }
         let centre_tile = tiles::tile_of(centre, zoom);
-        let mut keys: Vec<TileKey> = (lo.y as u32..=hi.y as u32)
-            .flat_map(|y| (lo.x as u32..=hi.x as u32).map(move |x| TileKey { z: zoom, x, y }))
+        let mut placed: Vec<(f64, TileKey)> = (lo.y as i64..=hi.y as i64)
+            .flat_map(|y| (lo.x as i64..=hi.x as i64).map(move |x| (x, y)))
+            .map(|(x, y)| {
+                let distance = (DVec2::new(x as f64, y as f64) + 0.5).distance_squared(centre_tile);
+                let key = TileKey { z: zoom, x: x.rem_euclid(n as i64) as u32, y: y as u32 };
+                (distance, key)
+            })
             .collect();
-        keys.sort_by(|a, b| {
-            let da = (DVec2::new(f64::from(a.x), f64::from(a.y)) + 0.5).distance_squared(centre_tile);
-            let db = (DVec2::new(f64::from(b.x), f64::from(b.y)) + 0.5).distance_squared(centre_tile);
-            da.total_cmp(&db).then(a.cmp(b))
-        });
-        return Visible { zoom, keys };
+        placed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        return Visible { zoom, keys: placed.into_iter().map(|(_, k)| k).collect() };
     }
 }
 
@@ -179,6 +190,12 @@ impl TileLayer {
         let ppp = painter.ctx().pixels_per_point();
         let visible = visible_tiles(view, size, ppp, &frame, store.source().max_zoom);
         store.request(&visible.keys);
+        // Tiles the server lacks (beyond its deepest level, say): ask for
+        // their parents, which then stand in.
+        let mut parents: Vec<TileKey> =
+            visible.keys.iter().filter(|&&k| store.is_failed(k)).filter_map(|k| Some(k.ancestor(1)?.0)).collect();
+        parents.dedup();
+        store.request(&parents);
         let mut drawn = Drawn { zoom: visible.zoom, ..Drawn::default() };
         // Coarsest first, so finer tiles cover the stand-ins of their neighbours.
         let mut quads: Vec<(u8, TileKey, egui::TextureId, DVec2, f64)> = Vec::new();
@@ -232,6 +249,26 @@ impl TileLayer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_view_across_the_antimeridian_takes_the_tiles_on_both_sides() {
+        // A plan on Taveuni (Fiji), on the 180th meridian.
+        let mission = Mission { origin_lat_deg: -16.8, origin_lon_deg: 179.995, ..Mission::default() };
+        let frame = GeoFrame::new(&mission);
+        let view = MapView { centre_m: DVec2::new(300.0, 0.0), points_per_m: 0.5, rotation_rad: 0.0 };
+        let visible = visible_tiles(&view, DVec2::new(800.0, 600.0), 1.0, &frame, 19);
+        assert!(visible.zoom >= 15, "zoom {}", visible.zoom);
+        let n = TileKey::tiles_per_side(visible.zoom);
+        assert!(
+            visible.keys.iter().any(|k| k.x == n - 1) && visible.keys.iter().any(|k| k.x == 0),
+            "{:?}",
+            visible.keys
+        );
+        assert!(visible.keys.len() <= 30, "{}", visible.keys.len());
+        assert!((unwrap_lon(-179.9, 179.9) - 180.1).abs() < 1e-9);
+        assert!((unwrap_lon(10.0, -100.0) - 10.0).abs() < 1e-9);
+        assert!((unwrap_lon(350.0, 0.0) + 10.0).abs() < 1e-9);
+    }
 
     #[test]
     fn a_view_of_the_papers_area_needs_few_tiles_at_street_zoom() {

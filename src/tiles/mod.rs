@@ -31,12 +31,19 @@ pub const OSM_ATTRIBUTION: &str = "© OpenStreetMap contributors";
 pub const OSM_MAX_ZOOM: u8 = 19;
 /// Tile requests in flight at once (the tile policies ask for few).
 pub const MAX_IN_FLIGHT: usize = 4;
-/// Decoded tiles kept in memory (256 KiB each for 256-pixel tiles).
-pub const MEMORY_TILES: usize = 192;
-/// A tile that failed is asked for again after this long, if still shown.
+/// Decoded tiles kept in memory (256 KiB each for 256-pixel tiles): room
+/// for a full screen and a large picture at once.
+pub const MEMORY_TILES: usize = 320;
+/// A tile that got no answer is asked for again after this long, if still shown.
 pub const RETRY_AFTER: Duration = Duration::from_secs(30);
-/// How long one tile request may take.
+/// A tile the server does not have (404, not an image) is asked for again after this long.
+pub const MISSING_RETRY: Duration = Duration::from_secs(600);
+/// How long one tile request may take before it counts as unanswered (its
+/// slot is given back; a late answer is still taken).
 pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(10);
+/// Cached tiles younger than this are used without asking the server;
+/// older ones are fetched again when the network answers (and used when not).
+pub const CACHE_FRESH: Duration = Duration::from_secs(30 * 24 * 3600);
 /// The User-Agent of tile requests (native; a browser sends its own).
 pub const USER_AGENT: &str = concat!("hexfleet/", env!("CARGO_PKG_VERSION"), " (UAV area-monitoring planner)");
 
@@ -215,9 +222,9 @@ struct Fetched {
 }
 
 enum Entry {
-    Loading,
+    Loading { since: Instant },
     Ready { image: Arc<egui::ColorImage>, used: u64 },
-    Failed { at: Instant },
+    Failed { at: Instant, retry: Duration },
 }
 
 /// Tiles of one source: requests, decoded images and the caches.
@@ -232,7 +239,13 @@ pub struct TileStore {
     receiver: mpsc::Receiver<Fetched>,
     wake: Arc<dyn Fn() + Send + Sync>,
     undecoded: Vec<(TileKey, Vec<u8>)>,
+    /// Requests given up on (timed out): their late answers free no slot.
+    abandoned: std::collections::HashSet<TileKey>,
     unavailable: Option<String>,
+    /// Times the store turned unavailable (the map's notice appears then).
+    notices: usize,
+    /// How long a request may go unanswered.
+    timeout: Duration,
     stats: TileStats,
 }
 
@@ -285,9 +298,20 @@ impl TileStore {
             receiver,
             wake,
             undecoded: Vec::new(),
+            abandoned: std::collections::HashSet::new(),
             unavailable: None,
+            notices: 0,
+            timeout: REQUEST_TIMEOUT,
             stats: TileStats::default(),
         }
+    }
+
+    /// The same store giving up on requests after `timeout` instead of
+    /// [`REQUEST_TIMEOUT`] (tests).
+    #[must_use]
+    pub fn with_timeout(mut self, timeout: Duration) -> TileStore {
+        self.timeout = timeout;
+        self
     }
 
     /// The source.
@@ -299,6 +323,17 @@ impl TileStore {
     /// an answer (cleared by the next tile that arrives).
     pub fn unavailable(&self) -> Option<&str> {
         self.unavailable.as_deref()
+    }
+
+    /// How many times tiles became unavailable (each time the notice
+    /// appears; failures while it shows do not count again).
+    pub fn notices(&self) -> usize {
+        self.notices
+    }
+
+    /// Whether tile `key` failed and waits for its retry.
+    pub fn is_failed(&self, key: TileKey) -> bool {
+        matches!(self.entries.get(&key), Some(Entry::Failed { .. }))
     }
 
     /// What the store did so far.
@@ -333,20 +368,21 @@ impl TileStore {
         matches!(self.entries.get(&key), Some(Entry::Ready { .. } | Entry::Failed { .. }))
     }
 
-    /// Starts a new frame: takes what arrived and decodes (in the browser) a
-    /// few tiles. Returns whether anything new is ready.
+    /// Starts a new frame: takes what arrived, gives up on requests past
+    /// [`REQUEST_TIMEOUT`] and decodes (in the browser) a few tiles.
+    /// Returns whether anything new is ready.
     pub fn poll(&mut self) -> bool {
         self.clock += 1;
         let mut changed = false;
         while let Ok(fetched) = self.receiver.try_recv() {
-            self.in_flight = self.in_flight.saturating_sub(1);
-            changed |= self.take(fetched);
+            changed |= self.arrived(fetched);
         }
         for _ in 0..DECODES_PER_FRAME.min(self.undecoded.len()) {
             let (key, bytes) = self.undecoded.remove(0);
             let result = decode(&bytes).map(|i| Loaded::Image(i, Origin::Network)).map_err(FetchError::Missing);
             changed |= self.take(Fetched { key, result });
         }
+        self.expire_requests();
         if !self.undecoded.is_empty() {
             // More to decode: the next frame must come even if nothing else asks for it.
             (self.wake)();
@@ -354,16 +390,41 @@ impl TileStore {
         changed
     }
 
+    /// An answer: frees its slot (unless it was given up on) and is taken.
+    fn arrived(&mut self, fetched: Fetched) -> bool {
+        if !self.abandoned.remove(&fetched.key) {
+            self.in_flight = self.in_flight.saturating_sub(1);
+        }
+        self.take(fetched)
+    }
+
+    /// Requests without an answer for too long count as unanswered.
+    fn expire_requests(&mut self) {
+        let late: Vec<TileKey> = self
+            .entries
+            .iter()
+            .filter(|(_, e)| matches!(e, Entry::Loading { since } if since.elapsed() > self.timeout))
+            .map(|(k, _)| *k)
+            .collect();
+        for key in late {
+            self.abandoned.insert(key);
+            self.in_flight = self.in_flight.saturating_sub(1);
+            let why = format!("no answer within {:.1} s", self.timeout.as_secs_f64());
+            self.take(Fetched { key, result: Err(FetchError::Unreachable(why)) });
+        }
+    }
+
     fn take(&mut self, fetched: Fetched) -> bool {
         match fetched.result {
             Ok(Loaded::Image(image, origin)) => {
                 match origin {
-                    Origin::Network => self.stats.from_network += 1,
+                    Origin::Network => {
+                        self.stats.from_network += 1;
+                        self.unavailable = None;
+                    }
                     Origin::Disk => self.stats.from_disk += 1,
                 }
-                self.unavailable = None;
                 self.entries.insert(fetched.key, Entry::Ready { image: Arc::new(image), used: self.clock });
-                self.evict();
                 true
             }
             Ok(Loaded::Bytes(bytes)) => {
@@ -372,20 +433,27 @@ impl TileStore {
             }
             Err(err) => {
                 self.stats.failed += 1;
-                if let FetchError::Unreachable(why) = &err {
-                    if self.unavailable.is_none() {
-                        log::info!("map tiles unavailable: {why}");
+                let retry = match &err {
+                    FetchError::Unreachable(why) => {
+                        if self.unavailable.is_none() {
+                            self.notices += 1;
+                            log::info!("map tiles unavailable: {why}");
+                        }
+                        self.unavailable = Some(why.clone());
+                        RETRY_AFTER
                     }
-                    self.unavailable = Some(why.clone());
-                }
-                self.entries.insert(fetched.key, Entry::Failed { at: Instant::now() });
+                    FetchError::Missing(_) => MISSING_RETRY,
+                };
+                self.entries.insert(fetched.key, Entry::Failed { at: Instant::now(), retry });
                 false
             }
         }
     }
 
-    /// Drops the least recently drawn tiles beyond [`MEMORY_TILES`].
+    /// Drops the least recently drawn tiles beyond [`MEMORY_TILES`] (never
+    /// one asked for this frame) and failures whose retry time has come.
     fn evict(&mut self) {
+        self.entries.retain(|_, e| !matches!(e, Entry::Failed { at, retry } if at.elapsed() >= *retry));
         let ready = self.entries.values().filter(|e| matches!(e, Entry::Ready { .. })).count();
         if ready <= MEMORY_TILES {
             return;
@@ -394,7 +462,7 @@ impl TileStore {
             .entries
             .iter()
             .filter_map(|(k, e)| match e {
-                Entry::Ready { used, .. } => Some((*used, *k)),
+                Entry::Ready { used, .. } if *used < self.clock => Some((*used, *k)),
                 _ => None,
             })
             .collect();
@@ -405,19 +473,20 @@ impl TileStore {
     }
 
     /// Asks for `keys` (most wanted first) that are not held, as long as
-    /// fewer than [`MAX_IN_FLIGHT`] requests are out; marks held ones used.
+    /// fewer than [`MAX_IN_FLIGHT`] requests are out; marks held ones used
+    /// this frame.
     pub fn request(&mut self, keys: &[TileKey]) {
+        self.evict();
         for &key in keys {
             match self.entries.get_mut(&key) {
                 Some(Entry::Ready { used, .. }) => *used = self.clock,
-                Some(Entry::Loading) => {}
-                Some(Entry::Failed { at }) if at.elapsed() < RETRY_AFTER => {}
-                _ if self.in_flight < MAX_IN_FLIGHT => {
-                    self.entries.insert(key, Entry::Loading);
+                Some(Entry::Loading { .. } | Entry::Failed { .. }) => {}
+                None if self.in_flight < MAX_IN_FLIGHT => {
+                    self.entries.insert(key, Entry::Loading { since: Instant::now() });
                     self.in_flight += 1;
                     self.start(key);
                 }
-                _ => {}
+                None => {}
             }
         }
     }
@@ -436,7 +505,8 @@ impl TileStore {
         let sender = self.sender.clone();
         let wake = Arc::clone(&self.wake);
         let spawned = std::thread::Builder::new().name("hexfleet tile".into()).spawn(move || {
-            let result = load_native(&url, path.as_deref());
+            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load_native(&url, path.as_deref())))
+                .unwrap_or_else(|_| Err(FetchError::Unreachable("the tile thread failed".into())));
             drop(sender.send(Fetched { key, result }));
             wake();
         });
@@ -455,10 +525,7 @@ impl TileStore {
             let result = match response {
                 Err(err) => Err(FetchError::Unreachable(err)),
                 Ok(r) if r.ok => Ok(Loaded::Bytes(r.bytes)),
-                Ok(r) if r.status >= 500 => {
-                    Err(FetchError::Unreachable(format!("HTTP {} {}", r.status, r.status_text)))
-                }
-                Ok(r) => Err(FetchError::Missing(format!("HTTP {} {}", r.status, r.status_text))),
+                Ok(r) => Err(status_error(r.status, &r.status_text)),
             };
             drop(sender.send(Fetched { key, result }));
             wake();
@@ -482,8 +549,7 @@ impl TileStore {
                 return false;
             }
             if let Ok(fetched) = self.receiver.recv_timeout(left.min(Duration::from_millis(50))) {
-                self.in_flight = self.in_flight.saturating_sub(1);
-                self.take(fetched);
+                self.arrived(fetched);
             }
         }
     }
@@ -493,30 +559,57 @@ impl TileStore {
 /// written to the cache atomically).
 #[cfg(not(target_arch = "wasm32"))]
 fn load_native(url: &str, cache: Option<&std::path::Path>) -> Result<Loaded, FetchError> {
+    let mut stale = None;
     if let Some(path) = cache
         && let Ok(bytes) = std::fs::read(path)
         && let Ok(image) = decode(&bytes)
     {
-        return Ok(Loaded::Image(image, Origin::Disk));
+        let age = std::fs::metadata(path).and_then(|m| m.modified()).ok().and_then(|t| t.elapsed().ok());
+        if age.is_none_or(|age| age < CACHE_FRESH) {
+            return Ok(Loaded::Image(image, Origin::Disk));
+        }
+        stale = Some(image);
     }
-    let mut request = ehttp::Request::get(url).with_timeout(Some(REQUEST_TIMEOUT));
-    request.headers.insert("User-Agent", USER_AGENT);
-    let response = ehttp::fetch_blocking(&request).map_err(FetchError::Unreachable)?;
-    if !response.ok {
-        let why = format!("HTTP {} {}", response.status, response.status_text);
-        return Err(if response.status >= 500 { FetchError::Unreachable(why) } else { FetchError::Missing(why) });
-    }
-    let image = decode(&response.bytes).map_err(FetchError::Missing)?;
+    let (bytes, image) = match (fetch_native(url), stale) {
+        (Ok(fresh), _) => fresh,
+        // Offline with an old copy: the old copy.
+        (Err(_), Some(image)) => return Ok(Loaded::Image(image, Origin::Disk)),
+        (Err(err), None) => return Err(err),
+    };
     if let Some(path) = cache {
         let written = path
             .parent()
             .map_or(Ok(()), std::fs::create_dir_all)
-            .and_then(|()| hexfleet_core::io::write_atomic(path, &response.bytes));
+            .and_then(|()| hexfleet_core::io::write_atomic(path, &bytes));
         if let Err(err) = written {
             log::warn!("tile cache {}: {err}", path.display());
         }
     }
     Ok(Loaded::Image(image, Origin::Network))
+}
+
+/// Natively: one tile from the network, its bytes and the decoded image.
+#[cfg(not(target_arch = "wasm32"))]
+fn fetch_native(url: &str) -> Result<(Vec<u8>, egui::ColorImage), FetchError> {
+    let mut request = ehttp::Request::get(url).with_timeout(Some(REQUEST_TIMEOUT));
+    request.headers.insert("User-Agent", USER_AGENT);
+    let response = ehttp::fetch_blocking(&request).map_err(FetchError::Unreachable)?;
+    if !response.ok {
+        return Err(status_error(response.status, &response.status_text));
+    }
+    let image = decode(&response.bytes).map_err(FetchError::Missing)?;
+    Ok((response.bytes, image))
+}
+
+/// An HTTP error status as a failure: refusals (403, 429) and server errors
+/// mean no tiles for now; anything else, no such tile.
+fn status_error(status: u16, text: &str) -> FetchError {
+    let why = format!("HTTP {status} {text}");
+    if status == 403 || status == 429 || status >= 500 {
+        FetchError::Unreachable(why)
+    } else {
+        FetchError::Missing(why)
+    }
 }
 
 #[cfg(test)]

@@ -51,6 +51,8 @@ pub struct ImageExport {
     last_size: Option<[u32; 2]>,
     waiting: Option<Waiting>,
     rendering: Option<(PendingPicture, [u32; 2], Target)>,
+    /// Natively: the PNG being encoded and written on its own thread.
+    delivering: Option<std::sync::mpsc::Receiver<FileStatus>>,
 }
 
 /// What the picture draws (the app's current state).
@@ -79,7 +81,7 @@ impl ImageExport {
 
     /// Whether a picture is being made.
     pub fn busy(&self) -> bool {
-        self.waiting.is_some() || self.rendering.is_some()
+        self.waiting.is_some() || self.rendering.is_some() || self.delivering.is_some()
     }
 
     /// The size dialog; starts the export of the map `view` (shown in
@@ -122,6 +124,17 @@ impl ImageExport {
 
     /// Advances the export by a frame; returns the outcome once there is one.
     pub fn advance(&mut self, render_state: Option<&egui_wgpu::RenderState>, source: Source<'_>) -> Option<FileStatus> {
+        if let Some(delivering) = &self.delivering {
+            let status = match delivering.try_recv() {
+                Ok(status) => status,
+                Err(std::sync::mpsc::TryRecvError::Empty) => return None,
+                Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                    FileStatus::Failed("export image: the encoder stopped".into())
+                }
+            };
+            self.delivering = None;
+            return Some(status);
+        }
         if let Some(waiting) = &self.waiting {
             let Some(rs) = render_state else {
                 self.waiting = None;
@@ -155,10 +168,31 @@ impl ImageExport {
         let rgba = pending.poll(&render_state?.device)?;
         let size = *size;
         let (_, _, target) = self.rendering.take()?;
-        Some(match rgba.and_then(|rgba| picture::encode_png(rgba, size)) {
+        let rgba = match rgba {
+            Ok(rgba) => rgba,
+            Err(err) => return Some(FileStatus::Failed(format!("export image: {err}"))),
+        };
+        let encode = move || match picture::encode_png(rgba, size) {
             Ok(png) => deliver(&target, &png, size),
             Err(err) => FileStatus::Failed(format!("export image: {err}")),
-        })
+        };
+        // Natively the PNG is encoded and written off the UI thread (seconds
+        // at 8192²); the browser has one thread.
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let (sender, receiver) = std::sync::mpsc::channel();
+            let spawned =
+                std::thread::Builder::new().name("hexfleet image".into()).spawn(move || drop(sender.send(encode())));
+            match spawned {
+                Ok(_) => {
+                    self.delivering = Some(receiver);
+                    None
+                }
+                Err(err) => Some(FileStatus::Failed(format!("export image: no thread: {err}"))),
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        Some(encode())
     }
 }
 

@@ -68,9 +68,14 @@ pub fn scale_bar(painter: &egui::Painter, rect: egui::Rect, view: &MapView) {
 
 /// The screen direction (y down, unit) of north at the view's centre.
 pub fn north_on_screen(view: &MapView, frame: &GeoFrame) -> DVec2 {
-    let north = frame.from_east_north(DVec2::Y);
+    // Along the meridian through the view's centre (it turns away from the
+    // frame's north far from the origin).
+    let at = frame.to_wgs84(view.centre_m);
+    let step = if at.lat_deg > 89.0 { -1e-4 } else { 1e-4 };
+    let beside = frame.to_local(LatLon { lat_deg: at.lat_deg + step, ..at });
+    let north = (beside - view.centre_m) * step.signum();
     let a = view.screen_from_world(view.centre_m);
-    let b = view.screen_from_world(view.centre_m + north);
+    let b = view.screen_from_world(view.centre_m + north.normalize_or(DVec2::Y));
     (b - a).normalize_or(DVec2::new(0.0, -1.0))
 }
 
@@ -142,6 +147,12 @@ pub fn graticule(painter: &egui::Painter, rect: egui::Rect, view: &MapView, fram
             .into_iter()
             .map(|(x, y)| frame.to_wgs84(view.world_from_screen(DVec2::new(x * half.x, y * half.y))))
             .collect();
+    // Longitudes continuous across the antimeridian, around the view's centre.
+    let around = frame.to_wgs84(view.centre_m).lon_deg;
+    let corners: Vec<LatLon> = corners
+        .into_iter()
+        .map(|c| LatLon { lon_deg: crate::tiles::layer::unwrap_lon(c.lon_deg, around), ..c })
+        .collect();
     let (mut lat0, mut lat1, mut lon0, mut lon1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for c in &corners {
         lat0 = lat0.min(c.lat_deg);
@@ -162,7 +173,13 @@ pub fn graticule(painter: &egui::Painter, rect: egui::Rect, view: &MapView, fram
         if let Some(x) =
             crossing(&line, |p| p.y - y, |p| p.x).filter(|x| (rect.left() + 40.0..=rect.right() - 40.0).contains(x))
         {
-            label(painter, egui::pos2(x, y), egui::Align2::CENTER_BOTTOM, &degrees(lon, step, 'E', 'W'), 10.0);
+            label(
+                painter,
+                egui::pos2(x, y),
+                egui::Align2::CENTER_BOTTOM,
+                &degrees(crate::tiles::layer::unwrap_lon(lon, 0.0), step, 'E', 'W'),
+                10.0,
+            );
         }
         lon += step;
     }
@@ -228,12 +245,12 @@ mod tests {
         use hexfleet_core::mission::Mission;
         let view = MapView { centre_m: DVec2::ZERO, points_per_m: 1.0, rotation_rad: 0.0 };
         let flat = GeoFrame::new(&Mission::default());
-        assert!((north_on_screen(&view, &flat) - DVec2::new(0.0, -1.0)).length() < 1e-9);
+        assert!((north_on_screen(&view, &flat) - DVec2::new(0.0, -1.0)).length() < 1e-6);
         // An area turned 90° clockwise: north is the area's −x, on screen left.
         let turned = GeoFrame::new(&Mission { heading_deg: 90.0, ..Mission::default() });
-        assert!((north_on_screen(&view, &turned) - DVec2::new(-1.0, 0.0)).length() < 1e-9);
+        assert!((north_on_screen(&view, &turned) - DVec2::new(-1.0, 0.0)).length() < 1e-6);
         // Turning the view by minus the heading brings north up again.
         let north_up = MapView { rotation_rad: -std::f64::consts::FRAC_PI_2, ..view };
-        assert!((north_on_screen(&north_up, &turned) - DVec2::new(0.0, -1.0)).length() < 1e-9);
+        assert!((north_on_screen(&north_up, &turned) - DVec2::new(0.0, -1.0)).length() < 1e-6);
     }
 }

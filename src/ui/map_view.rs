@@ -86,7 +86,8 @@ pub fn paint_picture(
         notice = store.unavailable().map(|_| TILES_UNAVAILABLE);
         drawn
     });
-    let alpha = if drawn.is_some() { CELL_ALPHA_OVER_TILES } else { 1.0 };
+    // Translucent cells only over tiles actually drawn: offline the map looks as without tiles.
+    let alpha = if drawn.is_some_and(|d| d.exact + d.coarser > 0) { CELL_ALPHA_OVER_TILES } else { 1.0 };
     let size_pt = dvec(rect.size());
     let uniform = view.uniform_with(size_pt, painter.ctx().pixels_per_point(), scene.hex_radius_m, alpha);
     egui_bridge::paint_map(painter, rect, Arc::clone(scene), uniform);

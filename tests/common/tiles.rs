@@ -16,7 +16,7 @@ pub const BORDER_PX: u32 = 2;
 
 /// The colour of tile `z/x/y` (the browser test's tile server uses the same).
 pub fn tile_colour(z: u8, x: u32, y: u32) -> [u8; 3] {
-    [96 + (x % 8) as u8 * 20, 96 + (y % 8) as u8 * 20, 230 - z * 6]
+    [96 + (x % 8) as u8 * 20, 96 + (y % 8) as u8 * 20, 230u8.saturating_sub(z.saturating_mul(6))]
 }
 
 /// The PNG of tile `z/x/y`.
