@@ -37,13 +37,13 @@ pub const MEMORY_TILES: usize = 320;
 /// A tile that got no answer is asked for again after this long, if still shown.
 pub const RETRY_AFTER: Duration = Duration::from_secs(30);
 /// A tile the server does not have (404, not an image) is asked for again after this long.
-pub const MISSING_RETRY: Duration = Duration::from_secs(600);
+pub const MISSING_RETRY: Duration = Duration::from_mins(10);
 /// How long one tile request may take before it counts as unanswered (its
 /// slot is given back; a late answer is still taken).
 pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(10);
 /// Cached tiles younger than this are used without asking the server;
 /// older ones are fetched again when the network answers (and used when not).
-pub const CACHE_FRESH: Duration = Duration::from_secs(30 * 24 * 3600);
+pub const CACHE_FRESH: Duration = Duration::from_hours(720);
 /// The User-Agent of tile requests (native; a browser sends its own).
 pub const USER_AGENT: &str = concat!("hexfleet/", env!("CARGO_PKG_VERSION"), " (UAV area-monitoring planner)");
 
@@ -480,13 +480,13 @@ impl TileStore {
         for &key in keys {
             match self.entries.get_mut(&key) {
                 Some(Entry::Ready { used, .. }) => *used = self.clock,
-                Some(Entry::Loading { .. } | Entry::Failed { .. }) => {}
                 None if self.in_flight < MAX_IN_FLIGHT => {
                     self.entries.insert(key, Entry::Loading { since: Instant::now() });
                     self.in_flight += 1;
                     self.start(key);
                 }
-                None => {}
+                // Loading, failed (until its retry), or no slot free.
+                _ => {}
             }
         }
     }
