@@ -1,9 +1,11 @@
 //! `hexfleet bench`: how the methods scale (1k, 10k, 100k cells; 4 and 16
-//! UAVs), how polygon areas with no-fly zones do (about 100k cells, 16
+//! UAVs; with the longest single step of a run stepped as the app steps
+//! it), how polygon areas with no-fly zones do (about 100k cells, 16
 //! UAVs, balanced; 0 to 64 zones), and how battery-bound fleets do (about
 //! 100k cells, 16 UAVs, sorties within an endurance; uniform and mixed).
 
 use std::fmt::Write as _;
+use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use hexfleet_core::{Layout, Method, Scenario};
@@ -41,6 +43,66 @@ pub struct Args {
     /// Cells of the fleet rows (approximately; square areas at r = 20 m).
     #[arg(long, default_value_t = 100_000)]
     pub fleet_cells: usize,
+    /// Print one JSON object per row (every table) instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Skip the stepped run that measures the longest single step (the
+    /// `longest step` column), which plans each scale row a second time, one
+    /// step at a time as the app's worker does.
+    #[arg(long)]
+    pub no_steps: bool,
+}
+
+/// The longest single step of each phase of a run stepped as the app's
+/// worker steps it ([`hexfleet_core::plan::PlanRun`], one `step()` at a
+/// time), and how many steps it took.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Steps {
+    /// Assignment (including the switch to tours: reach fix and tour set-up).
+    pub assign: Duration,
+    /// Tour construction and optimisation (including the switch to sorties).
+    pub tours: Duration,
+    /// Sortie splitting (including the plan's assembly and metrics).
+    pub sorties: Duration,
+    /// Steps in all.
+    pub count: usize,
+}
+
+impl Steps {
+    /// The longest step of the run.
+    pub fn longest(&self) -> Duration {
+        self.assign.max(self.tours).max(self.sorties)
+    }
+}
+
+/// Plans `scenario` one step at a time and times every step.
+pub fn longest_steps(scenario: &Scenario) -> Result<Steps> {
+    use hexfleet_core::plan::{Phase, PlanRun};
+    use hexfleet_core::step::StepMachine as _;
+    let mut run = PlanRun::new(scenario)?;
+    let mut steps = Steps::default();
+    loop {
+        let slot = match run.phase() {
+            Phase::Assigning(_) => 0,
+            Phase::Touring(..) => 1,
+            Phase::Splitting(..) => 2,
+            Phase::Done(_) => return Ok(steps),
+        };
+        let started = Instant::now();
+        drop(run.step());
+        let took = started.elapsed();
+        steps.count += 1;
+        let longest = match slot {
+            0 => &mut steps.assign,
+            1 => &mut steps.tours,
+            _ => &mut steps.sorties,
+        };
+        *longest = (*longest).max(took);
+    }
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
 }
 
 /// The fleet rows' scenario: a square of about `cells` cells, 16 UAVs,
@@ -142,10 +204,12 @@ pub fn run(args: &Args) -> Result<()> {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{:>7} {:>4} {:<9} {:>7} {:>10} {:>10} {:>9} {:>8} {:>8} {:>6}",
-        "cells", "UAVs", "method", "area m", "assign", "tours", "peak MiB", "J(cell)", "J(dist)", "eff"
+        "{:>7} {:>4} {:<9} {:>7} {:>10} {:>10} {:>9} {:>8} {:>8} {:>6} {:>12}",
+        "cells", "UAVs", "method", "area m", "assign", "tours", "peak MiB", "J(cell)", "J(dist)", "eff", "longest step"
     );
-    print!("{out}");
+    if !args.json {
+        print!("{out}");
+    }
     for &cells in &args.cells {
         let side = (cells as f64 * CELL_AREA_M2).sqrt().round();
         for &uavs in &args.uavs {
@@ -168,9 +232,34 @@ pub fn run(args: &Args) -> Result<()> {
                 let measured = reset_peak();
                 let (plan, t) = timed::plan(&scenario)?;
                 let peak = if measured { peak_mib() } else { None };
+                let steps = if args.no_steps { None } else { Some(longest_steps(&scenario)?) };
                 let m = &plan.metrics;
+                if args.json {
+                    let row = serde_json::json!({
+                        "table": "scale",
+                        "cells": plan.cells.len(),
+                        "uavs": uavs,
+                        "method": method.name(),
+                        "area_m": side,
+                        "prepare_s": t.prepare.as_secs_f64(),
+                        "assign_s": t.assign.as_secs_f64(),
+                        "tours_s": t.tours.as_secs_f64(),
+                        "sorties_s": t.sorties.as_secs_f64(),
+                        "longest_step_ms": steps.map(|s| ms(s.longest())),
+                        "longest_step_ms_by_phase": steps.map(|s| serde_json::json!({
+                            "assign": ms(s.assign), "tours": ms(s.tours), "sorties": ms(s.sorties)
+                        })),
+                        "steps": steps.map(|s| s.count),
+                        "peak_mib": peak,
+                        "jain_cells": m.jain_cells,
+                        "jain_distance": m.jain_distance,
+                        "efficiency": m.efficiency,
+                    });
+                    println!("{row}");
+                    continue;
+                }
                 println!(
-                    "{:>7} {uavs:>4} {:<9} {side:>7} {:>10} {:>10} {:>9} {:>8.4} {:>8.4} {:>6.3}",
+                    "{:>7} {uavs:>4} {:<9} {side:>7} {:>10} {:>10} {:>9} {:>8.4} {:>8.4} {:>6.3} {:>12}",
                     plan.cells.len(),
                     method.name(),
                     human(t.assign),
@@ -178,12 +267,26 @@ pub fn run(args: &Args) -> Result<()> {
                     peak.map_or_else(|| "n/a".to_string(), |p| format!("{p:.0}")),
                     m.jain_cells,
                     m.jain_distance,
-                    m.efficiency
+                    m.efficiency,
+                    steps.map_or_else(|| "-".to_string(), |s| human(s.longest()))
                 );
             }
         }
     }
-    if !args.zones.is_empty() {
+    polygon_rows(args)?;
+    fleet_rows(args)?;
+    if args.json {
+        return Ok(());
+    }
+    println!(
+        "\nTimes are wall clock of one run each (release builds give the real figures); peak MiB is the\nprocess's peak resident memory during that run (planning, metrics and the plan in memory).\n/mix: a mixed fleet, every other UAV twice as fast with 1.5 times the endurance."
+    );
+    Ok(())
+}
+
+/// The polygon-area rows of `hexfleet bench`.
+fn polygon_rows(args: &Args) -> Result<()> {
+    if !args.zones.is_empty() && !args.json {
         println!(
             "\npolygon area, 16 UAVs, balanced\n{:>7} {:>6} {:>10} {:>10} {:>10} {:>10} {:>9} {:>8}",
             "cells", "zones", "prepare", "assign", "tours", "total", "peak MiB", "J(dist)"
@@ -199,6 +302,22 @@ pub fn run(args: &Args) -> Result<()> {
         let measured = reset_peak();
         let (plan, t) = timed::plan(&scenario)?;
         let peak = if measured { peak_mib() } else { None };
+        if args.json {
+            let row = serde_json::json!({
+                "table": "polygon",
+                "cells": plan.cells.len(),
+                "uavs": 16,
+                "method": "balanced",
+                "zones": zones,
+                "prepare_s": t.prepare.as_secs_f64(),
+                "assign_s": t.assign.as_secs_f64(),
+                "tours_s": t.tours.as_secs_f64(),
+                "peak_mib": peak,
+                "jain_distance": plan.metrics.jain_distance,
+            });
+            println!("{row}");
+            continue;
+        }
         println!(
             "{:>7} {zones:>6} {:>10} {:>10} {:>10} {:>10} {:>9} {:>8.4}",
             plan.cells.len(),
@@ -210,16 +329,12 @@ pub fn run(args: &Args) -> Result<()> {
             plan.metrics.jain_distance
         );
     }
-    fleet_rows(args)?;
-    println!(
-        "\nTimes are wall clock of one run each (release builds give the real figures); peak MiB is the\nprocess's peak resident memory during that run (planning, metrics and the plan in memory).\n/mix: a mixed fleet, every other UAV twice as fast with 1.5 times the endurance."
-    );
     Ok(())
 }
 
 /// The fleet rows of `hexfleet bench`.
 fn fleet_rows(args: &Args) -> Result<()> {
-    if !args.endurances.is_empty() {
+    if !args.endurances.is_empty() && !args.json {
         println!(
             "\nfleets, 16 UAVs, 120 s turnaround, 20 % reserve\n{:>7} {:>6} {:<12} {:>10} {:>10} {:>10} {:>10} {:>9} {:>7} {:>9} {:>9} {:>6} {:>7}",
             "cells",
@@ -246,6 +361,25 @@ fn fleet_rows(args: &Args) -> Result<()> {
             let (plan, t) = timed::plan(&scenario)?;
             let peak = if measured { peak_mib() } else { None };
             let m = &plan.metrics;
+            if args.json {
+                let row = serde_json::json!({
+                    "table": "fleet",
+                    "cells": plan.cells.len(),
+                    "uavs": 16,
+                    "method": format!("{}{}", method.name(), if mixed { "/mix" } else { "" }),
+                    "endurance_s": endurance,
+                    "assign_s": t.assign.as_secs_f64(),
+                    "tours_s": t.tours.as_secs_f64(),
+                    "sorties_s": t.sorties.as_secs_f64(),
+                    "peak_mib": peak,
+                    "sorties": m.sorties,
+                    "makespan_s": m.makespan_s,
+                    "makespan_lower_bound_s": m.makespan_lower_bound_s,
+                    "jain_mission_time": m.jain_mission_time,
+                });
+                println!("{row}");
+                continue;
+            }
             println!(
                 "{:>7} {endurance:>6} {:<12} {:>10} {:>10} {:>10} {:>10} {:>9} {:>7} {:>9} {:>9} {:>6.3} {:>7.4}",
                 plan.cells.len(),

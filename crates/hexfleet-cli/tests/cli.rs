@@ -232,6 +232,42 @@ fn bench_prints_a_row_per_method_with_the_cell_count() {
     }
 }
 
+#[test]
+fn bench_json_prints_one_object_per_row_with_the_longest_step() {
+    let o = hexfleet(&[
+        "bench",
+        "--cells",
+        "300",
+        "--uavs",
+        "2",
+        "--methods",
+        "cluster,coalition",
+        "--zones",
+        "--endurances",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows: Vec<serde_json::Value> = stdout(&o).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(rows.len(), 2, "{}", stdout(&o));
+    for (row, method) in rows.iter().zip(["cluster", "coalition"]) {
+        assert_eq!(row["table"], "scale");
+        assert_eq!(row["method"], method);
+        assert_eq!(row["uavs"], 2);
+        let cells = row["cells"].as_u64().unwrap();
+        assert!((270..=330).contains(&cells), "{row}");
+        for key in ["assign_s", "tours_s", "longest_step_ms", "peak_mib"] {
+            assert!(row[key].as_f64().is_some_and(|v| v >= 0.0), "{key} in {row}");
+        }
+        // One step at a time: more steps than cells (one a turn, and the tours').
+        assert!(row["steps"].as_u64().unwrap() > cells, "{row}");
+        let longest = row["longest_step_ms"].as_f64().unwrap();
+        assert!(longest > 0.0, "{row}");
+        let by_phase = &row["longest_step_ms_by_phase"];
+        let max = ["assign", "tours", "sorties"].iter().map(|k| by_phase[k].as_f64().unwrap()).fold(0.0, f64::max);
+        assert!((longest - max).abs() < 1e-9, "{row}");
+    }
+}
+
 /// The names of the entries of `dir`, sorted.
 fn names(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> =
