@@ -158,10 +158,11 @@ impl HexfleetApp {
         let fit_requested = stored.is_none();
         let settings = stored.unwrap_or_default();
         let cache_dir = startup.tile_cache_dir.or_else(crate::tiles::default_cache_dir);
-        let mut app = HexfleetApp::with_settings(&cc.egui_ctx, settings, gpu, fit_requested, cache_dir);
+        let mut app = HexfleetApp::with_settings(&cc.egui_ctx, settings, gpu, fit_requested, cache_dir.clone());
         app.render_state.clone_from(&cc.wgpu_render_state);
         // For this run only: the stored choice comes back on the next start.
         app.background_override = startup.background;
+        app.background = MapBackground::new(cache_dir, app.background_setting());
         app
     }
 

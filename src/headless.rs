@@ -65,6 +65,8 @@ pub fn render(job: &RenderJob) -> Result<String, String> {
         let frame = hexfleet_core::geo::GeoFrame::new(&plan.scenario.mission);
         let visible = visible_tiles(&view, size_pt, 1.0, &frame, store.source().max_zoom);
         store.wait_for(&visible.keys, TILE_WAIT);
+        let parents = crate::tiles::layer::parents_of_failed(&visible.keys, store);
+        store.wait_for(&parents, TILE_WAIT / 2);
         let ready = visible.keys.iter().filter(|&&k| store.is_ready(k)).count();
         note = format!(", {ready} of {} tiles at zoom {}", visible.keys.len(), visible.zoom);
         if let Some(why) = store.unavailable() {

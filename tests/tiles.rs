@@ -296,7 +296,9 @@ fn a_server_that_never_answers_frees_its_slots_and_says_tiles_are_unavailable() 
         (0..6).map(|x| hexfleet_core::tiles::TileKey { z: 17, x: 66392 + x, y: 45093 }).collect();
     assert!(tiles.wait_for(&keys, Duration::from_secs(5)), "every tile settles (as failed)");
     assert_eq!(tiles.in_flight(), 0, "every slot is free again");
-    assert!(tiles.unavailable().unwrap().contains("no answer"), "{:?}", tiles.unavailable());
+    // Given up on by the store ("no answer") or by the request's own time limit.
+    let why = tiles.unavailable().unwrap();
+    assert!(why.contains("no answer") || why.contains("timeout"), "{why}");
     assert_eq!(tiles.notices(), 1, "one notice for all of them");
     assert!(keys.iter().all(|&k| tiles.is_failed(k)));
     drop(held);

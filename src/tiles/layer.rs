@@ -110,6 +110,16 @@ pub fn visible_tiles(view: &MapView, size_pt: DVec2, pixels_per_point: f32, fram
     }
 }
 
+/// The parents of those of `keys` that failed (a server without their
+/// level, say): asked for so they stand in.
+pub fn parents_of_failed(keys: &[TileKey], store: &TileStore) -> Vec<TileKey> {
+    let mut parents: Vec<TileKey> =
+        keys.iter().filter(|&&k| store.is_failed(k)).filter_map(|k| Some(k.ancestor(1)?.0)).collect();
+    parents.sort_unstable();
+    parents.dedup();
+    parents
+}
+
 /// Quads per tile side: more for coarse tiles, which bend more in the frame.
 fn subdivisions(zoom: u8) -> u32 {
     if zoom >= 12 { 4 } else { 8 }
@@ -190,12 +200,7 @@ impl TileLayer {
         let ppp = painter.ctx().pixels_per_point();
         let visible = visible_tiles(view, size, ppp, &frame, store.source().max_zoom);
         store.request(&visible.keys);
-        // Tiles the server lacks (beyond its deepest level, say): ask for
-        // their parents, which then stand in.
-        let mut parents: Vec<TileKey> =
-            visible.keys.iter().filter(|&&k| store.is_failed(k)).filter_map(|k| Some(k.ancestor(1)?.0)).collect();
-        parents.dedup();
-        store.request(&parents);
+        store.request(&parents_of_failed(&visible.keys, store));
         let mut drawn = Drawn { zoom: visible.zoom, ..Drawn::default() };
         // Coarsest first, so finer tiles cover the stand-ins of their neighbours.
         let mut quads: Vec<(u8, TileKey, egui::TextureId, DVec2, f64)> = Vec::new();

@@ -15,7 +15,7 @@
 
 pub mod layer;
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
 use std::sync::{Arc, mpsc};
 
@@ -218,13 +218,26 @@ enum Loaded {
 
 struct Fetched {
     key: TileKey,
+    /// The request's id (0 for tiles decoded in the browser).
+    id: u64,
     result: Result<Loaded, FetchError>,
 }
 
 enum Entry {
-    Loading { since: Instant },
-    Ready { image: Arc<egui::ColorImage>, used: u64 },
-    Failed { at: Instant, retry: Duration },
+    Loading {
+        since: Instant,
+        id: u64,
+    },
+    /// Bytes arrived, waiting to be decoded (browser).
+    Decoding,
+    Ready {
+        image: Arc<egui::ColorImage>,
+        used: u64,
+    },
+    Failed {
+        at: Instant,
+        retry: Duration,
+    },
 }
 
 /// Tiles of one source: requests, decoded images and the caches.
@@ -234,13 +247,16 @@ pub struct TileStore {
     cache_dir: Option<PathBuf>,
     entries: HashMap<TileKey, Entry>,
     clock: u64,
-    in_flight: usize,
+    /// Requests holding one of the [`MAX_IN_FLIGHT`] slots.
+    live: HashSet<u64>,
+    /// Requests given up on whose threads or fetches may still run (they
+    /// hold no slot, but at most as many again may pile up).
+    zombies: HashSet<u64>,
+    next_id: u64,
     sender: mpsc::Sender<Fetched>,
     receiver: mpsc::Receiver<Fetched>,
     wake: Arc<dyn Fn() + Send + Sync>,
     undecoded: Vec<(TileKey, Vec<u8>)>,
-    /// Requests given up on (timed out): their late answers free no slot.
-    abandoned: std::collections::HashSet<TileKey>,
     unavailable: Option<String>,
     /// Times the store turned unavailable (the map's notice appears then).
     notices: usize,
@@ -293,12 +309,13 @@ impl TileStore {
             cache_dir,
             entries: HashMap::new(),
             clock: 0,
-            in_flight: 0,
+            live: HashSet::new(),
+            zombies: HashSet::new(),
+            next_id: 1,
             sender,
             receiver,
             wake,
             undecoded: Vec::new(),
-            abandoned: std::collections::HashSet::new(),
             unavailable: None,
             notices: 0,
             timeout: REQUEST_TIMEOUT,
@@ -343,7 +360,20 @@ impl TileStore {
 
     /// Requests in flight.
     pub fn in_flight(&self) -> usize {
-        self.in_flight
+        self.live.len()
+    }
+
+    /// When the store next has something to do by itself (a request to give
+    /// up on, a failed tile to ask for again): repaint by then.
+    pub fn next_deadline(&self) -> Option<Duration> {
+        self.entries
+            .values()
+            .filter_map(|e| match e {
+                Entry::Loading { since, .. } => Some(self.timeout.saturating_sub(since.elapsed())),
+                Entry::Failed { at, retry } => Some(retry.saturating_sub(at.elapsed())),
+                _ => None,
+            })
+            .min()
     }
 
     /// The decoded tile `key`, marking it used now.
@@ -380,7 +410,7 @@ impl TileStore {
         for _ in 0..DECODES_PER_FRAME.min(self.undecoded.len()) {
             let (key, bytes) = self.undecoded.remove(0);
             let result = decode(&bytes).map(|i| Loaded::Image(i, Origin::Network)).map_err(FetchError::Missing);
-            changed |= self.take(Fetched { key, result });
+            changed |= self.take(Fetched { key, id: 0, result });
         }
         self.expire_requests();
         if !self.undecoded.is_empty() {
@@ -390,27 +420,36 @@ impl TileStore {
         changed
     }
 
-    /// An answer: frees its slot (unless it was given up on) and is taken.
+    /// An answer: frees its slot and is taken. A late answer (its request
+    /// was given up on) is taken only if it brings a tile none is held or
+    /// coming for; a late failure is dropped.
     fn arrived(&mut self, fetched: Fetched) -> bool {
-        if !self.abandoned.remove(&fetched.key) {
-            self.in_flight = self.in_flight.saturating_sub(1);
-        }
-        self.take(fetched)
+        self.live.remove(&fetched.id);
+        self.zombies.remove(&fetched.id);
+        let current = matches!(self.entries.get(&fetched.key), Some(Entry::Loading { id, .. }) if *id == fetched.id);
+        let welcome = fetched.result.is_ok()
+            && !matches!(
+                self.entries.get(&fetched.key),
+                Some(Entry::Ready { .. } | Entry::Loading { .. } | Entry::Decoding)
+            );
+        if current || welcome { self.take(fetched) } else { false }
     }
 
     /// Requests without an answer for too long count as unanswered.
     fn expire_requests(&mut self) {
-        let late: Vec<TileKey> = self
+        let late: Vec<(TileKey, u64)> = self
             .entries
             .iter()
-            .filter(|(_, e)| matches!(e, Entry::Loading { since } if since.elapsed() > self.timeout))
-            .map(|(k, _)| *k)
+            .filter_map(|(k, e)| match e {
+                Entry::Loading { since, id } if since.elapsed() > self.timeout => Some((*k, *id)),
+                _ => None,
+            })
             .collect();
-        for key in late {
-            self.abandoned.insert(key);
-            self.in_flight = self.in_flight.saturating_sub(1);
+        for (key, id) in late {
+            self.live.remove(&id);
+            self.zombies.insert(id);
             let why = format!("no answer within {:.1} s", self.timeout.as_secs_f64());
-            self.take(Fetched { key, result: Err(FetchError::Unreachable(why)) });
+            self.take(Fetched { key, id, result: Err(FetchError::Unreachable(why)) });
         }
     }
 
@@ -428,6 +467,7 @@ impl TileStore {
                 true
             }
             Ok(Loaded::Bytes(bytes)) => {
+                self.entries.insert(fetched.key, Entry::Decoding);
                 self.undecoded.push((fetched.key, bytes));
                 false
             }
@@ -451,9 +491,8 @@ impl TileStore {
     }
 
     /// Drops the least recently drawn tiles beyond [`MEMORY_TILES`] (never
-    /// one asked for this frame) and failures whose retry time has come.
+    /// one asked for this frame).
     fn evict(&mut self) {
-        self.entries.retain(|_, e| !matches!(e, Entry::Failed { at, retry } if at.elapsed() >= *retry));
         let ready = self.entries.values().filter(|e| matches!(e, Entry::Ready { .. })).count();
         if ready <= MEMORY_TILES {
             return;
@@ -476,19 +515,24 @@ impl TileStore {
     /// fewer than [`MAX_IN_FLIGHT`] requests are out; marks held ones used
     /// this frame.
     pub fn request(&mut self, keys: &[TileKey]) {
-        self.evict();
+        // Failures whose retry time has come are forgotten, so asked for again.
+        self.entries.retain(|_, e| !matches!(e, Entry::Failed { at, retry } if at.elapsed() >= *retry));
         for &key in keys {
+            let free = self.live.len() < MAX_IN_FLIGHT && self.live.len() + self.zombies.len() < 2 * MAX_IN_FLIGHT;
             match self.entries.get_mut(&key) {
                 Some(Entry::Ready { used, .. }) => *used = self.clock,
-                None if self.in_flight < MAX_IN_FLIGHT => {
-                    self.entries.insert(key, Entry::Loading { since: Instant::now() });
-                    self.in_flight += 1;
-                    self.start(key);
+                None if free => {
+                    let id = self.next_id;
+                    self.next_id += 1;
+                    self.live.insert(id);
+                    self.entries.insert(key, Entry::Loading { since: Instant::now(), id });
+                    self.start(key, id);
                 }
-                // Loading, failed (until its retry), or no slot free.
+                // Loading, decoding, failed (until its retry), or no slot free.
                 _ => {}
             }
         }
+        self.evict();
     }
 
     #[cfg(not(target_arch = "wasm32"))]
@@ -499,24 +543,32 @@ impl TileStore {
     }
 
     #[cfg(not(target_arch = "wasm32"))]
-    fn start(&mut self, key: TileKey) {
+    fn start(&mut self, key: TileKey, id: u64) {
         let url = self.source.template.url(key);
         let path = self.cache_path(key);
         let sender = self.sender.clone();
         let wake = Arc::clone(&self.wake);
+        let timeout = self.timeout;
         let spawned = std::thread::Builder::new().name("hexfleet tile".into()).spawn(move || {
-            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load_native(&url, path.as_deref())))
-                .unwrap_or_else(|_| Err(FetchError::Unreachable("the tile thread failed".into())));
-            drop(sender.send(Fetched { key, result }));
+            let loaded =
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load_native(&url, path.as_deref(), timeout)));
+            let (result, refresh) =
+                loaded.unwrap_or_else(|_| (Err(FetchError::Unreachable("the tile thread failed".into())), false));
+            drop(sender.send(Fetched { key, id, result }));
             wake();
+            // An old cached copy was shown; fetch a fresh one for next time.
+            if refresh && let (Ok((bytes, _)), Some(path)) = (fetch_native(&url, timeout), &path) {
+                write_cache(path, &bytes);
+            }
         });
         if let Err(err) = spawned {
-            drop(self.sender.send(Fetched { key, result: Err(FetchError::Unreachable(format!("no thread: {err}"))) }));
+            let result = Err(FetchError::Unreachable(format!("no thread: {err}")));
+            drop(self.sender.send(Fetched { key, id, result }));
         }
     }
 
     #[cfg(target_arch = "wasm32")]
-    fn start(&mut self, key: TileKey) {
+    fn start(&mut self, key: TileKey, id: u64) {
         let url = self.source.template.url(key);
         let sender = self.sender.clone();
         let wake = Arc::clone(&self.wake);
@@ -527,7 +579,7 @@ impl TileStore {
                 Ok(r) if r.ok => Ok(Loaded::Bytes(r.bytes)),
                 Ok(r) => Err(status_error(r.status, &r.status_text)),
             };
-            drop(sender.send(Fetched { key, result }));
+            drop(sender.send(Fetched { key, id, result }));
             wake();
         });
     }
@@ -556,49 +608,67 @@ impl TileStore {
 }
 
 /// Natively: the tile from the disk cache, or else from the network (then
-/// written to the cache atomically).
+/// written to the cache atomically). A cached tile older than
+/// [`CACHE_FRESH`] is returned as it is, with `true`: fetch a fresh one
+/// for the cache afterwards.
 #[cfg(not(target_arch = "wasm32"))]
-fn load_native(url: &str, cache: Option<&std::path::Path>) -> Result<Loaded, FetchError> {
-    let mut stale = None;
+fn load_native(url: &str, cache: Option<&std::path::Path>, timeout: Duration) -> (Result<Loaded, FetchError>, bool) {
     if let Some(path) = cache
         && let Ok(bytes) = std::fs::read(path)
         && let Ok(image) = decode(&bytes)
     {
         let age = std::fs::metadata(path).and_then(|m| m.modified()).ok().and_then(|t| t.elapsed().ok());
-        if age.is_none_or(|age| age < CACHE_FRESH) {
-            return Ok(Loaded::Image(image, Origin::Disk));
-        }
-        stale = Some(image);
+        let stale = age.is_some_and(|age| age >= CACHE_FRESH);
+        return (Ok(Loaded::Image(image, Origin::Disk)), stale);
     }
-    let (bytes, image) = match (fetch_native(url), stale) {
-        (Ok(fresh), _) => fresh,
-        // Offline with an old copy: the old copy.
-        (Err(_), Some(image)) => return Ok(Loaded::Image(image, Origin::Disk)),
-        (Err(err), None) => return Err(err),
-    };
-    if let Some(path) = cache {
-        let written = path
-            .parent()
-            .map_or(Ok(()), std::fs::create_dir_all)
-            .and_then(|()| hexfleet_core::io::write_atomic(path, &bytes));
-        if let Err(err) = written {
-            log::warn!("tile cache {}: {err}", path.display());
+    let result = fetch_native(url, timeout).map(|(bytes, image)| {
+        if let Some(path) = cache {
+            write_cache(path, &bytes);
         }
-    }
-    Ok(Loaded::Image(image, Origin::Network))
+        Loaded::Image(image, Origin::Network)
+    });
+    (result, false)
 }
 
-/// Natively: one tile from the network, its bytes and the decoded image.
+/// Natively: writes a fetched tile to the disk cache, atomically.
 #[cfg(not(target_arch = "wasm32"))]
-fn fetch_native(url: &str) -> Result<(Vec<u8>, egui::ColorImage), FetchError> {
-    let mut request = ehttp::Request::get(url).with_timeout(Some(REQUEST_TIMEOUT));
-    request.headers.insert("User-Agent", USER_AGENT);
-    let response = ehttp::fetch_blocking(&request).map_err(FetchError::Unreachable)?;
-    if !response.ok {
-        return Err(status_error(response.status, &response.status_text));
+fn write_cache(path: &std::path::Path, bytes: &[u8]) {
+    let written = path
+        .parent()
+        .map_or(Ok(()), std::fs::create_dir_all)
+        .and_then(|()| hexfleet_core::io::write_atomic(path, bytes));
+    if let Err(err) = written {
+        log::warn!("tile cache {}: {err}", path.display());
     }
-    let image = decode(&response.bytes).map_err(FetchError::Missing)?;
-    Ok((response.bytes, image))
+}
+
+/// Largest tile accepted, bytes.
+#[cfg(not(target_arch = "wasm32"))]
+const MAX_TILE_BYTES: u64 = 8 << 20;
+
+/// Natively: one tile from the network, its bytes and the decoded image; the
+/// whole exchange (name lookup, connection, answer) within `timeout`.
+#[cfg(not(target_arch = "wasm32"))]
+fn fetch_native(url: &str, timeout: Duration) -> Result<(Vec<u8>, egui::ColorImage), FetchError> {
+    let agent: ureq::Agent = ureq::Agent::config_builder()
+        .timeout_global(Some(timeout))
+        .http_status_as_error(false)
+        .user_agent(USER_AGENT)
+        .build()
+        .into();
+    let mut response = agent.get(url).call().map_err(|e| FetchError::Unreachable(e.to_string()))?;
+    let status = response.status();
+    if !status.is_success() {
+        return Err(status_error(status.as_u16(), status.canonical_reason().unwrap_or("")));
+    }
+    let bytes = response
+        .body_mut()
+        .with_config()
+        .limit(MAX_TILE_BYTES)
+        .read_to_vec()
+        .map_err(|e| FetchError::Unreachable(e.to_string()))?;
+    let image = decode(&bytes).map_err(FetchError::Missing)?;
+    Ok((bytes, image))
 }
 
 /// An HTTP error status as a failure: refusals (403, 429) and server errors

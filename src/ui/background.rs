@@ -61,6 +61,10 @@ impl MapBackground {
         }
         if let Some(store) = &mut self.store {
             store.poll();
+            // Timeouts and retries happen on their own, not only when the user moves the map.
+            if let Some(next) = store.next_deadline() {
+                ctx.request_repaint_after(next + web_time::Duration::from_millis(50));
+            }
         }
     }
 

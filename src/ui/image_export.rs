@@ -144,7 +144,8 @@ impl ImageExport {
             let mut tiles = source.tiles;
             if let Some(store) = tiles.as_deref_mut() {
                 let frame = hexfleet_core::geo::GeoFrame::new(source.mission);
-                let keys = visible_tiles(&waiting.view, size_pt, 1.0, &frame, store.source().max_zoom).keys;
+                let mut keys = visible_tiles(&waiting.view, size_pt, 1.0, &frame, store.source().max_zoom).keys;
+                keys.extend(crate::tiles::layer::parents_of_failed(&keys, store));
                 store.request(&keys);
                 if !keys.iter().all(|&k| store.is_settled(k)) && waiting.since.elapsed() < TILE_WAIT {
                     return None;

@@ -255,9 +255,11 @@ fn bench_json_prints_one_object_per_row_with_the_longest_step() {
         assert_eq!(row["uavs"], 2);
         let cells = row["cells"].as_u64().unwrap();
         assert!((270..=330).contains(&cells), "{row}");
-        for key in ["assign_s", "tours_s", "longest_step_ms", "peak_mib"] {
+        for key in ["assign_s", "tours_s", "longest_step_ms"] {
             assert!(row[key].as_f64().is_some_and(|v| v >= 0.0), "{key} in {row}");
         }
+        // Peak memory where the system tells it (Linux), else null.
+        assert!(row["peak_mib"].is_null() || row["peak_mib"].as_f64().is_some_and(|v| v > 0.0), "{row}");
         // One step at a time: more steps than cells (one a turn, and the tours').
         assert!(row["steps"].as_u64().unwrap() > cells, "{row}");
         let longest = row["longest_step_ms"].as_f64().unwrap();
