@@ -41,12 +41,16 @@
 //! The paper ran 2-opt inside the payoff (12,300 s for 161 cells). Here each
 //! coalition keeps its size, integer lattice sums (its centroid) and, per
 //! lattice row, its westmost and eastmost member: the member farthest from
-//! any point is one of those row ends, so a coalition's spread is exact in
-//! O(rows). The spread of the current membership is cached; a joining
-//! player's test is first decided by bounds (the centroid moves by
-//! `|j − c|/(s+1)`) and computed exactly only when the bounds straddle the
-//! limit. Every decision equals the straightforward O(|C|) evaluation of
-//! the test-only `reference` module, which the unit tests check.
+//! any point is one of those row ends, and a segment tree over the rows
+//! (each node: its rows' westmost and eastmost member) finds the farthest
+//! one by branch and bound. Each coalition also keeps bounds of its radius
+//! (the largest member-to-centroid distance) through its switches: a join
+//! or a leave moves the centroid by `|j − c|/(s±1)`. A payoff is decided by
+//! those bounds when they are clear of the limit, and exactly otherwise
+//! (first tightening the bounds, then a threshold search that stops at the
+//! first member beyond the limit). Every decision equals the
+//! straightforward O(|C|) evaluation of the test-only `reference` module,
+//! which the unit tests check.
 //!
 //! A round visits only the frontier (cells next to another UAV coalition,
 //! kept in an ordered set as switches change it) in increasing id order:
@@ -63,8 +67,8 @@ use crate::step::{Progress, Step, StepMachine};
 
 /// Players looked at per step at most (a step also ends at a switch).
 const PLAYERS_PER_STEP: usize = 256;
-/// Relative margin within which the bounds defer to the exact test.
-const MARGIN: f64 = 1e-9;
+/// Relative margin within which the radius bounds defer to the exact test.
+const MARGIN: f64 = 1e-7;
 
 /// A coalition's members in one lattice row.
 #[derive(Debug, Clone, Copy, Default)]
@@ -81,9 +85,21 @@ struct Coalition {
     sum_hx: i64,
     sum_row: i64,
     rows: Vec<RowSpan>,
-    /// Exact max over members of `(hx·s − Σhx)² + 3·(row·s − Σrow)²`, if known.
-    spread: Option<i128>,
+    /// Per node of a segment tree over the rows (root 1, row `k` at leaf
+    /// `leaves + k`): the westmost and eastmost member of the node's rows
+    /// (`(i32::MAX, i32::MIN)` when it has none).
+    tree: Vec<(i32, i32)>,
+    leaves: usize,
+    /// Bounds of the current membership's radius (the largest member to
+    /// centroid distance, lattice units), kept through switches by the
+    /// centroid's shift; equal once computed exactly.
+    radius: (f64, f64),
+    /// Whether the current membership is compact, if known.
+    compact: Option<bool>,
 }
+
+/// The tree value of an empty set of rows.
+const NO_SPAN: (i32, i32) = (i32::MAX, i32::MIN);
 
 /// The coalition formation step machine. One step plays players until one
 /// switches (at most `PLAYERS_PER_STEP` = 256 players).
@@ -121,29 +137,133 @@ fn numerator(p: LatticePos, s: i64, sums: (i64, i64)) -> i128 {
 }
 
 impl Coalition {
-    /// The exact spread numerator of the current membership (cached).
-    fn spread(&mut self, row_first: i32) -> i128 {
-        if let Some(v) = self.spread {
+    /// Whether the current membership is compact (cached): decided by the
+    /// radius bounds when they are clear of the limit, else exactly.
+    fn compact_now(&mut self, row_first: i32, limit2: f64) -> bool {
+        if let Some(v) = self.compact {
             return v;
         }
-        let v = self.spread_for(row_first, self.size, (self.sum_hx, self.sum_row));
-        self.spread = Some(v);
+        let limit = limit2.sqrt();
+        let v = if self.radius.1 <= limit * (1.0 - MARGIN) {
+            true
+        } else if self.radius.0 > limit * (1.0 + MARGIN) {
+            false
+        } else {
+            let (s, sums) = (self.size, (self.sum_hx, self.sum_row));
+            let num = self.farthest(row_first, s, sums, None).0;
+            let r = (num as f64).sqrt() / s as f64;
+            self.radius = (r, r);
+            (num as f64) <= limit2 * (s as f64) * (s as f64)
+        };
+        self.compact = Some(v);
         v
     }
 
-    /// Exact spread numerator for size `s` and sums `sums` (O(rows)).
-    fn spread_for(&self, row_first: i32, s: i64, sums: (i64, i64)) -> i128 {
+    /// The distance (lattice units) from `p` to the centroid of the current membership.
+    fn to_centroid(&self, p: LatticePos) -> f64 {
+        let s = self.size as f64;
+        let dx = f64::from(p.hx) - self.sum_hx as f64 / s;
+        let dy = f64::from(p.row) - self.sum_row as f64 / s;
+        (dx * dx + 3.0 * dy * dy).sqrt()
+    }
+
+    /// Updates the radius bounds before `p` joins: the centroid moves by
+    /// `d/(s+1)`, where `d` is `p`'s distance to it.
+    fn bound_join(&mut self, p: LatticePos) {
+        if self.size == 0 {
+            self.radius = (0.0, 0.0);
+            return;
+        }
+        let s = self.size as f64;
+        let d = self.to_centroid(p);
+        let (shift, to_p) = (d / (s + 1.0), d * s / (s + 1.0));
+        self.radius = ((self.radius.0 - shift).max(to_p), (self.radius.1 + shift).max(to_p));
+    }
+
+    /// Updates the radius bounds before `p` leaves (the coalition keeps a
+    /// member): the farthest member stays, and with it the lower bound less
+    /// the shift, unless `p` may be it.
+    fn bound_leave(&mut self, p: LatticePos) {
+        let s = self.size as f64;
+        if s < 2.0 {
+            return;
+        }
+        let d = self.to_centroid(p);
+        let shift = d / (s - 1.0);
+        let lower = if d < self.radius.0 * (1.0 - MARGIN) { (self.radius.0 - shift).max(0.0) } else { 0.0 };
+        self.radius = (lower, self.radius.1 + shift);
+    }
+
+    /// Branch and bound down the row tree, whose nodes bound every member
+    /// below them by their west/east extremes and row range, for a
+    /// membership of size `s` and lattice sums `sums`. Without a threshold:
+    /// the largest numerator `(hx·s − Σhx)² + 3·(row·s − Σrow)²` (the same
+    /// as a scan of every row's two ends). With one: whether some
+    /// numerator, as a float, exceeds it (the search stops at the first).
+    fn farthest(&self, row_first: i32, s: i64, sums: (i64, i64), threshold: Option<f64>) -> (i128, bool) {
+        let axis = |v: i64, total: i64| {
+            let d = i128::from(v * s - total);
+            d * d
+        };
+        let bound = |node: usize, lo: usize, hi: usize| -> i128 {
+            let (west, east) = self.tree[node];
+            let dx = axis(i64::from(west), sums.0).max(axis(i64::from(east), sums.0));
+            let (r0, r1) = (i64::from(row_first) + lo as i64, i64::from(row_first) + hi as i64);
+            let dy = axis(r0, sums.1).max(axis(r1, sums.1));
+            dx + 3 * dy
+        };
+        let pruned = |b: i128, best: i128| match threshold {
+            Some(t) => b as f64 <= t,
+            None => b <= best,
+        };
         let mut best = 0;
-        for (k, span) in self.rows.iter().enumerate() {
-            if span.count == 0 {
+        // (node, first row, last row) still to open: at most one pending
+        // sibling per level, so 64 entries hold any tree.
+        let mut stack = [(0usize, 0usize, 0usize); 64];
+        stack[0] = (1, 0, self.leaves - 1);
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (node, lo, hi) = stack[top];
+            if self.tree[node] == NO_SPAN || pruned(bound(node, lo, hi), best) {
                 continue;
             }
-            let row = row_first + k as i32;
-            for hx in [span.west, span.east] {
-                best = best.max(numerator(LatticePos { hx, row }, s, sums));
+            if node >= self.leaves {
+                let row = row_first + lo as i32;
+                let (west, east) = self.tree[node];
+                for hx in [west, east] {
+                    best = best.max(numerator(LatticePos { hx, row }, s, sums));
+                }
+                if threshold.is_some_and(|t| best as f64 > t) {
+                    return (best, true);
+                }
+                continue;
             }
+            let mid = usize::midpoint(lo, hi);
+            let (left, right) = ((2 * node, lo, mid), (2 * node + 1, mid + 1, hi));
+            // Open the child with the larger bound first (pushed last).
+            let (first, second) = if bound(left.0, left.1, left.2) >= bound(right.0, right.1, right.2) {
+                (left, right)
+            } else {
+                (right, left)
+            };
+            stack[top] = second;
+            stack[top + 1] = first;
+            top += 2;
         }
-        best
+        (best, false)
+    }
+
+    /// Writes row `k`'s extremes into the tree and updates its ancestors.
+    fn set_row(&mut self, k: usize) {
+        let span = self.rows[k];
+        let mut node = self.leaves + k;
+        self.tree[node] = if span.count == 0 { NO_SPAN } else { (span.west, span.east) };
+        while node > 1 {
+            node /= 2;
+            let (a, b) = (self.tree[2 * node], self.tree[2 * node + 1]);
+            self.tree[node] = (a.0.min(b.0), a.1.max(b.1));
+        }
     }
 }
 
@@ -160,7 +280,10 @@ impl CoalitionFormation {
             sum_hx: 0,
             sum_row: 0,
             rows: vec![RowSpan::default(); grid.row_count()],
-            spread: None,
+            tree: vec![NO_SPAN; 2 * grid.row_count().next_power_of_two()],
+            leaves: grid.row_count().next_power_of_two(),
+            radius: (0.0, 0.0),
+            compact: None,
         };
         let spec = grid.spec();
         let limit_m = (spec.length_m * spec.length_m + spec.width_m * spec.width_m).sqrt() / 4.0;
@@ -202,10 +325,11 @@ impl CoalitionFormation {
     fn add(&mut self, uav: UavId, cell: CellId) {
         let p = self.grid.lattice_pos(cell);
         let c = &mut self.coalitions[uav as usize];
+        c.bound_join(p);
         c.size += 1;
         c.sum_hx += i64::from(p.hx);
         c.sum_row += i64::from(p.row);
-        c.spread = None;
+        c.compact = None;
         let span = &mut c.rows[(p.row - self.row_first) as usize];
         if span.count == 0 {
             (span.west, span.east) = (p.hx, p.hx);
@@ -214,6 +338,7 @@ impl CoalitionFormation {
             span.east = span.east.max(p.hx);
         }
         span.count += 1;
+        c.set_row((p.row - self.row_first) as usize);
     }
 
     /// Removes `cell` from `uav`'s coalition (its owner is already updated).
@@ -221,10 +346,11 @@ impl CoalitionFormation {
         let p = self.grid.lattice_pos(cell);
         let row_index = (p.row - self.row_first) as usize;
         let c = &mut self.coalitions[uav as usize];
+        c.bound_leave(p);
         c.size -= 1;
         c.sum_hx -= i64::from(p.hx);
         c.sum_row -= i64::from(p.row);
-        c.spread = None;
+        c.compact = None;
         let span = &mut c.rows[row_index];
         span.count -= 1;
         if span.count > 0 && (p.hx == span.west || p.hx == span.east) {
@@ -239,6 +365,7 @@ impl CoalitionFormation {
             }
             (span.west, span.east) = (west, east);
         }
+        self.coalitions[uav as usize].set_row(row_index);
     }
 
     fn size_value(&self, size: usize) -> i64 {
@@ -246,20 +373,16 @@ impl CoalitionFormation {
         if (self.size_low..=self.size_high).contains(&size) { self.size_bonus } else { 0 }
     }
 
-    fn compact(&self, max_num: i128, s: i64) -> bool {
-        (max_num as f64) <= self.compact_limit2 * (s as f64) * (s as f64)
-    }
-
     /// Payoff of a member of `uav`'s coalition as it stands (`None` = −∞).
     fn current_payoff(&mut self, uav: UavId) -> Option<i64> {
-        let row_first = self.row_first;
+        let (row_first, limit2) = (self.row_first, self.compact_limit2);
         let c = &mut self.coalitions[uav as usize];
         if c.size <= 1 {
             return None;
         }
         let s = c.size;
-        let spread = c.spread(row_first);
-        Some(self.size_value(s as usize) + if self.compact(spread, s) { self.compact_bonus } else { 0 })
+        let compact = c.compact_now(row_first, limit2);
+        Some(self.size_value(s as usize) + if compact { self.compact_bonus } else { 0 })
     }
 
     /// Payoff of `cell` if it joined `uav`'s coalition (`None` = −∞).
@@ -268,37 +391,40 @@ impl CoalitionFormation {
             return None;
         }
         let j = self.grid.lattice_pos(cell);
-        let (s, sums, spread) = {
-            let row_first = self.row_first;
-            let c = &mut self.coalitions[uav as usize];
-            let spread = c.spread(row_first);
-            (c.size, (c.sum_hx, c.sum_row), spread)
+        let (row_first, limit2) = (self.row_first, self.compact_limit2);
+        let limit = limit2.sqrt();
+        let c = &mut self.coalitions[uav as usize];
+        let s1 = c.size + 1;
+        let sums1 = (c.sum_hx + i64::from(j.hx), c.sum_row + i64::from(j.row));
+        // The new radius lies within the current bounds moved by the
+        // centroid's shift, and is at least `j`'s distance to the new centroid.
+        let bounds = |c: &Coalition| {
+            let sf = c.size as f64;
+            let d = c.to_centroid(j);
+            let (shift, to_j) = (d / (sf + 1.0), d * sf / (sf + 1.0));
+            ((c.radius.0 - shift).max(to_j), (c.radius.1 + shift).max(to_j))
         };
-        let s1 = s + 1;
-        let sums1 = (sums.0 + i64::from(j.hx), sums.1 + i64::from(j.row));
-        let compact = {
-            // Distances in lattice units (d/2): old centroid c, new centroid c'.
-            let sf = s as f64;
-            let radius = (spread as f64).sqrt() / sf;
-            let cx = sums.0 as f64 / sf;
-            let cy = sums.1 as f64 / sf;
-            let (jx, jy) = (f64::from(j.hx), f64::from(j.row));
-            let to_j = ((jx - cx).powi(2) + 3.0 * (jy - cy).powi(2)).sqrt();
-            let shift = to_j / (s1 as f64);
-            let j_to_new = to_j - shift;
-            let limit = self.compact_limit2.sqrt();
-            let upper = (radius + shift).max(j_to_new);
-            let lower = (radius - shift).max(j_to_new);
+        let decide = |(lower, upper): (f64, f64)| {
             if upper <= limit * (1.0 - MARGIN) {
-                true
+                Some(true)
             } else if lower > limit * (1.0 + MARGIN) {
-                false
+                Some(false)
             } else {
-                let c = &self.coalitions[uav as usize];
-                let max_num = c.spread_for(self.row_first, s1, sums1).max(numerator(j, s1, sums1));
-                self.compact(max_num, s1)
+                None
             }
         };
+        let mut verdict = decide(bounds(c));
+        if verdict.is_none() && c.radius.0 < c.radius.1 {
+            // Tighten the current radius exactly, then try the bounds again.
+            let num = c.farthest(row_first, c.size, (c.sum_hx, c.sum_row), None).0;
+            let r = (num as f64).sqrt() / c.size as f64;
+            c.radius = (r, r);
+            verdict = decide(bounds(c));
+        }
+        let compact = verdict.unwrap_or_else(|| {
+            let threshold = limit2 * (s1 as f64) * (s1 as f64);
+            numerator(j, s1, sums1) as f64 <= threshold && !c.farthest(row_first, s1, sums1, Some(threshold)).1
+        });
         Some(self.size_value(s1 as usize) + if compact { self.compact_bonus } else { 0 })
     }
 
