@@ -1,8 +1,10 @@
-//! Frame time of the map renderer at 1k, 10k and 100k cells, offscreen on
-//! whatever adapter wgpu picks (lavapipe on a machine without a GPU).
+//! Frame time of the map renderer at 1k, 10k, 100k and 1M cells, offscreen
+//! on whatever adapter wgpu picks (lavapipe on a machine without a GPU),
+//! with the cells drawn both ways: instanced hexagons and the lattice pass.
+//! The tours are drawn at the level of detail the view picks (as the app).
 //!
 //! One iteration is one frame: the view uniform is written and the scene
-//! drawn into a 1280 × 800 target, then the GPU is waited for. The instance
+//! drawn into a 1280 × 800 target at "fit", then the GPU is waited for. The
 //! buffers are uploaded once, as in the app.
 
 use std::hint::black_box;
@@ -12,7 +14,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::DVec2;
 use hexfleet_app::render::offscreen::{FORMAT, Offscreen};
 use hexfleet_app::render::pipeline::MapRenderer;
-use hexfleet_app::render::scene::{MapView, Scene, SceneInput};
+use hexfleet_app::render::scene::{CellMode, MapView, Scene, SceneInput};
 use hexfleet_core::assign::UavId;
 use hexfleet_core::{Grid, GridSpec, Layout};
 
@@ -23,7 +25,7 @@ const UAVS: usize = 16;
 /// A scene of a square area with about `cells` cells, owned by angular
 /// sector around the centre, each UAV's tour visiting its cells row by row
 /// (the renderer's cost depends on instance counts, not on plan quality).
-fn scene(cells: usize) -> Scene {
+fn scene(cells: usize, mode: CellMode) -> Scene {
     let side = (cells as f64 * 3f64.sqrt() * 20.0 * 30.0).sqrt();
     let grid = Grid::new(&GridSpec { length_m: side, width_m: side, radius_m: 20.0, layout: Layout::Paper })
         .expect("valid benchmark grid");
@@ -45,7 +47,7 @@ fn scene(cells: usize) -> Scene {
         }
     }
     let starts: Vec<u32> = tours.iter().filter_map(|t| t.get(1).copied()).collect();
-    Scene::build(
+    Scene::build_with(
         &SceneInput {
             centres: grid.centres(),
             owner: &owner,
@@ -55,10 +57,11 @@ fn scene(cells: usize) -> Scene {
             sorties: &[],
             area_m: DVec2::splat(side),
             radius_m: 20.0,
-            grid: None,
+            grid: Some(&grid),
         },
         // Each scene its own version, so the renderer uploads each one.
-        cells as u64,
+        cells as u64 + u64::from(mode == CellMode::Lattice),
+        mode,
     )
 }
 
@@ -74,18 +77,28 @@ fn frame_times(c: &mut Criterion) {
     group.sample_size(10);
     group.warm_up_time(Duration::from_millis(500));
     group.measurement_time(Duration::from_secs(4));
-    for cells in [1_000, 10_000, 100_000] {
-        let scene = scene(cells);
-        let side = f64::from(scene.segments[1].a_m[0]);
-        let size = DVec2::new(f64::from(WIDTH), f64::from(HEIGHT));
-        let view = MapView::fit(DVec2::ZERO, DVec2::splat(side), size).uniform(size, 1.0, scene.hex_radius_m);
-        assert!(renderer.upload_scene(&gpu.device, &gpu.queue, &scene));
-        eprintln!("{cells} cells: {} cell instances, {} segments", scene.cells.len(), scene.segments.len());
-        group.bench_with_input(BenchmarkId::from_parameter(cells), &scene, |b, scene| {
-            b.iter(|| {
-                target.render(&gpu.device, &gpu.queue, &mut renderer, black_box(scene), &view).expect("frame rendered");
+    for cells in [1_000, 10_000, 100_000, 1_000_000] {
+        for (name, mode) in [("instanced", CellMode::Instanced), ("lattice", CellMode::Lattice)] {
+            let scene = scene(cells, mode);
+            let side = f64::from(scene.segments[1].a_m[0]);
+            let size = DVec2::new(f64::from(WIDTH), f64::from(HEIGHT));
+            let view = MapView::fit(DVec2::ZERO, DVec2::splat(side), size).uniform(size, 1.0, scene.hex_radius_m);
+            assert!(renderer.upload_scene(&gpu.device, &gpu.queue, &scene));
+            renderer.set_view(&gpu.queue, &view);
+            let tour_segments: usize = scene.tours.iter().map(|t| t.levels[0].1 as usize).sum();
+            eprintln!(
+                "{cells} cells, {name}: {} cell instances, {tour_segments} tour segments, {} drawn at fit",
+                scene.cells.len(),
+                renderer.tour_segments_drawn()
+            );
+            group.bench_with_input(BenchmarkId::new(name, cells), &scene, |b, scene| {
+                b.iter(|| {
+                    target
+                        .render(&gpu.device, &gpu.queue, &mut renderer, black_box(scene), &view)
+                        .expect("frame rendered");
+                });
             });
-        });
+        }
     }
     group.finish();
 }

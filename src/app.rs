@@ -17,7 +17,7 @@ use hexfleet_core::area::AreaSpec;
 
 use crate::files::{FileStatus, Files, OpenKind, Opened};
 use crate::history::History;
-use crate::render::scene::{MapView, Scene, SceneInput};
+use crate::render::scene::{MapView, Scene, SceneDelta, SceneInput};
 use crate::settings::Settings;
 use crate::shortcuts::{self, Action, take_shortcut};
 use crate::tiles::Background;
@@ -57,6 +57,32 @@ struct Live {
     assigned: usize,
     to_assign: usize,
     running: bool,
+    /// Cells each UAV holds in `owner` (kept up to date with it).
+    counts: Vec<usize>,
+}
+
+impl Live {
+    /// Counts every UAV's cells again (after `owner` was replaced whole).
+    fn recount(&mut self) {
+        self.counts = vec![0; self.starts.len()];
+        for uav in self.owner.iter().flatten() {
+            if let Some(c) = self.counts.get_mut(*uav as usize) {
+                *c += 1;
+            }
+        }
+    }
+
+    /// Gives `cell` to `owner`, keeping the counts.
+    fn set_owner(&mut self, cell: CellId, owner: Option<UavId>) -> bool {
+        let Some(slot) = self.owner.get_mut(cell as usize) else { return false };
+        let old = std::mem::replace(slot, owner);
+        for (uav, delta) in [(old, -1), (owner, 1)] {
+            if let Some(c) = uav.and_then(|u| self.counts.get_mut(u as usize)) {
+                *c = c.saturating_add_signed(delta);
+            }
+        }
+        true
+    }
 }
 
 /// The hexfleet planner.
@@ -74,7 +100,11 @@ pub struct HexfleetApp {
     files: Files,
     file_status: Option<FileStatus>,
     scene: Arc<Scene>,
+    /// The scene must be built whole (a new run or plan).
     scene_dirty: bool,
+    /// Cells and UAV tours changed by updates since the scene was last brought up to date.
+    pending_cells: Vec<CellId>,
+    pending_tours: Vec<usize>,
     scene_version: u64,
     gpu: bool,
     fit_requested: bool,
@@ -189,6 +219,8 @@ impl HexfleetApp {
             file_status: None,
             scene: Arc::new(Scene::default()),
             scene_dirty: false,
+            pending_cells: Vec::new(),
+            pending_tours: Vec::new(),
             scene_version: 0,
             gpu,
             fit_requested,
@@ -356,7 +388,9 @@ impl HexfleetApp {
                     assigned: plan.cells.len().saturating_sub(1),
                     to_assign: plan.cells.len().saturating_sub(1),
                     running: false,
+                    counts: Vec::new(),
                 };
+                self.live.recount();
                 self.plan = Some(Arc::new(plan));
                 self.timings = None;
                 self.error = None;
@@ -721,22 +755,48 @@ impl HexfleetApp {
                     assigned: 0,
                     to_assign: cells.saturating_sub(1),
                     running: true,
+                    counts: Vec::new(),
                 };
+                self.live.recount();
                 self.error = None;
                 self.fit_requested |= area_changed;
                 self.scene_dirty = true;
             }
             Update::Snapshot(s) => {
-                self.live.owner = s.owner;
-                self.live.tours = s.tours;
-                self.live.sorties = s.sorties;
+                for (cell, owner) in s.owner_changes {
+                    if self.live.set_owner(cell, owner) {
+                        self.pending_cells.push(cell);
+                    }
+                }
+                resize_marking(&mut self.live.tours, s.tour_count, &mut self.pending_tours);
+                for (uav, tour) in s.tour_changes {
+                    if let Some(slot) = self.live.tours.get_mut(uav) {
+                        *slot = tour;
+                        self.pending_tours.push(uav);
+                    }
+                }
+                resize_marking(&mut self.live.sorties, s.sortie_count, &mut self.pending_tours);
+                for (uav, sorties) in s.sortie_changes {
+                    if let Some(slot) = self.live.sorties.get_mut(uav) {
+                        *slot = sorties;
+                        self.pending_tours.push(uav);
+                    }
+                }
                 self.live.phase = Some(s.phase);
                 self.live.assigned = s.assigned;
                 self.live.to_assign = s.to_assign;
-                self.scene_dirty = true;
             }
             Update::Finished { plan, timings, .. } => {
-                self.live.owner.clone_from(&plan.owner);
+                // What the last snapshots did not show yet (one comparison, O(cells)).
+                for (cell, owner) in plan.owner.iter().enumerate() {
+                    if self.live.owner.get(cell) != Some(owner) && self.live.set_owner(cell as CellId, *owner) {
+                        self.pending_cells.push(cell as CellId);
+                    }
+                }
+                let uavs = plan.tours.len().max(self.live.tours.len()).max(self.live.sorties.len());
+                self.pending_tours.extend((0..uavs).filter(|&u| {
+                    self.live.tours.get(u) != plan.tours.get(u) || self.live.sorties.get(u) != plan.sorties.get(u)
+                }));
                 self.live.tours.clone_from(&plan.tours);
                 self.live.sorties.clone_from(&plan.sorties);
                 self.live.assigned = self.live.to_assign;
@@ -745,7 +805,6 @@ impl HexfleetApp {
                 publish_summary(&plan);
                 self.plan = Some(plan);
                 self.timings = Some(timings);
-                self.scene_dirty = true;
             }
             Update::Compared { rows, .. } => {
                 self.comparison = Some(rows);
@@ -762,11 +821,15 @@ impl HexfleetApp {
         }
     }
 
+    /// Brings the scene up to the live state: whole after a new run or
+    /// plan, else just what the updates since the last frame changed.
     fn rebuild_scene(&mut self) {
-        if !self.scene_dirty {
+        if !self.scene_dirty && self.pending_cells.is_empty() && self.pending_tours.is_empty() {
             return;
         }
-        self.scene_dirty = false;
+        let full = std::mem::take(&mut self.scene_dirty);
+        let cells = std::mem::take(&mut self.pending_cells);
+        let mut tours = std::mem::take(&mut self.pending_tours);
         let Some(grid) = &self.live.grid else { return };
         self.scene_version += 1;
         let spec = grid.spec();
@@ -781,7 +844,17 @@ impl HexfleetApp {
             radius_m: spec.radius_m,
             grid: Some(grid),
         };
-        self.scene = Arc::new(Scene::build(&input, self.scene_version));
+        if full {
+            self.scene = Arc::new(Scene::build(&input, self.scene_version));
+        } else {
+            tours.sort_unstable();
+            tours.dedup();
+            Arc::make_mut(&mut self.scene).update(
+                &input,
+                SceneDelta { cells: &cells, tours: &tours },
+                self.scene_version,
+            );
+        }
     }
 
     /// The View menu.
@@ -968,13 +1041,7 @@ impl HexfleetApp {
 
     /// Cells each UAV holds in what the map shows (the run so far, or the plan).
     fn live_counts(&self) -> Vec<usize> {
-        let mut counts = vec![0; self.live.starts.len()];
-        for uav in self.live.owner.iter().flatten() {
-            if let Some(c) = counts.get_mut(*uav as usize) {
-                *c += 1;
-            }
-        }
-        counts
+        self.live.counts.clone()
     }
 
     /// The right panel: the comparison, the run in progress and the plan's metrics.
@@ -1307,4 +1374,12 @@ mod file_action_tests {
         h.step();
         assert!(!commands(&h).contains(&egui::ViewportCommand::CancelClose), "the confirmed close was held back");
     }
+}
+
+/// Resizes `list` to `len` entries (new ones empty), marking every index
+/// that appears or disappears.
+fn resize_marking<T: Clone + Default>(list: &mut Vec<T>, len: usize, marked: &mut Vec<usize>) {
+    let before = list.len();
+    marked.extend(len.min(before)..len.max(before));
+    list.resize(len, T::default());
 }

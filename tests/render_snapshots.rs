@@ -8,13 +8,17 @@ use glam::DVec2;
 use hexfleet_app::render::offscreen::Offscreen;
 use hexfleet_app::render::palette;
 use hexfleet_app::render::pipeline::MapRenderer;
-use hexfleet_app::render::scene::{MapView, Scene, SceneInput};
+use hexfleet_app::render::scene::{CellMode, MapView, Scene, SceneDelta, SceneInput};
 use hexfleet_core::{Method, Plan, Scenario};
 
 fn scene_of(plan: &Plan) -> Scene {
+    scene_with(plan, CellMode::Auto)
+}
+
+fn scene_with(plan: &Plan, mode: CellMode) -> Scene {
     let grid = plan.scenario.prepare_with(plan.area.as_ref()).unwrap().grid;
     let s = &plan.scenario;
-    Scene::build(
+    Scene::build_with(
         &SceneInput {
             centres: grid.centres(),
             owner: &plan.owner,
@@ -27,19 +31,28 @@ fn scene_of(plan: &Plan) -> Scene {
             grid: Some(&grid),
         },
         1,
+        mode,
     )
 }
 
 fn render(plan: &Plan, size: u32) -> image::RgbaImage {
+    render_scene(plan, &scene_of(plan), size)
+}
+
+fn render_scene(plan: &Plan, scene: &Scene, size: u32) -> image::RgbaImage {
     let gpu = common::gpu();
     let mut renderer = MapRenderer::new(&gpu.device, hexfleet_app::render::offscreen::FORMAT, 1);
     let target = Offscreen::new(&gpu.device, size, size);
-    let scene = scene_of(plan);
     let grid = plan.scenario.prepare_with(plan.area.as_ref()).unwrap().grid;
     let size_pt = DVec2::splat(f64::from(size));
     let view = MapView::fit_grid(&grid, size_pt).uniform(size_pt, 1.0, scene.hex_radius_m);
-    let rgba = target.render_to_rgba(&gpu.device, &gpu.queue, &mut renderer, &scene, &view).unwrap();
+    let rgba = target.render_to_rgba(&gpu.device, &gpu.queue, &mut renderer, scene, &view).unwrap();
     image::RgbaImage::from_raw(size, size, rgba).unwrap()
+}
+
+/// Pixels that differ between two pictures of the same size.
+fn differing(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
+    a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count()
 }
 
 fn check(name: &str, image: &image::RgbaImage) {
@@ -151,4 +164,128 @@ fn sorties_are_drawn_in_alternating_shades() {
         }
     }
     check("render_400m_sorties", &image);
+}
+
+/// The lattice pass (one fragment pass, each pixel's cell by hexagon
+/// rounding, its owner from the owner texture) draws the same cells as the
+/// instanced hexagons: with gaps (the 300 m plan up close) and without (10k
+/// cells far away, as solid regions), in a polygon area with zones, and in
+/// a turned view.
+#[test]
+fn the_lattice_pass_draws_what_the_instanced_cells_draw() {
+    let cases = [
+        ("300 m", common::plan(&Scenario::paper(300.0, Method::Coalition)), 320, 0.0),
+        ("10k", common::plan(&Scenario { uavs: 8, ..Scenario::paper(3225.0, Method::Cluster) }), 400, 0.0),
+        ("field", example_field_plan(), 400, 0.0),
+        ("300 m turned", common::plan(&Scenario::paper(300.0, Method::Cluster)), 320, 0.6),
+    ];
+    for (name, plan, size, turn) in cases {
+        let lattice_scene = scene_with(&plan, CellMode::Lattice);
+        assert!(lattice_scene.lattice.is_some() && !lattice_scene.instanced_cells, "{name}: no lattice");
+        let instanced_scene = scene_with(&plan, CellMode::Instanced);
+        let gpu = common::gpu();
+        let grid = plan.scenario.prepare_with(plan.area.as_ref()).unwrap().grid;
+        let size_pt = DVec2::splat(f64::from(size));
+        let mut view = MapView::fit_grid_turned(&grid, size_pt, turn);
+        if name == "10k" {
+            view.points_per_m *= 0.9; // far: cells 2 px across, no gaps
+        }
+        let uniform = view.uniform(size_pt, 1.0, lattice_scene.hex_radius_m);
+        let draw = |scene: &Scene| {
+            let mut renderer = MapRenderer::new(&gpu.device, hexfleet_app::render::offscreen::FORMAT, 1);
+            let target = Offscreen::new(&gpu.device, size, size);
+            let rgba = target.render_to_rgba(&gpu.device, &gpu.queue, &mut renderer, scene, &uniform).unwrap();
+            image::RgbaImage::from_raw(size, size, rgba).unwrap()
+        };
+        let (lattice, instanced) = (draw(&lattice_scene), draw(&instanced_scene));
+        let uav0 = count(&lattice, palette::uav_color(0));
+        assert!(uav0 > 200, "{name}: UAV 0 has {uav0} px");
+        let diff = differing(&lattice, &instanced);
+        let total = (size * size) as usize;
+        println!("{name}: {diff} of {total} pixels differ");
+        // Far views draw bricks instanced and hexagons in the lattice pass:
+        // they differ along region borders only.
+        let allowed = if name == "10k" { total / 20 } else { total / 400 };
+        assert!(diff <= allowed, "{name}: {diff} pixels differ (at most {allowed})");
+    }
+}
+
+/// A scene brought up to date by changes, uploaded in part, draws exactly
+/// what a scene built whole from the final state draws (instanced and
+/// lattice alike), and the partial upload writes far less than a full one.
+#[test]
+fn partial_uploads_draw_what_a_full_upload_draws() {
+    let plan = common::plan(&Scenario { uavs: 8, ..Scenario::paper(3225.0, Method::Cluster) });
+    let grid = plan.scenario.prepare_with(plan.area.as_ref()).unwrap().grid;
+    for mode in [CellMode::Instanced, CellMode::Lattice] {
+        let gpu = common::gpu();
+        let size = 300;
+        let size_pt = DVec2::splat(f64::from(size));
+        let target = Offscreen::new(&gpu.device, size, size);
+        let mut renderer = MapRenderer::new(&gpu.device, hexfleet_app::render::offscreen::FORMAT, 1);
+        // Start from the plan with every other UAV's cells unassigned and no tours.
+        let mut owner = plan.owner.clone();
+        for o in &mut owner {
+            if o.is_some_and(|u| u % 2 == 1) {
+                *o = None;
+            }
+        }
+        let mut tours: Vec<Vec<u32>> = Vec::new();
+        let mut scene = Scene::build_with(&input_of(&grid, &plan, &owner, &tours), 1, mode);
+        let view = MapView::fit_grid(&grid, size_pt).uniform(size_pt, 1.0, scene.hex_radius_m);
+        target.render_to_rgba(&gpu.device, &gpu.queue, &mut renderer, &scene, &view).unwrap();
+        let full_bytes = renderer.last_upload().bytes;
+        // Then, in three updates, the missing cells and the tours.
+        let missing: Vec<u32> =
+            (0..owner.len() as u32).filter(|&c| owner[c as usize] != plan.owner[c as usize]).collect();
+        for (k, chunk) in missing.chunks(missing.len().div_ceil(3)).enumerate() {
+            for &c in chunk {
+                owner[c as usize] = plan.owner[c as usize];
+            }
+            let changed_tours: Vec<usize> = if k == 2 { (0..plan.tours.len()).collect() } else { Vec::new() };
+            if k == 2 {
+                tours.clone_from(&plan.tours);
+            }
+            scene.update(
+                &input_of(&grid, &plan, &owner, &tours),
+                SceneDelta { cells: chunk, tours: &changed_tours },
+                2 + k as u64,
+            );
+            target.render_to_rgba(&gpu.device, &gpu.queue, &mut renderer, &scene, &view).unwrap();
+            let upload = renderer.last_upload();
+            assert!(!upload.full, "{mode:?}: update {k} uploaded everything");
+            if k < 2 {
+                // Instances: a third of half the cells; texture rows: the rows
+                // holding them (this small grid's texture has only 5 rows).
+                let factor = if mode == CellMode::Instanced { 2 } else { 1 };
+                assert!(upload.bytes * factor < full_bytes, "{mode:?}: {} bytes of {full_bytes}", upload.bytes);
+            }
+        }
+        let updated = target.render_to_rgba(&gpu.device, &gpu.queue, &mut renderer, &scene, &view).unwrap();
+        let whole = Scene::build_with(&input_of(&grid, &plan, &plan.owner, &plan.tours), 9, mode);
+        let mut fresh = MapRenderer::new(&gpu.device, hexfleet_app::render::offscreen::FORMAT, 1);
+        let expected = target.render_to_rgba(&gpu.device, &gpu.queue, &mut fresh, &whole, &view).unwrap();
+        assert!(updated == expected, "{mode:?}: the updated scene draws differently");
+    }
+}
+
+/// The scene input of `plan`'s grid with these owners and tours.
+fn input_of<'a>(
+    grid: &'a hexfleet_core::Grid,
+    plan: &'a Plan,
+    owner: &'a [Option<u16>],
+    tours: &'a [Vec<u32>],
+) -> SceneInput<'a> {
+    let s = &plan.scenario;
+    SceneInput {
+        centres: grid.centres(),
+        owner,
+        sink: plan.sink,
+        starts: &plan.starts,
+        tours,
+        sorties: &[],
+        area_m: DVec2::new(s.length_m, s.width_m),
+        radius_m: s.radius_m,
+        grid: Some(grid),
+    }
 }

@@ -140,3 +140,92 @@ fn vs_segment(
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     return in.color;
 }
+
+// The lattice pass: the cells of a large grid in one fragment pass over the
+// viewport, whatever their number. Each pixel finds its lattice cell by
+// hexagon rounding and looks its owner up in the owner texture.
+
+struct Lattice {
+    // World position (metres) of lattice position (0, 0).
+    origin_m: vec2<f32>,
+    // Hexagon circumradius in metres.
+    radius_m: f32,
+    // Lowest doubled column and row of any cell.
+    hx_first: i32,
+    row_first: i32,
+    // Columns per lattice row, lattice rows, texels per texture row.
+    columns: u32,
+    rows: u32,
+    texture_width: u32,
+};
+
+@group(1) @binding(0) var<uniform> lattice: Lattice;
+// Owner code per lattice position: 0 no cell, 1 unassigned, 2 sink, 3 + u UAV u.
+@group(1) @binding(1) var owners: texture_2d<u32>;
+// Colour of each owner code (one row).
+@group(1) @binding(2) var colours: texture_2d<f32>;
+
+struct LatticeOut {
+    @builtin(position) position: vec4<f32>,
+    @location(0) clip: vec2<f32>,
+};
+
+// One triangle that covers the viewport.
+@vertex
+fn vs_lattice(@builtin(vertex_index) vertex: u32) -> LatticeOut {
+    let x = select(-1.0, 3.0, vertex == 1u);
+    let y = select(-1.0, 3.0, vertex == 2u);
+    var out: LatticeOut;
+    out.position = vec4<f32>(x, y, 0.0, 1.0);
+    out.clip = vec2<f32>(x, y);
+    return out;
+}
+
+@fragment
+fn fs_lattice(in: LatticeOut) -> @location(0) vec4<f32> {
+    // Clip space back to world metres (the inverse of clip_from_world).
+    let turned = (in.clip - view.clip_offset) / view.clip_per_m;
+    let r = view.rotation;
+    let p = vec2<f32>(r.x * turned.x + r.y * turned.y, -r.y * turned.x + r.x * turned.y);
+    let rel = p - lattice.origin_m;
+    let radius = lattice.radius_m;
+    // Fractional cube coordinates, rounded to the nearest hexagon.
+    let fq = (0.57735027 * rel.x - rel.y / 3.0) / radius;
+    let fs = (2.0 / 3.0) * rel.y / radius;
+    let ft = -fq - fs;
+    var rq = round(fq);
+    var rs = round(fs);
+    let rt = round(ft);
+    let dq = abs(rq - fq);
+    let ds = abs(rs - fs);
+    let dt = abs(rt - ft);
+    if (dq > ds && dq > dt) {
+        rq = -rs - rt;
+    } else if (ds > dt) {
+        rs = -rq - rt;
+    }
+    let row = i32(rs);
+    let hx = 2 * i32(rq) + row;
+    let ri = row - lattice.row_first;
+    let ci = hx - lattice.hx_first;
+    if (ri < 0 || ri >= i32(lattice.rows) || ci < 0 || (ci >> 1u) >= i32(lattice.columns)) {
+        discard;
+    }
+    let linear = u32(ri) * lattice.columns + u32(ci >> 1u);
+    let texel = vec2<i32>(i32(linear % lattice.texture_width), i32(linear / lattice.texture_width));
+    let code = textureLoad(owners, texel, 0).r;
+    if (code == 0u) {
+        discard;
+    }
+    // The gap between cells: inside the hexagon shrunk by gap_m, as the
+    // instanced cells are.
+    let centre = lattice.origin_m + vec2<f32>(f32(hx) * radius * 0.8660254, f32(row) * 1.5 * radius);
+    let off = p - centre;
+    let apothem = max(radius - view.gap_m, 0.0) * 0.8660254;
+    let edge = max(abs(off.x), max(abs(0.5 * off.x + 0.8660254 * off.y), abs(0.5 * off.x - 0.8660254 * off.y)));
+    if (edge > apothem) {
+        discard;
+    }
+    let colour = textureLoad(colours, vec2<i32>(i32(code), 0), 0);
+    return vec4<f32>(colour.rgb, colour.a * view.cell_alpha);
+}

@@ -10,8 +10,9 @@ mod web;
 #[cfg(not(target_arch = "wasm32"))]
 pub use native::{Files, export_into, read, save_to};
 
-/// Largest file the app reads, bytes (the core's limit for area files).
-pub const MAX_FILE_BYTES: usize = hexfleet_core::area::file::MAX_FILE_BYTES;
+/// Largest file the app reads, bytes: the core's limit for plan files (a
+/// plan of 2,000,000 cells must open; area files are far smaller).
+pub const MAX_FILE_BYTES: usize = hexfleet_core::plan::MAX_PLAN_FILE_BYTES;
 #[cfg(target_arch = "wasm32")]
 pub use web::{Files, download_bytes};
 

@@ -2,6 +2,8 @@
 //! markers) and one per line segment. Built on the CPU from a (partial) plan,
 //! only when the plan changes.
 
+use std::sync::Arc;
+
 use bytemuck::{Pod, Zeroable};
 use glam::DVec2;
 use hexfleet_core::area::Rings;
@@ -90,6 +92,246 @@ pub struct SceneInput<'a> {
     pub grid: Option<&'a Grid>,
 }
 
+/// Grids of at least this many cells draw their cells with the lattice pass
+/// (one fragment pass over the viewport, O(pixels)); smaller ones as
+/// instanced hexagons. Measured with `benches/render.rs` on lavapipe at
+/// 1280 × 800: the instanced path is cheaper for small grids, the lattice
+/// pass from about this size on.
+pub const LATTICE_FROM_CELLS: usize = 20_000;
+/// Texels per row of the owner texture (WebGL2 guarantees 2048).
+pub const OWNER_TEXTURE_WIDTH: u32 = 2048;
+/// Most rows of the owner texture (WebGL2 guarantees 2048): lattices larger
+/// than 2048 × 2048 positions (very sparse polygon areas) stay instanced.
+pub const OWNER_TEXTURE_MAX_ROWS: u32 = 2048;
+/// How many recent versions' changes a scene keeps for partial uploads.
+const CHANGE_LOG: usize = 8;
+
+/// Owner code of a lattice position without a cell (drawn transparent).
+pub const CODE_NONE: u16 = 0;
+/// Owner code of a cell not assigned yet.
+pub const CODE_UNASSIGNED: u16 = 1;
+/// Owner code of the sink.
+pub const CODE_SINK: u16 = 2;
+/// Owner code of UAV 0's cells (UAV `u`: `CODE_UAV0 + u`).
+pub const CODE_UAV0: u16 = 3;
+
+/// How the cells are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CellMode {
+    /// The lattice pass from [`LATTICE_FROM_CELLS`] cells on, else instanced.
+    #[default]
+    Auto,
+    /// Instanced hexagons whatever the size.
+    Instanced,
+    /// The lattice pass whenever the lattice fits the owner texture.
+    Lattice,
+}
+
+/// The lattice pass's uniform: where the lattice lies and how positions
+/// map to texels of the owner texture.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct LatticeUniform {
+    /// World position (metres) of lattice position (0, 0).
+    pub origin_m: [f32; 2],
+    /// Hexagon circumradius in metres.
+    pub radius_m: f32,
+    /// Lowest doubled column `hx` of any cell.
+    pub hx_first: i32,
+    /// Lowest row of any cell.
+    pub row_first: i32,
+    /// Columns (`hx` steps of 2) per lattice row.
+    pub columns: u32,
+    /// Lattice rows.
+    pub rows: u32,
+    /// Texels per row of the owner texture.
+    pub texture_width: u32,
+}
+const _: () = assert!(std::mem::size_of::<LatticeUniform>() == 32);
+
+/// The cells as owner codes on the lattice, for the lattice pass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellLattice {
+    /// Placement and texture layout.
+    pub uniform: LatticeUniform,
+    /// Owner code of every texel (`texture_width × texture_rows`), row-major
+    /// by lattice row then column.
+    pub codes: Vec<u16>,
+    /// Rows of the owner texture.
+    pub texture_rows: u32,
+    /// Texel of each cell.
+    pub texel: Vec<u32>,
+    /// Colour of each owner code.
+    pub palette: Vec<Rgba8>,
+}
+
+impl CellLattice {
+    /// The lattice of `grid` for `uavs` UAVs, if it fits the owner texture.
+    fn of_grid(grid: &Grid, uavs: usize) -> Option<CellLattice> {
+        if grid.is_empty() || uavs + usize::from(CODE_UAV0) > OWNER_TEXTURE_WIDTH as usize {
+            return None;
+        }
+        let (mut hx_first, mut hx_last) = (i32::MAX, i32::MIN);
+        for cell in 0..grid.len() as CellId {
+            let hx = grid.lattice_pos(cell).hx;
+            hx_first = hx_first.min(hx);
+            hx_last = hx_last.max(hx);
+        }
+        let columns = ((hx_last - hx_first) / 2 + 1) as u64;
+        let rows = grid.row_count() as u64;
+        let width = u64::from(OWNER_TEXTURE_WIDTH).min(columns * rows);
+        let texture_rows = (columns * rows).div_ceil(width);
+        if texture_rows > u64::from(OWNER_TEXTURE_MAX_ROWS) {
+            return None;
+        }
+        let row_first = grid.first_row();
+        let texel: Vec<u32> = (0..grid.len() as CellId)
+            .map(|cell| {
+                let p = grid.lattice_pos(cell);
+                ((p.row - row_first) as u64 * columns + ((p.hx - hx_first) / 2) as u64) as u32
+            })
+            .collect();
+        let origin = grid.lattice_origin();
+        let mut palette = vec![[0, 0, 0, 0], palette::UNASSIGNED, palette::SINK];
+        palette.extend((0..uavs).map(palette::uav_color));
+        Some(CellLattice {
+            uniform: LatticeUniform {
+                origin_m: point(origin),
+                radius_m: grid.radius_m() as f32,
+                hx_first,
+                row_first,
+                columns: columns as u32,
+                rows: rows as u32,
+                texture_width: width as u32,
+            },
+            codes: vec![CODE_NONE; (width * texture_rows) as usize],
+            texture_rows: texture_rows as u32,
+            texel,
+            palette,
+        })
+    }
+}
+
+/// The owner code of a cell.
+fn code(cell: usize, input: &SceneInput<'_>) -> u16 {
+    if cell == input.sink as usize {
+        return CODE_SINK;
+    }
+    input.owner.get(cell).copied().flatten().map_or(CODE_UNASSIGNED, |u| CODE_UAV0 + u)
+}
+
+/// The fill colour of a cell.
+fn cell_color(cell: usize, input: &SceneInput<'_>) -> Rgba8 {
+    match code(cell, input) {
+        CODE_SINK => palette::SINK,
+        CODE_UNASSIGNED => palette::UNASSIGNED,
+        c => palette::uav_color(usize::from(c - CODE_UAV0)),
+    }
+}
+
+/// One UAV's tour (or sorties) as segments, with coarser levels of detail
+/// for far views.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TourLayer {
+    /// Changes whenever the layer's content changes.
+    pub version: u64,
+    /// Every level's segments, one after the other.
+    pub segments: Vec<SegmentInstance>,
+    /// Per level (0: every leg and bend, with arrows), its first segment
+    /// and count; level `k` joins every `2ᵏ`-th point of the flown path.
+    pub levels: Vec<(u32, u32)>,
+}
+
+/// Coarser levels stop once a level has at most this many segments.
+const COARSEST_SEGMENTS: usize = 64;
+
+impl TourLayer {
+    /// The layer of `paths` (closed polylines with their colours; each
+    /// point flagged when it is a cell's, where a leg's arrow head points),
+    /// tagged with `version`.
+    fn build(paths: &[(Rgba8, Vec<(DVec2, bool)>)], version: u64) -> TourLayer {
+        let mut segments = Vec::new();
+        let mut levels = Vec::new();
+        let mut stride = 1;
+        loop {
+            let first = segments.len();
+            for (color, path) in paths {
+                let kept: Vec<(DVec2, bool)> = path.iter().step_by(stride).copied().collect();
+                let n = kept.len();
+                if n < 2 {
+                    continue;
+                }
+                for k in 0..n {
+                    let ((a, _), (b, at_cell)) = (kept[k], kept[(k + 1) % n]);
+                    let arrow = if stride == 1 && at_cell { ARROW_PT } else { 0.0 };
+                    segments.push(segment(a, b, *color, TOUR_WIDTH_PT, arrow));
+                }
+            }
+            let count = segments.len() - first;
+            levels.push((first as u32, count as u32));
+            let longest = paths.iter().map(|(_, p)| p.len()).max().unwrap_or(0);
+            if count <= COARSEST_SEGMENTS || longest / stride < 8 {
+                break;
+            }
+            stride *= 2;
+        }
+        TourLayer { version, segments, levels }
+    }
+
+    /// The first segment and count of the level for legs of `leg_px`
+    /// pixels at level 0, with at most `max_segments` ([`level_for`]).
+    pub fn level_for(&self, leg_px: f32, max_segments: u32) -> (u32, u32) {
+        level_for(&self.levels, leg_px, max_segments)
+    }
+}
+
+/// Of `levels` (first segment and count per level, each level's legs twice
+/// as long as the one before), the finest whose legs are at least
+/// [`MIN_LEG_PX`] long when level 0's legs are `leg_px` pixels long, and
+/// which has at most `max_segments` segments (or the coarsest).
+pub fn level_for(levels: &[(u32, u32)], leg_px: f32, max_segments: u32) -> (u32, u32) {
+    let mut k = 0;
+    let mut px = leg_px.max(1e-6);
+    while (px < MIN_LEG_PX || levels.get(k).is_some_and(|l| l.1 > max_segments)) && k + 1 < levels.len() {
+        px *= 2.0;
+        k += 1;
+    }
+    levels.get(k).copied().unwrap_or((0, 0))
+}
+
+/// Most tour segments a frame draws, over all UAVs: far views of large
+/// plans take coarser levels (their legs are below a pixel anyway).
+pub const TOUR_SEGMENT_BUDGET: u32 = 32_768;
+
+/// Tours are drawn at the finest level whose legs span at least this many pixels.
+pub const MIN_LEG_PX: f32 = 4.0;
+
+fn segment(a: DVec2, b: DVec2, color: Rgba8, width_pt: f32, arrow_pt: f32) -> SegmentInstance {
+    SegmentInstance { a_m: point(a), b_m: point(b), color, width_pt, arrow_pt, pad: 0.0 }
+}
+
+/// What changed in one version of a scene: the instances and owner-texture
+/// rows to upload again.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SceneChange {
+    /// The version these changes lead to.
+    pub version: u64,
+    /// Changed cell instances (sorted, distinct).
+    pub instances: Vec<u32>,
+    /// Changed rows of the owner texture (sorted, distinct).
+    pub texture_rows: Vec<u32>,
+}
+
+/// What a scene update changes: cells whose owner changed and UAVs whose
+/// tour or sorties changed.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SceneDelta<'a> {
+    /// Cells whose owner changed.
+    pub cells: &'a [CellId],
+    /// UAVs whose tour or sorties changed.
+    pub tours: &'a [usize],
+}
+
 /// Instance data of the whole map.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Scene {
@@ -97,10 +339,18 @@ pub struct Scene {
     pub version: u64,
     /// Cell radius in metres.
     pub hex_radius_m: f32,
-    /// Cells, then markers.
+    /// Cell instances: every cell (unless the lattice pass draws them), then markers.
     pub cells: Vec<CellInstance>,
-    /// The area outline, then tour segments.
+    /// Whether `cells` starts with one instance per cell.
+    pub instanced_cells: bool,
+    /// The cells for the lattice pass (when it draws them).
+    pub lattice: Option<CellLattice>,
+    /// The area outline and the no-fly zones.
     pub segments: Vec<SegmentInstance>,
+    /// One layer per UAV: its tour, or its sorties.
+    pub tours: Vec<Arc<TourLayer>>,
+    /// The changes of the latest versions (oldest first), for partial uploads.
+    pub changes: Vec<SceneChange>,
 }
 
 fn point(p: DVec2) -> [f32; 2] {
@@ -127,18 +377,34 @@ impl Scene {
         )
     }
 
-    /// Builds the instances of `input`, tagged with `version`.
+    /// Builds the scene of `input`, tagged with `version` (cells drawn as
+    /// [`CellMode::Auto`] picks).
     ///
     /// O(cells + tour legs).
     pub fn build(input: &SceneInput<'_>, version: u64) -> Scene {
-        let mut cells = Vec::with_capacity(input.centres.len() + input.starts.len() + 1);
-        for (id, c) in input.centres.iter().enumerate() {
-            let color = if id == input.sink as usize {
-                palette::SINK
-            } else {
-                input.owner.get(id).copied().flatten().map_or(palette::UNASSIGNED, |u| palette::uav_color(u as usize))
-            };
-            cells.push(CellInstance { centre_m: point(*c), scale: CELL_SCALE, color });
+        Scene::build_with(input, version, CellMode::Auto)
+    }
+
+    /// [`Scene::build`] with the cells drawn as `mode` says.
+    pub fn build_with(input: &SceneInput<'_>, version: u64, mode: CellMode) -> Scene {
+        let wants_lattice = match mode {
+            CellMode::Auto => input.centres.len() >= LATTICE_FROM_CELLS,
+            CellMode::Instanced => false,
+            CellMode::Lattice => true,
+        };
+        let mut lattice =
+            if wants_lattice { input.grid.and_then(|g| CellLattice::of_grid(g, input.starts.len())) } else { None };
+        let instanced_cells = lattice.is_none();
+        let mut cells =
+            Vec::with_capacity(if instanced_cells { input.centres.len() } else { 0 } + input.starts.len() + 1);
+        if let Some(lattice) = &mut lattice {
+            for (cell, &texel) in lattice.texel.iter().enumerate() {
+                lattice.codes[texel as usize] = code(cell, input);
+            }
+        } else {
+            for (id, c) in input.centres.iter().enumerate() {
+                cells.push(CellInstance { centre_m: point(*c), scale: CELL_SCALE, color: cell_color(id, input) });
+            }
         }
         for &s in input.starts {
             if let Some(c) = input.centres.get(s as usize) {
@@ -149,17 +415,8 @@ impl Scene {
             cells.push(CellInstance { centre_m: point(*c), scale: SINK_MARK_SCALE, color: palette::SINK_MARK });
         }
 
-        let legs: usize =
-            input.tours.iter().map(Vec::len).sum::<usize>() + input.sorties.iter().map(Vec::len).sum::<usize>();
-        let mut segments = Vec::with_capacity(4 + legs);
-        let line = |a: DVec2, b: DVec2, color: Rgba8, width_pt: f32, arrow_pt: f32| SegmentInstance {
-            a_m: point(a),
-            b_m: point(b),
-            color,
-            width_pt,
-            arrow_pt,
-            pad: 0.0,
-        };
+        let mut segments = Vec::new();
+        let line = segment;
         match input.grid.and_then(Grid::area) {
             None => {
                 let (l, w) = (input.area_m.x, input.area_m.y);
@@ -181,43 +438,101 @@ impl Scene {
                 }
             }
         }
-        let routed = input.grid.filter(|g| g.area().is_some());
-        let drawn: Vec<(usize, Rgba8, &Vec<CellId>)> = input
-            .tours
-            .iter()
-            .enumerate()
-            .flat_map(|(uav, tour)| match input.sorties.get(uav) {
-                Some(list) => {
-                    list.iter().enumerate().map(|(k, s)| (uav, palette::sortie_color(uav, k), s)).collect::<Vec<_>>()
-                }
-                None => vec![(uav, palette::tour_color(uav), tour)],
-            })
-            .collect();
-        for (_, color, tour) in drawn {
-            let n = tour.len();
-            if n < 2 {
+        let tours = (0..input.tours.len()).map(|uav| Arc::new(tour_layer(input, uav, version))).collect();
+        Scene {
+            version,
+            hex_radius_m: input.radius_m as f32,
+            cells,
+            instanced_cells,
+            lattice,
+            segments,
+            tours,
+            changes: Vec::new(),
+        }
+    }
+
+    /// Brings the scene up to `input` after `delta`, as `version`: only the
+    /// changed cells and tours are rebuilt (O(changes)), and the change is
+    /// logged for partial uploads. `input` must be of the grid, sink and
+    /// starts the scene was built from.
+    pub fn update(&mut self, input: &SceneInput<'_>, delta: SceneDelta<'_>, version: u64) {
+        let mut change = SceneChange { version, ..SceneChange::default() };
+        for &cell in delta.cells {
+            let cell = cell as usize;
+            if cell >= input.centres.len() {
                 continue;
             }
-            for k in 0..n {
-                let (a, b) = (tour[k], tour[(k + 1) % n]);
-                let (Some(pa), Some(pb)) = (input.centres.get(a as usize), input.centres.get(b as usize)) else {
-                    continue;
-                };
-                match routed {
-                    Some(grid) => {
-                        let mut from = grid.point(a);
-                        for bend in grid.leg_bends(a, b) {
-                            segments.push(line(from, bend, color, TOUR_WIDTH_PT, 0.0));
-                            from = bend;
-                        }
-                        segments.push(line(from, grid.point(b), color, TOUR_WIDTH_PT, ARROW_PT));
-                    }
-                    None => segments.push(line(*pa, *pb, color, TOUR_WIDTH_PT, ARROW_PT)),
-                }
+            if let Some(lattice) = &mut self.lattice {
+                let texel = lattice.texel[cell];
+                lattice.codes[texel as usize] = code(cell, input);
+                change.texture_rows.push(texel / lattice.uniform.texture_width);
+            } else if self.instanced_cells {
+                self.cells[cell].color = cell_color(cell, input);
+                change.instances.push(cell as u32);
             }
         }
-        Scene { version, hex_radius_m: input.radius_m as f32, cells, segments }
+        change.instances.sort_unstable();
+        change.instances.dedup();
+        change.texture_rows.sort_unstable();
+        change.texture_rows.dedup();
+        self.tours.truncate(input.tours.len());
+        for uav in self.tours.len()..input.tours.len() {
+            self.tours.push(Arc::new(tour_layer(input, uav, version)));
+        }
+        for &uav in delta.tours {
+            if uav < self.tours.len() {
+                self.tours[uav] = Arc::new(tour_layer(input, uav, version));
+            }
+        }
+        self.version = version;
+        self.changes.push(change);
+        if self.changes.len() > CHANGE_LOG {
+            self.changes.remove(0);
+        }
     }
+
+    /// The changes from `from` (exclusive) up to this version, if the log
+    /// still holds every one of them (none for a scene built whole since).
+    pub fn changes_since(&self, from: u64) -> Option<&[SceneChange]> {
+        if from >= self.version {
+            return None;
+        }
+        let start = self.changes.iter().position(|c| c.version == from + 1)?;
+        let logged = &self.changes[start..];
+        let contiguous = logged.windows(2).all(|w| w[1].version == w[0].version + 1)
+            && logged.last().map(|c| c.version) == Some(self.version);
+        contiguous.then_some(logged)
+    }
+}
+
+/// The tour layer of `uav`: its sorties when it has them (each closed at
+/// the sink, in alternating shades), else its tour; legs follow the flown
+/// path around no-fly zones.
+fn tour_layer(input: &SceneInput<'_>, uav: usize, version: u64) -> TourLayer {
+    let routed = input.grid.filter(|g| g.area().is_some());
+    let drawn: Vec<(Rgba8, &Vec<CellId>)> = match input.sorties.get(uav) {
+        Some(list) => list.iter().enumerate().map(|(k, s)| (palette::sortie_color(uav, k), s)).collect(),
+        None => input.tours.get(uav).map(|t| vec![(palette::tour_color(uav), t)]).unwrap_or_default(),
+    };
+    let mut paths = Vec::with_capacity(drawn.len());
+    for (color, tour) in drawn {
+        if tour.len() < 2 || tour.iter().any(|&c| c as usize >= input.centres.len()) {
+            continue;
+        }
+        let path = match routed {
+            Some(grid) => {
+                let mut path = Vec::with_capacity(tour.len() + 1);
+                for k in 0..tour.len() {
+                    path.push((grid.point(tour[k]), true));
+                    path.extend(grid.leg_bends(tour[k], tour[(k + 1) % tour.len()]).into_iter().map(|b| (b, false)));
+                }
+                path
+            }
+            None => tour.iter().map(|&c| (input.centres[c as usize], true)).collect(),
+        };
+        paths.push((color, path));
+    }
+    TourLayer::build(&paths, version)
 }
 
 /// Pushes the edges of `rings` (closed) as segments.
@@ -450,8 +765,12 @@ impl ViewUniform {
     /// Vertices per segment instance: with arrow heads only when legs of
     /// about one cell are long enough on screen to show them.
     pub fn segment_vertices(&self) -> u32 {
-        let leg_px = 3f32.sqrt() * self.hex_radius_m * self.clip_per_m[0] * self.viewport_px[0] / 2.0;
-        if leg_px > ARROW_PT * self.pixels_per_point * 2.5 { 9 } else { 6 }
+        if self.leg_px() > ARROW_PT * self.pixels_per_point * 2.5 { 9 } else { 6 }
+    }
+
+    /// Pixels between the centres of neighbouring cells in this view.
+    pub fn leg_px(&self) -> f32 {
+        3f32.sqrt() * self.hex_radius_m * self.clip_per_m[0] * self.viewport_px[0] / 2.0
     }
 }
 const _: () = assert!(std::mem::size_of::<ViewUniform>() == 64);
@@ -459,6 +778,121 @@ const _: () = assert!(std::mem::size_of::<ViewUniform>() == 64);
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A tour layer's segments and levels.
+    type Layer = (Vec<SegmentInstance>, Vec<(u32, u32)>);
+
+    /// A scene with its per-version bookkeeping taken out, to compare content.
+    fn content(scene: &Scene) -> (Vec<CellInstance>, Option<Vec<u16>>, Vec<SegmentInstance>, Vec<Layer>) {
+        (
+            scene.cells.clone(),
+            scene.lattice.as_ref().map(|l| l.codes.clone()),
+            scene.segments.clone(),
+            scene.tours.iter().map(|t| (t.segments.clone(), t.levels.clone())).collect(),
+        )
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+
+        /// After every update of a random run (owners changing, tours
+        /// growing, changing, appearing and going), the scene updated in
+        /// place equals a scene built whole from the same state, for both
+        /// cell modes, on a rectangle and on a polygon area with a zone.
+        #[test]
+        fn the_updated_scene_equals_a_full_rebuild(
+            seed in 0u64..u64::MAX,
+            lattice in proptest::bool::ANY,
+            polygon in proptest::bool::ANY,
+        ) {
+            let grid = if polygon {
+                let read = |name: &str| {
+                    let path = format!("{}/assets/examples/{name}", env!("CARGO_MANIFEST_DIR"));
+                    let bytes = std::fs::read(path).expect("example file");
+                    hexfleet_core::area::file::read_polygons(name, &bytes).expect("example polygons")
+                };
+                let area = hexfleet_core::area::AreaSpec::from_polygons(&read("field.geojson"), &read("no-fly.geojson"), 10.0);
+                let mut scenario = hexfleet_core::Scenario::polygon(area).expect("example scenario");
+                scenario.radius_m = 40.0;
+                std::sync::Arc::unwrap_or_clone(scenario.prepare().expect("example grid").grid)
+            } else {
+                Grid::new(&hexfleet_core::GridSpec {
+                    length_m: 400.0,
+                    width_m: 300.0,
+                    radius_m: 20.0,
+                    layout: hexfleet_core::grid::Layout::Paper,
+                })
+                .expect("grid")
+            };
+            let mode = if lattice { CellMode::Lattice } else { CellMode::Instanced };
+            let n = grid.len() as u32;
+            let uavs = 4usize;
+            let sink = grid.default_sink();
+            let starts: Vec<CellId> = (0..n).filter(|&c| c != sink).take(uavs).collect();
+            let mut owner: Vec<Option<UavId>> = vec![None; n as usize];
+            let mut tours: Vec<Vec<CellId>> = Vec::new();
+            let mut rng = seed | 1;
+            let mut next = move |m: u64| {
+                rng ^= rng << 13;
+                rng ^= rng >> 7;
+                rng ^= rng << 17;
+                rng % m.max(1)
+            };
+            let spec = grid.spec();
+            let make = |owner: &[Option<UavId>], tours: &[Vec<CellId>], version: u64| {
+                Scene::build_with(&SceneInput {
+                    centres: grid.centres(),
+                    owner,
+                    sink,
+                    starts: &starts,
+                    tours,
+                    sorties: &[],
+                    area_m: DVec2::new(spec.length_m, spec.width_m),
+                    radius_m: spec.radius_m,
+                    grid: Some(&grid),
+                }, version, mode)
+            };
+            let mut scene = make(&owner, &tours, 1);
+            for version in 2..14u64 {
+                let cells: Vec<CellId> = (0..next(40)).map(|_| next(u64::from(n)) as CellId).collect();
+                for &c in &cells {
+                    owner[c as usize] = if next(5) == 0 { None } else { Some(next(uavs as u64) as UavId) };
+                }
+                let mut changed = Vec::new();
+                match next(4) {
+                    0 if tours.len() < uavs => {
+                        tours.push(vec![sink]);
+                    }
+                    1 if !tours.is_empty() => {
+                        tours.pop();
+                    }
+                    _ if !tours.is_empty() => {
+                        let u = next(tours.len() as u64) as usize;
+                        for _ in 0..next(30) {
+                            tours[u].push(next(u64::from(n)) as CellId);
+                        }
+                        changed.push(u);
+                    }
+                    _ => {}
+                }
+                let input = SceneInput {
+                    centres: grid.centres(),
+                    owner: &owner,
+                    sink,
+                    starts: &starts,
+                    tours: &tours,
+                    sorties: &[],
+                    area_m: DVec2::new(spec.length_m, spec.width_m),
+                    radius_m: spec.radius_m,
+                    grid: Some(&grid),
+                };
+                scene.update(&input, SceneDelta { cells: &cells, tours: &changed }, version);
+                let whole = make(&owner, &tours, version);
+                proptest::prop_assert_eq!(content(&scene), content(&whole), "after version {}", version);
+                proptest::prop_assert!(scene.changes_since(version - 1).is_some());
+            }
+        }
+    }
 
     #[test]
     fn zooming_keeps_the_point_under_the_cursor() {

@@ -12,8 +12,11 @@
 use std::panic::AssertUnwindSafe;
 use std::sync::Arc;
 
+use hexfleet_core::assign::UavId;
+use hexfleet_core::grid::CellId;
 use hexfleet_core::plan::{Phase, PlanRun};
 use hexfleet_core::step::{Step, StepMachine};
+use hexfleet_core::tour::Tour;
 use hexfleet_core::{Method, Scenario};
 use web_time::{Duration, Instant};
 
@@ -32,6 +35,17 @@ struct Job {
     last_paced: Instant,
     last_snapshot: Option<Instant>,
     steps: u64,
+    /// What the snapshots sent so far add up to (the baseline of the next one's changes).
+    sent: Sent,
+}
+
+/// The state the UI has from a run's snapshots.
+#[derive(Default)]
+struct Sent {
+    owner: Vec<Option<UavId>>,
+    assigned: usize,
+    tours: Vec<Tour>,
+    sorties: Vec<Vec<Tour>>,
 }
 
 /// A comparison of every method, run after the main plan at full speed.
@@ -129,6 +143,12 @@ impl Engine {
             Err(message) => return emit(Update::Failed { generation, error: internal_error(&message) }),
         };
         let prepared = run.prepared();
+        // The UI starts from the start cells (see the app's `Started`).
+        let mut owner = vec![None; prepared.grid.len()];
+        for (uav, &cell) in prepared.starts.iter().enumerate() {
+            owner[cell as usize] = Some(uav as UavId);
+        }
+        let sent = Sent { owner, assigned: 0, tours: Vec::new(), sorties: Vec::new() };
         emit(Update::Started {
             generation,
             grid: Arc::clone(&prepared.grid),
@@ -143,6 +163,7 @@ impl Engine {
             last_paced: Instant::now(),
             last_snapshot: None,
             steps: 0,
+            sent,
         });
     }
 
@@ -317,30 +338,60 @@ impl Engine {
     }
 }
 
-fn snapshot(job: &Job) -> Snapshot {
-    let (owner, tours, sorties, phase) = match job.run.phase() {
-        Phase::Assigning(assigner) => {
-            (assigner.assignment().owner.clone(), Vec::new(), Vec::new(), PhaseKind::Assigning)
-        }
-        Phase::Touring(assignment, tours) => (assignment.owner.clone(), tours.tours(), Vec::new(), PhaseKind::Touring),
+/// A run's owners, tours, sorties and phase as they stand.
+type Parts<'a> = (&'a [Option<UavId>], Vec<Tour>, &'a [Vec<Tour>], PhaseKind);
+
+/// The run's state as a snapshot of what changed since the last one sent
+/// (O(cells + tour legs) to compare, here on the worker's side; the UI
+/// applies just the changes).
+fn snapshot(job: &mut Job) -> Snapshot {
+    let (owner, tours, sorties, phase): Parts<'_> = match job.run.phase() {
+        Phase::Assigning(assigner) => (&assigner.assignment().owner, Vec::new(), &[], PhaseKind::Assigning),
+        Phase::Touring(assignment, tours) => (&assignment.owner, tours.tours(), &[], PhaseKind::Touring),
         Phase::Splitting(assignment, planner) => {
-            (assignment.owner.clone(), planner.tours().to_vec(), planner.sorties().to_vec(), PhaseKind::Splitting)
+            (&assignment.owner, planner.tours().to_vec(), planner.sorties(), PhaseKind::Splitting)
         }
-        Phase::Done(plan) => (plan.owner.clone(), plan.tours.clone(), plan.sorties.clone(), PhaseKind::Splitting),
+        Phase::Done(plan) => (&plan.owner, plan.tours.clone(), &plan.sorties, PhaseKind::Splitting),
     };
+    let sent = &mut job.sent;
+    let mut owner_changes = Vec::new();
+    for (cell, (now, was)) in owner.iter().zip(sent.owner.iter_mut()).enumerate() {
+        if now != was {
+            match (was.is_some(), now.is_some()) {
+                (false, true) => sent.assigned += 1,
+                (true, false) => sent.assigned -= 1,
+                _ => {}
+            }
+            *was = *now;
+            owner_changes.push((cell as CellId, *now));
+        }
+    }
+    let tour_changes = changed(&mut sent.tours, tours);
+    let sortie_changes = changed(&mut sent.sorties, sorties.to_vec());
     let grid_len = job.run.prepared().grid.len();
-    let assigned = owner.iter().filter(|o| o.is_some()).count();
+    // The start cells count as assigned (as they always did).
+    let assigned = sent.assigned + job.run.prepared().starts.len();
     Snapshot {
         generation: job.generation,
-        owner,
-        tours,
-        sorties,
+        owner_changes,
+        tour_changes,
+        tour_count: sent.tours.len(),
+        sortie_changes,
+        sortie_count: sent.sorties.len(),
         phase,
         assigned,
         to_assign: grid_len.saturating_sub(1),
         timings: job.timings,
         steps: job.steps,
     }
+}
+
+/// The entries of `now` that differ from `sent` (or are new), with their
+/// index; `sent` becomes `now`.
+fn changed<T: PartialEq + Clone>(sent: &mut Vec<T>, now: Vec<T>) -> Vec<(usize, T)> {
+    let out = now.iter().enumerate().filter(|(k, t)| sent.get(*k) != Some(t)).map(|(k, t)| (k, t.clone())).collect();
+    *sent = now;
+    out
 }
 
 #[cfg(test)]

@@ -99,12 +99,18 @@ pub enum PhaseKind {
 pub struct Snapshot {
     /// The scenario's generation.
     pub generation: u64,
-    /// Owner of every cell so far.
-    pub owner: Vec<Option<UavId>>,
+    /// Cells whose owner changed since the run's previous snapshot (since
+    /// the start cells, for the first one), with their new owner, in the
+    /// order to apply them.
+    pub owner_changes: Vec<(CellId, Option<UavId>)>,
+    /// Tours that changed since the previous snapshot (UAV, its tour so far).
+    pub tour_changes: Vec<(usize, Tour)>,
     /// Tours so far (finished ones and the one in progress).
-    pub tours: Vec<Tour>,
-    /// Sorties of the UAVs split so far (one entry per UAV done).
-    pub sorties: Vec<Vec<Tour>>,
+    pub tour_count: usize,
+    /// Sorties that changed since the previous snapshot (UAV, its sorties).
+    pub sortie_changes: Vec<(usize, Vec<Tour>)>,
+    /// UAVs split into sorties so far.
+    pub sortie_count: usize,
     /// Current phase.
     pub phase: PhaseKind,
     /// Cells assigned (start cells included).
@@ -115,6 +121,29 @@ pub struct Snapshot {
     pub timings: Timings,
     /// Steps taken so far.
     pub steps: u64,
+}
+
+impl Snapshot {
+    /// Folds `newer`, the next snapshot, into this one (a snapshot that
+    /// could not be delivered yet): of the same run, the changes of both, in
+    /// order, and the newer counters; of a newer run, just `newer`.
+    pub fn merge(&mut self, newer: Snapshot) {
+        if newer.generation != self.generation {
+            // A newer run: the older one's changes are stale.
+            *self = newer;
+            return;
+        }
+        self.owner_changes.extend(newer.owner_changes);
+        self.tour_changes.extend(newer.tour_changes);
+        self.sortie_changes.extend(newer.sortie_changes);
+        self.tour_count = newer.tour_count;
+        self.sortie_count = newer.sortie_count;
+        self.phase = newer.phase;
+        self.assigned = newer.assigned;
+        self.to_assign = newer.to_assign;
+        self.timings = newer.timings;
+        self.steps = newer.steps;
+    }
 }
 
 /// What the worker reports.

@@ -15,7 +15,7 @@ use hexfleet_core::Scenario;
 use web_time::Duration;
 
 use super::engine::Engine;
-use super::{Command, RunMode, Update, WorkerGone};
+use super::{Command, RunMode, Snapshot, Update, WorkerGone};
 
 /// Capacity of the update channel.
 const UPDATE_CAPACITY: usize = 64;
@@ -123,22 +123,41 @@ impl Drop for Worker {
     }
 }
 
-/// Sends `update`: snapshots only if there is room, everything else always.
-/// Returns false when the UI is gone.
-fn deliver(sender: &SyncSender<Update>, update: Update, repaint: &dyn Fn()) -> bool {
-    let alive = match update {
-        Update::Snapshot(_) => match sender.try_send(update) {
+/// Sends `update`. A snapshot is sent only if there is room; otherwise it
+/// is held, and the next snapshots fold into it (they carry changes, none
+/// may be lost) until there is room or another update must go, which
+/// first sends the held one. Returns false when the UI is gone.
+fn deliver(sender: &SyncSender<Update>, held: &mut Option<Snapshot>, update: Update, repaint: &dyn Fn()) -> bool {
+    let alive = if let Update::Snapshot(newer) = update {
+        let snapshot = match held.take() {
+            Some(mut older) => {
+                older.merge(newer);
+                older
+            }
+            None => newer,
+        };
+        match sender.try_send(Update::Snapshot(snapshot)) {
+            Err(TrySendError::Full(Update::Snapshot(s))) => {
+                *held = Some(s);
+                true
+            }
             Ok(()) | Err(TrySendError::Full(_)) => true,
             Err(TrySendError::Disconnected(_)) => false,
-        },
-        _ => sender.send(update).is_ok(),
+        }
+    } else {
+        let flushed = held.take().is_none_or(|s| sender.send(Update::Snapshot(s)).is_ok());
+        flushed && sender.send(update).is_ok()
     };
     repaint();
     alive
 }
 
+/// How soon an idle worker tries again to send a held snapshot.
+const HELD_RETRY: Duration = Duration::from_millis(5);
+
 fn run(mut engine: Engine, shared: &Shared, sender: &SyncSender<Update>, repaint: &dyn Fn()) {
     let mut alive = true;
+    let mut held: Option<Snapshot> = None;
     while alive {
         let (cancel, plan, compare, mode, steps) = {
             let mut mailbox = shared.mailbox.lock().unwrap_or_else(PoisonError::into_inner);
@@ -158,6 +177,11 @@ fn run(mut engine: Engine, shared: &Shared, sender: &SyncSender<Update>, repaint
                     }
                     break;
                 }
+                if held.is_some() {
+                    // A snapshot waits for room in the channel: look again soon.
+                    mailbox = shared.wake.wait_timeout(mailbox, HELD_RETRY).unwrap_or_else(PoisonError::into_inner).0;
+                    break;
+                }
                 mailbox = shared.wake.wait(mailbox).unwrap_or_else(PoisonError::into_inner);
             }
             (
@@ -171,7 +195,11 @@ fn run(mut engine: Engine, shared: &Shared, sender: &SyncSender<Update>, repaint
         if cancel {
             engine.cancel();
         }
-        let mut emit = |update: Update| alive &= deliver(sender, update, repaint);
+        if let Some(snapshot) = held.take() {
+            // Room again for a held snapshot? (Else it stays held.)
+            alive &= deliver(sender, &mut held, Update::Snapshot(snapshot), repaint);
+        }
+        let mut emit = |update: Update| alive &= deliver(sender, &mut held, update, repaint);
         if let Some(mode) = mode {
             engine.set_mode(mode);
         }

@@ -17,10 +17,16 @@ pub struct Worker {
     repaint: Box<dyn Fn()>,
 }
 
-/// Queues `update`, keeping at most one pending snapshot (the newest).
+/// Queues `update`, keeping at most one pending snapshot: a newer one is
+/// folded into it (snapshots carry changes, none may be lost).
 fn push(queue: &mut VecDeque<Update>, update: Update) {
-    if matches!(update, Update::Snapshot(_)) {
-        queue.retain(|u| !matches!(u, Update::Snapshot(_)));
+    if let Update::Snapshot(newer) = update {
+        if let Some(Update::Snapshot(pending)) = queue.back_mut() {
+            pending.merge(newer);
+        } else {
+            queue.push_back(Update::Snapshot(newer));
+        }
+        return;
     }
     queue.push_back(update);
 }

@@ -385,6 +385,12 @@ impl Grid {
         r.first..r.first + r.len
     }
 
+    /// World position of lattice position `(0, 0)`: the centre of the cell
+    /// at `(hx, row)` is this plus `(hx·d/2, row·1.5·r)`.
+    pub fn lattice_origin(&self) -> DVec2 {
+        self.origin
+    }
+
     /// The lowest lattice row of the grid.
     pub fn first_row(&self) -> i32 {
         self.row_first

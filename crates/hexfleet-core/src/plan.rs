@@ -27,6 +27,9 @@ use crate::tour::{Tour, TourPlanner};
 pub const SCHEMA_VERSION: u32 = 3;
 /// The oldest schema version this build reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 1;
+/// Largest plan file a reader should accept, bytes: a plan at the cell cap
+/// ([`crate::limits::MAX_CELLS`], 2,000,000) is about 250 MB of JSON.
+pub const MAX_PLAN_FILE_BYTES: usize = 512 * 1024 * 1024;
 
 /// One cell of a plan: id and centre.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
