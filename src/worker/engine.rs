@@ -239,7 +239,7 @@ impl Engine {
                 }
                 if let Step::Done(plan) = step {
                     let method = plan.scenario.method;
-                    cmp.rows.push(CompareRow { method, metrics: plan.metrics, timings: *timings });
+                    cmp.rows.push(CompareRow { method, metrics: plan.metrics.clone(), timings: *timings });
                     cmp.run = None;
                 }
             }
@@ -304,7 +304,7 @@ impl Engine {
                 let generation = job.generation;
                 let timings = job.timings;
                 self.job = None;
-                emit(Update::Finished { generation, plan: Arc::new(plan), timings });
+                emit(Update::Finished { generation, plan, timings });
                 return;
             }
             if started.elapsed() >= budget {
@@ -347,9 +347,13 @@ type Parts<'a> = (&'a [Option<UavId>], Vec<Tour>, &'a [Vec<Tour>], PhaseKind);
 fn snapshot(job: &mut Job) -> Snapshot {
     let (owner, tours, sorties, phase): Parts<'_> = match job.run.phase() {
         Phase::Assigning(assigner) => (&assigner.assignment().owner, Vec::new(), &[], PhaseKind::Assigning),
+        Phase::Preparing(assignment, _) => (&assignment.owner, Vec::new(), &[], PhaseKind::Assigning),
         Phase::Touring(assignment, tours) => (&assignment.owner, tours.tours(), &[], PhaseKind::Touring),
         Phase::Splitting(assignment, planner) => {
             (&assignment.owner, planner.tours().to_vec(), planner.sorties(), PhaseKind::Splitting)
+        }
+        Phase::Assembling(assembly) => {
+            (&assembly.assignment().owner, assembly.tours(), assembly.sorties(), PhaseKind::Splitting)
         }
         Phase::Done(plan) => (&plan.owner, plan.tours.clone(), &plan.sorties, PhaseKind::Splitting),
     };

@@ -83,9 +83,9 @@ pub fn longest_steps(scenario: &Scenario) -> Result<Steps> {
     let mut steps = Steps::default();
     loop {
         let slot = match run.phase() {
-            Phase::Assigning(_) => 0,
+            Phase::Assigning(_) | Phase::Preparing(..) => 0,
             Phase::Touring(..) => 1,
-            Phase::Splitting(..) => 2,
+            Phase::Splitting(..) | Phase::Assembling(_) => 2,
             Phase::Done(_) => return Ok(steps),
         };
         let started = Instant::now();

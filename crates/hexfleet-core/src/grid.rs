@@ -131,6 +131,9 @@ pub struct Grid {
     area: Option<Arc<AreaGrid>>,
     /// South-west corner of the area's bounding box (zero for a rectangle).
     origin_of_bounds: DVec2,
+    /// The largest distance between a cell's centre and its point (zero
+    /// for a rectangle; see [`Grid::min_leg_m`]).
+    leg_shift_m: f64,
 }
 
 impl Grid {
@@ -209,6 +212,7 @@ impl Grid {
             centres,
             area: None,
             origin_of_bounds: DVec2::ZERO,
+            leg_shift_m: 0.0,
         }
     }
 
@@ -244,6 +248,8 @@ impl Grid {
             points.iter().map(|&p| router.clearance(p)).collect()
         };
         grid.area = Some(Arc::new(AreaGrid::new(local.clone(), router, points, clearance)));
+        grid.leg_shift_m =
+            (0..grid.len() as CellId).map(|c| grid.point(c).distance(grid.centres[c as usize])).fold(0.0, f64::max);
         Ok(grid)
     }
 
@@ -332,9 +338,7 @@ impl Grid {
     /// cell's flown point and its centre (cover-layout cells of a polygon
     /// area fly a point inside the area).
     pub fn min_leg_m(&self) -> f64 {
-        let shift =
-            (0..self.len() as CellId).map(|c| self.point(c).distance(self.centres[c as usize])).fold(0.0, f64::max);
-        (self.spacing_m - 2.0 * shift).max(0.0)
+        (self.spacing_m - 2.0 * self.leg_shift_m).max(0.0)
     }
 
     /// Hexagon circumradius in metres.

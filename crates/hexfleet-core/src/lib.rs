@@ -10,6 +10,7 @@
 //! This crate has no GUI or GPU dependency and builds for `wasm32`.
 
 pub mod area;
+pub mod assembly;
 pub mod assign;
 pub mod error;
 pub mod export;

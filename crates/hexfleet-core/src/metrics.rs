@@ -134,6 +134,19 @@ pub struct FleetMetrics {
     pub idle_s: f64,
 }
 
+/// What [`FleetMetrics::from_measured`] starts from.
+#[derive(Debug, Clone, Copy)]
+pub struct Measured<'a> {
+    /// Cells of each UAV.
+    pub counts: &'a [usize],
+    /// Per UAV, its sorties.
+    pub sorties: &'a [Vec<Tour>],
+    /// Per UAV, each sortie's flown length ([`tour_length_m`]), metres.
+    pub lengths: &'a [Vec<f64>],
+    /// The area's [`makespan_lower_bound_s`] for this fleet.
+    pub makespan_lower_bound_s: f64,
+}
+
 impl FleetMetrics {
     /// Computes the metrics of `sorties` (per UAV, each sortie starting at
     /// the sink) over `grid`, flown by `uavs` with `turnaround_s` between
@@ -145,7 +158,24 @@ impl FleetMetrics {
         uavs: &[Uav],
         turnaround_s: f64,
     ) -> FleetMetrics {
-        let counts = assignment.counts();
+        let lengths: Vec<Vec<f64>> =
+            sorties.iter().map(|list| list.iter().map(|s| tour_length_m(grid, s)).collect()).collect();
+        let bound = makespan_lower_bound_s(grid, assignment.sink, uavs, turnaround_s);
+        let parts =
+            Measured { counts: &assignment.counts(), sorties, lengths: &lengths, makespan_lower_bound_s: bound };
+        FleetMetrics::from_measured(grid, assignment, parts, uavs, turnaround_s)
+    }
+
+    /// Like [`FleetMetrics::compute`], from cell counts and sortie lengths
+    /// already measured.
+    pub fn from_measured(
+        grid: &Grid,
+        assignment: &Assignment,
+        measured: Measured<'_>,
+        uavs: &[Uav],
+        turnaround_s: f64,
+    ) -> FleetMetrics {
+        let Measured { counts, sorties, lengths, makespan_lower_bound_s } = measured;
         let mut per_uav: Vec<UavMetrics> = counts
             .iter()
             .enumerate()
@@ -156,8 +186,9 @@ impl FleetMetrics {
                     .map(Vec::as_slice)
                     .unwrap_or_default()
                     .iter()
-                    .map(|s| {
-                        let distance_m = tour_length_m(grid, s);
+                    .enumerate()
+                    .map(|(j, s)| {
+                        let distance_m = lengths.get(k).and_then(|l| l.get(j)).copied().unwrap_or(0.0);
                         let cells = s.len().saturating_sub(1);
                         SortieMetrics { cells, distance_m, flight_time_s: uav.flight_time_s(distance_m, cells) }
                     })
@@ -202,7 +233,7 @@ impl FleetMetrics {
             reassigned,
             sorties: per_uav.iter().map(|u| u.sorties.len()).sum(),
             makespan_s,
-            makespan_lower_bound_s: makespan_lower_bound_s(grid, assignment.sink, uavs, turnaround_s),
+            makespan_lower_bound_s,
             jain_mission_time: jain(&times),
             idle_s: per_uav.iter().map(|u| u.idle_s).sum(),
             per_uav,

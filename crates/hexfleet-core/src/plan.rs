@@ -8,14 +8,15 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use crate::area::LocalArea;
-use crate::assign::{AssignStats, Assigner, Assignment, UavId};
+use crate::assembly::Assembly;
+use crate::assign::{AssignStats, Assigner, Assignment, Listing, UavId};
 use crate::error::{LoadError, PlanError};
 use crate::fleet::fits;
 use crate::grid::{CellId, Grid};
 use crate::metrics::FleetMetrics;
 use crate::scenario::{Prepared, Scenario};
-use crate::sortie::{SortiePlanner, reassign_unreachable, sortie_time_s};
-use crate::step::{Progress, Step, StepMachine};
+use crate::sortie::{SortiePlanner, reassign_cell, reassign_unreachable, sortie_time_s};
+use crate::step::{Meter, Progress, STEP_WORK, Sliced, Step, StepMachine};
 use crate::tour::{Tour, TourPlanner};
 
 /// The plan file schema version this build writes.
@@ -76,34 +77,15 @@ impl Plan {
     /// Assembles a plan from its parts: `sorties[i]` are the sorties of UAV
     /// `i` (its tour is their concatenation).
     pub fn assemble(scenario: &Scenario, prepared: &Prepared, assignment: Assignment, sorties: Vec<Vec<Tour>>) -> Plan {
-        let grid = &prepared.grid;
-        let metrics = FleetMetrics::compute(grid, &assignment, &sorties, &prepared.uavs, prepared.turnaround_s);
-        let tours = sorties
-            .iter()
-            .map(|list| {
-                let mut tour = vec![assignment.sink];
-                tour.extend(list.iter().flat_map(|s| s.iter().skip(1).copied()));
-                tour
-            })
-            .collect();
-        let cells = grid
-            .centres()
-            .iter()
-            .enumerate()
-            .map(|(id, c)| CellRecord { id: id as CellId, x_m: c.x, y_m: c.y })
-            .collect();
-        Plan {
-            schema_version: SCHEMA_VERSION,
-            scenario: scenario.clone(),
-            sink: assignment.sink,
-            starts: assignment.starts,
-            cells,
-            owner: assignment.owner,
-            tours,
-            sorties,
-            area: grid.area().map(|a| a.local().clone()),
-            metrics,
-        }
+        let bound = crate::metrics::makespan_lower_bound_s(
+            &prepared.grid,
+            assignment.sink,
+            &prepared.uavs,
+            prepared.turnaround_s,
+        );
+        let mut assembly = Assembly::new(assignment, sorties, bound);
+        assembly.advance(&prepared.grid, &mut Meter { done: 0, until: u64::MAX });
+        assembly.into_plan(scenario, prepared)
     }
 
     /// Pretty JSON, ending with a newline.
@@ -335,12 +317,51 @@ fn syntax(e: &serde_json::Error) -> LoadError {
 pub enum Phase {
     /// Assigning cells.
     Assigning(Box<dyn Assigner + Send>),
+    /// Handing cells out of their owner's reach over, and listing each UAV's cells.
+    Preparing(Assignment, Preparing),
     /// Optimising tours of a finished assignment.
     Touring(Assignment, TourPlanner),
     /// Splitting the tours into sorties within each UAV's endurance.
     Splitting(Assignment, SortiePlanner),
+    /// Putting the plan together.
+    Assembling(Box<Assembly>),
     /// Finished.
-    Done(Box<Plan>),
+    Done(Arc<Plan>),
+}
+
+/// The step between assignment and tours, in slices: cells out of their
+/// owner's reach go to a UAV that can reach them (fleets with an
+/// endurance), then each UAV's cells are listed.
+pub struct Preparing {
+    reach: Sliced,
+    moved: usize,
+    listing: Listing,
+}
+
+impl Preparing {
+    fn new(prepared: &Prepared, assignment: &Assignment) -> Preparing {
+        let limited = prepared.uavs.iter().any(crate::fleet::Uav::limited);
+        let n = assignment.owner.len();
+        Preparing {
+            reach: Sliced::new(if limited { n } else { 0 }),
+            moved: 0,
+            listing: Listing::new(n, vec![true; assignment.uavs()]),
+        }
+    }
+
+    /// Works until the budget is spent; returns whether the cell lists are ready.
+    fn advance(&mut self, prepared: &Prepared, assignment: &mut Assignment, meter: &mut Meter) -> bool {
+        let (grid, uavs) = (&prepared.grid, &prepared.uavs);
+        let moved = &mut self.moved;
+        if !self.reach.run(meter, 8, |c| *moved += usize::from(reassign_cell(grid, assignment, uavs, c as CellId))) {
+            return false;
+        }
+        if self.moved > 0 {
+            assignment.stats.reassigned += std::mem::take(&mut self.moved);
+            assignment.tours_hint = None;
+        }
+        self.listing.advance(&assignment.owner, meter)
+    }
 }
 
 /// A whole planning run (assignment, tours, sorties) as one step machine.
@@ -348,6 +369,9 @@ pub struct PlanRun {
     scenario: Scenario,
     prepared: Prepared,
     phase: Phase,
+    meter: Meter,
+    /// The area's makespan lower bound for the fleet (for the metrics).
+    makespan_lower_bound_s: f64,
 }
 
 impl PlanRun {
@@ -355,7 +379,20 @@ impl PlanRun {
     pub fn new(scenario: &Scenario) -> Result<PlanRun, PlanError> {
         let prepared = scenario.prepare()?;
         let assigner = scenario.method.assigner_for(&prepared);
-        Ok(PlanRun { scenario: scenario.clone(), prepared, phase: Phase::Assigning(assigner) })
+        // O(cells log cells), with the set-up rather than in a step.
+        let makespan_lower_bound_s = crate::metrics::makespan_lower_bound_s(
+            &prepared.grid,
+            prepared.sink,
+            &prepared.uavs,
+            prepared.turnaround_s,
+        );
+        Ok(PlanRun {
+            scenario: scenario.clone(),
+            prepared,
+            phase: Phase::Assigning(assigner),
+            meter: Meter::default(),
+            makespan_lower_bound_s,
+        })
     }
 
     /// The grid, sink and starts of the run.
@@ -372,74 +409,133 @@ impl PlanRun {
     pub fn assignment_done(&self) -> bool {
         !matches!(self.phase, Phase::Assigning(_))
     }
+
+    /// The tour planner for `assignment` and its cell lists.
+    fn tours_for(&self, assignment: &mut Assignment, cells: Vec<Vec<CellId>>) -> TourPlanner {
+        let initial = assignment.tours_hint.take().map(|t| t.into_iter().map(Some).collect()).unwrap_or_default();
+        TourPlanner::with_options(
+            Arc::clone(&self.prepared.grid),
+            assignment.sink,
+            cells,
+            self.scenario.method.tour_options(),
+            initial,
+        )
+    }
+}
+
+/// What a run's phase holds for a moment while it moves on (nothing to
+/// allocate).
+fn placeholder() -> Phase {
+    let empty = Sliced::new(0);
+    let preparing = Preparing { reach: empty, moved: 0, listing: Listing::new(0, Vec::new()) };
+    Phase::Preparing(Assignment::with_starts(0, 0, &[]), preparing)
 }
 
 impl StepMachine for PlanRun {
-    type Output = Plan;
+    type Output = Arc<Plan>;
 
-    fn step(&mut self) -> Step<Plan> {
-        let grid = Arc::clone(&self.prepared.grid);
-        let cells = grid.len();
+    fn step(&mut self) -> Step<Arc<Plan>> {
+        let cells = self.prepared.grid.len();
         let uavs = self.prepared.uavs.len();
         let total = 2 * cells + uavs;
-        let next = match &mut self.phase {
-            Phase::Assigning(assigner) => match assigner.step() {
+        self.meter.start(STEP_WORK);
+        let phase = std::mem::replace(&mut self.phase, placeholder());
+        let (phase, done) = match phase {
+            Phase::Assigning(mut assigner) => match assigner.step() {
                 Step::Running(p) => {
                     let done = p.done * cells / p.total.max(1);
-                    return Step::Running(Progress { done, total });
+                    (Phase::Assigning(assigner), done)
                 }
-                Step::Done(mut assignment) => {
-                    fix_reach(&self.prepared, &mut assignment);
-                    let tours = tour_planner(&self.scenario, &grid, &assignment);
-                    Phase::Touring(assignment, tours)
+                Step::Done(assignment) => {
+                    self.meter.add(assigner.work());
+                    let preparing = Preparing::new(&self.prepared, &assignment);
+                    (Phase::Preparing(assignment, preparing), cells)
                 }
             },
-            Phase::Touring(assignment, tours) => match tours.step() {
-                Step::Running(p) => {
-                    let done = cells + p.done * cells / p.total.max(1);
-                    return Step::Running(Progress { done, total });
+            Phase::Preparing(mut assignment, mut preparing) => {
+                let mut meter = self.meter;
+                let ready = preparing.advance(&self.prepared, &mut assignment, &mut meter);
+                self.meter = meter;
+                if ready {
+                    let tours = self.tours_for(&mut assignment, preparing.listing.into_lists());
+                    (Phase::Touring(assignment, tours), cells)
+                } else {
+                    (Phase::Preparing(assignment, preparing), cells)
                 }
-                Step::Done(tours) => Phase::Splitting(assignment.clone(), sortie_planner(&self.prepared, tours)),
+            }
+            Phase::Touring(assignment, mut tours) => match tours.step() {
+                Step::Running(p) => (Phase::Touring(assignment, tours), cells + p.done * cells / p.total.max(1)),
+                Step::Done(done) => {
+                    self.meter.add(tours.work());
+                    (Phase::Splitting(assignment, sortie_planner(&self.prepared, done)), 2 * cells)
+                }
             },
-            Phase::Splitting(assignment, sorties) => match sorties.step() {
-                Step::Running(p) => return Step::Running(Progress { done: 2 * cells + p.done, total }),
+            Phase::Splitting(assignment, mut planner) => match planner.step() {
+                Step::Running(p) => (Phase::Splitting(assignment, planner), 2 * cells + p.done),
                 Step::Done(sorties) => {
-                    Phase::Done(Box::new(Plan::assemble(&self.scenario, &self.prepared, assignment.clone(), sorties)))
+                    self.meter.add(planner.work());
+                    let assembly = Assembly::new(assignment, sorties, self.makespan_lower_bound_s);
+                    (Phase::Assembling(Box::new(assembly)), total)
                 }
             },
-            Phase::Done(plan) => return Step::Done((**plan).clone()),
+            Phase::Assembling(mut assembly) => {
+                let mut meter = self.meter;
+                let ready = assembly.advance(&self.prepared.grid, &mut meter);
+                self.meter = meter;
+                if ready {
+                    (Phase::Done(Arc::new(assembly.into_plan(&self.scenario, &self.prepared))), total)
+                } else {
+                    (Phase::Assembling(assembly), total)
+                }
+            }
+            Phase::Done(plan) => {
+                self.phase = Phase::Done(Arc::clone(&plan));
+                return Step::Done(plan);
+            }
         };
-        let done = match next {
-            Phase::Assigning(_) => 0,
-            Phase::Touring(..) => cells,
-            Phase::Splitting(..) => 2 * cells,
-            Phase::Done(_) => total,
-        };
-        self.phase = next;
+        self.phase = phase;
         Step::Running(Progress { done, total })
+    }
+
+    fn work(&self) -> u64 {
+        let inner = match &self.phase {
+            Phase::Assigning(assigner) => assigner.work(),
+            Phase::Touring(_, tours) => tours.work(),
+            Phase::Splitting(_, sorties) => sorties.work(),
+            _ => 0,
+        };
+        self.meter.done + inner
     }
 
     /// Runs to the end, optimising the tours and sorties in parallel
     /// natively (the same plan as stepping).
-    fn run_to_end(&mut self) -> Plan {
+    fn run_to_end(&mut self) -> Arc<Plan> {
         loop {
-            match &mut self.phase {
-                Phase::Touring(assignment, tours) => {
+            let phase = std::mem::replace(&mut self.phase, placeholder());
+            self.phase = match phase {
+                Phase::Assigning(mut assigner) => {
+                    let assignment = assigner.run_to_end();
+                    let preparing = Preparing::new(&self.prepared, &assignment);
+                    Phase::Preparing(assignment, preparing)
+                }
+                Phase::Touring(assignment, mut tours) => {
                     let tours = tours.finish();
-                    self.phase = Phase::Splitting(assignment.clone(), sortie_planner(&self.prepared, tours));
+                    Phase::Splitting(assignment, sortie_planner(&self.prepared, tours))
                 }
-                Phase::Splitting(assignment, sorties) => {
+                Phase::Splitting(assignment, mut sorties) => {
                     let sorties = sorties.finish();
-                    let plan = Plan::assemble(&self.scenario, &self.prepared, assignment.clone(), sorties);
-                    self.phase = Phase::Done(Box::new(plan.clone()));
-                    return plan;
+                    let mut assembly = Assembly::new(assignment, sorties, self.makespan_lower_bound_s);
+                    assembly.advance(&self.prepared.grid, &mut Meter { done: 0, until: u64::MAX });
+                    Phase::Done(Arc::new(assembly.into_plan(&self.scenario, &self.prepared)))
                 }
-                _ => {
+                other => {
+                    self.phase = other;
                     if let Step::Done(plan) = self.step() {
                         return plan;
                     }
+                    continue;
                 }
-            }
+            };
         }
     }
 }
@@ -482,5 +578,5 @@ pub fn tour_planner(scenario: &Scenario, grid: &Arc<Grid>, assignment: &Assignme
 /// assert_eq!(plan.tours.len(), 4);
 /// ```
 pub fn plan(scenario: &Scenario) -> Result<Plan, PlanError> {
-    Ok(PlanRun::new(scenario)?.run_to_end())
+    Ok(Arc::unwrap_or_clone(PlanRun::new(scenario)?.run_to_end()))
 }

@@ -225,13 +225,19 @@ pub fn reassign_unreachable(grid: &Grid, assignment: &mut Assignment, uavs: &[Ua
     if uavs.iter().all(|u| !u.limited()) {
         return 0;
     }
+    (0..grid.len() as CellId).filter(|&cell| reassign_cell(grid, assignment, uavs, cell)).count()
+}
+
+/// Gives `cell` to a UAV that can reach it if its owner cannot (as
+/// [`reassign_unreachable`] does, cell by cell in id order); returns
+/// whether it moved.
+pub fn reassign_cell(grid: &Grid, assignment: &mut Assignment, uavs: &[Uav], cell: CellId) -> bool {
     let sink = assignment.sink;
-    let mut moved = 0;
-    for cell in 0..grid.len() as CellId {
-        let Some(owner) = assignment.owner[cell as usize] else { continue };
+    {
+        let Some(owner) = assignment.owner[cell as usize] else { return false };
         let distance = grid.distance_m(sink, cell);
         if uavs[owner as usize].reaches(distance) {
-            continue;
+            return false;
         }
         let capable = |u: UavId| uavs[u as usize].reaches(distance);
         let by_neighbour =
@@ -246,10 +252,10 @@ pub fn reassign_unreachable(grid: &Grid, assignment: &mut Assignment, uavs: &[Ua
         };
         if let Some(to) = by_neighbour.or_else(by_start) {
             assignment.owner[cell as usize] = Some(to);
-            moved += 1;
+            return true;
         }
     }
-    moved
+    false
 }
 
 /// Checks that every UAV reaches its start cell and that some UAV reaches
@@ -299,12 +305,15 @@ pub struct SortiePlanner {
     uavs: Vec<Uav>,
     turnaround_s: f64,
     sorties: Vec<Vec<Tour>>,
+    /// Work units so far (one tour's split a step: the only step here
+    /// that grows with a UAV's cells).
+    work: u64,
 }
 
 impl SortiePlanner {
     /// Prepares the sorties of `tours[i]`, flown by `uavs[i]`.
     pub fn new(grid: Arc<Grid>, sink: CellId, tours: Vec<Tour>, uavs: Vec<Uav>, turnaround_s: f64) -> SortiePlanner {
-        SortiePlanner { grid, sink, tours, uavs, turnaround_s, sorties: Vec::new() }
+        SortiePlanner { grid, sink, tours, uavs, turnaround_s, sorties: Vec::new(), work: 0 }
     }
 
     /// The tours being split.
@@ -349,8 +358,16 @@ impl StepMachine for SortiePlanner {
             return Step::Done(self.sorties.clone());
         }
         let sorties = self.plan_one(uav);
+        // A split is linear in the tour's cells; with an endurance, each
+        // round re-optimises the sorties as well.
+        let per_cell = if self.uavs[uav].limited() { 64 } else { 1 };
+        self.work += per_cell * self.tours[uav].len() as u64;
         self.sorties.push(sorties);
         Step::Running(Progress { done: self.sorties.len(), total: self.tours.len() })
+    }
+
+    fn work(&self) -> u64 {
+        self.work
     }
 
     fn run_to_end(&mut self) -> Vec<Vec<Tour>> {

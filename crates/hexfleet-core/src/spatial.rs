@@ -2,6 +2,29 @@
 
 use glam::DVec2;
 
+/// The bounding box of points seen so far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// Smallest coordinates.
+    pub min: DVec2,
+    /// Largest coordinates.
+    pub max: DVec2,
+}
+
+impl Default for Bounds {
+    fn default() -> Bounds {
+        Bounds { min: DVec2::splat(f64::INFINITY), max: DVec2::splat(f64::NEG_INFINITY) }
+    }
+}
+
+impl Bounds {
+    /// Grows the box to hold `p`.
+    pub fn include(&mut self, p: DVec2) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+}
+
 /// Points binned into square buckets.
 ///
 /// Building is O(points); a query visits the buckets that overlap its disk.
@@ -17,28 +40,35 @@ pub struct BucketGrid {
 impl BucketGrid {
     /// Bins `points` into buckets about `bucket_m` wide (at most ~one bucket per point).
     pub fn new(points: &[DVec2], bucket_m: f64) -> BucketGrid {
-        let mut min = DVec2::splat(f64::INFINITY);
-        let mut max = DVec2::splat(f64::NEG_INFINITY);
-        for p in points {
-            min = min.min(*p);
-            max = max.max(*p);
+        let mut bounds = Bounds::default();
+        for &p in points {
+            bounds.include(p);
         }
-        if points.is_empty() {
-            min = DVec2::ZERO;
-            max = DVec2::ZERO;
+        let mut grid = BucketGrid::empty(bounds, points.len(), bucket_m);
+        for (i, p) in points.iter().enumerate() {
+            grid.insert(i as u32, *p);
         }
+        grid
+    }
+
+    /// An empty grid over `bounds`, sized for `count` points (fill it with
+    /// [`BucketGrid::insert`]; the same grid as [`BucketGrid::new`] once
+    /// every point is in, in index order).
+    pub fn empty(bounds: Bounds, count: usize, bucket_m: f64) -> BucketGrid {
+        let (min, max) = if count == 0 { (DVec2::ZERO, DVec2::ZERO) } else { (bounds.min, bounds.max) };
         let extent = (max - min).max(DVec2::splat(1e-9));
         // Keep the number of buckets in proportion to the points.
-        let area_per_point = extent.x * extent.y / points.len().max(1) as f64;
+        let area_per_point = extent.x * extent.y / count.max(1) as f64;
         let bucket_m = bucket_m.max(area_per_point.sqrt()).max(1e-9);
         let cols = ((extent.x / bucket_m) as usize + 1).max(1);
         let rows = ((extent.y / bucket_m) as usize + 1).max(1);
-        let mut grid = BucketGrid { min, bucket_m, cols, rows, buckets: vec![Vec::new(); cols * rows] };
-        for (i, p) in points.iter().enumerate() {
-            let b = grid.bucket_of(*p);
-            grid.buckets[b].push(i as u32);
-        }
-        grid
+        BucketGrid { min, bucket_m, cols, rows, buckets: vec![Vec::new(); cols * rows] }
+    }
+
+    /// Adds point `index` (at `p`, inside the grid's bounds).
+    pub fn insert(&mut self, index: u32, p: DVec2) {
+        let b = self.bucket_of(p);
+        self.buckets[b].push(index);
     }
 
     fn cell_of(&self, p: DVec2) -> (usize, usize) {

@@ -43,7 +43,7 @@ fn stepped_plan(s: &Scenario) -> Result<Plan, PlanError> {
             Step::Done(plan) => {
                 // A finished run keeps answering the same plan.
                 assert_eq!(run.step(), Step::Done(plan.clone()));
-                return Ok(plan);
+                return Ok(std::sync::Arc::unwrap_or_clone(plan));
             }
             Step::Running(progress) => assert!(progress.done <= progress.total, "{progress:?}"),
         }

@@ -60,8 +60,8 @@ use super::{Assigner, Assignment, UavId};
 use crate::fleet::Uav;
 use crate::grid::{CellId, Grid, LatticePos};
 use crate::sortie;
-use crate::step::{Progress, Step, StepMachine};
-use crate::tour::{Tour, TourOptions, optimise_all, tour_length_m};
+use crate::step::{Meter, Progress, STEP_WORK, Sliced, Step, StepMachine, UNITS_QUERY};
+use crate::tour::{Tour, TourOptions, TourPlanner, tour_length_m};
 
 /// Lengths within this many metres count as equal.
 const EPS_M: f64 = 1e-6;
@@ -72,9 +72,47 @@ const MAX_PASSES: usize = 5;
 
 enum Phase {
     Seed(Box<ClusterFormation>),
-    Tours,
+    /// Handing cells out of their owner's reach over (fleets with an endurance).
+    Reach(Sliced),
+    /// Optimising tours (all of them the first time, then the changed ones).
+    Optimise(Box<Optimising>),
+    /// Counting each cell's neighbours of other UAVs, listing boundaries,
+    /// then checking each region's connectivity.
+    Boundary(Sliced),
+    /// Moves that shrink the longest mission.
     Balance,
+    /// The polish sweep: the next UAV to give, whether one moved, and the
+    /// longest mission when the sweep began.
+    Polish {
+        next: usize,
+        moved: bool,
+        longest: f64,
+    },
     Done,
+}
+
+/// What comes after an optimisation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Then {
+    /// The boundaries, then the balance (after the first one).
+    Boundary,
+    /// The next pass.
+    Balance,
+    /// The end of the run.
+    Finish,
+}
+
+/// Tours being optimised, a slice at a time: the UAVs' cells are listed,
+/// their tours planned, then measured one UAV after the other.
+struct Optimising {
+    all: bool,
+    then: Then,
+    /// The UAVs whose tours are optimised.
+    uavs: Vec<usize>,
+    listing: Option<super::Listing>,
+    planner: Option<TourPlanner>,
+    /// The optimised tours, measured from the back (one UAV at a time).
+    optimised: Vec<Tour>,
 }
 
 /// Which cluster formation seeds a balanced run.
@@ -97,6 +135,8 @@ pub const BOTH_SEEDS_UP_TO_CELLS: usize = 20_000;
 pub struct BalancedFleet {
     runs: Vec<Balanced>,
     done: Vec<(f64, Assignment)>,
+    /// Work of the runs that are over.
+    work_done: u64,
 }
 
 impl BalancedFleet {
@@ -109,7 +149,7 @@ impl BalancedFleet {
             .rev()
             .map(|&seed| Balanced::with_seed(Arc::clone(grid), sink, starts, uavs.to_vec(), turnaround_s, seed))
             .collect();
-        BalancedFleet { runs, done: Vec::new() }
+        BalancedFleet { runs, done: Vec::new(), work_done: 0 }
     }
 }
 
@@ -120,6 +160,7 @@ impl StepMachine for BalancedFleet {
         if let Some(run) = self.runs.last_mut() {
             if let Step::Done(a) = run.step() {
                 let makespan = run.measured_makespan();
+                self.work_done += run.work();
                 self.done.push((makespan, a));
                 self.runs.pop();
             }
@@ -130,6 +171,28 @@ impl StepMachine for BalancedFleet {
                 return Step::Running(Progress { done: k * p.total + p.done, total: n * p.total });
             }
         }
+        self.finished()
+    }
+
+    fn work(&self) -> u64 {
+        self.runs.iter().map(StepMachine::work).sum::<u64>() + self.work_done
+    }
+
+    /// Runs to the end, optimising tours on every core natively (the same
+    /// assignment as stepping).
+    fn run_to_end(&mut self) -> Assignment {
+        self.runs.iter_mut().for_each(|run| run.parallel = true);
+        loop {
+            if let Step::Done(a) = self.step() {
+                return a;
+            }
+        }
+    }
+}
+
+impl BalancedFleet {
+    /// The result once every run is over.
+    fn finished(&self) -> Step<Assignment> {
         // The smallest makespan; ties: the first run.
         let best = self.done.iter().enumerate().min_by(|a, b| a.1.0.total_cmp(&b.1.0).then(a.0.cmp(&b.0)));
         match best {
@@ -245,6 +308,11 @@ pub struct Balanced {
     by_length: bool,
     /// Costs within this much count as equal (metres or seconds).
     eps: f64,
+    meter: Meter,
+    /// Work done inside searches that only read the state (added to the meter after them).
+    searched: std::cell::Cell<u64>,
+    /// Optimise tours on every core at once (running to the end natively).
+    parallel: bool,
 }
 
 impl Balanced {
@@ -321,6 +389,9 @@ impl Balanced {
             best_makespan: f64::INFINITY,
             by_length,
             eps: if by_length { EPS_M } else { EPS_S },
+            meter: Meter::default(),
+            searched: std::cell::Cell::new(0),
+            parallel: false,
             uavs,
             turnaround_s,
             grid,
@@ -335,24 +406,63 @@ impl Balanced {
         self.grid.distance_m(a, b)
     }
 
-    /// Optimises the tours of every dirty UAV (all of them the first time).
-    fn optimise(&mut self, all: bool) {
-        let cells = self.assignment.cells_by_uav();
-        let uavs: Vec<usize> = (0..cells.len()).filter(|&u| all || self.dirty[u]).collect();
-        let initial: Vec<Option<Tour>> =
-            uavs.iter().map(|&u| if all { None } else { self.tours.get(u).cloned() }).collect();
-        let chosen: Vec<Vec<CellId>> = uavs.iter().map(|&u| cells[u].clone()).collect();
-        let optimised = optimise_all(&self.grid, self.sink(), &chosen, TourOptions { or_opt: true }, &initial);
+    /// Starts optimising the tours of every dirty UAV (all of them the first time).
+    fn optimise(&mut self, all: bool, then: Then) -> Phase {
+        let wanted: Vec<bool> = (0..self.assignment.uavs()).map(|u| all || self.dirty[u]).collect();
+        let uavs = (0..wanted.len()).filter(|&u| wanted[u]).collect();
         if all {
-            self.tours = vec![Vec::new(); cells.len()];
-            self.lengths = vec![0.0; cells.len()];
+            self.tours = vec![Vec::new(); wanted.len()];
+            self.lengths = vec![0.0; wanted.len()];
         }
-        for (&u, tour) in uavs.iter().zip(optimised) {
+        let listing = Some(super::Listing::new(self.grid.len(), wanted));
+        Phase::Optimise(Box::new(Optimising { all, then, uavs, listing, planner: None, optimised: Vec::new() }))
+    }
+
+    /// Works on an optimisation until the budget is spent (natively, with
+    /// `parallel`, the tours at once on every core); returns whether it is over.
+    fn optimise_slice(&mut self, job: &mut Optimising, parallel: bool) -> bool {
+        if let Some(listing) = &mut job.listing {
+            if !listing.advance(&self.assignment.owner, &mut self.meter) {
+                return false;
+            }
+            let Some(listing) = job.listing.take() else { return false };
+            let mut lists = listing.into_lists();
+            let chosen: Vec<Vec<CellId>> = job.uavs.iter().map(|&u| std::mem::take(&mut lists[u])).collect();
+            let initial = job.uavs.iter().map(|&u| if job.all { None } else { self.tours.get(u).cloned() }).collect();
+            let options = TourOptions { or_opt: true };
+            job.planner =
+                Some(TourPlanner::with_options(Arc::clone(&self.grid), self.sink(), chosen, options, initial));
+            return false;
+        }
+        if let Some(planner) = &mut job.planner {
+            let before = planner.work();
+            let finished = if parallel {
+                Some(planner.finish())
+            } else {
+                let step = planner.step();
+                self.meter.add(planner.work() - before);
+                match step {
+                    Step::Done(tours) => Some(tours),
+                    Step::Running(_) => None,
+                }
+            };
+            let Some(mut tours) = finished else { return false };
+            tours.reverse();
+            job.optimised = tours;
+            job.planner = None;
+            return false;
+        }
+        while let Some(tour) = job.optimised.pop() {
+            let u = job.uavs[job.uavs.len() - job.optimised.len() - 1];
             self.lengths[u] = tour_length_m(&self.grid, &tour);
             (self.packing[u], self.missions[u]) = self.measure_packing(u, &tour, self.lengths[u]);
+            self.meter.add(4 * tour.len() as u64);
             self.tours[u] = tour;
             self.dirty[u] = false;
             self.index_tour(u);
+            if self.meter.spent() && !job.optimised.is_empty() {
+                return false;
+            }
         }
         if !self.by_length {
             let makespan = self.missions.iter().copied().fold(0.0, f64::max);
@@ -360,6 +470,7 @@ impl Balanced {
                 self.best = Some((makespan, self.assignment.owner.clone(), self.tours.clone()));
             }
         }
+        true
     }
 
     fn index_tour(&mut self, uav: usize) {
@@ -450,15 +561,10 @@ impl Balanced {
         let region: Vec<CellId> = self.tours[uav as usize][1..].iter().copied().filter(|&c| c != cell).collect();
         let Some(&first) = region.first() else { return false };
         // Visited marks: a stamp per search, so the array is never cleared.
-        let mut marks = self.marks.borrow_mut();
+        self.searched.set(self.searched.get() + region.len() as u64);
+        let mut marks = self.fresh_marks();
         let (stamp, seen) = &mut *marks;
-        *stamp = stamp.wrapping_add(1);
-        if *stamp == 0 {
-            seen.fill(0);
-            *stamp = 1;
-        }
         let stamp = *stamp;
-        seen.resize(self.grid.len(), 0);
         let mut found = 1;
         let mut stack = vec![first];
         seen[first as usize] = stamp;
@@ -516,6 +622,7 @@ impl Balanced {
         let mut candidates: Vec<usize> =
             self.boundary[from as usize].iter().map(|&c| self.position[c as usize] as usize).collect();
         candidates.sort_unstable();
+        self.searched.set(self.searched.get() + UNITS_QUERY * candidates.len() as u64);
         for k in candidates {
             let cell = tour[k];
             if self.is_start[cell as usize] {
@@ -578,38 +685,71 @@ impl Balanced {
         best.map(|(_, t)| t)
     }
 
-    /// Counts every cell's neighbours of other UAVs and lists each UAV's boundary.
-    fn build_boundary(&mut self) {
+    /// Starts counting every cell's neighbours of other UAVs, listing each
+    /// UAV's boundary and checking each region's connectivity.
+    fn build_boundary(&mut self) -> Phase {
         let n = self.grid.len();
         self.others = vec![0; n];
         self.boundary = vec![std::collections::HashSet::new(); self.assignment.uavs()];
-        for cell in 0..n as CellId {
-            let Some(owner) = self.assignment.owner[cell as usize] else { continue };
+        self.connected = vec![true; self.assignment.uavs()];
+        Phase::Boundary(Sliced::new(n + self.assignment.uavs()))
+    }
+
+    /// Works on the boundaries until the budget is spent; returns whether they are complete.
+    fn boundary_slice(&mut self, slice: &mut Sliced) -> bool {
+        let n = self.grid.len();
+        while !slice.over() && !self.meter.spent() {
+            let k = slice.next;
+            slice.next += 1;
+            if k >= n {
+                let uav = (k - n) as UavId;
+                self.connected[uav as usize] = self.region_connected(uav);
+                self.meter.add(8 * self.tours[uav as usize].len() as u64);
+                continue;
+            }
+            self.meter.add(8);
+            let cell = k as CellId;
+            let Some(owner) = self.assignment.owner[k] else { continue };
             let count = self
                 .grid
                 .neighbours(cell)
                 .filter(|&nb| self.assignment.owner[nb as usize].is_some_and(|o| o != owner))
                 .count();
-            self.others[cell as usize] = count as u8;
+            self.others[k] = count as u8;
             if count > 0 {
                 self.boundary[owner as usize].insert(cell);
             }
         }
-        self.connected = (0..self.assignment.uavs()).map(|u| self.region_connected(u as UavId)).collect();
+        slice.over()
+    }
+
+    /// A fresh stamp for the visited marks of a search (the array is never cleared).
+    fn fresh_marks(&self) -> std::cell::RefMut<'_, (u32, Vec<u32>)> {
+        let mut marks = self.marks.borrow_mut();
+        let (stamp, seen) = &mut *marks;
+        *stamp = stamp.wrapping_add(1);
+        if *stamp == 0 {
+            seen.fill(0);
+            *stamp = 1;
+        }
+        seen.resize(self.grid.len(), 0);
+        marks
     }
 
     /// Whether `uav`'s cells form one connected region.
     fn region_connected(&self, uav: UavId) -> bool {
         let region = &self.tours[uav as usize][1..];
         let Some(&first) = region.first() else { return true };
-        let mut seen = vec![false; self.grid.len()];
-        seen[first as usize] = true;
+        let mut marks = self.fresh_marks();
+        let (stamp, seen) = &mut *marks;
+        let stamp = *stamp;
+        seen[first as usize] = stamp;
         let mut found = 1;
         let mut stack = vec![first];
         while let Some(c) = stack.pop() {
             for nb in self.grid.neighbours(c) {
-                if self.assignment.owner[nb as usize] == Some(uav) && !seen[nb as usize] {
-                    seen[nb as usize] = true;
+                if self.assignment.owner[nb as usize] == Some(uav) && seen[nb as usize] != stamp {
+                    seen[nb as usize] = stamp;
                     found += 1;
                     stack.push(nb);
                 }
@@ -660,6 +800,7 @@ impl Balanced {
         self.dirty[from] = true;
         self.dirty[to] = true;
         self.moves += 1;
+        self.meter.add(4 * (self.tours[from].len() + self.tours[to].len()) as u64);
     }
 
     /// One move that shortens the longest tour; false when none is left.
@@ -678,28 +819,42 @@ impl Balanced {
         }
     }
 
-    /// One sweep over every UAV: each takes its best move that shortens the
-    /// sum of the two tours without making either longer than the longest
-    /// (balancing lengths), or, balancing mission times, without making the
-    /// longer of the two missions longer: a faster UAV's missions are
-    /// cheaper per cell, and filling it up to the longest would only take
-    /// away the slack the next pass balances with.
-    fn polish_sweep(&mut self) -> bool {
-        let longest = self.longest();
+    /// One UAV's turn in the polish sweep (each UAV in turn, the sweep
+    /// started when the longest mission was `longest`): it takes its best
+    /// move that shortens the sum of the two tours without making either
+    /// longer than the longest (balancing lengths), or, balancing mission
+    /// times, without making the longer of the two missions longer: a faster
+    /// UAV's missions are cheaper per cell, and filling it up to the longest
+    /// would only take away the slack the next pass balances with. Returns
+    /// whether it moved.
+    fn polish_one(&mut self, from: UavId, longest: f64) -> bool {
         let eps = self.eps;
         let by_length = self.by_length;
         let polish = move |from_t: f64, to_t: f64, from_old: f64, to_old: f64| {
             let cap = if by_length { longest } else { from_old.max(to_old) };
             from_t + to_t < from_old + to_old - eps && from_t.max(to_t) <= cap + eps
         };
-        let mut moved = false;
-        for from in 0..self.lengths.len() as UavId {
-            if let Some(t) = self.best_transfer(from, &polish) {
+        match self.best_transfer(from, &polish) {
+            Some(t) => {
                 self.apply(t);
-                moved = true;
+                true
             }
+            None => false,
         }
-        moved
+    }
+
+    /// Ends a pass: the next one if it changed something, else the end of the run.
+    fn end_pass(&mut self, polished: bool) -> Phase {
+        self.passes += 1;
+        let changed = self.dirty.iter().any(|&d| d);
+        if (changed || polished) && self.passes < MAX_PASSES && self.moves < self.max_moves {
+            self.optimise(false, Then::Balance)
+        } else if !self.by_length && changed {
+            self.optimise(false, Then::Finish)
+        } else {
+            self.finish();
+            Phase::Done
+        }
     }
 
     fn progress(&self) -> Progress {
@@ -716,22 +871,85 @@ impl Balanced {
         if self.by_length { f64::INFINITY } else { self.best_makespan }
     }
 
-    fn finish(&mut self) -> Assignment {
-        if !self.by_length {
-            if self.dirty.iter().any(|&d| d) {
-                self.optimise(false);
-            }
-            if let Some((makespan, owner, tours)) = self.best.take() {
-                self.assignment.owner = owner;
-                self.tours = tours;
-                self.best_makespan = makespan;
-            }
+    /// Keeps the best assignment (balancing mission times) and its counters.
+    fn finish(&mut self) {
+        if !self.by_length
+            && let Some((makespan, owner, tours)) = self.best.take()
+        {
+            self.assignment.owner = owner;
+            self.tours = tours;
+            self.best_makespan = makespan;
         }
         self.assignment.stats.rounds = self.passes;
         self.assignment.stats.switches = self.moves;
-        self.assignment.tours_hint = Some(self.tours.clone());
-        self.phase = Phase::Done;
-        self.assignment.clone()
+        self.assignment.tours_hint = Some(std::mem::take(&mut self.tours));
+    }
+
+    /// The next phase after a step of `phase`.
+    fn advance(&mut self, phase: Phase) -> Phase {
+        match phase {
+            Phase::Seed(mut seed) => {
+                let before = seed.work();
+                let step = seed.step();
+                self.meter.add(seed.work() - before);
+                let Step::Done(a) = step else { return Phase::Seed(seed) };
+                self.assignment = Assignment { stats: super::AssignStats::default(), ..a };
+                let limited = self.uavs.iter().any(Uav::limited);
+                Phase::Reach(Sliced::new(if limited { self.grid.len() } else { 0 }))
+            }
+            Phase::Reach(mut slice) => {
+                let (grid, uavs, assignment) = (&self.grid, &self.uavs, &mut self.assignment);
+                let mut moved = 0;
+                let over = slice.run(&mut self.meter, 8, |c| {
+                    moved += usize::from(sortie::reassign_cell(grid, assignment, uavs, c as CellId));
+                });
+                self.assignment.stats.reassigned += moved;
+                if over { self.optimise(true, Then::Boundary) } else { Phase::Reach(slice) }
+            }
+            Phase::Optimise(mut job) => {
+                if !self.optimise_slice(&mut job, self.parallel) {
+                    return Phase::Optimise(job);
+                }
+                match job.then {
+                    Then::Boundary => self.build_boundary(),
+                    Then::Balance => Phase::Balance,
+                    Then::Finish => {
+                        self.finish();
+                        Phase::Done
+                    }
+                }
+            }
+            Phase::Boundary(mut slice) => {
+                if self.boundary_slice(&mut slice) {
+                    Phase::Balance
+                } else {
+                    Phase::Boundary(slice)
+                }
+            }
+            Phase::Balance => loop {
+                if self.moves >= self.max_moves || !self.shrink_once() {
+                    // The pass is over: one polish sweep (while moves are left).
+                    self.meter.add(self.searched.take());
+                    if self.moves < self.max_moves {
+                        return Phase::Polish { next: 0, moved: false, longest: self.longest() };
+                    }
+                    return self.end_pass(false);
+                }
+                self.meter.add(self.searched.take());
+                if self.meter.spent() {
+                    return Phase::Balance;
+                }
+            },
+            Phase::Polish { mut next, mut moved, longest } => {
+                while next < self.lengths.len() && !self.meter.spent() {
+                    moved |= self.polish_one(next as UavId, longest);
+                    self.meter.add(self.searched.take());
+                    next += 1;
+                }
+                if next < self.lengths.len() { Phase::Polish { next, moved, longest } } else { self.end_pass(moved) }
+            }
+            Phase::Done => Phase::Done,
+        }
     }
 }
 
@@ -739,44 +957,31 @@ impl StepMachine for Balanced {
     type Output = Assignment;
 
     fn step(&mut self) -> Step<Assignment> {
-        match &mut self.phase {
-            Phase::Seed(seed) => {
-                if let Step::Done(a) = seed.step() {
-                    self.assignment = Assignment { stats: super::AssignStats::default(), ..a };
-                    let moved = sortie::reassign_unreachable(&self.grid, &mut self.assignment, &self.uavs);
-                    self.assignment.stats.reassigned = moved;
-                    self.phase = Phase::Tours;
-                }
-            }
-            Phase::Tours => {
-                self.optimise(true);
-                self.build_boundary();
-                self.phase = Phase::Balance;
-            }
-            Phase::Balance => {
-                // A bounded burst of moves per step; a pass ends when the
-                // longest tour cannot shrink, with one polish sweep.
-                let mut pass_over = false;
-                for _ in 0..16 {
-                    if self.moves >= self.max_moves || !self.shrink_once() {
-                        pass_over = true;
-                        break;
-                    }
-                }
-                if pass_over {
-                    let polished = self.moves < self.max_moves && self.polish_sweep();
-                    self.passes += 1;
-                    let changed = self.dirty.iter().any(|&d| d);
-                    if (changed || polished) && self.passes < MAX_PASSES && self.moves < self.max_moves {
-                        self.optimise(false);
-                    } else {
-                        return Step::Done(self.finish());
-                    }
-                }
-            }
-            Phase::Done => return Step::Done(self.assignment.clone()),
+        self.meter.start(STEP_WORK);
+        let phase = std::mem::replace(&mut self.phase, Phase::Done);
+        if matches!(phase, Phase::Done) {
+            return Step::Done(self.assignment.clone());
         }
-        Step::Running(self.progress())
+        self.phase = self.advance(phase);
+        match self.phase {
+            Phase::Done => Step::Done(self.assignment.clone()),
+            _ => Step::Running(self.progress()),
+        }
+    }
+
+    fn work(&self) -> u64 {
+        self.meter.done
+    }
+
+    /// Runs to the end, optimising tours on every core natively (the same
+    /// assignment as stepping).
+    fn run_to_end(&mut self) -> Assignment {
+        self.parallel = true;
+        loop {
+            if let Step::Done(a) = self.step() {
+                return a;
+            }
+        }
     }
 }
 

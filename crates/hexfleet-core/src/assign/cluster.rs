@@ -54,7 +54,7 @@ use std::sync::Arc;
 use super::owner_index::OwnerIndex;
 use super::{Assigner, Assignment, UavId};
 use crate::grid::{CellId, Grid};
-use crate::step::{Progress, Step, StepMachine};
+use crate::step::{Meter, Progress, STEP_WORK, Sliced, Step, StepMachine, UNITS_QUERY};
 
 /// Which free cells a UAV may pick (cluster formation), or which UAV
 /// coalitions a singleton counts as adjacent to (coalition formation): both
@@ -83,7 +83,23 @@ impl Reach {
 /// A candidate: an upper bound of its score, then the lowest id first.
 type Entry = (i64, Reverse<CellId>);
 
-/// The cluster formation step machine. One step is one UAV's turn.
+/// Work units of one heap operation.
+const UNITS_HEAP: u64 = 2;
+
+/// What a UAV's candidate search found within a step's budget.
+enum Pick {
+    /// The best candidate.
+    Cell(CellId),
+    /// No candidate is left.
+    Nothing,
+    /// The budget ran out first: the same search goes on next step.
+    Pending,
+}
+
+/// The cluster formation step machine. One step is one UAV's turn, or part
+/// of one when its candidate search outruns the step's budget
+/// ([`crate::step::STEP_WORK`]); widening the reach to any free cell takes
+/// steps of its own.
 pub struct ClusterFormation {
     grid: Arc<Grid>,
     assignment: Assignment,
@@ -95,7 +111,10 @@ pub struct ClusterFormation {
     turn: usize,
     picked_this_round: bool,
     reach: Reach,
+    /// Widening to "any free cell": the cells still to push into the heaps.
+    widening: Option<Sliced>,
     done: bool,
+    meter: Meter,
     /// Turns by cost: what each UAV's cells cost so far, and whether it is out of candidates.
     weighted: Option<Weighted>,
 }
@@ -128,7 +147,9 @@ impl ClusterFormation {
             turn: 0,
             picked_this_round: false,
             reach: Reach::Adjacent,
+            widening: None,
             done: false,
+            meter: Meter::default(),
             weighted: None,
         };
         for (uav, &cell) in starts.iter().enumerate() {
@@ -163,13 +184,14 @@ impl ClusterFormation {
             return;
         };
         let picked = self.best_candidate(uav as UavId);
-        if let Some(cell) = picked {
+        if let Pick::Cell(cell) = picked {
             self.join(uav as UavId, cell);
         }
         if let Some(w) = &mut self.weighted {
             match picked {
-                Some(cell) => w.spent[uav] += (w.cost)(uav, cell),
-                None => w.blocked[uav] = true,
+                Pick::Cell(cell) => w.spent[uav] += (w.cost)(uav, cell),
+                Pick::Nothing => w.blocked[uav] = true,
+                Pick::Pending => {}
             }
         }
     }
@@ -185,38 +207,69 @@ impl ClusterFormation {
         for nb in self.grid.neighbours(cell) {
             if self.free[nb as usize] {
                 heap.push((i64::MAX, Reverse(nb)));
+                self.meter.add(UNITS_HEAP);
             }
         }
     }
 
-    /// Widens every UAV's reach after a round without a pick.
+    /// Widens every UAV's reach after a round without a pick (to "any free
+    /// cell" over the next steps, a slice of the cells each).
     fn widen(&mut self) {
         self.reach = self.reach.widen();
-        let extra: Vec<CellId> = match self.reach {
-            Reach::Adjacent => Vec::new(),
-            Reach::ViaSink => self.grid.neighbours(self.assignment.sink).filter(|&c| self.free[c as usize]).collect(),
-            Reach::Anywhere => (0..self.grid.len() as CellId).filter(|&c| self.free[c as usize]).collect(),
-        };
-        for heap in &mut self.heaps {
-            heap.extend(extra.iter().map(|&c| (i64::MAX, Reverse(c))));
+        match self.reach {
+            Reach::Adjacent => {}
+            Reach::ViaSink => {
+                let extra: Vec<CellId> =
+                    self.grid.neighbours(self.assignment.sink).filter(|&c| self.free[c as usize]).collect();
+                for heap in &mut self.heaps {
+                    heap.extend(extra.iter().map(|&c| (i64::MAX, Reverse(c))));
+                }
+            }
+            Reach::Anywhere => self.widening = Some(Sliced::new(self.grid.len())),
         }
     }
 
-    /// The best candidate of `uav`: farthest from the other clusters, ties lowest id.
-    fn best_candidate(&mut self, uav: UavId) -> Option<CellId> {
+    /// Pushes the next slice of free cells into every heap; returns whether
+    /// the widening is over.
+    fn widen_slice(&mut self) -> bool {
+        let Some(mut slice) = self.widening.take() else { return true };
+        let units = UNITS_HEAP * self.heaps.len() as u64;
+        let (free, heaps) = (&self.free, &mut self.heaps);
+        let over = slice.run(&mut self.meter, units, |c| {
+            if free[c] {
+                for heap in heaps.iter_mut() {
+                    heap.push((i64::MAX, Reverse(c as CellId)));
+                }
+            }
+        });
+        if !over {
+            self.widening = Some(slice);
+        }
+        over
+    }
+
+    /// The best candidate of `uav`: farthest from the other clusters, ties
+    /// lowest id; the search stops when the step's budget is spent and goes
+    /// on from there at the next step (stored scores only ever get exact).
+    fn best_candidate(&mut self, uav: UavId) -> Pick {
         let heap = &mut self.heaps[uav as usize];
         while let Some(&(stored, Reverse(cell))) = heap.peek() {
+            if self.meter.spent() {
+                return Pick::Pending;
+            }
             heap.pop();
+            self.meter.add(UNITS_HEAP);
             if !self.free[cell as usize] {
                 continue;
             }
             let exact = self.index.nearest_excluding(self.grid.lattice_pos(cell), uav);
+            self.meter.add(UNITS_QUERY);
             if exact == stored {
-                return Some(cell);
+                return Pick::Cell(cell);
             }
             heap.push((exact, Reverse(cell)));
         }
-        None
+        Pick::Nothing
     }
 
     /// How far the run has come.
@@ -228,9 +281,17 @@ impl ClusterFormation {
 impl StepMachine for ClusterFormation {
     type Output = Assignment;
 
+    fn work(&self) -> u64 {
+        self.meter.done
+    }
+
     fn step(&mut self) -> Step<Assignment> {
         if self.done {
             return Step::Done(self.assignment.clone());
+        }
+        self.meter.start(STEP_WORK);
+        if !self.widen_slice() {
+            return Step::Running(self.progress_now());
         }
         if self.weighted.is_some() {
             self.weighted_step();
@@ -242,9 +303,13 @@ impl StepMachine for ClusterFormation {
         }
         let uavs = self.assignment.uavs();
         let uav = self.turn as UavId;
-        if let Some(cell) = self.best_candidate(uav) {
-            self.join(uav, cell);
-            self.picked_this_round = true;
+        match self.best_candidate(uav) {
+            Pick::Cell(cell) => {
+                self.join(uav, cell);
+                self.picked_this_round = true;
+            }
+            Pick::Nothing => {}
+            Pick::Pending => return Step::Running(self.progress_now()),
         }
         self.turn += 1;
         if self.free_left == 0 {

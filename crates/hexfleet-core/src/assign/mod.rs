@@ -153,6 +153,41 @@ impl Assignment {
     }
 }
 
+/// Each UAV's cells in increasing id order, listed a slice at a time (the
+/// lists of [`Assignment::cells_by_uav`]).
+#[derive(Debug, Clone)]
+pub struct Listing {
+    slice: crate::step::Sliced,
+    cells: Vec<Vec<CellId>>,
+    wanted: Vec<bool>,
+}
+
+impl Listing {
+    /// Lists the cells of the UAVs `wanted[u]` (the others' lists stay
+    /// empty) among `cells` cells.
+    pub fn new(cells: usize, wanted: Vec<bool>) -> Listing {
+        Listing { slice: crate::step::Sliced::new(cells), cells: vec![Vec::new(); wanted.len()], wanted }
+    }
+
+    /// Lists cells of `owner` until the meter's budget is spent; returns
+    /// whether the lists are complete.
+    pub fn advance(&mut self, owner: &[Option<UavId>], meter: &mut crate::step::Meter) -> bool {
+        let (cells, wanted) = (&mut self.cells, &self.wanted);
+        self.slice.run(meter, 1, |c| {
+            if let Some(u) = owner[c]
+                && wanted[u as usize]
+            {
+                cells[u as usize].push(c as CellId);
+            }
+        })
+    }
+
+    /// The lists (complete once [`Listing::advance`] said so).
+    pub fn into_lists(self) -> Vec<Vec<CellId>> {
+        self.cells
+    }
+}
+
 /// A step machine that assigns cells to UAVs.
 pub trait Assigner: StepMachine<Output = Assignment> {
     /// The assignment as it stands now (partial while running).

@@ -3,6 +3,7 @@
 use glam::DVec2;
 
 use crate::spatial::BucketGrid;
+use crate::step::{Meter, UNITS_QUERY};
 
 /// Nearest-neighbour tour over `points`, starting at point 0.
 ///
@@ -18,37 +19,78 @@ pub fn nearest_neighbour(points: &[DVec2], bucket_m: f64) -> Vec<u32> {
 /// nearest point lies behind a no-fly zone, every remaining point within its
 /// flown distance is compared by flown distance.
 pub fn nearest_neighbour_by(points: &[DVec2], bucket_m: f64, flown: Option<&dyn Fn(u32, u32) -> f64>) -> Vec<u32> {
-    let mut order = Vec::with_capacity(points.len());
-    if points.is_empty() {
-        return order;
-    }
-    let mut buckets = BucketGrid::new(points, bucket_m);
-    let mut current = 0u32;
-    buckets.remove(current, points[0]);
-    order.push(current);
-    while order.len() < points.len() {
-        let Some(mut next) = buckets.nearest(points, points[current as usize]) else {
-            break;
-        };
-        if let Some(flown) = flown {
-            let here = points[current as usize];
-            let straight = here.distance(points[next as usize]);
-            let mut best = flown(current, next);
-            if best > straight + 1e-9 {
-                buckets.for_each_near(here, best, |c| {
-                    if here.distance(points[c as usize]) < best {
-                        let d = flown(current, c);
-                        if d < best || (d <= best && c < next) {
-                            best = d;
-                            next = c;
-                        }
-                    }
-                });
-            }
+    let mut run = NearestNeighbour::new(BucketGrid::new(points, bucket_m), points);
+    let mut meter = Meter { done: 0, until: u64::MAX };
+    run.extend(points, flown, &mut meter);
+    run.into_order()
+}
+
+/// A nearest-neighbour construction that advances a few points at a time
+/// (the same tour as [`nearest_neighbour_by`], however it is sliced).
+#[derive(Debug, Clone)]
+pub struct NearestNeighbour {
+    buckets: BucketGrid,
+    order: Vec<u32>,
+}
+
+impl NearestNeighbour {
+    /// Starts at point 0 of `points`, all of them in `buckets`.
+    pub fn new(mut buckets: BucketGrid, points: &[DVec2]) -> NearestNeighbour {
+        let mut order = Vec::with_capacity(points.len());
+        if let Some(&first) = points.first() {
+            buckets.remove(0, first);
+            order.push(0);
         }
-        buckets.remove(next, points[next as usize]);
-        order.push(next);
-        current = next;
+        NearestNeighbour { buckets, order }
     }
-    order
+
+    /// Appends points until the meter's budget is spent or every point is
+    /// placed ([`UNITS_QUERY`] units each); returns whether the tour is complete.
+    pub fn extend(&mut self, points: &[DVec2], flown: Option<&dyn Fn(u32, u32) -> f64>, meter: &mut Meter) -> bool {
+        while self.order.len() < points.len() && !meter.spent() {
+            meter.add(UNITS_QUERY);
+            let Some(&current) = self.order.last() else { break };
+            let Some(mut next) = self.buckets.nearest(points, points[current as usize]) else {
+                // Nothing left to find (never with a grid holding the points).
+                self.order.extend(self.missing(points.len()));
+                break;
+            };
+            if let Some(flown) = flown {
+                let here = points[current as usize];
+                let straight = here.distance(points[next as usize]);
+                let mut best = flown(current, next);
+                if best > straight + 1e-9 {
+                    self.buckets.for_each_near(here, best, |c| {
+                        if here.distance(points[c as usize]) < best {
+                            let d = flown(current, c);
+                            if d < best || (d <= best && c < next) {
+                                best = d;
+                                next = c;
+                            }
+                        }
+                    });
+                }
+            }
+            self.buckets.remove(next, points[next as usize]);
+            self.order.push(next);
+        }
+        self.order.len() >= points.len()
+    }
+
+    /// Points not yet in the order, ascending.
+    fn missing(&self, count: usize) -> Vec<u32> {
+        let mut placed = vec![false; count];
+        self.order.iter().for_each(|&p| placed[p as usize] = true);
+        (0..count as u32).filter(|&p| !placed[p as usize]).collect()
+    }
+
+    /// The points placed so far, in order.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// The finished order.
+    pub fn into_order(self) -> Vec<u32> {
+        self.order
+    }
 }

@@ -10,6 +10,7 @@
 
 pub mod construct;
 pub mod exact;
+mod job;
 pub mod two_opt;
 
 use std::sync::Arc;
@@ -17,11 +18,8 @@ use std::sync::Arc;
 use glam::DVec2;
 
 use crate::grid::{CellId, Grid};
-use crate::step::{Progress, Step, StepMachine};
-use two_opt::TwoOpt;
-
-/// Queue pops of local search per step.
-const STEP_BUDGET: usize = 2048;
+use crate::step::{Meter, Progress, STEP_WORK, Step, StepMachine};
+use job::{Input, TourJob};
 
 /// The closed tour of one UAV: the sink first, then its cells in flying order.
 pub type Tour = Vec<CellId>;
@@ -86,9 +84,10 @@ pub fn optimise_tour_with(
     options: TourOptions,
     initial: Option<&[CellId]>,
 ) -> Tour {
-    let mut job = TourJob::new(grid, sink, cells, options, initial);
-    job.two_opt.run();
-    job.finish(grid, options)
+    let mut job = TourJob::new(grid, sink, cells, options);
+    let mut meter = Meter { done: 0, until: u64::MAX };
+    job.advance(grid, Input { cells, initial }, &mut meter);
+    job.finish(grid)
 }
 
 /// Optimises the tours of UAVs whose cells are `cells[i]`, each from
@@ -114,85 +113,6 @@ pub fn optimise_all(
     }
 }
 
-/// One UAV's tour under construction.
-struct TourJob {
-    ids: Vec<CellId>,
-    two_opt: TwoOpt,
-}
-
-impl TourJob {
-    fn new(grid: &Grid, sink: CellId, cells: &[CellId], options: TourOptions, initial: Option<&[CellId]>) -> TourJob {
-        let mut ids = Vec::with_capacity(cells.len() + 1);
-        ids.push(sink);
-        ids.extend(cells.iter().copied().filter(|&c| c != sink));
-        let points: Vec<DVec2> = ids.iter().map(|&c| grid.point(c)).collect();
-        let metric = grid
-            .area_shared()
-            .filter(|area| !area.router().is_empty())
-            .map(|area| two_opt::Metric::new(area, ids.clone().into()));
-        let order = initial.and_then(|tour| order_of(&ids, tour)).unwrap_or_else(|| {
-            let flown = metric
-                .as_ref()
-                .map(|m| |a: u32, b: u32| m.distance(a, b, points[a as usize].distance(points[b as usize])));
-            construct::nearest_neighbour_by(
-                &points,
-                grid.spacing_m(),
-                flown.as_ref().map(|f| f as &dyn Fn(u32, u32) -> f64),
-            )
-        });
-        let two_opt = if options.or_opt {
-            TwoOpt::with_or_opt(points, order, grid.spacing_m())
-        } else {
-            TwoOpt::new(points, order, grid.spacing_m())
-        };
-        TourJob { ids, two_opt: two_opt.with_metric(metric) }
-    }
-
-    /// The finished tour: the local optimum, or with Or-opt on and few enough
-    /// points, the exact optimum when it is shorter.
-    fn finish(&self, grid: &Grid, options: TourOptions) -> Tour {
-        let tour = self.current();
-        if options.or_opt
-            && let Some(order) =
-                exact::optimal_order_by(self.two_opt.points().len(), |a, b| self.two_opt.distance(a as u32, b as u32))
-        {
-            let exact: Tour = order.iter().map(|&i| self.ids[i as usize]).collect();
-            if tour_length_m(grid, &exact) < tour_length_m(grid, &tour) - two_opt::MIN_GAIN_M {
-                return exact;
-            }
-        }
-        tour
-    }
-
-    /// The tour as it stands, rotated to start at the sink.
-    fn current(&self) -> Tour {
-        let order = self.two_opt.order();
-        let start = order.iter().position(|&p| p == 0).unwrap_or(0);
-        let n = order.len();
-        (0..n).map(|k| self.ids[order[(start + k) % n] as usize]).collect()
-    }
-}
-
-/// The positions in `ids` of `tour`'s cells, if `tour` visits exactly `ids`.
-fn order_of(ids: &[CellId], tour: &[CellId]) -> Option<Vec<u32>> {
-    if tour.len() != ids.len() {
-        return None;
-    }
-    let mut index: Vec<(CellId, u32)> = ids.iter().enumerate().map(|(i, &c)| (c, i as u32)).collect();
-    index.sort_unstable();
-    let mut seen = vec![false; ids.len()];
-    let mut order = Vec::with_capacity(tour.len());
-    for c in tour {
-        let at = index.binary_search_by_key(c, |&(cell, _)| cell).ok()?;
-        let i = index[at].1;
-        if std::mem::replace(&mut seen[i as usize], true) {
-            return None;
-        }
-        order.push(i);
-    }
-    Some(order)
-}
-
 /// Plans every UAV's tour, one UAV after the other, in bounded steps.
 pub struct TourPlanner {
     grid: Arc<Grid>,
@@ -202,6 +122,7 @@ pub struct TourPlanner {
     options: TourOptions,
     tours: Vec<Tour>,
     job: Option<TourJob>,
+    meter: Meter,
 }
 
 impl TourPlanner {
@@ -218,7 +139,7 @@ impl TourPlanner {
         options: TourOptions,
         initial: Vec<Option<Tour>>,
     ) -> TourPlanner {
-        TourPlanner { grid, sink, cells, initial, options, tours: Vec::new(), job: None }
+        TourPlanner { grid, sink, cells, initial, options, tours: Vec::new(), job: None, meter: Meter::default() }
     }
 
     /// The tours finished so far, plus the one in progress (as it stands).
@@ -230,17 +151,18 @@ impl TourPlanner {
         tours
     }
 
-    fn job_for(&self, uav: usize) -> TourJob {
-        let initial = self.initial.get(uav).and_then(Option::as_deref);
-        TourJob::new(&self.grid, self.sink, &self.cells[uav], self.options, initial)
+    /// What UAV `uav`'s job works on.
+    fn input(&self, uav: usize) -> Input<'_> {
+        Input { cells: &self.cells[uav], initial: self.initial.get(uav).and_then(Option::as_deref) }
     }
 
     /// Optimises every remaining tour at once (in parallel natively) and
     /// returns them all; the same tours as stepping to the end.
     pub fn finish(&mut self) -> Vec<Tour> {
         if let Some(mut job) = self.job.take() {
-            job.two_opt.run();
-            self.tours.push(job.finish(&self.grid, self.options));
+            let mut meter = Meter { done: 0, until: u64::MAX };
+            job.advance(&self.grid, self.input(self.tours.len()), &mut meter);
+            self.tours.push(job.finish(&self.grid));
         }
         let from = self.tours.len();
         let initial: Vec<Option<Tour>> =
@@ -259,17 +181,23 @@ impl StepMachine for TourPlanner {
         if uav == self.cells.len() {
             return Step::Done(self.tours.clone());
         }
-        match self.job.take() {
-            None => self.job = Some(self.job_for(uav)),
-            Some(mut job) => {
-                if job.two_opt.step(STEP_BUDGET) {
-                    self.tours.push(job.finish(&self.grid, self.options));
-                } else {
-                    self.job = Some(job);
-                }
-            }
+        // One UAV's job per step, as far as the step's budget goes.
+        self.meter.start(STEP_WORK);
+        let mut job =
+            self.job.take().unwrap_or_else(|| TourJob::new(&self.grid, self.sink, &self.cells[uav], self.options));
+        let mut meter = self.meter;
+        let done = job.advance(&self.grid, self.input(uav), &mut meter);
+        self.meter = meter;
+        if done {
+            self.tours.push(job.finish(&self.grid));
+        } else {
+            self.job = Some(job);
         }
         Step::Running(Progress { done: self.tours.len(), total: self.cells.len() })
+    }
+
+    fn work(&self) -> u64 {
+        self.meter.done
     }
 
     fn run_to_end(&mut self) -> Vec<Tour> {

@@ -27,6 +27,7 @@ use glam::DVec2;
 use crate::area::flown::AreaGrid;
 use crate::grid::CellId;
 use crate::spatial::BucketGrid;
+use crate::step::{Meter, UNITS_QUERY};
 
 /// Flown distances between a tour's points, where they differ from straight
 /// ones: point `i` is cell `ids[i]` of a polygon area's grid. Candidate
@@ -53,6 +54,12 @@ impl Metric {
     /// Flown distances between the cells `ids` of `area`'s grid.
     pub fn new(area: Arc<AreaGrid>, ids: Arc<[CellId]>) -> Metric {
         let clearance = ids.iter().map(|&c| area.clearance_m(c)).collect();
+        Metric { area, ids, clearance }
+    }
+
+    /// Like [`Metric::new`], with each point's clearance already looked up
+    /// (`clearance[i]` of cell `ids[i]`).
+    pub fn with_clearance(area: Arc<AreaGrid>, ids: Arc<[CellId]>, clearance: Vec<f64>) -> Metric {
         Metric { area, ids, clearance }
     }
 
@@ -131,12 +138,17 @@ pub struct TwoOpt {
 impl TwoOpt {
     /// Starts from the closed tour `order` (a permutation of `0..points.len()`).
     pub fn new(points: Vec<DVec2>, order: Vec<u32>, bucket_m: f64) -> TwoOpt {
+        let buckets = BucketGrid::new(&points, bucket_m);
+        TwoOpt::with_buckets(points, order, buckets)
+    }
+
+    /// Like [`TwoOpt::new`], with the points already binned into `buckets`.
+    pub fn with_buckets(points: Vec<DVec2>, order: Vec<u32>, buckets: BucketGrid) -> TwoOpt {
         let n = points.len();
         let mut pos = vec![0; n];
         for (i, &p) in order.iter().enumerate() {
             pos[p as usize] = i as u32;
         }
-        let buckets = BucketGrid::new(&points, bucket_m);
         let queue: VecDeque<u32> = order.iter().copied().collect();
         TwoOpt {
             points,
@@ -164,11 +176,27 @@ impl TwoOpt {
     /// Like [`TwoOpt::new`], with Or-opt segment moves as well.
     pub fn with_or_opt(points: Vec<DVec2>, order: Vec<u32>, bucket_m: f64) -> TwoOpt {
         let mut run = TwoOpt::new(points, order, bucket_m);
-        if run.points.len() >= 5 {
-            run.neighbours =
-                (0..run.points.len() as u32).map(|i| run.buckets.nearest_k(&run.points, i, OR_NEIGHBOURS)).collect();
+        if run.wants_or_opt_lists() {
+            let lists = (0..run.points.len() as u32).map(|i| run.or_opt_list(i)).collect();
+            run.set_or_opt_lists(lists);
         }
         run
+    }
+
+    /// Whether Or-opt can work on this many points (with fewer than 5, no
+    /// segment has room to move).
+    pub fn wants_or_opt_lists(&self) -> bool {
+        self.points.len() >= 5
+    }
+
+    /// Point `i`'s Or-opt neighbour list: its nearest points.
+    pub fn or_opt_list(&self, i: u32) -> Vec<u32> {
+        self.buckets.nearest_k(&self.points, i, OR_NEIGHBOURS)
+    }
+
+    /// Turns Or-opt on with `lists[i]`, point `i`'s [`TwoOpt::or_opt_list`].
+    pub fn set_or_opt_lists(&mut self, lists: Vec<Vec<u32>>) {
+        self.neighbours = lists;
     }
 
     /// The points of the tour.
@@ -216,10 +244,17 @@ impl TwoOpt {
 
     /// Works through up to `budget` queued points; returns whether the run is done.
     pub fn step(&mut self, budget: usize) -> bool {
-        for _ in 0..budget {
-            if self.done {
-                break;
-            }
+        let mut meter = Meter::default();
+        meter.start(budget as u64 * UNITS_QUERY);
+        self.step_metered(&mut meter)
+    }
+
+    /// Works through queued points until the meter's budget is spent
+    /// ([`UNITS_QUERY`] units a point; a full sweep's refill one unit a
+    /// point); returns whether the run is done. The run ends the same,
+    /// however it is sliced.
+    pub fn step_metered(&mut self, meter: &mut Meter) -> bool {
+        while !self.done && !meter.spent() {
             let Some(a) = self.queue.pop_front() else {
                 if self.sweeping && !self.moved_in_sweep {
                     self.done = true;
@@ -229,11 +264,13 @@ impl TwoOpt {
                 self.moved_in_sweep = false;
                 self.queue.extend(self.order.iter().copied());
                 self.queued.fill(true);
+                meter.add(self.order.len() as u64);
                 continue;
             };
+            meter.add(UNITS_QUERY);
             self.queued[a as usize] = false;
             if let Some(mv) = self.best_move(a) {
-                self.apply(mv);
+                meter.add(self.apply(mv));
                 self.enqueue(a);
             }
         }
@@ -342,13 +379,18 @@ impl TwoOpt {
         best
     }
 
-    fn apply(&mut self, mv: Move) {
-        match mv {
+    /// Applies `mv`; returns its work units (the points it rewrote).
+    fn apply(&mut self, mv: Move) -> u64 {
+        let units = match mv {
             Move::Reverse { from, to, .. } => self.reverse(from, to),
-            Move::Shift { start, len, after, reversed, .. } => self.shift(start, len, after, reversed),
-        }
+            Move::Shift { start, len, after, reversed, .. } => {
+                self.shift(start, len, after, reversed);
+                self.order.len()
+            }
+        };
         self.moves += 1;
         self.moved_in_sweep = true;
+        units as u64
     }
 
     /// Moves the segment of `len` points at position `start` to follow point `after`.
@@ -374,7 +416,9 @@ impl TwoOpt {
         }
     }
 
-    fn reverse(&mut self, from: usize, to: usize) {
+    /// Reverses the tour between two positions (or the rest of the cycle,
+    /// whichever is shorter); returns how many points moved.
+    fn reverse(&mut self, from: usize, to: usize) -> usize {
         let n = self.order.len();
         let len = (to + n - from) % n + 1;
         // Reversing a segment or its complement gives the same cycle.
@@ -390,6 +434,7 @@ impl TwoOpt {
         for p in ends {
             self.enqueue(p);
         }
+        len
     }
 }
 

@@ -1,0 +1,174 @@
+//! A finished run's plan, put together in bounded slices: the cell counts,
+//! each sortie's flown length, the cell records and the joined tours. The
+//! plan is the same as [`Plan::assemble`]'s, however the work is sliced.
+
+use crate::assign::Assignment;
+use crate::grid::{CellId, Grid};
+use crate::metrics::{FleetMetrics, Measured};
+use crate::plan::{CellRecord, Plan, SCHEMA_VERSION};
+use crate::scenario::{Prepared, Scenario};
+use crate::step::{Meter, Sliced};
+use crate::tour::Tour;
+
+/// Where an assembly is.
+#[derive(Debug, Clone, Copy)]
+enum Stage {
+    /// Counting each UAV's cells.
+    Counts(Sliced),
+    /// Measuring the sorties, leg by leg: UAV, sortie, leg.
+    Lengths { uav: usize, sortie: usize, leg: usize },
+    /// Recording the cells.
+    Cells(Sliced),
+    /// Joining each UAV's sorties into its tour.
+    Tours,
+}
+
+/// A plan being put together.
+pub struct Assembly {
+    assignment: Assignment,
+    sorties: Vec<Vec<Tour>>,
+    stage: Stage,
+    counts: Vec<usize>,
+    lengths: Vec<Vec<f64>>,
+    /// The length of the sortie being measured, so far.
+    partial_m: f64,
+    makespan_lower_bound_s: f64,
+    cells: Vec<CellRecord>,
+    tours: Vec<Tour>,
+}
+
+/// A UAV's tour: the sink, then the cells of its sorties in flying order.
+pub fn joined(sink: CellId, sorties: &[Tour]) -> Tour {
+    let mut tour = vec![sink];
+    tour.extend(sorties.iter().flat_map(|s| s.iter().skip(1).copied()));
+    tour
+}
+
+/// Flown length of the leg from `tour[k]` to the next cell (closing the
+/// tour), summed in tour order as [`crate::tour::tour_length_m`] sums it.
+fn leg_m(grid: &Grid, tour: &[CellId], k: usize) -> f64 {
+    let (a, b) = (tour[k], tour[(k + 1) % tour.len()]);
+    if grid.area().is_none() { grid.centre(a).distance(grid.centre(b)) } else { grid.distance_m(a, b) }
+}
+
+impl Assembly {
+    /// Starts putting the plan of `assignment` and its `sorties` together
+    /// (`makespan_lower_bound_s`: the area's
+    /// [`crate::metrics::makespan_lower_bound_s`], measured beforehand).
+    pub fn new(assignment: Assignment, sorties: Vec<Vec<Tour>>, makespan_lower_bound_s: f64) -> Assembly {
+        let stage = Stage::Counts(Sliced::new(assignment.owner.len()));
+        let counts = vec![0; assignment.uavs()];
+        let lengths = sorties.iter().map(|list| Vec::with_capacity(list.len())).collect();
+        Assembly {
+            assignment,
+            sorties,
+            stage,
+            counts,
+            lengths,
+            partial_m: 0.0,
+            makespan_lower_bound_s,
+            cells: Vec::new(),
+            tours: Vec::new(),
+        }
+    }
+
+    /// Works until the meter's budget is spent or every part is ready;
+    /// returns whether they are.
+    pub fn advance(&mut self, grid: &Grid, meter: &mut Meter) -> bool {
+        while !meter.spent() {
+            match self.stage {
+                Stage::Counts(mut slice) => {
+                    let (owner, counts) = (&self.assignment.owner, &mut self.counts);
+                    let over = slice.run(meter, 1, |c| {
+                        if let Some(u) = owner[c] {
+                            counts[u as usize] += 1;
+                        }
+                    });
+                    self.stage = if over { Stage::Lengths { uav: 0, sortie: 0, leg: 0 } } else { Stage::Counts(slice) };
+                }
+                Stage::Lengths { uav, sortie, leg } => self.measure(grid, uav, sortie, leg, meter),
+                Stage::Cells(mut slice) => {
+                    let (centres, cells) = (grid.centres(), &mut self.cells);
+                    let over = slice.run(meter, 1, |id| {
+                        let c = centres[id];
+                        cells.push(CellRecord { id: id as CellId, x_m: c.x, y_m: c.y });
+                    });
+                    self.stage = if over { Stage::Tours } else { Stage::Cells(slice) };
+                }
+                Stage::Tours => {
+                    let Some(list) = self.sorties.get(self.tours.len()) else { return true };
+                    let tour = joined(self.assignment.sink, list);
+                    meter.add(tour.len() as u64 / 8 + 1);
+                    self.tours.push(tour);
+                }
+            }
+        }
+        matches!(self.stage, Stage::Tours) && self.tours.len() == self.sorties.len()
+    }
+
+    /// Measures legs of sortie `sortie` of UAV `uav` from leg `leg` on.
+    fn measure(&mut self, grid: &Grid, uav: usize, sortie: usize, mut leg: usize, meter: &mut Meter) {
+        let Some(list) = self.sorties.get(uav) else {
+            self.cells = Vec::with_capacity(grid.len());
+            self.stage = Stage::Cells(Sliced::new(grid.len()));
+            return;
+        };
+        let Some(tour) = list.get(sortie) else {
+            self.stage = Stage::Lengths { uav: uav + 1, sortie: 0, leg: 0 };
+            return;
+        };
+        let units = if grid.area().is_none() { 2 } else { 16 };
+        let legs = if tour.len() < 2 { 0 } else { tour.len() };
+        while leg < legs && !meter.spent() {
+            self.partial_m += leg_m(grid, tour, leg);
+            leg += 1;
+            meter.add(units);
+        }
+        if leg < legs {
+            self.stage = Stage::Lengths { uav, sortie, leg };
+            return;
+        }
+        self.lengths[uav].push(std::mem::take(&mut self.partial_m));
+        self.stage = Stage::Lengths { uav, sortie: sortie + 1, leg: 0 };
+    }
+
+    /// The assignment being put into the plan.
+    pub fn assignment(&self) -> &Assignment {
+        &self.assignment
+    }
+
+    /// Each UAV's tour (its sorties joined).
+    pub fn tours(&self) -> Vec<Tour> {
+        self.sorties.iter().map(|list| joined(self.assignment.sink, list)).collect()
+    }
+
+    /// Each UAV's sorties.
+    pub fn sorties(&self) -> &[Vec<Tour>] {
+        &self.sorties
+    }
+
+    /// The plan, once [`Assembly::advance`] said every part is ready.
+    pub fn into_plan(self, scenario: &Scenario, prepared: &Prepared) -> Plan {
+        let grid = &prepared.grid;
+        let measured = Measured {
+            counts: &self.counts,
+            sorties: &self.sorties,
+            lengths: &self.lengths,
+            makespan_lower_bound_s: self.makespan_lower_bound_s,
+        };
+        let metrics =
+            FleetMetrics::from_measured(grid, &self.assignment, measured, &prepared.uavs, prepared.turnaround_s);
+        Plan {
+            schema_version: SCHEMA_VERSION,
+            scenario: scenario.clone(),
+            sink: self.assignment.sink,
+            starts: self.assignment.starts,
+            cells: self.cells,
+            owner: self.assignment.owner,
+            tours: self.tours,
+            sorties: self.sorties,
+            area: grid.area().map(|a| a.local().clone()),
+            metrics,
+        }
+    }
+}

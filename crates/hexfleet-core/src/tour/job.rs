@@ -1,0 +1,271 @@
+//! One UAV's tour, from its cells to a local optimum, in bounded slices.
+//!
+//! Every stage works through its points a slice at a time, as far as the
+//! step's [`Meter`] allows: collecting the points (the sink first), binning
+//! them, reading the starting order (from a given tour, or by nearest
+//! neighbour), Or-opt neighbour lists, and the local search. However the
+//! work is sliced, the tour is the same.
+
+use std::sync::Arc;
+
+use glam::DVec2;
+
+use super::construct::NearestNeighbour;
+use super::two_opt::{self, Metric, TwoOpt};
+use super::{Tour, TourOptions, exact, tour_length_m};
+use crate::area::flown::AreaGrid;
+use crate::grid::{CellId, Grid};
+use crate::spatial::{Bounds, BucketGrid};
+use crate::step::{Meter, Sliced, UNITS_QUERY};
+
+/// What a job works on: the same at every step.
+#[derive(Clone, Copy)]
+pub(super) struct Input<'a> {
+    /// The UAV's cells.
+    pub cells: &'a [CellId],
+    /// A tour of the same cells to start from, if any.
+    pub initial: Option<&'a [CellId]>,
+}
+
+/// Where a job is.
+enum Stage {
+    /// Collecting the points, their bounds and (around zones) clearances.
+    Collect(Sliced),
+    /// Binning the points: one grid for the construction, one for the search.
+    Bin { slice: Sliced, nn: BucketGrid, search: BucketGrid },
+    /// Reading the starting order off the given tour: first each point's
+    /// cell (`index[cell]` = point + 1), then the tour's points.
+    Initial { slice: Sliced, index: Vec<u32>, order: Vec<u32>, nn: BucketGrid, search: BucketGrid },
+    /// Nearest-neighbour construction.
+    Construct { nn: NearestNeighbour, search: BucketGrid },
+    /// Or-opt neighbour lists.
+    Lists { run: Box<TwoOpt>, slice: Sliced, lists: Vec<Vec<u32>> },
+    /// Local search.
+    Search(Box<TwoOpt>),
+    /// Between two stages (never seen outside [`TourJob::advance`]).
+    Moving,
+}
+
+/// One UAV's tour under construction.
+pub(super) struct TourJob {
+    sink: CellId,
+    grid_cells: usize,
+    options: TourOptions,
+    area: Option<Arc<AreaGrid>>,
+    ids: Vec<CellId>,
+    points: Vec<DVec2>,
+    clearance: Vec<f64>,
+    bounds: Bounds,
+    metric: Option<Metric>,
+    stage: Stage,
+}
+
+impl TourJob {
+    /// A job for the tour visiting `cells` from `sink` (the same cells at
+    /// every [`TourJob::advance`]).
+    pub(super) fn new(grid: &Grid, sink: CellId, cells: &[CellId], options: TourOptions) -> TourJob {
+        let area = grid.area_shared().filter(|area| !area.router().is_empty());
+        let mut ids = Vec::with_capacity(cells.len() + 1);
+        ids.push(sink);
+        let mut points = Vec::with_capacity(cells.len() + 1);
+        points.push(grid.point(sink));
+        let mut clearance = Vec::new();
+        if let Some(area) = &area {
+            clearance.push(area.clearance_m(sink));
+        }
+        let mut bounds = Bounds::default();
+        bounds.include(grid.point(sink));
+        let stage = Stage::Collect(Sliced::new(cells.len()));
+        TourJob { sink, grid_cells: grid.len(), options, area, ids, points, clearance, bounds, metric: None, stage }
+    }
+
+    /// Works until the meter's budget is spent or the tour is a local
+    /// optimum; returns whether it is. The tour starts from `initial` when
+    /// that is a tour of the same cells.
+    pub(super) fn advance(&mut self, grid: &Grid, input: Input<'_>, meter: &mut Meter) -> bool {
+        loop {
+            if meter.spent() {
+                return matches!(&self.stage, Stage::Search(run) if run.is_done());
+            }
+            let stage = std::mem::replace(&mut self.stage, Stage::Moving);
+            self.stage = match stage {
+                Stage::Collect(slice) => self.collect(grid, input.cells, slice, meter),
+                Stage::Bin { slice, nn, search } => self.bin(input.initial, slice, nn, search, meter),
+                Stage::Initial { slice, index, order, nn, search } => {
+                    self.read_initial(input.initial, slice, index, order, nn, search, meter)
+                }
+                Stage::Construct { nn, search } => self.construct(nn, search, meter),
+                Stage::Lists { run, slice, lists } => Self::lists(run, slice, lists, meter),
+                Stage::Search(mut run) => {
+                    let done = run.step_metered(meter);
+                    self.stage = Stage::Search(run);
+                    if done {
+                        return true;
+                    }
+                    continue;
+                }
+                Stage::Moving => return true,
+            };
+        }
+    }
+
+    fn collect(&mut self, grid: &Grid, cells: &[CellId], mut slice: Sliced, meter: &mut Meter) -> Stage {
+        let sink = self.sink;
+        let over = slice.run(meter, 2, |k| {
+            let c = cells[k];
+            if c == sink {
+                return;
+            }
+            let p = grid.point(c);
+            self.ids.push(c);
+            self.points.push(p);
+            self.bounds.include(p);
+            if let Some(area) = &self.area {
+                self.clearance.push(area.clearance_m(c));
+            }
+        });
+        if !over {
+            return Stage::Collect(slice);
+        }
+        if let Some(area) = &self.area {
+            let clearance = std::mem::take(&mut self.clearance);
+            self.metric = Some(Metric::with_clearance(Arc::clone(area), self.ids.clone().into(), clearance));
+        }
+        let (count, bucket_m) = (self.points.len(), grid.spacing_m());
+        let nn = BucketGrid::empty(self.bounds, count, bucket_m);
+        let search = nn.clone();
+        Stage::Bin { slice: Sliced::new(count), nn, search }
+    }
+
+    fn bin(
+        &mut self,
+        initial: Option<&[CellId]>,
+        mut slice: Sliced,
+        mut nn: BucketGrid,
+        mut search: BucketGrid,
+        meter: &mut Meter,
+    ) -> Stage {
+        let points = &self.points;
+        let over = slice.run(meter, 2, |i| {
+            nn.insert(i as u32, points[i]);
+            search.insert(i as u32, points[i]);
+        });
+        if !over {
+            return Stage::Bin { slice, nn, search };
+        }
+        match initial {
+            Some(tour) if tour.len() == self.ids.len() => {
+                let slice = Sliced::new(2 * self.ids.len());
+                // Zeroed memory is mapped lazily: only the pages of these cells are touched.
+                let index = vec![0; self.grid_cells];
+                Stage::Initial { slice, index, order: Vec::with_capacity(tour.len()), nn, search }
+            }
+            _ => Stage::Construct { nn: NearestNeighbour::new(nn, &self.points), search },
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)] // one stage's state, taken apart
+    fn read_initial(
+        &mut self,
+        initial: Option<&[CellId]>,
+        mut slice: Sliced,
+        mut index: Vec<u32>,
+        mut order: Vec<u32>,
+        nn: BucketGrid,
+        search: BucketGrid,
+        meter: &mut Meter,
+    ) -> Stage {
+        let Some(tour) = initial else {
+            return Stage::Construct { nn: NearestNeighbour::new(nn, &self.points), search };
+        };
+        let m = self.ids.len();
+        let mut valid = true;
+        let ids = &self.ids;
+        slice.run(meter, 2, |k| {
+            if !valid {
+                return;
+            }
+            if k < m {
+                index[ids[k] as usize] = k as u32 + 1;
+                return;
+            }
+            // Each point once: a used entry is cleared.
+            match index.get_mut(tour[k - m] as usize).map(std::mem::take) {
+                Some(point @ 1..) => order.push(point - 1),
+                _ => valid = false,
+            }
+        });
+        if !valid {
+            return Stage::Construct { nn: NearestNeighbour::new(nn, &self.points), search };
+        }
+        if !slice.over() {
+            return Stage::Initial { slice, index, order, nn, search };
+        }
+        self.search_from(order, search, meter)
+    }
+
+    fn construct(&mut self, mut nn: NearestNeighbour, search: BucketGrid, meter: &mut Meter) -> Stage {
+        let points = &self.points;
+        let metric = self.metric.as_ref();
+        let flown =
+            metric.map(|m| move |a: u32, b: u32| m.distance(a, b, points[a as usize].distance(points[b as usize])));
+        if !nn.extend(points, flown.as_ref().map(|f| f as &dyn Fn(u32, u32) -> f64), meter) {
+            return Stage::Construct { nn, search };
+        }
+        self.search_from(nn.into_order(), search, meter)
+    }
+
+    /// The local search from `order` (after the Or-opt lists, when used).
+    fn search_from(&mut self, order: Vec<u32>, search: BucketGrid, meter: &mut Meter) -> Stage {
+        let points = std::mem::take(&mut self.points);
+        meter.add(points.len() as u64);
+        let run = Box::new(TwoOpt::with_buckets(points, order, search).with_metric(self.metric.clone()));
+        if self.options.or_opt && run.wants_or_opt_lists() {
+            let slice = Sliced::new(run.points().len());
+            return Stage::Lists { run, slice, lists: Vec::with_capacity(slice.total) };
+        }
+        Stage::Search(run)
+    }
+
+    fn lists(mut run: Box<TwoOpt>, mut slice: Sliced, mut lists: Vec<Vec<u32>>, meter: &mut Meter) -> Stage {
+        let over = slice.run(meter, UNITS_QUERY, |i| lists.push(run.or_opt_list(i as u32)));
+        if !over {
+            return Stage::Lists { run, slice, lists };
+        }
+        run.set_or_opt_lists(lists);
+        Stage::Search(run)
+    }
+
+    /// The finished tour: the local optimum, or with Or-opt on and few enough
+    /// points, the exact optimum when it is shorter.
+    pub(super) fn finish(&self, grid: &Grid) -> Tour {
+        let tour = self.current();
+        if let Stage::Search(run) = &self.stage
+            && self.options.or_opt
+            && let Some(order) = exact::optimal_order_by(run.points().len(), |a, b| run.distance(a as u32, b as u32))
+        {
+            let exact: Tour = order.iter().map(|&i| self.ids[i as usize]).collect();
+            if tour_length_m(grid, &exact) < tour_length_m(grid, &tour) - two_opt::MIN_GAIN_M {
+                return exact;
+            }
+        }
+        tour
+    }
+
+    /// The tour as it stands, rotated to start at the sink (while it is
+    /// being built: the sink and the points placed so far).
+    pub(super) fn current(&self) -> Tour {
+        let order = match &self.stage {
+            Stage::Search(run) | Stage::Lists { run, .. } => run.order(),
+            Stage::Construct { nn, .. } => nn.order(),
+            Stage::Initial { order, .. } => order.as_slice(),
+            _ => return vec![self.sink],
+        };
+        if order.is_empty() {
+            return vec![self.sink];
+        }
+        let start = order.iter().position(|&p| p == 0).unwrap_or(0);
+        let n = order.len();
+        (0..n).map(|k| self.ids[order[(start + k) % n] as usize]).collect()
+    }
+}

@@ -1,0 +1,70 @@
+//! The per-step bound, asserted on work counters rather than wall time:
+//! every step of a whole planning run does at most the step budget
+//! ([`STEP_WORK`]) plus one operation on one UAV's tour, whatever the size
+//! of the area, and a bigger area takes more steps, not bigger ones.
+
+use hexfleet_core::assign::Method;
+use hexfleet_core::fleet::Fleet;
+use hexfleet_core::plan::PlanRun;
+use hexfleet_core::scenario::Scenario;
+use hexfleet_core::step::{STEP_WORK, Step, StepMachine, UNITS_QUERY};
+
+/// What a stepped run did: the most work in one step, the steps and the work in all.
+struct Stepped {
+    longest: u64,
+    steps: u64,
+    total: u64,
+    cells: usize,
+}
+
+fn stepped(scenario: &Scenario) -> Stepped {
+    let mut run = PlanRun::new(scenario).expect("a valid scenario");
+    let cells = run.prepared().grid.len();
+    let (mut longest, mut steps) = (0, 0);
+    loop {
+        let before = run.work();
+        let step = run.step();
+        let after = run.work();
+        assert!(after >= before, "work counters only grow");
+        longest = longest.max(after - before);
+        steps += 1;
+        if let Step::Done(plan) = step {
+            assert_eq!(plan.owner.iter().flatten().count(), cells - 1, "every cell but the sink is assigned");
+            return Stepped { longest, steps, total: after, cells };
+        }
+    }
+}
+
+/// The heaviest single operation a step may finish after its budget is
+/// spent works on two UAVs' tours at most (a boundary cell chosen and moved
+/// between two tours, an Or-opt shift, a region's connectivity check), at
+/// most a query's units per tour cell.
+fn bound(s: &Stepped, uavs: usize) -> u64 {
+    STEP_WORK + UNITS_QUERY * 2 * (s.cells / uavs) as u64
+}
+
+#[test]
+fn every_step_of_a_run_stays_within_the_budget_and_bigger_areas_take_more_steps() {
+    for method in [Method::Cluster, Method::Balanced] {
+        let uavs = 16;
+        let small = stepped(&Scenario { uavs, ..Scenario::paper(1500.0, method) });
+        let large = stepped(&Scenario { uavs, ..Scenario::paper(3000.0, method) });
+        for s in [&small, &large] {
+            assert!(s.total > 0, "{method:?}: the run counts its work");
+            assert!(s.longest <= bound(s, uavs), "{method:?} at {} cells: a step did {} units", s.cells, s.longest);
+        }
+        // Four times the cells: more steps, and the work really is spread
+        // over them (the whole-area passes are sliced).
+        assert!(large.cells > 3 * small.cells);
+        assert!(large.steps > 3 * small.steps, "{method:?}: {} steps, then {}", small.steps, large.steps);
+        assert!(large.total / large.steps <= STEP_WORK, "{method:?}: {} units a step", large.total / large.steps);
+    }
+}
+
+#[test]
+fn a_fleet_with_an_endurance_is_stepped_within_the_budget_too() {
+    let mut scenario = Scenario { uavs: 8, ..Scenario::paper(1500.0, Method::Balanced) };
+    scenario.fleet = Fleet { endurance_s: Some(1200.0), ..Fleet::default() };
+    let s = stepped(&scenario);
+    assert!(s.longest <= bound(&s, 8) * 4, "a step did {} units at {} cells", s.longest, s.cells);
+}
