@@ -45,7 +45,7 @@ fn bound(s: &Stepped, uavs: usize) -> u64 {
 
 #[test]
 fn every_step_of_a_run_stays_within_the_budget_and_bigger_areas_take_more_steps() {
-    for method in [Method::Cluster, Method::Balanced] {
+    for method in Method::ALL {
         let uavs = 16;
         let small = stepped(&Scenario { uavs, ..Scenario::paper(1500.0, method) });
         let large = stepped(&Scenario { uavs, ..Scenario::paper(3000.0, method) });

@@ -63,7 +63,7 @@ use std::sync::Arc;
 use super::cluster::Reach;
 use super::{Assigner, Assignment, UavId};
 use crate::grid::{CellId, Grid, LatticePos};
-use crate::step::{Progress, Step, StepMachine};
+use crate::step::{Meter, Progress, STEP_WORK, Step, StepMachine, UNITS_QUERY};
 
 /// Players looked at per step at most (a step also ends at a switch).
 const PLAYERS_PER_STEP: usize = 256;
@@ -123,6 +123,7 @@ pub struct CoalitionFormation {
     switched_this_round: bool,
     reach: Reach,
     done: bool,
+    meter: Meter,
     /// The players that can switch under [`Reach::Adjacent`]: cells (not the
     /// sink, not a start) next to a UAV coalition other than their own. The
     /// others' `play` would find no coalition to join, so a round visits just
@@ -308,6 +309,7 @@ impl CoalitionFormation {
             switched_this_round: false,
             reach: Reach::Adjacent,
             done: false,
+            meter: Meter::default(),
             frontier: BTreeSet::new(),
         };
         for (uav, &cell) in starts.iter().enumerate() {
@@ -523,6 +525,7 @@ impl StepMachine for CoalitionFormation {
             return Step::Done(self.assignment.clone());
         }
         let mut scratch = Vec::with_capacity(8);
+        self.meter.start(STEP_WORK);
         for _ in 0..PLAYERS_PER_STEP {
             // Under the adjacency rule only frontier cells can switch: skip to the next one.
             let cell = if self.reach == Reach::Adjacent {
@@ -532,6 +535,8 @@ impl StepMachine for CoalitionFormation {
             };
             let switched = if let Some(cell) = cell {
                 let switched = self.play(cell, &mut scratch);
+                // A play asks each coalition it could join for its payoff.
+                self.meter.add(UNITS_QUERY * (1 + scratch.len() as u64));
                 self.next = cell as usize + 1;
                 switched
             } else {
@@ -553,11 +558,15 @@ impl StepMachine for CoalitionFormation {
                 self.switched_this_round = false;
                 break;
             }
-            if switched {
+            if switched || self.meter.spent() {
                 break;
             }
         }
         Step::Running(self.progress())
+    }
+
+    fn work(&self) -> u64 {
+        self.meter.done
     }
 }
 
