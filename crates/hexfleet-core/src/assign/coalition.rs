@@ -46,18 +46,26 @@
 //! one by branch and bound. Each coalition also keeps bounds of its radius
 //! (the largest member-to-centroid distance) through its switches: a join
 //! or a leave moves the centroid by `|j − c|/(s±1)`. A payoff is decided by
-//! those bounds when they are clear of the limit, and exactly otherwise
-//! (first tightening the bounds, then a threshold search that stops at the
-//! first member beyond the limit). Every decision equals the
+//! those bounds when they are clear of the limit, and exactly otherwise:
+//! first tightening the bounds, then the rows of a few recent witnesses
+//! (members found beyond the limit by earlier tests, which usually still
+//! are), then a threshold search that stops at the first member beyond the
+//! limit. The float comparison of the paper's test is made on integers
+//! ([`largest_at_most`]), with the same outcome. Every decision equals the
 //! straightforward O(|C|) evaluation of the test-only `reference` module,
 //! which the unit tests check.
 //!
-//! A round visits only the frontier (cells next to another UAV coalition,
-//! kept in an ordered set as switches change it) in increasing id order:
-//! every other player would find no coalition to join. That keeps a round
-//! O(frontier · log n) instead of O(cells), for the same play.
+//! A play needs the radius test only where the compact bonus decides a
+//! comparison: each payoff is first known to be its size part, or that plus
+//! the bonus, and is settled exactly when the two bounds straddle the value
+//! to beat.
+//!
+//! A round visits only the frontier (a bit set of the cells next to a UAV
+//! coalition they may join: not their own, not one they left) in
+//! increasing id order: every other player would find no coalition to join.
+//! That keeps a round O(frontier + cells/64) instead of O(cells), for the
+//! same play. A saturated game at 1,000,000 cells plays 11,291 rounds.
 
-use std::collections::BTreeSet;
 use std::sync::Arc;
 
 use super::cluster::Reach;
@@ -96,6 +104,83 @@ struct Coalition {
     radius: (f64, f64),
     /// Whether the current membership is compact, if known.
     compact: Option<bool>,
+    /// Rows that recently held a member beyond a joining test's limit
+    /// (`NO_ROW` when empty): tried first, they often settle the next test.
+    witnesses: [u32; WITNESSES],
+    next_witness: usize,
+}
+
+/// Witness rows a coalition remembers.
+const WITNESSES: usize = 4;
+/// An empty witness slot.
+const NO_ROW: u32 = u32::MAX;
+
+/// The cells that can switch under [`Reach::Adjacent`], as a bit set
+/// walked in increasing id order.
+#[derive(Debug, Clone)]
+struct Frontier {
+    words: Vec<u64>,
+}
+
+impl Frontier {
+    fn new(cells: usize) -> Frontier {
+        Frontier { words: vec![0; cells.div_ceil(64)] }
+    }
+
+    fn set(&mut self, cell: CellId, on: bool) {
+        let (word, bit) = (cell as usize / 64, 1u64 << (cell % 64));
+        if on {
+            self.words[word] |= bit;
+        } else {
+            self.words[word] &= !bit;
+        }
+    }
+
+    /// The first cell of the set at or after `from`.
+    fn first_from(&self, from: usize) -> Option<CellId> {
+        let mut word = from / 64;
+        let mut bits = self.words.get(word)? & (u64::MAX << (from % 64));
+        loop {
+            if bits != 0 {
+                return Some((word * 64) as CellId + bits.trailing_zeros());
+            }
+            word += 1;
+            bits = *self.words.get(word)?;
+        }
+    }
+}
+
+/// For each cell, the UAVs whose coalition it has left: one bit per UAV.
+#[derive(Debug, Clone)]
+struct History {
+    words_per_cell: usize,
+    bits: Vec<u64>,
+}
+
+impl History {
+    fn new(cells: usize, uavs: usize) -> History {
+        let words_per_cell = uavs.div_ceil(64).max(1);
+        History { words_per_cell, bits: vec![0; cells * words_per_cell] }
+    }
+
+    fn contains(&self, cell: CellId, uav: UavId) -> bool {
+        let word = cell as usize * self.words_per_cell + usize::from(uav) / 64;
+        self.bits[word] >> (uav % 64) & 1 == 1
+    }
+
+    fn insert(&mut self, cell: CellId, uav: UavId) {
+        let word = cell as usize * self.words_per_cell + usize::from(uav) / 64;
+        self.bits[word] |= 1 << (uav % 64);
+    }
+}
+
+/// A player's payoff in a coalition it could join, known to be `low` or
+/// `high` until settled (then both are the exact payoff).
+#[derive(Debug, Clone, Copy)]
+struct Bid {
+    uav: UavId,
+    low: i64,
+    high: i64,
 }
 
 /// The tree value of an empty set of rows.
@@ -108,7 +193,7 @@ pub struct CoalitionFormation {
     assignment: Assignment,
     coalitions: Vec<Coalition>,
     /// UAVs whose coalition each cell has left.
-    history: Vec<Vec<UavId>>,
+    history: History,
     is_start: Vec<bool>,
     row_first: i32,
     /// `(√(L²+W²)/4)²` in units of `(d/2)²`.
@@ -128,7 +213,26 @@ pub struct CoalitionFormation {
     /// sink, not a start) next to a UAV coalition other than their own. The
     /// others' `play` would find no coalition to join, so a round visits just
     /// these, in increasing id order, as a full pass would.
-    frontier: BTreeSet<CellId>,
+    frontier: Frontier,
+}
+
+/// The largest integer `b` with `b as f64 <= t`, for `t ≥ 0` (the
+/// conversion rounds to nearest, ties to even, and never decreases).
+fn largest_at_most(t: f64) -> i128 {
+    const EXACT: f64 = 9_007_199_254_740_992.0; // 2^53: every integer below is a float
+    if t < EXACT {
+        return t.max(-1.0).floor() as i128;
+    }
+    if !t.is_finite() || t >= 1e36 {
+        return i128::MAX;
+    }
+    let bits = t.to_bits();
+    // t = mantissa · 2^e with e ≥ 1: integers within half a step round to t,
+    // and the one exactly half a step above does when t's mantissa is even.
+    let e = ((bits >> 52) & 0x7ff) as i32 - 1075;
+    let half = 1i128 << (e - 1);
+    let base = t as i128;
+    if bits & 1 == 0 { base + half } else { base + half - 1 }
 }
 
 fn numerator(p: LatticePos, s: i64, sums: (i64, i64)) -> i128 {
@@ -199,34 +303,38 @@ impl Coalition {
     /// below them by their west/east extremes and row range, for a
     /// membership of size `s` and lattice sums `sums`. Without a threshold:
     /// the largest numerator `(hx·s − Σhx)² + 3·(row·s − Σrow)²` (the same
-    /// as a scan of every row's two ends). With one: whether some
-    /// numerator, as a float, exceeds it (the search stops at the first).
-    fn farthest(&self, row_first: i32, s: i64, sums: (i64, i64), threshold: Option<f64>) -> (i128, bool) {
+    /// as a scan of every row's two ends). With one (an integer, see
+    /// [`largest_at_most`]): the row of a member whose numerator exceeds it,
+    /// if any (the search stops at the first).
+    fn farthest(&self, row_first: i32, s: i64, sums: (i64, i64), threshold: Option<i128>) -> (i128, Option<usize>) {
         let axis = |v: i64, total: i64| {
             let d = i128::from(v * s - total);
             d * d
         };
         let bound = |node: usize, lo: usize, hi: usize| -> i128 {
             let (west, east) = self.tree[node];
+            if (west, east) == NO_SPAN {
+                return -1;
+            }
             let dx = axis(i64::from(west), sums.0).max(axis(i64::from(east), sums.0));
             let (r0, r1) = (i64::from(row_first) + lo as i64, i64::from(row_first) + hi as i64);
             let dy = axis(r0, sums.1).max(axis(r1, sums.1));
             dx + 3 * dy
         };
         let pruned = |b: i128, best: i128| match threshold {
-            Some(t) => b as f64 <= t,
+            Some(t) => b <= t,
             None => b <= best,
         };
         let mut best = 0;
-        // (node, first row, last row) still to open: at most one pending
-        // sibling per level, so 64 entries hold any tree.
-        let mut stack = [(0usize, 0usize, 0usize); 64];
-        stack[0] = (1, 0, self.leaves - 1);
+        // (bound, node, first row, last row) still to open: at most one
+        // pending sibling per level, so 64 entries hold any tree.
+        let mut stack = [(0i128, 0usize, 0usize, 0usize); 64];
+        stack[0] = (bound(1, 0, self.leaves - 1), 1, 0, self.leaves - 1);
         let mut top = 1;
         while top > 0 {
             top -= 1;
-            let (node, lo, hi) = stack[top];
-            if self.tree[node] == NO_SPAN || pruned(bound(node, lo, hi), best) {
+            let (b, node, lo, hi) = stack[top];
+            if b < 0 || pruned(b, best) {
                 continue;
             }
             if node >= self.leaves {
@@ -235,24 +343,39 @@ impl Coalition {
                 for hx in [west, east] {
                     best = best.max(numerator(LatticePos { hx, row }, s, sums));
                 }
-                if threshold.is_some_and(|t| best as f64 > t) {
-                    return (best, true);
+                if threshold.is_some_and(|t| best > t) {
+                    return (best, Some(lo));
                 }
                 continue;
             }
             let mid = usize::midpoint(lo, hi);
-            let (left, right) = ((2 * node, lo, mid), (2 * node + 1, mid + 1, hi));
+            let left = (bound(2 * node, lo, mid), 2 * node, lo, mid);
+            let right = (bound(2 * node + 1, mid + 1, hi), 2 * node + 1, mid + 1, hi);
             // Open the child with the larger bound first (pushed last).
-            let (first, second) = if bound(left.0, left.1, left.2) >= bound(right.0, right.1, right.2) {
-                (left, right)
-            } else {
-                (right, left)
-            };
+            let (first, second) = if left.0 >= right.0 { (left, right) } else { (right, left) };
             stack[top] = second;
             stack[top + 1] = first;
             top += 2;
         }
-        (best, false)
+        (best, None)
+    }
+
+    /// Whether a member at an end of a remembered witness row lies beyond
+    /// `threshold` for a membership of size `s` and sums `sums`.
+    fn witness_beyond(&self, row_first: i32, s: i64, sums: (i64, i64), threshold: i128) -> bool {
+        self.witnesses.iter().filter(|&&k| k != NO_ROW).any(|&k| {
+            let span = self.rows[k as usize];
+            let row = row_first + k as i32;
+            span.count > 0
+                && [span.west, span.east].iter().any(|&hx| numerator(LatticePos { hx, row }, s, sums) > threshold)
+        })
+    }
+
+    /// Remembers row `k` as one holding a member beyond some recent threshold.
+    fn remember_witness(&mut self, k: usize) {
+        let slot = self.next_witness;
+        self.witnesses[slot] = k as u32;
+        self.next_witness = (slot + 1) % WITNESSES;
     }
 
     /// Writes row `k`'s extremes into the tree and updates its ancestors.
@@ -285,6 +408,8 @@ impl CoalitionFormation {
             leaves: grid.row_count().next_power_of_two(),
             radius: (0.0, 0.0),
             compact: None,
+            witnesses: [NO_ROW; WITNESSES],
+            next_witness: 0,
         };
         let spec = grid.spec();
         let limit_m = (spec.length_m * spec.length_m + spec.width_m * spec.width_m).sqrt() / 4.0;
@@ -293,7 +418,7 @@ impl CoalitionFormation {
         let ceil = players.div_ceil(uavs);
         let mut machine = CoalitionFormation {
             coalitions: vec![empty; starts.len()],
-            history: vec![Vec::new(); n_cells],
+            history: History::new(n_cells, starts.len()),
             is_start: vec![false; n_cells],
             row_first,
             compact_limit2: (limit_m / unit_m) * (limit_m / unit_m),
@@ -310,7 +435,7 @@ impl CoalitionFormation {
             reach: Reach::Adjacent,
             done: false,
             meter: Meter::default(),
-            frontier: BTreeSet::new(),
+            frontier: Frontier::new(n_cells),
         };
         for (uav, &cell) in starts.iter().enumerate() {
             machine.is_start[cell as usize] = true;
@@ -389,7 +514,7 @@ impl CoalitionFormation {
 
     /// Payoff of `cell` if it joined `uav`'s coalition (`None` = −∞).
     fn joining_payoff(&mut self, cell: CellId, uav: UavId) -> Option<i64> {
-        if self.history[cell as usize].contains(&uav) {
+        if self.history.contains(cell, uav) {
             return None;
         }
         let j = self.grid.lattice_pos(cell);
@@ -417,48 +542,63 @@ impl CoalitionFormation {
         };
         let mut verdict = decide(bounds(c));
         if verdict.is_none() && c.radius.0 < c.radius.1 {
-            // Tighten the current radius exactly, then try the bounds again.
             let num = c.farthest(row_first, c.size, (c.sum_hx, c.sum_row), None).0;
             let r = (num as f64).sqrt() / c.size as f64;
             c.radius = (r, r);
             verdict = decide(bounds(c));
         }
         let compact = verdict.unwrap_or_else(|| {
-            let threshold = limit2 * (s1 as f64) * (s1 as f64);
-            numerator(j, s1, sums1) as f64 <= threshold && !c.farthest(row_first, s1, sums1, Some(threshold)).1
+            let threshold = largest_at_most(limit2 * (s1 as f64) * (s1 as f64));
+            if numerator(j, s1, sums1) > threshold || c.witness_beyond(row_first, s1, sums1, threshold) {
+                return false;
+            }
+            match c.farthest(row_first, s1, sums1, Some(threshold)).1 {
+                Some(k) => {
+                    c.remember_witness(k);
+                    false
+                }
+                None => true,
+            }
         });
         Some(self.size_value(s1 as usize) + if compact { self.compact_bonus } else { 0 })
     }
 
-    /// The UAV coalitions `cell` may join, in increasing UAV order, into `out`.
+    /// The UAV coalitions `cell` may join, in increasing UAV order, into
+    /// `out` (those in its history included: their payoff is −∞).
     fn reachable(&self, cell: CellId, out: &mut Vec<UavId>) {
         out.clear();
         let current = self.assignment.owner[cell as usize];
-        let all = |out: &mut Vec<UavId>| out.extend(0..self.coalitions.len() as UavId);
-        if current.is_none() && self.reach == Reach::Anywhere {
-            all(out);
-        } else {
-            out.extend(self.grid.neighbours(cell).filter_map(|nb| self.assignment.owner[nb as usize]));
-            if current.is_none() && self.reach == Reach::ViaSink && self.grid.adjacent(cell, self.assignment.sink) {
-                all(out);
+        let everywhere = current.is_none()
+            && match self.reach {
+                Reach::Adjacent => false,
+                Reach::ViaSink => self.grid.adjacent(cell, self.assignment.sink),
+                Reach::Anywhere => true,
+            };
+        if everywhere {
+            out.extend(0..self.coalitions.len() as UavId);
+            return;
+        }
+        for nb in self.grid.neighbours(cell) {
+            if let Some(o) = self.assignment.owner[nb as usize]
+                && Some(o) != current
+            {
+                // At most six neighbours: an insertion keeps them sorted and distinct.
+                if let Err(at) = out.binary_search(&o) {
+                    out.insert(at, o);
+                }
             }
         }
-        out.sort_unstable();
-        out.dedup();
-        out.retain(|&u| Some(u) != current);
     }
 
-    /// Puts `cell` into the frontier, or takes it out, from its neighbours' owners.
+    /// Puts `cell` into the frontier, or takes it out: whether a neighbour
+    /// belongs to a UAV coalition it may join (not its own, not one it left).
     fn refresh_frontier(&mut self, cell: CellId) {
         let own = self.assignment.owner[cell as usize];
         let can_play = cell != self.assignment.sink && !self.is_start[cell as usize];
-        let next_to_other = can_play
-            && self.grid.neighbours(cell).any(|nb| self.assignment.owner[nb as usize].is_some_and(|o| Some(o) != own));
-        if next_to_other {
-            self.frontier.insert(cell);
-        } else {
-            self.frontier.remove(&cell);
-        }
+        let can_join = |o: UavId| Some(o) != own && !self.history.contains(cell, o);
+        let open =
+            can_play && self.grid.neighbours(cell).any(|nb| self.assignment.owner[nb as usize].is_some_and(can_join));
+        self.frontier.set(cell, open);
     }
 
     fn switch(&mut self, cell: CellId, uav: UavId) {
@@ -467,7 +607,7 @@ impl CoalitionFormation {
         match old {
             Some(old) => {
                 self.remove(old, cell);
-                self.history[cell as usize].push(old);
+                self.history.insert(cell, old);
             }
             None => self.assigned += 1,
         }
@@ -490,24 +630,61 @@ impl CoalitionFormation {
             return false;
         }
         let current = match self.assignment.owner[cell as usize] {
-            Some(uav) if !self.history[cell as usize].contains(&uav) => self.current_payoff(uav),
+            Some(uav) if !self.history.contains(cell, uav) => self.current_payoff(uav),
             _ => None,
         };
-        let mut best: Option<(i64, UavId)> = None;
+        // Each payoff is its size part plus, maybe, the compact bonus: the
+        // radius test runs only when that bonus decides a comparison.
+        let mut best: Option<Bid> = None;
         for &uav in scratch.iter() {
-            if let Some(value) = self.joining_payoff(cell, uav) {
-                let beats_current = current.is_none_or(|c| value > c);
-                if beats_current && best.is_none_or(|(b, _)| value > b) {
-                    best = Some((value, uav));
+            if self.history.contains(cell, uav) {
+                continue; // −∞
+            }
+            let low = self.size_value(self.coalitions[uav as usize].size as usize + 1);
+            let mut bid = Bid { uav, low, high: low + self.compact_bonus };
+            if let Some(current) = current {
+                if bid.high <= current {
+                    continue;
+                }
+                if bid.low <= current {
+                    self.settle(cell, &mut bid);
+                    if bid.low <= current {
+                        continue;
+                    }
+                }
+            }
+            match &mut best {
+                None => best = Some(bid),
+                Some(leader) => {
+                    // Strictly better wins; on a tie the lower UAV (the leader) stays.
+                    if bid.high <= leader.low {
+                        continue;
+                    }
+                    if bid.low <= leader.high {
+                        self.settle(cell, leader);
+                        self.settle(cell, &mut bid);
+                        if bid.low <= leader.low {
+                            continue;
+                        }
+                    }
+                    best = Some(bid);
                 }
             }
         }
         match best {
-            Some((_, uav)) => {
-                self.switch(cell, uav);
+            Some(bid) => {
+                self.switch(cell, bid.uav);
                 true
             }
             None => false,
+        }
+    }
+
+    /// Replaces `bid`'s bounds by its exact payoff.
+    fn settle(&mut self, cell: CellId, bid: &mut Bid) {
+        if bid.low < bid.high {
+            let value = self.joining_payoff(cell, bid.uav).unwrap_or(i64::MIN);
+            (bid.low, bid.high) = (value, value);
         }
     }
 
@@ -529,7 +706,7 @@ impl StepMachine for CoalitionFormation {
         for _ in 0..PLAYERS_PER_STEP {
             // Under the adjacency rule only frontier cells can switch: skip to the next one.
             let cell = if self.reach == Reach::Adjacent {
-                self.frontier.range(self.next as CellId..).next().copied()
+                self.frontier.first_from(self.next)
             } else {
                 Some(self.next as CellId)
             };
@@ -573,5 +750,28 @@ impl StepMachine for CoalitionFormation {
 impl Assigner for CoalitionFormation {
     fn assignment(&self) -> &Assignment {
         &self.assignment
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::largest_at_most;
+
+    /// `b <= largest_at_most(t)` decides `b as f64 <= t` for integers around
+    /// thresholds below, at and above 2^53, odd and even mantissas alike.
+    #[test]
+    fn integer_threshold_matches_the_float_comparison() {
+        let mut thresholds = vec![0.0, 0.5, 1.0, 7.25, 4.0e15, 9_007_199_254_740_991.5];
+        for k in 53..=64 {
+            let p = 2f64.powi(k);
+            thresholds.extend([p, p + 2f64.powi(k - 52), p + 3.0 * 2f64.powi(k - 52), p * 1.337, 1.7e18]);
+        }
+        for t in thresholds {
+            let pivot = t as i128;
+            let step = (t / 9.0e15).max(1.0) as i128;
+            for b in (-8 * step..=8 * step).map(|d| pivot + d).filter(|b| *b >= 0) {
+                assert_eq!(b as f64 <= t, b <= largest_at_most(t), "b = {b}, t = {t}");
+            }
+        }
     }
 }
