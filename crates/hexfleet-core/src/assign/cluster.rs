@@ -42,10 +42,19 @@
 //! in a max-heap keyed by a score that is an upper bound of the true one; the
 //! top is re-scored exactly (nearest other-UAV cell, from the [`OwnerIndex`]
 //! pyramid, which never opens a block holding only the asking UAV's cells)
-//! and taken once its stored score is exact. That is the same choice,
-//! tie-breaking included, as a full scan (the test-only `reference` module
-//! keeps that straightforward O(cells²) version as the oracle). Measured
-//! growth: about n^1.3 from 100k to 1M cells, from the re-scoring queries.
+//! and taken once its stored score is exact (or is still ahead of every
+//! other entry's bound). That is the same choice, tie-breaking included, as
+//! a full scan (the test-only `reference` module keeps that straightforward
+//! O(cells²) version as the oracle).
+//!
+//! Re-scoring is incremental, since cells are only ever added: an entry
+//! remembers how many cells had joined when its score was exact, and its new
+//! score is the old one lowered by the other UAVs' cells joined since; a
+//! few hundred of them are scanned directly, more are found by a query
+//! that opens only index blocks holding a cell joined since, nearer than the
+//! old score. A new candidate starts from its neighbour's score: two lattice
+//! units away, it scores at most `(√score + 2)²`, and its first query starts
+//! from that bound.
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -53,7 +62,7 @@ use std::sync::Arc;
 
 use super::owner_index::OwnerIndex;
 use super::{Assigner, Assignment, UavId};
-use crate::grid::{CellId, Grid};
+use crate::grid::{CellId, Grid, LatticePos};
 use crate::step::{Meter, Progress, STEP_WORK, Sliced, Step, StepMachine, UNITS_QUERY};
 
 /// Which free cells a UAV may pick (cluster formation), or which UAV
@@ -80,16 +89,28 @@ impl Reach {
     }
 }
 
-/// A candidate: an upper bound of its score, then the lowest id first.
-type Entry = (i64, Reverse<CellId>);
+/// A candidate: an upper bound of its score, then the lowest id first; last,
+/// the number of cells joined when that score was exact ([`BOUND_ONLY`]
+/// if it never was).
+type Entry = (i64, Reverse<CellId>, u32);
+
+/// The score of a candidate not scored yet.
+const UNSCORED: i64 = i64::MAX;
+
+/// Re-scoring a candidate scans the cells joined since its score was exact
+/// when there are at most this many, instead of querying the index.
+const RECENT: usize = 512;
+
+/// The joined-cells mark of an entry whose score is only an upper bound.
+const BOUND_ONLY: u32 = u32::MAX;
 
 /// Work units of one heap operation.
 const UNITS_HEAP: u64 = 2;
 
 /// What a UAV's candidate search found within a step's budget.
 enum Pick {
-    /// The best candidate.
-    Cell(CellId),
+    /// The best candidate, and its score.
+    Cell(CellId, i64),
     /// No candidate is left.
     Nothing,
     /// The budget ran out first: the same search goes on next step.
@@ -105,6 +126,8 @@ pub struct ClusterFormation {
     assignment: Assignment,
     index: OwnerIndex,
     heaps: Vec<BinaryHeap<Entry>>,
+    /// Every cell joined so far (start cells first), with its UAV, in order.
+    joined: Vec<(LatticePos, UavId)>,
     free: Vec<bool>,
     free_left: usize,
     total_free: usize,
@@ -139,6 +162,7 @@ impl ClusterFormation {
         let mut machine = ClusterFormation {
             index: OwnerIndex::new(&grid),
             heaps: vec![BinaryHeap::new(); starts.len()],
+            joined: Vec::new(),
             total_free: free_left,
             free_left,
             free,
@@ -153,7 +177,7 @@ impl ClusterFormation {
             weighted: None,
         };
         for (uav, &cell) in starts.iter().enumerate() {
-            machine.join(uav as UavId, cell);
+            machine.join(uav as UavId, cell, UNSCORED);
         }
         machine.done = machine.free_left == 0;
         machine
@@ -184,29 +208,39 @@ impl ClusterFormation {
             return;
         };
         let picked = self.best_candidate(uav as UavId);
-        if let Pick::Cell(cell) = picked {
-            self.join(uav as UavId, cell);
+        if let Pick::Cell(cell, score) = picked {
+            self.join(uav as UavId, cell, score);
         }
         if let Some(w) = &mut self.weighted {
             match picked {
-                Pick::Cell(cell) => w.spent[uav] += (w.cost)(uav, cell),
+                Pick::Cell(cell, _) => w.spent[uav] += (w.cost)(uav, cell),
                 Pick::Nothing => w.blocked[uav] = true,
                 Pick::Pending => {}
             }
         }
     }
 
-    /// Gives `cell` to `uav` and makes its free neighbours candidates of `uav`.
-    fn join(&mut self, uav: UavId, cell: CellId) {
+    /// Gives `cell` to `uav` and makes its free neighbours candidates of
+    /// `uav`. `score` is `cell`'s exact score, if known: a neighbour, two
+    /// lattice units away, scores at most `(√score + 2)²`.
+    fn join(&mut self, uav: UavId, cell: CellId, score: i64) {
+        let bound = if score == UNSCORED {
+            UNSCORED
+        } else {
+            let root = score.max(0).isqrt() + 3; // above √score + 2
+            root.saturating_mul(root)
+        };
         self.assignment.owner[cell as usize] = Some(uav);
         if std::mem::take(&mut self.free[cell as usize]) {
             self.free_left -= 1;
         }
-        self.index.insert(self.grid.lattice_pos(cell), uav);
+        let p = self.grid.lattice_pos(cell);
+        self.index.insert(p, uav);
+        self.joined.push((p, uav));
         let heap = &mut self.heaps[uav as usize];
         for nb in self.grid.neighbours(cell) {
             if self.free[nb as usize] {
-                heap.push((i64::MAX, Reverse(nb)));
+                heap.push((bound, Reverse(nb), BOUND_ONLY));
                 self.meter.add(UNITS_HEAP);
             }
         }
@@ -222,7 +256,7 @@ impl ClusterFormation {
                 let extra: Vec<CellId> =
                     self.grid.neighbours(self.assignment.sink).filter(|&c| self.free[c as usize]).collect();
                 for heap in &mut self.heaps {
-                    heap.extend(extra.iter().map(|&c| (i64::MAX, Reverse(c))));
+                    heap.extend(extra.iter().map(|&c| (UNSCORED, Reverse(c), BOUND_ONLY)));
                 }
             }
             Reach::Anywhere => self.widening = Some(Sliced::new(self.grid.len())),
@@ -238,7 +272,7 @@ impl ClusterFormation {
         let over = slice.run(&mut self.meter, units, |c| {
             if free[c] {
                 for heap in heaps.iter_mut() {
-                    heap.push((i64::MAX, Reverse(c as CellId)));
+                    heap.push((UNSCORED, Reverse(c as CellId), BOUND_ONLY));
                 }
             }
         });
@@ -253,7 +287,7 @@ impl ClusterFormation {
     /// on from there at the next step (stored scores only ever get exact).
     fn best_candidate(&mut self, uav: UavId) -> Pick {
         let heap = &mut self.heaps[uav as usize];
-        while let Some(&(stored, Reverse(cell))) = heap.peek() {
+        while let Some(&(stored, Reverse(cell), since)) = heap.peek() {
             if self.meter.spent() {
                 return Pick::Pending;
             }
@@ -262,12 +296,27 @@ impl ClusterFormation {
             if !self.free[cell as usize] {
                 continue;
             }
-            let exact = self.index.nearest_excluding(self.grid.lattice_pos(cell), uav);
-            self.meter.add(UNITS_QUERY);
-            if exact == stored {
-                return Pick::Cell(cell);
+            let p = self.grid.lattice_pos(cell);
+            let recent = &self.joined[(since as usize).min(self.joined.len())..];
+            let exact = if since != BOUND_ONLY && recent.len() <= RECENT {
+                // Cells are only ever added: the score exact at `since`,
+                // lowered by the other UAVs' cells joined since, is exact now.
+                self.meter.add(recent.len() as u64);
+                recent.iter().filter(|&&(_, owner)| owner != uav).fold(stored, |best, &(q, _)| best.min(p.dist2(q)))
+            } else {
+                self.meter.add(UNITS_QUERY);
+                // The score is at most the stored one, exact at `since`: the
+                // search starts there and looks only at cells joined since.
+                let since = if since == BOUND_ONLY { 0 } else { since };
+                self.index.nearest_excluding_since(p, uav, stored, since)
+            };
+            // Exact, or still ahead of every other entry's bound: the best.
+            if exact == stored
+                || heap.peek().is_none_or(|&(next, Reverse(id), _)| (exact, Reverse(cell)) >= (next, Reverse(id)))
+            {
+                return Pick::Cell(cell, exact);
             }
-            heap.push((exact, Reverse(cell)));
+            heap.push((exact, Reverse(cell), self.joined.len() as u32));
         }
         Pick::Nothing
     }
@@ -304,8 +353,8 @@ impl StepMachine for ClusterFormation {
         let uavs = self.assignment.uavs();
         let uav = self.turn as UavId;
         match self.best_candidate(uav) {
-            Pick::Cell(cell) => {
-                self.join(uav, cell);
+            Pick::Cell(cell, score) => {
+                self.join(uav, cell, score);
                 self.picked_this_round = true;
             }
             Pick::Nothing => {}

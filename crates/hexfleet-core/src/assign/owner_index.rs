@@ -27,9 +27,15 @@ pub struct OwnerIndex {
     row_first: i32,
     hx_first: i32,
     cols: i32,
-    cells: Vec<Vec<(LatticePos, UavId)>>,
+    /// Per bucket: its cells, in the order they were inserted, with their
+    /// owner and insertion number.
+    cells: Vec<Vec<(LatticePos, UavId, u32)>>,
     /// `levels[k]`: (block rows, block cols, masks) of blocks of 2ᵏ × 2ᵏ buckets.
     levels: Vec<(i32, i32, Vec<Mask>)>,
+    /// `latest[k][b]`: one more than the insertion number of the last cell
+    /// inserted into block `b` of level `k` (0: none).
+    latest: Vec<Vec<u32>>,
+    inserted: u32,
 }
 
 impl OwnerIndex {
@@ -62,7 +68,9 @@ impl OwnerIndex {
             hx_first: hx_min,
             cols,
             cells: vec![Vec::new(); (rows * cols) as usize],
+            latest: levels.iter().map(|(_, _, masks)| vec![0; masks.len()]).collect(),
             levels,
+            inserted: 0,
         }
     }
 
@@ -73,11 +81,19 @@ impl OwnerIndex {
     /// Records that the cell at `p` now belongs to `uav`.
     pub fn insert(&mut self, p: LatticePos, uav: UavId) {
         let (br, bc) = self.bucket_of(p);
-        self.cells[(br * self.cols + bc) as usize].push((p, uav));
+        let number = self.inserted;
+        self.inserted += 1;
+        self.cells[(br * self.cols + bc) as usize].push((p, uav, number));
         for (k, (_, cols, masks)) in self.levels.iter_mut().enumerate() {
             let b = ((br >> k) * *cols + (bc >> k)) as usize;
             masks[b][uav as usize / 64] |= 1 << (uav % 64);
+            self.latest[k][b] = self.inserted;
         }
+    }
+
+    /// How many cells were inserted so far (the next insertion number).
+    pub fn inserted(&self) -> u32 {
+        self.inserted
     }
 
     /// A lower bound of the squared lattice distance from `p` to any cell of
@@ -101,10 +117,25 @@ impl OwnerIndex {
     /// another owner are never opened, and a block whose lower bound is not
     /// below the best distance found so far is pruned with all it holds.
     pub fn nearest_excluding(&self, p: LatticePos, uav: UavId) -> i64 {
-        let query = Query { p, uav, word: uav as usize / 64, bit: 1u64 << (uav % 64) };
+        self.nearest_excluding_below(p, uav, i64::MAX)
+    }
+
+    /// The smaller of `bound` and [`OwnerIndex::nearest_excluding`]: the
+    /// search prunes every block not nearer than `bound` from the start.
+    pub fn nearest_excluding_below(&self, p: LatticePos, uav: UavId, bound: i64) -> i64 {
+        self.nearest_excluding_since(p, uav, bound, 0)
+    }
+
+    /// The smaller of `bound` and the squared distance from `p` to the
+    /// nearest cell not owned by `uav` among those inserted at number
+    /// `since` or later: blocks without such a cell are never opened. With
+    /// `bound` the exact distance when `since` cells were inserted, this is
+    /// the exact distance now (cells are never removed).
+    pub fn nearest_excluding_since(&self, p: LatticePos, uav: UavId, bound: i64, since: u32) -> i64 {
+        let query = Query { p, uav, word: uav as usize / 64, bit: 1u64 << (uav % 64), since };
         let top = self.levels.len() - 1;
-        let mut best = i64::MAX;
-        if has_others(&self.levels[top].2[0], query.word, query.bit) {
+        let mut best = bound;
+        if self.latest[top][0] > since && has_others(&self.levels[top].2[0], query.word, query.bit) {
             self.visit(&query, top, 0, 0, &mut best);
         }
         best
@@ -112,7 +143,11 @@ impl OwnerIndex {
 
     fn visit(&self, q: &Query, k: usize, r: i32, c: i32, best: &mut i64) {
         if k == 0 {
-            for &(cell, owner) in &self.cells[(r * self.cols + c) as usize] {
+            // Newest first: the scan stops at the first cell inserted before `since`.
+            for &(cell, owner, number) in self.cells[(r * self.cols + c) as usize].iter().rev() {
+                if number < q.since {
+                    break;
+                }
                 if owner != q.uav {
                     *best = (*best).min(q.p.dist2(cell));
                 }
@@ -120,10 +155,12 @@ impl OwnerIndex {
             return;
         }
         let (rows, cols, masks) = &self.levels[k - 1];
+        let latest = &self.latest[k - 1];
         let mut children = [(i64::MAX, 0, 0); 4];
         let mut n = 0;
         for (cr, cc) in [(2 * r, 2 * c), (2 * r, 2 * c + 1), (2 * r + 1, 2 * c), (2 * r + 1, 2 * c + 1)] {
-            if cr < *rows && cc < *cols && has_others(&masks[(cr * cols + cc) as usize], q.word, q.bit) {
+            let b = (cr * cols + cc) as usize;
+            if cr < *rows && cc < *cols && latest[b] > q.since && has_others(&masks[b], q.word, q.bit) {
                 children[n] = (self.lower_bound(q.p, k - 1, cr, cc), cr, cc);
                 n += 1;
             }
@@ -140,10 +177,11 @@ impl OwnerIndex {
 }
 
 /// What a nearest-cell query asks: from `p`, a cell of any UAV but `uav`
-/// (whose mask bit is `bit` in word `word`).
+/// (whose mask bit is `bit` in word `word`) inserted at number `since` or later.
 struct Query {
     p: LatticePos,
     uav: UavId,
     word: usize,
     bit: u64,
+    since: u32,
 }

@@ -120,7 +120,11 @@ impl Move {
 #[derive(Debug, Clone)]
 pub struct TwoOpt {
     points: Vec<DVec2>,
+    /// The tour, rotated: tour position `i` is `order[(i + base) % n]`, so
+    /// a move that rotates the whole tour changes `base` instead of every slot.
     order: Vec<u32>,
+    base: usize,
+    /// Each point's slot in `order`.
     pos: Vec<u32>,
     buckets: BucketGrid,
     queue: VecDeque<u32>,
@@ -153,6 +157,7 @@ impl TwoOpt {
         TwoOpt {
             points,
             order,
+            base: 0,
             pos,
             buckets,
             queue,
@@ -204,7 +209,7 @@ impl TwoOpt {
         &self.points
     }
 
-    /// The tour as it stands.
+    /// The tour as it stands, from some point on (a rotation of it).
     pub fn order(&self) -> &[u32] {
         &self.order
     }
@@ -219,7 +224,7 @@ impl TwoOpt {
         self.done
     }
 
-    /// Consumes the run and returns the tour.
+    /// Consumes the run and returns the tour (a rotation of it, as [`TwoOpt::order`]).
     pub fn into_order(self) -> Vec<u32> {
         self.order
     }
@@ -238,8 +243,18 @@ impl TwoOpt {
         self.dist(a, b)
     }
 
+    /// The point at tour position `i` (taken modulo the tour's length; the
+    /// callers' `i` stay below twice the length).
     fn at(&self, i: usize) -> u32 {
-        self.order[i % self.order.len()]
+        let (k, n) = (i + self.base, self.order.len());
+        debug_assert!(k < 3 * n);
+        self.order[if k >= 2 * n { k - 2 * n } else { wrap(k, n) }]
+    }
+
+    /// The tour position of point `p`.
+    fn position(&self, p: u32) -> usize {
+        let n = self.order.len();
+        wrap(self.pos[p as usize] as usize + n - self.base, n)
     }
 
     /// Works through up to `budget` queued points; returns whether the run is done.
@@ -262,7 +277,8 @@ impl TwoOpt {
                 }
                 self.sweeping = true;
                 self.moved_in_sweep = false;
-                self.queue.extend(self.order.iter().copied());
+                let (tail, head) = self.order.split_at(self.base);
+                self.queue.extend(head.iter().chain(tail).copied());
                 self.queued.fill(true);
                 meter.add(self.order.len() as u64);
                 continue;
@@ -302,7 +318,7 @@ impl TwoOpt {
     /// The best Or-opt move of a segment that starts at `a` (going forward).
     fn best_or_opt(&self, a: u32) -> Option<Move> {
         let n = self.order.len();
-        let i = self.pos[a as usize] as usize;
+        let i = self.position(a);
         let mut best: Option<Move> = None;
         for len in 1..=OR_MAX_SEGMENT.min(n.saturating_sub(3)) {
             let first = a;
@@ -313,17 +329,14 @@ impl TwoOpt {
             if removed <= MIN_GAIN_M {
                 continue;
             }
-            let in_segment = |p: u32| (self.pos[p as usize] as usize + n - i) % n < len;
+            let in_segment = |p: u32| wrap(self.position(p) + n - i, n) < len;
             for &end in &[first, last] {
                 for &x in &self.neighbours[end as usize] {
                     if in_segment(x) {
                         continue;
                     }
                     // Insert between x and its successor, or its predecessor and x.
-                    for (u, v) in [
-                        (x, self.at(self.pos[x as usize] as usize + 1)),
-                        (self.at(self.pos[x as usize] as usize + n - 1), x),
-                    ] {
+                    for (u, v) in [(x, self.at(self.position(x) + 1)), (self.at(self.position(x) + n - 1), x)] {
                         if in_segment(u) || in_segment(v) {
                             continue;
                         }
@@ -345,7 +358,7 @@ impl TwoOpt {
     /// The best improving 2-opt move that has `a` as an endpoint.
     fn best_two_opt(&self, a: u32) -> Option<Move> {
         let n = self.order.len();
-        let i = self.pos[a as usize] as usize;
+        let i = self.position(a);
         let succ = self.at(i + 1);
         let pred = self.at(i + n - 1);
         let radius = self.dist(a, succ).max(self.dist(pred, a));
@@ -358,7 +371,7 @@ impl TwoOpt {
                 return;
             }
             let d_ac = self.dist(a, c);
-            let j = self.pos[c as usize] as usize;
+            let j = self.position(c);
             // Successor side: (a, succ), (c, c+1) -> (a, c), (succ, c+1).
             let c_next = self.at(j + 1);
             if c != succ && c_next != a && d_ac < d_succ {
@@ -383,37 +396,54 @@ impl TwoOpt {
     fn apply(&mut self, mv: Move) -> u64 {
         let units = match mv {
             Move::Reverse { from, to, .. } => self.reverse(from, to),
-            Move::Shift { start, len, after, reversed, .. } => {
-                self.shift(start, len, after, reversed);
-                self.order.len()
-            }
+            Move::Shift { start, len, after, reversed, .. } => self.shift(start, len, after, reversed),
         };
         self.moves += 1;
         self.moved_in_sweep = true;
         units as u64
     }
 
-    /// Moves the segment of `len` points at position `start` to follow point `after`.
-    fn shift(&mut self, start: usize, len: usize, after: u32, reversed: bool) {
+    /// Moves the segment of `len` points at position `start` to follow
+    /// point `after`; returns how many slots it rewrote.
+    ///
+    /// The tour afterwards starts at the point that followed the segment
+    /// and runs to `after`, the segment, then the rest. Only the stretch
+    /// between the segment and `after` moves, the shorter way round: the
+    /// rest stays in its slots and `base` absorbs the rotation.
+    fn shift(&mut self, start: usize, len: usize, after: u32, reversed: bool) -> usize {
         let n = self.order.len();
         let mut segment: Vec<u32> = (0..len).map(|k| self.at(start + k)).collect();
         let ends = [self.at(start + n - 1), segment[0], segment[len - 1], self.at(start + len), after];
         if reversed {
             segment.reverse();
         }
-        let mut rest: Vec<u32> = (len..n).map(|k| self.at(start + k)).collect();
-        let at = rest.iter().position(|&p| p == after).map_or(rest.len(), |p| p + 1);
-        let tail = rest.split_off(at);
-        rest.extend_from_slice(&segment);
-        rest.extend_from_slice(&tail);
-        self.order = rest;
-        for (k, &p) in self.order.iter().enumerate() {
-            self.pos[p as usize] = k as u32;
+        // The points after the segment, from the one that follows it: `after` is the q-th.
+        let rest = |k: usize| self.at(start + len + k);
+        let q = (self.position(after) + n - (start + len)) % n;
+        let (first_slot, base, written): (usize, usize, Vec<u32>) = if q + 1 + len < n - q {
+            // Keep the slots from after's successor on; the points up to
+            // `after` move back into the segment's slots.
+            let written = (0..=q).map(rest).chain(segment).collect();
+            let base = (start + self.base) % n;
+            (base, base, written)
+        } else {
+            // Keep the slots up to `after`; the segment and the points from
+            // after's successor move forward.
+            let written = segment.into_iter().chain((q + 1..n - len).map(rest)).collect();
+            let base = (start + len + self.base) % n;
+            ((base + q + 1) % n, base, written)
+        };
+        for (k, &p) in written.iter().enumerate() {
+            let slot = (first_slot + k) % n;
+            self.order[slot] = p;
+            self.pos[p as usize] = slot as u32;
         }
-        let after_next = self.at(self.pos[after as usize] as usize + len + 1);
+        self.base = base;
+        let after_next = self.at(self.position(after) + len + 1);
         for p in ends.into_iter().chain([after_next]) {
             self.enqueue(p);
         }
+        written.len()
     }
 
     /// Reverses the tour between two positions (or the rest of the cycle,
@@ -425,8 +455,8 @@ impl TwoOpt {
         let (from, to, len) = if 2 * len > n { ((to + 1) % n, (from + n - 1) % n, n - len) } else { (from, to, len) };
         let ends = [self.at(from + n - 1), self.at(from), self.at(to), self.at(to + 1)];
         for k in 0..len / 2 {
-            let x = (from + k) % n;
-            let y = (to + n - k) % n;
+            let x = (from + k + self.base) % n;
+            let y = (to + n - k + self.base) % n;
             self.order.swap(x, y);
             self.pos[self.order[x] as usize] = x as u32;
             self.pos[self.order[y] as usize] = y as u32;
@@ -436,6 +466,13 @@ impl TwoOpt {
         }
         len
     }
+}
+
+/// `k` modulo `n`, for `k < 2n` (a subtraction instead of a division, in
+/// the search's innermost loops).
+fn wrap(k: usize, n: usize) -> usize {
+    debug_assert!(k < 2 * n);
+    if k >= n { k - n } else { k }
 }
 
 /// Length of the closed tour visiting `points` in `order`.
@@ -473,4 +510,62 @@ pub fn best_exhaustive_gain(points: &[DVec2], order: &[u32]) -> f64 {
         }
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)] // tests
+
+    use glam::DVec2;
+    use proptest::prelude::*;
+
+    use super::{TwoOpt, closed_length};
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// Moves applied one queued point at a time (2-opt reversals and
+        /// Or-opt shifts, both of which rotate the tour through `base`) keep
+        /// the tour a permutation with consistent positions, and every
+        /// applied move shortens it: a move applied other than evaluated
+        /// would show as a longer tour or a broken position.
+        #[test]
+        fn every_move_keeps_the_tour_whole_and_shortens_it(
+            raw in prop::collection::vec((0.0f64..100.0, 0.0f64..100.0), 6..80),
+            seed in 0u64..1000,
+        ) {
+            let points: Vec<DVec2> = raw.iter().map(|&(x, y)| DVec2::new(x, y)).collect();
+            let n = points.len();
+            let mut order: Vec<u32> = (0..n as u32).collect();
+            // A scrambled start (deterministic per seed).
+            let mut state = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            for i in (1..n).rev() {
+                state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+                order.swap(i, (state >> 33) as usize % (i + 1));
+            }
+            let mut run = TwoOpt::with_or_opt(points.clone(), order, 10.0);
+            let mut length = closed_length(&points, run.order());
+            for _ in 0..200_000 {
+                let moves = run.moves();
+                let done = run.step(1);
+                let mut seen = vec![false; n];
+                for (slot, &p) in run.order().iter().enumerate() {
+                    prop_assert!(!seen[p as usize], "point {} twice", p);
+                    seen[p as usize] = true;
+                    prop_assert_eq!(run.pos[p as usize] as usize, slot);
+                }
+                let now = closed_length(&points, run.order());
+                if run.moves() > moves {
+                    prop_assert!(now < length - 1e-9, "a move made the tour {} from {}", now, length);
+                } else {
+                    prop_assert!((now - length).abs() < 1e-9);
+                }
+                length = now;
+                if done {
+                    return Ok(());
+                }
+            }
+            prop_assert!(false, "no local optimum after 200,000 steps");
+        }
+    }
 }
