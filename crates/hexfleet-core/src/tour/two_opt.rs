@@ -153,6 +153,9 @@ impl TwoOpt {
         for (i, &p) in order.iter().enumerate() {
             pos[p as usize] = i as u32;
         }
+        // The first queue holds every point in tour order, as a sweep's
+        // refill does: when it ends without a move the tour is a local
+        // optimum already, and no second sweep is needed to prove it.
         let queue: VecDeque<u32> = order.iter().copied().collect();
         TwoOpt {
             points,
@@ -162,7 +165,7 @@ impl TwoOpt {
             buckets,
             queue,
             queued: vec![true; n],
-            sweeping: false,
+            sweeping: true,
             moved_in_sweep: false,
             moves: 0,
             done: n < 4,
