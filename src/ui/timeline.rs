@@ -95,7 +95,8 @@ pub fn timeline_ui(ui: &mut egui::Ui, plan: &Plan) {
         let font = egui::FontId::proportional(11.0);
         for (uav, u) in m.per_uav.iter().enumerate() {
             let y = row_top(uav) + ROW_PT / 2.0;
-            let full = format!("{uav} {}", u.name);
+            // "UAV 3", the default name, already says which UAV it is.
+            let full = if u.name == format!("UAV {uav}") { u.name.clone() } else { format!("{uav} {}", u.name) };
             let name: String =
                 if full.chars().count() > 16 { full.chars().take(15).chain(['…']).collect() } else { full };
             painter.text(
