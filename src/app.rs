@@ -132,6 +132,9 @@ pub struct HexfleetApp {
     pending: Option<Pending>,
     /// The user agreed to close with unsaved changes.
     close_confirmed: bool,
+    /// For the page's UI state: the frames of the last pointer release and
+    /// of the last change of the fleet size, and that size.
+    frames: InputFrames,
     /// Tests only: the file actions asked for (no dialog opens in tests).
     #[cfg(test)]
     performed: Vec<Action>,
@@ -237,6 +240,7 @@ impl HexfleetApp {
             last_export: Format::Qgc,
             pending: None,
             close_confirmed: false,
+            frames: InputFrames::default(),
             #[cfg(test)]
             performed: Vec::new(),
             background,
@@ -1135,6 +1139,41 @@ fn publish_summary(plan: &Plan) {
 #[cfg(not(target_arch = "wasm32"))]
 fn publish_summary(_plan: &Plan) {}
 
+/// Frame numbers of input and its effect, for the page's UI state.
+#[derive(Debug, Default)]
+struct InputFrames {
+    /// The last frame that saw a pointer button released (a click ends).
+    released: u64,
+    /// The fleet size the panel shows, and the frame it last changed.
+    uavs: usize,
+    uavs_changed: u64,
+}
+
+/// On the web, writes the UI's state into the page every frame
+/// (`<pre id="ui_state">`: the frame number, the fleet size the panel
+/// shows and the frame it changed, the frame of the last pointer release,
+/// whether a run is going and how many cells its grid has), so the
+/// end-to-end test can count the frames a click takes while a run goes.
+#[cfg(target_arch = "wasm32")]
+fn publish_ui_state(frame: u64, frames: &InputFrames, running: bool, cells: usize) {
+    let state = serde_json::json!({
+        "frame": frame,
+        "uavs": frames.uavs,
+        "uavs_changed": frames.uavs_changed,
+        "released": frames.released,
+        "running": running,
+        "cells": cells,
+    });
+    if let Some(element) =
+        eframe::web_sys::window().and_then(|w| w.document()).and_then(|d| d.get_element_by_id("ui_state"))
+    {
+        element.set_text_content(Some(&state.to_string()));
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn publish_ui_state(_frame: u64, _frames: &InputFrames, _running: bool, _cells: usize) {}
+
 impl eframe::App for HexfleetApp {
     fn logic(&mut self, _ctx: &egui::Context, _frame: &mut eframe::Frame) {
         if let Some(opened) = self.files.take_opened() {
@@ -1238,6 +1277,15 @@ impl eframe::App for HexfleetApp {
         self.image_export.dialog_ui(&ctx, &self.settings.view, map_pt);
         self.confirm_ui(&ctx);
         self.update_title(&ctx);
+        let frame = ctx.cumulative_frame_nr();
+        if ctx.input(|i| i.pointer.any_released()) {
+            self.frames.released = frame;
+        }
+        if self.frames.uavs != self.settings.scenario.uavs {
+            (self.frames.uavs, self.frames.uavs_changed) = (self.settings.scenario.uavs, frame);
+        }
+        let cells = self.live.grid.as_ref().map_or(0, |g| g.len());
+        publish_ui_state(frame, &self.frames, self.live.running, cells);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

@@ -279,3 +279,57 @@ test("the browser draws the example field over the loopback tile server's tiles"
     tiles.server.close();
   }
 });
+
+test("the page answers a click within a few frames while it plans 100,000 cells", async () => {
+  const server = await serve();
+  const port = server.address().port;
+  const browser = await launch();
+  try {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
+    const errors = [];
+    page.on("pageerror", (e) => errors.push(String(e)));
+    await page.goto(`http://127.0.0.1:${port}/?tiles=off`);
+    await summary(page, 4);
+    const state = async () => JSON.parse(await page.textContent("#ui_state"));
+    // Length and width 10,194 m: 99,960 cells at r = 20 m (the bench's 100k square).
+    for (const y of [130, 156]) {
+      await page.mouse.click(130, y);
+      await page.waitForTimeout(300);
+      await page.keyboard.press("Control+A");
+      await page.keyboard.type("10194");
+      await page.keyboard.press("Enter");
+      await page.waitForTimeout(300);
+    }
+    await page.waitForFunction(() => {
+      const t = document.getElementById("ui_state")?.textContent;
+      const s = t && JSON.parse(t);
+      return s && s.running && s.cells > 99_000;
+    }, null, { timeout: 60_000 });
+    // Frames keep coming while the run goes (the worker gets a slice of each).
+    const a = await state();
+    await page.waitForTimeout(1000);
+    const b = await state();
+    assert.ok(b.running && b.cells > 99_000, "the 100k run ended within a second: nothing was measured");
+    assert.ok(b.frame - a.frame >= 3, `${b.frame - a.frame} frames in a second while planning 100k cells`);
+    await page.screenshot({ path: path.join(out, "web-100k-running.png") });
+    // "+" while the run goes: the panel shows five UAVs a few frames later.
+    const before = await state();
+    assert.ok(before.running, "the run ended before the click");
+    await page.mouse.click(273, 234);
+    await page.waitForFunction(() => JSON.parse(document.getElementById("ui_state").textContent).uavs === 5,
+      null, { timeout: 30_000 });
+    const after = await state();
+    // The frame that received the click's release changed the fleet size
+    // (or the next one did): planning never holds input back.
+    const answered = after.uavs_changed - after.released;
+    console.log(`100k: ${b.frame - a.frame} frames a second while planning; the click answered ${answered} frames after its release, ` +
+      `${after.frame - before.frame} frames from sending it to reading the answer`);
+    assert.ok(after.released > before.frame, "the click's release was never seen");
+    assert.ok(answered >= 0 && answered <= 1, `the click was answered ${answered} frames after its release`);
+    assert.ok(after.running, "the click did not start a new run");
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+    server.close();
+  }
+});
