@@ -135,6 +135,8 @@ pub struct HexfleetApp {
     /// For the page's UI state: the frames of the last pointer release and
     /// of the last change of the fleet size, and that size.
     frames: InputFrames,
+    /// How long each frame spent in the app's own code (`logic` and `ui`).
+    frame_log: FrameLog,
     /// Tests only: the file actions asked for (no dialog opens in tests).
     #[cfg(test)]
     performed: Vec<Action>,
@@ -241,6 +243,7 @@ impl HexfleetApp {
             pending: None,
             close_confirmed: false,
             frames: InputFrames::default(),
+            frame_log: FrameLog::default(),
             #[cfg(test)]
             performed: Vec::new(),
             background,
@@ -355,6 +358,33 @@ impl HexfleetApp {
         self.comparing = true;
         self.comparison = None;
         self.worker.send(Command::Compare { generation: self.generation, scenario: self.settings.scenario.clone() });
+    }
+
+    /// Plans `scenario` (as an edit would), animated at `steps_per_second`
+    /// if given, else at full speed: for benchmarks and scripts.
+    pub fn plan_scenario(&mut self, scenario: Scenario, steps_per_second: Option<f64>) {
+        self.settings.animate = steps_per_second.is_some();
+        if let Some(rate) = steps_per_second {
+            self.settings.steps_per_second = rate;
+        }
+        self.ensure_worker();
+        self.worker.send(Command::SetMode(self.settings.mode()));
+        self.settings.scenario = scenario;
+        self.fit_requested = true;
+        self.replan();
+    }
+
+    /// How long each of the latest frames spent in the app's own code
+    /// (`logic` and `ui`: the worker's updates, the scene, the panels; not
+    /// egui's tessellation or the GPU), oldest first; emptied by
+    /// [`HexfleetApp::clear_frame_times`].
+    pub fn frame_times(&self) -> Vec<Duration> {
+        self.frame_log.times.iter().copied().collect()
+    }
+
+    /// Empties the frame-time log.
+    pub fn clear_frame_times(&mut self) {
+        self.frame_log.times.clear();
     }
 
     /// Plans the current scenario again.
@@ -1176,6 +1206,26 @@ fn publish_ui_state(_frame: u64, _frames: &InputFrames, _running: bool, _cells: 
 
 impl eframe::App for HexfleetApp {
     fn logic(&mut self, _ctx: &egui::Context, _frame: &mut eframe::Frame) {
+        let started = web_time::Instant::now();
+        self.logic_frame();
+        self.frame_log.pending += started.elapsed();
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let started = web_time::Instant::now();
+        self.ui_frame(ui, frame);
+        let spent = self.frame_log.pending + started.elapsed();
+        self.frame_log.record(spent);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, eframe::APP_KEY, &self.settings);
+    }
+}
+
+impl HexfleetApp {
+    /// A frame's logic: files, the worker's updates, the scene.
+    fn logic_frame(&mut self) {
         if let Some(opened) = self.files.take_opened() {
             self.load_opened(opened);
         }
@@ -1197,7 +1247,8 @@ impl eframe::App for HexfleetApp {
         }
     }
 
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    /// A frame's UI.
+    fn ui_frame(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         if ctx.input(|i| i.viewport().close_requested()) && self.has_unsaved_changes() && !self.close_confirmed {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
@@ -1287,9 +1338,27 @@ impl eframe::App for HexfleetApp {
         let cells = self.live.grid.as_ref().map_or(0, |g| g.len());
         publish_ui_state(frame, &self.frames, self.live.running, cells);
     }
+}
 
-    fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(storage, eframe::APP_KEY, &self.settings);
+/// The time each frame spent in the app's own code, the latest
+/// [`FRAME_LOG_LEN`] frames.
+#[derive(Debug, Default)]
+struct FrameLog {
+    /// This frame's time so far (its `logic`).
+    pending: Duration,
+    times: std::collections::VecDeque<Duration>,
+}
+
+/// Frames a [`FrameLog`] keeps.
+pub const FRAME_LOG_LEN: usize = 100_000;
+
+impl FrameLog {
+    fn record(&mut self, spent: Duration) {
+        if self.times.len() == FRAME_LOG_LEN {
+            self.times.pop_front();
+        }
+        self.times.push_back(spent);
+        self.pending = Duration::ZERO;
     }
 }
 
