@@ -65,7 +65,10 @@ fn main() {
     } else {
         &[(10_000, Method::Cluster, 5)]
     };
-    println!("{:>9} {:>9} {:>6} {:>9} {:>9} {:>9} {:>7}", "cells", "method", "passes", "median", "p99", "longest", ">8 ms");
+    println!(
+        "{:>9} {:>9} {:>6} {:>9} {:>9} {:>9} {:>7}",
+        "cells", "method", "passes", "median", "p99", "longest", ">8 ms"
+    );
     for &(cells, method, frames) in runs {
         let mut times = log(cells, method, frames);
         // egui may run a frame in two passes: each is logged.

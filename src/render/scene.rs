@@ -159,8 +159,6 @@ pub struct CellLattice {
     pub codes: Vec<u16>,
     /// Rows of the owner texture.
     pub texture_rows: u32,
-    /// Texel of each cell.
-    pub texel: Vec<u32>,
     /// Colour of each owner code.
     pub palette: Vec<Rgba8>,
 }
@@ -171,11 +169,11 @@ impl CellLattice {
         if grid.is_empty() || uavs + usize::from(CODE_UAV0) > OWNER_TEXTURE_WIDTH as usize {
             return None;
         }
+        // A row's cells run west to east: its ends bound its columns.
         let (mut hx_first, mut hx_last) = (i32::MAX, i32::MIN);
-        for cell in 0..grid.len() as CellId {
-            let hx = grid.lattice_pos(cell).hx;
-            hx_first = hx_first.min(hx);
-            hx_last = hx_last.max(hx);
+        for cells in row_ranges(grid) {
+            hx_first = hx_first.min(grid.lattice_pos(cells.start).hx);
+            hx_last = hx_last.max(grid.lattice_pos(cells.end - 1).hx);
         }
         let columns = ((hx_last - hx_first) / 2 + 1) as u64;
         let rows = grid.row_count() as u64;
@@ -185,12 +183,6 @@ impl CellLattice {
             return None;
         }
         let row_first = grid.first_row();
-        let texel: Vec<u32> = (0..grid.len() as CellId)
-            .map(|cell| {
-                let p = grid.lattice_pos(cell);
-                ((p.row - row_first) as u64 * columns + ((p.hx - hx_first) / 2) as u64) as u32
-            })
-            .collect();
         let origin = grid.lattice_origin();
         let mut palette = vec![[0, 0, 0, 0], palette::UNASSIGNED, palette::SINK];
         palette.extend((0..uavs).map(palette::uav_color));
@@ -206,10 +198,21 @@ impl CellLattice {
             },
             codes: vec![CODE_NONE; (width * texture_rows) as usize],
             texture_rows: texture_rows as u32,
-            texel,
             palette,
         })
     }
+
+    /// The texel of `cell` of the grid the lattice was made of.
+    fn texel(&self, grid: &Grid, cell: CellId) -> usize {
+        let p = grid.lattice_pos(cell);
+        let u = &self.uniform;
+        (p.row - u.row_first) as usize * u.columns as usize + ((p.hx - u.hx_first) / 2) as usize
+    }
+}
+
+/// The cell ranges of `grid`'s non-empty lattice rows, south to north.
+fn row_ranges(grid: &Grid) -> impl Iterator<Item = std::ops::Range<CellId>> + '_ {
+    (0..grid.row_count() as i32).map(move |k| grid.row_cells(grid.first_row() + k)).filter(|r| !r.is_empty())
 }
 
 /// The owner code of a cell.
@@ -397,9 +400,10 @@ impl Scene {
         let instanced_cells = lattice.is_none();
         let mut cells =
             Vec::with_capacity(if instanced_cells { input.centres.len() } else { 0 } + input.starts.len() + 1);
-        if let Some(lattice) = &mut lattice {
-            for (cell, &texel) in lattice.texel.iter().enumerate() {
-                lattice.codes[texel as usize] = code(cell, input);
+        if let (Some(lattice), Some(grid)) = (&mut lattice, input.grid) {
+            for cell in 0..input.centres.len() {
+                let texel = lattice.texel(grid, cell as CellId);
+                lattice.codes[texel] = code(cell, input);
             }
         } else {
             for (id, c) in input.centres.iter().enumerate() {
@@ -462,10 +466,10 @@ impl Scene {
             if cell >= input.centres.len() {
                 continue;
             }
-            if let Some(lattice) = &mut self.lattice {
-                let texel = lattice.texel[cell];
-                lattice.codes[texel as usize] = code(cell, input);
-                change.texture_rows.push(texel / lattice.uniform.texture_width);
+            if let (Some(lattice), Some(grid)) = (&mut self.lattice, input.grid) {
+                let texel = lattice.texel(grid, cell as CellId);
+                lattice.codes[texel] = code(cell, input);
+                change.texture_rows.push(texel as u32 / lattice.uniform.texture_width);
             } else if self.instanced_cells {
                 self.cells[cell].color = cell_color(cell, input);
                 change.instances.push(cell as u32);
@@ -646,10 +650,13 @@ impl MapView {
         } else {
             DVec2::splat(grid.radius_m())
         };
-        for c in grid.centres() {
-            let q = turn.rotate(*c);
-            min = min.min(q - half);
-            max = max.max(q + half);
+        // Along a row the turned centres move linearly: its ends are its extremes.
+        for cells in row_ranges(grid) {
+            for c in [cells.start, cells.end - 1] {
+                let q = turn.rotate(grid.centre(c));
+                min = min.min(q - half);
+                max = max.max(q + half);
+            }
         }
         let mut view = MapView::fit(min, max, size_pt);
         view.centre_m = DVec2::new(turn.x, -turn.y).rotate(view.centre_m);
