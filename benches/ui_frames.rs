@@ -1,4 +1,4 @@
-//! Frame-time log of the whole app (egui_kittest, wgpu on whatever adapter
+//! Frame-time log of the whole app (`egui_kittest`, wgpu on whatever adapter
 //! wgpu picks) while a run animates: the time each frame spends in the
 //! app's own code (`logic` and `ui`: applying the worker's updates, the
 //! scene, the panels), as [`HexfleetApp::frame_times`] logs it. The worker
