@@ -1081,7 +1081,7 @@ impl HexfleetApp {
     /// The right panel: the comparison, the run in progress and the plan's metrics.
     fn metrics_panel(&mut self, ui: &mut egui::Ui) {
         egui::Panel::right("metrics").resizable(false).exact_size(320.0).show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| {
+            egui::ScrollArea::both().show(ui, |ui| {
                 if metrics_panel::comparison_ui(ui, self.comparison.as_deref(), self.comparing) {
                     self.compare_methods();
                 }

@@ -28,8 +28,8 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
         row("Cells", format!("{} (sink {})", plan.cells.len(), plan.sink));
         row("Jain (cells)", format!("{:.4}", m.jain_cells));
         row("Jain (distance)", format!("{:.4}", m.jain_distance));
-        row("Average tour", format!("{:.1} m", m.average_distance_m));
-        row("Longest tour", format!("{:.1} m", m.max_distance_m));
+        row("Average tour", distance(m.average_distance_m));
+        row("Longest tour", distance(m.max_distance_m));
         row("Sorties", m.sorties.to_string());
         row("Makespan", clock(m.makespan_s));
         row("Makespan bound", clock(m.makespan_lower_bound_s));
@@ -38,8 +38,8 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
         if m.reassigned > 0 {
             row("Reassigned cells", m.reassigned.to_string());
         }
-        row("Total", format!("{:.1} m", m.total_distance_m));
-        row("Lower bound", format!("{:.1} m", m.lower_bound_m));
+        row("Total", distance(m.total_distance_m));
+        row("Lower bound", distance(m.lower_bound_m));
         row("Efficiency", format!("{:.1} %", 100.0 * m.efficiency));
         row("Rounds", m.rounds.to_string());
         row("Switches", m.switches.to_string());
@@ -65,7 +65,8 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
                 ui.label(uav.to_string()).on_hover_text(&u.name);
                 ui.label(u.cells.to_string());
                 let share = if m.total_distance_m > 0.0 { 100.0 * u.distance_m / m.total_distance_m } else { 0.0 };
-                ui.label(format!("{:.0} m", u.distance_m)).on_hover_text(format!("{share:.1} % of the fleet's"));
+                ui.label(short_distance(u.distance_m))
+                    .on_hover_text(format!("{:.0} m, {share:.1} % of the fleet's", u.distance_m));
                 ui.label(u.sorties.len().to_string());
                 ui.label(clock(u.mission_time_s)).on_hover_text(format!(
                     "flying {}, idle {} after landing",
@@ -171,4 +172,15 @@ pub fn running_ui(ui: &mut egui::Ui, status: &str, counts: &[usize]) {
             }
         });
     });
+}
+
+/// A distance for the fleet's figures: metres to a decimetre below 100 km,
+/// else kilometres (the panel's column keeps its width on large areas).
+fn distance(m: f64) -> String {
+    if m < 100_000.0 { format!("{m:.1} m") } else { format!("{:.2} km", m / 1000.0) }
+}
+
+/// A distance for the UAV table: whole metres below 100 km, else kilometres.
+fn short_distance(m: f64) -> String {
+    if m < 100_000.0 { format!("{m:.0} m") } else { format!("{:.1} km", m / 1000.0) }
 }
