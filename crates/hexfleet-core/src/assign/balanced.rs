@@ -77,16 +77,20 @@ enum Phase {
     /// Optimising tours (all of them the first time, then the changed ones).
     Optimise(Box<Optimising>),
     /// Counting each cell's neighbours of other UAVs, listing boundaries,
-    /// then checking each region's connectivity.
-    Boundary(Sliced),
-    /// Moves that shrink the longest mission.
-    Balance,
-    /// The polish sweep: the next UAV to give, whether one moved, and the
-    /// longest mission when the sweep began.
+    /// then checking each region's connectivity (the flood of the region
+    /// being checked, when it has begun).
+    Boundary(Sliced, Option<Flood>),
+    /// Moves that shrink the longest mission (the search for the next
+    /// one, when it has begun).
+    Balance(Option<Box<Search>>),
+    /// The polish sweep: the next UAV to give, whether one moved, the
+    /// longest mission when the sweep began, and the search of the UAV's
+    /// best move, when it has begun.
     Polish {
         next: usize,
         moved: bool,
         longest: f64,
+        search: Option<Box<Search>>,
     },
     Done,
 }
@@ -265,6 +269,50 @@ struct Transfer {
     to: UavId,
     /// Insert after this position of the taker's tour.
     after: usize,
+}
+
+/// A flood fill of one UAV's region that goes on over steps: the cells
+/// still to expand and how many it reached (marked with `stamp`).
+#[derive(Debug)]
+struct Flood {
+    stamp: u32,
+    stack: Vec<CellId>,
+    found: usize,
+}
+
+/// Where a transfer search stands after a slice.
+enum Searched {
+    /// Candidates are left.
+    Going,
+    /// Every candidate was looked at: the best transfer (none if no move helps).
+    Over(Option<Transfer>),
+}
+
+/// Which moves a transfer search counts.
+#[derive(Debug, Clone, Copy)]
+enum Goal {
+    /// The longer of the two missions after the move is shorter than the
+    /// giver's was.
+    Shrink,
+    /// The polish rule (see [`Balanced::polish_accepts`]), for a sweep that
+    /// began when the longest mission was `longest`.
+    Polish { longest: f64 },
+}
+
+/// The search for the best transfer of a boundary cell of one UAV, a
+/// candidate at a time (it goes on over steps; nothing else changes the
+/// regions meanwhile).
+#[derive(Debug)]
+struct Search {
+    from: UavId,
+    goal: Goal,
+    /// The giver's mission time before the move.
+    from_old: f64,
+    /// The giver's boundary cells' tour positions, in tour order (as a scan
+    /// of the whole tour would meet them), and the next one to look at.
+    candidates: Vec<usize>,
+    next: usize,
+    best: Option<(f64, Transfer)>,
 }
 
 /// The balanced assigner's step machine.
@@ -606,83 +654,107 @@ impl Balanced {
         ring.iter().all(|r| seen.contains(r))
     }
 
-    /// The best transfer of a boundary cell of `from` (none if no move helps).
-    /// `accept(from_time, to_time, from_old, to_old)` (estimated mission
-    /// times after and before) says which moves count.
-    fn best_transfer(&self, from: UavId, accept: &dyn Fn(f64, f64, f64, f64) -> bool) -> Option<Transfer> {
-        let tour = &self.tours[from as usize];
-        let m = tour.len();
-        if m <= 2 {
-            return None; // keep at least one cell
-        }
-        let mut best: Option<(f64, Transfer)> = None;
-        let from_old = self.time_now(from as usize);
-        let mut takers: Vec<UavId> = Vec::with_capacity(6);
-        // The boundary cells, in tour order (as a scan of the whole tour would meet them).
+    /// Starts the search for the best transfer of a boundary cell of `from`.
+    fn start_search(&self, from: UavId, goal: Goal) -> Search {
         let mut candidates: Vec<usize> =
             self.boundary[from as usize].iter().map(|&c| self.position[c as usize] as usize).collect();
         candidates.sort_unstable();
-        self.searched.set(self.searched.get() + UNITS_QUERY * candidates.len() as u64);
-        for k in candidates {
-            let cell = tour[k];
-            if self.is_start[cell as usize] {
-                continue; // a start cell stays with its UAV
+        if self.tours[from as usize].len() <= 2 {
+            candidates.clear(); // keep at least one cell
+        }
+        self.searched.set(self.searched.get() + candidates.len() as u64);
+        Search { from, goal, from_old: self.time_now(from as usize), candidates, next: 0, best: None }
+    }
+
+    /// Whether a move counts for `goal`, from the estimated mission times
+    /// after and before it.
+    fn accepts(&self, goal: Goal, from_t: f64, to_t: f64, from_old: f64, to_old: f64) -> bool {
+        match goal {
+            Goal::Shrink => from_t.max(to_t) < from_old - self.eps,
+            Goal::Polish { longest } => self.polish_accepts(longest, from_t, to_t, from_old, to_old),
+        }
+    }
+
+    /// Looks at candidates until the step's budget is spent.
+    fn search_slice(&mut self, search: &mut Search) -> Searched {
+        while search.next < search.candidates.len() {
+            if self.meter.spent() {
+                return Searched::Going;
             }
-            // Only boundary cells move: look at the neighbours' owners first.
-            takers.clear();
-            takers.extend(
-                self.grid.neighbours(cell).filter_map(|nb| self.assignment.owner[nb as usize]).filter(|&t| t != from),
-            );
-            if takers.is_empty() {
-                continue;
+            let k = search.candidates[search.next];
+            search.next += 1;
+            self.consider(search, k);
+            self.meter.add(UNITS_QUERY + self.searched.take());
+        }
+        Searched::Over(search.best.take().map(|(_, t)| t))
+    }
+
+    /// Weighs the moves of the giver's cell at tour position `k` to each
+    /// neighbouring taker, keeping the best (ties: lowest cell, then taker).
+    fn consider(&self, search: &mut Search, k: usize) {
+        let from = search.from;
+        let tour = &self.tours[from as usize];
+        let m = tour.len();
+        let cell = tour[k];
+        if self.is_start[cell as usize] {
+            return; // a start cell stays with its UAV
+        }
+        // Only boundary cells move: look at the neighbours' owners first.
+        let mut takers: Vec<UavId> = self
+            .grid
+            .neighbours(cell)
+            .filter_map(|nb| self.assignment.owner[nb as usize])
+            .filter(|&t| t != from)
+            .collect();
+        if takers.is_empty() {
+            return;
+        }
+        takers.sort_unstable();
+        takers.dedup();
+        let (p, n) = (tour[k - 1], tour[(k + 1) % m]);
+        let saving = self.dist(p, cell) + self.dist(cell, n) - self.dist(p, n);
+        let from_time = self.time(from as usize, self.lengths[from as usize] - saving, m - 2);
+        let sink_distance = self.dist(self.sink(), cell);
+        let sink_adjacent = self.grid.adjacent(cell, self.sink());
+        for &to in takers.iter().filter(|&&t| self.uavs[t as usize].reaches(sink_distance)) {
+            let target = &self.tours[to as usize];
+            let t = target.len();
+            // Insertion next to the taker's points adjacent to the cell (and the sink).
+            let mut anchors: Vec<usize> = self
+                .grid
+                .neighbours(cell)
+                .filter(|&nb| self.assignment.owner[nb as usize] == Some(to))
+                .map(|nb| self.position[nb as usize] as usize)
+                .collect();
+            if sink_adjacent {
+                anchors.push(0);
             }
-            takers.sort_unstable();
-            takers.dedup();
-            let (p, n) = (tour[k - 1], tour[(k + 1) % m]);
-            let saving = self.dist(p, cell) + self.dist(cell, n) - self.dist(p, n);
-            let from_time = self.time(from as usize, self.lengths[from as usize] - saving, m - 2);
-            let sink_distance = self.dist(self.sink(), cell);
-            let sink_adjacent = self.grid.adjacent(cell, self.sink());
-            for &to in takers.iter().filter(|&&t| self.uavs[t as usize].reaches(sink_distance)) {
-                let target = &self.tours[to as usize];
-                let t = target.len();
-                // Insertion next to the taker's points adjacent to the cell (and the sink).
-                let mut anchors: Vec<usize> = self
-                    .grid
-                    .neighbours(cell)
-                    .filter(|&nb| self.assignment.owner[nb as usize] == Some(to))
-                    .map(|nb| self.position[nb as usize] as usize)
-                    .collect();
-                if sink_adjacent {
-                    anchors.push(0);
-                }
-                let mut cost = f64::INFINITY;
-                let mut after = 0;
-                for a in anchors {
-                    for e in [a, (a + t - 1) % t] {
-                        let (u, v) = (target[e], target[(e + 1) % t]);
-                        let c = self.dist(u, cell) + self.dist(cell, v) - self.dist(u, v);
-                        if c < cost - EPS_M || (c <= cost + EPS_M && e < after) {
-                            cost = c;
-                            after = e;
-                        }
+            let mut cost = f64::INFINITY;
+            let mut after = 0;
+            for a in anchors {
+                for e in [a, (a + t - 1) % t] {
+                    let (u, v) = (target[e], target[(e + 1) % t]);
+                    let c = self.dist(u, cell) + self.dist(cell, v) - self.dist(u, v);
+                    if c < cost - EPS_M || (c <= cost + EPS_M && e < after) {
+                        cost = c;
+                        after = e;
                     }
                 }
-                let to_time = self.time(to as usize, self.lengths[to as usize] + cost, t);
-                if !accept(from_time, to_time, from_old, self.time_now(to as usize)) {
-                    continue;
-                }
-                let score = from_time.max(to_time);
-                let candidate = Transfer { cell, from, to, after };
-                let better = best.as_ref().is_none_or(|(s, b)| {
-                    score < s - self.eps || (score <= s + self.eps && (cell, to) < (b.cell, b.to))
-                });
-                if better && self.stays_connected(cell, from) {
-                    best = Some((score, candidate));
-                }
+            }
+            let to_time = self.time(to as usize, self.lengths[to as usize] + cost, t);
+            if !self.accepts(search.goal, from_time, to_time, search.from_old, self.time_now(to as usize)) {
+                continue;
+            }
+            let score = from_time.max(to_time);
+            let candidate = Transfer { cell, from, to, after };
+            let better = search
+                .best
+                .as_ref()
+                .is_none_or(|(s, b)| score < s - self.eps || (score <= s + self.eps && (cell, to) < (b.cell, b.to)));
+            if better && self.stays_connected(cell, from) {
+                search.best = Some((score, candidate));
             }
         }
-        best.map(|(_, t)| t)
     }
 
     /// Starts counting every cell's neighbours of other UAVs, listing each
@@ -692,21 +764,23 @@ impl Balanced {
         self.others = vec![0; n];
         self.boundary = vec![std::collections::HashSet::new(); self.assignment.uavs()];
         self.connected = vec![true; self.assignment.uavs()];
-        Phase::Boundary(Sliced::new(n + self.assignment.uavs()))
+        Phase::Boundary(Sliced::new(n + self.assignment.uavs()), None)
     }
 
     /// Works on the boundaries until the budget is spent; returns whether they are complete.
-    fn boundary_slice(&mut self, slice: &mut Sliced) -> bool {
+    fn boundary_slice(&mut self, slice: &mut Sliced, flood: &mut Option<Flood>) -> bool {
         let n = self.grid.len();
         while !slice.over() && !self.meter.spent() {
             let k = slice.next;
-            slice.next += 1;
             if k >= n {
                 let uav = (k - n) as UavId;
-                self.connected[uav as usize] = self.region_connected(uav);
-                self.meter.add(8 * self.tours[uav as usize].len() as u64);
+                if let Some(connected) = self.flood_slice(uav, flood) {
+                    self.connected[uav as usize] = connected;
+                    slice.next += 1;
+                }
                 continue;
             }
+            slice.next += 1;
             self.meter.add(8);
             let cell = k as CellId;
             let Some(owner) = self.assignment.owner[k] else { continue };
@@ -734,6 +808,43 @@ impl Balanced {
         }
         seen.resize(self.grid.len(), 0);
         marks
+    }
+
+    /// Floods `uav`'s region from its first cell until the step's budget is
+    /// spent; returns whether the region is connected once the flood is
+    /// over (`None` while it goes on). The same answer as
+    /// [`Balanced::region_connected`].
+    fn flood_slice(&mut self, uav: UavId, flood: &mut Option<Flood>) -> Option<bool> {
+        let cells = self.tours[uav as usize].len().saturating_sub(1);
+        let state = if let Some(state) = flood {
+            state
+        } else {
+            let Some(&first) = self.tours[uav as usize].get(1) else { return Some(true) };
+            let mut marks = self.fresh_marks();
+            let (stamp, seen) = &mut *marks;
+            seen[first as usize] = *stamp;
+            let stamp = *stamp;
+            drop(marks);
+            flood.insert(Flood { stamp, stack: vec![first], found: 1 })
+        };
+        let mut marks = self.marks.borrow_mut();
+        let seen = &mut marks.1;
+        while let Some(c) = state.stack.pop() {
+            for nb in self.grid.neighbours(c) {
+                if self.assignment.owner[nb as usize] == Some(uav) && seen[nb as usize] != state.stamp {
+                    seen[nb as usize] = state.stamp;
+                    state.found += 1;
+                    state.stack.push(nb);
+                }
+            }
+            self.meter.add(8);
+            if self.meter.spent() && !state.stack.is_empty() {
+                return None;
+            }
+        }
+        let connected = state.found == cells;
+        *flood = None;
+        Some(connected)
     }
 
     /// Whether `uav`'s cells form one connected region.
@@ -803,44 +914,26 @@ impl Balanced {
         self.meter.add(4 * (self.tours[from].len() + self.tours[to].len()) as u64);
     }
 
-    /// One move that shortens the longest tour; false when none is left.
-    fn shrink_once(&mut self) -> bool {
+    /// Starts the search for a move that shortens the longest mission: the
+    /// longest one gives (ties: lowest UAV).
+    fn start_shrink(&self) -> Search {
         let longest = self.longest();
-        // The longest mission first (ties: lowest UAV).
         let eps = self.eps;
         let top = (0..self.lengths.len()).find(|&u| self.time_now(u) >= longest - eps).unwrap_or(0) as UavId;
-        let shrink = |from_t: f64, to_t: f64, from_old: f64, _to_old: f64| from_t.max(to_t) < from_old - eps;
-        match self.best_transfer(top, &shrink) {
-            Some(t) => {
-                self.apply(t);
-                true
-            }
-            None => false,
-        }
+        self.start_search(top, Goal::Shrink)
     }
 
-    /// One UAV's turn in the polish sweep (each UAV in turn, the sweep
-    /// started when the longest mission was `longest`): it takes its best
-    /// move that shortens the sum of the two tours without making either
-    /// longer than the longest (balancing lengths), or, balancing mission
-    /// times, without making the longer of the two missions longer: a faster
-    /// UAV's missions are cheaper per cell, and filling it up to the longest
-    /// would only take away the slack the next pass balances with. Returns
-    /// whether it moved.
-    fn polish_one(&mut self, from: UavId, longest: f64) -> bool {
-        let eps = self.eps;
-        let by_length = self.by_length;
-        let polish = move |from_t: f64, to_t: f64, from_old: f64, to_old: f64| {
-            let cap = if by_length { longest } else { from_old.max(to_old) };
-            from_t + to_t < from_old + to_old - eps && from_t.max(to_t) <= cap + eps
-        };
-        match self.best_transfer(from, &polish) {
-            Some(t) => {
-                self.apply(t);
-                true
-            }
-            None => false,
-        }
+    /// The polish rule, for one UAV's turn in the polish sweep (each UAV in
+    /// turn, the sweep started when the longest mission was `longest`): a
+    /// move counts when it shortens the sum of the two tours without making
+    /// either longer than the longest (balancing lengths), or, balancing
+    /// mission times, without making the longer of the two missions longer:
+    /// a faster UAV's missions are cheaper per cell, and filling it up to
+    /// the longest would only take away the slack the next pass balances
+    /// with.
+    fn polish_accepts(&self, longest: f64, from_t: f64, to_t: f64, from_old: f64, to_old: f64) -> bool {
+        let cap = if self.by_length { longest } else { from_old.max(to_old) };
+        from_t + to_t < from_old + to_old - self.eps && from_t.max(to_t) <= cap + self.eps
     }
 
     /// Ends a pass: the next one if it changed something, else the end of the run.
@@ -912,41 +1005,63 @@ impl Balanced {
                 }
                 match job.then {
                     Then::Boundary => self.build_boundary(),
-                    Then::Balance => Phase::Balance,
+                    Then::Balance => Phase::Balance(None),
                     Then::Finish => {
                         self.finish();
                         Phase::Done
                     }
                 }
             }
-            Phase::Boundary(mut slice) => {
-                if self.boundary_slice(&mut slice) {
-                    Phase::Balance
+            Phase::Boundary(mut slice, mut flood) => {
+                if self.boundary_slice(&mut slice, &mut flood) {
+                    Phase::Balance(None)
                 } else {
-                    Phase::Boundary(slice)
+                    Phase::Boundary(slice, flood)
                 }
             }
-            Phase::Balance => loop {
-                if self.moves >= self.max_moves || !self.shrink_once() {
-                    // The pass is over: one polish sweep (while moves are left).
-                    self.meter.add(self.searched.take());
-                    if self.moves < self.max_moves {
-                        return Phase::Polish { next: 0, moved: false, longest: self.longest() };
-                    }
+            Phase::Balance(mut search) => loop {
+                if self.moves >= self.max_moves {
                     return self.end_pass(false);
                 }
+                let mut current = search.take().unwrap_or_else(|| Box::new(self.start_shrink()));
                 self.meter.add(self.searched.take());
+                match self.search_slice(&mut current) {
+                    Searched::Going => return Phase::Balance(Some(current)),
+                    Searched::Over(Some(t)) => self.apply(t),
+                    // The pass is over: one polish sweep.
+                    Searched::Over(None) => {
+                        return Phase::Polish { next: 0, moved: false, longest: self.longest(), search: None };
+                    }
+                }
                 if self.meter.spent() {
-                    return Phase::Balance;
+                    return Phase::Balance(None);
                 }
             },
-            Phase::Polish { mut next, mut moved, longest } => {
+            Phase::Polish { mut next, mut moved, longest, mut search } => {
                 while next < self.lengths.len() && !self.meter.spent() {
-                    moved |= self.polish_one(next as UavId, longest);
+                    let mut current = search
+                        .take()
+                        .unwrap_or_else(|| Box::new(self.start_search(next as UavId, Goal::Polish { longest })));
                     self.meter.add(self.searched.take());
-                    next += 1;
+                    match self.search_slice(&mut current) {
+                        Searched::Going => {
+                            search = Some(current);
+                            break;
+                        }
+                        Searched::Over(found) => {
+                            if let Some(t) = found {
+                                self.apply(t);
+                                moved = true;
+                            }
+                            next += 1;
+                        }
+                    }
                 }
-                if next < self.lengths.len() { Phase::Polish { next, moved, longest } } else { self.end_pass(moved) }
+                if next < self.lengths.len() {
+                    Phase::Polish { next, moved, longest, search }
+                } else {
+                    self.end_pass(moved)
+                }
             }
             Phase::Done => Phase::Done,
         }

@@ -162,7 +162,7 @@ impl ClusterFormation {
         let mut machine = ClusterFormation {
             index: OwnerIndex::new(&grid),
             heaps: vec![BinaryHeap::new(); starts.len()],
-            joined: Vec::new(),
+            joined: Vec::with_capacity(n),
             total_free: free_left,
             free_left,
             free,
