@@ -38,6 +38,8 @@ enum Stage {
     Initial { slice: Sliced, index: Vec<u32>, order: Vec<u32>, nn: BucketGrid, search: BucketGrid },
     /// Nearest-neighbour construction.
     Construct { nn: NearestNeighbour, search: BucketGrid },
+    /// Each point's position in the starting order, for the local search.
+    Positions { slice: Sliced, order: Vec<u32>, pos: Vec<u32>, search: BucketGrid },
     /// Or-opt neighbour lists.
     Lists { run: Box<TwoOpt>, slice: Sliced, lists: Vec<Vec<u32>> },
     /// Local search.
@@ -95,6 +97,7 @@ impl TourJob {
                     self.read_initial(input.initial, slice, index, order, nn, search, meter)
                 }
                 Stage::Construct { nn, search } => self.construct(nn, search, meter),
+                Stage::Positions { slice, order, pos, search } => self.positions(slice, order, pos, search, meter),
                 Stage::Lists { run, slice, lists } => Self::lists(run, slice, lists, meter),
                 Stage::Search(mut run) => {
                     let done = run.step_metered(meter);
@@ -215,11 +218,30 @@ impl TourJob {
         self.search_from(nn.into_order(), search, meter)
     }
 
-    /// The local search from `order` (after the Or-opt lists, when used).
+    /// The local search from `order`: first each point's position in it.
     fn search_from(&mut self, order: Vec<u32>, search: BucketGrid, meter: &mut Meter) -> Stage {
+        let slice = Sliced::new(order.len());
+        let pos = vec![0; order.len()];
+        self.positions(slice, order, pos, search, meter)
+    }
+
+    /// Records the points' positions a slice at a time, then starts the
+    /// local search (after the Or-opt lists, when used).
+    fn positions(
+        &mut self,
+        mut slice: Sliced,
+        order: Vec<u32>,
+        mut pos: Vec<u32>,
+        search: BucketGrid,
+        meter: &mut Meter,
+    ) -> Stage {
+        if !slice.run(meter, 1, |k| pos[order[k] as usize] = k as u32) {
+            return Stage::Positions { slice, order, pos, search };
+        }
         let points = std::mem::take(&mut self.points);
-        meter.add(points.len() as u64);
-        let run = Box::new(TwoOpt::with_buckets(points, order, search).with_metric(self.metric.clone()));
+        // Copying the order into the first queue and marking every point queued.
+        meter.add(points.len() as u64 / 8);
+        let run = Box::new(TwoOpt::with_positions(points, order, pos, search).with_metric(self.metric.clone()));
         if self.options.or_opt && run.wants_or_opt_lists() {
             let slice = Sliced::new(run.points().len());
             return Stage::Lists { run, slice, lists: Vec::with_capacity(slice.total) };
@@ -258,7 +280,7 @@ impl TourJob {
         let order = match &self.stage {
             Stage::Search(run) | Stage::Lists { run, .. } => run.order(),
             Stage::Construct { nn, .. } => nn.order(),
-            Stage::Initial { order, .. } => order.as_slice(),
+            Stage::Initial { order, .. } | Stage::Positions { order, .. } => order.as_slice(),
             _ => return vec![self.sink],
         };
         if order.is_empty() {

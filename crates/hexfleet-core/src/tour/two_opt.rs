@@ -148,15 +148,22 @@ impl TwoOpt {
 
     /// Like [`TwoOpt::new`], with the points already binned into `buckets`.
     pub fn with_buckets(points: Vec<DVec2>, order: Vec<u32>, buckets: BucketGrid) -> TwoOpt {
-        let n = points.len();
-        let mut pos = vec![0; n];
+        let mut pos = vec![0; points.len()];
         for (i, &p) in order.iter().enumerate() {
             pos[p as usize] = i as u32;
         }
+        TwoOpt::with_positions(points, order, pos, buckets)
+    }
+
+    /// Like [`TwoOpt::with_buckets`], with each point's position in `order`
+    /// already known (`pos[order[i]] = i`).
+    pub fn with_positions(points: Vec<DVec2>, order: Vec<u32>, pos: Vec<u32>, buckets: BucketGrid) -> TwoOpt {
+        let n = points.len();
+        debug_assert!(order.iter().enumerate().all(|(i, &p)| pos[p as usize] as usize == i));
         // The first queue holds every point in tour order, as a sweep's
         // refill does: when it ends without a move the tour is a local
         // optimum already, and no second sweep is needed to prove it.
-        let queue: VecDeque<u32> = order.iter().copied().collect();
+        let queue = VecDeque::from(order.clone());
         TwoOpt {
             points,
             order,
@@ -281,7 +288,8 @@ impl TwoOpt {
                 self.sweeping = true;
                 self.moved_in_sweep = false;
                 let (tail, head) = self.order.split_at(self.base);
-                self.queue.extend(head.iter().chain(tail).copied());
+                self.queue.extend(head);
+                self.queue.extend(tail);
                 self.queued.fill(true);
                 meter.add(self.order.len() as u64);
                 continue;
