@@ -92,16 +92,22 @@ impl BucketGrid {
     }
 
     /// Calls `visit` for every point index whose bucket overlaps the disk of `radius_m` around `p`.
-    pub fn for_each_near(&self, p: DVec2, radius_m: f64, mut visit: impl FnMut(u32)) {
+    ///
+    /// Returns the work it did: the buckets it opened plus the points it visited.
+    pub fn for_each_near(&self, p: DVec2, radius_m: f64, mut visit: impl FnMut(u32)) -> u64 {
         let (x0, y0) = self.cell_of(p - DVec2::splat(radius_m));
         let (x1, y1) = self.cell_of(p + DVec2::splat(radius_m));
+        let mut work = 0;
         for cy in y0..=y1 {
             for cx in x0..=x1 {
-                for &i in &self.buckets[cy * self.cols + cx] {
+                let bucket = &self.buckets[cy * self.cols + cx];
+                work += 1 + bucket.len() as u64;
+                for &i in bucket {
                     visit(i);
                 }
             }
         }
+        work
     }
 
     /// The `k` points nearest to point `index` (itself excluded), nearest first
@@ -132,7 +138,14 @@ impl BucketGrid {
 
     /// The remaining point nearest to `p` (ties: lowest index), if any remains.
     pub fn nearest(&self, points: &[DVec2], p: DVec2) -> Option<u32> {
+        self.nearest_counted(points, p).0
+    }
+
+    /// [`BucketGrid::nearest`], and the work it did: the buckets it opened
+    /// plus the points it looked at.
+    pub fn nearest_counted(&self, points: &[DVec2], p: DVec2) -> (Option<u32>, u64) {
         let (cx, cy) = self.cell_of(p);
+        let mut work = 0;
         let mut best: Option<(f64, u32)> = None;
         let max_ring = self.cols.max(self.rows);
         for ring in 0..=max_ring {
@@ -153,7 +166,9 @@ impl BucketGrid {
                 let mut bx = lo_x;
                 while bx <= hi_x {
                     if bx >= 0 && bx < self.cols as isize {
-                        for &i in &self.buckets[by as usize * self.cols + bx as usize] {
+                        let bucket = &self.buckets[by as usize * self.cols + bx as usize];
+                        work += 1 + bucket.len() as u64;
+                        for &i in bucket {
                             let d2 = points[i as usize].distance_squared(p);
                             if best.is_none_or(|(bd, bi)| d2.total_cmp(&bd).then(i.cmp(&bi)).is_lt()) {
                                 best = Some((d2, i));
@@ -164,6 +179,6 @@ impl BucketGrid {
                 }
             }
         }
-        best.map(|(_, i)| i)
+        (best.map(|(_, i)| i), work)
     }
 }

@@ -45,12 +45,16 @@ impl NearestNeighbour {
     }
 
     /// Appends points until the meter's budget is spent or every point is
-    /// placed ([`UNITS_QUERY`] units each); returns whether the tour is complete.
+    /// placed ([`UNITS_QUERY`] units each, plus the buckets and points its
+    /// search opened); returns whether the tour is complete.
     pub fn extend(&mut self, points: &[DVec2], flown: Option<&dyn Fn(u32, u32) -> f64>, meter: &mut Meter) -> bool {
         while self.order.len() < points.len() && !meter.spent() {
-            meter.add(UNITS_QUERY);
             let Some(&current) = self.order.last() else { break };
-            let Some(mut next) = self.buckets.nearest(points, points[current as usize]) else {
+            // A placed point costs a query, plus the buckets and points the
+            // search for its successor opened (late in the tour, many).
+            let (nearest, work) = self.buckets.nearest_counted(points, points[current as usize]);
+            meter.add(UNITS_QUERY + work);
+            let Some(mut next) = nearest else {
                 // Nothing left to find (never with a grid holding the points).
                 self.order.extend(self.missing(points.len()));
                 break;
@@ -60,7 +64,7 @@ impl NearestNeighbour {
                 let straight = here.distance(points[next as usize]);
                 let mut best = flown(current, next);
                 if best > straight + 1e-9 {
-                    self.buckets.for_each_near(here, best, |c| {
+                    let work = self.buckets.for_each_near(here, best, |c| {
                         if here.distance(points[c as usize]) < best {
                             let d = flown(current, c);
                             if d < best || (d <= best && c < next) {
@@ -69,6 +73,7 @@ impl NearestNeighbour {
                             }
                         }
                     });
+                    meter.add(work);
                 }
             }
             self.buckets.remove(next, points[next as usize]);

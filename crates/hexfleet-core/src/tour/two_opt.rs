@@ -275,7 +275,8 @@ impl TwoOpt {
     }
 
     /// Works through queued points until the meter's budget is spent
-    /// ([`UNITS_QUERY`] units a point; a full sweep's refill one unit a
+    /// ([`UNITS_QUERY`] units a point plus the buckets and points its 2-opt
+    /// radius covers; a full sweep's refill one unit a
     /// point); returns whether the run is done. The run ends the same,
     /// however it is sliced.
     pub fn step_metered(&mut self, meter: &mut Meter) -> bool {
@@ -294,9 +295,12 @@ impl TwoOpt {
                 meter.add(self.order.len() as u64);
                 continue;
             };
-            meter.add(UNITS_QUERY);
             self.queued[a as usize] = false;
-            if let Some(mv) = self.best_move(a) {
+            let (found, work) = self.best_move(a);
+            // A point's search costs a query, plus the buckets and points
+            // its 2-opt radius covers (long legs cover many).
+            meter.add(UNITS_QUERY + work);
+            if let Some(mv) = found {
                 meter.add(self.apply(mv));
                 self.enqueue(a);
             }
@@ -316,14 +320,16 @@ impl TwoOpt {
         }
     }
 
-    /// The best improving move that starts at `a`.
-    fn best_move(&self, a: u32) -> Option<Move> {
-        let two_opt = self.best_two_opt(a);
+    /// The best improving move that starts at `a`, and the work of the
+    /// 2-opt candidates' search.
+    fn best_move(&self, a: u32) -> (Option<Move>, u64) {
+        let (two_opt, work) = self.best_two_opt(a);
         let or_opt = if self.neighbours.is_empty() { None } else { self.best_or_opt(a) };
-        match (two_opt, or_opt) {
+        let best = match (two_opt, or_opt) {
             (Some(t), Some(o)) => Some(if o.gain() > t.gain() { o } else { t }),
             (t, o) => t.or(o),
-        }
+        };
+        (best, work)
     }
 
     /// The best Or-opt move of a segment that starts at `a` (going forward).
@@ -366,8 +372,9 @@ impl TwoOpt {
         best
     }
 
-    /// The best improving 2-opt move that has `a` as an endpoint.
-    fn best_two_opt(&self, a: u32) -> Option<Move> {
+    /// The best improving 2-opt move that has `a` as an endpoint, and the
+    /// work of the candidates' search.
+    fn best_two_opt(&self, a: u32) -> (Option<Move>, u64) {
         let n = self.order.len();
         let i = self.position(a);
         let succ = self.at(i + 1);
@@ -376,7 +383,7 @@ impl TwoOpt {
         let mut best: Option<Move> = None;
         let pa = self.points[a as usize];
         let (d_succ, d_pred) = (self.dist(a, succ), self.dist(pred, a));
-        self.buckets.for_each_near(pa, radius, |c| {
+        let work = self.buckets.for_each_near(pa, radius, |c| {
             // A flown distance is never shorter than the straight one: test that first.
             if c == a || pa.distance(self.points[c as usize]) >= radius {
                 return;
@@ -400,7 +407,7 @@ impl TwoOpt {
                 }
             }
         });
-        best
+        (best, work)
     }
 
     /// Applies `mv`; returns its work units (the points it rewrote).
