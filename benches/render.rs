@@ -23,8 +23,9 @@ const HEIGHT: u32 = 800;
 const UAVS: usize = 16;
 
 /// A scene of a square area with about `cells` cells, owned by angular
-/// sector around the centre, each UAV's tour visiting its cells row by row
-/// (the renderer's cost depends on instance counts, not on plan quality).
+/// sector around the centre, each UAV's tour sweeping its cells row by row,
+/// back and forth (as a real tour, nearly every leg joins neighbours; far
+/// views draw those in the lattice pass).
 fn scene(cells: usize, mode: CellMode) -> Scene {
     let side = (cells as f64 * 3f64.sqrt() * 20.0 * 30.0).sqrt();
     let grid = Grid::new(&GridSpec { length_m: side, width_m: side, radius_m: 20.0, layout: Layout::Paper })
@@ -41,9 +42,13 @@ fn scene(cells: usize, mode: CellMode) -> Scene {
         })
         .collect();
     let mut tours = vec![vec![sink]; UAVS];
-    for (c, o) in owner.iter().enumerate() {
-        if let Some(u) = o {
-            tours[*u as usize].push(c as u32);
+    for k in 0..grid.row_count() as i32 {
+        let row = grid.row_cells(grid.first_row() + k);
+        let cells: Vec<u32> = if k % 2 == 0 { row.collect() } else { row.rev().collect() };
+        for c in cells {
+            if let Some(u) = owner[c as usize] {
+                tours[u as usize].push(c);
+            }
         }
     }
     let starts: Vec<u32> = tours.iter().filter_map(|t| t.get(1).copied()).collect();
@@ -87,9 +92,10 @@ fn frame_times(c: &mut Criterion) {
             renderer.set_view(&gpu.queue, &view);
             let tour_segments: usize = scene.tours.iter().map(|t| t.levels[0].1 as usize).sum();
             eprintln!(
-                "{cells} cells, {name}: {} cell instances, {tour_segments} tour segments, {} drawn at fit",
+                "{cells} cells, {name}: {} cell instances, {tour_segments} tour segments, {} drawn at fit{}",
                 scene.cells.len(),
-                renderer.tour_segments_drawn()
+                renderer.tour_segments_drawn(),
+                if renderer.tour_links() { " (the rest as lattice links)" } else { "" }
             );
             group.bench_with_input(BenchmarkId::new(name, cells), &scene, |b, scene| {
                 b.iter(|| {

@@ -7,7 +7,7 @@ mod common;
 use glam::DVec2;
 use hexfleet_app::render::offscreen::Offscreen;
 use hexfleet_app::render::palette;
-use hexfleet_app::render::pipeline::MapRenderer;
+use hexfleet_app::render::pipeline::{MapRenderer, TourMode};
 use hexfleet_app::render::scene::{CellMode, MapView, Scene, SceneDelta, SceneInput};
 use hexfleet_core::{Method, Plan, Scenario};
 
@@ -170,7 +170,7 @@ fn sorties_are_drawn_in_alternating_shades() {
 /// rounding, its owner from the owner texture) draws the same cells as the
 /// instanced hexagons: with gaps (the 300 m plan up close) and without (10k
 /// cells far away, as solid regions), in a polygon area with zones, and in
-/// a turned view.
+/// a turned view. (The tours are drawn as segments in both.)
 #[test]
 fn the_lattice_pass_draws_what_the_instanced_cells_draw() {
     let cases = [
@@ -193,6 +193,7 @@ fn the_lattice_pass_draws_what_the_instanced_cells_draw() {
         let uniform = view.uniform(size_pt, 1.0, lattice_scene.hex_radius_m);
         let draw = |scene: &Scene| {
             let mut renderer = MapRenderer::new(&gpu.device, hexfleet_app::render::offscreen::FORMAT, 1);
+            renderer.set_tour_mode(&gpu.queue, TourMode::Segments);
             let target = Offscreen::new(&gpu.device, size, size);
             let rgba = target.render_to_rgba(&gpu.device, &gpu.queue, &mut renderer, scene, &uniform).unwrap();
             image::RgbaImage::from_raw(size, size, rgba).unwrap()
@@ -207,6 +208,67 @@ fn the_lattice_pass_draws_what_the_instanced_cells_draw() {
         // they differ along region borders only.
         let allowed = if name == "10k" { total / 20 } else { total / 400 };
         assert!(diff <= allowed, "{name}: {diff} pixels differ (at most {allowed})");
+    }
+}
+
+/// In far views of a lattice scene the lattice pass draws the tours' legs
+/// between neighbouring cells, and the segments only the other legs: the
+/// same lines as every leg drawn as a segment, in the same colours, for a
+/// tour and for sorties in their shades.
+#[test]
+fn the_lattice_pass_draws_the_tours_legs_between_neighbours() {
+    let tours = common::plan(&Scenario { uavs: 8, ..Scenario::paper(3225.0, Method::Cluster) });
+    let mut sorties = common::plan(&Scenario { uavs: 3, ..Scenario::paper(1600.0, Method::Balanced) });
+    assert!(sorties.sorties.iter().all(|s| s.is_empty() || s.len() == 1));
+    // Three sorties each (the shades), cut at thirds of the tour.
+    sorties.sorties = sorties
+        .tours
+        .iter()
+        .map(|t| {
+            let third = t.len() / 3;
+            (0..3).map(|k| [&t[..1], &t[1 + k * third..(1 + (k + 1) * third).min(t.len())]].concat()).collect()
+        })
+        .collect();
+    for (name, plan, zoom) in [("10k", &tours, 1.6), ("sorties", &sorties, 1.0)] {
+        let gpu = common::gpu();
+        let grid = plan.scenario.prepare_with(plan.area.as_ref()).unwrap().grid;
+        let size = 400;
+        let size_pt = DVec2::splat(f64::from(size));
+        let mut view = MapView::fit_grid(&grid, size_pt);
+        view.points_per_m *= zoom;
+        let lattice_scene = scene_with(plan, CellMode::Lattice);
+        let instanced_scene = scene_with(plan, CellMode::Instanced);
+        let uniform = view.uniform(size_pt, 1.0, lattice_scene.hex_radius_m);
+        let draw = |scene: &Scene, mode: TourMode| {
+            let mut renderer = MapRenderer::new(&gpu.device, hexfleet_app::render::offscreen::FORMAT, 1);
+            renderer.set_tour_mode(&gpu.queue, mode);
+            let target = Offscreen::new(&gpu.device, size, size);
+            let rgba = target.render_to_rgba(&gpu.device, &gpu.queue, &mut renderer, scene, &uniform).unwrap();
+            let drawn = renderer.tour_segments_drawn();
+            (image::RgbaImage::from_raw(size, size, rgba).unwrap(), drawn, renderer.tour_links())
+        };
+        let (linked, linked_segments, links) = draw(&lattice_scene, TourMode::Links);
+        let (segments, all_segments, no_links) = draw(&instanced_scene, TourMode::Segments);
+        assert!(links && !no_links, "{name}: links drawn {links}, {no_links}");
+        assert!(linked_segments * 20 < all_segments, "{name}: {linked_segments} of {all_segments} segments drawn");
+        if let Ok(dir) = std::env::var("HEXFLEET_SAVE_DIR") {
+            linked.save(format!("{dir}/{name}-links.png")).unwrap();
+            segments.save(format!("{dir}/{name}-segments.png")).unwrap();
+        }
+        let shades: Vec<palette::Rgba8> = if name == "sorties" {
+            (0..3).flat_map(|u| (0..3).map(move |k| palette::sortie_color(u, k))).collect()
+        } else {
+            (0..8).map(palette::tour_color).collect()
+        };
+        for colour in shades {
+            let (a, b) = (count(&linked, colour), count(&segments, colour));
+            println!("{name} {colour:?}: {a} px as links, {b} px as segments");
+            assert!(b > 300, "{name} {colour:?}: {b} px");
+            assert!(a.abs_diff(b) * 10 < b, "{name} {colour:?}: {a} px as links, {b} px as segments");
+        }
+        let diff = differing(&linked, &segments);
+        println!("{name}: {diff} pixels differ");
+        assert!(diff * 50 < (size * size) as usize, "{name}: {diff} pixels differ");
     }
 }
 

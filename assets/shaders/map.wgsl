@@ -24,9 +24,11 @@ struct View {
     rotation: vec2<f32>,
     // Opacity of the cells (below 1 over a map background); markers stay opaque.
     cell_alpha: f32,
-    _pad1: f32,
-    _pad2: f32,
-    _pad3: f32,
+    // 1: the lattice pass draws the tours' legs between neighbouring cells.
+    tour_links: u32,
+    // Tour line width in points.
+    tour_width_pt: f32,
+    _pad: f32,
 };
 
 @group(0) @binding(0) var<uniform> view: View;
@@ -104,13 +106,12 @@ fn vs_segment(
     let len = length(delta);
     let dir = select(vec2<f32>(1.0, 0.0), delta / max(len, 1e-4), len > 1e-4);
     let normal = vec2<f32>(-dir.y, dir.x);
-    let arrow_px = style_pt.y * view.pixels_per_point;
-    // Tours (the segments with arrows) thin out when cells are tiny on screen,
-    // so a far view still shows the cells' colours.
-    let cell_px = view.hex_radius_m * view.clip_per_m.x * half_px.x;
-    let width_px = style_pt.x * view.pixels_per_point;
-    let thin_px = min(width_px, max(cell_px * 0.3, 0.6));
-    let half_width = select(width_px, thin_px, arrow_px > 0.0) * 0.5;
+    // style_pt.y: > 0 a tour leg with an arrow head of that size, < 0 a
+    // tour leg without one, 0 any other line.
+    let arrow_px = max(style_pt.y, 0.0) * view.pixels_per_point;
+    // Tour legs thin out when cells are tiny on screen, so a far view still
+    // shows the cells' colours.
+    let half_width = select(style_pt.x * view.pixels_per_point, tour_width_px(), style_pt.y != 0.0) * 0.5;
 
     // Quad corners as (t along, side): (0,-1) (1,-1) (1,1) (0,-1) (1,1) (0,1),
     // extended by half a width at both ends so joints close.
@@ -136,6 +137,13 @@ fn vs_segment(
     return out;
 }
 
+// Width in pixels of a tour line: its width in points, thinned when cells
+// are tiny on screen.
+fn tour_width_px() -> f32 {
+    let cell_px = view.hex_radius_m * view.clip_per_m.x * view.viewport_px.x * 0.5;
+    return min(view.tour_width_pt * view.pixels_per_point, max(cell_px * 0.3, 0.6));
+}
+
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     return in.color;
@@ -157,13 +165,49 @@ struct Lattice {
     columns: u32,
     rows: u32,
     texture_width: u32,
+    // Colour index of UAV 0's first tour shade (UAV u, shade s: first + 3u + s).
+    tour_palette_first: u32,
+    _pad1: u32,
+    _pad2: u32,
+    _pad3: u32,
 };
 
 @group(1) @binding(0) var<uniform> lattice: Lattice;
 // Owner code per lattice position: 0 no cell, 1 unassigned, 2 sink, 3 + u UAV u.
 @group(1) @binding(1) var owners: texture_2d<u32>;
-// Colour of each owner code (one row).
+// Colour of each owner code, then three tour shades per UAV (one row).
 @group(1) @binding(2) var colours: texture_2d<f32>;
+// Tour links per lattice position: bit k (k < 6) set when the tour runs to
+// the neighbour in direction k (east, then counter-clockwise); bits 6-7 the
+// sortie's shade.
+@group(1) @binding(3) var links: texture_2d<u32>;
+
+// Unit vectors to the six neighbours, east then counter-clockwise.
+const NEIGHBOUR_DIRS = array<vec2<f32>, 6>(
+    vec2<f32>(1.0, 0.0),
+    vec2<f32>(0.5, 0.8660254),
+    vec2<f32>(-0.5, 0.8660254),
+    vec2<f32>(-1.0, 0.0),
+    vec2<f32>(-0.5, -0.8660254),
+    vec2<f32>(0.5, -0.8660254),
+);
+
+// Whether `off` (metres from the centre of a cell of circumradius `radius`)
+// lies on one of the cell's tour links in `link`: the half legs from the
+// centre to the shared edges' midpoints, where the neighbours' halves go on.
+fn on_link(off: vec2<f32>, link: u32, radius: f32) -> bool {
+    let half_width_m = tour_width_px() * 0.5 / (view.clip_per_m.x * view.viewport_px.x * 0.5);
+    let reach = radius * 0.8660254;
+    var dirs = NEIGHBOUR_DIRS;
+    var hit = false;
+    for (var k = 0u; k < 6u; k = k + 1u) {
+        if ((link & (1u << k)) != 0u) {
+            let t = clamp(dot(off, dirs[k]), 0.0, reach);
+            hit = hit || length(off - dirs[k] * t) <= half_width_m;
+        }
+    }
+    return hit;
+}
 
 struct LatticeOut {
     @builtin(position) position: vec4<f32>,
@@ -221,6 +265,14 @@ fn fs_lattice(in: LatticeOut) -> @location(0) vec4<f32> {
     // instanced cells are.
     let centre = lattice.origin_m + vec2<f32>(f32(hx) * radius * 0.8660254, f32(row) * 1.5 * radius);
     let off = p - centre;
+    // Tour lines cross the gaps; their colour is opaque, as the segments' is.
+    if (view.tour_links != 0u && code >= 3u) {
+        let link = textureLoad(links, texel, 0).r;
+        if ((link & 63u) != 0u && on_link(off, link, radius)) {
+            let index = lattice.tour_palette_first + 3u * (code - 3u) + (link >> 6u);
+            return vec4<f32>(textureLoad(colours, vec2<i32>(i32(index), 0), 0).rgb, 1.0);
+        }
+    }
     let apothem = max(radius - view.gap_m, 0.0) * 0.8660254;
     let edge = max(abs(off.x), max(abs(0.5 * off.x + 0.8660254 * off.y), abs(0.5 * off.x - 0.8660254 * off.y)));
     if (edge > apothem) {

@@ -67,6 +67,22 @@ struct TourSlot {
     version: u64,
     buffer: InstanceBuffer,
     levels: Vec<(u32, u32)>,
+    far: (u32, u32),
+}
+
+/// How the tours are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TourMode {
+    /// As the view needs: each layer's level of detail, or, where that
+    /// would be coarser than every leg (a far view) and the scene has a
+    /// lattice, the lattice's tour links plus the other legs.
+    #[default]
+    Auto,
+    /// Every leg as a segment (level 0), whatever the view.
+    Segments,
+    /// The lattice's tour links plus the other legs, whenever the scene has
+    /// a lattice.
+    Links,
 }
 
 /// The lattice pass's resources for one lattice layout.
@@ -75,6 +91,7 @@ struct LatticeGpu {
     texture_rows: u32,
     palette_len: usize,
     owners: wgpu::Texture,
+    links: wgpu::Texture,
     colours: wgpu::Texture,
     uniform_buffer: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
@@ -141,6 +158,10 @@ pub struct MapRenderer {
     leg_px: f32,
     /// What the last upload wrote.
     last_upload: UploadStats,
+    /// The view last set (written again when the tour mode it implies changes).
+    view: ViewUniform,
+    /// How the tours are drawn.
+    tour_mode: TourMode,
 }
 
 impl MapRenderer {
@@ -241,6 +262,8 @@ impl MapRenderer {
             vertices: (12, 9),
             leg_px: f32::INFINITY,
             last_upload: UploadStats::default(),
+            view: ViewUniform::zeroed_view(),
+            tour_mode: TourMode::Auto,
         }
     }
 
@@ -284,7 +307,7 @@ impl MapRenderer {
                     + std::mem::size_of_val(scene.segments.as_slice())) as u64;
                 self.lattice = scene.lattice.as_ref().map(|l| self.lattice_gpu(device, queue, l));
                 if let Some(l) = &scene.lattice {
-                    stats.bytes += (l.codes.len() * 2) as u64;
+                    stats.bytes += (l.codes.len() * 2 + l.links.len()) as u64;
                 }
                 self.tours.clear();
             }
@@ -296,17 +319,19 @@ impl MapRenderer {
             }
             if uav == self.tours.len() {
                 let buffer = InstanceBuffer::new(device, "hexfleet tour instances");
-                self.tours.push(TourSlot { version: u64::MAX, buffer, levels: Vec::new() });
+                self.tours.push(TourSlot { version: u64::MAX, buffer, levels: Vec::new(), far: (0, 0) });
             }
             let slot = &mut self.tours[uav];
             slot.buffer.write(device, queue, bytemuck::cast_slice(&layer.segments), layer.segments.len());
             slot.levels.clone_from(&layer.levels);
+            slot.far = layer.far;
             slot.version = layer.version;
             stats.bytes += std::mem::size_of_val(layer.segments.as_slice()) as u64;
         }
         self.layout = Some(layout);
         self.scene_version = Some(scene.version);
         self.last_upload = stats;
+        self.write_view(queue);
         true
     }
 
@@ -342,6 +367,8 @@ impl MapRenderer {
                 let u = &lattice.uniform;
                 let owners =
                     texture("hexfleet owners", u.texture_width, lattice.texture_rows, wgpu::TextureFormat::R16Uint);
+                let links =
+                    texture("hexfleet tour links", u.texture_width, lattice.texture_rows, wgpu::TextureFormat::R8Uint);
                 let colours =
                     texture("hexfleet owner colours", lattice.palette.len() as u32, 1, wgpu::TextureFormat::Rgba8Unorm);
                 let uniform_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -351,6 +378,7 @@ impl MapRenderer {
                 });
                 let owners_view = owners.create_view(&wgpu::TextureViewDescriptor::default());
                 let colours_view = colours.create_view(&wgpu::TextureViewDescriptor::default());
+                let links_view = links.create_view(&wgpu::TextureViewDescriptor::default());
                 let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("hexfleet lattice bind group"),
                     layout: &self.lattice_layout,
@@ -361,6 +389,7 @@ impl MapRenderer {
                             binding: 2,
                             resource: wgpu::BindingResource::TextureView(&colours_view),
                         },
+                        wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&links_view) },
                     ],
                 });
                 LatticeGpu {
@@ -368,6 +397,7 @@ impl MapRenderer {
                     texture_rows: lattice.texture_rows,
                     palette_len: lattice.palette.len(),
                     owners,
+                    links,
                     colours,
                     uniform_buffer,
                     bind_group,
@@ -388,9 +418,46 @@ impl MapRenderer {
 
     /// Sets the view for the next draw (and the level of detail it implies).
     pub fn set_view(&mut self, queue: &wgpu::Queue, view: &ViewUniform) {
-        queue.write_buffer(&self.view_buffer, 0, bytemuck::bytes_of(view));
+        self.view = *view;
         self.vertices = (view.cell_vertices(), view.segment_vertices());
         self.leg_px = view.leg_px();
+        self.write_view(queue);
+    }
+
+    /// Sets how the tours are drawn (the app leaves it at [`TourMode::Auto`]).
+    pub fn set_tour_mode(&mut self, queue: &wgpu::Queue, mode: TourMode) {
+        self.tour_mode = mode;
+        self.write_view(queue);
+    }
+
+    /// Writes the view uniform, with the tour links on when they are drawn.
+    fn write_view(&self, queue: &wgpu::Queue) {
+        let view = ViewUniform { tour_links: u32::from(self.tour_links()), ..self.view };
+        queue.write_buffer(&self.view_buffer, 0, bytemuck::bytes_of(&view));
+    }
+
+    /// Whether the lattice pass draws the tours' legs between neighbouring
+    /// cells (and the layers only their other legs): with a lattice, when
+    /// some layer's level of detail for this view is coarser than its legs.
+    pub fn tour_links(&self) -> bool {
+        self.lattice.is_some()
+            && match self.tour_mode {
+                TourMode::Auto => {
+                    self.tours.iter().any(|t| level_for(&t.levels, self.leg_px, self.tour_budget()).0 != 0)
+                }
+                TourMode::Segments => false,
+                TourMode::Links => true,
+            }
+    }
+
+    /// The segments of `slot` this view draws: its far legs (with the
+    /// lattice's links), else its level of detail.
+    fn tour_range(&self, slot: &TourSlot, links: bool) -> (u32, u32) {
+        match (links, self.tour_mode) {
+            (true, _) => slot.far,
+            (false, TourMode::Segments) => slot.levels.first().copied().unwrap_or((0, 0)),
+            (false, _) => level_for(&slot.levels, self.leg_px, self.tour_budget()),
+        }
     }
 
     /// Most segments of one tour layer a frame draws (its share of the budget).
@@ -400,7 +467,8 @@ impl MapRenderer {
 
     /// Tour segments drawn with the current view (at its level of detail).
     pub fn tour_segments_drawn(&self) -> u64 {
-        self.tours.iter().map(|t| u64::from(level_for(&t.levels, self.leg_px, self.tour_budget()).1)).sum()
+        let links = self.tour_links();
+        self.tours.iter().map(|t| u64::from(self.tour_range(t, links).1)).sum()
     }
 
     /// Draws the uploaded scene: the lattice pass, cell instances (every
@@ -424,8 +492,9 @@ impl MapRenderer {
             pass.draw(0..segment_vertices, 0..self.segments.count);
         }
         let size = std::mem::size_of::<SegmentInstance>() as u64;
+        let links = self.tour_links();
         for slot in &self.tours {
-            let (first, count) = level_for(&slot.levels, self.leg_px, self.tour_budget());
+            let (first, count) = self.tour_range(slot, links);
             if count == 0 || first + count > slot.buffer.count {
                 continue;
             }
@@ -470,6 +539,7 @@ fn lattice_pipeline(
             },
             texture_entry(1, wgpu::TextureSampleType::Uint),
             texture_entry(2, wgpu::TextureSampleType::Float { filterable: false }),
+            texture_entry(3, wgpu::TextureSampleType::Uint),
         ],
     });
     let lattice_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -516,27 +586,31 @@ fn lattice_pipeline(
     (lattice_layout, lattice_pipeline)
 }
 
-/// Writes rows `first..=last` of the owner texture; returns the bytes written.
+/// Writes rows `first..=last` of the owner and tour-link textures; returns
+/// the bytes written.
 fn write_owner_rows(queue: &wgpu::Queue, gpu: &LatticeGpu, lattice: &CellLattice, first: u32, last: u32) -> u64 {
     let width = lattice.uniform.texture_width;
     let last = last.min(lattice.texture_rows.saturating_sub(1));
     if first > last {
         return 0;
     }
-    let codes = &lattice.codes[(first * width) as usize..((last + 1) * width) as usize];
-    let bytes: &[u8] = bytemuck::cast_slice(codes);
-    queue.write_texture(
-        wgpu::TexelCopyTextureInfo {
-            texture: &gpu.owners,
-            mip_level: 0,
-            origin: wgpu::Origin3d { x: 0, y: first, z: 0 },
-            aspect: wgpu::TextureAspect::All,
-        },
-        bytes,
-        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(width * 2), rows_per_image: None },
-        wgpu::Extent3d { width, height: last - first + 1, depth_or_array_layers: 1 },
-    );
-    bytes.len() as u64
+    let texels = (first * width) as usize..((last + 1) * width) as usize;
+    let write = |texture: &wgpu::Texture, bytes: &[u8], texel_bytes: u32| {
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x: 0, y: first, z: 0 },
+                aspect: wgpu::TextureAspect::All,
+            },
+            bytes,
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(width * texel_bytes), rows_per_image: None },
+            wgpu::Extent3d { width, height: last - first + 1, depth_or_array_layers: 1 },
+        );
+        bytes.len() as u64
+    };
+    write(&gpu.owners, bytemuck::cast_slice(&lattice.codes[texels.clone()]), 2)
+        + write(&gpu.links, &lattice.links[texels], 1)
 }
 
 impl ViewUniform {

@@ -127,6 +127,13 @@ pub enum CellMode {
     Lattice,
 }
 
+/// Bit `k` of a cell's tour-link byte: the cell's tour runs to its
+/// neighbour in direction `k` ([`LatticePos::NEIGHBOUR_OFFSETS`], east then
+/// counter-clockwise); bits 6–7 hold the sortie's shade (sortie mod 3).
+///
+/// [`LatticePos::NEIGHBOUR_OFFSETS`]: hexfleet_core::grid::LatticePos::NEIGHBOUR_OFFSETS
+pub const LINK_DIRECTIONS: u32 = 6;
+
 /// The lattice pass's uniform: where the lattice lies and how positions
 /// map to texels of the owner texture.
 #[repr(C)]
@@ -146,8 +153,13 @@ pub struct LatticeUniform {
     pub rows: u32,
     /// Texels per row of the owner texture.
     pub texture_width: u32,
+    /// Palette index of UAV 0's first tour shade (UAV `u`, shade `s`:
+    /// `tour_palette_first + 3u + s`).
+    pub tour_palette_first: u32,
+    /// Padding to 48 bytes.
+    pub pad: [u32; 3],
 }
-const _: () = assert!(std::mem::size_of::<LatticeUniform>() == 32);
+const _: () = assert!(std::mem::size_of::<LatticeUniform>() == 48);
 
 /// The cells as owner codes on the lattice, for the lattice pass.
 #[derive(Debug, Clone, PartialEq)]
@@ -157,16 +169,20 @@ pub struct CellLattice {
     /// Owner code of every texel (`texture_width × texture_rows`), row-major
     /// by lattice row then column.
     pub codes: Vec<u16>,
+    /// Tour-link byte of every texel ([`LINK_DIRECTIONS`]): the legs of its
+    /// owner's tour to neighbouring cells, which the lattice pass draws in
+    /// far views instead of the tours' segments.
+    pub links: Vec<u8>,
     /// Rows of the owner texture.
     pub texture_rows: u32,
-    /// Colour of each owner code.
+    /// Colour of each owner code, then three tour shades per UAV.
     pub palette: Vec<Rgba8>,
 }
 
 impl CellLattice {
     /// The lattice of `grid` for `uavs` UAVs, if it fits the owner texture.
     fn of_grid(grid: &Grid, uavs: usize) -> Option<CellLattice> {
-        if grid.is_empty() || uavs + usize::from(CODE_UAV0) > OWNER_TEXTURE_WIDTH as usize {
+        if grid.is_empty() || 4 * uavs + usize::from(CODE_UAV0) > OWNER_TEXTURE_WIDTH as usize {
             return None;
         }
         // A row's cells run west to east: its ends bound its columns.
@@ -186,6 +202,8 @@ impl CellLattice {
         let origin = grid.lattice_origin();
         let mut palette = vec![[0, 0, 0, 0], palette::UNASSIGNED, palette::SINK];
         palette.extend((0..uavs).map(palette::uav_color));
+        let tour_palette_first = palette.len() as u32;
+        palette.extend((0..uavs).flat_map(|u| (0..3).map(move |s| palette::sortie_color(u, s))));
         Some(CellLattice {
             uniform: LatticeUniform {
                 origin_m: point(origin),
@@ -195,8 +213,11 @@ impl CellLattice {
                 columns: columns as u32,
                 rows: rows as u32,
                 texture_width: width as u32,
+                tour_palette_first,
+                pad: [0; 3],
             },
             codes: vec![CODE_NONE; (width * texture_rows) as usize],
+            links: vec![0; (width * texture_rows) as usize],
             texture_rows: texture_rows as u32,
             palette,
         })
@@ -208,6 +229,14 @@ impl CellLattice {
         let u = &self.uniform;
         (p.row - u.row_first) as usize * u.columns as usize + ((p.hx - u.hx_first) / 2) as usize
     }
+}
+
+/// The tour-link byte of `cell`: its legs to neighbours in its owner's tour
+/// layer (none for the sink or an unassigned cell, or a cell its owner's
+/// tour does not visit yet).
+fn link_byte(cell: CellId, input: &SceneInput<'_>, tours: &[Arc<TourLayer>]) -> u8 {
+    let layer = input.owner.get(cell as usize).copied().flatten().and_then(|u| tours.get(usize::from(u)));
+    layer.and_then(|l| l.links.binary_search_by_key(&cell, |&(c, _)| c).ok().map(|k| l.links[k].1)).unwrap_or(0)
 }
 
 /// The cell ranges of `grid`'s non-empty lattice rows, south to north.
@@ -243,6 +272,14 @@ pub struct TourLayer {
     /// Per level (0: every leg and bend, with arrows), its first segment
     /// and count; level `k` joins every `2ᵏ`-th point of the flown path.
     pub levels: Vec<(u32, u32)>,
+    /// First segment and count of the legs the lattice pass cannot draw (to
+    /// or from the sink, between cells that are not neighbours, or bent
+    /// around a zone), drawn with the lattice's tour links in far views.
+    pub far: (u32, u32),
+    /// The tour links of the cells this layer visits, sorted by cell, one
+    /// entry per cell ([`LINK_DIRECTIONS`]); empty unless the scene has a
+    /// lattice.
+    pub links: Vec<(CellId, u8)>,
 }
 
 /// Coarser levels stop once a level has at most this many segments.
@@ -252,7 +289,7 @@ impl TourLayer {
     /// The layer of `paths` (closed polylines with their colours; each
     /// point flagged when it is a cell's, where a leg's arrow head points),
     /// tagged with `version`.
-    fn build(paths: &[(Rgba8, Vec<(DVec2, bool)>)], version: u64) -> TourLayer {
+    fn build(paths: &[(Rgba8, Vec<(DVec2, bool)>)], linked: Linked, version: u64) -> TourLayer {
         let mut segments = Vec::new();
         let mut levels = Vec::new();
         let mut stride = 1;
@@ -278,7 +315,9 @@ impl TourLayer {
             }
             stride *= 2;
         }
-        TourLayer { version, segments, levels }
+        let far = (segments.len() as u32, linked.far.len() as u32);
+        segments.extend(linked.far);
+        TourLayer { version, segments, levels, far, links: linked.links }
     }
 
     /// The first segment and count of the level for legs of `leg_px`
@@ -442,7 +481,21 @@ impl Scene {
                 }
             }
         }
-        let tours = (0..input.tours.len()).map(|uav| Arc::new(tour_layer(input, uav, version))).collect();
+        let links = lattice.is_some();
+        let tours: Vec<Arc<TourLayer>> =
+            (0..input.tours.len()).map(|uav| Arc::new(tour_layer(input, uav, links, version))).collect();
+        if let (Some(lattice), Some(grid)) = (&mut lattice, input.grid) {
+            // Each layer's entries are distinct cells: a cell's byte is the
+            // one of its owner's layer ([`link_byte`]).
+            for (uav, layer) in tours.iter().enumerate() {
+                for &(cell, byte) in &layer.links {
+                    if input.owner.get(cell as usize).copied().flatten().map(usize::from) == Some(uav) {
+                        let texel = lattice.texel(grid, cell);
+                        lattice.links[texel] = byte;
+                    }
+                }
+            }
+        }
         Scene {
             version,
             hex_radius_m: input.radius_m as f32,
@@ -475,19 +528,43 @@ impl Scene {
                 change.instances.push(cell as u32);
             }
         }
+        let links = self.lattice.is_some();
+        // Cells whose tour links may have changed: those of the layers that
+        // go, change or come, before and after.
+        let mut relinked: Vec<CellId> = Vec::new();
+        let mut note = |layer: &TourLayer| relinked.extend(layer.links.iter().map(|&(c, _)| c));
+        for layer in self.tours.iter().skip(input.tours.len()) {
+            note(layer);
+        }
+        self.tours.truncate(input.tours.len());
+        for uav in self.tours.len()..input.tours.len() {
+            self.tours.push(Arc::new(tour_layer(input, uav, links, version)));
+            note(&self.tours[uav]);
+        }
+        for &uav in delta.tours {
+            if uav < self.tours.len() {
+                note(&self.tours[uav]);
+                self.tours[uav] = Arc::new(tour_layer(input, uav, links, version));
+                note(&self.tours[uav]);
+            }
+        }
+        if let (Some(lattice), Some(grid)) = (&mut self.lattice, input.grid) {
+            for cell in relinked.into_iter().chain(delta.cells.iter().copied()) {
+                if cell as usize >= input.centres.len() {
+                    continue;
+                }
+                let texel = lattice.texel(grid, cell);
+                let byte = link_byte(cell, input, &self.tours);
+                if lattice.links[texel] != byte {
+                    lattice.links[texel] = byte;
+                    change.texture_rows.push(texel as u32 / lattice.uniform.texture_width);
+                }
+            }
+        }
         change.instances.sort_unstable();
         change.instances.dedup();
         change.texture_rows.sort_unstable();
         change.texture_rows.dedup();
-        self.tours.truncate(input.tours.len());
-        for uav in self.tours.len()..input.tours.len() {
-            self.tours.push(Arc::new(tour_layer(input, uav, version)));
-        }
-        for &uav in delta.tours {
-            if uav < self.tours.len() {
-                self.tours[uav] = Arc::new(tour_layer(input, uav, version));
-            }
-        }
         self.version = version;
         self.changes.push(change);
         if self.changes.len() > CHANGE_LOG {
@@ -509,19 +586,91 @@ impl Scene {
     }
 }
 
+/// A layer's legs split for the lattice pass: the links between
+/// neighbouring cells, and the other legs as segments.
+#[derive(Debug, Default)]
+struct Linked {
+    far: Vec<SegmentInstance>,
+    links: Vec<(CellId, u8)>,
+}
+
+impl Linked {
+    /// Adds the closed `tour` drawn in `color` (its sortie's `shade`).
+    fn add(&mut self, grid: &Grid, sink: CellId, tour: &[CellId], color: Rgba8, shade: u8) {
+        let n = tour.len();
+        let mut bits = vec![0u8; n];
+        for k in 0..n {
+            let (a, b) = (tour[k], tour[(k + 1) % n]);
+            if let Some(d) = link_direction(grid, sink, a, b) {
+                bits[k] |= 1 << d;
+                bits[(k + 1) % n] |= 1 << ((d + 3) % 6);
+            } else {
+                let mut from = grid.point(a);
+                for p in grid.leg_bends(a, b).into_iter().chain([grid.point(b)]) {
+                    self.far.push(segment(from, p, color, TOUR_WIDTH_PT, NO_ARROW));
+                    from = p;
+                }
+            }
+        }
+        for (k, &c) in tour.iter().enumerate() {
+            if bits[k] != 0 {
+                self.links.push((c, bits[k] | (shade << LINK_DIRECTIONS)));
+            }
+        }
+    }
+
+    /// Sorts the links by cell, one entry per cell (a cell visited twice
+    /// keeps the union of its links).
+    fn finish(mut self) -> Linked {
+        self.links.sort_unstable_by_key(|&(c, _)| c);
+        self.links.dedup_by(|later, kept| {
+            let same = later.0 == kept.0;
+            if same {
+                kept.1 |= later.1;
+            }
+            same
+        });
+        self
+    }
+}
+
+/// The direction (bit of [`LINK_DIRECTIONS`]) of the straight leg from `a`
+/// to its neighbour `b`, flown over both centres; `None` for any other leg
+/// (or one that touches the sink, whose legs are drawn as segments).
+fn link_direction(grid: &Grid, sink: CellId, a: CellId, b: CellId) -> Option<u32> {
+    if a == sink || b == sink || a as usize >= grid.len() || b as usize >= grid.len() {
+        return None;
+    }
+    let (pa, pb) = (grid.lattice_pos(a), grid.lattice_pos(b));
+    let d = hexfleet_core::grid::LatticePos::NEIGHBOUR_OFFSETS
+        .iter()
+        .position(|&o| o == (pb.hx - pa.hx, pb.row - pa.row))?;
+    let straight =
+        grid.point(a) == grid.centre(a) && grid.point(b) == grid.centre(b) && grid.leg_bends(a, b).is_empty();
+    straight.then_some(d as u32)
+}
+
+/// Arrow size of a tour segment that is never drawn with an arrow head.
+const NO_ARROW: f32 = -1.0;
+
 /// The tour layer of `uav`: its sorties when it has them (each closed at
 /// the sink, in alternating shades), else its tour; legs follow the flown
-/// path around no-fly zones.
-fn tour_layer(input: &SceneInput<'_>, uav: usize, version: u64) -> TourLayer {
+/// path around no-fly zones. With `links` (a scene with a lattice), also
+/// its links for the lattice pass.
+fn tour_layer(input: &SceneInput<'_>, uav: usize, links: bool, version: u64) -> TourLayer {
     let routed = input.grid.filter(|g| g.area().is_some());
-    let drawn: Vec<(Rgba8, &Vec<CellId>)> = match input.sorties.get(uav) {
-        Some(list) => list.iter().enumerate().map(|(k, s)| (palette::sortie_color(uav, k), s)).collect(),
-        None => input.tours.get(uav).map(|t| vec![(palette::tour_color(uav), t)]).unwrap_or_default(),
+    let drawn: Vec<(Rgba8, u8, &Vec<CellId>)> = match input.sorties.get(uav) {
+        Some(list) => list.iter().enumerate().map(|(k, s)| (palette::sortie_color(uav, k), (k % 3) as u8, s)).collect(),
+        None => input.tours.get(uav).map(|t| vec![(palette::tour_color(uav), 0, t)]).unwrap_or_default(),
     };
     let mut paths = Vec::with_capacity(drawn.len());
-    for (color, tour) in drawn {
+    let mut linked = Linked::default();
+    for (color, shade, tour) in drawn {
         if tour.len() < 2 || tour.iter().any(|&c| c as usize >= input.centres.len()) {
             continue;
+        }
+        if let (true, Some(grid)) = (links, input.grid) {
+            linked.add(grid, input.sink, tour, color, shade);
         }
         let path = match routed {
             Some(grid) => {
@@ -536,7 +685,7 @@ fn tour_layer(input: &SceneInput<'_>, uav: usize, version: u64) -> TourLayer {
         };
         paths.push((color, path));
     }
-    TourLayer::build(&paths, version)
+    TourLayer::build(&paths, linked.finish(), version)
 }
 
 /// Pushes the edges of `rings` (closed) as segments.
@@ -732,7 +881,9 @@ impl MapView {
             cell_mode: u32::from(radius_pt * f64::from(pixels_per_point) < BRICK_BELOW_PX),
             rotation: [self.rotation_rad.cos() as f32, self.rotation_rad.sin() as f32],
             cell_alpha,
-            pad: [0.0; 3],
+            tour_links: 0,
+            tour_width_pt: TOUR_WIDTH_PT,
+            pad: 0.0,
         }
     }
 }
@@ -759,8 +910,13 @@ pub struct ViewUniform {
     pub rotation: [f32; 2],
     /// Opacity of the cells (not of the markers).
     pub cell_alpha: f32,
+    /// 1 when the lattice pass draws the tours' legs between neighbouring
+    /// cells (far views of a lattice scene; the renderer sets it).
+    pub tour_links: u32,
+    /// Tour line width in points.
+    pub tour_width_pt: f32,
     /// Padding to 64 bytes.
-    pub pad: [f32; 3],
+    pub pad: f32,
 }
 
 impl ViewUniform {
@@ -786,16 +942,13 @@ const _: () = assert!(std::mem::size_of::<ViewUniform>() == 64);
 mod tests {
     use super::*;
 
-    /// A tour layer's segments and levels.
-    type Layer = (Vec<SegmentInstance>, Vec<(u32, u32)>);
-
     /// A scene with its per-version bookkeeping taken out, to compare content.
-    fn content(scene: &Scene) -> (Vec<CellInstance>, Option<Vec<u16>>, Vec<SegmentInstance>, Vec<Layer>) {
+    fn content(scene: &Scene) -> (Vec<CellInstance>, Option<CellLattice>, Vec<SegmentInstance>, Vec<TourLayer>) {
         (
             scene.cells.clone(),
-            scene.lattice.as_ref().map(|l| l.codes.clone()),
+            scene.lattice.clone(),
             scene.segments.clone(),
-            scene.tours.iter().map(|t| (t.segments.clone(), t.levels.clone())).collect(),
+            scene.tours.iter().map(|t| TourLayer { version: 0, ..TourLayer::clone(t) }).collect(),
         )
     }
 
@@ -861,7 +1014,7 @@ mod tests {
             };
             let mut scene = make(&owner, &tours, 1);
             for version in 2..14u64 {
-                let cells: Vec<CellId> = (0..next(40)).map(|_| next(u64::from(n)) as CellId).collect();
+                let mut cells: Vec<CellId> = (0..next(40)).map(|_| next(u64::from(n)) as CellId).collect();
                 for &c in &cells {
                     owner[c as usize] = if next(5) == 0 { None } else { Some(next(uavs as u64) as UavId) };
                 }
@@ -874,9 +1027,31 @@ mod tests {
                         tours.pop();
                     }
                     _ if !tours.is_empty() => {
+                        // Cut or turned round in part (links go), then mostly
+                        // steps to a neighbour (links come), some jumps.
                         let u = next(tours.len() as u64) as usize;
+                        let len = tours[u].len() as u64;
+                        match next(3) {
+                            0 => tours[u].truncate(1 + next(len) as usize),
+                            1 => {
+                                let (i, j) = (next(len) as usize, next(len) as usize);
+                                tours[u][i.min(j)..=i.max(j)].reverse();
+                            }
+                            _ => {}
+                        }
                         for _ in 0..next(30) {
-                            tours[u].push(next(u64::from(n)) as CellId);
+                            let last = tours[u].last().copied().unwrap_or(sink);
+                            let near: Vec<CellId> = grid.neighbours(last).collect();
+                            let cell = if next(4) == 0 || near.is_empty() {
+                                next(u64::from(n)) as CellId
+                            } else {
+                                near[next(near.len() as u64) as usize]
+                            };
+                            tours[u].push(cell);
+                            if next(3) == 0 {
+                                owner[cell as usize] = Some(u as UavId);
+                                cells.push(cell);
+                            }
                         }
                         changed.push(u);
                     }
