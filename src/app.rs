@@ -62,6 +62,23 @@ struct Live {
 }
 
 impl Live {
+    /// What the map's scene is built from (none before the first run).
+    fn scene_input(&self) -> Option<SceneInput<'_>> {
+        let grid = self.grid.as_deref()?;
+        let spec = grid.spec();
+        Some(SceneInput {
+            centres: grid.centres(),
+            owner: &self.owner,
+            sink: self.sink,
+            starts: &self.starts,
+            tours: &self.tours,
+            sorties: &self.sorties,
+            area_m: DVec2::new(spec.length_m, spec.width_m),
+            radius_m: spec.radius_m,
+            grid: Some(grid),
+        })
+    }
+
     /// Counts every UAV's cells again (after `owner` was replaced whole).
     fn recount(&mut self) {
         self.counts = vec![0; self.starts.len()];
@@ -372,6 +389,17 @@ impl HexfleetApp {
         self.settings.scenario = scenario;
         self.fit_requested = true;
         self.replan();
+    }
+
+    /// Whether the map's scene, kept up to date update by update, draws
+    /// what a scene built whole from the live state draws (O(cells), for
+    /// tests).
+    pub fn scene_is_current(&self) -> bool {
+        let Some(input) = self.live.scene_input() else { return false };
+        self.pending_cells.is_empty()
+            && self.pending_tours.is_empty()
+            && !self.scene_dirty
+            && self.scene.same_content(&Scene::build(&input, 0))
     }
 
     /// How long each of the latest frames spent in the app's own code
@@ -770,12 +798,11 @@ impl HexfleetApp {
 
     fn apply(&mut self, update: Update) {
         match update {
-            Update::Started { grid, sink, starts, .. } => {
+            Update::Started { grid, sink, starts, owner, mut scene, .. } => {
                 let cells = grid.len();
-                let mut owner = vec![None; cells];
-                for (uav, &s) in starts.iter().enumerate() {
-                    owner[s as usize] = Some(uav as UavId);
-                }
+                let counts = (0..starts.len())
+                    .map(|u| usize::from(starts.get(u).and_then(|&s| owner.get(s as usize)) == Some(&Some(u as UavId))))
+                    .collect();
                 // A new area (an edit, not the first plan) is shown whole.
                 let area_changed = self.live.grid.as_ref().is_some_and(|g| g.spec() != grid.spec());
                 self.live = Live {
@@ -789,12 +816,18 @@ impl HexfleetApp {
                     assigned: 0,
                     to_assign: cells.saturating_sub(1),
                     running: true,
-                    counts: Vec::new(),
+                    counts,
                 };
-                self.live.recount();
                 self.error = None;
                 self.fit_requested |= area_changed;
-                self.scene_dirty = true;
+                // The worker built the opening scene: what a full rebuild of
+                // this state gives, O(1) here.
+                self.scene_version += 1;
+                Arc::make_mut(&mut scene).version = self.scene_version;
+                self.scene = scene;
+                self.scene_dirty = false;
+                self.pending_cells.clear();
+                self.pending_tours.clear();
             }
             Update::Snapshot(s) => {
                 for (cell, owner) in s.owner_changes {
@@ -864,20 +897,8 @@ impl HexfleetApp {
         let full = std::mem::take(&mut self.scene_dirty);
         let cells = std::mem::take(&mut self.pending_cells);
         let mut tours = std::mem::take(&mut self.pending_tours);
-        let Some(grid) = &self.live.grid else { return };
+        let Some(input) = self.live.scene_input() else { return };
         self.scene_version += 1;
-        let spec = grid.spec();
-        let input = SceneInput {
-            centres: grid.centres(),
-            owner: &self.live.owner,
-            sink: self.live.sink,
-            starts: &self.live.starts,
-            tours: &self.live.tours,
-            sorties: &self.live.sorties,
-            area_m: DVec2::new(spec.length_m, spec.width_m),
-            radius_m: spec.radius_m,
-            grid: Some(grid),
-        };
         if full {
             self.scene = Arc::new(Scene::build(&input, self.scene_version));
         } else {

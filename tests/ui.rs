@@ -572,6 +572,34 @@ fn a_paused_animated_run_shows_its_partial_counts_and_dims_the_previous_plan() {
     }
 }
 
+/// The opening scene of a run comes built from the worker; updates then
+/// keep it equal to a scene built whole from the live state, while the run
+/// goes and once it is done.
+#[test]
+fn the_map_scene_stays_what_a_full_rebuild_draws() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    assert!(h.state().scene_is_current());
+    h.get_by_label("Animate the assigners").click();
+    h.run_steps(2);
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    h.get_by_label("+").click();
+    h.run_steps(3);
+    assert!(h.state().scene_is_current(), "after the run started");
+    for k in 0..6 {
+        h.get_by_label("Step").click();
+        h.run_steps(3);
+        std::thread::sleep(Duration::from_millis(20));
+        assert!(h.state().scene_is_current(), "after step {k}");
+    }
+    h.get_by_label("Animate the assigners").click();
+    h.run_steps(2);
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Run").click();
+    wait_for_plan(&mut h);
+    assert!(h.state().scene_is_current(), "after the plan");
+}
+
 #[test]
 fn the_charts_label_every_uav_and_the_legend_lists_them() {
     let mut h = harness();

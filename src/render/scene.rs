@@ -419,6 +419,26 @@ impl Scene {
         )
     }
 
+    /// The scene of a run that just started on `grid`: `owner` gives each
+    /// UAV its start cell, no tour yet (version 0).
+    pub fn opening(grid: &Grid, sink: CellId, starts: &[CellId], owner: &[Option<UavId>]) -> Scene {
+        let spec = grid.spec();
+        Scene::build(
+            &SceneInput {
+                centres: grid.centres(),
+                owner,
+                sink,
+                starts,
+                tours: &[],
+                sorties: &[],
+                area_m: DVec2::new(spec.length_m, spec.width_m),
+                radius_m: spec.radius_m,
+                grid: Some(grid),
+            },
+            0,
+        )
+    }
+
     /// Builds the scene of `input`, tagged with `version` (cells drawn as
     /// [`CellMode::Auto`] picks).
     ///
@@ -570,6 +590,20 @@ impl Scene {
         if self.changes.len() > CHANGE_LOG {
             self.changes.remove(0);
         }
+    }
+
+    /// Whether this scene draws what `other` draws: the same instances,
+    /// lattice and tour layers, whatever their versions and change logs.
+    pub fn same_content(&self, other: &Scene) -> bool {
+        let layers = |s: &Scene| -> Vec<TourLayer> {
+            s.tours.iter().map(|t| TourLayer { version: 0, ..TourLayer::clone(t) }).collect()
+        };
+        self.hex_radius_m.to_bits() == other.hex_radius_m.to_bits()
+            && self.cells == other.cells
+            && self.instanced_cells == other.instanced_cells
+            && self.lattice == other.lattice
+            && self.segments == other.segments
+            && layers(self) == layers(other)
     }
 
     /// The changes from `from` (exclusive) up to this version, if the log

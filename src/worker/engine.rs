@@ -20,6 +20,8 @@ use hexfleet_core::tour::Tour;
 use hexfleet_core::{Method, Scenario};
 use web_time::{Duration, Instant};
 
+use crate::render::scene::Scene;
+
 use super::{CompareRow, PhaseKind, RunMode, Snapshot, Timings, Update, panic_message};
 
 /// Minimum time between two snapshots of a run in [`RunMode::Instant`].
@@ -148,13 +150,16 @@ impl Engine {
         for (uav, &cell) in prepared.starts.iter().enumerate() {
             owner[cell as usize] = Some(uav as UavId);
         }
-        let sent = Sent { owner, assigned: 0, tours: Vec::new(), sorties: Vec::new() };
+        let scene = Arc::new(Scene::opening(&prepared.grid, prepared.sink, &prepared.starts, &owner));
         emit(Update::Started {
             generation,
             grid: Arc::clone(&prepared.grid),
             sink: prepared.sink,
             starts: prepared.starts.clone(),
+            owner: owner.clone(),
+            scene,
         });
+        let sent = Sent { owner, assigned: 0, tours: Vec::new(), sorties: Vec::new() };
         self.job = Some(Job {
             generation,
             run,

@@ -17,6 +17,8 @@ use hexfleet_core::assign::UavId;
 use hexfleet_core::grid::{CellId, Grid};
 use hexfleet_core::tour::Tour;
 use hexfleet_core::{Plan, Scenario};
+
+use crate::render::scene::Scene;
 use web_time::Duration;
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -149,7 +151,9 @@ impl Snapshot {
 /// What the worker reports.
 #[derive(Debug, Clone)]
 pub enum Update {
-    /// A run started: its grid, sink and start cells.
+    /// A run started: its grid, sink and start cells, and the opening
+    /// state the map shows (built here, so that the UI thread does not
+    /// spend O(cells) on it).
     Started {
         /// The scenario's generation.
         generation: u64,
@@ -159,6 +163,10 @@ pub enum Update {
         sink: CellId,
         /// Start cells.
         starts: Vec<CellId>,
+        /// Owner of each cell: each UAV its start cell, no other.
+        owner: Vec<Option<UavId>>,
+        /// The scene of that state (its version is the UI's to set).
+        scene: Arc<Scene>,
     },
     /// Partial state.
     Snapshot(Snapshot),
