@@ -28,13 +28,100 @@ impl Bounds {
 /// Points binned into square buckets.
 ///
 /// Building is O(points); a query visits the buckets that overlap its disk.
+/// The buckets lie one after the other in one array (each in the order its
+/// points were placed), so a grid is three flat arrays, not an allocation
+/// per bucket.
 #[derive(Debug, Clone)]
 pub struct BucketGrid {
     min: DVec2,
     bucket_m: f64,
     cols: usize,
     rows: usize,
-    buckets: Vec<Vec<u32>>,
+    /// Where each bucket's points start in `items`.
+    start: Vec<u32>,
+    /// How many points each bucket holds now (removals shrink it).
+    len: Vec<u32>,
+    /// The points, bucket by bucket.
+    items: Vec<u32>,
+}
+
+/// A [`BucketGrid`] built in slices: every point counted into its bucket,
+/// the buckets' starts summed, then every point placed (in index order,
+/// for the same grid as [`BucketGrid::new`]).
+#[derive(Debug, Clone)]
+pub struct Binning {
+    grid: BucketGrid,
+    /// Each counted point's bucket.
+    bucket: Vec<u32>,
+    /// Buckets whose start is summed, and the points before the next one.
+    summed: usize,
+    total: u32,
+}
+
+impl Binning {
+    /// Binning of `count` points inside `bounds`, in buckets about
+    /// `bucket_m` wide (at most ~one bucket per point).
+    pub fn new(bounds: Bounds, count: usize, bucket_m: f64) -> Binning {
+        let (min, max) = if count == 0 { (DVec2::ZERO, DVec2::ZERO) } else { (bounds.min, bounds.max) };
+        let extent = (max - min).max(DVec2::splat(1e-9));
+        // Keep the number of buckets in proportion to the points.
+        let area_per_point = extent.x * extent.y / count.max(1) as f64;
+        let bucket_m = bucket_m.max(area_per_point.sqrt()).max(1e-9);
+        let cols = ((extent.x / bucket_m) as usize + 1).max(1);
+        let rows = ((extent.y / bucket_m) as usize + 1).max(1);
+        let buckets = cols * rows;
+        // Zeroed memory is mapped lazily: the arrays are touched as they fill.
+        let grid = BucketGrid {
+            min,
+            bucket_m,
+            cols,
+            rows,
+            start: vec![0; buckets + 1],
+            len: vec![0; buckets],
+            items: vec![0; count],
+        };
+        Binning { grid, bucket: Vec::with_capacity(count), summed: 0, total: 0 }
+    }
+
+    /// The number of buckets (the sum's length).
+    pub fn buckets(&self) -> usize {
+        self.grid.len.len()
+    }
+
+    /// Counts the next point (the points are counted in index order), at `p`.
+    pub fn count(&mut self, p: DVec2) {
+        let b = self.grid.bucket_of(p);
+        self.bucket.push(b as u32);
+        self.grid.len[b] += 1;
+    }
+
+    /// Sums the start of the next bucket (once every point is counted;
+    /// [`Binning::buckets`] calls in all).
+    pub fn sum_next(&mut self) {
+        let b = self.summed;
+        if b >= self.grid.len.len() {
+            return;
+        }
+        self.grid.start[b] = self.total;
+        self.total += self.grid.len[b];
+        self.grid.len[b] = 0;
+        self.summed += 1;
+        self.grid.start[b + 1] = self.total;
+    }
+
+    /// Places point `index` (counted, and every start summed) after the
+    /// points of its bucket placed before.
+    pub fn place(&mut self, index: u32) {
+        let b = self.bucket[index as usize] as usize;
+        let at = self.grid.start[b] + self.grid.len[b];
+        self.grid.items[at as usize] = index;
+        self.grid.len[b] += 1;
+    }
+
+    /// The grid, once every point is placed.
+    pub fn into_grid(self) -> BucketGrid {
+        self.grid
+    }
 }
 
 impl BucketGrid {
@@ -44,31 +131,23 @@ impl BucketGrid {
         for &p in points {
             bounds.include(p);
         }
-        let mut grid = BucketGrid::empty(bounds, points.len(), bucket_m);
-        for (i, p) in points.iter().enumerate() {
-            grid.insert(i as u32, *p);
+        let mut binning = Binning::new(bounds, points.len(), bucket_m);
+        for &p in points {
+            binning.count(p);
         }
-        grid
+        for _ in 0..binning.buckets() {
+            binning.sum_next();
+        }
+        for i in 0..points.len() {
+            binning.place(i as u32);
+        }
+        binning.into_grid()
     }
 
-    /// An empty grid over `bounds`, sized for `count` points (fill it with
-    /// [`BucketGrid::insert`]; the same grid as [`BucketGrid::new`] once
-    /// every point is in, in index order).
-    pub fn empty(bounds: Bounds, count: usize, bucket_m: f64) -> BucketGrid {
-        let (min, max) = if count == 0 { (DVec2::ZERO, DVec2::ZERO) } else { (bounds.min, bounds.max) };
-        let extent = (max - min).max(DVec2::splat(1e-9));
-        // Keep the number of buckets in proportion to the points.
-        let area_per_point = extent.x * extent.y / count.max(1) as f64;
-        let bucket_m = bucket_m.max(area_per_point.sqrt()).max(1e-9);
-        let cols = ((extent.x / bucket_m) as usize + 1).max(1);
-        let rows = ((extent.y / bucket_m) as usize + 1).max(1);
-        BucketGrid { min, bucket_m, cols, rows, buckets: vec![Vec::new(); cols * rows] }
-    }
-
-    /// Adds point `index` (at `p`, inside the grid's bounds).
-    pub fn insert(&mut self, index: u32, p: DVec2) {
-        let b = self.bucket_of(p);
-        self.buckets[b].push(index);
+    /// The points of bucket `b`.
+    fn bucket(&self, b: usize) -> &[u32] {
+        let start = self.start[b] as usize;
+        &self.items[start..start + self.len[b] as usize]
     }
 
     fn cell_of(&self, p: DVec2) -> (usize, usize) {
@@ -83,11 +162,15 @@ impl BucketGrid {
         cy * self.cols + cx
     }
 
-    /// Removes point `index` (at `p`) from the grid.
+    /// Removes point `index` (at `p`) from the grid (the bucket's last
+    /// point takes its place).
     pub fn remove(&mut self, index: u32, p: DVec2) {
         let b = self.bucket_of(p);
-        if let Some(at) = self.buckets[b].iter().position(|&i| i == index) {
-            self.buckets[b].swap_remove(at);
+        let start = self.start[b] as usize;
+        let len = self.len[b] as usize;
+        if let Some(at) = self.items[start..start + len].iter().position(|&i| i == index) {
+            self.items.swap(start + at, start + len - 1);
+            self.len[b] -= 1;
         }
     }
 
@@ -100,7 +183,7 @@ impl BucketGrid {
         let mut work = 0;
         for cy in y0..=y1 {
             for cx in x0..=x1 {
-                let bucket = &self.buckets[cy * self.cols + cx];
+                let bucket = self.bucket(cy * self.cols + cx);
                 work += 1 + bucket.len() as u64;
                 for &i in bucket {
                     visit(i);
@@ -166,7 +249,7 @@ impl BucketGrid {
                 let mut bx = lo_x;
                 while bx <= hi_x {
                     if bx >= 0 && bx < self.cols as isize {
-                        let bucket = &self.buckets[by as usize * self.cols + bx as usize];
+                        let bucket = self.bucket(by as usize * self.cols + bx as usize);
                         work += 1 + bucket.len() as u64;
                         for &i in bucket {
                             let d2 = points[i as usize].distance_squared(p);

@@ -15,7 +15,7 @@ use super::two_opt::{self, Metric, TwoOpt};
 use super::{Tour, TourOptions, exact, tour_length_m};
 use crate::area::flown::AreaGrid;
 use crate::grid::{CellId, Grid};
-use crate::spatial::{Bounds, BucketGrid};
+use crate::spatial::{Binning, Bounds, BucketGrid};
 use crate::step::{Meter, Sliced, UNITS_QUERY};
 
 /// What a job works on: the same at every step.
@@ -31,8 +31,9 @@ pub(super) struct Input<'a> {
 enum Stage {
     /// Collecting the points, their bounds and (around zones) clearances.
     Collect(Sliced),
-    /// Binning the points: one grid for the construction, one for the search.
-    Bin { slice: Sliced, nn: BucketGrid, search: BucketGrid },
+    /// Binning the points: one grid for the construction, one for the
+    /// search; each pass (count, sum, place) a slice at a time.
+    Bin { pass: BinPass, slice: Sliced, nn: Binning, search: Binning },
     /// Reading the starting order off the given tour: first each point's
     /// cell (`index[cell]` = point + 1), then the tour's points.
     Initial { slice: Sliced, index: Vec<u32>, order: Vec<u32>, nn: BucketGrid, search: BucketGrid },
@@ -46,6 +47,17 @@ enum Stage {
     Search(Box<TwoOpt>),
     /// Between two stages (never seen outside [`TourJob::advance`]).
     Moving,
+}
+
+/// The passes of [`Stage::Bin`].
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum BinPass {
+    /// Every point counted into its bucket.
+    Count,
+    /// The buckets' starts summed.
+    Sum,
+    /// Every point placed.
+    Place,
 }
 
 /// One UAV's tour under construction.
@@ -92,7 +104,7 @@ impl TourJob {
             let stage = std::mem::replace(&mut self.stage, Stage::Moving);
             self.stage = match stage {
                 Stage::Collect(slice) => self.collect(grid, input.cells, slice, meter),
-                Stage::Bin { slice, nn, search } => self.bin(input.initial, slice, nn, search, meter),
+                Stage::Bin { pass, slice, nn, search } => self.bin(input.initial, pass, slice, nn, search, meter),
                 Stage::Initial { slice, index, order, nn, search } => {
                     self.read_initial(input.initial, slice, index, order, nn, search, meter)
                 }
@@ -135,27 +147,46 @@ impl TourJob {
             self.metric = Some(Metric::with_clearance(Arc::clone(area), self.ids.clone().into(), clearance));
         }
         let (count, bucket_m) = (self.points.len(), grid.spacing_m());
-        let nn = BucketGrid::empty(self.bounds, count, bucket_m);
-        let search = nn.clone();
-        Stage::Bin { slice: Sliced::new(count), nn, search }
+        let nn = Binning::new(self.bounds, count, bucket_m);
+        let search = Binning::new(self.bounds, count, bucket_m);
+        Stage::Bin { pass: BinPass::Count, slice: Sliced::new(count), nn, search }
     }
 
     fn bin(
         &mut self,
         initial: Option<&[CellId]>,
+        mut pass: BinPass,
         mut slice: Sliced,
-        mut nn: BucketGrid,
-        mut search: BucketGrid,
+        mut nn: Binning,
+        mut search: Binning,
         meter: &mut Meter,
     ) -> Stage {
         let points = &self.points;
-        let over = slice.run(meter, 2, |i| {
-            nn.insert(i as u32, points[i]);
-            search.insert(i as u32, points[i]);
-        });
-        if !over {
-            return Stage::Bin { slice, nn, search };
+        loop {
+            let over = match pass {
+                BinPass::Count => slice.run(meter, 2, |i| {
+                    nn.count(points[i]);
+                    search.count(points[i]);
+                }),
+                BinPass::Sum => slice.run(meter, 2, |_| {
+                    nn.sum_next();
+                    search.sum_next();
+                }),
+                BinPass::Place => slice.run(meter, 2, |i| {
+                    nn.place(i as u32);
+                    search.place(i as u32);
+                }),
+            };
+            if !over {
+                return Stage::Bin { pass, slice, nn, search };
+            }
+            (pass, slice) = match pass {
+                BinPass::Count => (BinPass::Sum, Sliced::new(nn.buckets())),
+                BinPass::Sum => (BinPass::Place, Sliced::new(points.len())),
+                BinPass::Place => break,
+            };
         }
+        let (nn, search) = (nn.into_grid(), search.into_grid());
         match initial {
             Some(tour) if tour.len() == self.ids.len() => {
                 let slice = Sliced::new(2 * self.ids.len());

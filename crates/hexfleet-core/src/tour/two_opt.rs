@@ -137,7 +137,24 @@ pub struct TwoOpt {
     neighbours: Vec<Vec<u32>>,
     /// Flown distances, when they differ from straight ones.
     metric: Option<Metric>,
+    /// A 2-opt reversal under way: long ones go on over several steps.
+    reversal: Option<Reversal>,
 }
+
+/// A 2-opt reversal in progress: positions `from..=to` (`len` points), the
+/// first `next` swaps made; when it ends, `ends` and then `then` are queued.
+#[derive(Debug, Clone, Copy)]
+struct Reversal {
+    from: usize,
+    to: usize,
+    len: usize,
+    next: usize,
+    ends: [u32; 4],
+    then: u32,
+}
+
+/// Swaps a reversal makes between two looks at the meter.
+const SWAPS_PER_CHECK: usize = 1024;
 
 impl TwoOpt {
     /// Starts from the closed tour `order` (a permutation of `0..points.len()`).
@@ -178,6 +195,7 @@ impl TwoOpt {
             done: n < 4,
             neighbours: Vec::new(),
             metric: None,
+            reversal: None,
         }
     }
 
@@ -227,6 +245,12 @@ impl TwoOpt {
     /// Improving moves applied so far.
     pub fn moves(&self) -> usize {
         self.moves
+    }
+
+    /// Whether a move is under way: a long reversal goes on over several
+    /// steps (meanwhile the order is a whole tour, half turned).
+    pub fn is_moving(&self) -> bool {
+        self.reversal.is_some()
     }
 
     /// Whether no improving move is left.
@@ -281,6 +305,10 @@ impl TwoOpt {
     /// however it is sliced.
     pub fn step_metered(&mut self, meter: &mut Meter) -> bool {
         while !self.done && !meter.spent() {
+            if self.reversal.is_some() {
+                self.go_on_reversing(meter);
+                continue;
+            }
             let Some(a) = self.queue.pop_front() else {
                 if self.sweeping && !self.moved_in_sweep {
                     self.done = true;
@@ -301,8 +329,7 @@ impl TwoOpt {
             // its 2-opt radius covers (long legs cover many).
             meter.add(UNITS_QUERY + work);
             if let Some(mv) = found {
-                meter.add(self.apply(mv));
-                self.enqueue(a);
+                meter.add(self.apply(mv, a));
             }
         }
         self.done
@@ -410,11 +437,20 @@ impl TwoOpt {
         (best, work)
     }
 
-    /// Applies `mv`; returns its work units (the points it rewrote).
-    fn apply(&mut self, mv: Move) -> u64 {
+    /// Applies `mv`, found from point `a` (queued again after the move's
+    /// ends); returns its work units (the points it rewrote). A reversal
+    /// only starts here: the next steps make its swaps.
+    fn apply(&mut self, mv: Move, a: u32) -> u64 {
         let units = match mv {
-            Move::Reverse { from, to, .. } => self.reverse(from, to),
-            Move::Shift { start, len, after, reversed, .. } => self.shift(start, len, after, reversed),
+            Move::Reverse { from, to, .. } => {
+                self.start_reversal(from, to, a);
+                0
+            }
+            Move::Shift { start, len, after, reversed, .. } => {
+                let written = self.shift(start, len, after, reversed);
+                self.enqueue(a);
+                written
+            }
         };
         self.moves += 1;
         self.moved_in_sweep = true;
@@ -464,25 +500,44 @@ impl TwoOpt {
         written.len()
     }
 
-    /// Reverses the tour between two positions (or the rest of the cycle,
-    /// whichever is shorter); returns how many points moved.
-    fn reverse(&mut self, from: usize, to: usize) -> usize {
+    /// Starts reversing the tour between two positions (or the rest of
+    /// the cycle, whichever is shorter); point `then` is queued after the
+    /// move's ends once it is done.
+    fn start_reversal(&mut self, from: usize, to: usize, then: u32) {
         let n = self.order.len();
         let len = (to + n - from) % n + 1;
         // Reversing a segment or its complement gives the same cycle.
         let (from, to, len) = if 2 * len > n { ((to + 1) % n, (from + n - 1) % n, n - len) } else { (from, to, len) };
         let ends = [self.at(from + n - 1), self.at(from), self.at(to), self.at(to + 1)];
-        for k in 0..len / 2 {
-            let x = (from + k + self.base) % n;
-            let y = (to + n - k + self.base) % n;
-            self.order.swap(x, y);
-            self.pos[self.order[x] as usize] = x as u32;
-            self.pos[self.order[y] as usize] = y as u32;
+        self.reversal = Some(Reversal { from, to, len, next: 0, ends, then });
+    }
+
+    /// Makes the reversal's swaps until it is done or the meter's budget is
+    /// spent (two units a swap). Between steps the order is still a whole
+    /// tour, half turned; no move is searched until the reversal is done.
+    fn go_on_reversing(&mut self, meter: &mut Meter) {
+        let Some(mut r) = self.reversal.take() else { return };
+        let n = self.order.len();
+        while r.next < r.len / 2 {
+            if meter.spent() {
+                self.reversal = Some(r);
+                return;
+            }
+            let until = (r.next + SWAPS_PER_CHECK).min(r.len / 2);
+            for k in r.next..until {
+                let x = (r.from + k + self.base) % n;
+                let y = (r.to + n - k + self.base) % n;
+                self.order.swap(x, y);
+                self.pos[self.order[x] as usize] = x as u32;
+                self.pos[self.order[y] as usize] = y as u32;
+            }
+            meter.add(2 * (until - r.next) as u64);
+            r.next = until;
         }
-        for p in ends {
+        for p in r.ends {
             self.enqueue(p);
         }
-        len
+        self.enqueue(r.then);
     }
 }
 
@@ -537,7 +592,34 @@ mod tests {
     use glam::DVec2;
     use proptest::prelude::*;
 
-    use super::{TwoOpt, closed_length};
+    use super::{SWAPS_PER_CHECK, TwoOpt, closed_length};
+
+    /// A reversal of thousands of points goes on over many small steps,
+    /// each a bounded number of swaps, and ends on the tour an unsliced run
+    /// finds.
+    #[test]
+    fn a_long_reversal_is_spread_over_steps() {
+        let n = 20_000u32;
+        let points: Vec<DVec2> =
+            (0..n).map(|k| DVec2::from_angle(f64::from(k) / f64::from(n) * std::f64::consts::TAU) * 1000.0).collect();
+        // The circle with a quarter of it turned round: two crossings, which
+        // one reversal of 5,000 points undoes.
+        let mut order: Vec<u32> = (0..n).collect();
+        order[5_000..10_000].reverse();
+        let mut whole = TwoOpt::new(points.clone(), order.clone(), 10.0);
+        whole.run();
+        let mut sliced = TwoOpt::new(points, order, 10.0);
+        let (mut steps, mut moving) = (0, 0);
+        while !sliced.step(4) {
+            steps += 1;
+            moving += usize::from(sliced.is_moving());
+        }
+        // 2,500 swaps at most 4 queries' units (256 units, 128 swaps) a
+        // step, plus one check's batch: about 20 steps or more mid-move.
+        assert!(moving * (128 + SWAPS_PER_CHECK) >= 2_500, "{moving} of {steps} steps ended mid-reversal");
+        assert_eq!(sliced.order(), whole.order());
+        assert!(!sliced.is_moving());
+    }
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(48))]
@@ -563,14 +645,18 @@ mod tests {
             }
             let mut run = TwoOpt::with_or_opt(points.clone(), order, 10.0);
             let mut length = closed_length(&points, run.order());
+            let mut moves = run.moves();
             for _ in 0..200_000 {
-                let moves = run.moves();
                 let done = run.step(1);
                 let mut seen = vec![false; n];
                 for (slot, &p) in run.order().iter().enumerate() {
                     prop_assert!(!seen[p as usize], "point {} twice", p);
                     seen[p as usize] = true;
                     prop_assert_eq!(run.pos[p as usize] as usize, slot);
+                }
+                if run.is_moving() {
+                    // A reversal half made: a whole tour, shorter once it is done.
+                    continue;
                 }
                 let now = closed_length(&points, run.order());
                 if run.moves() > moves {
@@ -579,6 +665,7 @@ mod tests {
                     prop_assert!((now - length).abs() < 1e-9);
                 }
                 length = now;
+                moves = run.moves();
                 if done {
                     return Ok(());
                 }
