@@ -177,20 +177,40 @@ impl BucketGrid {
     /// Calls `visit` for every point index whose bucket overlaps the disk of `radius_m` around `p`.
     ///
     /// Returns the work it did: the buckets it opened plus the points it visited.
-    pub fn for_each_near(&self, p: DVec2, radius_m: f64, mut visit: impl FnMut(u32)) -> u64 {
+    pub fn for_each_near(&self, p: DVec2, radius_m: f64, visit: impl FnMut(u32)) -> u64 {
+        self.scan_near(p, radius_m, &mut 0, u64::MAX, visit).0
+    }
+
+    /// [`BucketGrid::for_each_near`] in parts: from the `cursor`-th bucket
+    /// of the disk's square on (row by row), until the square ends or the
+    /// work done reaches `budget` (at a bucket's end). Returns the work and
+    /// whether the square is done; `cursor` is where the next part starts.
+    pub fn scan_near(
+        &self,
+        p: DVec2,
+        radius_m: f64,
+        cursor: &mut usize,
+        budget: u64,
+        mut visit: impl FnMut(u32),
+    ) -> (u64, bool) {
         let (x0, y0) = self.cell_of(p - DVec2::splat(radius_m));
         let (x1, y1) = self.cell_of(p + DVec2::splat(radius_m));
+        let width = x1 - x0 + 1;
+        let total = width * (y1 - y0 + 1);
         let mut work = 0;
-        for cy in y0..=y1 {
-            for cx in x0..=x1 {
-                let bucket = self.bucket(cy * self.cols + cx);
-                work += 1 + bucket.len() as u64;
-                for &i in bucket {
-                    visit(i);
-                }
+        while *cursor < total {
+            if work >= budget {
+                return (work, false);
             }
+            let (cy, cx) = (y0 + *cursor / width, x0 + *cursor % width);
+            let bucket = self.bucket(cy * self.cols + cx);
+            work += 1 + bucket.len() as u64;
+            for &i in bucket {
+                visit(i);
+            }
+            *cursor += 1;
         }
-        work
+        (work, true)
     }
 
     /// The `k` points nearest to point `index` (itself excluded), nearest first

@@ -40,6 +40,11 @@ impl Meter {
     pub fn spent(&self) -> bool {
         self.done >= self.until
     }
+
+    /// The units left in the current step's budget.
+    pub fn left(&self) -> u64 {
+        self.until.saturating_sub(self.done)
+    }
 }
 
 /// A loop over `0..total` done a slice at a time: each call handles indices

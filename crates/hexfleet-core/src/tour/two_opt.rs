@@ -139,7 +139,25 @@ pub struct TwoOpt {
     metric: Option<Metric>,
     /// A 2-opt reversal under way: long ones go on over several steps.
     reversal: Option<Reversal>,
+    /// A point's search under way: a long leg's 2-opt radius covers many
+    /// buckets, scanned over several steps.
+    scan: Option<Scan>,
+    /// A sweep's refill under way: the tour positions copied into the
+    /// queue so far.
+    refill: Option<usize>,
 }
+
+/// The 2-opt search from point `a`, its candidates' buckets scanned up to
+/// `next` ([`BucketGrid::scan_near`]), and the best move found so far.
+#[derive(Debug, Clone, Copy)]
+struct Scan {
+    a: u32,
+    next: usize,
+    best: Option<Move>,
+}
+
+/// Tour positions a refill copies between two looks at the meter.
+const REFILL_PER_CHECK: usize = 4096;
 
 /// A 2-opt reversal in progress: positions `from..=to` (`len` points), the
 /// first `next` swaps made; when it ends, `ends` and then `then` are queued.
@@ -196,6 +214,8 @@ impl TwoOpt {
             neighbours: Vec::new(),
             metric: None,
             reversal: None,
+            scan: None,
+            refill: None,
         }
     }
 
@@ -248,7 +268,8 @@ impl TwoOpt {
     }
 
     /// Whether a move is under way: a long reversal goes on over several
-    /// steps (meanwhile the order is a whole tour, half turned).
+    /// steps (meanwhile the order is a whole tour, half turned). A search
+    /// or a refill under way leaves the tour as it is.
     pub fn is_moving(&self) -> bool {
         self.reversal.is_some()
     }
@@ -309,6 +330,23 @@ impl TwoOpt {
                 self.go_on_reversing(meter);
                 continue;
             }
+            if let Some(copied) = self.refill {
+                self.go_on_refilling(copied, meter);
+                continue;
+            }
+            if let Some(mut scan) = self.scan.take() {
+                // The search's buckets and points, as far as the budget goes.
+                let (work, over) = self.scan_two_opt(&mut scan, meter.left());
+                meter.add(work);
+                if !over {
+                    self.scan = Some(scan);
+                    continue;
+                }
+                if let Some(mv) = self.best_move(scan.a, scan.best) {
+                    meter.add(self.apply(mv, scan.a));
+                }
+                continue;
+            }
             let Some(a) = self.queue.pop_front() else {
                 if self.sweeping && !self.moved_in_sweep {
                     self.done = true;
@@ -316,21 +354,14 @@ impl TwoOpt {
                 }
                 self.sweeping = true;
                 self.moved_in_sweep = false;
-                let (tail, head) = self.order.split_at(self.base);
-                self.queue.extend(head);
-                self.queue.extend(tail);
-                self.queued.fill(true);
-                meter.add(self.order.len() as u64);
+                self.refill = Some(0);
                 continue;
             };
             self.queued[a as usize] = false;
-            let (found, work) = self.best_move(a);
             // A point's search costs a query, plus the buckets and points
             // its 2-opt radius covers (long legs cover many).
-            meter.add(UNITS_QUERY + work);
-            if let Some(mv) = found {
-                meter.add(self.apply(mv, a));
-            }
+            meter.add(UNITS_QUERY);
+            self.scan = Some(Scan { a, next: 0, best: None });
         }
         self.done
     }
@@ -347,16 +378,36 @@ impl TwoOpt {
         }
     }
 
-    /// The best improving move that starts at `a`, and the work of the
-    /// 2-opt candidates' search.
-    fn best_move(&self, a: u32) -> (Option<Move>, u64) {
-        let (two_opt, work) = self.best_two_opt(a);
+    /// Copies the tour into the queue from position `copied` on (every
+    /// point queued, in tour order from the tour's start), until it is
+    /// done or the budget is spent (one unit a point).
+    fn go_on_refilling(&mut self, mut copied: usize, meter: &mut Meter) {
+        let n = self.order.len();
+        while copied < n {
+            if meter.spent() {
+                self.refill = Some(copied);
+                return;
+            }
+            let until = (copied + REFILL_PER_CHECK).min(n);
+            for k in copied..until {
+                let p = self.at(k);
+                self.queue.push_back(p);
+                self.queued[p as usize] = true;
+            }
+            meter.add((until - copied) as u64);
+            copied = until;
+        }
+        self.refill = None;
+    }
+
+    /// The best improving move that starts at `a`, given `two_opt`, the
+    /// best of its 2-opt candidates.
+    fn best_move(&self, a: u32, two_opt: Option<Move>) -> Option<Move> {
         let or_opt = if self.neighbours.is_empty() { None } else { self.best_or_opt(a) };
-        let best = match (two_opt, or_opt) {
+        match (two_opt, or_opt) {
             (Some(t), Some(o)) => Some(if o.gain() > t.gain() { o } else { t }),
             (t, o) => t.or(o),
-        };
-        (best, work)
+        }
     }
 
     /// The best Or-opt move of a segment that starts at `a` (going forward).
@@ -399,18 +450,21 @@ impl TwoOpt {
         best
     }
 
-    /// The best improving 2-opt move that has `a` as an endpoint, and the
-    /// work of the candidates' search.
-    fn best_two_opt(&self, a: u32) -> (Option<Move>, u64) {
+    /// Goes on with `scan`, the search for the best improving 2-opt move
+    /// that has its point as an endpoint, for about `budget` units (its
+    /// best so far kept in it); returns the work and whether it is done.
+    /// The tour must not change between its parts.
+    fn scan_two_opt(&self, scan: &mut Scan, budget: u64) -> (u64, bool) {
+        let a = scan.a;
         let n = self.order.len();
         let i = self.position(a);
         let succ = self.at(i + 1);
         let pred = self.at(i + n - 1);
         let radius = self.dist(a, succ).max(self.dist(pred, a));
-        let mut best: Option<Move> = None;
+        let mut best = scan.best;
         let pa = self.points[a as usize];
         let (d_succ, d_pred) = (self.dist(a, succ), self.dist(pred, a));
-        let work = self.buckets.for_each_near(pa, radius, |c| {
+        let (work, over) = self.buckets.scan_near(pa, radius, &mut scan.next, budget, |c| {
             // A flown distance is never shorter than the straight one: test that first.
             if c == a || pa.distance(self.points[c as usize]) >= radius {
                 return;
@@ -434,7 +488,8 @@ impl TwoOpt {
                 }
             }
         });
-        (best, work)
+        scan.best = best;
+        (work, over)
     }
 
     /// Applies `mv`, found from point `a` (queued again after the move's
@@ -614,9 +669,9 @@ mod tests {
             steps += 1;
             moving += usize::from(sliced.is_moving());
         }
-        // 2,500 swaps at most 4 queries' units (256 units, 128 swaps) a
-        // step, plus one check's batch: about 20 steps or more mid-move.
-        assert!(moving * (128 + SWAPS_PER_CHECK) >= 2_500, "{moving} of {steps} steps ended mid-reversal");
+        // 2,500 swaps, one batch between looks at the meter (a step of 256
+        // units makes one batch): every batch but the last ends a step.
+        assert!(moving >= 2_500 / SWAPS_PER_CHECK, "{moving} of {steps} steps ended mid-reversal");
         assert_eq!(sliced.order(), whole.order());
         assert!(!sliced.is_moving());
     }
