@@ -299,6 +299,26 @@ enum Goal {
     Polish { longest: f64 },
 }
 
+/// What a transfer still has to bring up to date, a slice at a time: for
+/// the giver then the taker, its tour's length (summed leg by leg, as
+/// [`tour_length_m`] does), then its cells' tour positions; then, when the
+/// taker's region was in pieces, whether the cell joined them.
+#[derive(Debug, Clone, Copy)]
+struct Settle {
+    uavs: [usize; 2],
+    /// 0, 1: the giver's length, positions; 2, 3: the taker's.
+    part: usize,
+    next: usize,
+    total: f64,
+    check_connected: bool,
+}
+
+/// Work units of one candidate of a transfer search (see [`Balanced::search_slice`]).
+const CANDIDATE_UNITS: u64 = 8 * UNITS_QUERY;
+
+/// Legs or positions a settle slice handles between two looks at the meter.
+const SETTLE_PER_CHECK: usize = 2048;
+
 /// The search for the best transfer of a boundary cell of one UAV, a
 /// candidate at a time (it goes on over steps; nothing else changes the
 /// regions meanwhile).
@@ -337,6 +357,8 @@ pub struct Balanced {
     marks: std::cell::RefCell<(u32, Vec<u32>)>,
     /// Per UAV: its cells that border another UAV's (the only ones a transfer moves).
     boundary: Vec<std::collections::HashSet<CellId>>,
+    /// A transfer's bookkeeping still under way (over several steps).
+    settle: Option<Settle>,
     moves: usize,
     max_moves: usize,
     passes: usize,
@@ -427,6 +449,7 @@ impl Balanced {
             others: Vec::new(),
             marks: std::cell::RefCell::new((0, Vec::new())),
             connected: Vec::new(),
+            settle: None,
             boundary: Vec::new(),
             moves: 0,
             max_moves: 4 * n + 100,
@@ -684,7 +707,10 @@ impl Balanced {
             let k = search.candidates[search.next];
             search.next += 1;
             self.consider(search, k);
-            self.meter.add(UNITS_QUERY + self.searched.take());
+            // A candidate reads its neighbours, both tours around it and
+            // the regions' marks, scattered over the area's arrays: several
+            // queries' worth on a large area.
+            self.meter.add(CANDIDATE_UNITS + self.searched.take());
         }
         Searched::Over(search.best.take().map(|(_, t)| t))
     }
@@ -900,18 +926,57 @@ impl Balanced {
         self.tours[to].insert(t.after + 1, t.cell);
         self.assignment.owner[t.cell as usize] = Some(t.to);
         self.move_boundary(t.cell, t.from, t.to);
-        self.lengths[from] = tour_length_m(&self.grid, &self.tours[from]);
-        self.lengths[to] = tour_length_m(&self.grid, &self.tours[to]);
-        self.index_tour(from);
-        self.index_tour(to);
-        if !self.connected[to] {
-            // A cell may join the pieces of a region.
-            self.connected[to] = self.region_connected(t.to);
-        }
+        // A cell may join the pieces of a region.
+        let check_connected = !self.connected[to];
+        self.settle = Some(Settle { uavs: [from, to], part: 0, next: 0, total: 0.0, check_connected });
         self.dirty[from] = true;
         self.dirty[to] = true;
         self.moves += 1;
-        self.meter.add(4 * (self.tours[from].len() + self.tours[to].len()) as u64);
+        self.meter.add(UNITS_QUERY);
+        self.settle_slice();
+    }
+
+    /// Works on the last transfer's bookkeeping ([`Settle`]) until it is
+    /// done (true) or the budget is spent; nothing reads the lengths,
+    /// positions or connectivity before it is done.
+    fn settle_slice(&mut self) -> bool {
+        let Some(mut s) = self.settle.take() else { return true };
+        while s.part < 4 {
+            if self.meter.spent() {
+                self.settle = Some(s);
+                return false;
+            }
+            let u = s.uavs[s.part / 2];
+            let tour = &self.tours[u];
+            let m = tour.len();
+            let until = (s.next + SETTLE_PER_CHECK).min(m);
+            if s.part % 2 == 0 {
+                if m >= 2 {
+                    for k in s.next..until {
+                        s.total += self.grid.distance_m(tour[k], tour[(k + 1) % m]);
+                    }
+                }
+                if until == m {
+                    self.lengths[u] = if m < 2 { 0.0 } else { s.total };
+                    s.total = 0.0;
+                }
+            } else {
+                for (k, &c) in tour.iter().enumerate().take(until).skip(s.next.max(1)) {
+                    self.position[c as usize] = k as u32;
+                }
+            }
+            self.meter.add(4 * (until - s.next) as u64);
+            s.next = until;
+            if until == m {
+                s.part += 1;
+                s.next = 0;
+            }
+        }
+        if s.check_connected {
+            let to = s.uavs[1];
+            self.connected[to] = self.region_connected(to as UavId);
+        }
+        true
     }
 
     /// Starts the search for a move that shortens the longest mission: the
@@ -980,6 +1045,9 @@ impl Balanced {
 
     /// The next phase after a step of `phase`.
     fn advance(&mut self, phase: Phase) -> Phase {
+        if !self.settle_slice() {
+            return phase;
+        }
         match phase {
             Phase::Seed(mut seed) => {
                 let before = seed.work();
@@ -1027,7 +1095,12 @@ impl Balanced {
                 self.meter.add(self.searched.take());
                 match self.search_slice(&mut current) {
                     Searched::Going => return Phase::Balance(Some(current)),
-                    Searched::Over(Some(t)) => self.apply(t),
+                    Searched::Over(Some(t)) => {
+                        self.apply(t);
+                        if self.settle.is_some() {
+                            return Phase::Balance(None);
+                        }
+                    }
                     // The pass is over: one polish sweep.
                     Searched::Over(None) => {
                         return Phase::Polish { next: 0, moved: false, longest: self.longest(), search: None };
@@ -1054,10 +1127,13 @@ impl Balanced {
                                 moved = true;
                             }
                             next += 1;
+                            if self.settle.is_some() {
+                                break;
+                            }
                         }
                     }
                 }
-                if next < self.lengths.len() {
+                if next < self.lengths.len() || self.settle.is_some() {
                     Phase::Polish { next, moved, longest, search }
                 } else {
                     self.end_pass(moved)

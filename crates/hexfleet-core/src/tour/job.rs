@@ -42,7 +42,7 @@ enum Stage {
     /// Each point's position in the starting order, for the local search.
     Positions { slice: Sliced, order: Vec<u32>, pos: Vec<u32>, search: BucketGrid },
     /// Or-opt neighbour lists.
-    Lists { run: Box<TwoOpt>, slice: Sliced, lists: Vec<Vec<u32>> },
+    Lists { run: Box<TwoOpt>, slice: Sliced, lists: Vec<two_opt::OrList> },
     /// Local search.
     Search(Box<TwoOpt>),
     /// Between two stages (never seen outside [`TourJob::advance`]).
@@ -280,8 +280,9 @@ impl TourJob {
         Stage::Search(run)
     }
 
-    fn lists(mut run: Box<TwoOpt>, mut slice: Sliced, mut lists: Vec<Vec<u32>>, meter: &mut Meter) -> Stage {
-        let over = slice.run(meter, UNITS_QUERY, |i| lists.push(run.or_opt_list(i as u32)));
+    fn lists(mut run: Box<TwoOpt>, mut slice: Sliced, mut lists: Vec<two_opt::OrList>, meter: &mut Meter) -> Stage {
+        // A list is a nearest-k query that widens and sorts: a few queries' worth.
+        let over = slice.run(meter, 4 * UNITS_QUERY, |i| lists.push(run.or_opt_list(i as u32)));
         if !over {
             return Stage::Lists { run, slice, lists };
         }

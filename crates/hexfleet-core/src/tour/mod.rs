@@ -37,12 +37,12 @@ pub fn tour_length_m(grid: &Grid, tour: &[CellId]) -> f64 {
     if tour.len() < 2 {
         return 0.0;
     }
-    if grid.area().is_none() {
-        let points: Vec<DVec2> = tour.iter().map(|&c| grid.centre(c)).collect();
-        let order: Vec<u32> = (0..tour.len() as u32).collect();
-        return two_opt::closed_length(&points, &order);
+    // Leg by leg in tour order (callers that sum in slices get the same total).
+    let mut total = 0.0;
+    for k in 0..tour.len() {
+        total += grid.distance_m(tour[k], tour[(k + 1) % tour.len()]);
     }
-    (0..tour.len()).map(|k| grid.distance_m(tour[k], tour[(k + 1) % tour.len()])).sum()
+    total
 }
 
 /// The flown polyline of a closed tour: the points of its cells in order,

@@ -80,6 +80,15 @@ const OR_NEIGHBOURS: usize = 10;
 /// Longest segment an Or-opt move shifts.
 const OR_MAX_SEGMENT: usize = 3;
 
+/// A point's Or-opt neighbour list: its nearest points, nearest first,
+/// then [`NO_POINT`] (one flat array for a tour, not an allocation a point).
+pub type OrList = [u32; OR_NEIGHBOURS];
+/// The filler of an [`OrList`] with fewer points.
+const NO_POINT: u32 = u32::MAX;
+/// Work units of a point's Or-opt search: each segment length, from both
+/// ends, each neighbour, both sides of it.
+const OR_UNITS: u64 = (OR_MAX_SEGMENT * 2 * OR_NEIGHBOURS * 2) as u64;
+
 /// An improving move.
 #[derive(Debug, Clone, Copy)]
 enum Move {
@@ -134,7 +143,7 @@ pub struct TwoOpt {
     moves: usize,
     done: bool,
     /// Or-opt neighbour lists (empty when Or-opt is off).
-    neighbours: Vec<Vec<u32>>,
+    neighbours: Vec<OrList>,
     /// Flown distances, when they differ from straight ones.
     metric: Option<Metric>,
     /// A 2-opt reversal under way: long ones go on over several steps.
@@ -243,12 +252,16 @@ impl TwoOpt {
     }
 
     /// Point `i`'s Or-opt neighbour list: its nearest points.
-    pub fn or_opt_list(&self, i: u32) -> Vec<u32> {
-        self.buckets.nearest_k(&self.points, i, OR_NEIGHBOURS)
+    pub fn or_opt_list(&self, i: u32) -> OrList {
+        let mut list = [NO_POINT; OR_NEIGHBOURS];
+        for (slot, p) in list.iter_mut().zip(self.buckets.nearest_k(&self.points, i, OR_NEIGHBOURS)) {
+            *slot = p;
+        }
+        list
     }
 
     /// Turns Or-opt on with `lists[i]`, point `i`'s [`TwoOpt::or_opt_list`].
-    pub fn set_or_opt_lists(&mut self, lists: Vec<Vec<u32>>) {
+    pub fn set_or_opt_lists(&mut self, lists: Vec<OrList>) {
         self.neighbours = lists;
     }
 
@@ -342,6 +355,9 @@ impl TwoOpt {
                     self.scan = Some(scan);
                     continue;
                 }
+                if !self.neighbours.is_empty() {
+                    meter.add(OR_UNITS);
+                }
                 if let Some(mv) = self.best_move(scan.a, scan.best) {
                     meter.add(self.apply(mv, scan.a));
                 }
@@ -426,7 +442,7 @@ impl TwoOpt {
             }
             let in_segment = |p: u32| wrap(self.position(p) + n - i, n) < len;
             for &end in &[first, last] {
-                for &x in &self.neighbours[end as usize] {
+                for &x in self.neighbours[end as usize].iter().take_while(|&&x| x != NO_POINT) {
                     if in_segment(x) {
                         continue;
                     }
