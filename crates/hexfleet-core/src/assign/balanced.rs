@@ -333,7 +333,15 @@ struct Search {
     candidates: Vec<usize>,
     next: usize,
     best: Option<(f64, Transfer)>,
+    /// A candidate whose look waits for a flood of the giver's region
+    /// without its cell (over steps), and that flood.
+    flooding: Option<usize>,
+    flood: Option<Flood>,
 }
+
+/// A candidate's look stopped: it needs to know whether the giver's region
+/// stays connected without the cell, which takes a flood of the region.
+struct NeedsFlood;
 
 /// The balanced assigner's step machine.
 pub struct Balanced {
@@ -599,8 +607,10 @@ impl Balanced {
         (0..self.lengths.len()).map(|u| self.time_now(u)).fold(0.0, f64::max)
     }
 
-    /// Whether removing `cell` keeps `uav`'s region connected.
-    fn stays_connected(&self, cell: CellId, uav: UavId) -> bool {
+    /// Whether removing `cell` keeps `uav`'s region connected, where that
+    /// shows near the cell; `None` where only a flood of the region without
+    /// the cell tells ([`Balanced::flood_slice`]).
+    fn stays_connected_nearby(&self, cell: CellId, uav: UavId) -> Option<bool> {
         let pos = self.grid.lattice_pos(cell);
         let ring: Vec<bool> = LatticePos::NEIGHBOUR_OFFSETS
             .iter()
@@ -612,43 +622,24 @@ impl Balanced {
             .collect();
         let members = ring.iter().filter(|&&m| m).count();
         if members == 0 {
-            return false; // an isolated cell: nothing would be left to connect
+            return Some(false); // an isolated cell: nothing would be left to connect
         }
         let runs = (0..6).filter(|&k| ring[k] && !ring[(k + 5) % 6]).count();
         if runs <= 1 {
-            return true; // the neighbours form one arc: removal is local
+            return Some(true); // the neighbours form one arc: removal is local
         }
         // A region in pieces (a polygon area's) stays in pieces: the search
         // below would find it disconnected whatever the cell.
         if !self.connected[uav as usize] {
-            return false;
+            return Some(false);
         }
         // A connected region stays connected iff the cell's neighbours in it
         // still reach each other: first look for that near the cell.
         if self.ring_reconnects_nearby(cell, uav) {
-            return true;
+            return Some(true);
         }
-        // Otherwise search the region without `cell`.
-        let region: Vec<CellId> = self.tours[uav as usize][1..].iter().copied().filter(|&c| c != cell).collect();
-        let Some(&first) = region.first() else { return false };
-        // Visited marks: a stamp per search, so the array is never cleared.
-        self.searched.set(self.searched.get() + region.len() as u64);
-        let mut marks = self.fresh_marks();
-        let (stamp, seen) = &mut *marks;
-        let stamp = *stamp;
-        let mut found = 1;
-        let mut stack = vec![first];
-        seen[first as usize] = stamp;
-        while let Some(c) = stack.pop() {
-            for nb in self.grid.neighbours(c) {
-                if nb != cell && self.assignment.owner[nb as usize] == Some(uav) && seen[nb as usize] != stamp {
-                    seen[nb as usize] = stamp;
-                    found += 1;
-                    stack.push(nb);
-                }
-            }
-        }
-        found == region.len()
+        // Otherwise a flood of the region without `cell` tells.
+        None
     }
 
     /// Whether the neighbours of `cell` that `uav` owns reach each other
@@ -686,7 +677,16 @@ impl Balanced {
             candidates.clear(); // keep at least one cell
         }
         self.searched.set(self.searched.get() + candidates.len() as u64);
-        Search { from, goal, from_old: self.time_now(from as usize), candidates, next: 0, best: None }
+        Search {
+            from,
+            goal,
+            from_old: self.time_now(from as usize),
+            candidates,
+            next: 0,
+            best: None,
+            flooding: None,
+            flood: None,
+        }
     }
 
     /// Whether a move counts for `goal`, from the estimated mission times
@@ -698,15 +698,33 @@ impl Balanced {
         }
     }
 
-    /// Looks at candidates until the step's budget is spent.
+    /// Looks at candidates until the step's budget is spent. A candidate
+    /// that needs its giver's region flooded waits for the flood (over
+    /// steps), then is looked at again knowing the answer.
     fn search_slice(&mut self, search: &mut Search) -> Searched {
-        while search.next < search.candidates.len() {
-            if self.meter.spent() {
-                return Searched::Going;
-            }
+        loop {
+            let known = if let Some(k) = search.flooding {
+                let cell = self.tours[search.from as usize][k];
+                let Some(connected) = self.flood_slice(search.from, Some(cell), &mut search.flood) else {
+                    return Searched::Going;
+                };
+                search.flooding = None;
+                Some(connected)
+            } else {
+                if search.next >= search.candidates.len() {
+                    break;
+                }
+                if self.meter.spent() {
+                    return Searched::Going;
+                }
+                None
+            };
             let k = search.candidates[search.next];
+            if self.consider(search, k, known).is_err() {
+                search.flooding = Some(k);
+                continue;
+            }
             search.next += 1;
-            self.consider(search, k);
             // A candidate reads its neighbours, both tours around it and
             // the regions' marks, scattered over the area's arrays: several
             // queries' worth on a large area.
@@ -717,13 +735,16 @@ impl Balanced {
 
     /// Weighs the moves of the giver's cell at tour position `k` to each
     /// neighbouring taker, keeping the best (ties: lowest cell, then taker).
-    fn consider(&self, search: &mut Search, k: usize) {
+    /// A move counts only if the giver's region stays connected: `known`
+    /// when a flood told, else decided near the cell, or (before anything
+    /// changed) [`NeedsFlood`].
+    fn consider(&self, search: &mut Search, k: usize, known: Option<bool>) -> Result<(), NeedsFlood> {
         let from = search.from;
         let tour = &self.tours[from as usize];
         let m = tour.len();
         let cell = tour[k];
         if self.is_start[cell as usize] {
-            return; // a start cell stays with its UAV
+            return Ok(()); // a start cell stays with its UAV
         }
         // Only boundary cells move: look at the neighbours' owners first.
         let mut takers: Vec<UavId> = self
@@ -733,7 +754,7 @@ impl Balanced {
             .filter(|&t| t != from)
             .collect();
         if takers.is_empty() {
-            return;
+            return Ok(());
         }
         takers.sort_unstable();
         takers.dedup();
@@ -777,10 +798,17 @@ impl Balanced {
                 .best
                 .as_ref()
                 .is_none_or(|(s, b)| score < s - self.eps || (score <= s + self.eps && (cell, to) < (b.cell, b.to)));
-            if better && self.stays_connected(cell, from) {
-                search.best = Some((score, candidate));
+            if better {
+                let connected = match known {
+                    Some(connected) => connected,
+                    None => self.stays_connected_nearby(cell, from).ok_or(NeedsFlood)?,
+                };
+                if connected {
+                    search.best = Some((score, candidate));
+                }
             }
         }
+        Ok(())
     }
 
     /// Starts counting every cell's neighbours of other UAVs, listing each
@@ -800,7 +828,7 @@ impl Balanced {
             let k = slice.next;
             if k >= n {
                 let uav = (k - n) as UavId;
-                if let Some(connected) = self.flood_slice(uav, flood) {
+                if let Some(connected) = self.flood_slice(uav, None, flood) {
                     self.connected[uav as usize] = connected;
                     slice.next += 1;
                 }
@@ -836,16 +864,20 @@ impl Balanced {
         marks
     }
 
-    /// Floods `uav`'s region from its first cell until the step's budget is
-    /// spent; returns whether the region is connected once the flood is
-    /// over (`None` while it goes on). The same answer as
-    /// [`Balanced::region_connected`].
-    fn flood_slice(&mut self, uav: UavId, flood: &mut Option<Flood>) -> Option<bool> {
-        let cells = self.tours[uav as usize].len().saturating_sub(1);
+    /// Floods `uav`'s region (`without` one of its cells, if given) from
+    /// its first cell until the step's budget is spent; returns whether the
+    /// region is connected once the flood is over (`None` while it goes
+    /// on). The same answer as [`Balanced::region_connected`]; without a
+    /// cell, an empty region counts as broken (nothing would be left).
+    fn flood_slice(&mut self, uav: UavId, without: Option<CellId>, flood: &mut Option<Flood>) -> Option<bool> {
+        let region = &self.tours[uav as usize];
+        let cells = region.len().saturating_sub(1) - usize::from(without.is_some());
         let state = if let Some(state) = flood {
             state
         } else {
-            let Some(&first) = self.tours[uav as usize].get(1) else { return Some(true) };
+            let Some(&first) = region.iter().skip(1).find(|&&c| Some(c) != without) else {
+                return Some(without.is_none());
+            };
             let mut marks = self.fresh_marks();
             let (stamp, seen) = &mut *marks;
             seen[first as usize] = *stamp;
@@ -857,7 +889,10 @@ impl Balanced {
         let seen = &mut marks.1;
         while let Some(c) = state.stack.pop() {
             for nb in self.grid.neighbours(c) {
-                if self.assignment.owner[nb as usize] == Some(uav) && seen[nb as usize] != state.stamp {
+                if Some(nb) != without
+                    && self.assignment.owner[nb as usize] == Some(uav)
+                    && seen[nb as usize] != state.stamp
+                {
                     seen[nb as usize] = state.stamp;
                     state.found += 1;
                     state.stack.push(nb);
