@@ -442,12 +442,17 @@ impl StepMachine for PlanRun {
         let phase = std::mem::replace(&mut self.phase, placeholder());
         let (phase, done) = match phase {
             Phase::Assigning(mut assigner) => match assigner.step() {
-                Step::Running(p) => {
+                Step::Running(p) if !assigner.is_finished() => {
                     let done = p.done * cells / p.total.max(1);
                     (Phase::Assigning(assigner), done)
                 }
-                Step::Done(assignment) => {
+                step => {
+                    let assignment = match step {
+                        Step::Done(assignment) => assignment,
+                        Step::Running(_) => assigner.take_assignment(),
+                    };
                     self.meter.add(assigner.work());
+                    crate::step::retire(assigner);
                     let preparing = Preparing::new(&self.prepared, &assignment);
                     (Phase::Preparing(assignment, preparing), cells)
                 }

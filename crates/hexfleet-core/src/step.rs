@@ -47,6 +47,17 @@ impl Meter {
     }
 }
 
+/// Drops `value` away from the stepping thread where there is another
+/// (natively, on rayon's pool): freeing a finished machine's big arrays
+/// costs time in proportion to their pages, which would lengthen the step
+/// that finished it. In the browser it is dropped at once.
+pub fn retire<T: Send + 'static>(value: T) {
+    #[cfg(not(target_arch = "wasm32"))]
+    rayon::spawn(move || drop(value));
+    #[cfg(target_arch = "wasm32")]
+    drop(value);
+}
+
 /// A loop over `0..total` done a slice at a time: each call handles indices
 /// until the meter's budget is spent (counting one unit each).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

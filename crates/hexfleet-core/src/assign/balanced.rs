@@ -162,11 +162,18 @@ impl StepMachine for BalancedFleet {
 
     fn step(&mut self) -> Step<Assignment> {
         if let Some(run) = self.runs.last_mut() {
-            if let Step::Done(a) = run.step() {
+            let step = run.step();
+            if run.is_finished() || matches!(step, Step::Done(_)) {
                 let makespan = run.measured_makespan();
                 self.work_done += run.work();
-                self.done.push((makespan, a));
-                self.runs.pop();
+                self.done.push((makespan, run.take_assignment()));
+                if let Some(run) = self.runs.pop() {
+                    crate::step::retire(run);
+                }
+                if self.runs.is_empty() {
+                    // Over: the result is handed over by `take_assignment`.
+                    return Step::Running(Progress { done: 1, total: 1 });
+                }
             }
             if let Some(run) = self.runs.last() {
                 // The runs one after the other, on one scale.
@@ -187,7 +194,11 @@ impl StepMachine for BalancedFleet {
     fn run_to_end(&mut self) -> Assignment {
         self.runs.iter_mut().for_each(|run| run.parallel = true);
         loop {
-            if let Step::Done(a) = self.step() {
+            let step = self.step();
+            if self.is_finished() {
+                return self.take_assignment();
+            }
+            if let Step::Done(a) = step {
                 return a;
             }
         }
@@ -197,12 +208,16 @@ impl StepMachine for BalancedFleet {
 impl BalancedFleet {
     /// The result once every run is over.
     fn finished(&self) -> Step<Assignment> {
-        // The smallest makespan; ties: the first run.
-        let best = self.done.iter().enumerate().min_by(|a, b| a.1.0.total_cmp(&b.1.0).then(a.0.cmp(&b.0)));
-        match best {
-            Some((_, (_, a))) => Step::Done(a.clone()),
+        match self.best() {
+            Some(k) => Step::Done(self.done[k].1.clone()),
             None => Step::Done(Assignment::with_starts(0, 0, &[])),
         }
+    }
+
+    /// Which finished run's result is the plan's: the smallest makespan;
+    /// ties: the first run.
+    fn best(&self) -> Option<usize> {
+        self.done.iter().enumerate().min_by(|a, b| a.1.0.total_cmp(&b.1.0).then(a.0.cmp(&b.0))).map(|(k, _)| k)
     }
 }
 
@@ -213,6 +228,17 @@ impl Assigner for BalancedFleet {
             (None, Some((_, a))) => a,
             (None, None) => unreachable_assignment(),
         }
+    }
+
+    fn is_finished(&self) -> bool {
+        self.runs.is_empty()
+    }
+
+    fn take_assignment(&mut self) -> Assignment {
+        let Some(k) = self.best() else { return Assignment::with_starts(0, 0, &[]) };
+        let best = self.done.swap_remove(k).1;
+        crate::step::retire(std::mem::take(&mut self.done));
+        best
     }
 }
 
@@ -1088,7 +1114,12 @@ impl Balanced {
                 let before = seed.work();
                 let step = seed.step();
                 self.meter.add(seed.work() - before);
-                let Step::Done(a) = step else { return Phase::Seed(seed) };
+                let a = match step {
+                    Step::Done(a) => a,
+                    Step::Running(_) if seed.is_finished() => seed.take_assignment(),
+                    Step::Running(_) => return Phase::Seed(seed),
+                };
+                crate::step::retire(seed);
                 self.assignment = Assignment { stats: super::AssignStats::default(), ..a };
                 let limited = self.uavs.iter().any(Uav::limited);
                 Phase::Reach(Sliced::new(if limited { self.grid.len() } else { 0 }))
@@ -1189,10 +1220,8 @@ impl StepMachine for Balanced {
             return Step::Done(self.assignment.clone());
         }
         self.phase = self.advance(phase);
-        match self.phase {
-            Phase::Done => Step::Done(self.assignment.clone()),
-            _ => Step::Running(self.progress()),
-        }
+        // The step that ends the run hands nothing over: `take_assignment` does.
+        Step::Running(self.progress())
     }
 
     fn work(&self) -> u64 {
@@ -1217,5 +1246,13 @@ impl Assigner for Balanced {
             Phase::Seed(seed) => seed.assignment(),
             _ => &self.assignment,
         }
+    }
+
+    fn is_finished(&self) -> bool {
+        matches!(self.phase, Phase::Done)
+    }
+
+    fn take_assignment(&mut self) -> Assignment {
+        std::mem::replace(&mut self.assignment, Assignment::with_starts(0, 0, &[]))
     }
 }

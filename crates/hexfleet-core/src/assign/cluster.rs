@@ -346,7 +346,6 @@ impl StepMachine for ClusterFormation {
             self.weighted_step();
             if self.free_left == 0 {
                 self.done = true;
-                return Step::Done(self.assignment.clone());
             }
             return Step::Running(self.progress_now());
         }
@@ -364,7 +363,7 @@ impl StepMachine for ClusterFormation {
         if self.free_left == 0 {
             self.assignment.stats.rounds += 1;
             self.done = true;
-            return Step::Done(self.assignment.clone());
+            return Step::Running(self.progress_now());
         }
         if self.turn == uavs {
             self.turn = 0;
@@ -381,5 +380,13 @@ impl StepMachine for ClusterFormation {
 impl Assigner for ClusterFormation {
     fn assignment(&self) -> &Assignment {
         &self.assignment
+    }
+
+    fn is_finished(&self) -> bool {
+        self.done
+    }
+
+    fn take_assignment(&mut self) -> Assignment {
+        std::mem::replace(&mut self.assignment, Assignment::with_starts(0, 0, &[]))
     }
 }

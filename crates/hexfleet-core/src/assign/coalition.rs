@@ -729,7 +729,7 @@ impl StepMachine for CoalitionFormation {
                         self.reach = self.reach.widen();
                     } else {
                         self.done = true;
-                        return Step::Done(self.assignment.clone());
+                        return Step::Running(self.progress());
                     }
                 }
                 self.switched_this_round = false;
@@ -750,6 +750,14 @@ impl StepMachine for CoalitionFormation {
 impl Assigner for CoalitionFormation {
     fn assignment(&self) -> &Assignment {
         &self.assignment
+    }
+
+    fn is_finished(&self) -> bool {
+        self.done
+    }
+
+    fn take_assignment(&mut self) -> Assignment {
+        std::mem::replace(&mut self.assignment, Assignment::with_starts(0, 0, &[]))
     }
 }
 

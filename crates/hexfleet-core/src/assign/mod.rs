@@ -192,4 +192,18 @@ impl Listing {
 pub trait Assigner: StepMachine<Output = Assignment> {
     /// The assignment as it stands now (partial while running).
     fn assignment(&self) -> &Assignment;
+
+    /// Whether the work is over: the step that ends it returns `Running`
+    /// (its progress complete), and [`Assigner::take_assignment`] then
+    /// hands the result over without a copy (a further step returns it in
+    /// `Done`, copied). Machines without this say `false` and end on `Done`.
+    fn is_finished(&self) -> bool {
+        false
+    }
+
+    /// Hands the finished assignment over, leaving an empty one (the
+    /// machine is spent); a copy where the machine does not hand over.
+    fn take_assignment(&mut self) -> Assignment {
+        self.assignment().clone()
+    }
 }
