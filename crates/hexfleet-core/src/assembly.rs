@@ -19,9 +19,13 @@ enum Stage {
     Lengths { uav: usize, sortie: usize, leg: usize },
     /// Recording the cells.
     Cells(Sliced),
-    /// Joining each UAV's sorties into its tour.
-    Tours,
+    /// Joining each UAV's sorties into its tour ([`joined`]), a slice at a
+    /// time: the sortie and the next of its cells to copy.
+    Tours { sortie: usize, next: usize },
 }
+
+/// Cells a join copies between two looks at the meter.
+const JOIN_PER_CHECK: usize = 4096;
 
 /// A plan being put together.
 pub struct Assembly {
@@ -35,6 +39,8 @@ pub struct Assembly {
     makespan_lower_bound_s: f64,
     cells: Vec<CellRecord>,
     tours: Vec<Tour>,
+    /// The tour being joined.
+    joining: Tour,
 }
 
 /// A UAV's tour: the sink, then the cells of its sorties in flying order.
@@ -69,6 +75,7 @@ impl Assembly {
             makespan_lower_bound_s,
             cells: Vec::new(),
             tours: Vec::new(),
+            joining: Vec::new(),
         }
     }
 
@@ -89,21 +96,38 @@ impl Assembly {
                 Stage::Lengths { uav, sortie, leg } => self.measure(grid, uav, sortie, leg, meter),
                 Stage::Cells(mut slice) => {
                     let (centres, cells) = (grid.centres(), &mut self.cells);
-                    let over = slice.run(meter, 1, |id| {
+                    // A record fills fresh memory: its page faults cost more than the copy.
+                    let over = slice.run(meter, 3, |id| {
                         let c = centres[id];
                         cells.push(CellRecord { id: id as CellId, x_m: c.x, y_m: c.y });
                     });
-                    self.stage = if over { Stage::Tours } else { Stage::Cells(slice) };
+                    self.stage = if over { Stage::Tours { sortie: 0, next: 1 } } else { Stage::Cells(slice) };
                 }
-                Stage::Tours => {
+                Stage::Tours { sortie, next } => {
                     let Some(list) = self.sorties.get(self.tours.len()) else { return true };
-                    let tour = joined(self.assignment.sink, list);
-                    meter.add(tour.len() as u64 / 8 + 1);
-                    self.tours.push(tour);
+                    if self.joining.is_empty() {
+                        let cells: usize = list.iter().map(|s| s.len().saturating_sub(1)).sum();
+                        self.joining = Vec::with_capacity(cells + 1);
+                        self.joining.push(self.assignment.sink);
+                    }
+                    self.stage = if let Some(s) = list.get(sortie) {
+                        let from = next.min(s.len());
+                        let until = (from + JOIN_PER_CHECK).min(s.len());
+                        self.joining.extend_from_slice(&s[from..until]);
+                        meter.add((until - from) as u64 / 4 + 1);
+                        if until == s.len() {
+                            Stage::Tours { sortie: sortie + 1, next: 1 }
+                        } else {
+                            Stage::Tours { sortie, next: until }
+                        }
+                    } else {
+                        self.tours.push(std::mem::take(&mut self.joining));
+                        Stage::Tours { sortie: 0, next: 1 }
+                    };
                 }
             }
         }
-        matches!(self.stage, Stage::Tours) && self.tours.len() == self.sorties.len()
+        matches!(self.stage, Stage::Tours { .. }) && self.tours.len() == self.sorties.len()
     }
 
     /// Measures legs of sortie `sortie` of UAV `uav` from leg `leg` on.
