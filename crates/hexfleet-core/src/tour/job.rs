@@ -45,6 +45,11 @@ enum Stage {
     Lists { run: Box<TwoOpt>, slice: Sliced, lists: Vec<two_opt::OrList> },
     /// Local search.
     Search(Box<TwoOpt>),
+    /// The local optimum read off as cells from the sink on, a slice at a
+    /// time: the next of its positions, from slot `start` of the order.
+    Rotate { run: Box<TwoOpt>, start: usize, next: usize, tour: Tour },
+    /// The finished tour.
+    Built(Tour),
     /// Between two stages (never seen outside [`TourJob::advance`]).
     Moving,
 }
@@ -99,7 +104,7 @@ impl TourJob {
     pub(super) fn advance(&mut self, grid: &Grid, input: Input<'_>, meter: &mut Meter) -> bool {
         loop {
             if meter.spent() {
-                return matches!(&self.stage, Stage::Search(run) if run.is_done());
+                return matches!(self.stage, Stage::Built(_));
             }
             let stage = std::mem::replace(&mut self.stage, Stage::Moving);
             self.stage = match stage {
@@ -112,12 +117,17 @@ impl TourJob {
                 Stage::Positions { slice, order, pos, search } => self.positions(slice, order, pos, search, meter),
                 Stage::Lists { run, slice, lists } => Self::lists(run, slice, lists, meter),
                 Stage::Search(mut run) => {
-                    let done = run.step_metered(meter);
-                    self.stage = Stage::Search(run);
-                    if done {
-                        return true;
+                    if run.step_metered(meter) {
+                        let (start, n) = (run.slot_of(0), run.order().len());
+                        Stage::Rotate { run, start, next: 0, tour: Vec::with_capacity(n) }
+                    } else {
+                        Stage::Search(run)
                     }
-                    continue;
+                }
+                Stage::Rotate { run, start, next, tour } => self.rotate(grid, run, start, next, tour, meter),
+                Stage::Built(tour) => {
+                    self.stage = Stage::Built(tour);
+                    return true;
                 }
                 Stage::Moving => return true,
             };
@@ -290,27 +300,55 @@ impl TourJob {
         Stage::Search(run)
     }
 
-    /// The finished tour: the local optimum, or with Or-opt on and few enough
-    /// points, the exact optimum when it is shorter.
-    pub(super) fn finish(&self, grid: &Grid) -> Tour {
-        let tour = self.current();
-        if let Stage::Search(run) = &self.stage
-            && self.options.or_opt
+    /// Reads the local optimum off as cells, a slice at a time (one unit a
+    /// point); then, with Or-opt on and few enough points, takes the exact
+    /// optimum instead when it is shorter.
+    fn rotate(
+        &mut self,
+        grid: &Grid,
+        run: Box<TwoOpt>,
+        start: usize,
+        next: usize,
+        mut tour: Tour,
+        meter: &mut Meter,
+    ) -> Stage {
+        let order = run.order();
+        let n = order.len();
+        let mut slice = Sliced { next, total: n };
+        if !slice.run(meter, 1, |k| tour.push(self.ids[order[(start + k) % n] as usize])) {
+            return Stage::Rotate { run, start, next: slice.next, tour };
+        }
+        if self.options.or_opt
             && let Some(order) = exact::optimal_order_by(run.points().len(), |a, b| run.distance(a as u32, b as u32))
         {
             let exact: Tour = order.iter().map(|&i| self.ids[i as usize]).collect();
             if tour_length_m(grid, &exact) < tour_length_m(grid, &tour) - two_opt::MIN_GAIN_M {
-                return exact;
+                tour = exact;
             }
         }
-        tour
+        crate::step::retire(run);
+        Stage::Built(tour)
+    }
+
+    /// The finished tour (once [`TourJob::advance`] said so): the local
+    /// optimum, or with Or-opt on and few enough points, the exact optimum
+    /// when it is shorter.
+    pub(super) fn finish(&mut self) -> Tour {
+        match std::mem::replace(&mut self.stage, Stage::Moving) {
+            Stage::Built(tour) => tour,
+            stage => {
+                self.stage = stage;
+                self.current()
+            }
+        }
     }
 
     /// The tour as it stands, rotated to start at the sink (while it is
     /// being built: the sink and the points placed so far).
     pub(super) fn current(&self) -> Tour {
         let order = match &self.stage {
-            Stage::Search(run) | Stage::Lists { run, .. } => run.order(),
+            Stage::Search(run) | Stage::Lists { run, .. } | Stage::Rotate { run, .. } => run.order(),
+            Stage::Built(tour) => return tour.clone(),
             Stage::Construct { nn, .. } => nn.order(),
             Stage::Initial { order, .. } | Stage::Positions { order, .. } => order.as_slice(),
             _ => return vec![self.sink],

@@ -87,7 +87,7 @@ pub fn optimise_tour_with(
     let mut job = TourJob::new(grid, sink, cells, options);
     let mut meter = Meter { done: 0, until: u64::MAX };
     job.advance(grid, Input { cells, initial }, &mut meter);
-    job.finish(grid)
+    job.finish()
 }
 
 /// Optimises the tours of UAVs whose cells are `cells[i]`, each from
@@ -162,7 +162,7 @@ impl TourPlanner {
         if let Some(mut job) = self.job.take() {
             let mut meter = Meter { done: 0, until: u64::MAX };
             job.advance(&self.grid, self.input(self.tours.len()), &mut meter);
-            self.tours.push(job.finish(&self.grid));
+            self.tours.push(job.finish());
         }
         let from = self.tours.len();
         let initial: Vec<Option<Tour>> =
@@ -189,7 +189,7 @@ impl StepMachine for TourPlanner {
         let done = job.advance(&self.grid, self.input(uav), &mut meter);
         self.meter = meter;
         if done {
-            self.tours.push(job.finish(&self.grid));
+            self.tours.push(job.finish());
         } else {
             self.job = Some(job);
         }

@@ -275,6 +275,11 @@ impl TwoOpt {
         &self.order
     }
 
+    /// The slot of point `p` in [`TwoOpt::order`].
+    pub fn slot_of(&self, p: u32) -> usize {
+        self.pos[p as usize] as usize
+    }
+
     /// Improving moves applied so far.
     pub fn moves(&self) -> usize {
         self.moves
