@@ -247,17 +247,32 @@ impl BucketGrid {
     /// [`BucketGrid::nearest`], and the work it did: the buckets it opened
     /// plus the points it looked at.
     pub fn nearest_counted(&self, points: &[DVec2], p: DVec2) -> (Option<u32>, u64) {
+        let mut scan = NearScan::default();
+        let (work, _) = self.nearest_scan(points, p, &mut scan, u64::MAX);
+        (scan.nearest(), work)
+    }
+
+    /// [`BucketGrid::nearest_counted`] in parts: goes on with `scan` ring
+    /// of buckets by ring until the nearest point is known or the work done
+    /// reaches `budget` (at a ring's end). Returns the work and whether the
+    /// search is over ([`NearScan::nearest`] then holds the answer).
+    pub fn nearest_scan(&self, points: &[DVec2], p: DVec2, scan: &mut NearScan, budget: u64) -> (u64, bool) {
         let (cx, cy) = self.cell_of(p);
         let mut work = 0;
-        let mut best: Option<(f64, u32)> = None;
+        let mut best = scan.best;
         let max_ring = self.cols.max(self.rows);
-        for ring in 0..=max_ring {
+        for ring in scan.ring..=max_ring {
             // Every point outside rings 0..ring is farther than (ring) buckets minus p's offset.
             if let Some((d2, _)) = best {
                 let reach = (ring as f64 - 1.0) * self.bucket_m;
                 if reach > 0.0 && reach * reach > d2 {
                     break;
                 }
+            }
+            if work >= budget {
+                scan.ring = ring;
+                scan.best = best;
+                return (work, false);
             }
             let (lo_x, hi_x) = (cx as isize - ring as isize, cx as isize + ring as isize);
             let (lo_y, hi_y) = (cy as isize - ring as isize, cy as isize + ring as isize);
@@ -282,6 +297,24 @@ impl BucketGrid {
                 }
             }
         }
-        (best.map(|(_, i)| i), work)
+        scan.ring = max_ring + 1;
+        scan.best = best;
+        (work, true)
+    }
+}
+
+/// A nearest-point search under way ([`BucketGrid::nearest_scan`]): the
+/// next ring of buckets to open, and the nearest point so far (squared
+/// distance, index).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NearScan {
+    ring: usize,
+    best: Option<(f64, u32)>,
+}
+
+impl NearScan {
+    /// The nearest point found (ties: lowest index), once the search is over.
+    pub fn nearest(&self) -> Option<u32> {
+        self.best.map(|(_, i)| i)
     }
 }

@@ -2,7 +2,7 @@
 
 use glam::DVec2;
 
-use crate::spatial::BucketGrid;
+use crate::spatial::{BucketGrid, NearScan};
 use crate::step::{Meter, UNITS_QUERY};
 
 /// Nearest-neighbour tour over `points`, starting at point 0.
@@ -31,6 +31,9 @@ pub fn nearest_neighbour_by(points: &[DVec2], bucket_m: f64, flown: Option<&dyn 
 pub struct NearestNeighbour {
     buckets: BucketGrid,
     order: Vec<u32>,
+    /// The search for the last point's successor, when it goes on over
+    /// steps (late in the tour it opens many empty buckets).
+    scan: Option<NearScan>,
 }
 
 impl NearestNeighbour {
@@ -41,7 +44,7 @@ impl NearestNeighbour {
             buckets.remove(0, first);
             order.push(0);
         }
-        NearestNeighbour { buckets, order }
+        NearestNeighbour { buckets, order, scan: None }
     }
 
     /// Appends points until the meter's budget is spent or every point is
@@ -52,9 +55,17 @@ impl NearestNeighbour {
             let Some(&current) = self.order.last() else { break };
             // A placed point costs a query, plus the buckets and points the
             // search for its successor opened (late in the tour, many).
-            let (nearest, work) = self.buckets.nearest_counted(points, points[current as usize]);
-            meter.add(UNITS_QUERY + work);
-            let Some(mut next) = nearest else {
+            let mut scan = self.scan.take().unwrap_or_else(|| {
+                meter.add(UNITS_QUERY);
+                NearScan::default()
+            });
+            let (work, over) = self.buckets.nearest_scan(points, points[current as usize], &mut scan, meter.left());
+            meter.add(work);
+            if !over {
+                self.scan = Some(scan);
+                continue;
+            }
+            let Some(mut next) = scan.nearest() else {
                 // Nothing left to find (never with a grid holding the points).
                 self.order.extend(self.missing(points.len()));
                 break;
