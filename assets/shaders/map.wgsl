@@ -265,19 +265,27 @@ fn fs_lattice(in: LatticeOut) -> @location(0) vec4<f32> {
     // instanced cells are.
     let centre = lattice.origin_m + vec2<f32>(f32(hx) * radius * 0.8660254, f32(row) * 1.5 * radius);
     let off = p - centre;
-    // Tour lines cross the gaps; their colour is opaque, as the segments' is.
+    // Tour lines cross the gaps. Where cells are below a few pixels their
+    // legs blur into a texture: the lines fade into the cells' colour then,
+    // so that far views still show whose cells are whose.
+    var line = 0.0;
+    var tour = vec3<f32>(0.0);
     if (view.tour_links != 0u && code >= 3u) {
         let link = textureLoad(links, texel, 0).r;
         if ((link & 63u) != 0u && on_link(off, link, radius)) {
             let index = lattice.tour_palette_first + 3u * (code - 3u) + (link >> 6u);
-            return vec4<f32>(textureLoad(colours, vec2<i32>(i32(index), 0), 0).rgb, 1.0);
+            tour = textureLoad(colours, vec2<i32>(i32(index), 0), 0).rgb;
+            let cell_px = radius * view.clip_per_m.x * view.viewport_px.x * 0.5;
+            line = clamp(cell_px / 1.5, 0.3, 1.0);
         }
     }
     let apothem = max(radius - view.gap_m, 0.0) * 0.8660254;
     let edge = max(abs(off.x), max(abs(0.5 * off.x + 0.8660254 * off.y), abs(0.5 * off.x - 0.8660254 * off.y)));
-    if (edge > apothem) {
+    let in_gap = edge > apothem;
+    if (in_gap && line == 0.0) {
         discard;
     }
     let colour = textureLoad(colours, vec2<i32>(i32(code), 0), 0);
-    return vec4<f32>(colour.rgb, colour.a * view.cell_alpha);
+    let cell = select(vec4<f32>(colour.rgb, colour.a * view.cell_alpha), vec4<f32>(tour, 0.0), in_gap);
+    return mix(cell, vec4<f32>(tour, 1.0), line);
 }
