@@ -469,16 +469,30 @@ impl StepMachine for PlanRun {
                 }
             }
             Phase::Touring(assignment, mut tours) => match tours.step() {
-                Step::Running(p) => (Phase::Touring(assignment, tours), cells + p.done * cells / p.total.max(1)),
-                Step::Done(done) => {
+                Step::Running(p) if !tours.is_finished() => {
+                    (Phase::Touring(assignment, tours), cells + p.done * cells / p.total.max(1))
+                }
+                step => {
+                    let done = match step {
+                        Step::Done(done) => done,
+                        Step::Running(_) => tours.take_tours(),
+                    };
                     self.meter.add(tours.work());
+                    crate::step::retire(tours);
                     (Phase::Splitting(assignment, sortie_planner(&self.prepared, done)), 2 * cells)
                 }
             },
             Phase::Splitting(assignment, mut planner) => match planner.step() {
-                Step::Running(p) => (Phase::Splitting(assignment, planner), 2 * cells + p.done),
-                Step::Done(sorties) => {
+                Step::Running(p) if !planner.is_finished() => {
+                    (Phase::Splitting(assignment, planner), 2 * cells + p.done)
+                }
+                step => {
+                    let sorties = match step {
+                        Step::Done(sorties) => sorties,
+                        Step::Running(_) => planner.take_sorties(),
+                    };
                     self.meter.add(planner.work());
+                    crate::step::retire(planner);
                     let assembly = Assembly::new(assignment, sorties, self.makespan_lower_bound_s);
                     (Phase::Assembling(Box::new(assembly)), total)
                 }

@@ -33,7 +33,7 @@ use crate::assign::{Assignment, UavId};
 use crate::error::PlanError;
 use crate::fleet::{Uav, fits};
 use crate::grid::{CellId, Grid};
-use crate::step::{Progress, Step, StepMachine};
+use crate::step::{Progress, STEP_WORK, Step, StepMachine};
 use crate::tour::{Tour, TourOptions, optimise_tour_with, tour_length_m};
 
 /// Improvement rounds at most.
@@ -305,6 +305,8 @@ pub struct SortiePlanner {
     uavs: Vec<Uav>,
     turnaround_s: f64,
     sorties: Vec<Vec<Tour>>,
+    /// The tour of a UAV without an endurance being copied into its sortie.
+    copying: Option<Tour>,
     /// Work units so far (one tour's split a step: the only step here
     /// that grows with a UAV's cells).
     work: u64,
@@ -313,7 +315,7 @@ pub struct SortiePlanner {
 impl SortiePlanner {
     /// Prepares the sorties of `tours[i]`, flown by `uavs[i]`.
     pub fn new(grid: Arc<Grid>, sink: CellId, tours: Vec<Tour>, uavs: Vec<Uav>, turnaround_s: f64) -> SortiePlanner {
-        SortiePlanner { grid, sink, tours, uavs, turnaround_s, sorties: Vec::new(), work: 0 }
+        SortiePlanner { grid, sink, tours, uavs, turnaround_s, sorties: Vec::new(), copying: None, work: 0 }
     }
 
     /// The tours being split.
@@ -328,6 +330,18 @@ impl SortiePlanner {
 
     fn plan_one(&self, uav: usize) -> Vec<Tour> {
         plan_sorties(&self.grid, self.sink, &self.tours[uav], &self.uavs[uav], self.turnaround_s)
+    }
+
+    /// Whether every UAV's sorties are planned: the step that plans the
+    /// last returns `Running`, and [`SortiePlanner::take_sorties`] then
+    /// hands them over without a copy.
+    pub fn is_finished(&self) -> bool {
+        self.sorties.len() == self.tours.len()
+    }
+
+    /// Hands the sorties over, leaving none (the planner is spent).
+    pub fn take_sorties(&mut self) -> Vec<Vec<Tour>> {
+        std::mem::take(&mut self.sorties)
     }
 
     /// Plans every remaining UAV (in parallel natively) and returns all sorties.
@@ -357,11 +371,24 @@ impl StepMachine for SortiePlanner {
         if uav == self.tours.len() {
             return Step::Done(self.sorties.clone());
         }
-        let sorties = self.plan_one(uav);
         // A split is linear in the tour's cells; with an endurance, each
-        // round re-optimises the sorties as well.
-        let per_cell = if self.uavs[uav].limited() { 64 } else { 1 };
-        self.work += per_cell * self.tours[uav].len() as u64;
+        // round re-optimises the sorties as well. Without one the tour is
+        // the one sortie: copied a slice a step.
+        let sorties = if self.uavs[uav].limited() {
+            self.work += 64 * self.tours[uav].len() as u64;
+            self.plan_one(uav)
+        } else {
+            let tour = &self.tours[uav];
+            let copy = self.copying.get_or_insert_with(|| Vec::with_capacity(tour.len()));
+            let from = copy.len();
+            let until = (from + STEP_WORK as usize).min(tour.len());
+            copy.extend_from_slice(&tour[from..until]);
+            self.work += (until - from) as u64;
+            if until < tour.len() {
+                return Step::Running(Progress { done: self.sorties.len(), total: self.tours.len() });
+            }
+            self.copying.take().map(|t| vec![t]).unwrap_or_default()
+        };
         self.sorties.push(sorties);
         Step::Running(Progress { done: self.sorties.len(), total: self.tours.len() })
     }

@@ -136,7 +136,8 @@ impl TourJob {
 
     fn collect(&mut self, grid: &Grid, cells: &[CellId], mut slice: Sliced, meter: &mut Meter) -> Stage {
         let sink = self.sink;
-        let over = slice.run(meter, 2, |k| {
+        // Each point fills fresh memory (ids, points): page faults cost more than the copy.
+        let over = slice.run(meter, 4, |k| {
             let c = cells[k];
             if c == sink {
                 return;
@@ -225,7 +226,8 @@ impl TourJob {
         let m = self.ids.len();
         let mut valid = true;
         let ids = &self.ids;
-        slice.run(meter, 2, |k| {
+        // The index's first touches are scattered over a grid-sized array.
+        slice.run(meter, 8, |k| {
             if !valid {
                 return;
             }
@@ -280,8 +282,6 @@ impl TourJob {
             return Stage::Positions { slice, order, pos, search };
         }
         let points = std::mem::take(&mut self.points);
-        // Copying the order into the first queue and marking every point queued.
-        meter.add(points.len() as u64 / 8);
         let run = Box::new(TwoOpt::with_positions(points, order, pos, search).with_metric(self.metric.clone()));
         if self.options.or_opt && run.wants_or_opt_lists() {
             let slice = Sliced::new(run.points().len());

@@ -151,6 +151,18 @@ impl TourPlanner {
         tours
     }
 
+    /// Whether every tour is done: the step that finishes the last one
+    /// returns `Running`, and [`TourPlanner::take_tours`] then hands the
+    /// tours over without a copy.
+    pub fn is_finished(&self) -> bool {
+        self.tours.len() == self.cells.len()
+    }
+
+    /// Hands the finished tours over, leaving none (the planner is spent).
+    pub fn take_tours(&mut self) -> Vec<Tour> {
+        std::mem::take(&mut self.tours)
+    }
+
     /// What UAV `uav`'s job works on.
     fn input(&self, uav: usize) -> Input<'_> {
         Input { cells: &self.cells[uav], initial: self.initial.get(uav).and_then(Option::as_deref) }

@@ -205,17 +205,17 @@ impl TwoOpt {
         let n = points.len();
         debug_assert!(order.iter().enumerate().all(|(i, &p)| pos[p as usize] as usize == i));
         // The first queue holds every point in tour order, as a sweep's
-        // refill does: when it ends without a move the tour is a local
-        // optimum already, and no second sweep is needed to prove it.
-        let queue = VecDeque::from(order.clone());
+        // refill does (it is one, made over the first steps): when it ends
+        // without a move the tour is a local optimum already, and no second
+        // sweep is needed to prove it.
         TwoOpt {
             points,
             order,
             base: 0,
             pos,
             buckets,
-            queue,
-            queued: vec![true; n],
+            queue: VecDeque::with_capacity(n),
+            queued: vec![false; n],
             sweeping: true,
             moved_in_sweep: false,
             moves: 0,
@@ -224,7 +224,7 @@ impl TwoOpt {
             metric: None,
             reversal: None,
             scan: None,
-            refill: None,
+            refill: Some(0),
         }
     }
 
