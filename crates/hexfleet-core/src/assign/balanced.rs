@@ -533,7 +533,13 @@ impl Balanced {
             let Some(listing) = job.listing.take() else { return false };
             let mut lists = listing.into_lists();
             let chosen: Vec<Vec<CellId>> = job.uavs.iter().map(|&u| std::mem::take(&mut lists[u])).collect();
-            let initial = job.uavs.iter().map(|&u| if job.all { None } else { self.tours.get(u).cloned() }).collect();
+            // The tours to improve start the planner's (moved, not copied:
+            // each comes back optimised before anything reads it again).
+            let initial = job
+                .uavs
+                .iter()
+                .map(|&u| if job.all { None } else { self.tours.get_mut(u).map(std::mem::take) })
+                .collect();
             let options = TourOptions { or_opt: true };
             job.planner =
                 Some(TourPlanner::with_options(Arc::clone(&self.grid), self.sink(), chosen, options, initial));

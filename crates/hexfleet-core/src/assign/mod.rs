@@ -160,19 +160,45 @@ pub struct Listing {
     slice: crate::step::Sliced,
     cells: Vec<Vec<CellId>>,
     wanted: Vec<bool>,
+    /// Cells per UAV, while the first pass counts them (the lists are then
+    /// made at their size: growing one would copy it whole in one step).
+    counts: Option<Vec<usize>>,
 }
 
 impl Listing {
     /// Lists the cells of the UAVs `wanted[u]` (the others' lists stay
     /// empty) among `cells` cells.
     pub fn new(cells: usize, wanted: Vec<bool>) -> Listing {
-        Listing { slice: crate::step::Sliced::new(cells), cells: vec![Vec::new(); wanted.len()], wanted }
+        Listing {
+            slice: crate::step::Sliced::new(cells),
+            cells: vec![Vec::new(); wanted.len()],
+            counts: Some(vec![0; wanted.len()]),
+            wanted,
+        }
     }
 
-    /// Lists cells of `owner` until the meter's budget is spent; returns
-    /// whether the lists are complete.
+    /// Counts, then lists, cells of `owner` until the meter's budget is
+    /// spent; returns whether the lists are complete.
     pub fn advance(&mut self, owner: &[Option<UavId>], meter: &mut crate::step::Meter) -> bool {
-        let (cells, wanted) = (&mut self.cells, &self.wanted);
+        let wanted = &self.wanted;
+        if let Some(counts) = &mut self.counts {
+            let over = self.slice.run(meter, 1, |c| {
+                if let Some(u) = owner[c]
+                    && wanted[u as usize]
+                {
+                    counts[u as usize] += 1;
+                }
+            });
+            if !over {
+                return false;
+            }
+            for (list, &count) in self.cells.iter_mut().zip(counts.iter()) {
+                *list = Vec::with_capacity(count);
+            }
+            self.counts = None;
+            self.slice = crate::step::Sliced::new(self.slice.total);
+        }
+        let cells = &mut self.cells;
         self.slice.run(meter, 1, |c| {
             if let Some(u) = owner[c]
                 && wanted[u as usize]
