@@ -173,9 +173,11 @@ impl TourJob {
         meter: &mut Meter,
     ) -> Stage {
         let points = &self.points;
+        // Both grids' arrays are fresh memory, touched all over: the first
+        // passes pay page faults as much as the counting.
         loop {
             let over = match pass {
-                BinPass::Count => slice.run(meter, 2, |i| {
+                BinPass::Count => slice.run(meter, 6, |i| {
                     nn.count(points[i]);
                     search.count(points[i]);
                 }),
@@ -183,7 +185,7 @@ impl TourJob {
                     nn.sum_next();
                     search.sum_next();
                 }),
-                BinPass::Place => slice.run(meter, 2, |i| {
+                BinPass::Place => slice.run(meter, 6, |i| {
                     nn.place(i as u32);
                     search.place(i as u32);
                 }),
@@ -226,8 +228,9 @@ impl TourJob {
         let m = self.ids.len();
         let mut valid = true;
         let ids = &self.ids;
-        // The index's first touches are scattered over a grid-sized array.
-        slice.run(meter, 8, |k| {
+        // The index's first touches are scattered over a grid-sized array
+        // (a fresh page each few cells on a large area).
+        slice.run(meter, 24, |k| {
             if !valid {
                 return;
             }
