@@ -61,7 +61,7 @@ use crate::fleet::Uav;
 use crate::grid::{CellId, Grid, LatticePos};
 use crate::sortie;
 use crate::step::{Meter, Progress, STEP_WORK, Sliced, Step, StepMachine, UNITS_QUERY};
-use crate::tour::{Tour, TourOptions, TourPlanner, tour_length_m};
+use crate::tour::{Tour, TourOptions, TourPlanner};
 
 /// Lengths within this many metres count as equal.
 const EPS_M: f64 = 1e-6;
@@ -117,6 +117,9 @@ struct Optimising {
     planner: Option<TourPlanner>,
     /// The optimised tours, measured from the back (one UAV at a time).
     optimised: Vec<Tour>,
+    /// The UAV whose optimised tour is being measured (its length and
+    /// positions over steps, then its packing).
+    measuring: Option<usize>,
 }
 
 /// Which cluster formation seeds a balanced run.
@@ -327,7 +330,7 @@ enum Goal {
 
 /// What a transfer still has to bring up to date, a slice at a time: for
 /// the giver then the taker, its tour's length (summed leg by leg, as
-/// [`tour_length_m`] does), then its cells' tour positions; then, when the
+/// [`crate::tour::tour_length_m`] does), then its cells' tour positions; then, when the
 /// taker's region was in pieces, whether the cell joined them.
 #[derive(Debug, Clone, Copy)]
 struct Settle {
@@ -520,7 +523,15 @@ impl Balanced {
             self.lengths = vec![0.0; wanted.len()];
         }
         let listing = Some(super::Listing::new(self.grid.len(), wanted));
-        Phase::Optimise(Box::new(Optimising { all, then, uavs, listing, planner: None, optimised: Vec::new() }))
+        Phase::Optimise(Box::new(Optimising {
+            all,
+            then,
+            uavs,
+            listing,
+            planner: None,
+            optimised: Vec::new(),
+            measuring: None,
+        }))
     }
 
     /// Works on an optimisation until the budget is spent (natively, with
@@ -554,6 +565,7 @@ impl Balanced {
                 self.meter.add(planner.work() - before);
                 match step {
                     Step::Done(tours) => Some(tours),
+                    Step::Running(_) if planner.is_finished() => Some(planner.take_tours()),
                     Step::Running(_) => None,
                 }
             };
@@ -563,14 +575,21 @@ impl Balanced {
             job.planner = None;
             return false;
         }
+        // Each tour's length and positions over steps (a settle of its UAV
+        // alone), then its packing.
+        if let Some(u) = job.measuring.take() {
+            (self.packing[u], self.missions[u]) = self.measure_packing(u, &self.tours[u], self.lengths[u]);
+        }
         while let Some(tour) = job.optimised.pop() {
             let u = job.uavs[job.uavs.len() - job.optimised.len() - 1];
-            self.lengths[u] = tour_length_m(&self.grid, &tour);
-            (self.packing[u], self.missions[u]) = self.measure_packing(u, &tour, self.lengths[u]);
-            self.meter.add(4 * tour.len() as u64);
             self.tours[u] = tour;
             self.dirty[u] = false;
-            self.index_tour(u);
+            self.settle = Some(Settle { uavs: [u, u], part: 2, next: 0, total: 0.0, check_connected: false });
+            if !self.settle_slice() {
+                job.measuring = Some(u);
+                return false;
+            }
+            (self.packing[u], self.missions[u]) = self.measure_packing(u, &self.tours[u], self.lengths[u]);
             if self.meter.spent() && !job.optimised.is_empty() {
                 return false;
             }
@@ -582,12 +601,6 @@ impl Balanced {
             }
         }
         true
-    }
-
-    fn index_tour(&mut self, uav: usize) {
-        for (k, &c) in self.tours[uav].iter().enumerate().skip(1) {
-            self.position[c as usize] = k as u32;
-        }
     }
 
     /// How `uav`'s flight time packs into sorties when it flies `tour` (of

@@ -81,7 +81,8 @@ const OR_NEIGHBOURS: usize = 10;
 const OR_MAX_SEGMENT: usize = 3;
 
 /// A point's Or-opt neighbour list: its nearest points, nearest first,
-/// then [`NO_POINT`] (one flat array for a tour, not an allocation a point).
+/// then `u32::MAX` for no point (one flat array for a tour, not an allocation a
+/// point).
 pub type OrList = [u32; OR_NEIGHBOURS];
 /// The filler of an [`OrList`] with fewer points.
 const NO_POINT: u32 = u32::MAX;
