@@ -46,9 +46,10 @@ pub struct Args {
     /// Print one JSON object per row (every table) instead of the tables.
     #[arg(long)]
     pub json: bool,
-    /// Skip the stepped run that measures the longest single step (the
-    /// `longest step` column), which plans each scale row a second time, one
-    /// step at a time as the app's worker does.
+    /// Skip the stepped runs that measure the longest single step (the
+    /// `longest step` column), which plan each scale row twice more, one
+    /// step at a time as the app's worker does (each step's time is the
+    /// smaller of the two runs').
     #[arg(long)]
     pub no_steps: bool,
 }
@@ -56,6 +57,12 @@ pub struct Args {
 /// The longest single step of each phase of a run stepped as the app's
 /// worker steps it ([`hexfleet_core::plan::PlanRun`], one `step()` at a
 /// time), and how many steps it took.
+///
+/// The run is stepped twice: a plan is the same step for step, so each
+/// step's time is the smaller of its two runs' (a pause of the machine
+/// under one step does not count as that step's work), and the longest of
+/// those is reported. `first` is the first run's own longest step, page
+/// faults of fresh memory and pauses included.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Steps {
     /// Assignment (including the switch to tours: reach fix and tour set-up).
@@ -66,6 +73,8 @@ pub struct Steps {
     pub sorties: Duration,
     /// Steps in all.
     pub count: usize,
+    /// The first run's longest step, alone.
+    pub first: Duration,
 }
 
 impl Steps {
@@ -75,12 +84,34 @@ impl Steps {
     }
 }
 
-/// Plans `scenario` one step at a time and times every step.
+/// Plans `scenario` one step at a time, twice, and times every step
+/// ([`Steps`]).
 pub fn longest_steps(scenario: &Scenario) -> Result<Steps> {
+    let first = timed_steps(scenario)?;
+    let second = timed_steps(scenario)?;
+    let mut steps = Steps { count: first.len(), ..Steps::default() };
+    for (k, &(slot, took)) in first.iter().enumerate() {
+        steps.first = steps.first.max(took);
+        // The same plan takes the same steps; were they to differ, the
+        // first run's time stands.
+        let again = second.get(k).filter(|s| s.0 == slot).map_or(took, |s| s.1);
+        let longest = match slot {
+            0 => &mut steps.assign,
+            1 => &mut steps.tours,
+            _ => &mut steps.sorties,
+        };
+        *longest = (*longest).max(took.min(again));
+    }
+    Ok(steps)
+}
+
+/// Each step of a stepped run of `scenario`: its phase (0 assignment,
+/// 1 tours, 2 sorties) and how long it took.
+fn timed_steps(scenario: &Scenario) -> Result<Vec<(u8, Duration)>> {
     use hexfleet_core::plan::{Phase, PlanRun};
     use hexfleet_core::step::StepMachine as _;
     let mut run = PlanRun::new(scenario)?;
-    let mut steps = Steps::default();
+    let mut steps = Vec::new();
     loop {
         let slot = match run.phase() {
             Phase::Assigning(_) | Phase::Preparing(..) => 0,
@@ -90,14 +121,7 @@ pub fn longest_steps(scenario: &Scenario) -> Result<Steps> {
         };
         let started = Instant::now();
         drop(run.step());
-        let took = started.elapsed();
-        steps.count += 1;
-        let longest = match slot {
-            0 => &mut steps.assign,
-            1 => &mut steps.tours,
-            _ => &mut steps.sorties,
-        };
-        *longest = (*longest).max(took);
+        steps.push((slot, started.elapsed()));
     }
 }
 
@@ -250,6 +274,7 @@ pub fn run(args: &Args) -> Result<()> {
                             "assign": ms(s.assign), "tours": ms(s.tours), "sorties": ms(s.sorties)
                         })),
                         "steps": steps.map(|s| s.count),
+                        "longest_step_first_run_ms": steps.map(|s| ms(s.first)),
                         "peak_mib": peak,
                         "jain_cells": m.jain_cells,
                         "jain_distance": m.jain_distance,
@@ -279,7 +304,7 @@ pub fn run(args: &Args) -> Result<()> {
         return Ok(());
     }
     println!(
-        "\nTimes are wall clock of one run each (release builds give the real figures); peak MiB is the\nprocess's peak resident memory during that run (planning, metrics and the plan in memory).\n/mix: a mixed fleet, every other UAV twice as fast with 1.5 times the endurance."
+        "\nTimes are wall clock of one run each (release builds give the real figures); peak MiB is the\nprocess's peak resident memory during that run (planning, metrics and the plan in memory).\nlongest step: the run stepped twice as the app's worker steps it, each step timed as the\nsmaller of its two runs (--json adds the first run's own longest step).\n/mix: a mixed fleet, every other UAV twice as fast with 1.5 times the endurance."
     );
     Ok(())
 }
