@@ -281,7 +281,8 @@ impl TourJob {
         search: BucketGrid,
         meter: &mut Meter,
     ) -> Stage {
-        if !slice.run(meter, 1, |k| pos[order[k] as usize] = k as u32) {
+        // Scattered first writes into a fresh array: page faults as much as the stores.
+        if !slice.run(meter, 4, |k| pos[order[k] as usize] = k as u32) {
             return Stage::Positions { slice, order, pos, search };
         }
         let points = std::mem::take(&mut self.points);

@@ -380,9 +380,11 @@ impl TwoOpt {
                 continue;
             };
             self.queued[a as usize] = false;
-            // A point's search costs a query, plus the buckets and points
-            // its 2-opt radius covers (long legs cover many).
-            meter.add(UNITS_QUERY);
+            // A point's search costs two queries (its tour neighbours and
+            // candidates' positions are scattered over large arrays), plus
+            // the buckets and points its 2-opt radius covers (long legs
+            // cover many).
+            meter.add(2 * UNITS_QUERY);
             self.scan = Some(Scan { a, next: 0, best: None });
         }
         self.done
