@@ -306,7 +306,7 @@ fn comparing_after_opening_a_file_during_a_paused_run_finishes() {
     }
     assert!(!h.state().is_comparing());
     let rows = h.state().comparison().unwrap();
-    assert_eq!(rows.len(), 3);
+    assert_eq!(rows.len(), Method::ALL.len());
     // The comparison is of the loaded scenario, whose plan it shows unchanged.
     assert_eq!(rows[1].metrics, h.state().plan().unwrap().metrics);
     assert_eq!(h.state().plan_text().unwrap(), other);

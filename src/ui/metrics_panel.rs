@@ -30,6 +30,10 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
         row("Jain (distance)", format!("{:.4}", m.jain_distance));
         row("Average tour", distance(m.average_distance_m));
         row("Longest tour", distance(m.max_distance_m));
+        if m.longest_lower_bound_m > 0.0 {
+            let gap = 100.0 * (m.max_distance_m / m.longest_lower_bound_m - 1.0);
+            row("Longest bound", format!("{} (gap {gap:.1} %)", distance(m.longest_lower_bound_m)));
+        }
         row("Sorties", m.sorties.to_string());
         row("Makespan", clock(m.makespan_s));
         row("Makespan bound", clock(m.makespan_lower_bound_s));

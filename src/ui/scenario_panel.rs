@@ -8,7 +8,7 @@
 use hexfleet_core::fleet::UavType;
 use hexfleet_core::limits::{self, MAX_UAVS};
 use hexfleet_core::mission::{Firmware, Mission};
-use hexfleet_core::{Layout, Method, Scenario};
+use hexfleet_core::{Layout, Method, Scenario, Tours};
 
 use crate::settings::Settings;
 
@@ -76,6 +76,19 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
             })
             .response
             .labelled_by(label.id);
+        ui.end_row();
+        let label = ui.label("Tours");
+        egui::ComboBox::from_id_salt("tours")
+            .selected_text(tours_label(scenario.tours))
+            .show_ui(ui, |ui| {
+                for tours in Tours::ALL {
+                    ui.selectable_value(&mut scenario.tours, tours, tours_label(tours))
+                        .on_hover_text(tours_hint(tours));
+                }
+            })
+            .response
+            .labelled_by(label.id)
+            .on_hover_text(tours_hint(scenario.tours));
         ui.end_row();
         ui.label("Sink");
         ui.horizontal(|ui| {
@@ -289,6 +302,7 @@ pub fn method_label(method: Method) -> &'static str {
     match method {
         Method::Cluster => "cluster formation",
         Method::Coalition => "coalition formation",
+        Method::CoalitionAll => "coalition (all players)",
         Method::Balanced => "balanced (min-max)",
     }
 }
@@ -338,4 +352,20 @@ pub fn run_controls_ui(ui: &mut egui::Ui, settings: &mut Settings) -> RunActions
         }
     });
     actions
+}
+
+/// How the tour setting reads in the panel.
+fn tours_label(tours: Tours) -> &'static str {
+    match tours {
+        Tours::Best => "best",
+        Tours::Paper => "paper (2-opt)",
+    }
+}
+
+/// What the tour setting does.
+fn tours_hint(tours: Tours) -> &'static str {
+    match tours {
+        Tours::Best => "2-opt, Or-opt and iterated local search: the shortest tours",
+        Tours::Paper => "The paper's plain 2-opt (the balanced method keeps its Or-opt)",
+    }
 }

@@ -542,7 +542,11 @@ mod tests {
         // Same generation: the paused run stays, the comparison still runs.
         engine.compare(1, &Scenario::default());
         let updates = drain(&mut engine);
-        assert!(updates.iter().any(|u| matches!(u, Update::Compared { generation: 1, rows } if rows.len() == 3)));
+        assert!(
+            updates
+                .iter()
+                .any(|u| matches!(u, Update::Compared { generation: 1, rows } if rows.len() == Method::ALL.len()))
+        );
         assert!(engine.is_running(), "the paused run was dropped");
         // A newer generation (a loaded file): the paused run is stale and goes.
         engine.compare(2, &Scenario::paper(200.0, Method::Cluster));

@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use hexfleet_core::{Layout, Method, Scenario};
+use hexfleet_core::{Layout, Method, Scenario, Tours};
 
 use crate::timed::{self, human};
 
@@ -24,6 +24,9 @@ pub struct Args {
     /// Only these methods (default: all).
     #[arg(long, value_enum, value_delimiter = ',')]
     pub methods: Option<Vec<Method>>,
+    /// Tour optimisation of the scale rows (as `hexfleet plan --tours`).
+    #[arg(long, value_enum, default_value_t = Tours::Best)]
+    pub tours: Tours,
     /// Numbers of no-fly zones of the polygon-area rows (about 100k cells,
     /// 16 UAVs, balanced, 10 m margin); `--zones` alone skips them.
     #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = [0, 1, 4, 20, 64])]
@@ -249,6 +252,7 @@ pub fn run(args: &Args) -> Result<()> {
                     uavs,
                     sink: None,
                     method,
+                    tours: args.tours,
                     mission: hexfleet_core::mission::Mission::default(),
                     area: None,
                     fleet: hexfleet_core::fleet::Fleet::default(),

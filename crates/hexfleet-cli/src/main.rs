@@ -5,6 +5,7 @@
 
 mod bench;
 mod export;
+mod figures;
 mod paper;
 mod plan;
 mod timed;

@@ -10,7 +10,7 @@ use hexfleet_core::geo::{GeoFrame, LatLon};
 use hexfleet_core::io::write_atomic;
 use hexfleet_core::metrics::clock;
 use hexfleet_core::mission::{Firmware, Mission};
-use hexfleet_core::{Layout, Method, Plan, PlanError, Scenario};
+use hexfleet_core::{Layout, Method, Plan, PlanError, Scenario, Tours};
 
 use crate::timed::{self, Timings, human};
 
@@ -50,6 +50,11 @@ pub struct Args {
     /// Tessellation layout.
     #[arg(long, value_enum, default_value_t = Layout::Paper)]
     pub layout: Layout,
+    /// Tour optimisation: `best` (2-opt + Or-opt + iterated local search,
+    /// every method) or `paper` (the paper's plain 2-opt; the balanced
+    /// method keeps its 2-opt + Or-opt).
+    #[arg(long, value_enum, default_value_t = Tours::Best)]
+    pub tours: Tours,
     /// Write the plan as JSON to this file (atomically).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -205,6 +210,7 @@ impl Args {
             uavs,
             sink: None,
             method: self.method,
+            tours: self.tours,
             mission: self.mission.mission(LatLon { lat_deg: default.origin_lat_deg, lon_deg: default.origin_lon_deg }),
             area: None,
             fleet,
@@ -364,7 +370,13 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     let _ = writeln!(out, "Jain (distance)     {:.4}", m.jain_distance);
     let _ = writeln!(out, "Jain (mission time) {:.4}", m.jain_mission_time);
     let _ = writeln!(out, "average distance    {:.1} m", m.average_distance_m);
-    let _ = writeln!(out, "longest distance    {:.1} m", m.max_distance_m);
+    let _ = writeln!(
+        out,
+        "longest distance    {:.1} m (lower bound {:.1} m, gap {})",
+        m.max_distance_m,
+        m.longest_lower_bound_m,
+        gap(m.max_distance_m, m.longest_lower_bound_m)
+    );
     let _ = writeln!(out, "total distance      {:.1} m", m.total_distance_m);
     let _ = writeln!(out, "lattice lower bound {:.1} m (efficiency {:.3})", m.lower_bound_m, m.efficiency);
     let _ = writeln!(out, "sorties             {}", m.sorties);
@@ -455,4 +467,9 @@ fn fleet_line(s: &Scenario) -> String {
         );
     }
     line
+}
+
+/// How far `value` lies above its lower bound `bound`, as a percentage.
+fn gap(value: f64, bound: f64) -> String {
+    if bound > 0.0 { format!("{:.1} %", 100.0 * (value / bound - 1.0)) } else { "-".into() }
 }

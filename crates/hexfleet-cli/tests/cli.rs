@@ -77,7 +77,7 @@ fn paper_prints_both_methods_for_every_config_and_writes_csv() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     for (side, cells) in [(200, 39), (250, 63), (300, 85), (350, 120), (400, 161)] {
-        for method in ["cluster", "coalition", "balanced"] {
+        for method in ["cluster", "coalition", "coalition-all", "balanced"] {
             assert!(
                 text.lines().any(|l| {
                     let f: Vec<&str> = l.split_whitespace().collect();
@@ -88,9 +88,81 @@ fn paper_prints_both_methods_for_every_config_and_writes_csv() {
         }
     }
     let rows = std::fs::read_to_string(&csv).unwrap();
-    assert_eq!(rows.lines().count(), 16);
+    assert_eq!(rows.lines().count(), 21);
     assert!(rows.lines().nth(1).unwrap().starts_with("200,cluster,39,"));
+    // The coalition method's reading matches the paper's Table I: every
+    // free cell switches once (cells - 4 starts - the sink), as the paper's
+    // own column says; coalition-all (every cell plays) switches more.
+    for line in rows.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (cells, switches): (usize, usize) = (f[2].parse().unwrap(), f[11].parse().unwrap());
+        match f[1] {
+            "coalition" => {
+                assert_eq!(switches, cells - 5, "{line}");
+                assert_eq!(f[15], f[11], "the paper's switches: {line}");
+            }
+            "coalition-all" => assert!(switches > cells - 5, "{line}"),
+            _ => {}
+        }
+    }
     std::fs::remove_file(&csv).unwrap();
+    assert!(text.contains("Tours: paper"), "{text}");
+}
+
+#[test]
+fn paper_readings_rank_the_readings_of_algorithm_2() {
+    let o = hexfleet(&["paper", "--readings"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let rows: Vec<&str> =
+        text.lines().filter(|l| l.starts_with("singletons") || l.starts_with("all players")).collect();
+    assert_eq!(rows.len(), 18, "{text}");
+    // Best first, and the coalition method is the best reading.
+    assert!(rows[0].contains("[coalition]") && rows[0].ends_with("<- best"), "{text}");
+    let scores: Vec<f64> = rows
+        .iter()
+        .map(|r| r.trim_end_matches(" <- best").split_whitespace().last().unwrap().parse().unwrap())
+        .collect();
+    assert!(scores.windows(2).all(|w| w[0] <= w[1]), "{scores:?}");
+    // Today's first reading is kept, as coalition-all, with its own figures.
+    let all = rows.iter().find(|r| r.contains("[coalition-all]")).unwrap();
+    assert!(all.contains("44/75/94/150/206"), "{all}");
+}
+
+#[test]
+fn paper_figures_are_svg_charts_with_the_papers_values() {
+    let dir = std::env::temp_dir().join(format!("hexfleet-figures-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = hexfleet(&["paper", "--figures", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let names = [
+        "fig5-cells-per-uav.svg",
+        "fig6-jain-cells.svg",
+        "fig7-jain-distance.svg",
+        "fig8-average-distance.svg",
+        "table1-time.svg",
+        "table1-switches.svg",
+        "table1-iterations.svg",
+    ];
+    for name in names {
+        let svg = std::fs::read_to_string(dir.join(name)).unwrap();
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{name}");
+        let series: &[&str] = if name.contains("switches") || name.contains("iterations") {
+            &["coalition ", "coalition-all "]
+        } else {
+            &["cluster\n", "coalition\n", "coalition-all\n", "balanced\n"]
+        };
+        for label in series {
+            assert!(svg.contains(&format!("\n{label}")), "{name}: no {label} series");
+        }
+    }
+    // The paper's own values are drawn beside ours where it states them.
+    for name in ["fig6-jain-cells.svg", "table1-time.svg", "table1-switches.svg"] {
+        let svg = std::fs::read_to_string(dir.join(name)).unwrap();
+        assert!(svg.contains("(paper"), "{name}: no paper series");
+        assert!(svg.contains("<polygon"), "{name}: no paper markers");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -4,7 +4,7 @@
 
 use crate::assign::Assignment;
 use crate::grid::{CellId, Grid};
-use crate::metrics::{FleetMetrics, Measured};
+use crate::metrics::{AreaBounds, FleetMetrics, Measured};
 use crate::plan::{CellRecord, Plan, SCHEMA_VERSION};
 use crate::scenario::{Prepared, Scenario};
 use crate::step::{Meter, Sliced};
@@ -36,7 +36,7 @@ pub struct Assembly {
     lengths: Vec<Vec<f64>>,
     /// The length of the sortie being measured, so far.
     partial_m: f64,
-    makespan_lower_bound_s: f64,
+    bounds: AreaBounds,
     cells: Vec<CellRecord>,
     tours: Vec<Tour>,
     /// The tour being joined.
@@ -59,9 +59,8 @@ fn leg_m(grid: &Grid, tour: &[CellId], k: usize) -> f64 {
 
 impl Assembly {
     /// Starts putting the plan of `assignment` and its `sorties` together
-    /// (`makespan_lower_bound_s`: the area's
-    /// [`crate::metrics::makespan_lower_bound_s`], measured beforehand).
-    pub fn new(assignment: Assignment, sorties: Vec<Vec<Tour>>, makespan_lower_bound_s: f64) -> Assembly {
+    /// (`bounds`: the area's [`crate::metrics::area_bounds`], measured beforehand).
+    pub fn new(assignment: Assignment, sorties: Vec<Vec<Tour>>, bounds: AreaBounds) -> Assembly {
         let stage = Stage::Counts(Sliced::new(assignment.owner.len()));
         let counts = vec![0; assignment.uavs()];
         let lengths = sorties.iter().map(|list| Vec::with_capacity(list.len())).collect();
@@ -72,7 +71,7 @@ impl Assembly {
             counts,
             lengths,
             partial_m: 0.0,
-            makespan_lower_bound_s,
+            bounds,
             cells: Vec::new(),
             tours: Vec::new(),
             joining: Vec::new(),
@@ -178,7 +177,8 @@ impl Assembly {
             counts: &self.counts,
             sorties: &self.sorties,
             lengths: &self.lengths,
-            makespan_lower_bound_s: self.makespan_lower_bound_s,
+            makespan_lower_bound_s: self.bounds.makespan_s,
+            farthest_m: self.bounds.farthest_m,
         };
         let metrics =
             FleetMetrics::from_measured(grid, &self.assignment, measured, &prepared.uavs, prepared.turnaround_s);

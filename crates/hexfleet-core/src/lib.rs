@@ -36,3 +36,4 @@ pub use error::{LoadError, PlanError};
 pub use grid::{CellId, Grid, GridSpec, Layout};
 pub use plan::{Plan, plan};
 pub use scenario::Scenario;
+pub use tour::Tours;

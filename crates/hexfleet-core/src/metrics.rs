@@ -126,6 +126,11 @@ pub struct FleetMetrics {
     /// A lower bound on any plan's makespan ([`makespan_lower_bound_s`]), seconds.
     #[serde(default)]
     pub makespan_lower_bound_s: f64,
+    /// A lower bound on any plan's longest flown distance, metres: the
+    /// larger of the lattice bound split evenly (`lower_bound_m / UAVs`)
+    /// and twice the straight distance to the cell farthest from the sink.
+    #[serde(default)]
+    pub longest_lower_bound_m: f64,
     /// Jain's index of the mission times.
     #[serde(default)]
     pub jain_mission_time: f64,
@@ -145,6 +150,17 @@ pub struct Measured<'a> {
     pub lengths: &'a [Vec<f64>],
     /// The area's [`makespan_lower_bound_s`] for this fleet.
     pub makespan_lower_bound_s: f64,
+    /// Straight distance from the sink to the farthest cell, metres.
+    pub farthest_m: f64,
+}
+
+/// What every plan of an area and fleet is bounded by, measured once.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct AreaBounds {
+    /// [`makespan_lower_bound_s`], seconds.
+    pub makespan_s: f64,
+    /// Straight distance from the sink to the farthest cell, metres.
+    pub farthest_m: f64,
 }
 
 impl FleetMetrics {
@@ -160,9 +176,14 @@ impl FleetMetrics {
     ) -> FleetMetrics {
         let lengths: Vec<Vec<f64>> =
             sorties.iter().map(|list| list.iter().map(|s| tour_length_m(grid, s)).collect()).collect();
-        let bound = makespan_lower_bound_s(grid, assignment.sink, uavs, turnaround_s);
-        let parts =
-            Measured { counts: &assignment.counts(), sorties, lengths: &lengths, makespan_lower_bound_s: bound };
+        let bounds = area_bounds(grid, assignment.sink, uavs, turnaround_s);
+        let parts = Measured {
+            counts: &assignment.counts(),
+            sorties,
+            lengths: &lengths,
+            makespan_lower_bound_s: bounds.makespan_s,
+            farthest_m: bounds.farthest_m,
+        };
         FleetMetrics::from_measured(grid, assignment, parts, uavs, turnaround_s)
     }
 
@@ -175,7 +196,7 @@ impl FleetMetrics {
         uavs: &[Uav],
         turnaround_s: f64,
     ) -> FleetMetrics {
-        let Measured { counts, sorties, lengths, makespan_lower_bound_s } = measured;
+        let Measured { counts, sorties, lengths, makespan_lower_bound_s, farthest_m } = measured;
         let mut per_uav: Vec<UavMetrics> = counts
             .iter()
             .enumerate()
@@ -218,6 +239,8 @@ impl FleetMetrics {
         let n_uavs = per_uav.len();
         let tasks: usize = counts.iter().sum();
         let lower_bound_m = (tasks + n_uavs) as f64 * grid.spacing_m();
+        let longest_lower_bound_m =
+            if tasks == 0 { 0.0 } else { (lower_bound_m / n_uavs.max(1) as f64).max(2.0 * farthest_m) };
         let AssignStats { rounds, switches, reassigned } = assignment.stats;
         FleetMetrics {
             jain_cells: jain(&cells),
@@ -234,6 +257,7 @@ impl FleetMetrics {
             sorties: per_uav.iter().map(|u| u.sorties.len()).sum(),
             makespan_s,
             makespan_lower_bound_s,
+            longest_lower_bound_m,
             jain_mission_time: jain(&times),
             idle_s: per_uav.iter().map(|u| u.idle_s).sum(),
             per_uav,
@@ -267,9 +291,14 @@ impl FleetMetrics {
 ///   shortest hover and longest usable endurance stand for every UAV;
 ///   `ρ` takes 64 quantiles of the distances; only with endurances.)
 pub fn makespan_lower_bound_s(grid: &Grid, sink: CellId, uavs: &[Uav], turnaround_s: f64) -> f64 {
+    area_bounds(grid, sink, uavs, turnaround_s).makespan_s
+}
+
+/// The [`AreaBounds`] of `grid` from `sink` for `uavs`: O(cells log cells).
+pub fn area_bounds(grid: &Grid, sink: CellId, uavs: &[Uav], turnaround_s: f64) -> AreaBounds {
     let tasks = grid.len().saturating_sub(1);
     if tasks == 0 || uavs.is_empty() {
-        return 0.0;
+        return AreaBounds::default();
     }
     let d = grid.min_leg_m();
     let per_sortie = |u: &Uav| -> f64 {
@@ -318,7 +347,8 @@ pub fn makespan_lower_bound_s(grid: &Grid, sink: CellId, uavs: &[Uav], turnaroun
     radii.sort_unstable_by(|a, b| b.total_cmp(a));
     let farthest = radii.first().copied().unwrap_or(0.0);
     let reach = uavs.iter().map(|u| 2.0 * farthest / u.speed_mps + u.hover_s).fold(f64::INFINITY, f64::min);
-    lo.max(reach).max(far_cells_bound_s(&radii, d, uavs, turnaround_s))
+    let makespan_s = lo.max(reach).max(far_cells_bound_s(&radii, d, uavs, turnaround_s));
+    AreaBounds { makespan_s, farthest_m: farthest }
 }
 
 /// The far-cells bound of [`makespan_lower_bound_s`] over cells at

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::area::LocalArea;
 use crate::assembly::Assembly;
-use crate::assign::{AssignStats, Assigner, Assignment, Listing, UavId};
+use crate::assign::{AssignStats, Assigner, Assignment, Listing, Method, UavId};
 use crate::error::{LoadError, PlanError};
 use crate::fleet::fits;
 use crate::grid::{CellId, Grid};
@@ -25,7 +25,7 @@ use crate::tour::{Tour, TourPlanner};
 /// version 3 the fleet (`scenario.fleet`), per-UAV `sorties` and the
 /// mission-time metrics. Older files still load, as version 3: their UAVs
 /// fly one sortie each.
-pub const SCHEMA_VERSION: u32 = 3;
+pub const SCHEMA_VERSION: u32 = 4;
 /// The oldest schema version this build reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 1;
 /// Largest plan file a reader should accept, bytes: a plan at the cell cap
@@ -77,13 +77,9 @@ impl Plan {
     /// Assembles a plan from its parts: `sorties[i]` are the sorties of UAV
     /// `i` (its tour is their concatenation).
     pub fn assemble(scenario: &Scenario, prepared: &Prepared, assignment: Assignment, sorties: Vec<Vec<Tour>>) -> Plan {
-        let bound = crate::metrics::makespan_lower_bound_s(
-            &prepared.grid,
-            assignment.sink,
-            &prepared.uavs,
-            prepared.turnaround_s,
-        );
-        let mut assembly = Assembly::new(assignment, sorties, bound);
+        let bounds =
+            crate::metrics::area_bounds(&prepared.grid, assignment.sink, &prepared.uavs, prepared.turnaround_s);
+        let mut assembly = Assembly::new(assignment, sorties, bounds);
         assembly.advance(&prepared.grid, &mut Meter { done: 0, until: u64::MAX });
         assembly.into_plan(scenario, prepared)
     }
@@ -124,11 +120,16 @@ impl Plan {
             plan.sorties = plan.tours.iter().map(|t| vec![t.clone()]).collect();
         }
         plan.schema_version = SCHEMA_VERSION;
+        if version.is_some_and(|v| v < 4) && plan.scenario.method == Method::Coalition {
+            // Before version 4, "coalition" was the game with every cell playing.
+            plan.scenario.method = Method::CoalitionAll;
+        }
         let expected = plan.verify()?;
         // The makespan's lower bound is a property of the scenario, not of
         // the plan, and may get tighter from one release to the next: it is
         // taken as this build computes it.
         plan.metrics.makespan_lower_bound_s = expected.makespan_lower_bound_s;
+        plan.metrics.longest_lower_bound_m = expected.longest_lower_bound_m;
         if legacy {
             // Older files lack the mission-time metrics: they are taken as
             // computed (whatever such fields an old file holds); the fields
@@ -161,6 +162,7 @@ impl Plan {
     pub fn check(&self) -> Result<(), LoadError> {
         let mut expected = self.verify()?;
         expected.makespan_lower_bound_s = self.metrics.makespan_lower_bound_s;
+        expected.longest_lower_bound_m = self.metrics.longest_lower_bound_m;
         if self.metrics != expected {
             return Err(LoadError::Field {
                 field: "metrics".into(),
@@ -370,8 +372,8 @@ pub struct PlanRun {
     prepared: Prepared,
     phase: Phase,
     meter: Meter,
-    /// The area's makespan lower bound for the fleet (for the metrics).
-    makespan_lower_bound_s: f64,
+    /// The area's lower bounds for the fleet (for the metrics).
+    bounds: crate::metrics::AreaBounds,
 }
 
 impl PlanRun {
@@ -380,18 +382,13 @@ impl PlanRun {
         let prepared = scenario.prepare()?;
         let assigner = scenario.method.assigner_for(&prepared);
         // O(cells log cells), with the set-up rather than in a step.
-        let makespan_lower_bound_s = crate::metrics::makespan_lower_bound_s(
-            &prepared.grid,
-            prepared.sink,
-            &prepared.uavs,
-            prepared.turnaround_s,
-        );
+        let bounds = crate::metrics::area_bounds(&prepared.grid, prepared.sink, &prepared.uavs, prepared.turnaround_s);
         Ok(PlanRun {
             scenario: scenario.clone(),
             prepared,
             phase: Phase::Assigning(assigner),
             meter: Meter::default(),
-            makespan_lower_bound_s,
+            bounds,
         })
     }
 
@@ -417,7 +414,7 @@ impl PlanRun {
             Arc::clone(&self.prepared.grid),
             assignment.sink,
             cells,
-            self.scenario.method.tour_options(),
+            self.scenario.tours.options(self.scenario.method),
             initial,
         )
     }
@@ -493,7 +490,7 @@ impl StepMachine for PlanRun {
                     };
                     self.meter.add(planner.work());
                     crate::step::retire(planner);
-                    let assembly = Assembly::new(assignment, sorties, self.makespan_lower_bound_s);
+                    let assembly = Assembly::new(assignment, sorties, self.bounds);
                     (Phase::Assembling(Box::new(assembly)), total)
                 }
             },
@@ -543,7 +540,7 @@ impl StepMachine for PlanRun {
                 }
                 Phase::Splitting(assignment, mut sorties) => {
                     let sorties = sorties.finish();
-                    let mut assembly = Assembly::new(assignment, sorties, self.makespan_lower_bound_s);
+                    let mut assembly = Assembly::new(assignment, sorties, self.bounds);
                     assembly.advance(&self.prepared.grid, &mut Meter { done: 0, until: u64::MAX });
                     Phase::Done(Arc::new(assembly.into_plan(&self.scenario, &self.prepared)))
                 }
@@ -582,7 +579,7 @@ pub fn tour_planner(scenario: &Scenario, grid: &Arc<Grid>, assignment: &Assignme
         Arc::clone(grid),
         assignment.sink,
         assignment.cells_by_uav(),
-        scenario.method.tour_options(),
+        scenario.tours.options(scenario.method),
         initial,
     )
 }

@@ -11,6 +11,7 @@ use crate::fleet::{Fleet, Uav};
 use crate::grid::{CellId, Grid, GridSpec, Layout};
 use crate::mission::Mission;
 use crate::starts::start_cells;
+use crate::tour::Tours;
 
 /// Everything a user chooses: area, radius, layout, fleet, sink and method.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -29,6 +30,10 @@ pub struct Scenario {
     pub sink: Option<CellId>,
     /// Cell assignment method.
     pub method: Method,
+    /// How hard the tours are optimised (the paper's way when absent from
+    /// a file: files from before this setting were made that way).
+    #[serde(default = "Tours::earlier")]
+    pub tours: Tours,
     /// Geo-reference and flight parameters (defaults when absent from a file).
     #[serde(default)]
     pub mission: Mission,
@@ -61,6 +66,7 @@ impl Scenario {
             uavs: 4,
             sink: None,
             method,
+            tours: Tours::Best,
             mission: Mission::default(),
             area: None,
             fleet: Fleet::default(),

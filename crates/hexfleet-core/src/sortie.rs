@@ -124,7 +124,7 @@ pub fn plan_sorties(grid: &Grid, sink: CellId, tour: &[CellId], uav: &Uav, turna
     let mut sorties = split_or_single(&tour[1..]);
     let mut best = mission_time_s(grid, &sorties, uav, turnaround_s);
     for _ in 0..MAX_ROUNDS {
-        let options = TourOptions { or_opt: true };
+        let options = TourOptions { or_opt: true, kicks: false };
         for sortie in &mut sorties {
             *sortie = optimise_tour_with(grid, sink, &sortie[1..], options, Some(sortie));
         }

@@ -88,9 +88,13 @@ fn version_1_and_2_files_load_with_one_sortie_per_uav() {
         let again = Plan::from_json(&loaded.to_json()).unwrap();
         assert_eq!(again, loaded, "{name}");
         // The paper's methods plan the same today.
+        // (Their tours the paper's way; "coalition" was then the game with
+        // every cell playing, coalition-all today.)
         if name == "cluster" || name == "coalition" {
-            let method = if name == "cluster" { Method::Cluster } else { Method::Coalition };
-            assert_eq!(plan(&Scenario::paper(250.0, method)).unwrap(), loaded, "{name}");
+            let method = if name == "cluster" { Method::Cluster } else { Method::CoalitionAll };
+            assert_eq!(loaded.scenario.method, method, "{name}");
+            let today = Scenario { tours: hexfleet_core::Tours::Paper, ..Scenario::paper(250.0, method) };
+            assert_eq!(plan(&today).unwrap(), loaded, "{name}");
         }
         // A version-1 file is a version-2 file of a rectangle.
         if name != "polygon" {
@@ -109,7 +113,7 @@ fn broken_files_name_what_is_wrong() {
     let text = plan(&Scenario::paper(200.0, Method::Cluster)).unwrap().to_json();
     let err = Plan::from_json("{\n  \"schema_version\": 1,\n  oops").unwrap_err();
     assert!(matches!(err, LoadError::Syntax { line: 3, .. }), "{err}");
-    let err = Plan::from_json(&text.replacen("\"schema_version\": 3", "\"schema_version\": 99", 1)).unwrap_err();
+    let err = Plan::from_json(&text.replacen("\"schema_version\": 4", "\"schema_version\": 99", 1)).unwrap_err();
     assert!(matches!(err, LoadError::Version { found: 99, .. }), "{err}");
     let err = Plan::from_json(&text.replacen("\"radius_m\": 20.0", "\"radius_m\": -3.0", 1)).unwrap_err();
     assert!(err.to_string().contains("radius_m"), "{err}");
@@ -199,4 +203,45 @@ fn the_makespan_bound_of_a_file_is_recomputed_not_compared() {
     let edited = text.replacen(&format!("\"makespan_s\": {makespan}"), "\"makespan_s\": 1.0", 1);
     assert_ne!(edited, text);
     assert!(Plan::from_json(&edited).unwrap_err().to_string().contains("metrics"));
+}
+
+#[test]
+fn the_plan_file_records_how_its_tours_were_optimised() {
+    use hexfleet_core::Tours;
+    let best = plan(&Scenario::paper(300.0, Method::Cluster)).unwrap();
+    assert_eq!(best.scenario.tours, Tours::Best);
+    let text = best.to_json();
+    assert!(text.contains("\"tours\": \"best\""), "{text}");
+    let paper = plan(&Scenario { tours: Tours::Paper, ..Scenario::paper(300.0, Method::Cluster) }).unwrap();
+    assert!(paper.to_json().contains("\"tours\": \"paper\""));
+    // The paper's 2-opt is a different (longer) plan than the best tours.
+    assert!(best.metrics.total_distance_m < paper.metrics.total_distance_m - 1.0);
+    // A file from before the setting existed was made the paper's way: it
+    // loads as such (and its metrics still check against its tours).
+    let old = paper.to_json().replacen("    \"tours\": \"paper\",\n", "", 1);
+    assert!(!old.contains("\"tours\": \"paper\""));
+    assert_eq!(Plan::from_json(&old).unwrap().scenario.tours, Tours::Paper);
+}
+
+#[test]
+fn the_longest_tour_is_never_below_its_lower_bound() {
+    for side in [200.0, 300.0, 700.0, 1500.0] {
+        for method in Method::ALL {
+            for uavs in [1, 4, 9] {
+                let p = plan(&Scenario { uavs, ..Scenario::paper(side, method) }).unwrap();
+                let m = &p.metrics;
+                let grid = hexfleet_core::Grid::new(&p.scenario.grid_spec()).unwrap();
+                let sink = grid.point(p.sink);
+                let farthest = (0..grid.len() as u32)
+                    .filter(|&c| c != p.sink)
+                    .map(|c| grid.point(c).distance(sink))
+                    .fold(0.0, f64::max);
+                let expected = (m.lower_bound_m / uavs as f64).max(2.0 * farthest);
+                assert!((m.longest_lower_bound_m - expected).abs() < 1e-9, "{side} {method:?} {uavs}");
+                assert!(m.max_distance_m >= m.longest_lower_bound_m - 1e-9, "{side} {method:?} {uavs}");
+                // Better than the fleet bound split evenly wherever the far cell decides.
+                assert!(m.longest_lower_bound_m >= m.lower_bound_m / uavs as f64);
+            }
+        }
+    }
 }

@@ -551,7 +551,7 @@ impl Balanced {
                 .iter()
                 .map(|&u| if job.all { None } else { self.tours.get_mut(u).map(std::mem::take) })
                 .collect();
-            let options = TourOptions { or_opt: true };
+            let options = TourOptions { or_opt: true, kicks: false };
             job.planner =
                 Some(TourPlanner::with_options(Arc::clone(&self.grid), self.sink(), chosen, options, initial));
             return false;

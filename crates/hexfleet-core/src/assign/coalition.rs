@@ -69,6 +69,7 @@
 use std::sync::Arc;
 
 use super::cluster::Reach;
+use super::readings::{Players, Reading, Tie};
 use super::{Assigner, Assignment, UavId};
 use crate::grid::{CellId, Grid, LatticePos};
 use crate::step::{Meter, Progress, STEP_WORK, Step, StepMachine, UNITS_QUERY};
@@ -214,6 +215,10 @@ pub struct CoalitionFormation {
     /// others' `play` would find no coalition to join, so a round visits just
     /// these, in increasing id order, as a full pass would.
     frontier: Frontier,
+    /// Which players play (a reading of the text: see [`super::readings`]).
+    players_rule: Players,
+    /// Which coalition wins a tie between equal payoffs.
+    tie: Tie,
 }
 
 /// The largest integer `b` with `b as f64 <= t`, for `t ≥ 0` (the
@@ -394,6 +399,21 @@ impl Coalition {
 impl CoalitionFormation {
     /// Prepares a run; `starts` holds one distinct start cell per UAV, none of them the sink.
     pub fn new(grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> CoalitionFormation {
+        let coalition = Reading::COALITION;
+        CoalitionFormation::with_rules(grid, sink, starts, coalition.players, coalition.tie)
+    }
+
+    /// Prepares a run in which `players` play (in increasing id, the current
+    /// coalition's payoff counting the player), ties going by `tie`
+    /// ([`Tie::NearestCentroid`] is read as [`Tie::LowestUav`]: only the
+    /// readings' oracle plays it).
+    pub fn with_rules(
+        grid: Arc<Grid>,
+        sink: CellId,
+        starts: &[CellId],
+        players_rule: Players,
+        tie: Tie,
+    ) -> CoalitionFormation {
         let n_cells = grid.len();
         let assignment = Assignment::with_starts(n_cells, sink, starts);
         let uavs = starts.len().max(1);
@@ -436,6 +456,8 @@ impl CoalitionFormation {
             done: false,
             meter: Meter::default(),
             frontier: Frontier::new(n_cells),
+            players_rule,
+            tie,
         };
         for (uav, &cell) in starts.iter().enumerate() {
             machine.is_start[cell as usize] = true;
@@ -594,7 +616,9 @@ impl CoalitionFormation {
     /// belongs to a UAV coalition it may join (not its own, not one it left).
     fn refresh_frontier(&mut self, cell: CellId) {
         let own = self.assignment.owner[cell as usize];
-        let can_play = cell != self.assignment.sink && !self.is_start[cell as usize];
+        let can_play = cell != self.assignment.sink
+            && !self.is_start[cell as usize]
+            && (self.players_rule == Players::All || own.is_none());
         let can_join = |o: UavId| Some(o) != own && !self.history.contains(cell, o);
         let open =
             can_play && self.grid.neighbours(cell).any(|nb| self.assignment.owner[nb as usize].is_some_and(can_join));
@@ -623,6 +647,9 @@ impl CoalitionFormation {
     /// Lets player `cell` play once; returns whether it switched.
     fn play(&mut self, cell: CellId, scratch: &mut Vec<UavId>) -> bool {
         if cell == self.assignment.sink || self.is_start[cell as usize] {
+            return false;
+        }
+        if self.players_rule == Players::Singletons && self.assignment.owner[cell as usize].is_some() {
             return false;
         }
         self.reachable(cell, scratch);
@@ -656,14 +683,19 @@ impl CoalitionFormation {
             match &mut best {
                 None => best = Some(bid),
                 Some(leader) => {
-                    // Strictly better wins; on a tie the lower UAV (the leader) stays.
-                    if bid.high <= leader.low {
+                    // Strictly better wins; on a tie the leader (the lower
+                    // UAV) stays, unless the tie goes to the smaller coalition
+                    // and the bid's is smaller.
+                    let favoured = self.tie == Tie::SmallestCoalition
+                        && self.coalitions[uav as usize].size < self.coalitions[leader.uav as usize].size;
+                    let loses = |bid: i64, leader: i64| bid < leader || (bid == leader && !favoured);
+                    if loses(bid.high, leader.low) {
                         continue;
                     }
                     if bid.low <= leader.high {
                         self.settle(cell, leader);
                         self.settle(cell, &mut bid);
-                        if bid.low <= leader.low {
+                        if loses(bid.low, leader.low) {
                             continue;
                         }
                     }

@@ -7,6 +7,7 @@ pub mod balanced;
 pub mod cluster;
 pub mod coalition;
 pub mod owner_index;
+pub mod readings;
 #[cfg(test)]
 mod reference;
 
@@ -29,8 +30,16 @@ pub enum Method {
     /// The paper's cluster formation (Algorithm 1).
     #[default]
     Cluster,
-    /// The paper's coalition formation, a hedonic game (Algorithm 2).
+    /// The paper's coalition formation, a hedonic game (Algorithm 2), read
+    /// as only cells still in their singleton coalition playing, ties to
+    /// the smallest coalition: the reading nearest to the paper's figures
+    /// ([`readings::Reading::COALITION`]).
     Coalition,
+    /// Coalition formation with every cell playing in every round (this
+    /// project's first reading of Algorithm 2).
+    #[serde(rename = "coalition-all")]
+    #[cfg_attr(feature = "clap", value(name = "coalition-all"))]
+    CoalitionAll,
     /// Beyond the paper: regions balanced on mission time (min-max), with
     /// 2-opt + Or-opt tours.
     Balanced,
@@ -38,21 +47,23 @@ pub enum Method {
 
 impl Method {
     /// Every method, in display order.
-    pub const ALL: [Method; 3] = [Method::Cluster, Method::Coalition, Method::Balanced];
+    pub const ALL: [Method; 4] = [Method::Cluster, Method::Coalition, Method::CoalitionAll, Method::Balanced];
 
     /// The method's name as used on the command line and in files.
     pub fn name(self) -> &'static str {
         match self {
             Method::Cluster => "cluster",
             Method::Coalition => "coalition",
+            Method::CoalitionAll => "coalition-all",
             Method::Balanced => "balanced",
         }
     }
 
-    /// The tour local search this method's plans use: the paper's methods
-    /// keep plain 2-opt, the balanced method adds Or-opt.
+    /// The tour local search this method's plans use with
+    /// [`Tours::Paper`](crate::tour::Tours::Paper): the paper's methods keep
+    /// plain 2-opt, the balanced method adds Or-opt.
     pub fn tour_options(self) -> TourOptions {
-        TourOptions { or_opt: self == Method::Balanced }
+        TourOptions { or_opt: self == Method::Balanced, kicks: false }
     }
 
     /// Builds the method's step machine for a prepared scenario (the
@@ -77,6 +88,10 @@ impl Method {
         match self {
             Method::Cluster => Box::new(cluster::ClusterFormation::new(grid, sink, starts)),
             Method::Coalition => Box::new(coalition::CoalitionFormation::new(grid, sink, starts)),
+            Method::CoalitionAll => {
+                let all = readings::Reading::ALL_PLAYERS;
+                Box::new(coalition::CoalitionFormation::with_rules(grid, sink, starts, all.players, all.tie))
+            }
             Method::Balanced => Box::new(balanced::Balanced::new(grid, sink, starts)),
         }
     }

@@ -286,7 +286,12 @@ impl TourJob {
             return Stage::Positions { slice, order, pos, search };
         }
         let points = std::mem::take(&mut self.points);
-        let run = Box::new(TwoOpt::with_positions(points, order, pos, search).with_metric(self.metric.clone()));
+        let mut run = TwoOpt::with_positions(points, order, pos, search).with_metric(self.metric.clone());
+        if self.options.kicks {
+            let n = run.points().len() as u64;
+            run = run.with_kicks(n);
+        }
+        let run = Box::new(run);
         if self.options.or_opt && run.wants_or_opt_lists() {
             let slice = Sliced::new(run.points().len());
             return Stage::Lists { run, slice, lists: Vec::with_capacity(slice.total) };

@@ -155,7 +155,71 @@ pub struct TwoOpt {
     /// A sweep's refill under way: the tour positions copied into the
     /// queue so far.
     refill: Option<usize>,
+    /// Perturbation after the first local optimum (none: plain local search).
+    kicks: Option<Kicks>,
 }
+
+/// Iterated local search: from a local optimum, a kick moves a short
+/// stretch of the tour elsewhere (a 3-opt move no 2-opt or Or-opt move
+/// undoes); the local search then settles from the kick's six endpoints
+/// only. A kick that leaves the tour no shorter is undone from its journal.
+///
+/// Kicks go where the tour can get shorter: at its *sites*, the points
+/// whose leg to their successor is longer than the way to their nearest
+/// point (on a lattice, every leg but the sink's is as short as a leg can
+/// be elsewhere, so a tour is longer than another only by such legs).
+/// A round collects the sites, then makes [`KICKS_PER_SITE`] kicks per site
+/// (at least [`KICKS_SMALL`] per point, up to [`KICKS_SMALL_MAX`], on
+/// small tours); rounds go on while the last one kept a kick, at most
+/// [`KICK_ROUNDS`].
+#[derive(Debug, Clone)]
+struct Kicks {
+    /// Kicks still to make in this round.
+    left: u64,
+    /// The round's sites.
+    sites: Vec<u32>,
+    /// The tour positions looked at so far while collecting the sites.
+    collecting: Option<usize>,
+    /// Rounds begun.
+    round: u32,
+    /// Kicks kept before this round.
+    kept_before: u64,
+    /// The generator's state (the same kicks on every run).
+    rng: u64,
+    /// Whether a kick is settling: every write is journaled meanwhile.
+    active: bool,
+    /// The kick's cost plus every settling move's, so far (negative: shorter).
+    delta: f64,
+    /// `(slot, point it held)` for every write since the kick, oldest first.
+    journal: Vec<(u32, u32)>,
+    /// The tour's rotation before the kick.
+    base: usize,
+    /// Kicks kept so far.
+    kept: u64,
+    /// Whether the final sweep (proving a 2-opt local optimum) has begun.
+    finishing: bool,
+}
+
+/// The longest stretch a kick moves.
+const KICK_STRETCH: u64 = 30;
+/// Kicks of a round per site.
+const KICKS_PER_SITE: u64 = 24;
+/// Kicks of a round per point, at least, on small tours...
+const KICKS_SMALL: u64 = 50;
+/// ...up to this many...
+const KICKS_SMALL_MAX: u64 = 1000;
+/// ...on tours of at most this many points.
+const KICKS_SMALL_UPTO: usize = 2000;
+/// Most rounds of kicks.
+const KICK_ROUNDS: u32 = 6;
+/// Tour positions looked at between two looks at the meter while
+/// collecting sites.
+const SITES_PER_CHECK: usize = 4096;
+/// Most slots a kick that moves a stretch far along the tour may rewrite
+/// (beyond, it exchanges neighbouring stretches instead).
+const KICK_MAX_WRITES: usize = 4096;
+/// Work units of a kick's choice and journal handling.
+const KICK_UNITS: u64 = 4 * UNITS_QUERY;
 
 /// The 2-opt search from point `a`, its candidates' buckets scanned up to
 /// `next` ([`BucketGrid::scan_near`]), and the best move found so far.
@@ -226,7 +290,38 @@ impl TwoOpt {
             reversal: None,
             scan: None,
             refill: Some(0),
+            kicks: None,
         }
+    }
+
+    /// Goes on from the first local optimum with iterated local search
+    /// (its generator seeded with `seed`), then proves the result a local
+    /// optimum with a last sweep.
+    #[must_use]
+    pub fn with_kicks(mut self, seed: u64) -> TwoOpt {
+        if self.points.len() >= 8 {
+            let rng = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+            self.kicks = Some(Kicks {
+                left: 0,
+                sites: Vec::new(),
+                collecting: None,
+                round: 0,
+                kept_before: 0,
+                rng,
+                active: false,
+                delta: 0.0,
+                journal: Vec::new(),
+                base: 0,
+                kept: 0,
+                finishing: false,
+            });
+        }
+        self
+    }
+
+    /// Kicks kept so far (they made the tour shorter).
+    pub fn kicks_kept(&self) -> u64 {
+        self.kicks.as_ref().map_or(0, |k| k.kept)
     }
 
     /// Measures legs with `metric` (flown distances) from now on.
@@ -370,7 +465,17 @@ impl TwoOpt {
                 continue;
             }
             let Some(a) = self.queue.pop_front() else {
+                if self.kicks.as_ref().is_some_and(|k| k.active) {
+                    self.end_kick();
+                    meter.add(KICK_UNITS);
+                    continue;
+                }
                 if self.sweeping && !self.moved_in_sweep {
+                    if self.kicks.as_ref().is_some_and(|k| !k.finishing) {
+                        self.kick(meter);
+                        meter.add(KICK_UNITS);
+                        continue;
+                    }
                     self.done = true;
                     break;
                 }
@@ -533,7 +638,190 @@ impl TwoOpt {
         };
         self.moves += 1;
         self.moved_in_sweep = true;
+        if let Some(kicks) = &mut self.kicks
+            && kicks.active
+        {
+            kicks.delta -= mv.gain();
+        }
         units as u64
+    }
+
+    /// Writes point `p` into slot `slot`, journaled while a kick settles.
+    fn put(&mut self, slot: usize, p: u32) {
+        if let Some(kicks) = &mut self.kicks
+            && kicks.active
+        {
+            kicks.journal.push((slot as u32, self.order[slot]));
+        }
+        self.order[slot] = p;
+        self.pos[p as usize] = slot as u32;
+    }
+
+    /// The generator's next number below `bound` (xorshift64*).
+    fn draw(kicks: &mut Kicks, bound: u64) -> u64 {
+        let mut x = kicks.rng;
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        kicks.rng = x;
+        (x.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 32) % bound
+    }
+
+    /// Makes the next kick (or, with none left, starts the last sweep).
+    ///
+    /// A kick starts just before a site, at a point `a`, and makes one of
+    /// these moves, improving or not:
+    /// - the stretch of 1 to [`KICK_STRETCH`] points after `a`, turned
+    ///   round or not, changes places with the stretch that follows it
+    ///   (half the kicks; on tours of at most [`KICK_MAX_WRITES`] points,
+    ///   every other one of these takes stretches of any length, a double
+    ///   bridge);
+    /// - that stretch moves between one of `a`'s nearest points and that
+    ///   point's successor, however far along the tour it is;
+    /// - a 2-opt move joins `a` to one of its nearest points (a quarter each).
+    ///
+    /// The last two only when they rewrite at most [`KICK_MAX_WRITES`]
+    /// slots (else the first is made).
+    fn kick(&mut self, meter: &mut Meter) {
+        let n = self.order.len();
+        if self.kicks.as_ref().is_some_and(|k| k.collecting.is_some()) {
+            self.collect_sites(meter);
+            return;
+        }
+        let Some(kicks) = &mut self.kicks else { return };
+        if kicks.left == 0 {
+            if kicks.round < KICK_ROUNDS && (kicks.round == 0 || kicks.kept > kicks.kept_before) {
+                kicks.collecting = Some(0);
+                kicks.sites.clear();
+                return;
+            }
+            kicks.finishing = true;
+            self.sweeping = true;
+            self.moved_in_sweep = false;
+            self.refill = Some(0);
+            return;
+        }
+        kicks.left -= 1;
+        let longest = KICK_STRETCH.min((n as u64 - 2) / 2);
+        let count = kicks.sites.len() as u64;
+        let pick = Self::draw(kicks, count) as usize;
+        let site = kicks.sites[pick];
+        let back = Self::draw(kicks, longest.min(8)) as usize;
+        let i = wrap(self.position(site) + n - back, n);
+        let Some(kicks) = &mut self.kicks else { return };
+        let l1 = 1 + Self::draw(kicks, longest) as usize;
+        let l2 = 1 + Self::draw(kicks, longest) as usize;
+        let reversed = Self::draw(kicks, 2) == 1;
+        let kind = Self::draw(kicks, 4);
+        let near = Self::draw(kicks, OR_NEIGHBOURS as u64) as usize;
+        let (l1, l2) = if kind == 3 && n <= KICK_MAX_WRITES {
+            // A double bridge anywhere on a small tour.
+            let half = (n as u64 - 2) / 2;
+            (1 + Self::draw(kicks, half) as usize, 1 + Self::draw(kicks, half) as usize)
+        } else {
+            (l1, l2)
+        };
+        let (a, b1, bl, e) = (self.at(i), self.at(i + 1), self.at(i + l1), self.at(i + l1 + 1));
+        let (x, y) = if reversed { (bl, b1) } else { (b1, bl) };
+        let c = self.neighbours.get(a as usize).map_or(NO_POINT, |list| list[near]);
+        // A 2-opt move to a near point, improving or not: it turns round
+        // the stretch between them (when that is short enough).
+        if kind == 2 && c != NO_POINT && c != a && c != b1 {
+            let j = self.position(c);
+            let len = wrap(j + n - i, n);
+            if len.min(n - len) <= KICK_MAX_WRITES {
+                let cs = self.at(j + 1);
+                let delta = self.dist(a, c) + self.dist(b1, cs) - self.dist(a, b1) - self.dist(c, cs);
+                self.begin_kick(delta);
+                self.start_reversal((i + 1) % n, j, a);
+                return;
+            }
+        }
+        // The point the stretch follows afterwards, and the kick's cost.
+        let mut target = None;
+        if kind == 1 && c != NO_POINT && c != a && wrap(self.position(c) + n - (i + 1), n) >= l1 {
+            let q = wrap(self.position(c) + n - (i + 1 + l1), n);
+            if (q + 1 + l1).min(n - q) <= KICK_MAX_WRITES {
+                let cs = self.at(self.position(c) + 1);
+                let out = self.dist(a, e) - self.dist(a, b1) - self.dist(bl, e);
+                target = Some((c, out + self.dist(c, x) + self.dist(y, cs) - self.dist(c, cs)));
+            }
+        }
+        let (after, delta) = target.unwrap_or_else(|| {
+            let (c1, cl, d) = (e, self.at(i + l1 + l2), self.at(i + l1 + l2 + 1));
+            let before = self.dist(a, b1) + self.dist(bl, c1) + self.dist(cl, d);
+            (cl, self.dist(a, c1) + self.dist(cl, x) + self.dist(y, d) - before)
+        });
+        self.begin_kick(delta);
+        let written = self.shift((i + 1) % n, l1, after, reversed);
+        meter.add(written as u64);
+    }
+
+    /// Starts journaling a kick that costs `delta`.
+    fn begin_kick(&mut self, delta: f64) {
+        if let Some(kicks) = &mut self.kicks {
+            kicks.active = true;
+            kicks.journal.clear();
+            kicks.base = self.base;
+            kicks.delta = delta;
+        }
+    }
+
+    /// Goes on collecting the round's sites; at the end, sets its kicks.
+    fn collect_sites(&mut self, meter: &mut Meter) {
+        let n = self.order.len();
+        let Some(mut kicks) = self.kicks.take() else { return };
+        let mut next = kicks.collecting.unwrap_or(0);
+        // At least one batch a call: the caller may have spent the budget.
+        loop {
+            let until = (next + SITES_PER_CHECK).min(n);
+            for k in next..until {
+                let (p, succ) = (self.at(k), self.at(k + 1));
+                let nearest = match self.neighbours.get(p as usize) {
+                    Some(list) if list[0] != NO_POINT => self.dist(p, list[0]),
+                    _ => 0.0,
+                };
+                if self.dist(p, succ) > nearest + MIN_GAIN_M {
+                    kicks.sites.push(p);
+                }
+            }
+            meter.add(2 * (until - next) as u64);
+            next = until;
+            if next == n || meter.spent() {
+                break;
+            }
+        }
+        if next < n {
+            kicks.collecting = Some(next);
+        } else {
+            kicks.collecting = None;
+            let small = if n <= KICKS_SMALL_UPTO { (KICKS_SMALL * n as u64).min(KICKS_SMALL_MAX) } else { 0 };
+            kicks.left =
+                if kicks.sites.is_empty() { 0 } else { (KICKS_PER_SITE * kicks.sites.len() as u64).max(small) };
+            kicks.round = if kicks.sites.is_empty() { KICK_ROUNDS } else { kicks.round + 1 };
+            kicks.kept_before = kicks.kept;
+        }
+        self.kicks = Some(kicks);
+    }
+
+    /// Ends a settled kick: kept when the tour is shorter, else undone.
+    fn end_kick(&mut self) {
+        let Some(mut kicks) = self.kicks.take() else { return };
+        kicks.active = false;
+        if kicks.delta < -MIN_GAIN_M {
+            kicks.kept += 1;
+        } else {
+            for &(slot, p) in kicks.journal.iter().rev() {
+                self.order[slot as usize] = p;
+                self.pos[p as usize] = slot;
+            }
+            self.base = kicks.base;
+        }
+        kicks.journal.clear();
+        self.kicks = Some(kicks);
+        // The tour is a local optimum again (as far as the kick reached):
+        // the next empty queue makes the next kick, not a sweep.
+        self.moved_in_sweep = false;
     }
 
     /// Moves the segment of `len` points at position `start` to follow
@@ -567,9 +855,7 @@ impl TwoOpt {
             ((base + q + 1) % n, base, written)
         };
         for (k, &p) in written.iter().enumerate() {
-            let slot = (first_slot + k) % n;
-            self.order[slot] = p;
-            self.pos[p as usize] = slot as u32;
+            self.put((first_slot + k) % n, p);
         }
         self.base = base;
         let after_next = self.at(self.position(after) + len + 1);
@@ -606,9 +892,9 @@ impl TwoOpt {
             for k in r.next..until {
                 let x = (r.from + k + self.base) % n;
                 let y = (r.to + n - k + self.base) % n;
-                self.order.swap(x, y);
-                self.pos[self.order[x] as usize] = x as u32;
-                self.pos[self.order[y] as usize] = y as u32;
+                let (px, py) = (self.order[x], self.order[y]);
+                self.put(x, py);
+                self.put(y, px);
             }
             meter.add(2 * (until - r.next) as u64);
             r.next = until;
@@ -698,6 +984,78 @@ mod tests {
         assert!(moving >= 2_500 / SWAPS_PER_CHECK, "{moving} of {steps} steps ended mid-reversal");
         assert_eq!(sliced.order(), whole.order());
         assert!(!sliced.is_moving());
+    }
+
+    /// A scrambled order of `n` points (deterministic per seed).
+    fn scrambled(n: usize, seed: u64) -> Vec<u32> {
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        let mut state = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+        for i in (1..n).rev() {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            order.swap(i, (state >> 33) as usize % (i + 1));
+        }
+        order
+    }
+
+    /// Points of a hexagonal lattice (spacing 10) in a rough disc, and a
+    /// sink outside it: a tour's shape like the planner's.
+    fn lattice(count: usize) -> Vec<DVec2> {
+        let mut points = vec![DVec2::new(-40.0, -35.0)];
+        let side = (count as f64).sqrt().ceil() as i32 + 2;
+        'rows: for row in 0..side {
+            for col in 0..side {
+                let p = DVec2::new(f64::from(col) * 10.0 + if row % 2 == 1 { 5.0 } else { 0.0 }, f64::from(row) * 8.66);
+                if points.len() > count {
+                    break 'rows;
+                }
+                points.push(p);
+            }
+        }
+        points
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        /// Iterated local search: every step leaves a whole tour with
+        /// consistent positions (kicks undone from their journal included);
+        /// the result is no longer than the plain local optimum from the
+        /// same start, is still a 2-opt local optimum, and is the same
+        /// however the run is sliced.
+        #[test]
+        fn kicks_keep_the_tour_whole_and_never_lose(
+            raw in prop::collection::vec((0.0f64..100.0, 0.0f64..100.0), 8..60),
+            seed in 0u64..1000,
+            on_lattice in any::<bool>(),
+        ) {
+            let points: Vec<DVec2> = if on_lattice {
+                lattice(raw.len())
+            } else {
+                raw.iter().map(|&(x, y)| DVec2::new(x, y)).collect()
+            };
+            let n = points.len();
+            let order = scrambled(n, seed);
+            let mut plain = TwoOpt::with_or_opt(points.clone(), order.clone(), 10.0);
+            plain.run();
+            let mut whole = TwoOpt::with_or_opt(points.clone(), order.clone(), 10.0).with_kicks(seed);
+            whole.run();
+            let mut sliced = TwoOpt::with_or_opt(points.clone(), order, 10.0).with_kicks(seed);
+            let mut steps = 0;
+            while !sliced.step(1) {
+                steps += 1;
+                prop_assert!(steps < 2_000_000, "no end after {} steps", steps);
+                let mut seen = vec![false; n];
+                for (slot, &p) in sliced.order().iter().enumerate() {
+                    prop_assert!(!seen[p as usize], "point {} twice", p);
+                    seen[p as usize] = true;
+                    prop_assert_eq!(sliced.pos[p as usize] as usize, slot);
+                }
+            }
+            prop_assert_eq!(sliced.order(), whole.order());
+            let (best, local) = (closed_length(&points, whole.order()), closed_length(&points, plain.order()));
+            prop_assert!(best <= local + 1e-9, "kicks made {} from {}", best, local);
+            prop_assert!(super::best_exhaustive_gain(&points, whole.order()) < 1e-7);
+        }
     }
 
     proptest! {

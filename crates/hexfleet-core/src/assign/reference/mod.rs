@@ -1,10 +1,11 @@
 //! Straightforward versions of the paper's assigners: the oracles that the
 //! indexed [`super::cluster`] and [`super::coalition`] are tested against
+//! (coalition formation's is [`super::readings`], shipped for `hexfleet
+//! paper --readings`)
 //! (same inputs, same assignment, same counters). Built for the unit tests
 //! only; not part of the crate's API.
 
 pub mod cluster;
-pub mod coalition;
 
 #[cfg(test)] // the whole module is test-only; this keeps the tests so if it ever is not
 mod tests {
@@ -17,6 +18,7 @@ mod tests {
 
     use proptest::prelude::*;
 
+    use crate::assign::readings::{self, Reading};
     use crate::assign::{Assigner, Assignment, Method};
     use crate::error::PlanError;
     use crate::grid::{Grid, GridSpec, Layout};
@@ -28,15 +30,18 @@ mod tests {
 
     /// (fast, reference) runs of cluster and of coalition formation on one
     /// setup; `Err` when the setup itself is refused (no grid, too many UAVs).
-    fn both(spec: &GridSpec, uavs: usize, sink_seed: u32) -> Result<[(Assignment, Assignment); 2], PlanError> {
+    fn both(spec: &GridSpec, uavs: usize, sink_seed: u32) -> Result<[(Assignment, Assignment); 3], PlanError> {
         let grid = Arc::new(Grid::new(spec)?);
         let sink = sink_seed % grid.len() as u32;
         let starts = start_cells(&grid, sink, uavs)?;
         let fast_cluster = run(&mut *Method::Cluster.assigner(Arc::clone(&grid), sink, &starts));
         let slow_cluster = run(&mut super::cluster::ClusterFormation::new(Arc::clone(&grid), sink, &starts));
-        let fast_coalition = run(&mut *Method::Coalition.assigner(Arc::clone(&grid), sink, &starts));
-        let slow_coalition = run(&mut super::coalition::CoalitionFormation::new(Arc::clone(&grid), sink, &starts));
-        Ok([(fast_cluster, slow_cluster), (fast_coalition, slow_coalition)])
+        let fast_coalition = run(&mut *Method::CoalitionAll.assigner(Arc::clone(&grid), sink, &starts));
+        let slow_coalition = run(&mut readings::CoalitionFormation::new(Arc::clone(&grid), sink, &starts));
+        let fast_singletons = run(&mut *Method::Coalition.assigner(Arc::clone(&grid), sink, &starts));
+        let slow_singletons =
+            run(&mut readings::CoalitionFormation::with_reading(Arc::clone(&grid), sink, &starts, Reading::COALITION));
+        Ok([(fast_cluster, slow_cluster), (fast_coalition, slow_coalition), (fast_singletons, slow_singletons)])
     }
 
     #[test]
@@ -45,9 +50,10 @@ mod tests {
             for uavs in [1, 4, 9] {
                 let spec = GridSpec { length_m: side, width_m: side, radius_m: 20.0, layout: Layout::Paper };
                 let grid = Grid::new(&spec).unwrap();
-                let [cluster, coalition] = both(&spec, uavs, grid.default_sink()).unwrap();
+                let [cluster, coalition, singletons] = both(&spec, uavs, grid.default_sink()).unwrap();
                 assert_eq!(cluster.0, cluster.1, "cluster {side} m, {uavs} UAVs");
-                assert_eq!(coalition.0, coalition.1, "coalition {side} m, {uavs} UAVs");
+                assert_eq!(coalition.0, coalition.1, "coalition-all {side} m, {uavs} UAVs");
+                assert_eq!(singletons.0, singletons.1, "coalition {side} m, {uavs} UAVs");
             }
         }
     }
@@ -60,10 +66,11 @@ mod tests {
         let grid = Grid::new(&spec).unwrap();
         assert_eq!(grid.row_count(), 1);
         for uavs in [1, 2, 3] {
-            let [cluster, coalition] = both(&spec, uavs, grid.default_sink()).unwrap();
+            let [cluster, coalition, singletons] = both(&spec, uavs, grid.default_sink()).unwrap();
             assert_eq!(cluster.0, cluster.1, "cluster, {uavs} UAVs");
-            assert_eq!(coalition.0, coalition.1, "coalition, {uavs} UAVs");
-            for (fast, _) in [&cluster, &coalition] {
+            assert_eq!(coalition.0, coalition.1, "coalition-all, {uavs} UAVs");
+            assert_eq!(singletons.0, singletons.1, "coalition, {uavs} UAVs");
+            for (fast, _) in [&cluster, &coalition, &singletons] {
                 assert_eq!(fast.assigned(), grid.len() - 1, "{uavs} UAVs: cells left unassigned");
             }
         }
@@ -93,9 +100,10 @@ mod tests {
             let layout = if cover { Layout::Cover } else { Layout::Paper };
             let spec = GridSpec { length_m, width_m, radius_m, layout };
             match both(&spec, uavs, sink_seed) {
-                Ok([cluster, coalition]) => {
+                Ok([cluster, coalition, singletons]) => {
                     prop_assert_eq!(&cluster.0, &cluster.1);
                     prop_assert_eq!(&coalition.0, &coalition.1);
+                    prop_assert_eq!(&singletons.0, &singletons.1);
                 }
                 Err(err) => {
                     prop_assert!(

@@ -1,16 +1,18 @@
-//! Coalition formation, the straightforward way: the test oracle of
-//! [`crate::assign::coalition`], which must make exactly the same choices.
-//! Each payoff scans the coalition's members (O(|C|)); one player per step.
+//! The paper's Algorithm 2 (coalition formation, a hedonic game) under
+//! each reading its printed text allows, the straightforward way: each
+//! payoff scans the coalition's members (O(|C|)); one player per step.
+//! It is the test oracle of the indexed [`crate::assign::coalition`]
+//! (which must make exactly the same choices under the readings it
+//! implements), and the engine of `hexfleet paper --readings`, which sets
+//! every reading against the paper's own figures.
 //!
-//! The paper's Algorithm 2 (a hedonic game), as specified:
-//!
-//! Players are the cells to visit. At the start every cell is a singleton
-//! coalition, except the `u` UAV coalitions, each holding its start cell
-//! (start cells never move). Players play in sequence (increasing cell id),
-//! round after round. Player `j` in coalition `C` switches to a UAV coalition
-//! `C' ≠ C` if and only if `u_j(C' ∪ {j}) > u_j(C)` and `j` is adjacent to at
-//! least one cell of `C'`; if several qualify, the best payoff wins (ties:
-//! lowest UAV index). The run stops after a round without a switch.
+//! The game, as specified: players are the cells to visit. At the start
+//! every cell is a singleton coalition, except the `u` UAV coalitions, each
+//! holding its start cell (start cells never move). Players play in
+//! sequence, round after round. Player `j` in coalition `C` switches to a
+//! UAV coalition `C' ≠ C` if and only if `u_j(C' ∪ {j}) > u_j(C)` and `j` is
+//! adjacent to at least one cell of `C'`. The run stops after a round
+//! without a switch.
 //!
 //! Payoff of `j` in coalition `C` (`n` players, `u` UAVs):
 //! - `−∞` if `|C| = 1` or `C` is in `History(j)`;
@@ -18,23 +20,25 @@
 //!   plus `⌊n/(2u)⌋` if the largest distance from a member of `C` to the
 //!   centroid of `C` is at most `√(L²+W²)/4`.
 //!
-//! Interpretations of the printed pseudo-code:
+//! What every reading shares:
 //! - `n` is the number of cells to visit: every cell but the sink (start cells
 //!   included, since they are visited); sizes count the start cell;
 //! - "centroid(C) ≤ √(L²+W²)/4" is read, as the paper's prose explains, as the
 //!   largest member-to-centroid distance of `C`;
 //! - a UAV coalition keeps its identity (its UAV) while its members change, so
-//!   `History(j)` is the set of UAVs whose coalition `j` left; a player never
-//!   returns to such a coalition (its payoff there is `−∞`);
-//! - the switch from a singleton into a UAV coalition counts as a switch (the
-//!   paper's "switches = cells − 5" for 4 UAVs);
+//!   `History(j)` is the set of UAVs whose coalition `j` left;
+//! - the switch from a singleton into a UAV coalition counts as a switch;
 //! - a round is one pass over all players; "iterations" are rounds played,
 //!   the last one (without a switch) included;
 //! - when a round ends without a switch but singletons remain (unreachable
 //!   cells: the grid minus the sink falls apart), cells adjacent to the sink
 //!   count as adjacent to every UAV coalition; if still stuck, every UAV
-//!   coalition counts as adjacent to every singleton. This never happens in
-//!   an ordinary area.
+//!   coalition counts as adjacent to every singleton.
+//!
+//! Where the text leaves a choice, a [`Reading`] makes it: which players
+//! play ([`Players`]), in which order ([`Order`]), which coalition wins
+//! a tie between equal payoffs ([`Tie`]), and whether the payoff of the
+//! player's current coalition counts the player ([`Current`]).
 //!
 //! Centroids and sizes are kept incrementally as integer sums of lattice
 //! coordinates, so every comparison is exact and the incremental state equals
@@ -43,10 +47,117 @@
 
 use std::sync::Arc;
 
+use serde::{Deserialize, Serialize};
+
 use crate::assign::cluster::Reach;
 use crate::assign::{Assigner, Assignment, UavId};
 use crate::grid::{CellId, Grid, LatticePos};
 use crate::step::{Progress, Step, StepMachine};
+
+/// Which players play.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Players {
+    /// Every cell but the sink and the start cells, in every round.
+    All,
+    /// Only cells still in their singleton coalition: a cell that joined a
+    /// UAV coalition stays there.
+    Singletons,
+}
+
+/// In which order the players play within a round.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Order {
+    /// Increasing cell id (row by row).
+    Id,
+    /// Nearest to the sink first (ties: lower id).
+    FromSink,
+}
+
+/// Which coalition a player joins among those of equal, best payoff.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Tie {
+    /// The lowest UAV index.
+    LowestUav,
+    /// The coalition whose centroid is nearest to the player (then the lowest UAV).
+    NearestCentroid,
+    /// The smallest coalition (then the lowest UAV).
+    SmallestCoalition,
+}
+
+/// What `u_j(C)`, the payoff of the player's current coalition, counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Current {
+    /// `C` with the player in it (as printed).
+    WithPlayer,
+    /// `C` without the player (what the coalition is worth once it leaves).
+    WithoutPlayer,
+}
+
+/// One reading of Algorithm 2.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Reading {
+    /// Which players play.
+    pub players: Players,
+    /// The play order.
+    pub order: Order,
+    /// The tie rule.
+    pub tie: Tie,
+    /// The current coalition's payoff.
+    pub current: Current,
+}
+
+impl Reading {
+    /// Every player, in increasing id, ties to the lowest UAV, the current
+    /// coalition with the player: the `coalition-all` method.
+    pub const ALL_PLAYERS: Reading =
+        Reading { players: Players::All, order: Order::Id, tie: Tie::LowestUav, current: Current::WithPlayer };
+    /// Only singleton players, ties to the smallest coalition, otherwise
+    /// as [`Reading::ALL_PLAYERS`]: the `coalition` method, the reading
+    /// nearest to the paper's figures (`hexfleet paper --readings`).
+    pub const COALITION: Reading =
+        Reading { players: Players::Singletons, tie: Tie::SmallestCoalition, ..Reading::ALL_PLAYERS };
+
+    /// Every distinct reading (with singleton players only, the current
+    /// coalition's payoff is always −∞, so [`Current`] does not vary).
+    pub fn all() -> Vec<Reading> {
+        let mut out = Vec::new();
+        for players in [Players::Singletons, Players::All] {
+            for order in [Order::Id, Order::FromSink] {
+                for tie in [Tie::LowestUav, Tie::NearestCentroid, Tie::SmallestCoalition] {
+                    let currents: &[Current] = match players {
+                        Players::Singletons => &[Current::WithPlayer],
+                        Players::All => &[Current::WithPlayer, Current::WithoutPlayer],
+                    };
+                    for &current in currents {
+                        out.push(Reading { players, order, tie, current });
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// A short label: players, order, tie, current.
+    pub fn label(self) -> String {
+        let players = match self.players {
+            Players::All => "all players",
+            Players::Singletons => "singletons",
+        };
+        let order = match self.order {
+            Order::Id => "by id",
+            Order::FromSink => "from sink",
+        };
+        let tie = match self.tie {
+            Tie::LowestUav => "lowest UAV",
+            Tie::NearestCentroid => "nearest centroid",
+            Tie::SmallestCoalition => "smallest",
+        };
+        match (self.players, self.current) {
+            (Players::All, Current::WithoutPlayer) => format!("{players}, {order}, tie {tie}, C without j"),
+            _ => format!("{players}, {order}, tie {tie}"),
+        }
+    }
+}
 
 /// A UAV coalition's incremental state.
 #[derive(Debug, Clone, Default)]
@@ -56,8 +167,12 @@ struct Coalition {
     sum_row: i64,
 }
 
-/// The coalition formation step machine. One step is one player's move.
+/// The coalition formation step machine under a reading. One step is one
+/// player's move.
 pub struct CoalitionFormation {
+    reading: Reading,
+    /// The players in play order (every cell; the sink and starts never move).
+    order: Vec<CellId>,
     grid: Arc<Grid>,
     assignment: Assignment,
     coalitions: Vec<Coalition>,
@@ -80,8 +195,14 @@ pub struct CoalitionFormation {
 }
 
 impl CoalitionFormation {
-    /// Prepares a run; `starts` holds one distinct start cell per UAV, none of them the sink.
+    /// Prepares a run of [`Reading::ALL_PLAYERS`]; `starts` holds one
+    /// distinct start cell per UAV, none of them the sink.
     pub fn new(grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> CoalitionFormation {
+        CoalitionFormation::with_reading(grid, sink, starts, Reading::ALL_PLAYERS)
+    }
+
+    /// Prepares a run under `reading`.
+    pub fn with_reading(grid: Arc<Grid>, sink: CellId, starts: &[CellId], reading: Reading) -> CoalitionFormation {
         let n_cells = grid.len();
         let assignment = Assignment::with_starts(n_cells, sink, starts);
         let uavs = starts.len().max(1);
@@ -104,7 +225,16 @@ impl CoalitionFormation {
         let floor = players / uavs;
         let ceil = players.div_ceil(uavs);
         let done = assignment.assigned() == players;
+        let mut order: Vec<CellId> = (0..n_cells as CellId).collect();
+        if reading.order == Order::FromSink {
+            let here = grid.point(sink);
+            order.sort_by(|&a, &b| {
+                grid.point(a).distance(here).total_cmp(&grid.point(b).distance(here)).then(a.cmp(&b))
+            });
+        }
         CoalitionFormation {
+            reading,
+            order,
             compact_limit2: (limit_m / unit_m) * (limit_m / unit_m),
             players,
             size_low: floor,
@@ -152,14 +282,42 @@ impl CoalitionFormation {
         Some(value)
     }
 
-    /// Payoff of `cell` in its current coalition.
+    /// Payoff of `cell` in its current coalition (with or without it, as
+    /// the reading says).
     fn current_payoff(&self, cell: CellId) -> Option<i64> {
         let uav = self.assignment.owner[cell as usize]?;
         if self.history[cell as usize].contains(&uav) {
             return None;
         }
         let c = &self.coalitions[uav as usize];
-        self.payoff(c.members.len(), (c.sum_hx, c.sum_row), &c.members, None)
+        match self.reading.current {
+            Current::WithPlayer => self.payoff(c.members.len(), (c.sum_hx, c.sum_row), &c.members, None),
+            Current::WithoutPlayer => {
+                let pos = self.grid.lattice_pos(cell);
+                let sums = (c.sum_hx - i64::from(pos.hx), c.sum_row - i64::from(pos.row));
+                let others: Vec<CellId> = c.members.iter().copied().filter(|&m| m != cell).collect();
+                self.payoff(others.len(), sums, &others, None)
+            }
+        }
+    }
+
+    /// How `uav`'s coalition ranks for `cell` among equal payoffs (lower wins).
+    fn tie_key(&self, cell: CellId, uav: UavId) -> (i128, UavId) {
+        let c = &self.coalitions[uav as usize];
+        let key = match self.reading.tie {
+            Tie::LowestUav => 0,
+            Tie::SmallestCoalition => c.members.len() as i128,
+            Tie::NearestCentroid => {
+                // |p − centroid|²·s², exact on the lattice sums.
+                let pos = self.grid.lattice_pos(cell);
+                let s = c.members.len() as i64;
+                let dx = i128::from(i64::from(pos.hx) * s - c.sum_hx);
+                let dy = i128::from(i64::from(pos.row) * s - c.sum_row);
+                // Compared across coalitions of different sizes: scale to a common s².
+                (dx * dx + 3 * dy * dy) * 1_000_000 / i128::from(s.max(1) * s.max(1))
+            }
+        };
+        (key, uav)
     }
 
     /// Payoff of `cell` if it joined `uav`'s coalition.
@@ -217,13 +375,19 @@ impl CoalitionFormation {
         if cell == self.assignment.sink || self.is_start[cell as usize] {
             return false;
         }
+        if self.reading.players == Players::Singletons && self.assignment.owner[cell as usize].is_some() {
+            return false;
+        }
         let current = self.current_payoff(cell);
         let mut best: Option<(i64, UavId)> = None;
         for uav in self.reachable(cell) {
             if let Some(value) = self.joining_payoff(cell, uav) {
                 // `None` (−∞) is below every value.
                 let beats_current = current.is_none_or(|c| value > c);
-                if beats_current && best.is_none_or(|(b, _)| value > b) {
+                let wins = best.is_none_or(|(b, leader)| {
+                    value > b || (value == b && self.tie_key(cell, uav) < self.tie_key(cell, leader))
+                });
+                if beats_current && wins {
                     best = Some((value, uav));
                 }
             }
@@ -250,7 +414,7 @@ impl StepMachine for CoalitionFormation {
         if self.done {
             return Step::Done(self.assignment.clone());
         }
-        let cell = self.next as CellId;
+        let cell = self.order[self.next];
         if self.play(cell) {
             self.switched_this_round = true;
         }

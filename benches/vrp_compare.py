@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""The balanced method against a vehicle-routing solver (outside CI).
+
+For each instance (a square area of about 85 to 2,500 cells, 4 to 16 UAVs),
+plans it with `hexfleet plan --method balanced --json`, then gives the same
+cells, sink and fleet to PyVRP (hybrid genetic search, Vidal's HGS-CVRP
+family) as a capacitated VRP: one depot (the sink), one client per cell, the
+UAVs as vehicles whose capacity is the balanced share of cells
+(ceil(cells / UAVs)), straight-line distances in centimetres, `--seconds`
+of search. Prints both plans' longest tour and total distance, computed here
+from the plan file's coordinates, and both run times.
+
+    pip install pyvrp numpy
+    python3 benches/vrp_compare.py [--hexfleet PATH] [--seconds 10] [--tours best]
+"""
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+import time
+
+try:
+    import numpy as np
+    import pyvrp
+    from pyvrp.stop import MaxRuntime
+except ImportError:  # pragma: no cover - a tool outside CI
+    sys.exit("needs pyvrp and numpy: pip install pyvrp numpy")
+
+# (area, UAVs): 85, 161, about 500, 1,000 and 2,500 cells.
+INSTANCES = [
+    ("300x300", 4), ("300x300", 8), ("300x300", 16),
+    ("400x400", 4), ("400x400", 8),
+    ("735x735", 4), ("735x735", 8), ("735x735", 16),
+    ("1040x1040", 4), ("1040x1040", 8), ("1040x1040", 16),
+    ("1640x1640", 4), ("1640x1640", 8), ("1640x1640", 16),
+]
+
+
+def ours(binary, area, uavs, tours):
+    cmd = [binary, "plan", "--area", area, "--uavs", str(uavs), "--method", "balanced", "--json"]
+    if tours:
+        cmd += ["--tours", tours]
+    started = time.time()
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return json.loads(out), time.time() - started
+
+
+def tour_length(coords, tour):
+    return sum(math.dist(coords[tour[k]], coords[tour[(k + 1) % len(tour)]]) for k in range(len(tour)))
+
+
+def solve_vrp(coords, sink, cells, uavs, seconds, seed):
+    points = [coords[sink]] + [coords[c] for c in cells]
+    xy = np.array(points)
+    dist = np.rint(np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(-1)) * 100).astype(np.int64)
+    capacity = math.ceil(len(cells) / uavs)
+    data = pyvrp.ProblemData(
+        locations=[pyvrp.Location(x=float(x), y=float(y)) for x, y in points],
+        clients=[pyvrp.Client(location=i + 1, delivery=[1]) for i in range(len(cells))],
+        depots=[pyvrp.Depot(location=0)],
+        vehicle_types=[pyvrp.VehicleType(num_available=uavs, capacity=[capacity])],
+        distance_matrices=[dist],
+        duration_matrices=[np.zeros_like(dist)],
+    )
+    started = time.time()
+    result = pyvrp.solve(data, stop=MaxRuntime(seconds), seed=seed, display=False)
+    took = time.time() - started
+    routes = []
+    for route in result.best.routes():
+        visits = [a.idx for a in route if a.is_client()]
+        # A visit's idx is its client's index (client k: location k + 1).
+        routes.append(([sink] + [cells[v] for v in visits], route.distance() / 100))
+    return routes, result.best.is_feasible(), took
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--hexfleet", default="target/release/hexfleet")
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--tours", default=None, help="passed to hexfleet plan --tours")
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args()
+    print("| area | cells | UAVs | longest: ours | PyVRP | diff | total: ours | PyVRP | diff | time: ours | PyVRP |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    worst = {"longest": -1e9, "total": -1e9}
+    for area, uavs in INSTANCES:
+        plan, our_time = ours(args.hexfleet, area, uavs, args.tours)
+        coords = {c["id"]: (c["x_m"], c["y_m"]) for c in plan["cells"]}
+        sink = plan["sink"]
+        cells = sorted(c for c in coords if c != sink)
+        our_lengths = [tour_length(coords, t) for t in plan["tours"]]
+        routes, feasible, vrp_time = solve_vrp(coords, sink, cells, uavs, args.seconds, args.seed)
+        vrp_lengths = [tour_length(coords, r) for r, _ in routes]
+        # PyVRP's own (rounded) lengths say the visits were read right.
+        assert all(abs(tour_length(coords, r) - d) < 0.01 * len(r) + 0.01 for r, d in routes), "routes misread"
+        visited = sorted(c for r, _ in routes for c in r[1:])
+        assert visited == cells, "PyVRP's routes do not visit every cell once"
+        ol, vl = max(our_lengths), max(vrp_lengths)
+        ot, vt = sum(our_lengths), sum(vrp_lengths)
+        # Positive: ours is longer than PyVRP's.
+        dl, dt = 100 * (ol / vl - 1), 100 * (ot / vt - 1)
+        worst["longest"] = max(worst["longest"], dl)
+        worst["total"] = max(worst["total"], dt)
+        flag = "" if feasible else " (PyVRP infeasible)"
+        print(f"| {area} | {len(cells)} | {uavs} | {ol:.1f} | {vl:.1f} | {dl:+.2f} % | {ot:.1f} | {vt:.1f} | {dt:+.2f} % | {our_time:.2f} s | {vrp_time:.1f} s{flag} |")
+        sys.stdout.flush()
+    print()
+    print(f"worst: longest {worst['longest']:+.2f} %, total {worst['total']:+.2f} % (positive: ours longer)")
+
+
+if __name__ == "__main__":
+    main()
