@@ -17,7 +17,9 @@ read from hexfleet's own metrics.
 """
 
 import argparse
+import hashlib
 import json
+import os
 import math
 import subprocess
 import sys
@@ -73,6 +75,31 @@ def lkh(points, seed=1):
     return [i - 1 for i in order]
 
 
+CACHE = os.path.expanduser("~/.cache/hexfleet-lkh.json")
+
+
+def cached_lkh(points):
+    """LKH-3's tour length of `points`, remembered by the points (a plan's
+    regions do not change with its tour setting, so reruns reuse them)."""
+    key = hashlib.sha256(json.dumps([(round(x, 3), round(y, 3)) for x, y in points]).encode()).hexdigest()
+    try:
+        with open(CACHE) as f:
+            cache = json.load(f)
+    except (OSError, ValueError):
+        cache = {}
+    if key in cache:
+        return cache[key], 0.0
+    started = time.time()
+    value = length(points, lkh(points))
+    took = time.time() - started
+    cache[key] = value
+    os.makedirs(os.path.dirname(CACHE), exist_ok=True)
+    with open(CACHE + ".tmp", "w") as f:
+        json.dump(cache, f)
+    os.replace(CACHE + ".tmp", CACHE)
+    return value, took
+
+
 def lower_bound(points, spacing):
     """Every cell-to-cell leg is at least `spacing`; point 0 is the sink."""
     sink = points[0]
@@ -112,9 +139,8 @@ def main():
                         continue  # LKH-3 takes minutes at this size: the first few tours only
                 ours = length(points, list(range(n)))
                 if n <= args.lkh_max:
-                    t = time.time()
-                    ref = length(points, lkh(points))
-                    took, kind = f"{time.time() - t:.1f} s", "LKH-3"
+                    ref, seconds = cached_lkh(points)
+                    took, kind = (f"{seconds:.1f} s" if seconds else "cached"), "LKH-3"
                 else:
                     ref, took, kind = lower_bound(points, spacing), "-", "bound"
                 gap = ours / ref - 1.0

@@ -133,7 +133,8 @@ fn sorties_fit_the_endurance_and_fly_every_cell_once() {
 fn the_paper_methods_keep_their_assignment_and_sorties_only_cost_returns() {
     for method in [Method::Cluster, Method::Coalition] {
         let free = plan(&Scenario::paper(400.0, method)).unwrap();
-        let bound = plan(&with_endurance(400.0, method, 300.0)).unwrap();
+        // 250 s (200 s usable): more than the smallest region's tour takes.
+        let bound = plan(&with_endurance(400.0, method, 250.0)).unwrap();
         assert_eq!(free.owner, bound.owner, "{method:?}: the assignment is the paper's");
         for (a, b) in free.metrics.per_uav.iter().zip(&bound.metrics.per_uav) {
             assert_eq!(a.cells, b.cells);

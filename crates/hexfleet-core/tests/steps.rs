@@ -3,6 +3,7 @@
 //! ([`STEP_WORK`]) plus one operation on one UAV's tour, whatever the size
 //! of the area, and a bigger area takes more steps, not bigger ones.
 
+use hexfleet_core::Tours;
 use hexfleet_core::assign::Method;
 use hexfleet_core::fleet::Fleet;
 use hexfleet_core::plan::PlanRun;
@@ -45,19 +46,30 @@ fn bound(s: &Stepped, uavs: usize) -> u64 {
 
 #[test]
 fn every_step_of_a_run_stays_within_the_budget_and_bigger_areas_take_more_steps() {
-    for method in Method::ALL {
-        let uavs = 16;
-        let small = stepped(&Scenario { uavs, ..Scenario::paper(1500.0, method) });
-        let large = stepped(&Scenario { uavs, ..Scenario::paper(3000.0, method) });
-        for s in [&small, &large] {
-            assert!(s.total > 0, "{method:?}: the run counts its work");
-            assert!(s.longest <= bound(s, uavs), "{method:?} at {} cells: a step did {} units", s.cells, s.longest);
+    for tours in Tours::ALL {
+        for method in Method::ALL {
+            let uavs = 16;
+            let small = stepped(&Scenario { uavs, tours, ..Scenario::paper(1500.0, method) });
+            let large = stepped(&Scenario { uavs, tours, ..Scenario::paper(3000.0, method) });
+            for s in [&small, &large] {
+                assert!(s.total > 0, "{method:?}: the run counts its work");
+                let cells = s.cells;
+                assert!(
+                    s.longest <= bound(s, uavs),
+                    "{method:?} {tours:?} at {cells} cells: a step did {} units",
+                    s.longest
+                );
+            }
+            // Four times the cells: more steps, and the work really is spread
+            // over them (the whole-area passes are sliced). The best tours'
+            // kicks have a floor per tour on small tours (up to 1,000 a
+            // round), the same at both sizes: their steps grow less.
+            let factor = if tours == Tours::Paper { 3 } else { 2 };
+            assert!(large.cells > 3 * small.cells);
+            let (a, b) = (small.steps, large.steps);
+            assert!(b > factor * a, "{method:?} {tours:?}: {a} steps, then {b}");
+            assert!(large.total / large.steps <= STEP_WORK, "{method:?}: {} units a step", large.total / large.steps);
         }
-        // Four times the cells: more steps, and the work really is spread
-        // over them (the whole-area passes are sliced).
-        assert!(large.cells > 3 * small.cells);
-        assert!(large.steps > 3 * small.steps, "{method:?}: {} steps, then {}", small.steps, large.steps);
-        assert!(large.total / large.steps <= STEP_WORK, "{method:?}: {} units a step", large.total / large.steps);
     }
 }
 

@@ -7,11 +7,11 @@ use std::f64::consts::TAU;
 
 use common::{assign, paper_grid};
 use glam::DVec2;
-use hexfleet_core::Method;
 use hexfleet_core::tour::construct::nearest_neighbour;
 use hexfleet_core::tour::exact::{MAX_POINTS, optimal_order};
 use hexfleet_core::tour::two_opt::{MIN_GAIN_M, TwoOpt, best_exhaustive_gain, closed_length};
 use hexfleet_core::tour::{optimise_tour, tour_length_m};
+use hexfleet_core::{Method, Scenario, plan};
 
 /// A deterministic pseudo-random sequence in [0, 1).
 struct Lcg(u64);
@@ -252,4 +252,46 @@ fn the_exact_solver_matches_brute_force_and_visits_every_point() {
     }
     let too_many = vec![DVec2::ZERO; MAX_POINTS + 1];
     assert!(optimal_order(&too_many).is_none());
+}
+
+#[test]
+fn kicked_tours_reach_the_exact_optimum_on_small_instances() {
+    // Iterated local search alone (no exact solver behind it) on 150 random
+    // instances of 8-12 points, against Held-Karp: every tour optimal.
+    let mut rng = Lcg(2016);
+    let mut plain_misses = 0;
+    for trial in 0..150 {
+        let n = 8 + trial % 5;
+        let points: Vec<DVec2> = (0..n).map(|_| DVec2::new(rng.next() * 100.0, rng.next() * 100.0)).collect();
+        let optimum = closed_length(&points, &exact(&points));
+        let start = nearest_neighbour(&points, 1.0);
+        let mut plain = TwoOpt::with_or_opt(points.clone(), start.clone(), 1.0);
+        plain.run();
+        let mut kicked = TwoOpt::with_or_opt(points.clone(), start, 1.0).with_kicks(trial as u64);
+        kicked.run();
+        assert_permutation(kicked.order(), n, "kicked");
+        let found = closed_length(&points, kicked.order());
+        assert!((found - optimum).abs() < 1e-7, "trial {trial}: {found} vs the optimum {optimum}");
+        plain_misses += usize::from(closed_length(&points, plain.order()) > optimum + 1e-7);
+    }
+    // The local search alone misses the optimum on some (4 of them).
+    assert!(plain_misses > 0, "{plain_misses}");
+}
+
+#[test]
+fn best_tours_are_never_longer_than_the_papers_on_its_configurations() {
+    use hexfleet_core::Tours;
+    for side in [200.0, 250.0, 300.0, 350.0, 400.0] {
+        for method in Method::ALL {
+            let best = plan(&Scenario::paper(side, method)).unwrap();
+            let paper = plan(&Scenario { tours: Tours::Paper, ..Scenario::paper(side, method) }).unwrap();
+            assert_eq!(best.owner, paper.owner, "{side} {method:?}: the tours setting changed the assignment");
+            for (uav, (b, p)) in best.metrics.per_uav.iter().zip(&paper.metrics.per_uav).enumerate() {
+                assert!(b.distance_m <= p.distance_m + 1e-9, "{side} {method:?} UAV {uav}");
+            }
+            if method != Method::Balanced {
+                assert!(best.metrics.total_distance_m < paper.metrics.total_distance_m, "{side} {method:?}");
+            }
+        }
+    }
 }

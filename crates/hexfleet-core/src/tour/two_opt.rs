@@ -211,13 +211,13 @@ const KICKS_SMALL_MAX: u64 = 1000;
 /// ...on tours of at most this many points.
 const KICKS_SMALL_UPTO: usize = 2000;
 /// Most rounds of kicks.
-const KICK_ROUNDS: u32 = 6;
+const KICK_ROUNDS: u32 = 3;
 /// Tour positions looked at between two looks at the meter while
 /// collecting sites.
 const SITES_PER_CHECK: usize = 4096;
 /// Most slots a kick that moves a stretch far along the tour may rewrite
 /// (beyond, it exchanges neighbouring stretches instead).
-const KICK_MAX_WRITES: usize = 4096;
+const KICK_MAX_WRITES: usize = 1024;
 /// Work units of a kick's choice and journal handling.
 const KICK_UNITS: u64 = 4 * UNITS_QUERY;
 
@@ -556,6 +556,12 @@ impl TwoOpt {
             let in_segment = |p: u32| wrap(self.position(p) + n - i, n) < len;
             for &end in &[first, last] {
                 for &x in self.neighbours[end as usize].iter().take_while(|&&x| x != NO_POINT) {
+                    // With kicks, the gain criterion: a new edge from `end`
+                    // no shorter than the gain at stake ends the list (nearest
+                    // first; a flown distance is never shorter than this).
+                    if self.kicks.is_some() && self.points[end as usize].distance(self.points[x as usize]) >= removed {
+                        break;
+                    }
                     if in_segment(x) {
                         continue;
                     }
