@@ -32,11 +32,11 @@ except ImportError:  # pragma: no cover - a tool outside CI
 
 # (area, UAVs, methods): tours of about 5 to 100,000 points.
 SCENARIOS = [
-    ("100x100", 4, ["cluster", "coalition", "balanced"]),
-    ("200x200", 4, ["cluster", "coalition", "balanced"]),
-    ("300x300", 4, ["cluster", "coalition", "balanced"]),
-    ("300x300", 2, ["cluster", "coalition", "balanced"]),
-    ("1000x700", 4, ["cluster", "coalition", "balanced"]),
+    ("100x100", 4, ["cluster", "coalition", "coalition-all", "balanced"]),
+    ("200x200", 4, ["cluster", "coalition", "coalition-all", "balanced"]),
+    ("300x300", 4, ["cluster", "coalition", "coalition-all", "balanced"]),
+    ("300x300", 2, ["cluster", "coalition", "coalition-all", "balanced"]),
+    ("1000x700", 4, ["cluster", "coalition", "coalition-all", "balanced"]),
     ("1000x700", 16, ["balanced"]),
     ("1000x1000", 1, ["balanced"]),
     ("3000x3000", 4, ["cluster", "balanced"]),

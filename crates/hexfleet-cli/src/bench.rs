@@ -231,7 +231,7 @@ pub fn run(args: &Args) -> Result<()> {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{:>7} {:>4} {:<9} {:>7} {:>10} {:>10} {:>9} {:>8} {:>8} {:>6} {:>12}",
+        "{:>7} {:>4} {:<13} {:>7} {:>10} {:>10} {:>9} {:>8} {:>8} {:>6} {:>12}",
         "cells", "UAVs", "method", "area m", "assign", "tours", "peak MiB", "J(cell)", "J(dist)", "eff", "longest step"
     );
     if !args.json {
@@ -288,7 +288,7 @@ pub fn run(args: &Args) -> Result<()> {
                     continue;
                 }
                 println!(
-                    "{:>7} {uavs:>4} {:<9} {side:>7} {:>10} {:>10} {:>9} {:>8.4} {:>8.4} {:>6.3} {:>12}",
+                    "{:>7} {uavs:>4} {:<13} {side:>7} {:>10} {:>10} {:>9} {:>8.4} {:>8.4} {:>6.3} {:>12}",
                     plan.cells.len(),
                     method.name(),
                     human(t.assign),

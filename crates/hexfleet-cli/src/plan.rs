@@ -312,7 +312,7 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{} {} m x {} m, r = {} m, {} layout, {} cells, sink {}, {} UAVs, {} formation",
+        "{} {} m x {} m, r = {} m, {} layout, {} cells, sink {}, {} UAVs, method {}, tours {}",
         if s.area.is_some() {
             format!("polygon area ({} no-fly zones),", plan.area.as_ref().map_or(0, |a| a.no_fly_m.len()))
         } else {
@@ -325,7 +325,8 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         plan.cells.len(),
         plan.sink,
         s.uavs,
-        s.method.name()
+        s.method.name(),
+        s.tours.name()
     );
     let _ = writeln!(out, "fleet: {}", fleet_line(s));
     let _ = writeln!(out);

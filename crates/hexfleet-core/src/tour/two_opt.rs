@@ -556,10 +556,14 @@ impl TwoOpt {
             let in_segment = |p: u32| wrap(self.position(p) + n - i, n) < len;
             for &end in &[first, last] {
                 for &x in self.neighbours[end as usize].iter().take_while(|&&x| x != NO_POINT) {
-                    // With kicks, the gain criterion: a new edge from `end`
-                    // no shorter than the gain at stake ends the list (nearest
-                    // first; a flown distance is never shorter than this).
-                    if self.kicks.is_some() && self.points[end as usize].distance(self.points[x as usize]) >= removed {
+                    // With kicks on a large tour, the gain criterion: a new
+                    // edge from `end` no shorter than the gain at stake ends
+                    // the list (nearest first; a flown distance is never
+                    // shorter than this). Small tours search every neighbour.
+                    if self.kicks.is_some()
+                        && n > KICKS_SMALL_UPTO
+                        && self.points[end as usize].distance(self.points[x as usize]) >= removed
+                    {
                         break;
                     }
                     if in_segment(x) {
