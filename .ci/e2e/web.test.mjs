@@ -170,14 +170,15 @@ test("the browser splits sorties within an endurance as the desktop does", async
     page.on("pageerror", (e) => errors.push(String(e)));
     await page.goto(`http://127.0.0.1:${port}/?tiles=off`);
     await summary(page, 4);
-    // Fleet → Endurance (1500 s: one sortie each), then 100 s typed into its value.
-    await page.mouse.click(33, 391);
+    // Fleet → Endurance (1500 s: one sortie each), then 100 s typed into its value
+    // (the row below Method, Tours and Sink).
+    await page.mouse.click(33, 414);
     await page.waitForFunction(() => {
       const t = document.getElementById("plan_summary")?.textContent;
       return t && JSON.parse(t).fleet.endurance_s === 1500;
     }, null, { timeout: 120_000 });
     await page.waitForTimeout(300);
-    await page.mouse.click(130, 391);
+    await page.mouse.click(130, 414);
     await page.waitForTimeout(300);
     await page.keyboard.press("Control+A");
     await page.keyboard.type("100");
