@@ -77,6 +77,9 @@ pub const MIN_GAIN_M: f64 = 1e-7;
 
 /// Neighbours per point for Or-opt insertion places.
 const OR_NEIGHBOURS: usize = 10;
+/// Most slots an Or-opt shift may rewrite in a run with kicks (a shift is
+/// one operation; the paper's settings keep every shift).
+const OR_MAX_WRITES: usize = 4096;
 /// Longest segment an Or-opt move shifts.
 const OR_MAX_SEGMENT: usize = 3;
 
@@ -572,6 +575,12 @@ impl TwoOpt {
                     // Insert between x and its successor, or its predecessor and x.
                     for (u, v) in [(x, self.at(self.position(x) + 1)), (self.at(self.position(x) + n - 1), x)] {
                         if in_segment(u) || in_segment(v) {
+                            continue;
+                        }
+                        // With kicks, a shift rewrites at most OR_MAX_WRITES
+                        // slots (see `shift`): a step stays bounded.
+                        let q = (self.position(u) + 2 * n - (i + len)) % n;
+                        if self.kicks.is_some() && (q + 1 + len).min(n - q) > OR_MAX_WRITES {
                             continue;
                         }
                         let base = self.dist(u, v);
