@@ -24,7 +24,7 @@ pub fn plan(scenario: &Scenario) -> Result<(Plan, Timings), PlanError> {
     let prepared = scenario.prepare()?;
     let prepare = started.elapsed();
     let started = Instant::now();
-    let mut assignment = scenario.method.assigner_for(&prepared).run_to_end();
+    let mut assignment = scenario.method.assigner_for(&prepared, scenario.tours).run_to_end();
     fix_reach(&prepared, &mut assignment);
     let assign = started.elapsed();
     let started = Instant::now();

@@ -380,7 +380,7 @@ impl PlanRun {
     /// Validates the scenario and prepares the run.
     pub fn new(scenario: &Scenario) -> Result<PlanRun, PlanError> {
         let prepared = scenario.prepare()?;
-        let assigner = scenario.method.assigner_for(&prepared);
+        let assigner = scenario.method.assigner_for(&prepared, scenario.tours);
         // O(cells log cells), with the set-up rather than in a step.
         let bounds = crate::metrics::area_bounds(&prepared.grid, prepared.sink, &prepared.uavs, prepared.turnaround_s);
         Ok(PlanRun {

@@ -285,13 +285,23 @@ fn best_tours_are_never_longer_than_the_papers_on_its_configurations() {
         for method in Method::ALL {
             let best = plan(&Scenario::paper(side, method)).unwrap();
             let paper = plan(&Scenario { tours: Tours::Paper, ..Scenario::paper(side, method) }).unwrap();
+            if method == Method::Balanced {
+                // Best tours add the route search, which may hand cells
+                // over: the longest tour no longer, and no longer in total
+                // unless the longest got shorter.
+                let (b, p) = (&best.metrics, &paper.metrics);
+                assert!(b.max_distance_m <= p.max_distance_m + 1e-9, "{side}: longest");
+                assert!(
+                    b.max_distance_m < p.max_distance_m - 1e-9 || b.total_distance_m <= p.total_distance_m + 1e-9,
+                    "{side}: total"
+                );
+                continue;
+            }
             assert_eq!(best.owner, paper.owner, "{side} {method:?}: the tours setting changed the assignment");
             for (uav, (b, p)) in best.metrics.per_uav.iter().zip(&paper.metrics.per_uav).enumerate() {
                 assert!(b.distance_m <= p.distance_m + 1e-9, "{side} {method:?} UAV {uav}");
             }
-            if method != Method::Balanced {
-                assert!(best.metrics.total_distance_m < paper.metrics.total_distance_m, "{side} {method:?}");
-            }
+            assert!(best.metrics.total_distance_m < paper.metrics.total_distance_m, "{side} {method:?}");
         }
     }
 }

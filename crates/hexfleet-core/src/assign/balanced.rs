@@ -1,5 +1,5 @@
-//! The balanced assigner: contiguous regions balanced on *mission time*
-//! (min-max), beyond the paper.
+//! The balanced assigner: regions balanced on *mission time* (min-max),
+//! beyond the paper.
 //!
 //! A uniform fleet without endurance balances tour *length* (its mission
 //! times are the lengths over one speed plus the same hover time a cell;
@@ -35,8 +35,15 @@
 //!    of their tours without making either longer than the longest
 //!    (balancing mission times: than the longer of the two).
 //! 5. The changed tours are optimised again and the next pass begins; the
-//!    run ends when a pass changes nothing (or after a bounded number of
+//!    passes end when one changes nothing (or after a bounded number of
 //!    passes and moves).
+//! 6. **Routes** (fleets without an endurance, up to
+//!    [`ROUTES_UP_TO_CELLS`] cells): the vehicle-routing search of
+//!    [`super::routes`] over all tours at once: ruin and recreate on the
+//!    longest mission, then on the total under that longest mission, then
+//!    local search across tours. Regions may stop being contiguous there: a
+//!    tour reaches through a neighbour's region where that makes the plan
+//!    shorter.
 //!
 //! A UAV's start cell is never moved: it stays with its UAV.
 //!
@@ -56,6 +63,7 @@
 use std::sync::Arc;
 
 use super::cluster::ClusterFormation;
+use super::routes::RouteSearch;
 use super::{Assigner, Assignment, UavId};
 use crate::fleet::Uav;
 use crate::grid::{CellId, Grid, LatticePos};
@@ -92,6 +100,8 @@ enum Phase {
         longest: f64,
         search: Option<Box<Search>>,
     },
+    /// The route search over all tours at once ([`super::routes`]).
+    Routes(Box<RouteSearch>),
     Done,
 }
 
@@ -131,6 +141,10 @@ enum Seed {
     ByCost,
 }
 
+/// Most cells for which the balanced method ends with the route search
+/// ([`super::routes`]; fleets without an endurance).
+pub const ROUTES_UP_TO_CELLS: usize = 20_000;
+
 /// Most cells for which a balanced run of mission times tries both seeds.
 pub const BOTH_SEEDS_UP_TO_CELLS: usize = 20_000;
 
@@ -157,6 +171,14 @@ impl BalancedFleet {
             .map(|&seed| Balanced::with_seed(Arc::clone(grid), sink, starts, uavs.to_vec(), turnaround_s, seed))
             .collect();
         BalancedFleet { runs, done: Vec::new(), work_done: 0 }
+    }
+
+    /// Whether the runs end with the route search (the default; off, the
+    /// plans of the releases before it).
+    #[must_use]
+    pub fn with_routes(mut self, routes: bool) -> BalancedFleet {
+        self.runs.iter_mut().for_each(|run| run.routes = routes);
+        self
     }
 }
 
@@ -420,6 +442,8 @@ pub struct Balanced {
     searched: std::cell::Cell<u64>,
     /// Optimise tours on every core at once (running to the end natively).
     parallel: bool,
+    /// End with the route search where it applies.
+    routes: bool,
 }
 
 impl Balanced {
@@ -500,6 +524,7 @@ impl Balanced {
             meter: Meter::default(),
             searched: std::cell::Cell::new(0),
             parallel: false,
+            routes: true,
             uavs,
             turnaround_s,
             grid,
@@ -1090,8 +1115,7 @@ impl Balanced {
         } else if !self.by_length && changed {
             self.optimise(false, Then::Finish)
         } else {
-            self.finish();
-            Phase::Done
+            self.finish()
         }
     }
 
@@ -1109,8 +1133,9 @@ impl Balanced {
         if self.by_length { f64::INFINITY } else { self.best_makespan }
     }
 
-    /// Keeps the best assignment (balancing mission times) and its counters.
-    fn finish(&mut self) {
+    /// Keeps the best assignment (balancing mission times), then starts the
+    /// route search where it applies, or hands the result over.
+    fn finish(&mut self) -> Phase {
         if !self.by_length
             && let Some((makespan, owner, tours)) = self.best.take()
         {
@@ -1118,6 +1143,55 @@ impl Balanced {
             self.tours = tours;
             self.best_makespan = makespan;
         }
+        let applies = self.routes
+            && self.grid.len() <= ROUTES_UP_TO_CELLS
+            && self.tours.len() >= 2
+            && self.tours.len() == self.uavs.len()
+            && !self.uavs.iter().any(Uav::limited);
+        if !applies {
+            self.hand_over();
+            return Phase::Done;
+        }
+        let rates = self
+            .uavs
+            .iter()
+            .map(|u| if self.by_length { (1.0, 0.0) } else { (1.0 / u.speed_mps, u.hover_s) })
+            .collect();
+        let tours = std::mem::take(&mut self.tours);
+        let starts = self.assignment.starts.clone();
+        let ruins = super::routes::ruins_for(self.grid.len(), self.tours.len());
+        Phase::Routes(Box::new(
+            RouteSearch::new(Arc::clone(&self.grid), self.sink(), tours, &starts, rates, self.eps).with_ruins(ruins),
+        ))
+    }
+
+    /// Ends the route search: its tours and owners become the result (for
+    /// a fleet without an endurance the costs are the mission times).
+    fn end_routes(&mut self, search: RouteSearch) {
+        let makespan = search.costs().iter().copied().fold(0.0, f64::max);
+        self.tours = search.into_tours();
+        for (u, tour) in self.tours.iter().enumerate() {
+            for &c in tour.iter().skip(1) {
+                self.assignment.owner[c as usize] = Some(u as UavId);
+            }
+        }
+        if !self.by_length {
+            self.best_makespan = makespan;
+        }
+        self.hand_over();
+    }
+
+    /// A step of the route search, and what follows it.
+    fn routes_step(&mut self, mut search: Box<RouteSearch>) -> Phase {
+        if !search.step(&mut self.meter) {
+            return Phase::Routes(search);
+        }
+        self.end_routes(*search);
+        Phase::Done
+    }
+
+    /// Hands the result over: the counters and the tours.
+    fn hand_over(&mut self) {
         self.assignment.stats.rounds = self.passes;
         self.assignment.stats.switches = self.moves;
         self.assignment.tours_hint = Some(std::mem::take(&mut self.tours));
@@ -1159,10 +1233,7 @@ impl Balanced {
                 match job.then {
                     Then::Boundary => self.build_boundary(),
                     Then::Balance => Phase::Balance(None),
-                    Then::Finish => {
-                        self.finish();
-                        Phase::Done
-                    }
+                    Then::Finish => self.finish(),
                 }
             }
             Phase::Boundary(mut slice, mut flood) => {
@@ -1224,6 +1295,7 @@ impl Balanced {
                     self.end_pass(moved)
                 }
             }
+            Phase::Routes(search) => self.routes_step(search),
             Phase::Done => Phase::Done,
         }
     }

@@ -10,6 +10,7 @@ pub mod owner_index;
 pub mod readings;
 #[cfg(test)]
 mod reference;
+pub mod routes;
 
 use std::sync::Arc;
 
@@ -67,17 +68,26 @@ impl Method {
     }
 
     /// Builds the method's step machine for a prepared scenario (the
-    /// balanced method balances its fleet's mission times).
-    pub fn assigner_for(self, prepared: &crate::scenario::Prepared) -> Box<dyn Assigner + Send> {
+    /// balanced method balances its fleet's mission times, and with
+    /// [`Tours::Best`](crate::tour::Tours::Best) ends with its route search,
+    /// [`routes`]; with `Paper` it plans as earlier releases did).
+    pub fn assigner_for(
+        self,
+        prepared: &crate::scenario::Prepared,
+        tours: crate::tour::Tours,
+    ) -> Box<dyn Assigner + Send> {
         let grid = Arc::clone(&prepared.grid);
         match self {
-            Method::Balanced => Box::new(balanced::BalancedFleet::new(
-                &grid,
-                prepared.sink,
-                &prepared.starts,
-                &prepared.uavs,
-                prepared.turnaround_s,
-            )),
+            Method::Balanced => Box::new(
+                balanced::BalancedFleet::new(
+                    &grid,
+                    prepared.sink,
+                    &prepared.starts,
+                    &prepared.uavs,
+                    prepared.turnaround_s,
+                )
+                .with_routes(tours == crate::tour::Tours::Best),
+            ),
             _ => self.assigner(grid, prepared.sink, &prepared.starts),
         }
     }
