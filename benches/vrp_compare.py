@@ -10,6 +10,11 @@ UAVs as vehicles whose capacity is the balanced share of cells
 of search. Prints both plans' longest tour and total distance, computed here
 from the plan file's coordinates, and both run times.
 
+With `--starts`, PyVRP also keeps the planner's rule that every UAV flies its
+start cell: a second load dimension in which each start cell weighs 1 and
+each vehicle carries 1, so every vehicle serves exactly one start cell (and
+none stays at the depot).
+
     pip install pyvrp numpy
     python3 benches/vrp_compare.py [--hexfleet PATH] [--seconds 10] [--tours best]
 """
@@ -51,16 +56,19 @@ def tour_length(coords, tour):
     return sum(math.dist(coords[tour[k]], coords[tour[(k + 1) % len(tour)]]) for k in range(len(tour)))
 
 
-def solve_vrp(coords, sink, cells, uavs, seconds, seed):
+def solve_vrp(coords, sink, cells, uavs, seconds, seed, starts=None):
     points = [coords[sink]] + [coords[c] for c in cells]
     xy = np.array(points)
     dist = np.rint(np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(-1)) * 100).astype(np.int64)
     capacity = math.ceil(len(cells) / uavs)
     data = pyvrp.ProblemData(
         locations=[pyvrp.Location(x=float(x), y=float(y)) for x, y in points],
-        clients=[pyvrp.Client(location=i + 1, delivery=[1]) for i in range(len(cells))],
+        clients=[
+            pyvrp.Client(location=i + 1, delivery=[1, int(c in starts)] if starts else [1])
+            for i, c in enumerate(cells)
+        ],
         depots=[pyvrp.Depot(location=0)],
-        vehicle_types=[pyvrp.VehicleType(num_available=uavs, capacity=[capacity])],
+        vehicle_types=[pyvrp.VehicleType(num_available=uavs, capacity=[capacity, 1] if starts else [capacity])],
         distance_matrices=[dist],
         duration_matrices=[np.zeros_like(dist)],
     )
@@ -81,17 +89,22 @@ def main():
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--tours", default=None, help="passed to hexfleet plan --tours")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--starts", action="store_true", help="every vehicle serves one start cell (all UAVs fly)")
+    ap.add_argument("--only", default=None, help="only this area, e.g. 300x300")
     args = ap.parse_args()
     print("| area | cells | UAVs | longest: ours | PyVRP | diff | total: ours | PyVRP | diff | time: ours | PyVRP |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     worst = {"longest": -1e9, "total": -1e9}
     for area, uavs in INSTANCES:
+        if args.only and area != args.only:
+            continue
         plan, our_time = ours(args.hexfleet, area, uavs, args.tours)
         coords = {c["id"]: (c["x_m"], c["y_m"]) for c in plan["cells"]}
         sink = plan["sink"]
         cells = sorted(c for c in coords if c != sink)
         our_lengths = [tour_length(coords, t) for t in plan["tours"]]
-        routes, feasible, vrp_time = solve_vrp(coords, sink, cells, uavs, args.seconds, args.seed)
+        starts = set(plan["starts"]) if args.starts else None
+        routes, feasible, vrp_time = solve_vrp(coords, sink, cells, uavs, args.seconds, args.seed, starts)
         vrp_lengths = [tour_length(coords, r) for r, _ in routes]
         # PyVRP's own (rounded) lengths say the visits were read right.
         assert all(abs(tour_length(coords, r) - d) < 0.01 * len(r) + 0.01 for r, d in routes), "routes misread"
