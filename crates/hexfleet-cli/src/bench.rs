@@ -235,7 +235,7 @@ pub fn run(args: &Args) -> Result<()> {
         "cells", "UAVs", "method", "area m", "assign", "tours", "peak MiB", "J(cell)", "J(dist)", "eff", "longest step"
     );
     if !args.json {
-        print!("{out}");
+        out!("{out}");
     }
     for &cells in &args.cells {
         let side = (cells as f64 * CELL_AREA_M2).sqrt().round();
@@ -284,10 +284,10 @@ pub fn run(args: &Args) -> Result<()> {
                         "jain_distance": m.jain_distance,
                         "efficiency": m.efficiency,
                     });
-                    println!("{row}");
+                    outln!("{row}");
                     continue;
                 }
-                println!(
+                outln!(
                     "{:>7} {uavs:>4} {:<13} {side:>7} {:>10} {:>10} {:>9} {:>8.4} {:>8.4} {:>6.3} {:>12}",
                     plan.cells.len(),
                     method.name(),
@@ -307,7 +307,7 @@ pub fn run(args: &Args) -> Result<()> {
     if args.json {
         return Ok(());
     }
-    println!(
+    outln!(
         "\nTimes are wall clock of one run each (release builds give the real figures); peak MiB is the\nprocess's peak resident memory during that run (planning, metrics and the plan in memory).\nlongest step: the run stepped twice as the app's worker steps it, each step timed as the\nsmaller of its two runs (--json adds the first run's own longest step).\n/mix: a mixed fleet, every other UAV twice as fast with 1.5 times the endurance."
     );
     Ok(())
@@ -316,9 +316,16 @@ pub fn run(args: &Args) -> Result<()> {
 /// The polygon-area rows of `hexfleet bench`.
 fn polygon_rows(args: &Args) -> Result<()> {
     if !args.zones.is_empty() && !args.json {
-        println!(
+        outln!(
             "\npolygon area, 16 UAVs, balanced\n{:>7} {:>6} {:>10} {:>10} {:>10} {:>10} {:>9} {:>8}",
-            "cells", "zones", "prepare", "assign", "tours", "total", "peak MiB", "J(dist)"
+            "cells",
+            "zones",
+            "prepare",
+            "assign",
+            "tours",
+            "total",
+            "peak MiB",
+            "J(dist)"
         );
     }
     for &zones in &args.zones {
@@ -344,10 +351,10 @@ fn polygon_rows(args: &Args) -> Result<()> {
                 "peak_mib": peak,
                 "jain_distance": plan.metrics.jain_distance,
             });
-            println!("{row}");
+            outln!("{row}");
             continue;
         }
-        println!(
+        outln!(
             "{:>7} {zones:>6} {:>10} {:>10} {:>10} {:>10} {:>9} {:>8.4}",
             plan.cells.len(),
             human(t.prepare),
@@ -364,7 +371,7 @@ fn polygon_rows(args: &Args) -> Result<()> {
 /// The fleet rows of `hexfleet bench`.
 fn fleet_rows(args: &Args) -> Result<()> {
     if !args.endurances.is_empty() && !args.json {
-        println!(
+        outln!(
             "\nfleets, 16 UAVs, 120 s turnaround, 20 % reserve\n{:>7} {:>6} {:<12} {:>10} {:>10} {:>10} {:>10} {:>9} {:>7} {:>9} {:>9} {:>6} {:>7}",
             "cells",
             "endur.",
@@ -406,10 +413,10 @@ fn fleet_rows(args: &Args) -> Result<()> {
                     "makespan_lower_bound_s": m.makespan_lower_bound_s,
                     "jain_mission_time": m.jain_mission_time,
                 });
-                println!("{row}");
+                outln!("{row}");
                 continue;
             }
-            println!(
+            outln!(
                 "{:>7} {endurance:>6} {:<12} {:>10} {:>10} {:>10} {:>10} {:>9} {:>7} {:>9} {:>9} {:>6.3} {:>7.4}",
                 plan.cells.len(),
                 format!("{}{}", method.name(), if mixed { "/mix" } else { "" }),

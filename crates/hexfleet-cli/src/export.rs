@@ -32,7 +32,7 @@ pub fn run(args: &Args) -> Result<()> {
     write_dir_atomic(&args.out, &contents, &is_export_file_name)
         .with_context(|| format!("--out {}", args.out.display()))?;
     for file in &files {
-        println!("{:>10} bytes  {}", file.contents.len(), args.out.join(&file.name).display());
+        outln!("{:>10} bytes  {}", file.contents.len(), args.out.join(&file.name).display());
     }
     Ok(())
 }

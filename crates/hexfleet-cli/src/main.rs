@@ -3,6 +3,16 @@
 //! Each command lives in its own module, which owns the command's `Args` and
 //! its `run`; this file only parses the command line and dispatches.
 
+/// Prints to standard output like `print!`, through [`emit`].
+macro_rules! out {
+    ($($arg:tt)*) => { $crate::emit(format_args!($($arg)*), false) };
+}
+
+/// Prints a line to standard output like `println!`, through [`emit`].
+macro_rules! outln {
+    ($($arg:tt)*) => { $crate::emit(format_args!($($arg)*), true) };
+}
+
 mod bench;
 mod export;
 mod figures;
@@ -45,6 +55,25 @@ impl Command {
             Command::Bench(args) => bench::run(args),
             Command::Export(args) => export::run(args),
         }
+    }
+}
+
+/// Writes `args` (and a newline) to standard output. When the reader has
+/// gone (a closed pipe, as in `hexfleet bench | head`), the program stops
+/// quietly, as Unix tools do; another write error stops it with a message.
+pub(crate) fn emit(args: std::fmt::Arguments<'_>, newline: bool) {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    let written = stdout
+        .write_fmt(args)
+        .and_then(|()| if newline { stdout.write_all(b"\n") } else { Ok(()) })
+        .and_then(|()| stdout.flush());
+    if let Err(err) = written {
+        if err.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing the output: {err}");
+        std::process::exit(1);
     }
 }
 

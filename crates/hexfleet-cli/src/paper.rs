@@ -81,7 +81,7 @@ const RUNS: usize = 7;
 /// Runs `hexfleet paper`.
 pub fn run(args: &Args) -> Result<()> {
     if args.readings {
-        print!("{}", readings_table());
+        out!("{}", readings_table());
         return Ok(());
     }
     let mut text = String::new();
@@ -154,14 +154,14 @@ pub fn run(args: &Args) -> Result<()> {
          that matches the paper's switches, see --readings); coalition-all: every cell plays.\n",
     );
     let _ = writeln!(text, "Tours: {} (--tours).", args.tours.name());
-    print!("{text}");
+    out!("{text}");
     if let Some(path) = &args.csv {
         write_atomic(path, csv.as_bytes()).with_context(|| format!("cannot write --csv {}", path.display()))?;
-        println!("CSV written to {}", path.display());
+        outln!("CSV written to {}", path.display());
     }
     if let Some(dir) = &args.figures {
         let written = figures::write_all(dir, &rows)?;
-        println!("{} charts written to {}", written.len(), dir.display());
+        outln!("{} charts written to {}", written.len(), dir.display());
     }
     Ok(())
 }

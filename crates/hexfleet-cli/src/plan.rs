@@ -268,11 +268,11 @@ pub fn run(args: &Args) -> Result<()> {
         write_atomic(path, json.as_bytes()).with_context(|| format!("cannot write --out {}", path.display()))?;
     }
     if args.json {
-        print!("{json}");
+        out!("{json}");
     } else {
-        print!("{}", render(&plan, &timings));
+        out!("{}", render(&plan, &timings));
         if let Some(path) = &args.out {
-            println!("plan written to {}", path.display());
+            outln!("plan written to {}", path.display());
         }
     }
     Ok(())

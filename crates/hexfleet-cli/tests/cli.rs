@@ -573,3 +573,21 @@ fn endurance_and_fleet_files_plan_sorties_print_them_and_export_one_mission_each
     assert!(!o.status.success() && stderr(&o).contains("'--endurance <S>' cannot be used with '--fleet"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_closed_output_pipe_stops_the_program_quietly() {
+    // As `hexfleet paper | head -0`: the reader is gone before the first line.
+    for args in [&["paper"][..], &["bench", "--cells", "1000", "--uavs", "4", "--methods", "cluster"][..]] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_hexfleet"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("the binary runs");
+        drop(child.stdout.take());
+        let out = child.wait_with_output().expect("the binary ends");
+        let err = stderr(&out);
+        assert!(out.status.success(), "{args:?}: {:?} {err}", out.status);
+        assert!(err.is_empty(), "{args:?}: {err}");
+    }
+}
