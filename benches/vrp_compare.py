@@ -15,6 +15,10 @@ start cell: a second load dimension in which each start cell weighs 1 and
 each vehicle carries 1, so every vehicle serves exactly one start cell (and
 none stays at the depot).
 
+With `--capped`, PyVRP gets no cell capacity but our plan's longest tour as
+a limit on every route's length: the smallest total it finds within our
+longest tour says how far our total is from what that longest allows.
+
     pip install pyvrp numpy
     python3 benches/vrp_compare.py [--hexfleet PATH] [--seconds 10] [--tours best]
 """
@@ -56,11 +60,12 @@ def tour_length(coords, tour):
     return sum(math.dist(coords[tour[k]], coords[tour[(k + 1) % len(tour)]]) for k in range(len(tour)))
 
 
-def solve_vrp(coords, sink, cells, uavs, seconds, seed, starts=None):
+def solve_vrp(coords, sink, cells, uavs, seconds, seed, starts=None, cap_m=None):
     points = [coords[sink]] + [coords[c] for c in cells]
     xy = np.array(points)
     dist = np.rint(np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(-1)) * 100).astype(np.int64)
-    capacity = math.ceil(len(cells) / uavs)
+    capacity = len(cells) if cap_m else math.ceil(len(cells) / uavs)
+    limit = {"max_distance": int(cap_m * 100)} if cap_m else {}
     data = pyvrp.ProblemData(
         locations=[pyvrp.Location(x=float(x), y=float(y)) for x, y in points],
         clients=[
@@ -68,7 +73,7 @@ def solve_vrp(coords, sink, cells, uavs, seconds, seed, starts=None):
             for i, c in enumerate(cells)
         ],
         depots=[pyvrp.Depot(location=0)],
-        vehicle_types=[pyvrp.VehicleType(num_available=uavs, capacity=[capacity, 1] if starts else [capacity])],
+        vehicle_types=[pyvrp.VehicleType(num_available=uavs, capacity=[capacity, 1] if starts else [capacity], **limit)],
         distance_matrices=[dist],
         duration_matrices=[np.zeros_like(dist)],
     )
@@ -90,6 +95,7 @@ def main():
     ap.add_argument("--tours", default=None, help="passed to hexfleet plan --tours")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--starts", action="store_true", help="every vehicle serves one start cell (all UAVs fly)")
+    ap.add_argument("--capped", action="store_true", help="no cell capacity; our longest tour limits every route")
     ap.add_argument("--only", default=None, help="only this area, e.g. 300x300")
     args = ap.parse_args()
     print("| area | cells | UAVs | longest: ours | PyVRP | diff | total: ours | PyVRP | diff | time: ours | PyVRP |")
@@ -104,7 +110,8 @@ def main():
         cells = sorted(c for c in coords if c != sink)
         our_lengths = [tour_length(coords, t) for t in plan["tours"]]
         starts = set(plan["starts"]) if args.starts else None
-        routes, feasible, vrp_time = solve_vrp(coords, sink, cells, uavs, args.seconds, args.seed, starts)
+        cap_m = max(our_lengths) + 0.01 if args.capped else None
+        routes, feasible, vrp_time = solve_vrp(coords, sink, cells, uavs, args.seconds, args.seed, starts, cap_m)
         vrp_lengths = [tour_length(coords, r) for r, _ in routes]
         # PyVRP's own (rounded) lengths say the visits were read right.
         assert all(abs(tour_length(coords, r) - d) < 0.01 * len(r) + 0.01 for r, d in routes), "routes misread"
@@ -117,7 +124,7 @@ def main():
         worst["longest"] = max(worst["longest"], dl)
         worst["total"] = max(worst["total"], dt)
         flag = "" if feasible else " (PyVRP infeasible)"
-        print(f"| {area} | {len(cells)} | {uavs} | {ol:.1f} | {vl:.1f} | {dl:+.2f} % | {ot:.1f} | {vt:.1f} | {dt:+.2f} % | {our_time:.2f} s | {vrp_time:.1f} s{flag} |")
+        print(f"| {area} | {len(cells)} | {uavs} | {ol:.1f} | {vl:.1f} | {dl:+.2f} % | {ot:.1f} | {vt:.1f} | {dt:+.2f} % | {our_time:.2f} s | {vrp_time:.1f} s, {len(routes)} routes{flag} |")
         sys.stdout.flush()
     print()
     print(f"worst: longest {worst['longest']:+.2f} %, total {worst['total']:+.2f} % (positive: ours longer)")

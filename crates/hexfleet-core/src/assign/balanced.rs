@@ -1157,9 +1157,9 @@ impl Balanced {
             .iter()
             .map(|u| if self.by_length { (1.0, 0.0) } else { (1.0 / u.speed_mps, u.hover_s) })
             .collect();
+        let ruins = super::routes::ruins_for(self.grid.len(), self.tours.len());
         let tours = std::mem::take(&mut self.tours);
         let starts = self.assignment.starts.clone();
-        let ruins = super::routes::ruins_for(self.grid.len(), self.tours.len());
         Phase::Routes(Box::new(
             RouteSearch::new(Arc::clone(&self.grid), self.sink(), tours, &starts, rates, self.eps).with_ruins(ruins),
         ))
@@ -1345,5 +1345,30 @@ impl Assigner for Balanced {
 
     fn take_assignment(&mut self) -> Assignment {
         std::mem::replace(&mut self.assignment, Assignment::with_starts(0, 0, &[]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{GridSpec, Layout};
+
+    #[test]
+    fn the_route_search_gets_the_ruins_of_the_fleet() {
+        let grid = Arc::new(
+            Grid::new(&GridSpec { length_m: 300.0, width_m: 300.0, radius_m: 20.0, layout: Layout::Paper })
+                .expect("grid"),
+        );
+        let sink = grid.default_sink();
+        let starts = crate::starts::start_cells(&grid, sink, 4).expect("starts");
+        let mut run = Balanced::new(Arc::clone(&grid), sink, &starts);
+        for _ in 0..100_000 {
+            if let Phase::Routes(search) = &run.phase {
+                assert_eq!(search.ruins_total(), super::super::routes::ruins_for(grid.len(), 4));
+                return;
+            }
+            assert!(matches!(run.step(), Step::Running(_)), "ended without a route search");
+        }
+        panic!("no route search");
     }
 }

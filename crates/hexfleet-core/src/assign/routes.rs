@@ -14,9 +14,13 @@
 //!    within a threshold of the current one (a threshold that falls to
 //!    zero), and the best one is remembered. For the first half of the
 //!    iterations the score is the longest mission weighted by the number
-//!    of UAVs plus the sum of the missions; for the second half, the sum
-//!    of the missions, with no mission allowed beyond the first half's
-//!    longest ([`ruins_for`] says how many iterations).
+//!    of UAVs plus the sum of the missions. For the second half, the first
+//!    half's longest mission becomes a cap: the score is the sum of the
+//!    missions plus a penalty on every mission's excess over the cap, so
+//!    the search may pass through plans beyond it; the penalty rises when
+//!    fewer than half the recent plans kept the cap and falls when more
+//!    did, and only plans within the cap are remembered as the best
+//!    ([`ruins_for`] says how many iterations).
 //! 2. **Local search** from the best plan: a move is kept when it shortens
 //!    the total and leaves no mission longer than the longest. Every move
 //!    joins a cell `u` to one of its lattice neighbours `v` (the 12 cells
@@ -26,7 +30,8 @@
 //!   edges before them) and Or-opt (a chain of 1-3 cells from `u` moved next
 //!   to `v`, either way round);
 //! - between two tours: relocation of such a chain next to `v`, an exchange
-//!   of `u` with `v` or with a tour neighbour of `v`, and the three ways of
+//!   of `u` with `v` or with a tour neighbour of `v` (in place, or each cell
+//!   next to its best lattice neighbour in the other tour), and the three ways of
 //!   crossing two tours at `u` and `v` (2-opt*: heads and tails exchanged,
 //!   or heads joined and tails joined, each tour ending at the sink).
 //!
@@ -79,6 +84,11 @@ enum Move {
     Chain { a: usize, from: usize, to: usize, b: usize, after: usize, flip: bool },
     /// Exchange slot `i` of tour `a` with slot `j` of tour `b`.
     Swap { a: usize, i: usize, b: usize, j: usize },
+    /// Exchange slot `i` of tour `a` with slot `j` of tour `b`, each cell
+    /// going where it fits best in the other tour: the cell of `a` after
+    /// slot `after_b` of `b`, the cell of `b` after slot `after_a` of `a`
+    /// (slots as they are before the move; neither is the slot that leaves).
+    SwapStar { a: usize, i: usize, b: usize, j: usize, after_a: usize, after_b: usize },
     /// Cross tours `a` (at slot `i`) and `b` (at slot `j`); `swapped`: the
     /// first new tour goes to `b`'s UAV (it holds `b`'s start).
     Cross { a: usize, i: usize, b: usize, j: usize, how: Cross, swapped: bool },
@@ -142,6 +152,10 @@ pub struct RouteSearch {
     /// The second half of the ruins: the longest mission may not exceed
     /// this (the first half's best), and the score is the total.
     cap: Option<f64>,
+    /// Under the cap: the score's cost per unit of mission past it, and
+    /// the iterations (and of them the feasible ones) since it was last set.
+    penalty: f64,
+    window: (usize, usize),
 }
 
 impl RouteSearch {
@@ -184,6 +198,8 @@ impl RouteSearch {
             best: None,
             score: 0.0,
             cap: None,
+            penalty: 1.0,
+            window: (0, 0),
             rates,
             tours,
             grid,
@@ -231,6 +247,11 @@ impl RouteSearch {
         self.sweeps += 1;
         self.queue_all();
         true
+    }
+
+    /// The ruin-and-recreate iterations it was given.
+    pub fn ruins_total(&self) -> usize {
+        self.ruins_total
     }
 
     /// Moves made so far.
@@ -514,6 +535,14 @@ impl RouteSearch {
                 self.offer(best, Move::Swap { a, i, b, j: jj }, a, na, ma - 1, b, nb, mb - 1);
             }
         }
+        // Exchanges where each cell goes to its best place near its own
+        // neighbours in the other tour.
+        if !self.is_start[u as usize] && !self.is_start[v as usize] {
+            let (gain_a, after_a) = self.best_exchange_place(a, i, v);
+            let (gain_b, after_b) = self.best_exchange_place(b, j, u);
+            let mv = Move::SwapStar { a, i, b, j, after_a, after_b };
+            self.offer(best, mv, a, la + gain_a, ma - 1, b, lb + gain_b, mb - 1);
+        }
         // Crossings.
         let (ca, cb) = (&self.cum[a], &self.cum[b]);
         let sa = self.slot[self.starts[a] as usize] as usize;
@@ -565,6 +594,41 @@ impl RouteSearch {
         }
     }
 
+    /// Where cell `w` of another tour goes best in tour `t` once slot `k`
+    /// leaves it: next to one of `w`'s lattice neighbours in `t`, or in the
+    /// gap slot `k` leaves. Returns the change of `t`'s length and the slot
+    /// (before the move) `w` goes after.
+    fn best_exchange_place(&self, t: usize, k: usize, w: CellId) -> (f64, usize) {
+        let gone = self.at(t, k);
+        let (p, q) = (self.at(t, k - 1), self.at(t, k + 1));
+        let removal = self.d(p, gone) + self.d(gone, q) - self.d(p, q);
+        let place = |after: usize| {
+            let prev = self.at(t, after);
+            let next = if after + 1 == k { q } else { self.at(t, after + 1) };
+            self.d(prev, w) + self.d(w, next) - self.d(prev, next)
+        };
+        let mut best = (place(k - 1), k - 1);
+        let pos = self.grid.lattice_pos(w);
+        for &(dx, dy) in &NEAR_OFFSETS {
+            let Some(x) = self.grid.cell_at(LatticePos { hx: pos.hx + dx, row: pos.row + dy }) else { continue };
+            if x == gone || x == self.sink || self.owner[x as usize] as usize != t {
+                continue;
+            }
+            let slot = self.slot[x as usize] as usize;
+            for after in [slot - 1, slot] {
+                // After the leaving cell, or before it: the gap, already looked at.
+                if after == k || after + 1 == k {
+                    continue;
+                }
+                let added = place(after);
+                if added < best.0 - self.eps {
+                    best = (added, after);
+                }
+            }
+        }
+        (best.0 - removal, best.1)
+    }
+
     /// Makes `mv`; returns how many slots it rewrote.
     fn apply(&mut self, mv: Move) -> usize {
         let changed: [usize; 2] = match mv {
@@ -598,6 +662,18 @@ impl RouteSearch {
                 let (x, y) = (self.tours[a][i], self.tours[b][j]);
                 self.tours[a][i] = y;
                 self.tours[b][j] = x;
+                [a, b]
+            }
+            Move::SwapStar { a, i, b, j, after_a, after_b } => {
+                self.touch_slots(a, i - 1, i + 1);
+                self.touch_slots(b, j - 1, j + 1);
+                self.touch_slots(a, after_a, after_a + 1);
+                self.touch_slots(b, after_b, after_b + 1);
+                let (x, y) = (self.tours[a].remove(i), self.tours[b].remove(j));
+                let at_a = if after_a > i { after_a } else { after_a + 1 };
+                let at_b = if after_b > j { after_b } else { after_b + 1 };
+                self.tours[a].insert(at_a, y);
+                self.tours[b].insert(at_b, x);
                 [a, b]
             }
             Move::Cross { a, i, b, j, how, swapped } => {
@@ -671,12 +747,20 @@ const THRESHOLD_CAPPED: f64 = 0.5;
 const RUIN_STRINGS: u64 = 4;
 const RUIN_STRING: u64 = 12;
 
-/// Ruin-and-recreate iterations at most, and the tour slots they may
-/// rewrite in all (an iteration rewrites about 20 tours' worth of slots).
+/// Ruin-and-recreate iterations at most, and the budget that bounds them
+/// for long tours: an iteration's work grows with the tours' length, so
+/// the iterations times the mean cells per tour stay within it (under 1 s
+/// for the whole plan at 10,000 cells).
 pub const RUINS_MAX: usize = 50_000;
-const RUIN_SLOTS: usize = 10_000_000;
+const RUIN_SLOTS: usize = 1_500_000;
 
-/// The ruin-and-recreate iterations for `cells` cells and `uavs` tours.
+/// Under the cap: iterations between penalty changes, and the penalty's range.
+const PENALTY_WINDOW: usize = 100;
+const PENALTY_MIN: f64 = 0.05;
+const PENALTY_MAX: f64 = 1e4;
+
+/// The ruin-and-recreate iterations for `cells` cells and `uavs` tours:
+/// [`RUINS_MAX`], or fewer for long tours.
 pub fn ruins_for(cells: usize, uavs: usize) -> usize {
     let mean = cells / uavs.max(1) + 1;
     (RUIN_SLOTS / mean).min(RUINS_MAX)
@@ -702,18 +786,50 @@ fn offsets_around(radius: i32) -> Vec<(i32, i32)> {
 
 impl RouteSearch {
     /// The score a ruin minimises: the longest mission weighted by the
-    /// number of UAVs, plus the sum of the missions.
+    /// number of UAVs, plus the sum of the missions; under the cap, the
+    /// sum plus the penalty on each mission's excess over it.
     fn score_now(&self) -> f64 {
-        self.over_longest(self.longest()) + self.costs.iter().sum::<f64>()
+        let sum = self.costs.iter().sum::<f64>();
+        match self.cap {
+            None => self.tours.len() as f64 * self.longest() + sum,
+            Some(cap) => sum + self.penalty * self.costs.iter().map(|&c| (c - cap).max(0.0)).sum::<f64>(),
+        }
     }
 
-    /// What a longest mission of `longest` adds to the score: weighted by
-    /// the number of UAVs, or, under a cap, a penalty past it.
-    fn over_longest(&self, longest: f64) -> f64 {
+    /// What a change of one UAV's cost from `old` to `new` adds to the
+    /// score besides the change itself, the longest mission being `longest`.
+    fn score_change(&self, old: f64, new: f64, longest: f64) -> f64 {
         match self.cap {
-            None => self.tours.len() as f64 * longest,
-            Some(cap) => 1e6 * (longest - cap).max(0.0),
+            None => self.tours.len() as f64 * (new.max(longest) - longest),
+            Some(cap) => self.penalty * ((new - cap).max(0.0) - (old - cap).max(0.0)),
         }
+    }
+
+    /// Whether no mission is past the cap (always, without one).
+    fn within_cap(&self) -> bool {
+        self.cap.is_none_or(|cap| self.longest() <= cap + self.eps)
+    }
+
+    /// Under the cap, every [`PENALTY_WINDOW`] iterations: the penalty
+    /// grows when fewer than 45 % of the plans were within the cap, and
+    /// shrinks when more than 55 % were.
+    fn adapt_penalty(&mut self) {
+        if self.cap.is_none() {
+            return;
+        }
+        self.window.0 += 1;
+        self.window.1 += usize::from(self.within_cap());
+        if self.window.0 < PENALTY_WINDOW {
+            return;
+        }
+        let share = self.window.1 as f64 / self.window.0 as f64;
+        if share < 0.45 {
+            self.penalty = (self.penalty * 1.25).min(PENALTY_MAX);
+        } else if share > 0.55 {
+            self.penalty = (self.penalty * 0.8).max(PENALTY_MIN);
+        }
+        self.window = (0, 0);
+        self.score = self.score_now();
     }
 
     /// The generator's next number below `bound` (xorshift64*).
@@ -797,7 +913,7 @@ impl RouteSearch {
         if score <= self.score + threshold {
             self.score = score;
             self.saved.clear();
-            if self.best.as_ref().is_none_or(|(b, _)| score < b - self.eps) {
+            if self.within_cap() && self.best.as_ref().is_none_or(|(b, _)| score < b - self.eps) {
                 self.best = Some((score, self.tours.clone()));
                 work += n;
             }
@@ -810,6 +926,7 @@ impl RouteSearch {
             self.rank();
         }
         self.ruins_done += 1;
+        self.adapt_penalty();
         work
     }
 
@@ -843,7 +960,6 @@ impl RouteSearch {
     fn insert_best(&mut self, c: CellId) -> u64 {
         let centre = self.grid.lattice_pos(c);
         let longest = self.longest();
-        let base = self.over_longest(longest);
         let mut best: Option<(f64, usize, usize)> = None;
         let mut found = 0;
         let mut looked = 0u64;
@@ -859,7 +975,7 @@ impl RouteSearch {
                 let (p, q) = (self.at(t, after), self.at(t, after + 1));
                 let added = self.d(p, c) + self.d(c, q) - self.d(p, q);
                 let cost = self.cost(t, self.length(t) + added, self.tours[t].len());
-                let change = cost - self.costs[t] + self.over_longest(cost.max(longest)) - base;
+                let change = cost - self.costs[t] + self.score_change(self.costs[t], cost, longest);
                 if best.is_none_or(|(b, _, _)| change < b - self.eps) {
                     best = Some((change, t, after));
                 }
@@ -874,7 +990,7 @@ impl RouteSearch {
                 let (p, q) = (self.sink, self.at(t, 1));
                 let added = self.d(p, c) + self.d(c, q) - self.d(p, q);
                 let cost = self.cost(t, self.length(t) + added, self.tours[t].len());
-                let change = cost - self.costs[t] + self.over_longest(cost.max(longest)) - base;
+                let change = cost - self.costs[t] + self.score_change(self.costs[t], cost, longest);
                 if best.is_none_or(|(b, _, _)| change < b - self.eps) {
                     best = Some((change, t, 0));
                 }
@@ -1026,6 +1142,80 @@ mod tests {
         assert!(l < 1.1 * bound, "ruins {l} vs bound {bound}");
         let spread = after.iter().copied().fold(f64::INFINITY, f64::min);
         assert!(spread > 0.8 * l, "tours balanced: shortest {spread}, longest {l}");
+    }
+
+    #[test]
+    fn exchanges_to_best_places_change_the_lengths_as_evaluated() {
+        let (grid, sink, starts, tours) = dealt();
+        let fresh = || RouteSearch::new(Arc::clone(&grid), sink, tours.clone(), &starts, vec![(1.0, 0.0); 5], 1e-6);
+        let search = fresh();
+        let mut checked = 0;
+        let mut moved_away = 0;
+        for (a, tour) in tours.iter().enumerate() {
+            for (i, &u) in tour.iter().enumerate().skip(1) {
+                let pos = grid.lattice_pos(u);
+                for &(dx, dy) in &NEAR_OFFSETS {
+                    let Some(v) = grid.cell_at(LatticePos { hx: pos.hx + dx, row: pos.row + dy }) else { continue };
+                    let b = search.owner[v as usize] as usize;
+                    if v == sink || b == a || search.is_start[u as usize] || search.is_start[v as usize] {
+                        continue;
+                    }
+                    let j = search.slot[v as usize] as usize;
+                    let (gain_a, after_a) = search.best_exchange_place(a, i, v);
+                    let (gain_b, after_b) = search.best_exchange_place(b, j, u);
+                    moved_away += usize::from(after_a + 1 != i || after_b + 1 != j);
+                    let mut s = fresh();
+                    s.apply(Move::SwapStar { a, i, b, j, after_a, after_b });
+                    let after = lengths(&grid, &s.tours);
+                    let before = lengths(&grid, &tours);
+                    assert!(
+                        (after[a] - before[a] - gain_a).abs() < 1e-6,
+                        "tour {a}: {} vs {}",
+                        after[a] - before[a],
+                        gain_a
+                    );
+                    assert!(
+                        (after[b] - before[b] - gain_b).abs() < 1e-6,
+                        "tour {b}: {} vs {}",
+                        after[b] - before[b],
+                        gain_b
+                    );
+                    assert_eq!(s.owner[u as usize] as usize, b);
+                    assert_eq!(s.owner[v as usize] as usize, a);
+                    check_plan(&grid, sink, &starts, &s.tours);
+                    checked += 1;
+                }
+            }
+            if checked > 200 {
+                break;
+            }
+        }
+        assert!(checked > 100 && moved_away > 20, "{checked} exchanges, {moved_away} not in place");
+    }
+
+    #[test]
+    fn the_second_half_keeps_the_first_halfs_longest_tour() {
+        let (grid, sink, starts, tours) = dealt();
+        let mut search =
+            RouteSearch::new(Arc::clone(&grid), sink, tours, &starts, vec![(1.0, 0.0); 5], 1e-6).with_ruins(4000);
+        let mut meter = Meter::default();
+        let mut over = 0;
+        while search.cap.is_none() {
+            meter.start(STEP_WORK);
+            assert!(!search.step(&mut meter), "the search ended before its second half");
+        }
+        let cap = search.cap.unwrap_or_default();
+        loop {
+            meter.start(STEP_WORK);
+            let done = search.step(&mut meter);
+            over += usize::from(search.longest() > cap + 1e-6);
+            if done {
+                break;
+            }
+        }
+        assert!(over > 0, "the penalty let no plan past the cap on the way");
+        let after = lengths(&grid, &search.tours);
+        assert!(longest(&after) <= cap + 1e-6, "{} past the cap {cap}", longest(&after));
     }
 
     #[test]
