@@ -1,27 +1,35 @@
-//! The balanced assigner: every cell once, connected regions, determinism,
-//! and its quality on the paper's configurations.
+//! The balanced assigner: every cell once, connected regions (without the
+//! route search, which may split them), determinism, and its quality on the
+//! paper's configurations.
 #![allow(clippy::unwrap_used)] // tests
 
 mod common;
 
 use common::connected;
-use hexfleet_core::{Grid, Method, Scenario, plan};
+use hexfleet_core::{Grid, Method, Scenario, Tours, plan};
 
+/// Every UAV flies cells; with `--tours paper` (no route search) each
+/// region is connected; with `--tours best` the route search may let a tour
+/// reach through a neighbour's region (the module docs say so).
 #[test]
-fn balanced_plans_are_complete_connected_and_deterministic() {
+fn balanced_plans_are_complete_deterministic_and_connected_without_the_route_search() {
     for side in [200.0, 300.0, 450.0] {
         for uavs in [2, 4, 7] {
-            let scenario = Scenario { uavs, ..Scenario::paper(side, Method::Balanced) };
-            let p = plan(&scenario).unwrap();
-            assert!(p.check().is_ok());
-            let grid = Grid::new(&scenario.grid_spec()).unwrap();
-            for uav in 0..uavs {
-                let cells: Vec<u32> =
-                    (0..grid.len() as u32).filter(|&c| p.owner[c as usize] == Some(uav as u16)).collect();
-                assert!(!cells.is_empty());
-                assert!(connected(&grid, &cells), "{side} m, {uavs} UAVs: UAV {uav} not connected");
+            for tours in [Tours::Best, Tours::Paper] {
+                let scenario = Scenario { uavs, tours, ..Scenario::paper(side, Method::Balanced) };
+                let p = plan(&scenario).unwrap();
+                assert!(p.check().is_ok());
+                let grid = Grid::new(&scenario.grid_spec()).unwrap();
+                for uav in 0..uavs {
+                    let cells: Vec<u32> =
+                        (0..grid.len() as u32).filter(|&c| p.owner[c as usize] == Some(uav as u16)).collect();
+                    assert!(!cells.is_empty(), "{side} m, {uavs} UAVs, {tours:?}: UAV {uav} has no cell");
+                    if tours == Tours::Paper {
+                        assert!(connected(&grid, &cells), "{side} m, {uavs} UAVs: UAV {uav} not connected");
+                    }
+                }
+                assert!(plan(&scenario).unwrap().to_json() == p.to_json(), "not deterministic");
             }
-            assert!(plan(&scenario).unwrap().to_json() == p.to_json(), "not deterministic");
         }
     }
 }
