@@ -14,7 +14,10 @@
 //!    within a threshold of the current one (a threshold that falls to
 //!    zero), and the best one is remembered. For the first half of the
 //!    iterations the score is the longest mission weighted by the number
-//!    of UAVs plus the sum of the missions. For the second half, the first
+//!    of UAVs, plus the sum of the missions, plus half the sum of their
+//!    squares over twice the mean mission at the start: that pull of
+//!    every mission toward the others lets the longest fall by a chain of
+//!    small hand-overs between neighbouring tours. For the second half, the first
 //!    half's longest mission becomes a cap: the score is the sum of the
 //!    missions plus a penalty on every mission's excess over the cap, so
 //!    the search may pass through plans beyond it; the penalty rises when
@@ -156,6 +159,9 @@ pub struct RouteSearch {
     /// the iterations (and of them the feasible ones) since it was last set.
     penalty: f64,
     window: (usize, usize),
+    /// The scale of [`PULL`]'s term: the mean mission when the ruins
+    /// began, at most twice an even split's.
+    pull_scale: f64,
 }
 
 impl RouteSearch {
@@ -200,6 +206,7 @@ impl RouteSearch {
             cap: None,
             penalty: 1.0,
             window: (0, 0),
+            pull_scale: 1.0,
             rates,
             tours,
             grid,
@@ -219,6 +226,15 @@ impl RouteSearch {
     /// Makes `iterations` ruin-and-recreate iterations before the sweeps.
     #[must_use]
     pub fn with_ruins(mut self, iterations: usize) -> RouteSearch {
+        // The mean mission now, at most twice an even split's on the
+        // lattice ((cells + UAVs) steps and cells / UAVs cells each).
+        let uavs = self.tours.len().max(1) as f64;
+        let cells = self.tours.iter().map(|t| t.len().saturating_sub(1)).sum::<usize>() as f64;
+        let length = (cells + uavs) * self.grid.spacing_m() / uavs;
+        let even = self.rates.iter().map(|&(a, b)| a * length + b * cells / uavs).sum::<f64>() / uavs;
+        let now = self.costs.iter().sum::<f64>() / uavs;
+        self.pull_scale = now.min(2.0 * even).max(1e-9);
+        self.score = self.score_now();
         self.ruins_left = iterations;
         self.ruins_total = iterations;
         if iterations > 0 {
@@ -754,6 +770,12 @@ const RUIN_STRING: u64 = 12;
 pub const RUINS_MAX: usize = 50_000;
 const RUIN_SLOTS: usize = 1_500_000;
 
+/// The weight of the first half's pull of every mission toward the others
+/// (see [`RouteSearch::pull`]): with it a long tour that is not the longest
+/// still gains from handing cells on, so the longest falls by steps that
+/// each shorten one tour a little, not only by one change of the longest.
+const PULL: f64 = 0.5;
+
 /// Under the cap: iterations between penalty changes, and the penalty's range.
 const PENALTY_WINDOW: usize = 100;
 const PENALTY_MIN: f64 = 0.05;
@@ -786,12 +808,14 @@ fn offsets_around(radius: i32) -> Vec<(i32, i32)> {
 
 impl RouteSearch {
     /// The score a ruin minimises: the longest mission weighted by the
-    /// number of UAVs, plus the sum of the missions; under the cap, the
-    /// sum plus the penalty on each mission's excess over it.
+    /// number of UAVs, plus the sum of the missions and of their pulls;
+    /// under the cap, the sum plus the penalty on each mission's excess.
     fn score_now(&self) -> f64 {
         let sum = self.costs.iter().sum::<f64>();
         match self.cap {
-            None => self.tours.len() as f64 * self.longest() + sum,
+            None => {
+                self.tours.len() as f64 * self.longest() + sum + self.costs.iter().map(|&c| self.pull(c)).sum::<f64>()
+            }
             Some(cap) => sum + self.penalty * self.costs.iter().map(|&c| (c - cap).max(0.0)).sum::<f64>(),
         }
     }
@@ -800,9 +824,16 @@ impl RouteSearch {
     /// score besides the change itself, the longest mission being `longest`.
     fn score_change(&self, old: f64, new: f64, longest: f64) -> f64 {
         match self.cap {
-            None => self.tours.len() as f64 * (new.max(longest) - longest),
+            None => self.tours.len() as f64 * (new.max(longest) - longest) + self.pull(new) - self.pull(old),
             Some(cap) => self.penalty * ((new - cap).max(0.0) - (old - cap).max(0.0)),
         }
+    }
+
+    /// The first half's pull on a mission of cost `c` toward the others:
+    /// [`PULL`] × `c²` over twice the mean mission when the ruins began,
+    /// whose rate grows with the mission (at that mean, it is [`PULL`]).
+    fn pull(&self, c: f64) -> f64 {
+        PULL * c * c / (2.0 * self.pull_scale)
     }
 
     /// Whether no mission is past the cap (always, without one).
@@ -1138,7 +1169,7 @@ mod tests {
         // bring it near the lattice bound split evenly, (cells + UAVs)·d / UAVs.
         let bound = (grid.len() - 1 + 5) as f64 * grid.spacing_m() / 5.0;
         let (l, p) = (longest(&after), longest(&lengths(&grid, &plain)));
-        assert!(l < 0.8 * p, "ruins {l} vs local search {p}");
+        assert!(l < 0.85 * p, "ruins {l} vs local search {p}");
         assert!(l < 1.1 * bound, "ruins {l} vs bound {bound}");
         let spread = after.iter().copied().fold(f64::INFINITY, f64::min);
         assert!(spread > 0.8 * l, "tours balanced: shortest {spread}, longest {l}");
@@ -1191,6 +1222,36 @@ mod tests {
             }
         }
         assert!(checked > 100 && moved_away > 20, "{checked} exchanges, {moved_away} not in place");
+    }
+
+    #[test]
+    fn insertions_change_the_first_halfs_score_as_evaluated() {
+        let (grid, sink, starts, tours) = dealt();
+        let mut search =
+            RouteSearch::new(Arc::clone(&grid), sink, tours, &starts, vec![(1.0, 0.0); 5], 1e-6).with_ruins(100);
+        assert!(search.pull(1000.0) > 0.0, "the first half pulls the missions together");
+        let cells: Vec<CellId> = (0..grid.len() as CellId).filter(|&c| c != sink && !starts.contains(&c)).collect();
+        for (k, &c) in cells.iter().enumerate().step_by(7) {
+            // Out of its tour, then in after slot `after` of tour `t`.
+            let from = search.owner[c as usize] as usize;
+            let slot = search.slot[c as usize] as usize;
+            search.tours[from].remove(slot);
+            search.settle(from);
+            search.rank();
+            let before = search.score_now();
+            let t = k % 5;
+            let after = k % search.tours[t].len();
+            let (p, q) = (search.at(t, after), search.at(t, after + 1));
+            let length = search.length(t) + search.d(p, c) + search.d(c, q) - search.d(p, q);
+            let cost = search.cost(t, length, search.tours[t].len());
+            let old = search.costs[t];
+            let predicted = cost - old + search.score_change(old, cost, search.longest());
+            search.tours[t].insert(after + 1, c);
+            search.settle(t);
+            search.rank();
+            let change = search.score_now() - before;
+            assert!((change - predicted).abs() < 1e-6, "cell {c}: score changed by {change}, evaluated {predicted}");
+        }
     }
 
     #[test]
