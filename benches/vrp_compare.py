@@ -15,6 +15,9 @@ start cell: a second load dimension in which each start cell weighs 1 and
 each vehicle carries 1, so every vehicle serves exactly one start cell (and
 none stays at the depot).
 
+With `--only-needed`, hexfleet flies only the UAVs the longest tour needs
+(`hexfleet plan --only-needed`); the UAVs it flies are printed.
+
 With `--capped`, PyVRP gets no cell capacity but our plan's longest tour as
 a limit on every route's length: the smallest total it finds within our
 longest tour says how far our total is from what that longest allows.
@@ -47,10 +50,12 @@ INSTANCES = [
 ]
 
 
-def ours(binary, area, uavs, tours):
+def ours(binary, area, uavs, tours, only_needed=False):
     cmd = [binary, "plan", "--area", area, "--uavs", str(uavs), "--method", "balanced", "--json"]
     if tours:
         cmd += ["--tours", tours]
+    if only_needed:
+        cmd += ["--only-needed"]
     started = time.time()
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     return json.loads(out), time.time() - started
@@ -97,6 +102,7 @@ def main():
     ap.add_argument("--starts", action="store_true", help="every vehicle serves one start cell (all UAVs fly)")
     ap.add_argument("--capped", action="store_true", help="no cell capacity; our longest tour limits every route")
     ap.add_argument("--only", default=None, help="only this area, e.g. 300x300")
+    ap.add_argument("--only-needed", action="store_true", help="hexfleet plan --only-needed: only the UAVs needed fly")
     args = ap.parse_args()
     print("| area | cells | UAVs | longest: ours | PyVRP | diff | total: ours | PyVRP | diff | time: ours | PyVRP |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
@@ -104,7 +110,7 @@ def main():
     for area, uavs in INSTANCES:
         if args.only and area != args.only:
             continue
-        plan, our_time = ours(args.hexfleet, area, uavs, args.tours)
+        plan, our_time = ours(args.hexfleet, area, uavs, args.tours, args.only_needed)
         coords = {c["id"]: (c["x_m"], c["y_m"]) for c in plan["cells"]}
         sink = plan["sink"]
         cells = sorted(c for c in coords if c != sink)
@@ -124,6 +130,8 @@ def main():
         worst["longest"] = max(worst["longest"], dl)
         worst["total"] = max(worst["total"], dt)
         flag = "" if feasible else " (PyVRP infeasible)"
+        if len(plan["tours"]) < uavs:
+            flag += f"; ours: {len(plan['tours'])} fly"
         print(f"| {area} | {len(cells)} | {uavs} | {ol:.1f} | {vl:.1f} | {dl:+.2f} % | {ot:.1f} | {vt:.1f} | {dt:+.2f} % | {our_time:.2f} s | {vrp_time:.1f} s, {len(routes)} routes{flag} |")
         sys.stdout.flush()
     print()

@@ -1168,6 +1168,7 @@ impl HexfleetApp {
 pub fn plan_summary(plan: &Plan) -> serde_json::Value {
     serde_json::json!({
         "uavs": plan.scenario.uavs,
+        "flying": plan.starts.len(),
         "cells": plan.cells.len(),
         "sink": plan.sink,
         "fleet": plan.scenario.fleet,

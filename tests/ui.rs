@@ -833,6 +833,43 @@ fn an_endurance_and_a_mixed_fleet_set_in_the_panel_plan_sorties_shown_on_the_tim
     assert!(h.state().plan().unwrap().check().is_ok());
 }
 
+/// *Only the UAVs needed*: off (and greyed) for cluster formation; with the
+/// balanced method and 16 UAVs for the paper's 84 cells, fewer fly and the
+/// metrics say how many; back to cluster formation, it is off again.
+#[test]
+fn only_the_uavs_needed_flies_fewer_and_the_metrics_say_so() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    h.get_by_label("Only the UAVs needed").click();
+    h.run_steps(2);
+    assert!(!h.state().scenario().fleet.only_needed, "cluster formation flies every UAV");
+    h.get_by_label("Method").click();
+    h.run_steps(2);
+    h.get_by_label("balanced (min-max)").click();
+    h.run_steps(2);
+    for _ in 4..16 {
+        h.get_by_label("+").click();
+        h.run_steps(1);
+    }
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().plan().unwrap().tours.len(), 16);
+    h.get_by_label("Only the UAVs needed").click();
+    wait_for_plan(&mut h);
+    let plan = h.state().plan().unwrap();
+    assert!(plan.scenario.fleet.only_needed);
+    let flying = plan.starts.len();
+    assert!(flying < 16 && plan.scenario.uavs == 16, "{flying} of {} fly", plan.scenario.uavs);
+    assert!(plan.check().is_ok());
+    let line = format!("{flying} of 16 ({} stay at the base)", 16 - flying);
+    assert!(h.query_by_label(&line).is_some(), "the metrics say {line}");
+    h.get_by_label("Method").click();
+    h.run_steps(2);
+    h.get_by_label("cluster formation").click();
+    wait_for_plan(&mut h);
+    assert!(!h.state().scenario().fleet.only_needed);
+    assert_eq!(h.state().plan().unwrap().tours.len(), 16);
+}
+
 fn harness_with_tiles(template: &str, cache: &std::path::Path) -> Harness<'static, HexfleetApp> {
     let _ = common::gpu();
     let startup = Startup {

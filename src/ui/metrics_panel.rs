@@ -26,6 +26,10 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
             ui.end_row();
         };
         row("Cells", format!("{} (sink {})", plan.cells.len(), plan.sink));
+        if plan.scenario.fleet.only_needed {
+            let (flying, fleet) = (plan.starts.len(), plan.scenario.uavs);
+            row("UAVs flying", format!("{flying} of {fleet} ({} stay at the base)", fleet - flying.min(fleet)));
+        }
         row("Jain (cells)", format!("{:.4}", m.jain_cells));
         row("Jain (distance)", format!("{:.4}", m.jain_distance));
         row("Average tour", distance(m.average_distance_m));

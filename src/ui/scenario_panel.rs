@@ -188,6 +188,18 @@ fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
             ui.end_row();
         });
     });
+    // Fleet sizes are searched by the balanced method's goal, with UAVs alike.
+    let can = scenario.method == Method::Balanced && scenario.fleet.uavs.is_empty();
+    if !can {
+        scenario.fleet.only_needed = false;
+    }
+    ui.add_enabled_ui(can, |ui| {
+        ui.checkbox(&mut scenario.fleet.only_needed, "Only the UAVs needed").on_hover_text(
+            "Plan every fleet size that could match the shortest mission and keep the one with the \
+             shortest mission, then the shortest total distance; the other UAVs stay at the base \
+             (balanced method, uniform fleet)",
+        );
+    });
 }
 
 /// A table cell's endurance: a drag value from 0 ("none": unlimited, one

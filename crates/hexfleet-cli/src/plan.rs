@@ -88,6 +88,12 @@ pub struct FleetArgs {
     /// --speed and --hover then do not apply.
     #[arg(long, value_name = "FILE.json")]
     pub fleet: Option<PathBuf>,
+    /// Fly only the UAVs the mission needs (balanced method, uniform fleet):
+    /// plans every fleet size that could match the shortest mission time
+    /// and keeps the one with the shortest mission time, then the shortest
+    /// total distance; the other UAVs stay at the base.
+    #[arg(long)]
+    pub only_needed: bool,
 }
 
 /// Largest fleet file read, bytes.
@@ -109,7 +115,13 @@ impl FleetArgs {
                 parse_fleet(&text).map_err(|e| anyhow::anyhow!("--fleet: {name}: {e}"))?
             }
         };
-        Ok(Fleet { uavs, endurance_s: self.endurance, turnaround_s: self.turnaround, reserve: self.reserve })
+        Ok(Fleet {
+            uavs,
+            endurance_s: self.endurance,
+            turnaround_s: self.turnaround,
+            reserve: self.reserve,
+            only_needed: self.only_needed,
+        })
     }
 }
 
@@ -312,7 +324,7 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{} {} m x {} m, r = {} m, {} layout, {} cells, sink {}, {} UAVs, method {}, tours {}",
+        "{} {} m x {} m, r = {} m, {} layout, {} cells, sink {}, {}, method {}, tours {}",
         if s.area.is_some() {
             format!("polygon area ({} no-fly zones),", plan.area.as_ref().map_or(0, |a| a.no_fly_m.len()))
         } else {
@@ -324,7 +336,11 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         s.layout.name(),
         plan.cells.len(),
         plan.sink,
-        s.uavs,
+        if s.fleet.only_needed {
+            format!("{} of {} UAVs fly (only those needed)", plan.starts.len(), s.uavs)
+        } else {
+            format!("{} UAVs", s.uavs)
+        },
         s.method.name(),
         s.tours.name()
     );

@@ -1,8 +1,10 @@
 //! Planning with the assignment and the tours timed separately.
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use hexfleet_core::plan::{fix_reach, sortie_planner, tour_planner};
+use hexfleet_core::plan::{SizeStep, Sizes, fix_reach, sortie_planner, tour_planner};
+use hexfleet_core::scenario::Prepared;
 use hexfleet_core::{Plan, PlanError, Scenario};
 
 /// Wall-clock time of each phase.
@@ -18,23 +20,37 @@ pub struct Timings {
     pub sorties: Duration,
 }
 
-/// Plans `scenario`, timing the phases.
+/// Plans `scenario`, timing the phases (summed over the fleet sizes
+/// planned when only the UAVs needed fly).
 pub fn plan(scenario: &Scenario) -> Result<(Plan, Timings), PlanError> {
     let started = Instant::now();
     let prepared = scenario.prepare()?;
-    let prepare = started.elapsed();
+    let mut timings = Timings { prepare: started.elapsed(), ..Timings::default() };
+    let mut sizes = Sizes::new(scenario, &prepared);
+    let mut prepared = prepared;
+    loop {
+        let plan = plan_prepared(scenario, &prepared, &mut timings);
+        let Some(search) = &mut sizes else { return Ok((plan, timings)) };
+        match search.offer(Arc::new(plan)) {
+            SizeStep::Next(next, _) => prepared = next,
+            SizeStep::Done(best) => return Ok((Arc::unwrap_or_clone(best), timings)),
+        }
+    }
+}
+
+/// Plans `scenario` as `prepared`, adding each phase's time to `timings`.
+fn plan_prepared(scenario: &Scenario, prepared: &Prepared, timings: &mut Timings) -> Plan {
     let started = Instant::now();
-    let mut assignment = scenario.method.assigner_for(&prepared, scenario.tours).run_to_end();
-    fix_reach(&prepared, &mut assignment);
-    let assign = started.elapsed();
+    let mut assignment = scenario.method.assigner_for(prepared, scenario.tours).run_to_end();
+    fix_reach(prepared, &mut assignment);
+    timings.assign += started.elapsed();
     let started = Instant::now();
     let tours = tour_planner(scenario, &prepared.grid, &assignment).finish();
-    let tours_time = started.elapsed();
+    timings.tours += started.elapsed();
     let started = Instant::now();
-    let sorties = sortie_planner(&prepared, tours).finish();
-    let sorties_time = started.elapsed();
-    let plan = Plan::assemble(scenario, &prepared, assignment, sorties);
-    Ok((plan, Timings { prepare, assign, tours: tours_time, sorties: sorties_time }))
+    let sorties = sortie_planner(prepared, tours).finish();
+    timings.sorties += started.elapsed();
+    Plan::assemble(scenario, prepared, assignment, sorties)
 }
 
 /// Plans `scenario` `runs` times and keeps the median time of each phase.

@@ -35,6 +35,29 @@ fn plan_prints_the_per_uav_table_and_fleet_metrics() {
     }
 }
 
+/// `--only-needed`: the CLI's timed planning gives the plan of the core's
+/// stepped run (the app's), with fewer UAVs flying; a method it does not
+/// apply to is refused, naming the flag's setting.
+#[test]
+fn only_needed_flies_fewer_uavs_and_plans_as_the_core_does() {
+    let args = ["plan", "--area", "300x300", "--uavs", "16", "--method", "balanced", "--only-needed"];
+    let o = hexfleet(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("of 16 UAVs fly (only those needed)"), "{text}");
+    let o = hexfleet(&[&args[..], &["--json"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut scenario =
+        hexfleet_core::Scenario { uavs: 16, ..hexfleet_core::Scenario::paper(300.0, hexfleet_core::Method::Balanced) };
+    scenario.fleet.only_needed = true;
+    let core = hexfleet_core::plan(&scenario).expect("plans");
+    assert!(core.starts.len() < 16, "every UAV flies");
+    assert_eq!(stdout(&o).trim_end(), core.to_json().trim_end());
+    let o = hexfleet(&["plan", "--area", "300x300", "--uavs", "8", "--method", "cluster", "--only-needed"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("only_needed"), "{}", stderr(&o));
+}
+
 #[test]
 fn json_output_is_the_plan_and_out_writes_the_same_bytes() {
     let dir = std::env::temp_dir().join(format!("hexfleet-cli-{}", std::process::id()));

@@ -47,12 +47,19 @@ pub struct Fleet {
     pub turnaround_s: f64,
     /// Fraction of the endurance kept unused (0.2: a sortie uses at most 80 %).
     pub reserve: f64,
+    /// Fly only the UAVs the mission needs (the balanced method, a uniform
+    /// fleet): the plan is made for every fleet size that could match the
+    /// shortest mission time, and the one with the shortest mission time,
+    /// then the shortest total distance, is kept; the other UAVs stay at
+    /// the base. `false`: every UAV flies.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub only_needed: bool,
 }
 
 impl Default for Fleet {
     /// A uniform fleet without endurance, 120 s swaps, a 20 % reserve.
     fn default() -> Fleet {
-        Fleet { uavs: Vec::new(), endurance_s: None, turnaround_s: 120.0, reserve: 0.2 }
+        Fleet { uavs: Vec::new(), endurance_s: None, turnaround_s: 120.0, reserve: 0.2, only_needed: false }
     }
 }
 

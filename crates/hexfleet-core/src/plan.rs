@@ -11,7 +11,7 @@ use crate::area::LocalArea;
 use crate::assembly::Assembly;
 use crate::assign::{AssignStats, Assigner, Assignment, Listing, Method, UavId};
 use crate::error::{LoadError, PlanError};
-use crate::fleet::fits;
+use crate::fleet::{Uav, fits};
 use crate::grid::{CellId, Grid};
 use crate::metrics::FleetMetrics;
 use crate::scenario::{Prepared, Scenario};
@@ -23,9 +23,11 @@ use crate::tour::{Tour, TourPlanner};
 ///
 /// Version 2 added polygon areas (`scenario.area` and the plan's `area`);
 /// version 3 the fleet (`scenario.fleet`), per-UAV `sorties` and the
-/// mission-time metrics. Older files still load, as version 3: their UAVs
-/// fly one sortie each.
-pub const SCHEMA_VERSION: u32 = 4;
+/// mission-time metrics (older files still load: their UAVs fly one sortie
+/// each); version 4 the tour setting's readings of the coalition game;
+/// version 5 fleets that fly only the UAVs needed (`scenario.fleet.only_needed`,
+/// the plan then holds the starts, tours and sorties of the UAVs that fly).
+pub const SCHEMA_VERSION: u32 = 5;
 /// The oldest schema version this build reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 1;
 /// Largest plan file a reader should accept, bytes: a plan at the cell cap
@@ -111,6 +113,10 @@ impl Plan {
             let reason = "polygon areas need schema_version 2".into();
             return Err(LoadError::Field { field: "area".into(), reason });
         }
+        if version.is_some_and(|v| v < 5) && plan.scenario.fleet.only_needed {
+            let reason = "only_needed needs schema_version 5".into();
+            return Err(LoadError::Field { field: "scenario.fleet.only_needed".into(), reason });
+        }
         let legacy = version.is_some_and(|v| v < 3);
         if legacy {
             if plan.scenario.fleet != crate::fleet::Fleet::default() || !plan.sorties.is_empty() {
@@ -187,7 +193,8 @@ impl Plan {
             }
             _ => {}
         }
-        let prepared = self.scenario.prepare_with(self.area.as_ref())?;
+        let flown = self.flown()?;
+        let prepared = flown.prepare_with(self.area.as_ref())?;
         let grid = &prepared.grid;
         let field = |field: &str, reason: String| LoadError::Field { field: field.into(), reason };
         if self.cells.len() != grid.len() {
@@ -199,7 +206,7 @@ impl Plan {
         if self.sink != prepared.sink {
             return Err(field("sink", format!("cell {}, the scenario gives {}", self.sink, prepared.sink)));
         }
-        let uavs = self.scenario.uavs;
+        let uavs = flown.uavs;
         if self.tours.len() != uavs {
             return Err(field("tours", format!("{} tours for {uavs} UAVs", self.tours.len())));
         }
@@ -270,13 +277,30 @@ impl Plan {
         Ok(expected.metrics)
     }
 
+    /// The scenario as flown: the plan's scenario, or, where only the
+    /// UAVs needed fly, that scenario with as many UAVs as the plan has
+    /// start cells (at least one, at most the fleet's).
+    pub fn flown(&self) -> Result<Scenario, LoadError> {
+        let uavs = self.scenario.uavs;
+        if !self.scenario.fleet.only_needed {
+            return Ok(self.scenario.clone());
+        }
+        self.scenario.check_only_needed()?;
+        let flying = self.starts.len();
+        if flying == 0 || flying > uavs {
+            let reason = format!("{flying} start cells for a fleet of {uavs} UAVs that flies only those needed");
+            return Err(LoadError::Field { field: "starts".into(), reason });
+        }
+        Ok(self.scenario.flying(flying))
+    }
+
     /// Checks the sorties: one list per UAV, each sortie from the sink,
     /// flying its tour's cells in order, within the UAV's usable endurance.
     /// (The tours are checked first, so the sorties' cells exist.)
     fn check_sorties(&self, prepared: &Prepared) -> Result<(), LoadError> {
         let field = |field: &str, reason: String| LoadError::Field { field: field.into(), reason };
         let grid = &prepared.grid;
-        let uavs = self.scenario.uavs;
+        let uavs = prepared.uavs.len();
         if self.sorties.len() != uavs {
             return Err(field("sorties", format!("{} entries for {uavs} UAVs", self.sorties.len())));
         }
@@ -374,6 +398,94 @@ pub struct PlanRun {
     meter: Meter,
     /// The area's lower bounds for the fleet (for the metrics).
     bounds: crate::metrics::AreaBounds,
+    /// Where only the UAVs needed fly: the fleet sizes still to plan.
+    sizes: Option<Sizes>,
+}
+
+/// The search over fleet sizes of a fleet that flies only the UAVs needed
+/// ([`crate::fleet::Fleet::only_needed`]): from the whole fleet down, one
+/// whole plan per size, until a size's lower bound on the mission time is
+/// past the best plan's. Every way of planning (the stepped run, the CLI's
+/// timed one) offers its plans to it in turn.
+pub struct Sizes {
+    scenario: Scenario,
+    /// The next number of UAVs to plan for (0: none left).
+    next: usize,
+    /// The best plan so far: the shortest mission time (the longest tour,
+    /// for a fleet without an endurance), then the shortest total distance.
+    best: Option<Arc<Plan>>,
+    /// The whole fleet's preparation (the grid the sizes share).
+    whole: Prepared,
+    /// Whether the fleet has an endurance (and balances mission times).
+    timed: bool,
+}
+
+/// What [`Sizes::offer`] says to do next.
+pub enum SizeStep {
+    /// Plan this preparation (a smaller fleet), with its bounds.
+    Next(Prepared, crate::metrics::AreaBounds),
+    /// The search is over: the best plan.
+    Done(Arc<Plan>),
+}
+
+/// Relative difference below which two mission times count as equal.
+const SIZE_TIE: f64 = 1e-9;
+
+impl Sizes {
+    /// The search for `scenario` (prepared for its whole fleet as `whole`),
+    /// or `None` when every UAV flies.
+    pub fn new(scenario: &Scenario, whole: &Prepared) -> Option<Sizes> {
+        scenario.fleet.only_needed.then(|| Sizes {
+            scenario: scenario.clone(),
+            next: scenario.uavs.saturating_sub(1),
+            best: None,
+            whole: whole.clone(),
+            timed: whole.uavs.iter().any(Uav::limited),
+        })
+    }
+
+    /// What a plan's fleet size is chosen by.
+    fn key(&self, plan: &Plan) -> f64 {
+        if self.timed { plan.metrics.makespan_s } else { plan.metrics.max_distance_m }
+    }
+
+    /// Takes the finished plan of the size last asked for (the whole fleet
+    /// first): the next size to plan, or the end of the search.
+    pub fn offer(&mut self, plan: Arc<Plan>) -> SizeStep {
+        let tie = |k: f64| SIZE_TIE * k.abs().max(1.0);
+        let best = match self.best.take() {
+            Some(best) => {
+                let (new, old) = (self.key(&plan), self.key(&best));
+                let worse = new > old + tie(old)
+                    || (new > old - tie(old)
+                        && plan.metrics.total_distance_m > best.metrics.total_distance_m + tie(old));
+                if worse { best } else { plan }
+            }
+            None => plan,
+        };
+        let best_key = self.key(&best);
+        self.best = Some(Arc::clone(&best));
+        while self.next > 0 {
+            let k = self.next;
+            self.next -= 1;
+            let Ok(prepared) = self.whole.flying(&self.scenario, k) else { continue };
+            let bounds =
+                crate::metrics::area_bounds(&prepared.grid, prepared.sink, &prepared.uavs, prepared.turnaround_s);
+            let tasks = prepared.grid.len().saturating_sub(1);
+            let bound = if self.timed {
+                bounds.makespan_s
+            } else {
+                ((tasks + k) as f64 * prepared.grid.spacing_m() / k as f64).max(2.0 * bounds.farthest_m)
+            };
+            if bound > best_key + tie(best_key) {
+                // Fewer UAVs only raise the bound.
+                break;
+            }
+            return SizeStep::Next(prepared, bounds);
+        }
+        self.next = 0;
+        SizeStep::Done(best)
+    }
 }
 
 impl PlanRun {
@@ -383,13 +495,34 @@ impl PlanRun {
         let assigner = scenario.method.assigner_for(&prepared, scenario.tours);
         // O(cells log cells), with the set-up rather than in a step.
         let bounds = crate::metrics::area_bounds(&prepared.grid, prepared.sink, &prepared.uavs, prepared.turnaround_s);
+        let sizes = Sizes::new(scenario, &prepared);
         Ok(PlanRun {
             scenario: scenario.clone(),
             prepared,
             phase: Phase::Assigning(assigner),
             meter: Meter::default(),
             bounds,
+            sizes,
         })
+    }
+
+    /// After a whole plan: where only the UAVs needed fly, offers it to
+    /// the search over fleet sizes and starts the next size; otherwise (or
+    /// at the search's end) the run is done.
+    fn after_plan(&mut self, plan: Arc<Plan>) -> Phase {
+        let Some(sizes) = &mut self.sizes else { return Phase::Done(plan) };
+        match sizes.offer(plan) {
+            SizeStep::Next(prepared, bounds) => {
+                let assigner = self.scenario.method.assigner_for(&prepared, self.scenario.tours);
+                self.prepared = prepared;
+                self.bounds = bounds;
+                Phase::Assigning(assigner)
+            }
+            SizeStep::Done(best) => {
+                self.sizes = None;
+                Phase::Done(best)
+            }
+        }
     }
 
     /// The grid, sink and starts of the run.
@@ -499,7 +632,8 @@ impl StepMachine for PlanRun {
                 let ready = assembly.advance(&self.prepared.grid, &mut meter);
                 self.meter = meter;
                 if ready {
-                    (Phase::Done(Arc::new(assembly.into_plan(&self.scenario, &self.prepared))), total)
+                    let plan = Arc::new(assembly.into_plan(&self.scenario, &self.prepared));
+                    (self.after_plan(plan), total)
                 } else {
                     (Phase::Assembling(assembly), total)
                 }
@@ -542,7 +676,8 @@ impl StepMachine for PlanRun {
                     let sorties = sorties.finish();
                     let mut assembly = Assembly::new(assignment, sorties, self.bounds);
                     assembly.advance(&self.prepared.grid, &mut Meter { done: 0, until: u64::MAX });
-                    Phase::Done(Arc::new(assembly.into_plan(&self.scenario, &self.prepared)))
+                    let plan = Arc::new(assembly.into_plan(&self.scenario, &self.prepared));
+                    self.after_plan(plan)
                 }
                 other => {
                     self.phase = other;

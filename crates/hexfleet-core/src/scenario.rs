@@ -109,6 +109,26 @@ impl Scenario {
         GridSpec { length_m: self.length_m, width_m: self.width_m, radius_m: self.radius_m, layout: self.layout }
     }
 
+    /// Checks that a fleet flying only the UAVs needed is one that can:
+    /// the balanced method's, uniform.
+    pub fn check_only_needed(&self) -> Result<(), PlanError> {
+        if self.fleet.only_needed && (self.method != Method::Balanced || !self.fleet.uavs.is_empty()) {
+            return Err(PlanError::Fleet(
+                "only_needed (fly only the UAVs needed) applies to the balanced method with a uniform fleet".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The scenario flown by `uavs` of its UAVs (every one of them flies).
+    #[must_use]
+    pub fn flying(&self, uavs: usize) -> Scenario {
+        let mut flown = self.clone();
+        flown.uavs = uavs;
+        flown.fleet.only_needed = false;
+        flown
+    }
+
     /// Builds the grid, resolves the sink and chooses the start cells.
     pub fn prepare(&self) -> Result<Prepared, PlanError> {
         let local = self.local_area()?;
@@ -136,6 +156,7 @@ impl Scenario {
             return Err(PlanError::SinkInNoFly(format!("the centre of cell {sink} lies in a no-fly zone")));
         }
         grid.check_reachable(sink)?;
+        self.check_only_needed()?;
         let starts = start_cells(&grid, sink, self.uavs)?;
         let uavs = self.fleet.resolve(self.uavs, &self.mission)?;
         crate::sortie::check_reachable(&grid, sink, &starts, &uavs)?;
@@ -156,4 +177,21 @@ pub struct Prepared {
     pub uavs: Vec<Uav>,
     /// Time at the sink between two sorties, seconds.
     pub turnaround_s: f64,
+}
+
+impl Prepared {
+    /// The same grid and sink flown by `uavs` UAVs of `scenario`'s fleet
+    /// (their start cells chosen again).
+    pub fn flying(&self, scenario: &Scenario, uavs: usize) -> Result<Prepared, PlanError> {
+        let starts = start_cells(&self.grid, self.sink, uavs)?;
+        let fleet = scenario.fleet.resolve(uavs, &scenario.mission)?;
+        crate::sortie::check_reachable(&self.grid, self.sink, &starts, &fleet)?;
+        Ok(Prepared {
+            grid: Arc::clone(&self.grid),
+            sink: self.sink,
+            starts,
+            uavs: fleet,
+            turnaround_s: self.turnaround_s,
+        })
+    }
 }

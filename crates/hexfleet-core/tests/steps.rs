@@ -80,3 +80,28 @@ fn a_fleet_with_an_endurance_is_stepped_within_the_budget_too() {
     let s = stepped(&scenario);
     assert!(s.longest <= bound(&s, 8) * 4, "a step did {} units at {} cells", s.longest, s.cells);
 }
+
+/// A fleet that flies only the UAVs needed plans several fleet sizes one
+/// after the other, each in bounded steps, and the stepped run ends on the
+/// plan of the run to the end.
+#[test]
+fn a_fleet_flying_only_the_uavs_needed_is_stepped_within_the_budget_to_the_same_plan() {
+    let mut scenario = Scenario { uavs: 16, ..Scenario::paper(300.0, Method::Balanced) };
+    scenario.fleet.only_needed = true;
+    let mut run = PlanRun::new(&scenario).expect("a valid scenario");
+    let cells = run.prepared().grid.len();
+    let mut longest = 0;
+    let by_steps = loop {
+        let before = run.work();
+        let step = run.step();
+        longest = longest.max(run.work() - before);
+        if let Step::Done(plan) = step {
+            break plan;
+        }
+    };
+    let s = Stepped { longest, steps: 0, total: 0, cells };
+    assert!(s.longest <= bound(&s, 16) * 4, "a step did {} units at {} cells", s.longest, s.cells);
+    let to_end = hexfleet_core::plan(&scenario).expect("a valid scenario");
+    assert!(by_steps.starts.len() < 16, "every UAV flies");
+    assert_eq!(by_steps.to_json(), to_end.to_json());
+}

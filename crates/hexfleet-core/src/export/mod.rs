@@ -141,10 +141,11 @@ impl<'a> Waypoints<'a> {
     pub fn new(plan: &'a Plan) -> Result<Waypoints<'a>, ExportError> {
         plan.check()?;
         let mission = plan.scenario.mission;
-        let grid = plan.scenario.prepare_with(plan.area.as_ref()).map_err(LoadError::from)?.grid;
+        let flown = plan.flown()?;
+        let grid = flown.prepare_with(plan.area.as_ref()).map_err(LoadError::from)?.grid;
         let grid = Grid::clone(&grid);
         let frame = GeoFrame::new(&mission);
-        let uavs = plan.scenario.fleet.resolve(plan.scenario.uavs, &mission).map_err(LoadError::from)?;
+        let uavs = flown.fleet.resolve(flown.uavs, &mission).map_err(LoadError::from)?;
         let mut flights = Vec::new();
         for (uav, (list, spec)) in plan.sorties.iter().zip(&uavs).enumerate() {
             for (k, sortie) in list.iter().enumerate() {
