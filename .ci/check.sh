@@ -6,6 +6,30 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# Each step's wall time, printed at the end (also when a step fails): where
+# a cold run's time goes.
+step_times=()
+step_name=""
+step_started=$(date +%s)
+run_started=$step_started
+end_step() {
+  local now
+  now=$(date +%s)
+  [ -n "$step_name" ] && step_times+=("$(printf '%6d s  %s' $((now - step_started)) "$step_name")")
+  step_started=$now
+}
+step() { end_step; step_name="$*"; printf '\n=== %s\n' "$*"; }
+report_times() {
+  local status=$?
+  end_step
+  step_name=""
+  printf '\n=== time per step\n'
+  printf '%s\n' "${step_times[@]}"
+  printf '%6d s  in all (exit %d)\n' $(( $(date +%s) - run_started )) "$status"
+}
+trap report_times EXIT
+
+step "set-up (Debian packages, Rust components and targets, wasm-bindgen-cli, Node packages)"
 bash .ci/setup.sh
 
 # One target dir outside the clone, so repeated runs on one machine reuse builds.
@@ -14,8 +38,6 @@ export CARGO_TERM_COLOR=never
 # Mesa wants a private runtime dir; render tests use lavapipe (wgpu picks the CPU adapter).
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 chmod 700 "$XDG_RUNTIME_DIR"
-
-step() { printf '\n=== %s\n' "$*"; }
 
 step "rustfmt"
 cargo fmt --all -- --check
@@ -35,27 +57,25 @@ fi
 step "a Vulkan adapter for the render tests (they fail, never skip, without one)"
 ls /usr/share/vulkan/icd.d/ 2>/dev/null | grep -q lvp || { echo "lavapipe is not installed" >&2; exit 1; }
 
-step "tests"
+step "build the tests"
+cargo test --workspace --lib --bins --tests --benches --locked --no-run
+
+step "tests (unit, integration, property, CLI, render snapshots, UI)"
 # The UI tests write the desktop app's plan summary here for the browser test.
 desktop_summary="$CARGO_TARGET_DIR/tmp/desktop-summary.json"
 desktop_area_summary="$CARGO_TARGET_DIR/tmp/desktop-area-summary.json"
 desktop_fleet_summary="$CARGO_TARGET_DIR/tmp/desktop-fleet-summary.json"
-rm -f "$desktop_summary" "$desktop_area_summary"
+rm -f "$desktop_summary" "$desktop_area_summary" "$desktop_fleet_summary"
 cargo test --workspace --lib --bins --tests --locked
+
+step "doc tests"
 cargo test --workspace --doc --locked
 
 step "benchmarks, each run once in test mode (cargo bench gives the timings)"
 cargo test --workspace --benches --locked
 
-step "browser build, then an end-to-end test in headless Chromium"
-bash .ci/web.sh build
-e2e_out="$CARGO_TARGET_DIR/e2e"
-mkdir -p "$e2e_out"
-# What the desktop app (driven by egui_kittest in tests/ui.rs) planned for the
-# same default scenario: the browser's summary must equal it.
-[ -s "$desktop_summary" ] || { echo "the UI tests wrote no desktop summary ($desktop_summary)" >&2; exit 1; }
-[ -s "$desktop_area_summary" ] || { echo "the UI tests wrote no area summary ($desktop_area_summary)" >&2; exit 1; }
-echo "browser screenshots go to $e2e_out/web-4-uavs.png and web-5-uavs.png"
-(cd .ci/e2e && HEXFLEET_DIST="$PWD/../../dist" HEXFLEET_EXPECTED="$desktop_summary" \
-  HEXFLEET_EXPECTED_AREA="$desktop_area_summary" HEXFLEET_EXPECTED_FLEET="$desktop_fleet_summary" HEXFLEET_EXAMPLE="$PWD/../../assets/examples/field.geojson" E2E_OUT="$e2e_out" \
-  node --test web.test.mjs)
+step "browser build (dev profile: the release build checks nothing more, in twice the time)"
+WEB_PROFILE=dev bash .ci/web.sh build
+
+step "browser end-to-end test in headless Chromium"
+bash .ci/e2e.sh

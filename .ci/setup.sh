@@ -36,10 +36,12 @@ done
 rustup target list --installed | grep -qx wasm32-unknown-unknown || rustup target add wasm32-unknown-unknown
 
 # The browser build: wasm-bindgen-cli at exactly the version of the
-# wasm-bindgen crate in Cargo.lock (they must match).
+# wasm-bindgen crate in Cargo.lock (they must match). Without its default
+# TLS (the test runner's downloads, which the bundle never uses) it builds
+# without aws-lc's C sources.
 want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/"/, "", $3); print $3; exit }' Cargo.lock)
 if ! wasm-bindgen --version 2>/dev/null | grep -qx "wasm-bindgen $want"; then
-  cargo install wasm-bindgen-cli --version "$want"
+  cargo install wasm-bindgen-cli --version "$want" --no-default-features
 fi
 
 # The end-to-end test's Node packages (pinned in .ci/e2e/package-lock.json).

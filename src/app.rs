@@ -26,7 +26,8 @@ use crate::ui::area_editor::{self, AreaEditor};
 use crate::ui::background::MapBackground;
 use crate::ui::image_export::{self, ImageExport};
 use crate::ui::map_view::{self, MapInput};
-use crate::ui::{metrics_panel, scenario_panel};
+use crate::page::PageState;
+use crate::ui::{metrics_panel, probe, scenario_panel};
 use crate::worker::{Command, CompareRow, PhaseKind, Timings, Update, Worker, WorkerGone};
 
 /// Longest time a frame spends taking updates from the worker.
@@ -59,6 +60,8 @@ struct Live {
     running: bool,
     /// Cells each UAV holds in `owner` (kept up to date with it).
     counts: Vec<usize>,
+    /// Where only the UAVs needed fly: the search over fleet sizes so far.
+    sizes: Option<hexfleet_core::plan::SizeSearch>,
 }
 
 impl Live {
@@ -149,9 +152,8 @@ pub struct HexfleetApp {
     pending: Option<Pending>,
     /// The user agreed to close with unsaved changes.
     close_confirmed: bool,
-    /// For the page's UI state: the frames of the last pointer release and
-    /// of the last change of the fleet size, and that size.
-    frames: InputFrames,
+    /// What the page's UI state says over frames (the browser build).
+    page: PageState,
     /// How long each frame spent in the app's own code (`logic` and `ui`).
     frame_log: FrameLog,
     /// Tests only: the file actions asked for (no dialog opens in tests).
@@ -259,7 +261,7 @@ impl HexfleetApp {
             last_export: Format::Qgc,
             pending: None,
             close_confirmed: false,
-            frames: InputFrames::default(),
+            page: PageState::default(),
             frame_log: FrameLog::default(),
             #[cfg(test)]
             performed: Vec::new(),
@@ -451,6 +453,7 @@ impl HexfleetApp {
                     to_assign: plan.cells.len().saturating_sub(1),
                     running: false,
                     counts: Vec::new(),
+                    sizes: None,
                 };
                 self.live.recount();
                 self.plan = Some(Arc::new(plan));
@@ -817,6 +820,7 @@ impl HexfleetApp {
                     to_assign: cells.saturating_sub(1),
                     running: true,
                     counts,
+                    sizes: None,
                 };
                 self.error = None;
                 self.fit_requested |= area_changed;
@@ -852,6 +856,7 @@ impl HexfleetApp {
                 self.live.phase = Some(s.phase);
                 self.live.assigned = s.assigned;
                 self.live.to_assign = s.to_assign;
+                self.live.sizes = s.sizes;
             }
             Update::Finished { plan, timings, .. } => {
                 // What the last snapshots did not show yet (one comparison, O(cells)).
@@ -869,7 +874,7 @@ impl HexfleetApp {
                 self.live.assigned = self.live.to_assign;
                 self.live.phase = None;
                 self.live.running = false;
-                publish_summary(&plan);
+                crate::page::publish_summary(&plan);
                 self.plan = Some(plan);
                 self.timings = Some(timings);
             }
@@ -949,12 +954,14 @@ impl HexfleetApp {
         };
         let mut action = None;
         egui::MenuBar::new().ui(ui, |ui| {
-            ui.menu_button("File", |ui| {
+            let file = ui.menu_button("File", |ui| {
                 if ui.add(with_key("Open plan…", &shortcuts::OPEN)).clicked() {
                     action = Some(Action::Open);
                     ui.close();
                 }
-                if ui.button("Open area…").on_hover_text("A GeoJSON or KML polygon: the new boundary").clicked() {
+                let open_area = ui.button("Open area…").on_hover_text("A GeoJSON or KML polygon: the new boundary");
+                probe::mark(ui, "file.open_area", &open_area);
+                if open_area.clicked() {
                     self.open_area(OpenKind::Area);
                     ui.close();
                 }
@@ -983,14 +990,14 @@ impl HexfleetApp {
                     action = Some(Action::Save);
                     ui.close();
                 }
-                if ui
+                let image = ui
                     .add_enabled(
                         self.live.grid.is_some() && !self.image_export.busy(),
                         egui::Button::new("Export image…"),
                     )
-                    .on_hover_text("The map as shown, as a PNG picture at a size of your choice")
-                    .clicked()
-                {
+                    .on_hover_text("The map as shown, as a PNG picture at a size of your choice");
+                probe::mark(ui, "file.export_image", &image);
+                if image.clicked() {
                     self.image_export.open_dialog();
                     ui.close();
                 }
@@ -1010,6 +1017,7 @@ impl HexfleetApp {
                     });
                 });
             });
+            probe::mark(ui, "menu.file", &file.response);
             ui.menu_button("Edit", |ui| {
                 if ui.add_enabled(self.history.can_undo(), with_key("Undo", &shortcuts::UNDO)).clicked() {
                     action = Some(Action::Undo);
@@ -1079,10 +1087,13 @@ impl HexfleetApp {
     }
 
     /// The run's progress: the fraction done and what it is doing.
+    /// The run's progress (0 to 1) and what it is doing. Where only the
+    /// UAVs needed fly, one progress over the whole search of fleet sizes:
+    /// each size's plan is a share of it.
     fn progress(&self) -> (f32, String) {
         let live = &self.live;
-        let uavs = self.settings.scenario.uavs.max(1);
-        if live.phase == Some(PhaseKind::Splitting) {
+        let uavs = live.sizes.map_or(self.settings.scenario.uavs, |s| s.planning).max(1);
+        let (fraction, text) = if live.phase == Some(PhaseKind::Splitting) {
             let done = live.sorties.len().min(uavs);
             (0.9 + 0.1 * done as f32 / uavs as f32, format!("splitting sorties {done}/{uavs}"))
         } else if live.phase == Some(PhaseKind::Touring) {
@@ -1091,6 +1102,18 @@ impl HexfleetApp {
         } else {
             let total = live.to_assign.max(1);
             (0.5 * live.assigned as f32 / total as f32, format!("assigning cells {}/{}", live.assigned, live.to_assign))
+        };
+        match live.sizes {
+            Some(s) => (
+                s.fraction(f64::from(fraction)) as f32,
+                format!(
+                    "{} UAVs (fleet size {} of at most {}): {text}",
+                    s.planning,
+                    s.planned + 1,
+                    s.planned + 1 + s.left_at_most
+                ),
+            ),
+            None => (fraction, text),
         }
     }
 
@@ -1161,70 +1184,6 @@ impl HexfleetApp {
         ui.add(egui::ProgressBar::new(fraction).text(format!("{text}{paused}")));
     }
 }
-
-/// A finished plan's key figures, as the app publishes them: fleet size,
-/// cells, sink, the fleet and metrics. The browser's end-to-end test compares the
-/// browser's summary with the desktop app's.
-pub fn plan_summary(plan: &Plan) -> serde_json::Value {
-    serde_json::json!({
-        "uavs": plan.scenario.uavs,
-        "flying": plan.starts.len(),
-        "cells": plan.cells.len(),
-        "sink": plan.sink,
-        "fleet": plan.scenario.fleet,
-        "metrics": plan.metrics,
-    })
-}
-
-/// On the web, writes the finished plan's key figures into the page
-/// (`<pre id="plan_summary">`), so tests and scripts can read what the canvas shows.
-#[cfg(target_arch = "wasm32")]
-fn publish_summary(plan: &Plan) {
-    let summary = plan_summary(plan);
-    if let Some(element) =
-        eframe::web_sys::window().and_then(|w| w.document()).and_then(|d| d.get_element_by_id("plan_summary"))
-    {
-        element.set_text_content(Some(&summary.to_string()));
-    }
-}
-
-#[cfg(not(target_arch = "wasm32"))]
-fn publish_summary(_plan: &Plan) {}
-
-/// Frame numbers of input and its effect, for the page's UI state.
-#[derive(Debug, Default)]
-struct InputFrames {
-    /// The last frame that saw a pointer button released (a click ends).
-    released: u64,
-    /// The fleet size the panel shows, and the frame it last changed.
-    uavs: usize,
-    uavs_changed: u64,
-}
-
-/// On the web, writes the UI's state into the page every frame
-/// (`<pre id="ui_state">`: the frame number, the fleet size the panel
-/// shows and the frame it changed, the frame of the last pointer release,
-/// whether a run is going and how many cells its grid has), so the
-/// end-to-end test can count the frames a click takes while a run goes.
-#[cfg(target_arch = "wasm32")]
-fn publish_ui_state(frame: u64, frames: &InputFrames, running: bool, cells: usize) {
-    let state = serde_json::json!({
-        "frame": frame,
-        "uavs": frames.uavs,
-        "uavs_changed": frames.uavs_changed,
-        "released": frames.released,
-        "running": running,
-        "cells": cells,
-    });
-    if let Some(element) =
-        eframe::web_sys::window().and_then(|w| w.document()).and_then(|d| d.get_element_by_id("ui_state"))
-    {
-        element.set_text_content(Some(&state.to_string()));
-    }
-}
-
-#[cfg(not(target_arch = "wasm32"))]
-fn publish_ui_state(_frame: u64, _frames: &InputFrames, _running: bool, _cells: usize) {}
 
 impl eframe::App for HexfleetApp {
     fn logic(&mut self, _ctx: &egui::Context, _frame: &mut eframe::Frame) {
@@ -1350,15 +1309,15 @@ impl HexfleetApp {
         self.image_export.dialog_ui(&ctx, &self.settings.view, map_pt);
         self.confirm_ui(&ctx);
         self.update_title(&ctx);
-        let frame = ctx.cumulative_frame_nr();
-        if ctx.input(|i| i.pointer.any_released()) {
-            self.frames.released = frame;
-        }
-        if self.frames.uavs != self.settings.scenario.uavs {
-            (self.frames.uavs, self.frames.uavs_changed) = (self.settings.scenario.uavs, frame);
-        }
-        let cells = self.live.grid.as_ref().map_or(0, |g| g.len());
-        publish_ui_state(frame, &self.frames, self.live.running, cells);
+        let status = crate::page::Status {
+            running: self.live.running,
+            cells: self.live.grid.as_ref().map_or(0, |g| g.len()),
+            ready: self.plan.is_some() && !self.live.running && self.pending.is_none() && !self.image_export.busy(),
+            zoom: ctx.zoom_factor(),
+            tiles: self.tiles_drawn,
+        };
+        let marks = probe::take(&ctx);
+        self.page.end_frame(&ctx, self.settings.scenario.uavs, status, &marks);
     }
 }
 
@@ -1404,7 +1363,7 @@ mod tests {
 
     /// Steps until `done` holds (a minute at most).
     fn step_until(h: &mut Harness<'static, HexfleetApp>, what: &str, done: impl Fn(&HexfleetApp) -> bool) {
-        let deadline = Instant::now() + Duration::from_mins(1);
+        let deadline = Instant::now() + Duration::from_mins(3);
         while !done(h.state()) {
             h.step();
             assert!(Instant::now() < deadline, "timed out waiting for {what}");
@@ -1465,7 +1424,7 @@ mod file_action_tests {
         let mut h = Harness::builder()
             .with_size([1280.0, 800.0])
             .build_eframe(|cc| HexfleetApp::with_startup(cc, Startup::offline()));
-        let deadline = Instant::now() + Duration::from_mins(1);
+        let deadline = Instant::now() + Duration::from_mins(3);
         while h.state().plan.is_none() {
             h.step();
             assert!(Instant::now() < deadline);

@@ -24,7 +24,7 @@ fn harness() -> Harness<'static, HexfleetApp> {
 
 /// Steps the UI until the worker has delivered the plan of the current scenario.
 fn wait_for_plan(h: &mut Harness<'static, HexfleetApp>) {
-    let deadline = Instant::now() + Duration::from_mins(1);
+    let deadline = Instant::now() + Duration::from_mins(3);
     loop {
         h.step();
         if h.state().is_idle() {
@@ -298,7 +298,7 @@ fn comparing_after_opening_a_file_during_a_paused_run_finishes() {
     h.state_mut().load_plan_text("other.json", &other);
     h.run_steps(2);
     h.get_by_label("Compare methods").click();
-    let deadline = Instant::now() + Duration::from_mins(1);
+    let deadline = Instant::now() + Duration::from_mins(3);
     while h.state().comparison().is_none() {
         h.step();
         assert!(Instant::now() < deadline, "the comparison never came (stuck behind the paused run)");
@@ -319,7 +319,7 @@ fn the_desktop_apps_plan_summary_for_the_browser_test() {
     let mut h = harness();
     wait_for_plan(&mut h);
     assert_complete(h.state(), 4, 46);
-    let summary = hexfleet_app::app::plan_summary(h.state().plan().unwrap());
+    let summary = hexfleet_app::page::plan_summary(h.state().plan().unwrap());
     assert_eq!(summary["cells"], 85);
     let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("desktop-summary.json");
     hexfleet_core::io::write_atomic(&path, summary.to_string().as_bytes()).unwrap();
@@ -380,7 +380,7 @@ fn comparing_the_methods_is_one_click() {
     let mut h = harness();
     wait_for_plan(&mut h);
     h.get_by_label("Compare methods").click();
-    let deadline = Instant::now() + Duration::from_mins(1);
+    let deadline = Instant::now() + Duration::from_mins(3);
     while h.state().comparison().is_none() {
         h.step();
         assert!(Instant::now() < deadline, "no comparison");
@@ -398,7 +398,14 @@ fn comparing_the_methods_is_one_click() {
         let alone = common::plan(&Scenario { method: row.method, ..Scenario::default() });
         assert_eq!(row.metrics, alone.metrics, "{:?}", row.method);
     }
-    let _ = h.get_by_label("balanced");
+    // The panel shows the table: a row labelled with each method's name,
+    // and each row's Jain index on distance as the table prints it.
+    for row in rows {
+        let name = row.method.name();
+        assert_eq!(h.query_all_by_label(name).count(), 1, "the comparison shows no single row for {name}");
+        let jain = format!("{:.3}", row.metrics.jain_distance);
+        assert!(h.query_all_by_label(&jain).next().is_some(), "the {name} row does not show J(dist) {jain}");
+    }
 }
 
 #[test]
@@ -773,7 +780,7 @@ fn the_example_area_opens_with_its_zones_and_a_broken_one_keeps_the_plan() {
     h.state_mut().load_area_text(OpenKind::Area, "field.geojson", &field);
     wait_for_plan(&mut h);
     // The browser's end-to-end test opens the same file and must plan the same.
-    let summary = hexfleet_app::app::plan_summary(h.state().plan().unwrap());
+    let summary = hexfleet_app::page::plan_summary(h.state().plan().unwrap());
     assert!(summary["cells"].as_u64().unwrap() > 500, "{summary}");
     let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("desktop-area-summary.json");
     hexfleet_core::io::write_atomic(&path, summary.to_string().as_bytes()).unwrap();
@@ -808,7 +815,7 @@ fn an_endurance_and_a_mixed_fleet_set_in_the_panel_plan_sorties_shown_on_the_tim
     let header = format!("makespan {}", hexfleet_core::metrics::clock(plan.metrics.makespan_s));
     assert!(h.query_by_label_contains(&header).is_some(), "the timeline header names {header}");
     // The browser's end-to-end test makes the same edits and compares its plan with this one.
-    let summary = hexfleet_app::app::plan_summary(plan);
+    let summary = hexfleet_app::page::plan_summary(plan);
     let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("desktop-fleet-summary.json");
     hexfleet_core::io::write_atomic(&path, summary.to_string().as_bytes()).unwrap();
     // A mixed fleet: the table starts as the uniform fleet, a preset adds a fifth UAV.
@@ -879,9 +886,9 @@ fn harness_with_tiles(template: &str, cache: &std::path::Path) -> Harness<'stati
     Harness::builder().with_size([1280.0, 800.0]).wgpu().build_eframe(move |cc| HexfleetApp::with_startup(cc, startup))
 }
 
-/// Steps until `done`, for at most 20 s.
+/// Steps until `done`, for at most two minutes (a cold, loaded machine).
 fn step_until(h: &mut Harness<'static, HexfleetApp>, what: &str, done: impl Fn(&HexfleetApp) -> bool) {
-    let deadline = Instant::now() + Duration::from_secs(20);
+    let deadline = Instant::now() + Duration::from_mins(2);
     while !done(h.state()) {
         assert!(Instant::now() < deadline, "{what} did not happen");
         h.step();

@@ -16,6 +16,23 @@ use super::scene::{
 /// The map shader, validated by a test.
 pub const MAP_WGSL: &str = include_str!("../../assets/shaders/map.wgsl");
 
+/// The vertex entry point of the instanced hexagons in [`MAP_WGSL`].
+pub const CELL_VERTEX: &str = "vs_cell";
+/// The per-instance inputs of [`CELL_VERTEX`]: a [`CellInstance`]'s fields.
+pub const CELL_ATTRIBUTES: [wgpu::VertexAttribute; 3] =
+    wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32, 2 => Unorm8x4];
+/// The vertex entry point of the thick line segments in [`MAP_WGSL`].
+pub const SEGMENT_VERTEX: &str = "vs_segment";
+/// The per-instance inputs of [`SEGMENT_VERTEX`]: a [`SegmentInstance`]'s
+/// fields (width and arrow size as one pair).
+pub const SEGMENT_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
+    wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x2, 2 => Unorm8x4, 3 => Float32x2];
+/// The fragment entry point of the hexagons and segments.
+pub const INSTANCED_FRAGMENT: &str = "fs_main";
+/// The entry points of the lattice pass (one full-screen triangle; no
+/// vertex buffer).
+pub const LATTICE_ENTRIES: (&str, &str) = ("vs_lattice", "fs_lattice");
+
 /// A grow-only instance buffer.
 struct InstanceBuffer {
     label: &'static str,
@@ -199,9 +216,6 @@ impl MapRenderer {
             layout: &bind_group_layout,
             entries: &[wgpu::BindGroupEntry { binding: 0, resource: view_buffer.as_entire_binding() }],
         });
-        let cell_attributes = wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32, 2 => Unorm8x4];
-        let segment_attributes =
-            wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x2, 2 => Unorm8x4, 3 => Float32x2];
         let (lattice_layout, lattice_pipeline) = lattice_pipeline(device, &shader, &bind_group_layout, format, samples);
         let pipeline = |label: &str, entry: &str, stride: usize, attributes: &[wgpu::VertexAttribute]| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -226,7 +240,7 @@ impl MapRenderer {
                 multisample: wgpu::MultisampleState { count: samples, ..Default::default() },
                 fragment: Some(wgpu::FragmentState {
                     module: &shader,
-                    entry_point: Some("fs_main"),
+                    entry_point: Some(INSTANCED_FRAGMENT),
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format,
@@ -239,12 +253,12 @@ impl MapRenderer {
             })
         };
         let cell_pipeline =
-            pipeline("hexfleet cell pipeline", "vs_cell", std::mem::size_of::<CellInstance>(), &cell_attributes);
+            pipeline("hexfleet cell pipeline", CELL_VERTEX, std::mem::size_of::<CellInstance>(), &CELL_ATTRIBUTES);
         let segment_pipeline = pipeline(
             "hexfleet segment pipeline",
-            "vs_segment",
+            SEGMENT_VERTEX,
             std::mem::size_of::<SegmentInstance>(),
-            &segment_attributes,
+            &SEGMENT_ATTRIBUTES,
         );
         MapRenderer {
             cell_pipeline,
@@ -557,13 +571,13 @@ fn lattice_pipeline(
             })],
         )
     };
-    let lattice_target = target("fs_lattice");
+    let lattice_target = target(LATTICE_ENTRIES.1);
     let lattice_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("hexfleet lattice pipeline"),
         layout: Some(&lattice_pipeline_layout),
         vertex: wgpu::VertexState {
             module: shader,
-            entry_point: Some("vs_lattice"),
+            entry_point: Some(LATTICE_ENTRIES.0),
             compilation_options: wgpu::PipelineCompilationOptions::default(),
             buffers: &[],
         },

@@ -105,7 +105,9 @@ impl ImageExport {
                 }
             });
             ui.label("The map as shown: cells, tours, area, zones, legend, scale bar and attribution.");
-            start = ui.button("Export PNG…").clicked();
+            let export = ui.button("Export PNG…");
+            crate::ui::probe::mark(ui, "image_export.export", &export);
+            start = export.clicked();
         });
         self.dialog = open.then_some(size);
         if start && let Some(map_pt) = map_pt {

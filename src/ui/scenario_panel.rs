@@ -11,6 +11,7 @@ use hexfleet_core::mission::{Firmware, Mission};
 use hexfleet_core::{Layout, Method, Scenario, Tours};
 
 use crate::settings::Settings;
+use crate::ui::probe;
 
 /// A drag value over `range` that leaves a shown value alone.
 fn drag<'a>(value: &'a mut f64, range: std::ops::RangeInclusive<f64>, speed: f64, suffix: &str) -> egui::DragValue<'a> {
@@ -29,10 +30,12 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
         // A polygon area's extent follows its rings: nothing to edit here.
         if scenario.area.is_none() {
             let label = ui.label("Length (x)");
-            ui.add(drag(&mut scenario.length_m, limits::SIDE_M, 2.0, " m")).labelled_by(label.id);
+            let length = ui.add(drag(&mut scenario.length_m, limits::SIDE_M, 2.0, " m")).labelled_by(label.id);
+            probe::mark(ui, "scenario.length", &length);
             ui.end_row();
             let label = ui.label("Width (y)");
-            ui.add(drag(&mut scenario.width_m, limits::SIDE_M, 2.0, " m")).labelled_by(label.id);
+            let width = ui.add(drag(&mut scenario.width_m, limits::SIDE_M, 2.0, " m")).labelled_by(label.id);
+            probe::mark(ui, "scenario.width", &width);
             ui.end_row();
         }
         let label = ui.label("Sensing radius");
@@ -61,7 +64,9 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
             if ui.small_button("-").on_hover_text("One UAV fewer").clicked() {
                 scenario.uavs = scenario.uavs.saturating_sub(1).max(*limits::UAVS.start());
             }
-            if ui.small_button("+").on_hover_text("One UAV more").clicked() {
+            let more = ui.small_button("+").on_hover_text("One UAV more");
+            probe::mark(ui, "scenario.uavs_more", &more);
+            if more.clicked() {
                 scenario.uavs = (scenario.uavs + 1).min(MAX_UAVS);
             }
         });
@@ -130,11 +135,14 @@ fn resize_fleet(uavs: &mut Vec<UavType>, count: usize) {
 /// Endurance (optional), in seconds, with its minutes shown beside it.
 fn endurance_ui(ui: &mut egui::Ui, endurance: &mut Option<f64>, label: &str) {
     let mut on = endurance.is_some();
-    if ui.checkbox(&mut on, label).on_hover_text("Seconds of flight per battery, hover included").changed() {
+    let toggle = ui.checkbox(&mut on, label).on_hover_text("Seconds of flight per battery, hover included");
+    probe::mark(ui, "fleet.endurance", &toggle);
+    if toggle.changed() {
         *endurance = on.then_some(1500.0);
     }
     if let Some(e) = endurance {
-        ui.add(drag(e, limits::ENDURANCE_S, 5.0, " s").max_decimals(0));
+        let value = ui.add(drag(e, limits::ENDURANCE_S, 5.0, " s").max_decimals(0));
+        probe::mark(ui, "fleet.endurance_value", &value);
     }
 }
 

@@ -392,6 +392,7 @@ fn snapshot(job: &mut Job) -> Snapshot {
         to_assign: grid_len.saturating_sub(1),
         timings: job.timings,
         steps: job.steps,
+        sizes: job.run.size_search(),
     }
 }
 

@@ -123,6 +123,8 @@ pub struct Snapshot {
     pub timings: Timings,
     /// Steps taken so far.
     pub steps: u64,
+    /// Where only the UAVs needed fly: the search over fleet sizes so far.
+    pub sizes: Option<hexfleet_core::plan::SizeSearch>,
 }
 
 impl Snapshot {
@@ -145,6 +147,7 @@ impl Snapshot {
         self.to_assign = newer.to_assign;
         self.timings = newer.timings;
         self.steps = newer.steps;
+        self.sizes = newer.sizes;
     }
 }
 

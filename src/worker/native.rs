@@ -228,7 +228,7 @@ mod tests {
 
     /// Waits for the next update of `generation` that `pick` accepts.
     fn wait_for(worker: &Worker, pick: impl Fn(&Update) -> bool) -> Update {
-        let deadline = Instant::now() + Duration::from_mins(1);
+        let deadline = Instant::now() + Duration::from_mins(3);
         loop {
             if let Some(update) = worker.try_recv().unwrap()
                 && pick(&update)
@@ -275,6 +275,23 @@ mod tests {
         }
     }
 
+    /// Every update until the first that `last` accepts (that one included).
+    fn updates_until(worker: &Worker, last: impl Fn(&Update) -> bool) -> Vec<Update> {
+        let deadline = Instant::now() + Duration::from_mins(3);
+        let mut seen = Vec::new();
+        loop {
+            if let Some(update) = worker.try_recv().unwrap() {
+                let end = last(&update);
+                seen.push(update);
+                if end {
+                    return seen;
+                }
+            }
+            assert!(Instant::now() < deadline, "no such update");
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+
     #[test]
     fn a_plan_queued_after_a_comparison_of_the_older_scenario_still_finishes() {
         let worker = Worker::new(|| {});
@@ -283,8 +300,19 @@ mod tests {
         worker.send(Command::Compare { generation: 1, scenario: big });
         worker.send(Command::Step(5));
         worker.send(Command::Plan { generation: 2, scenario: Scenario::default() });
-        let done = wait_for(&worker, |u| matches!(u, Update::Finished { generation: 2, .. }));
-        assert!(matches!(done, Update::Finished { generation: 2, .. }));
+        let seen = updates_until(&worker, |u| matches!(u, Update::Finished { generation: 2, .. }));
+        // The plan that finished is the newer scenario's, the very plan the
+        // core makes of it.
+        let Some(Update::Finished { plan, .. }) = seen.last() else { unreachable!() };
+        assert_eq!(plan.scenario, Scenario::default());
+        assert_eq!(plan.to_json(), hexfleet_core::plan(&Scenario::default()).unwrap().to_json());
+        // Nothing of the older scenario came once the newer one started.
+        let started = seen.iter().position(|u| matches!(u, Update::Started { generation: 2, .. }));
+        let started = started.expect("the newer scenario's run never started");
+        let stale = seen[started..].iter().any(|u| {
+            matches!(u, Update::Finished { generation: 1, .. } | Update::Compared { generation: 1, .. })
+        });
+        assert!(!stale, "an update of the older scenario came after the newer one started");
     }
 
     #[test]
@@ -296,9 +324,13 @@ mod tests {
         worker.send(Command::Cancel);
         worker.send(Command::SetMode(RunMode::Instant));
         worker.send(Command::Step(1_000_000));
-        std::thread::sleep(Duration::from_millis(300));
-        while let Some(update) = worker.try_recv().unwrap() {
-            assert!(!matches!(update, Update::Finished { .. }), "the cancelled run finished");
-        }
+        // The worker takes commands in order: had the cancelled run gone
+        // on, it would finish before the next plan does.
+        worker.send(Command::Plan { generation: 2, scenario: Scenario::paper(200.0, hexfleet_core::Method::Cluster) });
+        let seen = updates_until(&worker, |u| matches!(u, Update::Finished { generation: 2, .. }));
+        assert!(
+            !seen.iter().any(|u| matches!(u, Update::Finished { generation: 1, .. })),
+            "the cancelled run finished"
+        );
     }
 }

@@ -1,8 +1,10 @@
 //! `hexfleet bench`: how the methods scale (1k, 10k, 100k cells; 4 and 16
 //! UAVs; with the longest single step of a run stepped as the app steps
 //! it), how polygon areas with no-fly zones do (about 100k cells, 16
-//! UAVs, balanced; 0 to 64 zones), and how battery-bound fleets do (about
-//! 100k cells, 16 UAVs, sorties within an endurance; uniform and mixed).
+//! UAVs, balanced; 0 to 64 zones), how fields with a zone beside the sink
+//! do, and how battery-bound fleets do (about 100k cells, 16 UAVs, sorties
+//! within an endurance; uniform and mixed). `--goals` times the whole plans
+//! that the planner's budgets are set for ([`crate::targets`]).
 
 use std::fmt::Write as _;
 use std::time::{Duration, Instant};
@@ -49,6 +51,14 @@ pub struct Args {
     /// Print one JSON object per row (every table) instead of the tables.
     #[arg(long)]
     pub json: bool,
+    /// Only the goal rows: whole plans of about 1,000,000 cells (each
+    /// method) and 100,000 (balanced, median of 5) against their budgets,
+    /// with their longest tour and total distance.
+    #[arg(long)]
+    pub goals: bool,
+    /// Runs of each goal row (default: 1 at 1M cells, 5 at 100k).
+    #[arg(long, requires = "goals")]
+    pub runs: Option<usize>,
     /// Skip the stepped runs that measure the longest single step (the
     /// `longest step` column), which plan each scale row twice more, one
     /// step at a time as the app's worker does (each step's time is the
@@ -173,36 +183,11 @@ fn write_geojson(path: &std::path::Path, polygons: &[Vec<Vec<[f64; 2]>>]) -> Res
 
 /// A concave field (a square with a notch cut from its north side) of about
 /// `cells` cells at r = 20 m, with `zones` small no-fly quadrilaterals spread
-/// over it, as a scenario in WGS84 around the default origin.
+/// over it, as a scenario in WGS84 around the default origin
+/// ([`hexfleet_core::area::fields::notched_with_zones`]).
 pub fn polygon_scenario(cells: usize, zones: usize) -> Result<Scenario> {
-    use glam::DVec2;
-    use hexfleet_core::area::AreaSpec;
-    use hexfleet_core::geo::GeoFrame;
     let side = (cells as f64 * CELL_AREA_M2 / 0.9).sqrt();
-    let frame = GeoFrame::new(&hexfleet_core::mission::Mission::default());
-    let ring = |points: &[(f64, f64)]| -> Vec<Vec<[f64; 2]>> {
-        let mut ring: Vec<[f64; 2]> = points
-            .iter()
-            .map(|&(x, y)| {
-                let g = frame.to_wgs84(DVec2::new(x * side, y * side));
-                [g.lon_deg, g.lat_deg]
-            })
-            .collect();
-        ring.push(ring[0]);
-        vec![ring]
-    };
-    let field =
-        ring(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.65, 1.0), (0.6, 0.7), (0.4, 0.7), (0.35, 1.0), (0.0, 1.0)]);
-    let per_row = (zones as f64).sqrt().ceil().max(1.0) as usize;
-    let no_fly = (0..zones)
-        .map(|k| {
-            let (i, j) = ((k % per_row) as f64, (k / per_row) as f64);
-            let (x, y) = ((i + 0.5) / per_row as f64 * 0.9 + 0.05, (j + 0.5) / per_row as f64 * 0.6 + 0.05);
-            let s = 0.25 / per_row as f64;
-            ring(&[(x, y), (x + s, y + 0.1 * s), (x + 0.8 * s, y + s), (x - 0.15 * s, y + 0.6 * s)])
-        })
-        .collect();
-    let area = AreaSpec { boundary: vec![field], no_fly, no_fly_margin_m: 10.0 };
+    let area = hexfleet_core::area::fields::notched_with_zones(side, zones);
     let mut scenario = Scenario::polygon(area)?;
     scenario.uavs = 16;
     scenario.method = Method::Balanced;
@@ -228,6 +213,9 @@ fn peak_mib() -> Option<f64> {
 
 /// Runs `hexfleet bench`.
 pub fn run(args: &Args) -> Result<()> {
+    if args.goals {
+        return crate::targets::goal_rows(args.runs, args.json);
+    }
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -303,6 +291,7 @@ pub fn run(args: &Args) -> Result<()> {
         }
     }
     polygon_rows(args)?;
+    crate::targets::zone_field_rows(args.json)?;
     fleet_rows(args)?;
     if args.json {
         return Ok(());

@@ -420,6 +420,13 @@ fn export_writes_whole_folders_replaces_only_earlier_exports_and_refuses_a_bad_p
     assert!(stderr(&o).contains("notes.txt"), "{}", stderr(&o));
     assert_eq!(names(&mine), ["notes.txt"]);
     assert_eq!(std::fs::read_to_string(mine.join("notes.txt")).unwrap(), "keep me");
+    // A folder whose parent does not exist (a typo in --out) is refused,
+    // naming the parent, and no folder is made.
+    let o = export("qgc", &dir.join("typo").join("qgc"));
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains(&dir.join("typo").display().to_string()), "{}", stderr(&o));
+    assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
+    assert!(!dir.join("typo").exists(), "a folder was made for a typo");
     // A plan that cannot be read is refused, naming --plan, before anything is written.
     std::fs::write(&plan_path, "{ \"schema_version\": 7 }").unwrap();
     let o = export("kml", &dir.join("x"));
@@ -613,4 +620,45 @@ fn a_closed_output_pipe_stops_the_program_quietly() {
         assert!(out.status.success(), "{args:?}: {:?} {err}", out.status);
         assert!(err.is_empty(), "{args:?}: {err}");
     }
+}
+
+/// The same inputs give the same plan file, byte for byte, from two
+/// processes (each with its own hash seeds, allocations and thread
+/// schedule; the tours are optimised in parallel): every method, a field
+/// with no-fly zones, a fleet with an endurance and a mixed fleet. The
+/// exports of the two files are compared too.
+#[test]
+fn two_processes_write_the_same_plan_and_export_bytes() {
+    let dir = std::env::temp_dir().join(format!("hexfleet-determinism-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/examples");
+    let field = examples.join("field.geojson");
+    let zones = examples.join("no-fly.geojson");
+    let fleet = examples.join("mixed-fleet.json");
+    let (field, zones, fleet) = (field.to_str().unwrap(), zones.to_str().unwrap(), fleet.to_str().unwrap());
+    let mut cases: Vec<Vec<&str>> = ["cluster", "coalition", "coalition-all", "balanced"]
+        .iter()
+        .map(|&m| vec!["--area", "500x400", "--uavs", "6", "--method", m])
+        .collect();
+    cases.push(vec!["--area-file", field, "--no-fly", zones, "--no-fly-margin", "10", "--method", "balanced"]);
+    cases.push(vec!["--area", "400x400", "--endurance", "300", "--method", "balanced"]);
+    cases.push(vec!["--area", "400x400", "--fleet", fleet, "--method", "coalition"]);
+    for (k, case) in cases.iter().enumerate() {
+        let bytes: Vec<(Vec<u8>, Vec<u8>)> = ["a", "b"]
+            .iter()
+            .map(|run| {
+                let file = dir.join(format!("{k}-{run}.json"));
+                let o = hexfleet(&[&["plan"], &case[..], &["--out", file.to_str().unwrap()]].concat());
+                assert!(o.status.success(), "{case:?}: {}", stderr(&o));
+                let out = dir.join(format!("{k}-{run}-csv"));
+                let o = hexfleet(&["export", "--plan", file.to_str().unwrap(), "--format", "csv", "--out", out.to_str().unwrap()]);
+                assert!(o.status.success(), "{case:?}: {}", stderr(&o));
+                (std::fs::read(&file).unwrap(), std::fs::read(out.join("waypoints.csv")).unwrap())
+            })
+            .collect();
+        assert!(bytes[0].0 == bytes[1].0, "{case:?}: two runs wrote different plan files");
+        assert!(bytes[0].1 == bytes[1].1, "{case:?}: two runs exported different waypoints");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

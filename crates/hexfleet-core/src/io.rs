@@ -47,7 +47,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
 /// refused with [`io::ErrorKind::AlreadyExists`] and left untouched. Where
 /// `dir` exists, the replacement takes two renames (the old folder aside, the
 /// new one in place): a crash between them leaves the old export, whole,
-/// beside `dir` as `.NAME.old-PID`, and never a torn one.
+/// beside `dir` as `.NAME.old-PID`, and never a torn one. `dir`'s parent
+/// must exist: it is never made ([`io::ErrorKind::NotFound`], naming it).
 pub fn write_dir_atomic(dir: &Path, files: &[(&str, &[u8])], may_replace: &dyn Fn(&str) -> bool) -> io::Result<()> {
     let name = dir.file_name().ok_or_else(|| {
         io::Error::new(io::ErrorKind::InvalidInput, format!("{} is not a folder path", dir.display()))
@@ -60,6 +61,24 @@ pub fn write_dir_atomic(dir: &Path, files: &[(&str, &[u8])], may_replace: &dyn F
         if file.is_empty() || file.contains(['/', '\\']) || *file == "." || *file == ".." {
             return Err(io::Error::new(io::ErrorKind::InvalidInput, format!("{file:?} is not a file name")));
         }
+    }
+    // The folder is made, its parent never: a typo in the path would leave
+    // folders behind.
+    match fs::metadata(&parent) {
+        Ok(meta) if meta.is_dir() => {}
+        Ok(_) => {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("{} is not a folder, so {} cannot be made in it", parent.display(), dir.display()),
+            ));
+        }
+        Err(err) if err.kind() == io::ErrorKind::NotFound => {
+            return Err(io::Error::new(
+                io::ErrorKind::NotFound,
+                format!("the folder {} does not exist (the export folder {} is made in it)", parent.display(), dir.display()),
+            ));
+        }
+        Err(err) => return Err(err),
     }
     let exists = match fs::symlink_metadata(dir) {
         Ok(meta) if meta.is_dir() => {
@@ -75,7 +94,6 @@ pub fn write_dir_atomic(dir: &Path, files: &[(&str, &[u8])], may_replace: &dyn F
         Err(err) if err.kind() == io::ErrorKind::NotFound => false,
         Err(err) => return Err(err),
     };
-    fs::create_dir_all(&parent)?;
     let sibling = |tag: &str| {
         let mut n = std::ffi::OsString::from(".");
         n.push(name);
@@ -200,6 +218,22 @@ mod tests {
         let err = write_dir_atomic(&root.join("x"), &[("../a.txt", b"1")], &|_: &str| true).unwrap_err();
         assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
         assert_eq!(names(&root), ["mine"]);
+        fs::remove_dir_all(&root).unwrap();
+    }
+
+    #[test]
+    fn a_missing_parent_folder_is_named_and_never_made() {
+        let root = scratch("parent");
+        let out = root.join("typo").join("export");
+        let err = write_dir_atomic(&out, &[("a.txt", b"1")], &|_: &str| true).unwrap_err();
+        assert_eq!(err.kind(), io::ErrorKind::NotFound);
+        assert!(err.to_string().contains(&root.join("typo").display().to_string()), "{err}");
+        assert!(names(&root).is_empty(), "folders left behind: {:?}", names(&root));
+        // A file where the parent should be is refused too.
+        fs::write(root.join("file"), b"x").unwrap();
+        let err = write_dir_atomic(&root.join("file").join("export"), &[("a.txt", b"1")], &|_: &str| true).unwrap_err();
+        assert!(err.to_string().contains("is not a folder"), "{err}");
+        assert_eq!(names(&root), ["file"]);
         fs::remove_dir_all(&root).unwrap();
     }
 }

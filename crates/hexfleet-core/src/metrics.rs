@@ -296,11 +296,53 @@ pub fn makespan_lower_bound_s(grid: &Grid, sink: CellId, uavs: &[Uav], turnaroun
 
 /// The [`AreaBounds`] of `grid` from `sink` for `uavs`: O(cells log cells).
 pub fn area_bounds(grid: &Grid, sink: CellId, uavs: &[Uav], turnaround_s: f64) -> AreaBounds {
-    let tasks = grid.len().saturating_sub(1);
+    area_bounds_from(&SinkDistances::new(grid, sink), uavs, turnaround_s)
+}
+
+/// What the area's bounds read of its grid, for any fleet: every cell's
+/// distance from the sink, farthest first, and the shortest leg.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SinkDistances {
+    /// Distance from the sink of every cell but the sink, farthest first.
+    radii: Vec<f64>,
+    /// The shortest leg between two flown points ([`Grid::min_leg_m`]).
+    min_leg_m: f64,
+}
+
+impl SinkDistances {
+    /// Measures `grid` from `sink`: O(cells log cells).
+    pub fn new(grid: &Grid, sink: CellId) -> SinkDistances {
+        let here = grid.point(sink);
+        let mut radii: Vec<f64> =
+            (0..grid.len() as CellId).filter(|&c| c != sink).map(|c| grid.point(c).distance(here)).collect();
+        radii.sort_unstable_by(|a, b| b.total_cmp(a));
+        SinkDistances { radii, min_leg_m: grid.min_leg_m() }
+    }
+
+    /// The farthest cell's distance from the sink (0 without cells).
+    pub fn farthest_m(&self) -> f64 {
+        self.radii.first().copied().unwrap_or(0.0)
+    }
+
+    /// Cells to visit (every cell but the sink).
+    pub fn tasks(&self) -> usize {
+        self.radii.len()
+    }
+
+    /// The shortest leg between two flown points.
+    pub fn min_leg_m(&self) -> f64 {
+        self.min_leg_m
+    }
+}
+
+/// The [`AreaBounds`] for `uavs` of an area measured as `area`: O(cells)
+/// at most, most of it independent of the cells' number.
+pub fn area_bounds_from(area: &SinkDistances, uavs: &[Uav], turnaround_s: f64) -> AreaBounds {
+    let tasks = area.tasks();
     if tasks == 0 || uavs.is_empty() {
         return AreaBounds::default();
     }
-    let d = grid.min_leg_m();
+    let d = area.min_leg_m;
     let per_sortie = |u: &Uav| -> f64 {
         let leg = d / u.speed_mps;
         if !u.limited() || leg + u.hover_s <= 0.0 {
@@ -341,13 +383,9 @@ pub fn area_bounds(grid: &Grid, sink: CellId, uavs: &[Uav], turnaround_s: f64) -
             break;
         }
     }
-    let here = grid.point(sink);
-    let mut radii: Vec<f64> =
-        (0..grid.len() as CellId).filter(|&c| c != sink).map(|c| grid.point(c).distance(here)).collect();
-    radii.sort_unstable_by(|a, b| b.total_cmp(a));
-    let farthest = radii.first().copied().unwrap_or(0.0);
+    let farthest = area.farthest_m();
     let reach = uavs.iter().map(|u| 2.0 * farthest / u.speed_mps + u.hover_s).fold(f64::INFINITY, f64::min);
-    let makespan_s = lo.max(reach).max(far_cells_bound_s(&radii, d, uavs, turnaround_s));
+    let makespan_s = lo.max(reach).max(far_cells_bound_s(&area.radii, d, uavs, turnaround_s));
     AreaBounds { makespan_s, farthest_m: farthest }
 }
 

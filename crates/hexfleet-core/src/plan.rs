@@ -418,6 +418,35 @@ pub struct Sizes {
     whole: Prepared,
     /// Whether the fleet has an endurance (and balances mission times).
     timed: bool,
+    /// The area as its bounds read it (the same for every size).
+    area: crate::metrics::SinkDistances,
+    /// Sizes planned so far, and the size being planned.
+    planned: usize,
+    planning: usize,
+    /// At most how many sizes are left after the one being planned.
+    left_at_most: usize,
+}
+
+/// How far a search over fleet sizes has come ([`PlanRun::size_search`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SizeSearch {
+    /// Fleet sizes planned so far (whole plans finished).
+    pub planned: usize,
+    /// The number of UAVs of the plan being made now.
+    pub planning: usize,
+    /// At most how many sizes are left after it: the smaller fleets whose
+    /// lower bound is not past the best plan so far (the search may stop
+    /// sooner, never later).
+    pub left_at_most: usize,
+}
+
+impl SizeSearch {
+    /// The share of the search done, counting the plan being made as
+    /// `current` (0 to 1) done: never less than before, whichever way the
+    /// search goes on.
+    pub fn fraction(&self, current: f64) -> f64 {
+        (self.planned as f64 + current.clamp(0.0, 1.0)) / (self.planned + 1 + self.left_at_most) as f64
+    }
 }
 
 /// What [`Sizes::offer`] says to do next.
@@ -435,13 +464,43 @@ impl Sizes {
     /// The search for `scenario` (prepared for its whole fleet as `whole`),
     /// or `None` when every UAV flies.
     pub fn new(scenario: &Scenario, whole: &Prepared) -> Option<Sizes> {
+        Sizes::measured(scenario, whole, crate::metrics::SinkDistances::new(&whole.grid, whole.sink))
+    }
+
+    /// Like [`Sizes::new`], with the area already measured from the sink.
+    fn measured(scenario: &Scenario, whole: &Prepared, area: crate::metrics::SinkDistances) -> Option<Sizes> {
+        let next = scenario.uavs.saturating_sub(1);
         scenario.fleet.only_needed.then(|| Sizes {
             scenario: scenario.clone(),
-            next: scenario.uavs.saturating_sub(1),
+            next,
             best: None,
             whole: whole.clone(),
             timed: whole.uavs.iter().any(Uav::limited),
+            area,
+            planned: 0,
+            planning: scenario.uavs,
+            left_at_most: next,
         })
+    }
+
+    /// How far the search has come.
+    pub fn progress(&self) -> SizeSearch {
+        SizeSearch { planned: self.planned, planning: self.planning, left_at_most: self.left_at_most }
+    }
+
+    /// The bounds of a fleet of `uavs` of the scenario's UAVs, and the lower
+    /// bound of the key its plan is chosen by; `None` where that fleet
+    /// cannot be had.
+    fn bound(&self, uavs: usize) -> Option<(crate::metrics::AreaBounds, f64)> {
+        let fleet = self.scenario.fleet.resolve(uavs, &self.scenario.mission).ok()?;
+        let bounds = crate::metrics::area_bounds_from(&self.area, &fleet, self.whole.turnaround_s);
+        let key = if self.timed {
+            bounds.makespan_s
+        } else {
+            let tasks = self.area.tasks();
+            ((tasks + uavs) as f64 * self.whole.grid.spacing_m() / uavs as f64).max(2.0 * bounds.farthest_m)
+        };
+        Some((bounds, key))
     }
 
     /// What a plan's fleet size is chosen by.
@@ -465,25 +524,30 @@ impl Sizes {
         };
         let best_key = self.key(&best);
         self.best = Some(Arc::clone(&best));
+        self.planned += 1;
+        let within = |bound: f64| bound <= best_key + tie(best_key);
         while self.next > 0 {
             let k = self.next;
             self.next -= 1;
             let Ok(prepared) = self.whole.flying(&self.scenario, k) else { continue };
-            let bounds =
-                crate::metrics::area_bounds(&prepared.grid, prepared.sink, &prepared.uavs, prepared.turnaround_s);
-            let tasks = prepared.grid.len().saturating_sub(1);
-            let bound = if self.timed {
-                bounds.makespan_s
-            } else {
-                ((tasks + k) as f64 * prepared.grid.spacing_m() / k as f64).max(2.0 * bounds.farthest_m)
-            };
-            if bound > best_key + tie(best_key) {
+            let Some((bounds, bound)) = self.bound(k) else { continue };
+            if !within(bound) {
                 // Fewer UAVs only raise the bound.
                 break;
             }
+            self.planning = k;
+            // The bound only rises as the fleet shrinks: the sizes left
+            // within it are `j_min..=next`, for the least such `j_min`.
+            let (mut lo, mut hi) = (1, self.next + 1);
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if self.bound(mid).is_some_and(|(_, b)| within(b)) { hi = mid } else { lo = mid + 1 }
+            }
+            self.left_at_most = self.next + 1 - lo;
             return SizeStep::Next(prepared, bounds);
         }
         self.next = 0;
+        self.left_at_most = 0;
         SizeStep::Done(best)
     }
 }
@@ -494,8 +558,9 @@ impl PlanRun {
         let prepared = scenario.prepare()?;
         let assigner = scenario.method.assigner_for(&prepared, scenario.tours);
         // O(cells log cells), with the set-up rather than in a step.
-        let bounds = crate::metrics::area_bounds(&prepared.grid, prepared.sink, &prepared.uavs, prepared.turnaround_s);
-        let sizes = Sizes::new(scenario, &prepared);
+        let area = crate::metrics::SinkDistances::new(&prepared.grid, prepared.sink);
+        let bounds = crate::metrics::area_bounds_from(&area, &prepared.uavs, prepared.turnaround_s);
+        let sizes = Sizes::measured(scenario, &prepared, area);
         Ok(PlanRun {
             scenario: scenario.clone(),
             prepared,
@@ -523,6 +588,12 @@ impl PlanRun {
                 Phase::Done(best)
             }
         }
+    }
+
+    /// Where only the UAVs needed fly: how far the search over fleet sizes
+    /// has come (`None` when every UAV flies, or once the search is over).
+    pub fn size_search(&self) -> Option<SizeSearch> {
+        self.sizes.as_ref().map(Sizes::progress)
     }
 
     /// The grid, sink and starts of the run.

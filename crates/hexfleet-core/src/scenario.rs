@@ -10,7 +10,7 @@ use crate::error::PlanError;
 use crate::fleet::{Fleet, Uav};
 use crate::grid::{CellId, Grid, GridSpec, Layout};
 use crate::mission::Mission;
-use crate::starts::start_cells;
+use crate::starts::{pair_with_fleet, start_cells};
 use crate::tour::Tours;
 
 /// Everything a user chooses: area, radius, layout, fleet, sink and method.
@@ -159,6 +159,7 @@ impl Scenario {
         self.check_only_needed()?;
         let starts = start_cells(&grid, sink, self.uavs)?;
         let uavs = self.fleet.resolve(self.uavs, &self.mission)?;
+        let starts = pair_with_fleet(&grid, sink, starts, &uavs)?;
         crate::sortie::check_reachable(&grid, sink, &starts, &uavs)?;
         Ok(Prepared { grid: Arc::new(grid), sink, starts, uavs, turnaround_s: self.fleet.turnaround_s })
     }
@@ -171,7 +172,8 @@ pub struct Prepared {
     pub grid: Arc<Grid>,
     /// The resolved sink.
     pub sink: CellId,
-    /// One start cell per UAV.
+    /// One start cell per UAV (`starts[i]` is UAV `i`'s, one it reaches:
+    /// [`pair_with_fleet`]).
     pub starts: Vec<CellId>,
     /// Every UAV as the fleet gives it (`uavs[i]` flies from `starts[i]`).
     pub uavs: Vec<Uav>,
@@ -185,6 +187,7 @@ impl Prepared {
     pub fn flying(&self, scenario: &Scenario, uavs: usize) -> Result<Prepared, PlanError> {
         let starts = start_cells(&self.grid, self.sink, uavs)?;
         let fleet = scenario.fleet.resolve(uavs, &scenario.mission)?;
+        let starts = pair_with_fleet(&self.grid, self.sink, starts, &fleet)?;
         crate::sortie::check_reachable(&self.grid, self.sink, &starts, &fleet)?;
         Ok(Prepared {
             grid: Arc::clone(&self.grid),

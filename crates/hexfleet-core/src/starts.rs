@@ -12,6 +12,12 @@
 //! filled from the inside out instead (whole rings, then one spread by angle).
 //! The starts are returned sorted by id, which numbers the UAVs.
 //!
+//! **Pairing with a fleet** ([`pair_with_fleet`]): UAV `i` flies from start
+//! `i` wherever it can reach it; a UAV of a mixed fleet that cannot (a
+//! short-range type, a far start cell) gets another start by an augmenting
+//! path over the pairs that work (Kuhn's bipartite matching), so a pairing
+//! is found whenever one exists.
+//!
 //! For 4 UAVs around an interior sink this selects the four neighbours that
 //! are not in the sink's row (the targets 45°, 135°, 225°, 315° are nearest to
 //! the neighbours at 60°, 120°, 240°, 300°): cells 37, 38, 54, 55 around sink 46
@@ -20,6 +26,7 @@
 use std::f64::consts::{PI, TAU};
 
 use crate::error::PlanError;
+use crate::fleet::Uav;
 use crate::grid::{CellId, Grid};
 
 use crate::limits::MAX_UAVS;
@@ -120,4 +127,94 @@ fn spread_by_angle(grid: &Grid, sink: CellId, ring: &[CellId], m: usize) -> Vec<
         }
     }
     chosen
+}
+
+/// Reorders `starts` (one per UAV) so that every UAV of `uavs` reaches its
+/// own (`uavs[i]` flies from the result's `i`-th cell): UAV `i` keeps start
+/// `i` where it reaches it, and the others are paired by augmenting paths
+/// over the pairs that work, so a pairing is found whenever one exists.
+/// Without one, the error names a UAV that no pairing serves.
+///
+/// Runs in O(u³) at most (u ≤ 256), plus u² sink distances.
+///
+/// ```
+/// use hexfleet_core::fleet::Uav;
+/// use hexfleet_core::grid::{Grid, GridSpec, Layout};
+/// use hexfleet_core::starts::{pair_with_fleet, start_cells};
+/// let grid = Grid::new(&GridSpec { length_m: 300.0, width_m: 300.0, radius_m: 20.0, layout: Layout::Paper }).unwrap();
+/// let starts = start_cells(&grid, 46, 4).unwrap();
+/// let uav = Uav { name: "UAV".into(), speed_mps: 10.0, hover_s: 5.0, endurance_s: None, usable_s: f64::INFINITY };
+/// let uavs = vec![uav; 4];
+/// assert_eq!(pair_with_fleet(&grid, 46, starts.clone(), &uavs).unwrap(), starts);
+/// ```
+pub fn pair_with_fleet(grid: &Grid, sink: CellId, starts: Vec<CellId>, uavs: &[Uav]) -> Result<Vec<CellId>, PlanError> {
+    let u = starts.len().min(uavs.len());
+    let distance: Vec<f64> = starts.iter().map(|&s| grid.distance_m(sink, s)).collect();
+    let works = |uav: usize, start: usize| uavs[uav].reaches(distance[start]);
+    // start_of[uav] and uav_of[start]: the pairing so far.
+    let mut uav_of: Vec<Option<usize>> = vec![None; u];
+    let mut start_of: Vec<Option<usize>> = vec![None; u];
+    for k in (0..u).filter(|&k| works(k, k)) {
+        uav_of[k] = Some(k);
+        start_of[k] = Some(k);
+    }
+    for uav in 0..u {
+        if start_of[uav].is_some() {
+            continue;
+        }
+        let mut seen = vec![false; u];
+        if !augment(uav, &works, &mut seen, &mut uav_of, &mut start_of) {
+            let v = &uavs[uav];
+            let reachable: Vec<CellId> = (0..u).filter(|&k| works(uav, k)).map(|k| starts[k]).collect();
+            if reachable.is_empty() {
+                let nearest = (0..u).min_by(|&a, &b| distance[a].total_cmp(&distance[b])).unwrap_or(0);
+                return Err(PlanError::StartOutOfReach(format!(
+                    "UAV {uav} ({}) cannot reach even its start cell: the nearest, cell {}, is {:.0} m from the sink, a sortie there takes {:.0} s, its usable endurance is {:.0} s",
+                    v.name,
+                    starts[nearest],
+                    distance[nearest],
+                    v.flight_time_s(2.0 * distance[nearest], 1),
+                    v.usable_s
+                )));
+            }
+            return Err(PlanError::StartOutOfReach(format!(
+                "UAV {uav} ({}) reaches only the start cells {reachable:?}, and UAVs of shorter range need them: no pairing of UAVs with start cells lets every UAV reach its own (more endurance, or a sink nearer the area's middle)",
+                v.name
+            )));
+        }
+    }
+    let mut paired = starts.clone();
+    for (uav, start) in start_of.iter().enumerate() {
+        if let Some(s) = start {
+            paired[uav] = starts[*s];
+        }
+    }
+    Ok(paired)
+}
+
+/// Kuhn's augmenting path from `uav`: tries the starts in order, taking a
+/// free one or moving its UAV on to another; returns whether `uav` got one.
+fn augment(
+    uav: usize,
+    works: &dyn Fn(usize, usize) -> bool,
+    seen: &mut [bool],
+    uav_of: &mut [Option<usize>],
+    start_of: &mut [Option<usize>],
+) -> bool {
+    for start in 0..uav_of.len() {
+        if seen[start] || !works(uav, start) {
+            continue;
+        }
+        seen[start] = true;
+        let free = match uav_of[start] {
+            None => true,
+            Some(other) => augment(other, works, seen, uav_of, start_of),
+        };
+        if free {
+            uav_of[start] = Some(uav);
+            start_of[uav] = Some(start);
+            return true;
+        }
+    }
+    false
 }

@@ -313,3 +313,42 @@ fn a_short_range_uav_hands_far_cells_to_one_that_reaches_them() {
         }
     }
 }
+
+/// A mixed fleet whose short-range UAV is numbered where the start cells
+/// (sorted by id) put a far one: the UAVs are paired with start cells they
+/// reach, and where no pairing exists the error says so.
+#[test]
+fn short_range_uavs_get_start_cells_they_reach() {
+    use hexfleet_core::starts::start_cells;
+    let kind = |name: &str, endurance_s: Option<f64>| UavType { name: name.into(), speed_mps: 10.0, hover_s: 5.0, endurance_s };
+    // The sink in the south-west corner: ring 1 has too few cells for 4
+    // UAVs, so some starts lie on ring 2 (twice as far).
+    let mut s = Scenario::paper(300.0, Method::Balanced);
+    s.sink = Some(0);
+    let grid = hexfleet_core::Grid::new(&s.grid_spec()).unwrap();
+    let d = grid.spacing_m();
+    let starts = start_cells(&grid, 0, 4).unwrap();
+    let far: Vec<usize> = (0..4).filter(|&k| grid.distance_m(0, starts[k]) > 1.5 * d).collect();
+    let near = 4 - far.len();
+    assert!(!far.is_empty() && near >= 1, "{starts:?}");
+    // A short-range UAV reaches one lattice step (2d/v + h = 11.9 s within
+    // 12.8 s usable), not two (18.9 s); it is numbered at a far start.
+    let short = kind("short", Some(16.0));
+    let mut fleet = vec![kind("long", None); 4];
+    fleet[far[0]] = short.clone();
+    s.fleet.uavs = fleet;
+    let p = plan(&s).unwrap();
+    assert!(grid.distance_m(0, p.starts[far[0]]) < 1.01 * d, "the short-range UAV starts at {}", p.starts[far[0]]);
+    let mut sorted = p.starts.clone();
+    sorted.sort_unstable();
+    assert_eq!(sorted, starts, "the start cells are the rule's, only paired otherwise");
+    check_file(&p.to_json());
+    // A uniform-range fleet keeps UAV i at start i.
+    s.fleet.uavs = vec![kind("long", None); 4];
+    assert_eq!(plan(&s).unwrap().starts, starts);
+    // More short-range UAVs than near start cells: no pairing works.
+    s.fleet.uavs = vec![short; 4];
+    let err = plan(&s).unwrap_err();
+    assert!(matches!(err, PlanError::StartOutOfReach(_)), "{err:?}");
+    assert!(err.to_string().contains("no pairing"), "{err}");
+}

@@ -91,14 +91,32 @@ fn a_fleet_flying_only_the_uavs_needed_is_stepped_within_the_budget_to_the_same_
     let mut run = PlanRun::new(&scenario).expect("a valid scenario");
     let cells = run.prepared().grid.len();
     let mut longest = 0;
+    // One progress over the whole search: it never goes back.
+    let (mut fraction, mut planned, mut sizes) = (0.0_f64, 0, Vec::new());
     let by_steps = loop {
         let before = run.work();
         let step = run.step();
         longest = longest.max(run.work() - before);
-        if let Step::Done(plan) = step {
-            break plan;
+        match step {
+            Step::Done(plan) => break plan,
+            Step::Running(p) => {
+                if let Some(search) = run.size_search() {
+                    let now = search.fraction(p.done as f64 / p.total.max(1) as f64);
+                    assert!(now >= fraction - 1e-12, "the progress went back from {fraction} to {now}");
+                    assert!(now < 1.0, "the search said it was over before it was");
+                    fraction = now;
+                    planned = search.planned;
+                    if sizes.last() != Some(&search.planning) {
+                        sizes.push(search.planning);
+                    }
+                }
+            }
         }
     };
+    assert_eq!(sizes.first(), Some(&16), "the whole fleet is planned first");
+    assert!(sizes.windows(2).all(|w| w[1] < w[0]), "sizes {sizes:?}");
+    assert_eq!(planned + 1, sizes.len(), "sizes {sizes:?}");
+    assert!(fraction >= planned as f64 / 16.0, "the progress ended at {fraction} after {planned} sizes");
     let s = Stepped { longest, steps: 0, total: 0, cells };
     assert!(s.longest <= bound(&s, 16) * 4, "a step did {} units at {} cells", s.longest, s.cells);
     let to_end = hexfleet_core::plan(&scenario).expect("a valid scenario");

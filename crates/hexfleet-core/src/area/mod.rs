@@ -12,9 +12,11 @@
 //!
 //! - [`file`] reads GeoJSON and KML, [`validate`] checks rings;
 //! - [`tessellate`] lays the hexagonal lattice over the allowed region;
-//! - [`route`] finds the shortest legs around the zones.
+//! - [`route`] finds the shortest legs around the zones;
+//! - [`fields`] builds the synthetic fields that benchmarks and tests share.
 
 pub mod error;
+pub mod fields;
 pub mod file;
 pub mod flown;
 pub mod route;
@@ -106,6 +108,31 @@ impl AreaSpec {
         AreaSpec {
             boundary: boundary.iter().map(rings_of).collect(),
             no_fly: no_fly.iter().map(rings_of).collect(),
+            no_fly_margin_m,
+        }
+    }
+
+    /// A spec from polygons given in `mission`'s local frame (metres; each
+    /// an outer ring, first point not repeated), placed on the globe by
+    /// that frame.
+    pub fn from_local(boundary: &[Vec<DVec2>], no_fly: &[Vec<DVec2>], no_fly_margin_m: f64, mission: &Mission) -> AreaSpec {
+        let frame = GeoFrame::new(mission);
+        let rings = |polygon: &Vec<DVec2>| -> Rings {
+            let mut ring: Ring = polygon
+                .iter()
+                .map(|&p| {
+                    let g = frame.to_wgs84(p);
+                    [g.lon_deg, g.lat_deg]
+                })
+                .collect();
+            if let Some(&first) = ring.first() {
+                ring.push(first);
+            }
+            vec![ring]
+        };
+        AreaSpec {
+            boundary: boundary.iter().map(rings).collect(),
+            no_fly: no_fly.iter().map(rings).collect(),
             no_fly_margin_m,
         }
     }

@@ -89,17 +89,18 @@ impl Reach {
     }
 }
 
-/// A candidate: an upper bound of its score, then the lowest id first; last,
+/// A candidate: an upper bound of its score, then the lowest id first; then
 /// the number of cells joined when that score was exact ([`BOUND_ONLY`]
-/// if it never was).
-type Entry = (i64, Reverse<CellId>, u32);
+/// if it never was); last, a cell of another UAV at exactly that squared
+/// distance, when one is known (the bound's witness).
+type Entry = (i64, Reverse<CellId>, u32, Option<LatticePos>);
 
 /// The score of a candidate not scored yet.
 const UNSCORED: i64 = i64::MAX;
 
 /// Re-scoring a candidate scans the cells joined since its score was exact
 /// when there are at most this many, instead of querying the index.
-const RECENT: usize = 512;
+const RECENT: usize = 128;
 
 /// The joined-cells mark of an entry whose score is only an upper bound.
 const BOUND_ONLY: u32 = u32::MAX;
@@ -109,8 +110,8 @@ const UNITS_HEAP: u64 = 2;
 
 /// What a UAV's candidate search found within a step's budget.
 enum Pick {
-    /// The best candidate, and its score.
-    Cell(CellId, i64),
+    /// The best candidate, its score and that score's witness.
+    Cell(CellId, i64, Option<LatticePos>),
     /// No candidate is left.
     Nothing,
     /// The budget ran out first: the same search goes on next step.
@@ -140,6 +141,12 @@ pub struct ClusterFormation {
     meter: Meter,
     /// Turns by cost: what each UAV's cells cost so far, and whether it is out of candidates.
     weighted: Option<Weighted>,
+    /// The other UAVs' cells near the cell that joined last (kept to reuse its memory).
+    shell: Vec<LatticePos>,
+    /// Cells whose six neighbours all belong to their UAV (out of the index).
+    enclosed: Vec<bool>,
+    /// Per UAV: the heap size at which its entries are compacted next.
+    compact_at: Vec<usize>,
 }
 
 /// What a cell costs a UAV, for turns by cost.
@@ -160,7 +167,7 @@ impl ClusterFormation {
         let free: Vec<bool> = (0..n).map(|c| c as CellId != sink && assignment.owner[c].is_none()).collect();
         let free_left = free.iter().filter(|&&f| f).count();
         let mut machine = ClusterFormation {
-            index: OwnerIndex::new(&grid),
+            index: OwnerIndex::new(&grid, starts.len()),
             heaps: vec![BinaryHeap::new(); starts.len()],
             joined: Vec::with_capacity(n),
             total_free: free_left,
@@ -175,9 +182,12 @@ impl ClusterFormation {
             done: false,
             meter: Meter::default(),
             weighted: None,
+            shell: Vec::new(),
+            enclosed: vec![false; n],
+            compact_at: vec![COMPACT_FROM; starts.len()],
         };
         for (uav, &cell) in starts.iter().enumerate() {
-            machine.join(uav as UavId, cell, UNSCORED);
+            machine.join(uav as UavId, cell, UNSCORED, None);
         }
         machine.done = machine.free_left == 0;
         machine
@@ -208,12 +218,12 @@ impl ClusterFormation {
             return;
         };
         let picked = self.best_candidate(uav as UavId);
-        if let Pick::Cell(cell, score) = picked {
-            self.join(uav as UavId, cell, score);
+        if let Pick::Cell(cell, score, witness) = picked {
+            self.join(uav as UavId, cell, score, witness);
         }
         if let Some(w) = &mut self.weighted {
             match picked {
-                Pick::Cell(cell, _) => w.spent[uav] += (w.cost)(uav, cell),
+                Pick::Cell(cell, _, _) => w.spent[uav] += (w.cost)(uav, cell),
                 Pick::Nothing => w.blocked[uav] = true,
                 Pick::Pending => {}
             }
@@ -221,9 +231,12 @@ impl ClusterFormation {
     }
 
     /// Gives `cell` to `uav` and makes its free neighbours candidates of
-    /// `uav`. `score` is `cell`'s exact score, if known: a neighbour, two
-    /// lattice units away, scores at most `(√score + 2)²`.
-    fn join(&mut self, uav: UavId, cell: CellId, score: i64) {
+    /// `uav`. `score` is `cell`'s exact score, if known, and `witness` the
+    /// other UAV's cell at that distance: a neighbour scores at most its
+    /// own distance to the witness (which never stops being another UAV's),
+    /// and without a witness at most `(√score + 2)²` (two lattice units
+    /// farther).
+    fn join(&mut self, uav: UavId, cell: CellId, score: i64, witness: Option<LatticePos>) {
         let bound = if score == UNSCORED {
             UNSCORED
         } else {
@@ -237,12 +250,53 @@ impl ClusterFormation {
         let p = self.grid.lattice_pos(cell);
         self.index.insert(p, uav);
         self.joined.push((p, uav));
+        // Cells whose six neighbours are all their UAV's are never the
+        // nearest of it: the index forgets them.
+        let enclosed = |grid: &Grid, owner: &[Option<UavId>], c: CellId| {
+            let at = grid.lattice_pos(c);
+            LatticePos::NEIGHBOUR_OFFSETS.iter().all(|&(dx, dy)| {
+                grid.cell_at(LatticePos { hx: at.hx + dx, row: at.row + dy })
+                    .is_some_and(|nb| owner[nb as usize] == Some(uav))
+            })
+        };
+        for c in std::iter::once(cell).chain(self.grid.neighbours(cell)) {
+            if self.assignment.owner[c as usize] == Some(uav)
+                && !self.enclosed[c as usize]
+                && enclosed(&self.grid, &self.assignment.owner, c)
+            {
+                self.enclosed[c as usize] = true;
+                self.index.remove(self.grid.lattice_pos(c), uav);
+            }
+        }
+        // With `cell`'s exact score, its free neighbours' scores are exact
+        // now too: their nearest other cell lies within `√score + 4` of
+        // `cell` (two units to the neighbour, at most `√score + 2` from it
+        // to the witness), and those cells are all looked at.
+        let mut shell = std::mem::take(&mut self.shell);
+        shell.clear();
+        if witness.is_some() && self.grid.neighbours(cell).any(|nb| self.free[nb as usize]) {
+            let root = score.max(0).isqrt() + 5; // above √score + 4
+            self.index.others_within(p, uav, root.saturating_mul(root), &mut shell);
+            self.meter.add(UNITS_QUERY + shell.len() as u64);
+        }
+        let now = self.joined.len() as u32;
         let heap = &mut self.heaps[uav as usize];
         for nb in self.grid.neighbours(cell) {
             if self.free[nb as usize] {
-                heap.push((bound, Reverse(nb), BOUND_ONLY));
-                self.meter.add(UNITS_HEAP);
+                let q = self.grid.lattice_pos(nb);
+                let entry = match shell.iter().map(|&s| (q.dist2(s), s)).min() {
+                    Some((exact, w)) => (exact, Reverse(nb), now, Some(w)),
+                    None => (witness.map_or(bound, |w| q.dist2(w)), Reverse(nb), BOUND_ONLY, witness),
+                };
+                heap.push(entry);
+                self.meter.add(UNITS_HEAP + shell.len() as u64);
             }
+        }
+        self.shell = shell;
+        if heap.len() > self.compact_at[uav as usize] {
+            let kept = compact(heap, &self.free);
+            self.meter.add(UNITS_HEAP * kept as u64);
+            self.compact_at[uav as usize] = (2 * kept).max(COMPACT_FROM);
         }
     }
 
@@ -256,7 +310,7 @@ impl ClusterFormation {
                 let extra: Vec<CellId> =
                     self.grid.neighbours(self.assignment.sink).filter(|&c| self.free[c as usize]).collect();
                 for heap in &mut self.heaps {
-                    heap.extend(extra.iter().map(|&c| (UNSCORED, Reverse(c), BOUND_ONLY)));
+                    heap.extend(extra.iter().map(|&c| (UNSCORED, Reverse(c), BOUND_ONLY, None)));
                 }
             }
             Reach::Anywhere => self.widening = Some(Sliced::new(self.grid.len())),
@@ -272,7 +326,7 @@ impl ClusterFormation {
         let over = slice.run(&mut self.meter, units, |c| {
             if free[c] {
                 for heap in heaps.iter_mut() {
-                    heap.push((UNSCORED, Reverse(c as CellId), BOUND_ONLY));
+                    heap.push((UNSCORED, Reverse(c as CellId), BOUND_ONLY, None));
                 }
             }
         });
@@ -286,39 +340,36 @@ impl ClusterFormation {
     /// lowest id; the search stops when the step's budget is spent and goes
     /// on from there at the next step (stored scores only ever get exact).
     fn best_candidate(&mut self, uav: UavId) -> Pick {
-        let heap = &mut self.heaps[uav as usize];
-        while let Some(&(stored, Reverse(cell), since)) = heap.peek() {
-            if self.meter.spent() {
-                return Pick::Pending;
+        let state = Shared { grid: &self.grid, free: &self.free, joined: &self.joined, index: &self.index };
+        best_in(&mut self.heaps[uav as usize], &state, uav, &mut self.meter)
+    }
+
+    /// The rest of a turn once `uav`'s search is over: its pick joins, and
+    /// the turn passes (the round ends after the last UAV, widening the
+    /// reach after a round without a pick; the run ends when no cell is free).
+    fn play(&mut self, uav: UavId, pick: Pick) {
+        match pick {
+            Pick::Cell(cell, score, witness) => {
+                self.join(uav, cell, score, witness);
+                self.picked_this_round = true;
             }
-            heap.pop();
-            self.meter.add(UNITS_HEAP);
-            if !self.free[cell as usize] {
-                continue;
-            }
-            let p = self.grid.lattice_pos(cell);
-            let recent = &self.joined[(since as usize).min(self.joined.len())..];
-            let exact = if since != BOUND_ONLY && recent.len() <= RECENT {
-                // Cells are only ever added: the score exact at `since`,
-                // lowered by the other UAVs' cells joined since, is exact now.
-                self.meter.add(recent.len() as u64);
-                recent.iter().filter(|&&(_, owner)| owner != uav).fold(stored, |best, &(q, _)| best.min(p.dist2(q)))
-            } else {
-                self.meter.add(UNITS_QUERY);
-                // The score is at most the stored one, exact at `since`: the
-                // search starts there and looks only at cells joined since.
-                let since = if since == BOUND_ONLY { 0 } else { since };
-                self.index.nearest_excluding_since(p, uav, stored, since)
-            };
-            // Exact, or still ahead of every other entry's bound: the best.
-            if exact == stored
-                || heap.peek().is_none_or(|&(next, Reverse(id), _)| (exact, Reverse(cell)) >= (next, Reverse(id)))
-            {
-                return Pick::Cell(cell, exact);
-            }
-            heap.push((exact, Reverse(cell), self.joined.len() as u32));
+            Pick::Nothing => {}
+            Pick::Pending => return,
         }
-        Pick::Nothing
+        self.turn += 1;
+        if self.free_left == 0 {
+            self.assignment.stats.rounds += 1;
+            self.done = true;
+            return;
+        }
+        if self.turn == self.assignment.uavs() {
+            self.turn = 0;
+            self.assignment.stats.rounds += 1;
+            if !self.picked_this_round {
+                self.widen();
+            }
+            self.picked_this_round = false;
+        }
     }
 
     /// How far the run has come.
@@ -349,32 +400,83 @@ impl StepMachine for ClusterFormation {
             }
             return Step::Running(self.progress_now());
         }
-        let uavs = self.assignment.uavs();
         let uav = self.turn as UavId;
-        match self.best_candidate(uav) {
-            Pick::Cell(cell, score) => {
-                self.join(uav, cell, score);
-                self.picked_this_round = true;
-            }
-            Pick::Nothing => {}
-            Pick::Pending => return Step::Running(self.progress_now()),
-        }
-        self.turn += 1;
-        if self.free_left == 0 {
-            self.assignment.stats.rounds += 1;
-            self.done = true;
-            return Step::Running(self.progress_now());
-        }
-        if self.turn == uavs {
-            self.turn = 0;
-            self.assignment.stats.rounds += 1;
-            if !self.picked_this_round {
-                self.widen();
-            }
-            self.picked_this_round = false;
-        }
+        let pick = self.best_candidate(uav);
+        self.play(uav, pick);
         Step::Running(self.progress_now())
     }
+
+}
+
+/// Heaps are compacted once they hold this many entries at least (and
+/// twice as many as after their last compaction).
+const COMPACT_FROM: usize = 4096;
+
+/// Drops the entries of cells no longer free and all but the lowest bound
+/// of each cell's (every entry's score is an upper bound of the cell's
+/// score now, or exact at its time: the lowest stands for them all, and
+/// the choices stay the same); returns the entries kept. Entries pile up
+/// otherwise: a cell is pushed once per neighbour that joins, and stays in
+/// the heap when another UAV takes it, until it comes to the top.
+fn compact(heap: &mut BinaryHeap<Entry>, free: &[bool]) -> usize {
+    let mut entries = std::mem::take(heap).into_vec();
+    entries.retain(|e| free[e.1.0 as usize]);
+    entries.sort_unstable_by_key(|e| (e.1.0, e.0));
+    entries.dedup_by_key(|e| e.1.0);
+    let kept = entries.len();
+    *heap = BinaryHeap::from(entries);
+    kept
+}
+
+/// What a candidate search reads and never changes.
+struct Shared<'a> {
+    grid: &'a Grid,
+    free: &'a [bool],
+    joined: &'a [(LatticePos, UavId)],
+    index: &'a OwnerIndex,
+}
+
+/// The best candidate in `heap` (`uav`'s): farthest from the other
+/// clusters, ties lowest id; the search stops when `meter`'s budget is
+/// spent and goes on from there at the next call (stored scores only ever
+/// get exact).
+fn best_in(heap: &mut BinaryHeap<Entry>, state: &Shared<'_>, uav: UavId, meter: &mut Meter) -> Pick {
+    while let Some(&(stored, Reverse(cell), since, witness)) = heap.peek() {
+        if meter.spent() {
+            return Pick::Pending;
+        }
+        heap.pop();
+        meter.add(UNITS_HEAP);
+        if !state.free[cell as usize] {
+            continue;
+        }
+        let p = state.grid.lattice_pos(cell);
+        let recent = &state.joined[(since as usize).min(state.joined.len())..];
+        let (exact, witness) = if since != BOUND_ONLY && recent.len() <= RECENT {
+            // Cells are only ever added: the score exact at `since`,
+            // lowered by the other UAVs' cells joined since, is exact now.
+            meter.add(recent.len() as u64);
+            recent.iter().filter(|&&(_, owner)| owner != uav).fold((stored, witness), |best, &(q, _)| {
+                let d = p.dist2(q);
+                if d < best.0 { (d, Some(q)) } else { best }
+            })
+        } else {
+            meter.add(UNITS_QUERY);
+            // The score is at most the stored one, exact at `since`: the
+            // search starts there and looks only at cells joined since.
+            let since = if since == BOUND_ONLY { 0 } else { since };
+            let (exact, found) = state.index.nearest_excluding_since(p, uav, stored, since);
+            (exact, found.or(witness))
+        };
+        // Exact, or still ahead of every other entry's bound: the best.
+        if exact == stored
+            || heap.peek().is_none_or(|&(next, Reverse(id), _, _)| (exact, Reverse(cell)) >= (next, Reverse(id)))
+        {
+            return Pick::Cell(cell, exact, witness);
+        }
+        heap.push((exact, Reverse(cell), state.joined.len() as u32, witness));
+    }
+    Pick::Nothing
 }
 
 impl Assigner for ClusterFormation {

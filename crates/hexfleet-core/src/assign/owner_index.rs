@@ -5,7 +5,7 @@ use crate::assign::UavId;
 use crate::grid::{Grid, LatticePos};
 
 /// Lattice rows per bucket (a bucket spans `2·B` doubled columns and `B` rows).
-const B: i32 = 8;
+const B: i32 = 16;
 
 /// Words of an owner mask (256 UAVs at most).
 const MASK_WORDS: usize = 4;
@@ -35,12 +35,16 @@ pub struct OwnerIndex {
     /// `latest[k][b]`: one more than the insertion number of the last cell
     /// inserted into block `b` of level `k` (0: none).
     latest: Vec<Vec<u32>>,
+    /// `held[k][b · uavs + u]`: how many of UAV `u`'s cells block `b` of
+    /// level `k` holds (its mask bit is set while this is not 0).
+    held: Vec<Vec<u32>>,
+    uavs: usize,
     inserted: u32,
 }
 
 impl OwnerIndex {
-    /// An empty index over `grid`'s extent.
-    pub fn new(grid: &Grid) -> OwnerIndex {
+    /// An empty index over `grid`'s extent for `uavs` UAVs.
+    pub fn new(grid: &Grid, uavs: usize) -> OwnerIndex {
         let (mut row_min, mut row_max, mut hx_min, mut hx_max) = (i32::MAX, i32::MIN, i32::MAX, i32::MIN);
         for id in 0..grid.len() as u32 {
             let p = grid.lattice_pos(id);
@@ -69,6 +73,8 @@ impl OwnerIndex {
             cols,
             cells: vec![Vec::new(); (rows * cols) as usize],
             latest: levels.iter().map(|(_, _, masks)| vec![0; masks.len()]).collect(),
+            held: levels.iter().map(|(_, _, masks)| vec![0; masks.len() * uavs]).collect(),
+            uavs,
             levels,
             inserted: 0,
         }
@@ -88,6 +94,29 @@ impl OwnerIndex {
             let b = ((br >> k) * *cols + (bc >> k)) as usize;
             masks[b][uav as usize / 64] |= 1 << (uav % 64);
             self.latest[k][b] = self.inserted;
+            self.held[k][b * self.uavs + uav as usize] += 1;
+        }
+    }
+
+    /// Takes the cell at `p` (inserted for `uav`) out of the index: queries
+    /// no longer see it, and blocks left without any of `uav`'s cells are no
+    /// longer opened for it. For a cell whose six neighbours all belong to
+    /// its UAV: another of them is always nearer to any cell outside the
+    /// region, so no query's answer changes (those of `since` queries
+    /// included: the nearer neighbour, if older, is within the stored bound).
+    pub fn remove(&mut self, p: LatticePos, uav: UavId) {
+        let (br, bc) = self.bucket_of(p);
+        let bucket = &mut self.cells[(br * self.cols + bc) as usize];
+        let Some(at) = bucket.iter().position(|&(q, owner, _)| q == p && owner == uav) else { return };
+        // Insertion order is kept: `since` scans stop at the first older cell.
+        bucket.remove(at);
+        for (k, (_, cols, masks)) in self.levels.iter_mut().enumerate() {
+            let b = ((br >> k) * *cols + (bc >> k)) as usize;
+            let held = &mut self.held[k][b * self.uavs + uav as usize];
+            *held -= 1;
+            if *held == 0 {
+                masks[b][uav as usize / 64] &= !(1 << (uav % 64));
+            }
         }
     }
 
@@ -123,25 +152,63 @@ impl OwnerIndex {
     /// The smaller of `bound` and [`OwnerIndex::nearest_excluding`]: the
     /// search prunes every block not nearer than `bound` from the start.
     pub fn nearest_excluding_below(&self, p: LatticePos, uav: UavId, bound: i64) -> i64 {
-        self.nearest_excluding_since(p, uav, bound, 0)
+        self.nearest_excluding_since(p, uav, bound, 0).0
     }
 
     /// The smaller of `bound` and the squared distance from `p` to the
     /// nearest cell not owned by `uav` among those inserted at number
-    /// `since` or later: blocks without such a cell are never opened. With
-    /// `bound` the exact distance when `since` cells were inserted, this is
-    /// the exact distance now (cells are never removed).
-    pub fn nearest_excluding_since(&self, p: LatticePos, uav: UavId, bound: i64, since: u32) -> i64 {
+    /// `since` or later, with that cell when it is nearer than `bound`
+    /// (the witness of the distance): blocks without such a cell are never
+    /// opened. With `bound` the exact distance when `since` cells were
+    /// inserted, this is the exact distance now (cells are never removed).
+    pub fn nearest_excluding_since(
+        &self,
+        p: LatticePos,
+        uav: UavId,
+        bound: i64,
+        since: u32,
+    ) -> (i64, Option<LatticePos>) {
         let query = Query { p, uav, word: uav as usize / 64, bit: 1u64 << (uav % 64), since };
         let top = self.levels.len() - 1;
-        let mut best = bound;
+        let mut best = (bound, None);
         if self.latest[top][0] > since && has_others(&self.levels[top].2[0], query.word, query.bit) {
             self.visit(&query, top, 0, 0, &mut best);
         }
         best
     }
 
-    fn visit(&self, q: &Query, k: usize, r: i32, c: i32, best: &mut i64) {
+    /// Every indexed cell not owned by `uav` at a squared distance below
+    /// `bound` from `p`, appended to `out` (in no particular order).
+    pub fn others_within(&self, p: LatticePos, uav: UavId, bound: i64, out: &mut Vec<LatticePos>) {
+        let query = Query { p, uav, word: uav as usize / 64, bit: 1u64 << (uav % 64), since: 0 };
+        let top = self.levels.len() - 1;
+        if has_others(&self.levels[top].2[0], query.word, query.bit) {
+            self.collect(&query, top, 0, 0, bound, out);
+        }
+    }
+
+    fn collect(&self, q: &Query, k: usize, r: i32, c: i32, bound: i64, out: &mut Vec<LatticePos>) {
+        if k == 0 {
+            for &(cell, owner, _) in &self.cells[(r * self.cols + c) as usize] {
+                if owner != q.uav && q.p.dist2(cell) < bound {
+                    out.push(cell);
+                }
+            }
+            return;
+        }
+        let (rows, cols, masks) = &self.levels[k - 1];
+        for (cr, cc) in [(2 * r, 2 * c), (2 * r, 2 * c + 1), (2 * r + 1, 2 * c), (2 * r + 1, 2 * c + 1)] {
+            if cr < *rows
+                && cc < *cols
+                && has_others(&masks[(cr * cols + cc) as usize], q.word, q.bit)
+                && self.lower_bound(q.p, k - 1, cr, cc) < bound
+            {
+                self.collect(q, k - 1, cr, cc, bound, out);
+            }
+        }
+    }
+
+    fn visit(&self, q: &Query, k: usize, r: i32, c: i32, best: &mut (i64, Option<LatticePos>)) {
         if k == 0 {
             // Newest first: the scan stops at the first cell inserted before `since`.
             for &(cell, owner, number) in self.cells[(r * self.cols + c) as usize].iter().rev() {
@@ -149,7 +216,10 @@ impl OwnerIndex {
                     break;
                 }
                 if owner != q.uav {
-                    *best = (*best).min(q.p.dist2(cell));
+                    let d = q.p.dist2(cell);
+                    if d < best.0 {
+                        *best = (d, Some(cell));
+                    }
                 }
             }
             return;
@@ -168,7 +238,7 @@ impl OwnerIndex {
         let children = &mut children[..n];
         children.sort_unstable();
         for &(bound, cr, cc) in children.iter() {
-            if bound >= *best {
+            if bound >= best.0 {
                 break;
             }
             self.visit(q, k - 1, cr, cc, best);

@@ -1,0 +1,164 @@
+//! The rows of `hexfleet bench` that hold the planner to its goals: whole
+//! plans at 1,000,000 and 100,000 cells against their time budgets, and
+//! fields with a no-fly zone beside the sink against the open field.
+
+use std::time::Duration;
+
+use anyhow::Result;
+use hexfleet_core::area::fields::{ZoneBySink, square_with_zone};
+use hexfleet_core::{Method, Plan, Scenario};
+
+use crate::timed::{self, human};
+
+/// A performance goal: a whole `hexfleet plan` of a square field, 16 UAVs.
+struct Goal {
+    /// Side of the square, metres (`--area SIDExSIDE`).
+    side_m: f64,
+    method: Method,
+    /// Runs whose median counts.
+    runs: usize,
+    /// The budget of the median whole plan.
+    budget: Duration,
+}
+
+/// The goals: about 1,000,000 cells with each method (one run each), and
+/// about 100,000 with the balanced method (median of five).
+const GOALS: [Goal; 4] = [
+    Goal { side_m: 32_200.0, method: Method::Cluster, runs: 1, budget: Duration::from_secs(8) },
+    Goal { side_m: 32_200.0, method: Method::Coalition, runs: 1, budget: Duration::from_secs(8) },
+    Goal { side_m: 32_200.0, method: Method::Balanced, runs: 1, budget: Duration::from_secs(10) },
+    Goal { side_m: 10_200.0, method: Method::Balanced, runs: 5, budget: Duration::from_millis(1500) },
+];
+
+/// The whole plan's wall time (tessellation, assignment, tours, sorties).
+fn whole(t: &timed::Timings) -> Duration {
+    t.prepare + t.assign + t.tours + t.sorties
+}
+
+/// The goal rows: each goal's median whole-plan time, whether it is met,
+/// and the plan's longest tour and total distance (so that a faster plan
+/// is seen not to be a worse one). `runs` overrides each goal's own count.
+pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
+    if !json {
+        outln!(
+            "\ngoals: whole plans (hexfleet plan --area SIDExSIDE --uavs 16), median of the runs\n{:>8} {:>4} {:<10} {:>4} {:>9} {:>9} {:>8} {:>7} {:>12} {:>14}",
+            "cells",
+            "UAVs",
+            "method",
+            "runs",
+            "median",
+            "assign",
+            "budget",
+            "met",
+            "longest m",
+            "total m"
+        );
+    }
+    for goal in &GOALS {
+        let scenario = Scenario { uavs: 16, ..Scenario::paper(goal.side_m, goal.method) };
+        let runs = runs.unwrap_or(goal.runs).max(1);
+        let mut times = Vec::with_capacity(runs);
+        let mut assign = Vec::with_capacity(runs);
+        let mut plan: Option<Plan> = None;
+        for _ in 0..runs {
+            let (p, t) = timed::plan(&scenario)?;
+            times.push(whole(&t));
+            assign.push(t.assign);
+            plan = Some(p);
+        }
+        times.sort_unstable();
+        assign.sort_unstable();
+        let (median, assign) = (times[runs / 2], assign[runs / 2]);
+        let Some(plan) = plan else { continue };
+        let m = &plan.metrics;
+        let met = median <= goal.budget;
+        if json {
+            let row = serde_json::json!({
+                "table": "goals",
+                "cells": plan.cells.len(),
+                "uavs": 16,
+                "method": goal.method.name(),
+                "runs": runs,
+                "median_s": median.as_secs_f64(),
+                "times_s": times.iter().map(Duration::as_secs_f64).collect::<Vec<_>>(),
+                "assign_s": assign.as_secs_f64(),
+                "budget_s": goal.budget.as_secs_f64(),
+                "met": met,
+                "max_distance_m": m.max_distance_m,
+                "total_distance_m": m.total_distance_m,
+            });
+            outln!("{row}");
+            continue;
+        }
+        outln!(
+            "{:>8} {:>4} {:<10} {runs:>4} {:>9} {:>9} {:>8} {:>7} {:>12.1} {:>14.1}",
+            plan.cells.len(),
+            16,
+            goal.method.name(),
+            human(median),
+            human(assign),
+            human(goal.budget),
+            if met { "yes" } else { "NO" },
+            m.max_distance_m,
+            m.total_distance_m
+        );
+    }
+    Ok(())
+}
+
+/// Fields with a no-fly zone beside the sink: a 1 km square, the sink at
+/// its centre, open, with a 40 m × 800 m wall 40 m east of the sink, or
+/// with a 200 m square zone there, each with 4 and 8 UAVs, balanced: Jain on
+/// distance and the longest tour against its lower bound (which counts the
+/// detours around the zones).
+pub fn zone_field_rows(json: bool) -> Result<()> {
+    if !json {
+        outln!(
+            "\nno-fly zone beside the sink: 1 km square, sink at the centre, balanced\n{:<7} {:>5} {:>5} {:>8} {:>10} {:>10} {:>7} {:>11} {:>8}",
+            "zone",
+            "cells",
+            "UAVs",
+            "J(dist)",
+            "longest m",
+            "bound m",
+            "gap",
+            "total m",
+            "time"
+        );
+    }
+    for zone in ZoneBySink::ALL {
+        for uavs in [4, 8] {
+            let scenario = square_with_zone(1000.0, zone, uavs, Method::Balanced)?;
+            let (plan, t) = timed::plan(&scenario)?;
+            let m = &plan.metrics;
+            let gap = m.max_distance_m / m.longest_lower_bound_m.max(1e-9);
+            if json {
+                let row = serde_json::json!({
+                    "table": "zone_by_sink",
+                    "zone": zone.name(),
+                    "cells": plan.cells.len(),
+                    "uavs": uavs,
+                    "jain_distance": m.jain_distance,
+                    "max_distance_m": m.max_distance_m,
+                    "longest_lower_bound_m": m.longest_lower_bound_m,
+                    "total_distance_m": m.total_distance_m,
+                    "time_s": whole(&t).as_secs_f64(),
+                });
+                outln!("{row}");
+                continue;
+            }
+            outln!(
+                "{:<7} {:>5} {uavs:>5} {:>8.3} {:>10.1} {:>10.1} {:>7.3} {:>11.1} {:>8}",
+                zone.name(),
+                plan.cells.len(),
+                m.jain_distance,
+                m.max_distance_m,
+                m.longest_lower_bound_m,
+                gap,
+                m.total_distance_m,
+                human(whole(&t))
+            );
+        }
+    }
+    Ok(())
+}
