@@ -38,7 +38,8 @@ pub struct Args {
     pub polygon_cells: usize,
     /// Also write each polygon-area row's field and zones as GeoJSON into
     /// this folder (`field.geojson`, `no-fly-N.geojson`), to time
-    /// `hexfleet plan --area-file … --no-fly …` on them.
+    /// `hexfleet plan --area-file … --no-fly …` on them, and the plans of
+    /// the fields with a zone beside the sink (`zone-NAME-UAVS.json`).
     #[arg(long, value_name = "DIR")]
     pub save_areas: Option<std::path::PathBuf>,
     /// Endurances (s) of the fleet rows (about --fleet-cells cells, 16
@@ -291,7 +292,7 @@ pub fn run(args: &Args) -> Result<()> {
         }
     }
     polygon_rows(args)?;
-    crate::targets::zone_field_rows(args.json)?;
+    crate::targets::zone_field_rows(args.json, args.save_areas.as_deref())?;
     fleet_rows(args)?;
     if args.json {
         return Ok(());

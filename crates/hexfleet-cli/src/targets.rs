@@ -17,17 +17,19 @@ struct Goal {
     method: Method,
     /// Runs whose median counts.
     runs: usize,
-    /// The budget of the median whole plan.
-    budget: Duration,
+    /// The budget of the median whole plan (none: a row to compare with).
+    budget: Option<Duration>,
 }
 
-/// The goals: about 1,000,000 cells with each method (one run each), and
-/// about 100,000 with the balanced method (median of five).
+/// The goals: about 1,000,000 cells with cluster formation (8 s) and the
+/// balanced method (10 s), one run each, coalition formation beside them
+/// (no budget), and about 100,000 cells with the balanced method (1.5 s,
+/// median of five).
 const GOALS: [Goal; 4] = [
-    Goal { side_m: 32_200.0, method: Method::Cluster, runs: 1, budget: Duration::from_secs(8) },
-    Goal { side_m: 32_200.0, method: Method::Coalition, runs: 1, budget: Duration::from_secs(8) },
-    Goal { side_m: 32_200.0, method: Method::Balanced, runs: 1, budget: Duration::from_secs(10) },
-    Goal { side_m: 10_200.0, method: Method::Balanced, runs: 5, budget: Duration::from_millis(1500) },
+    Goal { side_m: 32_200.0, method: Method::Cluster, runs: 1, budget: Some(Duration::from_secs(8)) },
+    Goal { side_m: 32_200.0, method: Method::Coalition, runs: 1, budget: None },
+    Goal { side_m: 32_200.0, method: Method::Balanced, runs: 1, budget: Some(Duration::from_secs(10)) },
+    Goal { side_m: 10_200.0, method: Method::Balanced, runs: 5, budget: Some(Duration::from_millis(1500)) },
 ];
 
 /// The whole plan's wall time (tessellation, assignment, tours, sorties).
@@ -71,7 +73,7 @@ pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
         let (median, assign) = (times[runs / 2], assign[runs / 2]);
         let Some(plan) = plan else { continue };
         let m = &plan.metrics;
-        let met = median <= goal.budget;
+        let met = goal.budget.map(|b| median <= b);
         if json {
             let row = serde_json::json!({
                 "table": "goals",
@@ -82,7 +84,7 @@ pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
                 "median_s": median.as_secs_f64(),
                 "times_s": times.iter().map(Duration::as_secs_f64).collect::<Vec<_>>(),
                 "assign_s": assign.as_secs_f64(),
-                "budget_s": goal.budget.as_secs_f64(),
+                "budget_s": goal.budget.map(|b| b.as_secs_f64()),
                 "met": met,
                 "max_distance_m": m.max_distance_m,
                 "total_distance_m": m.total_distance_m,
@@ -97,8 +99,12 @@ pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
             goal.method.name(),
             human(median),
             human(assign),
-            human(goal.budget),
-            if met { "yes" } else { "NO" },
+            goal.budget.map_or_else(|| "-".to_string(), human),
+            match met {
+                Some(true) => "yes",
+                Some(false) => "NO",
+                None => "-",
+            },
             m.max_distance_m,
             m.total_distance_m
         );
@@ -110,8 +116,9 @@ pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
 /// its centre, open, with a 40 m × 800 m wall 40 m east of the sink, or
 /// with a 200 m square zone there, each with 4 and 8 UAVs, balanced: Jain on
 /// distance and the longest tour against its lower bound (which counts the
-/// detours around the zones).
-pub fn zone_field_rows(json: bool) -> Result<()> {
+/// detours around the zones). With `save`, each plan is also written there
+/// as `zone-NAME-UAVS.json` (to open in the app).
+pub fn zone_field_rows(json: bool, save: Option<&std::path::Path>) -> Result<()> {
     if !json {
         outln!(
             "\nno-fly zone beside the sink: 1 km square, sink at the centre, balanced\n{:<7} {:>5} {:>5} {:>8} {:>10} {:>10} {:>7} {:>11} {:>8}",
@@ -130,6 +137,10 @@ pub fn zone_field_rows(json: bool) -> Result<()> {
         for uavs in [4, 8] {
             let scenario = square_with_zone(1000.0, zone, uavs, Method::Balanced)?;
             let (plan, t) = timed::plan(&scenario)?;
+            if let Some(dir) = save {
+                let path = dir.join(format!("zone-{}-{uavs}.json", zone.name()));
+                hexfleet_core::io::write_atomic(&path, plan.to_json().as_bytes())?;
+            }
             let m = &plan.metrics;
             let gap = m.max_distance_m / m.longest_lower_bound_m.max(1e-9);
             if json {

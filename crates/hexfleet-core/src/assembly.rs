@@ -178,7 +178,7 @@ impl Assembly {
             sorties: &self.sorties,
             lengths: &self.lengths,
             makespan_lower_bound_s: self.bounds.makespan_s,
-            farthest_m: self.bounds.farthest_m,
+            far_longest_m: self.bounds.far_longest_m,
         };
         let metrics =
             FleetMetrics::from_measured(grid, &self.assignment, measured, &prepared.uavs, prepared.turnaround_s);

@@ -150,8 +150,9 @@ pub struct Measured<'a> {
     pub lengths: &'a [Vec<f64>],
     /// The area's [`makespan_lower_bound_s`] for this fleet.
     pub makespan_lower_bound_s: f64,
-    /// Straight distance from the sink to the farthest cell, metres.
-    pub farthest_m: f64,
+    /// The area's bound on the longest tour from its far cells
+    /// ([`AreaBounds::far_longest_m`]), metres.
+    pub far_longest_m: f64,
 }
 
 /// What every plan of an area and fleet is bounded by, measured once.
@@ -159,8 +160,15 @@ pub struct Measured<'a> {
 pub struct AreaBounds {
     /// [`makespan_lower_bound_s`], seconds.
     pub makespan_s: f64,
-    /// Straight distance from the sink to the farthest cell, metres.
+    /// Distance from the sink to the farthest cell, metres (flown: around
+    /// the no-fly zones).
     pub farthest_m: f64,
+    /// A lower bound on the longest tour's distance from the far cells:
+    /// for a distance `ρ` with `F` cells at least `ρ` (flown) from the sink,
+    /// a tour that visits `f` of them flies at least `2ρ + (f − 1)·d`, and
+    /// some UAV visits `⌈F / UAVs⌉`; the largest over 64 quantiles of `ρ`
+    /// (with `F = 1`, twice the farthest cell's distance), metres.
+    pub far_longest_m: f64,
 }
 
 impl FleetMetrics {
@@ -182,7 +190,7 @@ impl FleetMetrics {
             sorties,
             lengths: &lengths,
             makespan_lower_bound_s: bounds.makespan_s,
-            farthest_m: bounds.farthest_m,
+            far_longest_m: bounds.far_longest_m,
         };
         FleetMetrics::from_measured(grid, assignment, parts, uavs, turnaround_s)
     }
@@ -196,7 +204,7 @@ impl FleetMetrics {
         uavs: &[Uav],
         turnaround_s: f64,
     ) -> FleetMetrics {
-        let Measured { counts, sorties, lengths, makespan_lower_bound_s, farthest_m } = measured;
+        let Measured { counts, sorties, lengths, makespan_lower_bound_s, far_longest_m } = measured;
         let mut per_uav: Vec<UavMetrics> = counts
             .iter()
             .enumerate()
@@ -240,7 +248,7 @@ impl FleetMetrics {
         let tasks: usize = counts.iter().sum();
         let lower_bound_m = (tasks + n_uavs) as f64 * grid.spacing_m();
         let longest_lower_bound_m =
-            if tasks == 0 { 0.0 } else { (lower_bound_m / n_uavs.max(1) as f64).max(2.0 * farthest_m) };
+            if tasks == 0 { 0.0 } else { (lower_bound_m / n_uavs.max(1) as f64).max(far_longest_m) };
         let AssignStats { rounds, switches, reassigned } = assignment.stats;
         FleetMetrics {
             jain_cells: jain(&cells),
@@ -310,16 +318,21 @@ pub struct SinkDistances {
 }
 
 impl SinkDistances {
-    /// Measures `grid` from `sink`: O(cells log cells).
+    /// Measures `grid` from `sink`: O(cells log cells), and around no-fly
+    /// zones each cell's distance is the flown one (the shortest way around
+    /// them: every sortie to the cell flies at least that, out and back),
+    /// which a field with a zone in the way makes larger.
     pub fn new(grid: &Grid, sink: CellId) -> SinkDistances {
         let here = grid.point(sink);
-        let mut radii: Vec<f64> =
-            (0..grid.len() as CellId).filter(|&c| c != sink).map(|c| grid.point(c).distance(here)).collect();
+        let flown = grid.area().filter(|a| !a.router().is_empty()).map(|a| a.distances_from(sink));
+        let distance = |c: CellId| flown.as_ref().map_or_else(|| grid.point(c).distance(here), |f| f[c as usize]);
+        let mut radii: Vec<f64> = (0..grid.len() as CellId).filter(|&c| c != sink).map(distance).collect();
         radii.sort_unstable_by(|a, b| b.total_cmp(a));
         SinkDistances { radii, min_leg_m: grid.min_leg_m() }
     }
 
-    /// The farthest cell's distance from the sink (0 without cells).
+    /// The farthest cell's distance from the sink (0 without cells; flown
+    /// around the no-fly zones).
     pub fn farthest_m(&self) -> f64 {
         self.radii.first().copied().unwrap_or(0.0)
     }
@@ -386,7 +399,20 @@ pub fn area_bounds_from(area: &SinkDistances, uavs: &[Uav], turnaround_s: f64) -
     let farthest = area.farthest_m();
     let reach = uavs.iter().map(|u| 2.0 * farthest / u.speed_mps + u.hover_s).fold(f64::INFINITY, f64::min);
     let makespan_s = lo.max(reach).max(far_cells_bound_s(&area.radii, d, uavs, turnaround_s));
-    AreaBounds { makespan_s, farthest_m: farthest }
+    AreaBounds { makespan_s, farthest_m: farthest, far_longest_m: far_longest_m(&area.radii, d, uavs.len()) }
+}
+
+/// [`AreaBounds::far_longest_m`] over cells at distances `radii`
+/// (descending) from the sink, for `uavs` UAVs.
+fn far_longest_m(radii: &[f64], d: f64, uavs: usize) -> f64 {
+    let Some(&farthest) = radii.first() else { return 0.0 };
+    let mut best = 2.0 * farthest;
+    for q in 1..=64 {
+        let far = (radii.len() * q).div_ceil(64).max(1);
+        let rho = radii[far - 1];
+        best = best.max(2.0 * rho + (far.div_ceil(uavs.max(1)) as f64 - 1.0) * d);
+    }
+    best
 }
 
 /// The far-cells bound of [`makespan_lower_bound_s`] over cells at

@@ -498,7 +498,7 @@ impl Sizes {
             bounds.makespan_s
         } else {
             let tasks = self.area.tasks();
-            ((tasks + uavs) as f64 * self.whole.grid.spacing_m() / uavs as f64).max(2.0 * bounds.farthest_m)
+            ((tasks + uavs) as f64 * self.whole.grid.spacing_m() / uavs as f64).max(bounds.far_longest_m)
         };
         Some((bounds, key))
     }

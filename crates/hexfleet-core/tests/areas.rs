@@ -46,6 +46,10 @@ fn l_shape() -> Vec<Rings> {
 /// Every check of a polygon plan, against geo predicates only.
 fn check(plan: &Plan, margin: f64, raw_zones: &[Polygon<f64>]) {
     plan.check().unwrap();
+    // The lower bounds (flown around the zones) are below what the plan flies.
+    let m = &plan.metrics;
+    assert!(m.longest_lower_bound_m <= m.max_distance_m + 1e-6, "{} > {}", m.longest_lower_bound_m, m.max_distance_m);
+    assert!(m.makespan_lower_bound_s <= m.makespan_s + 1e-6, "{} > {}", m.makespan_lower_bound_s, m.makespan_s);
     let area = plan.area.as_ref().expect("a polygon plan stores its local area");
     let allowed = polygon_multi(&area.allowed_m);
     let zones: Vec<Polygon<f64>> = area.no_fly_m.iter().map(polygon_of).collect();
@@ -372,5 +376,66 @@ proptest! {
             prop_assert!(loaded.check().is_ok());
             prop_assert_eq!(Plan::from_json(&loaded.to_json()).unwrap(), loaded);
         }
+    }
+}
+
+/// A rectangle `along` metres deep and `across` wide, its near edge
+/// `offset` metres from `centre` in direction `angle` (radians), turned
+/// with it.
+fn zone_beside(centre: (f64, f64), angle: f64, offset: f64, along: f64, across: f64) -> Rings {
+    let (s, c) = angle.sin_cos();
+    let at = |a: f64, b: f64| (centre.0 + a * c - b * s, centre.1 + a * s + b * c);
+    ring(&[
+        at(offset, -across / 2.0),
+        at(offset + along, -across / 2.0),
+        at(offset + along, across / 2.0),
+        at(offset, across / 2.0),
+    ])
+}
+
+proptest! {
+    // A fixed seed: a quality property (not an invariant) runs on the same
+    // fields every time. Other seeds were tried by hand (PROPTEST_RNG_SEED).
+    #![proptest_config(ProptestConfig {
+        cases: 24,
+        rng_seed: prop::test_runner::RngSeed::Fixed(29),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    /// A no-fly zone beside the sink (a wall across a UAV's way out, or a
+    /// block; on any side, at any angle) is balanced as the open field is:
+    /// Jain on distance at least 0.98, and every cell once, no leg through
+    /// the zone. The zone leaves a way round it at both ends.
+    #[test]
+    fn a_zone_beside_the_sink_is_balanced_as_an_open_field_is(
+        side in 800.0..1200.0f64,
+        wall in any::<bool>(),
+        angle in 0.0..std::f64::consts::TAU,
+        offset in 40.0..80.0f64,
+        depth in 30.0..60.0f64,
+        extent in 0.3..0.7f64,
+        uavs in 4usize..9,
+    ) {
+        let centre = (side / 2.0, side / 2.0);
+        let (along, across) = if wall { (depth, extent * side) } else { (extent * side / 2.0, extent * side / 2.0) };
+        let zone = zone_beside(centre, angle, offset, along, across);
+        // The field a metre off the frame's axes: the paper layout's odd rows
+        // start at x = 0, a centre on the boundary line (see `check`).
+        let mut s = scenario(vec![rect(1.0, 1.0, side, side)], vec![zone], 0.0, Method::Balanced, Layout::Paper);
+        s.uavs = uavs;
+        let p = plan(&s).unwrap();
+        check(&p, 0.0, &[]);
+        let m = &p.metrics;
+        if let Some(dir) = std::env::var_os("ZONE_FIELDS_OUT") {
+            std::fs::write(std::path::Path::new(&dir).join(format!("zone-{uavs}-{:.0}-{:.0}.json", angle * 100.0, extent * 100.0)), p.to_json()).unwrap();
+        }
+        if std::env::var_os("ZONE_FIELDS").is_some() {
+            eprintln!("zone field: side {side:.0} wall {wall} angle {angle:.2} offset {offset:.0} extent {extent:.2} uavs {uavs}: J {:.4} gap {:.4}", m.jain_distance, m.max_distance_m / m.longest_lower_bound_m);
+        }
+        prop_assert!(m.jain_distance >= 0.98, "Jain on distance {:.4}", m.jain_distance);
+        // The longest tour within 8 % of its lower bound (which counts the
+        // detours round the zone; an open field of this size is within 2-4 %).
+        prop_assert!(m.max_distance_m <= 1.08 * m.longest_lower_bound_m, "longest {:.1} m, bound {:.1} m", m.max_distance_m, m.longest_lower_bound_m);
     }
 }

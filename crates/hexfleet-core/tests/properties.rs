@@ -91,6 +91,8 @@ proptest! {
         prop_assert_eq!(plan(&s).unwrap().to_json(), p.to_json());
         let total = p.metrics.total_distance_m;
         prop_assert!(p.metrics.lower_bound_m <= total + 1e-6);
+        prop_assert!(p.metrics.longest_lower_bound_m <= p.metrics.max_distance_m + 1e-6);
+        prop_assert!(p.metrics.makespan_lower_bound_s <= p.metrics.makespan_s + 1e-6);
     }
 
     #[test]

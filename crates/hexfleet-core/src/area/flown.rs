@@ -137,6 +137,29 @@ impl AreaGrid {
         flown
     }
 
+    /// The flown distance from cell `from` to every cell (by id), each leg
+    /// routed around the zones as [`AreaGrid::distance_m`] routes it but
+    /// not cached (natively on every core).
+    pub fn distances_from(&self, from: CellId) -> Vec<f64> {
+        let flown = |b: usize| {
+            let (p, q) = (self.points[from as usize], self.points[b]);
+            let d = p.distance(q);
+            if !self.may_cross(from, b as CellId, d) || !self.router.blocked(p, q) {
+                return d;
+            }
+            self.router.detour_m(p, q)
+        };
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            use rayon::prelude::*;
+            (0..self.points.len()).into_par_iter().map(flown).collect()
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            (0..self.points.len()).map(flown).collect()
+        }
+    }
+
     /// The points where the leg from `a` to `b` bends (see [`Grid::leg_bends`]).
     pub fn leg_bends(&self, a: CellId, b: CellId) -> Vec<DVec2> {
         let (p, q) = (self.points[a as usize], self.points[b as usize]);

@@ -36,7 +36,13 @@
 //!    (balancing mission times: than the longer of the two).
 //! 5. The changed tours are optimised again and the next pass begins; the
 //!    passes end when one changes nothing (or after a bounded number of
-//!    passes and moves).
+//!    passes and moves). Above [`FOCUSED_FROM_CELLS`] cells a changed tour
+//!    is searched from the cells around its changes only, without a sweep
+//!    proving it a local optimum (it was one before a few cells moved; the
+//!    plan's tours are optimised in full at the end), and up to
+//!    [`MAX_FOCUSED_PASSES`] passes are made instead of [`MAX_PASSES`]:
+//!    at 1,000,000 cells a pass then costs a tenth of a full one, and the
+//!    longest tour and the total both end shorter.
 //! 6. **Routes** (fleets without an endurance, up to
 //!    [`ROUTES_UP_TO_CELLS`] cells): the vehicle-routing search of
 //!    [`super::routes`] over all tours at once: ruin and recreate on the
@@ -75,8 +81,16 @@ use crate::tour::{Tour, TourOptions, TourPlanner};
 const EPS_M: f64 = 1e-6;
 /// Times within this many seconds count as equal.
 const EPS_S: f64 = 1e-7;
+/// How many lattice steps around a cell the local connectivity test looks
+/// (a farther reconnection needs a flood of the region).
+const NEARBY: i32 = 4;
+/// The cells within [`NEARBY`] steps fit in this many slots (doubled columns).
+const NEARBY_SLOTS: usize = ((2 * NEARBY + 1) * (4 * NEARBY + 1)) as usize;
+
 /// Tour re-optimisation passes at most.
 const MAX_PASSES: usize = 5;
+/// Passes at most where they are focused ([`FOCUSED_FROM_CELLS`]).
+const MAX_FOCUSED_PASSES: usize = 8;
 
 enum Phase {
     Seed(Box<ClusterFormation>),
@@ -144,6 +158,10 @@ enum Seed {
 /// Most cells for which the balanced method ends with the route search
 /// ([`super::routes`]; fleets without an endurance).
 pub const ROUTES_UP_TO_CELLS: usize = 20_000;
+
+/// Above this many cells the tours re-optimised between balancing passes
+/// are searched around their changes only ([`TourPlanner::focused`]).
+pub const FOCUSED_FROM_CELLS: usize = 20_000;
 
 /// Most cells for which a balanced run of mission times tries both seeds.
 pub const BOTH_SEEDS_UP_TO_CELLS: usize = 20_000;
@@ -331,6 +349,40 @@ struct Flood {
     found: usize,
 }
 
+/// Whether a connected region stays connected without one of its cells,
+/// found over steps: one search from each of the cell's neighbours in the
+/// region at once, a cell at a time in turn. Searches that meet join; the
+/// region stays connected when they all have joined, and falls apart when
+/// a group of them runs out of cells first (so the work is about six
+/// times the smaller side, not the whole region).
+#[derive(Debug)]
+struct RingFlood {
+    stamp: u32,
+    /// Per search: the cells still to expand.
+    stacks: Vec<Vec<CellId>>,
+    /// Per search: the search it joined (union-find over the searches).
+    parent: Vec<usize>,
+    /// Groups of searches not joined yet.
+    groups: usize,
+    /// The search to expand next.
+    next: usize,
+}
+
+impl RingFlood {
+    fn find(&self, mut k: usize) -> usize {
+        while self.parent[k] != k {
+            k = self.parent[k];
+        }
+        k
+    }
+
+    /// Whether no search of `k`'s group has cells left to expand.
+    fn closed(&self, k: usize) -> bool {
+        let group = self.find(k);
+        (0..self.stacks.len()).all(|j| self.find(j) != group || self.stacks[j].is_empty())
+    }
+}
+
 /// Where a transfer search stands after a slice.
 enum Searched {
     /// Candidates are left.
@@ -387,7 +439,7 @@ struct Search {
     /// A candidate whose look waits for a flood of the giver's region
     /// without its cell (over steps), and that flood.
     flooding: Option<usize>,
-    flood: Option<Flood>,
+    flood: Option<RingFlood>,
 }
 
 /// A candidate's look stopped: it needs to know whether the giver's region
@@ -407,6 +459,9 @@ pub struct Balanced {
     is_start: Vec<bool>,
     /// UAVs whose tours changed since they were last optimised.
     dirty: Vec<bool>,
+    /// Per UAV: the cells around which its tour changed since it was last
+    /// optimised (a cell that came, its tour neighbours; those of one that left).
+    changed: Vec<Vec<CellId>>,
     /// Per cell: how many of its neighbours another UAV owns.
     others: Vec<u8>,
     /// Per UAV: whether its region is connected (pieces of a polygon area may not be).
@@ -414,6 +469,8 @@ pub struct Balanced {
     /// Visited marks of the connectivity search: the current stamp, and
     /// each cell's last stamp.
     marks: std::cell::RefCell<(u32, Vec<u32>)>,
+    /// Per cell marked by a [`RingFlood`]: the search that reached it.
+    labels: std::cell::RefCell<Vec<u8>>,
     /// Per UAV: its cells that border another UAV's (the only ones a transfer moves).
     boundary: Vec<std::collections::HashSet<CellId>>,
     /// A transfer's bookkeeping still under way (over several steps).
@@ -493,6 +550,7 @@ impl Balanced {
         } else {
             ClusterFormation::by_cost(Arc::clone(&grid), sink, starts, seed_cost(&grid, sink, &uavs, turnaround_s))
         };
+        let seed = seed.rescuing_starved();
         let assignment = Assignment::with_starts(grid.len(), sink, starts);
         let n = grid.len();
         let mut is_start = vec![false; n];
@@ -507,8 +565,10 @@ impl Balanced {
             lengths: Vec::new(),
             position: vec![0; n],
             dirty: vec![false; starts.len()],
+            changed: vec![Vec::new(); starts.len()],
             others: Vec::new(),
             marks: std::cell::RefCell::new((0, Vec::new())),
+            labels: std::cell::RefCell::new(Vec::new()),
             connected: Vec::new(),
             settle: None,
             boundary: Vec::new(),
@@ -577,8 +637,16 @@ impl Balanced {
                 .map(|&u| if job.all { None } else { self.tours.get_mut(u).map(std::mem::take) })
                 .collect();
             let options = TourOptions { or_opt: true, kicks: false };
-            job.planner =
-                Some(TourPlanner::with_options(Arc::clone(&self.grid), self.sink(), chosen, options, initial));
+            let mut planner = TourPlanner::with_options(Arc::clone(&self.grid), self.sink(), chosen, options, initial);
+            // Between passes on a large area, each changed tour is searched
+            // around its changes only: it was a local optimum before a few
+            // cells moved (the plan's tours are optimised in full at the end).
+            let changed = std::mem::take(&mut self.changed);
+            if job.then == Then::Balance && self.grid.len() > FOCUSED_FROM_CELLS {
+                planner = planner.focused(job.uavs.iter().map(|&u| changed.get(u).cloned()).collect());
+            }
+            self.changed = vec![Vec::new(); self.assignment.uavs()];
+            job.planner = Some(planner);
             return false;
         }
         if let Some(planner) = &mut job.planner {
@@ -713,29 +781,36 @@ impl Balanced {
     }
 
     /// Whether the neighbours of `cell` that `uav` owns reach each other
-    /// through `uav`'s cells within two steps of `cell`, avoiding `cell`.
+    /// through `uav`'s cells within [`NEARBY`] steps of `cell`, avoiding `cell`
+    /// (when they do, the region stays connected without it; when they do
+    /// not nearby, a flood of the region tells).
     fn ring_reconnects_nearby(&self, cell: CellId, uav: UavId) -> bool {
         let mine = |c: CellId| self.assignment.owner[c as usize] == Some(uav);
         let ring: Vec<CellId> = self.grid.neighbours(cell).filter(|&nb| mine(nb)).collect();
         let Some(&first) = ring.first() else { return false };
         let centre = self.grid.lattice_pos(cell);
-        let near = |c: CellId| {
+        // The cells within `NEARBY` steps of `cell`, by their offset from it.
+        let slot = |c: CellId| {
             let p = self.grid.lattice_pos(c);
             let (dx, dy) = (p.hx - centre.hx, p.row - centre.row);
             // Hexagonal distance in doubled-x coordinates.
-            dy.abs() + ((dx.abs() - dy.abs()).max(0) / 2) <= 2
+            let steps = dy.abs() + ((dx.abs() - dy.abs()).max(0) / 2);
+            (steps <= NEARBY).then(|| ((dy + NEARBY) * (4 * NEARBY + 1) + dx + 2 * NEARBY) as usize)
         };
-        let mut seen: Vec<CellId> = vec![first];
+        let mut seen = [false; NEARBY_SLOTS];
+        let mark = |seen: &mut [bool; NEARBY_SLOTS], c: CellId| {
+            slot(c).is_some_and(|k| !std::mem::replace(&mut seen[k], true))
+        };
+        mark(&mut seen, first);
         let mut stack = vec![first];
         while let Some(c) = stack.pop() {
             for nb in self.grid.neighbours(c) {
-                if nb != cell && mine(nb) && near(nb) && !seen.contains(&nb) {
-                    seen.push(nb);
+                if nb != cell && mine(nb) && mark(&mut seen, nb) {
                     stack.push(nb);
                 }
             }
         }
-        ring.iter().all(|r| seen.contains(r))
+        ring.iter().all(|&r| slot(r).is_some_and(|k| seen[k]))
     }
 
     /// Starts the search for the best transfer of a boundary cell of `from`.
@@ -775,7 +850,7 @@ impl Balanced {
         loop {
             let known = if let Some(k) = search.flooding {
                 let cell = self.tours[search.from as usize][k];
-                let Some(connected) = self.flood_slice(search.from, Some(cell), &mut search.flood) else {
+                let Some(connected) = self.ring_flood_slice(search.from, cell, &mut search.flood) else {
                     return Searched::Going;
                 };
                 search.flooding = None;
@@ -978,6 +1053,76 @@ impl Balanced {
         Some(connected)
     }
 
+    /// Whether `uav`'s connected region stays connected without `cell`
+    /// ([`RingFlood`]), until the step's budget is spent (`None` while the
+    /// searches go on): the same answer as a flood of the region without it.
+    fn ring_flood_slice(&mut self, uav: UavId, cell: CellId, flood: &mut Option<RingFlood>) -> Option<bool> {
+        let state = if let Some(state) = flood {
+            state
+        } else {
+            let ring: Vec<CellId> =
+                self.grid.neighbours(cell).filter(|&nb| self.assignment.owner[nb as usize] == Some(uav)).collect();
+            if ring.len() <= 1 {
+                // Nothing to join: the rest hangs on the one neighbour (or is empty).
+                return Some(!ring.is_empty());
+            }
+            let mut marks = self.fresh_marks();
+            let (stamp, seen) = &mut *marks;
+            let stamp = *stamp;
+            let mut labels = self.labels.borrow_mut();
+            labels.resize(self.grid.len(), 0);
+            for (k, &c) in ring.iter().enumerate() {
+                seen[c as usize] = stamp;
+                labels[c as usize] = k as u8;
+            }
+            drop((marks, labels));
+            let n = ring.len();
+            flood.insert(RingFlood {
+                stamp,
+                stacks: ring.iter().map(|&c| vec![c]).collect(),
+                parent: (0..n).collect(),
+                groups: n,
+                next: 0,
+            })
+        };
+        let mut marks = self.marks.borrow_mut();
+        let seen = &mut marks.1;
+        let mut labels = self.labels.borrow_mut();
+        loop {
+            let k = state.next;
+            state.next = (state.next + 1) % state.stacks.len();
+            let Some(c) = state.stacks[k].pop() else { continue };
+            for nb in self.grid.neighbours(c) {
+                if nb == cell || self.assignment.owner[nb as usize] != Some(uav) {
+                    continue;
+                }
+                if seen[nb as usize] != state.stamp {
+                    seen[nb as usize] = state.stamp;
+                    labels[nb as usize] = k as u8;
+                    state.stacks[k].push(nb);
+                    continue;
+                }
+                let (a, b) = (state.find(k), state.find(labels[nb as usize] as usize));
+                if a != b {
+                    state.parent[a] = b;
+                    state.groups -= 1;
+                    if state.groups == 1 {
+                        *flood = None;
+                        return Some(true);
+                    }
+                }
+            }
+            self.meter.add(8);
+            if state.stacks[k].is_empty() && state.closed(k) {
+                *flood = None;
+                return Some(false);
+            }
+            if self.meter.spent() {
+                return None;
+            }
+        }
+    }
+
     /// Whether `uav`'s cells form one connected region.
     fn region_connected(&self, uav: UavId) -> bool {
         let region = &self.tours[uav as usize][1..];
@@ -1027,6 +1172,9 @@ impl Balanced {
         let from = t.from as usize;
         let to = t.to as usize;
         let k = self.position[t.cell as usize] as usize;
+        let (giver, taker) = (&self.tours[from], &self.tours[to]);
+        self.changed[from].extend([giver[k - 1], giver[(k + 1) % giver.len()]]);
+        self.changed[to].extend([t.cell, taker[t.after], taker[(t.after + 1) % taker.len()]]);
         self.tours[from].remove(k);
         self.tours[to].insert(t.after + 1, t.cell);
         self.assignment.owner[t.cell as usize] = Some(t.to);
@@ -1110,7 +1258,9 @@ impl Balanced {
     fn end_pass(&mut self, polished: bool) -> Phase {
         self.passes += 1;
         let changed = self.dirty.iter().any(|&d| d);
-        if (changed || polished) && self.passes < MAX_PASSES && self.moves < self.max_moves {
+        // Focused passes cost a few of their tours' points each: more of them.
+        let most = if self.grid.len() > FOCUSED_FROM_CELLS { MAX_FOCUSED_PASSES } else { MAX_PASSES };
+        if (changed || polished) && self.passes < most && self.moves < self.max_moves {
             self.optimise(false, Then::Balance)
         } else if !self.by_length && changed {
             self.optimise(false, Then::Finish)
@@ -1205,7 +1355,8 @@ impl Balanced {
         match phase {
             Phase::Seed(mut seed) => {
                 let before = seed.work();
-                let step = seed.step();
+                // Running to the end natively, the seed plays on every core.
+                let step = if self.parallel { Step::Done(seed.run_to_end()) } else { seed.step() };
                 self.meter.add(seed.work() - before);
                 let a = match step {
                     Step::Done(a) => a,

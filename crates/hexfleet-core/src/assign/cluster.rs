@@ -37,29 +37,30 @@
 //! start cell included; ties: lowest UAV) among those that still have
 //! candidates; when none has, the reach widens as above.
 //!
-//! Data structures: a candidate's score (its distance to the other clusters)
-//! only ever shrinks, since clusters only grow. Each UAV keeps its candidates
-//! in a max-heap keyed by a score that is an upper bound of the true one; the
-//! top is re-scored exactly (nearest other-UAV cell, from the [`OwnerIndex`]
-//! pyramid, which never opens a block holding only the asking UAV's cells)
-//! and taken once its stored score is exact (or is still ahead of every
-//! other entry's bound). That is the same choice, tie-breaking included, as
-//! a full scan (the test-only `reference` module keeps that straightforward
-//! O(cells²) version as the oracle).
+//! Data structures: each UAV's candidates sit in a max-heap keyed by an
+//! upper bound of their score, the top scored exactly before it is taken
+//! ([`super::candidates`]), against an index of the joined cells by owner
+//! ([`OwnerIndex`] pyramid). Re-scoring is incremental, since cells are only
+//! ever added: an entry remembers how many cells had joined when its score
+//! was exact, and the cells joined since are scanned (a few) or queried
+//! (more). A cell that joins carries the other UAV's cell at its score's
+//! distance (its witness); its free neighbours are scored exactly at once
+//! from the other cells within `√score + 4` of it (their nearest lies
+//! there). Cells whose six neighbours all belong to their UAV are never the
+//! nearest of it and leave the index.
 //!
-//! Re-scoring is incremental, since cells are only ever added: an entry
-//! remembers how many cells had joined when its score was exact, and its new
-//! score is the old one lowered by the other UAVs' cells joined since; a
-//! few hundred of them are scanned directly, more are found by a query
-//! that opens only index blocks holding a cell joined since, nearer than the
-//! old score. A new candidate starts from its neighbour's score: two lattice
-//! units away, it scores at most `(√score + 2)²`, and its first query starts
-//! from that bound.
+//! **Two cores** (natively, running to the end, the paper's turns): every
+//! round, all UAVs' candidate searches run at once, half on a second thread
+//! that waits for the rounds spinning, each against the state at the
+//! round's start; then the picks are made in turn order, each kept when the
+//! cells joined before it in the round leave it the best (it is still free
+//! and none is nearer than its score), else searched again. The same
+//! choices as one turn at a time.
 
-use std::cmp::Reverse;
 use std::collections::BinaryHeap;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, PoisonError, RwLock};
 
+use super::candidates::{BOUND_ONLY, Board, COMPACT_FROM, Entry, Heap, Pick, UNITS_HEAP, UNSCORED, compact};
 use super::owner_index::OwnerIndex;
 use super::{Assigner, Assignment, UavId};
 use crate::grid::{CellId, Grid, LatticePos};
@@ -89,47 +90,25 @@ impl Reach {
     }
 }
 
-/// A candidate: an upper bound of its score, then the lowest id first; then
-/// the number of cells joined when that score was exact ([`BOUND_ONLY`]
-/// if it never was); last, a cell of another UAV at exactly that squared
-/// distance, when one is known (the bound's witness).
-type Entry = (i64, Reverse<CellId>, u32, Option<LatticePos>);
-
-/// The score of a candidate not scored yet.
-const UNSCORED: i64 = i64::MAX;
-
-/// Re-scoring a candidate scans the cells joined since its score was exact
-/// when there are at most this many, instead of querying the index.
-const RECENT: usize = 128;
-
-/// The joined-cells mark of an entry whose score is only an upper bound.
-const BOUND_ONLY: u32 = u32::MAX;
-
-/// Work units of one heap operation.
-const UNITS_HEAP: u64 = 2;
-
-/// What a UAV's candidate search found within a step's budget.
-enum Pick {
-    /// The best candidate, its score and that score's witness.
-    Cell(CellId, i64, Option<LatticePos>),
-    /// No candidate is left.
-    Nothing,
-    /// The budget ran out first: the same search goes on next step.
-    Pending,
-}
-
 /// The cluster formation step machine. One step is one UAV's turn, or part
 /// of one when its candidate search outruns the step's budget
 /// ([`crate::step::STEP_WORK`]); widening the reach to any free cell takes
 /// steps of its own.
 pub struct ClusterFormation {
     grid: Arc<Grid>,
+    /// What the candidate searches read (written by joins only).
+    board: RwLock<Board>,
+    /// Each UAV's candidates.
+    heaps: Vec<Mutex<Heap>>,
+    turns: Turns,
+    /// Areas of at least this many cells play on two cores when run to the end.
+    two_cores_from: usize,
+}
+
+/// Everything of a run but its board and heaps: whose turn it is, the
+/// assignment so far, and the counters.
+struct Turns {
     assignment: Assignment,
-    index: OwnerIndex,
-    heaps: Vec<BinaryHeap<Entry>>,
-    /// Every cell joined so far (start cells first), with its UAV, in order.
-    joined: Vec<(LatticePos, UavId)>,
-    free: Vec<bool>,
     free_left: usize,
     total_free: usize,
     turn: usize,
@@ -147,16 +126,32 @@ pub struct ClusterFormation {
     enclosed: Vec<bool>,
     /// Per UAV: the heap size at which its entries are compacted next.
     compact_at: Vec<usize>,
+    /// Per UAV: its cells so far (start cell included).
+    counts: Vec<usize>,
+    /// Whether a starved UAV may take any free cell (see
+    /// [`ClusterFormation::rescuing_starved`]), and per UAV whether it did.
+    rescue: bool,
+    rescued: Vec<bool>,
 }
 
+/// Areas of at least this many cells play on two cores when run to the
+/// end (below, a round is too short for the hand-overs to pay).
+const TWO_CORES_FROM_CELLS: usize = 100_000;
+
 /// What a cell costs a UAV, for turns by cost.
-pub type CellCost = Box<dyn Fn(usize, CellId) -> f64 + Send>;
+pub type CellCost = Box<dyn Fn(usize, CellId) -> f64 + Send + Sync>;
 
 /// The state of turns by cost.
 struct Weighted {
     cost: CellCost,
     spent: Vec<f64>,
     blocked: Vec<bool>,
+}
+
+/// Locks `mutex`, whatever a panicking holder left (a run's state is never
+/// half written by a panic that the run itself survives).
+fn lock<T>(mutex: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    mutex.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
 impl ClusterFormation {
@@ -166,30 +161,37 @@ impl ClusterFormation {
         let assignment = Assignment::with_starts(n, sink, starts);
         let free: Vec<bool> = (0..n).map(|c| c as CellId != sink && assignment.owner[c].is_none()).collect();
         let free_left = free.iter().filter(|&&f| f).count();
+        let board = Board { index: OwnerIndex::new(&grid, starts.len()), joined: Vec::with_capacity(n), free };
         let mut machine = ClusterFormation {
-            index: OwnerIndex::new(&grid, starts.len()),
-            heaps: vec![BinaryHeap::new(); starts.len()],
-            joined: Vec::with_capacity(n),
-            total_free: free_left,
-            free_left,
-            free,
+            board: RwLock::new(board),
+            heaps: (0..starts.len()).map(|_| Mutex::new(BinaryHeap::new())).collect(),
+            turns: Turns {
+                total_free: free_left,
+                free_left,
+                assignment,
+                turn: 0,
+                picked_this_round: false,
+                reach: Reach::Adjacent,
+                widening: None,
+                done: false,
+                meter: Meter::default(),
+                weighted: None,
+                shell: Vec::new(),
+                enclosed: vec![false; n],
+                compact_at: vec![COMPACT_FROM; starts.len()],
+                counts: vec![0; starts.len()],
+                rescue: false,
+                rescued: vec![false; starts.len()],
+            },
             grid,
-            assignment,
-            turn: 0,
-            picked_this_round: false,
-            reach: Reach::Adjacent,
-            widening: None,
-            done: false,
-            meter: Meter::default(),
-            weighted: None,
-            shell: Vec::new(),
-            enclosed: vec![false; n],
-            compact_at: vec![COMPACT_FROM; starts.len()],
+            two_cores_from: TWO_CORES_FROM_CELLS,
         };
+        let board = machine.board.get_mut().unwrap_or_else(PoisonError::into_inner);
         for (uav, &cell) in starts.iter().enumerate() {
-            machine.join(uav as UavId, cell, UNSCORED, None);
+            let heap = machine.heaps[uav].get_mut().unwrap_or_else(PoisonError::into_inner);
+            machine.turns.join(&machine.grid, board, heap, uav as UavId, cell, UNSCORED, None);
         }
-        machine.done = machine.free_left == 0;
+        machine.turns.done = machine.turns.free_left == 0;
         machine
     }
 
@@ -198,30 +200,53 @@ impl ClusterFormation {
     pub fn by_cost(grid: Arc<Grid>, sink: CellId, starts: &[CellId], cost: CellCost) -> ClusterFormation {
         let mut machine = ClusterFormation::new(grid, sink, starts);
         let spent = starts.iter().enumerate().map(|(u, &s)| cost(u, s)).collect();
-        machine.weighted = Some(Weighted { cost, spent, blocked: vec![false; starts.len()] });
+        machine.turns.weighted = Some(Weighted { cost, spent, blocked: vec![false; starts.len()] });
         machine
+    }
+
+    /// Beyond the paper (the balanced method's seed): a UAV left without a
+    /// candidate while it holds less than half the cells a UAV holds on
+    /// average (walled in by a no-fly zone beside the sink and its
+    /// neighbours' clusters) may from then on take any free cell, as all
+    /// UAVs may after a round without a pick: it picks the free cell
+    /// farthest from the other clusters, wherever it is, and grows there.
+    #[must_use]
+    pub fn rescuing_starved(mut self) -> ClusterFormation {
+        self.turns.rescue = true;
+        self
+    }
+
+    /// How far the run has come.
+    pub fn progress_now(&self) -> Progress {
+        self.turns.progress()
     }
 
     /// One weighted turn.
     fn weighted_step(&mut self) {
-        let Some(w) = &self.weighted else { return };
+        let turns = &mut self.turns;
+        let board = self.board.get_mut().unwrap_or_else(PoisonError::into_inner);
+        let Some(w) = &turns.weighted else { return };
         let next = (0..w.spent.len())
             .filter(|&u| !w.blocked[u])
             .map(|u| (w.spent[u], u))
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let Some((_, uav)) = next else {
-            self.widen();
-            self.assignment.stats.rounds += 1;
-            if let Some(w) = &mut self.weighted {
+            turns.widen(&self.grid, board, &self.heaps);
+            turns.assignment.stats.rounds += 1;
+            if let Some(w) = &mut turns.weighted {
                 w.blocked.iter_mut().for_each(|b| *b = false);
             }
             return;
         };
-        let picked = self.best_candidate(uav as UavId);
+        let heap = self.heaps[uav].get_mut().unwrap_or_else(PoisonError::into_inner);
+        let picked = board.best(&self.grid, heap, uav as UavId, &mut turns.meter);
         if let Pick::Cell(cell, score, witness) = picked {
-            self.join(uav as UavId, cell, score, witness);
+            turns.join(&self.grid, board, heap, uav as UavId, cell, score, witness);
         }
-        if let Some(w) = &mut self.weighted {
+        if picked == Pick::Nothing && turns.rescue_starved(board, heap, uav as UavId) {
+            return;
+        }
+        if let Some(w) = &mut turns.weighted {
             match picked {
                 Pick::Cell(cell, _, _) => w.spent[uav] += (w.cost)(uav, cell),
                 Pick::Nothing => w.blocked[uav] = true,
@@ -230,13 +255,144 @@ impl ClusterFormation {
         }
     }
 
+    /// Plays the paper's turns on two cores until the run ends or a
+    /// widening to any free cell begins (see the module documentation).
+    #[cfg(not(target_arch = "wasm32"))]
+    fn two_core_rounds(&mut self) {
+        use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+        let uavs = self.heaps.len();
+        let (grid, board, heaps, turns) = (&*self.grid, &self.board, &self.heaps[..], &mut self.turns);
+        // Per UAV: its pick, the work it took, and the other cells near it.
+        let picks: Vec<Mutex<(Pick, u64, Vec<LatticePos>)>> =
+            (0..uavs).map(|_| Mutex::new((Pick::Nothing, 0, Vec::new()))).collect();
+        let (round, searched, stop) = (AtomicU64::new(0), AtomicU64::new(0), AtomicBool::new(false));
+        let next = AtomicUsize::new(0);
+        // Both threads take the next UAV to search until none is left.
+        let search = || {
+            let board = board.read().unwrap_or_else(PoisonError::into_inner);
+            loop {
+                let uav = next.fetch_add(1, Ordering::AcqRel);
+                if uav >= uavs {
+                    return;
+                }
+                let mut meter = Meter { done: 0, until: u64::MAX };
+                let pick = board.best(grid, &mut lock(&heaps[uav]), uav as UavId, &mut meter);
+                let mut slot = lock(&picks[uav]);
+                slot.2.clear();
+                if let Pick::Cell(cell, score, Some(_)) = pick {
+                    meter.add(shell_of(&board, grid.lattice_pos(cell), uav as UavId, score, &mut slot.2));
+                }
+                (slot.0, slot.1) = (pick, meter.done);
+            }
+        };
+        // Waits until `ready` holds, spinning (a round is tens of
+        // microseconds: shorter than a sleeping thread takes to wake).
+        let wait = |ready: &dyn Fn() -> bool| {
+            let mut spins = 0u32;
+            while !ready() {
+                spins = spins.wrapping_add(1);
+                if spins % 4096 == 0 {
+                    std::thread::yield_now();
+                } else {
+                    std::hint::spin_loop();
+                }
+            }
+        };
+        std::thread::scope(|scope| {
+            scope.spawn(|| {
+                let mut seen = 0;
+                loop {
+                    wait(&|| round.load(Ordering::Acquire) != seen || stop.load(Ordering::Acquire));
+                    if stop.load(Ordering::Acquire) {
+                        return;
+                    }
+                    seen = round.load(Ordering::Acquire);
+                    search();
+                    searched.store(seen, Ordering::Release);
+                }
+            });
+            let mut number = 0;
+            while !turns.done && turns.turn == 0 && turns.widening.is_none() {
+                number += 1;
+                next.store(0, Ordering::Release);
+                round.store(number, Ordering::Release);
+                search();
+                wait(&|| searched.load(Ordering::Acquire) == number);
+                let mut board = board.write().unwrap_or_else(PoisonError::into_inner);
+                let start = board.joined.len();
+                for (uav, slot) in picks.iter().enumerate() {
+                    let slot = lock(slot);
+                    let (pick, work) = (slot.0, slot.1);
+                    turns.meter.add(work);
+                    let uav = uav as UavId;
+                    let mut heap = lock(&heaps[uav as usize]);
+                    if board.still_best(grid, uav, pick, start) {
+                        if let Pick::Cell(cell, score, witness) = pick {
+                            let shell = Some((&slot.2[..], start));
+                            turns.join_with(grid, &mut board, &mut heap, (uav, cell, score, witness), shell);
+                            turns.picked_this_round = true;
+                        } else if pick == Pick::Nothing {
+                            turns.rescue_starved(&board, &mut heap, uav);
+                        }
+                        drop(heap);
+                        turns.pass(grid, &board, heaps);
+                    } else {
+                        if let Pick::Cell(cell, score, witness) = pick {
+                            // Exact at the round's start: the search goes on from there.
+                            heap.push((score, std::cmp::Reverse(cell), start as u32, witness));
+                        }
+                        turns.meter.start(u64::MAX);
+                        let pick = board.best(grid, &mut heap, uav, &mut turns.meter);
+                        drop(heap);
+                        turns.play(grid, &mut board, heaps, uav, pick);
+                    }
+                    if turns.done || turns.turn == 0 {
+                        break;
+                    }
+                }
+            }
+            stop.store(true, Ordering::Release);
+        });
+    }
+}
+
+impl Turns {
+    /// How far the run has come.
+    fn progress(&self) -> Progress {
+        Progress { done: self.total_free - self.free_left, total: self.total_free }
+    }
+
     /// Gives `cell` to `uav` and makes its free neighbours candidates of
-    /// `uav`. `score` is `cell`'s exact score, if known, and `witness` the
-    /// other UAV's cell at that distance: a neighbour scores at most its
-    /// own distance to the witness (which never stops being another UAV's),
-    /// and without a witness at most `(√score + 2)²` (two lattice units
-    /// farther).
-    fn join(&mut self, uav: UavId, cell: CellId, score: i64, witness: Option<LatticePos>) {
+    /// `uav` (in `heap`). `score` is `cell`'s exact score, if known, and
+    /// `witness` the other UAV's cell at that distance: the neighbours are
+    /// then scored exactly from the other cells near `cell`; without a
+    /// witness, a neighbour scores at most `(√score + 2)²` (two lattice
+    /// units farther).
+    #[allow(clippy::too_many_arguments)]
+    fn join(
+        &mut self,
+        grid: &Grid,
+        board: &mut Board,
+        heap: &mut Heap,
+        uav: UavId,
+        cell: CellId,
+        score: i64,
+        witness: Option<LatticePos>,
+    ) {
+        self.join_with(grid, board, heap, (uav, cell, score, witness), None);
+    }
+
+    /// [`Turns::join`], with the other cells near `cell` already gathered
+    /// (`Some((shell, start))`: when `start` cells had joined, as
+    /// [`shell_of`] gathers them; the cells joined since are looked at too).
+    fn join_with(
+        &mut self,
+        grid: &Grid,
+        board: &mut Board,
+        heap: &mut Heap,
+        (uav, cell, score, witness): (UavId, CellId, i64, Option<LatticePos>),
+        gathered: Option<(&[LatticePos], usize)>,
+    ) {
         let bound = if score == UNSCORED {
             UNSCORED
         } else {
@@ -244,28 +400,29 @@ impl ClusterFormation {
             root.saturating_mul(root)
         };
         self.assignment.owner[cell as usize] = Some(uav);
-        if std::mem::take(&mut self.free[cell as usize]) {
+        self.counts[uav as usize] += 1;
+        if std::mem::take(&mut board.free[cell as usize]) {
             self.free_left -= 1;
         }
-        let p = self.grid.lattice_pos(cell);
-        self.index.insert(p, uav);
-        self.joined.push((p, uav));
+        let p = grid.lattice_pos(cell);
+        board.index.insert(p, uav);
+        board.joined.push((p, uav));
         // Cells whose six neighbours are all their UAV's are never the
         // nearest of it: the index forgets them.
-        let enclosed = |grid: &Grid, owner: &[Option<UavId>], c: CellId| {
+        let enclosed = |owner: &[Option<UavId>], c: CellId| {
             let at = grid.lattice_pos(c);
             LatticePos::NEIGHBOUR_OFFSETS.iter().all(|&(dx, dy)| {
                 grid.cell_at(LatticePos { hx: at.hx + dx, row: at.row + dy })
                     .is_some_and(|nb| owner[nb as usize] == Some(uav))
             })
         };
-        for c in std::iter::once(cell).chain(self.grid.neighbours(cell)) {
+        for c in std::iter::once(cell).chain(grid.neighbours(cell)) {
             if self.assignment.owner[c as usize] == Some(uav)
                 && !self.enclosed[c as usize]
-                && enclosed(&self.grid, &self.assignment.owner, c)
+                && enclosed(&self.assignment.owner, c)
             {
                 self.enclosed[c as usize] = true;
-                self.index.remove(self.grid.lattice_pos(c), uav);
+                board.index.remove(grid.lattice_pos(c), uav);
             }
         }
         // With `cell`'s exact score, its free neighbours' scores are exact
@@ -274,19 +431,22 @@ impl ClusterFormation {
         // to the witness), and those cells are all looked at.
         let mut shell = std::mem::take(&mut self.shell);
         shell.clear();
-        if witness.is_some() && self.grid.neighbours(cell).any(|nb| self.free[nb as usize]) {
-            let root = score.max(0).isqrt() + 5; // above √score + 4
-            self.index.others_within(p, uav, root.saturating_mul(root), &mut shell);
-            self.meter.add(UNITS_QUERY + shell.len() as u64);
+        if witness.is_some() && grid.neighbours(cell).any(|nb| board.free[nb as usize]) {
+            match gathered {
+                Some((near, start)) => {
+                    shell.extend_from_slice(near);
+                    shell.extend(board.joined[start..].iter().filter(|&&(_, o)| o != uav).map(|&(q, _)| q));
+                }
+                None => self.meter.add(shell_of(board, p, uav, score, &mut shell)),
+            }
         }
-        let now = self.joined.len() as u32;
-        let heap = &mut self.heaps[uav as usize];
-        for nb in self.grid.neighbours(cell) {
-            if self.free[nb as usize] {
-                let q = self.grid.lattice_pos(nb);
-                let entry = match shell.iter().map(|&s| (q.dist2(s), s)).min() {
-                    Some((exact, w)) => (exact, Reverse(nb), now, Some(w)),
-                    None => (witness.map_or(bound, |w| q.dist2(w)), Reverse(nb), BOUND_ONLY, witness),
+        let now = board.joined.len() as u32;
+        for nb in grid.neighbours(cell) {
+            if board.free[nb as usize] {
+                let q = grid.lattice_pos(nb);
+                let entry: Entry = match shell.iter().map(|&s| (q.dist2(s), s)).min() {
+                    Some((exact, w)) => (exact, std::cmp::Reverse(nb), now, Some(w)),
+                    None => (witness.map_or(bound, |w| q.dist2(w)), std::cmp::Reverse(nb), BOUND_ONLY, witness),
                 };
                 heap.push(entry);
                 self.meter.add(UNITS_HEAP + shell.len() as u64);
@@ -294,7 +454,7 @@ impl ClusterFormation {
         }
         self.shell = shell;
         if heap.len() > self.compact_at[uav as usize] {
-            let kept = compact(heap, &self.free);
+            let kept = compact(heap, &board.free);
             self.meter.add(UNITS_HEAP * kept as u64);
             self.compact_at[uav as usize] = (2 * kept).max(COMPACT_FROM);
         }
@@ -302,31 +462,32 @@ impl ClusterFormation {
 
     /// Widens every UAV's reach after a round without a pick (to "any free
     /// cell" over the next steps, a slice of the cells each).
-    fn widen(&mut self) {
+    fn widen(&mut self, grid: &Grid, board: &Board, heaps: &[Mutex<Heap>]) {
         self.reach = self.reach.widen();
         match self.reach {
             Reach::Adjacent => {}
             Reach::ViaSink => {
                 let extra: Vec<CellId> =
-                    self.grid.neighbours(self.assignment.sink).filter(|&c| self.free[c as usize]).collect();
-                for heap in &mut self.heaps {
-                    heap.extend(extra.iter().map(|&c| (UNSCORED, Reverse(c), BOUND_ONLY, None)));
+                    grid.neighbours(self.assignment.sink).filter(|&c| board.free[c as usize]).collect();
+                for heap in heaps {
+                    lock(heap).extend(extra.iter().map(|&c| (UNSCORED, std::cmp::Reverse(c), BOUND_ONLY, None)));
                 }
             }
-            Reach::Anywhere => self.widening = Some(Sliced::new(self.grid.len())),
+            Reach::Anywhere => self.widening = Some(Sliced::new(grid.len())),
         }
     }
 
     /// Pushes the next slice of free cells into every heap; returns whether
     /// the widening is over.
-    fn widen_slice(&mut self) -> bool {
+    fn widen_slice(&mut self, board: &Board, heaps: &mut [Mutex<Heap>]) -> bool {
         let Some(mut slice) = self.widening.take() else { return true };
-        let units = UNITS_HEAP * self.heaps.len() as u64;
-        let (free, heaps) = (&self.free, &mut self.heaps);
+        let units = UNITS_HEAP * heaps.len() as u64;
+        let free = &board.free;
         let over = slice.run(&mut self.meter, units, |c| {
             if free[c] {
                 for heap in heaps.iter_mut() {
-                    heap.push((UNSCORED, Reverse(c as CellId), BOUND_ONLY, None));
+                    let heap = heap.get_mut().unwrap_or_else(PoisonError::into_inner);
+                    heap.push((UNSCORED, std::cmp::Reverse(c as CellId), BOUND_ONLY, None));
                 }
             }
         });
@@ -336,26 +497,42 @@ impl ClusterFormation {
         over
     }
 
-    /// The best candidate of `uav`: farthest from the other clusters, ties
-    /// lowest id; the search stops when the step's budget is spent and goes
-    /// on from there at the next step (stored scores only ever get exact).
-    fn best_candidate(&mut self, uav: UavId) -> Pick {
-        let state = Shared { grid: &self.grid, free: &self.free, joined: &self.joined, index: &self.index };
-        best_in(&mut self.heaps[uav as usize], &state, uav, &mut self.meter)
-    }
-
     /// The rest of a turn once `uav`'s search is over: its pick joins, and
     /// the turn passes (the round ends after the last UAV, widening the
     /// reach after a round without a pick; the run ends when no cell is free).
-    fn play(&mut self, uav: UavId, pick: Pick) {
+    fn play(&mut self, grid: &Grid, board: &mut Board, heaps: &[Mutex<Heap>], uav: UavId, pick: Pick) {
         match pick {
             Pick::Cell(cell, score, witness) => {
-                self.join(uav, cell, score, witness);
+                self.join(grid, board, &mut lock(&heaps[uav as usize]), uav, cell, score, witness);
                 self.picked_this_round = true;
             }
-            Pick::Nothing => {}
+            Pick::Nothing => {
+                self.rescue_starved(board, &mut lock(&heaps[uav as usize]), uav);
+            }
             Pick::Pending => return,
         }
+        self.pass(grid, board, heaps);
+    }
+
+    /// With rescues on: when `uav` (without a candidate) holds less than
+    /// half the average UAV's cells, and has not been rescued yet, every
+    /// free cell becomes its candidate (scored when it comes to the top);
+    /// returns whether that happened.
+    fn rescue_starved(&mut self, board: &Board, heap: &mut Heap, uav: UavId) -> bool {
+        let u = uav as usize;
+        let assigned = self.total_free - self.free_left + self.counts.len();
+        if !self.rescue || self.rescued[u] || self.free_left == 0 || 2 * self.counts[u] * self.counts.len() >= assigned {
+            return false;
+        }
+        self.rescued[u] = true;
+        let free = board.free.iter().enumerate().filter(|&(_, &f)| f);
+        heap.extend(free.map(|(c, _)| (UNSCORED, std::cmp::Reverse(c as CellId), BOUND_ONLY, None)));
+        self.meter.add(UNITS_HEAP * board.free.len() as u64);
+        true
+    }
+
+    /// The turn passes to the next UAV (see [`Turns::play`]).
+    fn pass(&mut self, grid: &Grid, board: &Board, heaps: &[Mutex<Heap>]) {
         self.turn += 1;
         if self.free_left == 0 {
             self.assignment.stats.rounds += 1;
@@ -366,129 +543,113 @@ impl ClusterFormation {
             self.turn = 0;
             self.assignment.stats.rounds += 1;
             if !self.picked_this_round {
-                self.widen();
+                self.widen(grid, board, heaps);
             }
             self.picked_this_round = false;
         }
     }
+}
 
-    /// How far the run has come.
-    pub fn progress_now(&self) -> Progress {
-        Progress { done: self.total_free - self.free_left, total: self.total_free }
-    }
+/// Gathers into `shell` the other UAVs' cells within `√score + 4` of the
+/// cell at `p` (`uav`'s pick, of exact `score`), among which lies the
+/// nearest of each of its neighbours; returns the work done.
+fn shell_of(board: &Board, p: LatticePos, uav: UavId, score: i64, shell: &mut Vec<LatticePos>) -> u64 {
+    let root = score.max(0).isqrt() + 5; // above √score + 4
+    board.index.others_within(p, uav, root.saturating_mul(root), shell);
+    UNITS_QUERY + shell.len() as u64
 }
 
 impl StepMachine for ClusterFormation {
     type Output = Assignment;
 
     fn work(&self) -> u64 {
-        self.meter.done
+        self.turns.meter.done
     }
 
     fn step(&mut self) -> Step<Assignment> {
-        if self.done {
-            return Step::Done(self.assignment.clone());
+        if self.turns.done {
+            return Step::Done(self.turns.assignment.clone());
         }
-        self.meter.start(STEP_WORK);
-        if !self.widen_slice() {
-            return Step::Running(self.progress_now());
+        self.turns.meter.start(STEP_WORK);
+        let board = self.board.get_mut().unwrap_or_else(PoisonError::into_inner);
+        if !self.turns.widen_slice(board, &mut self.heaps) {
+            return Step::Running(self.turns.progress());
         }
-        if self.weighted.is_some() {
+        if self.turns.weighted.is_some() {
             self.weighted_step();
-            if self.free_left == 0 {
-                self.done = true;
+            if self.turns.free_left == 0 {
+                self.turns.done = true;
             }
-            return Step::Running(self.progress_now());
+            return Step::Running(self.turns.progress());
         }
-        let uav = self.turn as UavId;
-        let pick = self.best_candidate(uav);
-        self.play(uav, pick);
-        Step::Running(self.progress_now())
+        let uav = self.turns.turn as UavId;
+        let heap = self.heaps[uav as usize].get_mut().unwrap_or_else(PoisonError::into_inner);
+        let pick = board.best(&self.grid, heap, uav, &mut self.turns.meter);
+        self.turns.play(&self.grid, board, &self.heaps, uav, pick);
+        Step::Running(self.turns.progress())
     }
 
-}
-
-/// Heaps are compacted once they hold this many entries at least (and
-/// twice as many as after their last compaction).
-const COMPACT_FROM: usize = 4096;
-
-/// Drops the entries of cells no longer free and all but the lowest bound
-/// of each cell's (every entry's score is an upper bound of the cell's
-/// score now, or exact at its time: the lowest stands for them all, and
-/// the choices stay the same); returns the entries kept. Entries pile up
-/// otherwise: a cell is pushed once per neighbour that joins, and stays in
-/// the heap when another UAV takes it, until it comes to the top.
-fn compact(heap: &mut BinaryHeap<Entry>, free: &[bool]) -> usize {
-    let mut entries = std::mem::take(heap).into_vec();
-    entries.retain(|e| free[e.1.0 as usize]);
-    entries.sort_unstable_by_key(|e| (e.1.0, e.0));
-    entries.dedup_by_key(|e| e.1.0);
-    let kept = entries.len();
-    *heap = BinaryHeap::from(entries);
-    kept
-}
-
-/// What a candidate search reads and never changes.
-struct Shared<'a> {
-    grid: &'a Grid,
-    free: &'a [bool],
-    joined: &'a [(LatticePos, UavId)],
-    index: &'a OwnerIndex,
-}
-
-/// The best candidate in `heap` (`uav`'s): farthest from the other
-/// clusters, ties lowest id; the search stops when `meter`'s budget is
-/// spent and goes on from there at the next call (stored scores only ever
-/// get exact).
-fn best_in(heap: &mut BinaryHeap<Entry>, state: &Shared<'_>, uav: UavId, meter: &mut Meter) -> Pick {
-    while let Some(&(stored, Reverse(cell), since, witness)) = heap.peek() {
-        if meter.spent() {
-            return Pick::Pending;
+    /// Runs to the end; natively, the paper's turns on two cores (the same
+    /// assignment as stepping).
+    fn run_to_end(&mut self) -> Assignment {
+        loop {
+            #[cfg(not(target_arch = "wasm32"))]
+            if !self.turns.done
+                && self.turns.turn == 0
+                && self.turns.weighted.is_none()
+                && self.turns.widening.is_none()
+                && self.heaps.len() >= 2
+                && self.turns.assignment.owner.len() >= self.two_cores_from
+            {
+                self.two_core_rounds();
+                continue;
+            }
+            if let Step::Done(assignment) = self.step() {
+                return assignment;
+            }
         }
-        heap.pop();
-        meter.add(UNITS_HEAP);
-        if !state.free[cell as usize] {
-            continue;
-        }
-        let p = state.grid.lattice_pos(cell);
-        let recent = &state.joined[(since as usize).min(state.joined.len())..];
-        let (exact, witness) = if since != BOUND_ONLY && recent.len() <= RECENT {
-            // Cells are only ever added: the score exact at `since`,
-            // lowered by the other UAVs' cells joined since, is exact now.
-            meter.add(recent.len() as u64);
-            recent.iter().filter(|&&(_, owner)| owner != uav).fold((stored, witness), |best, &(q, _)| {
-                let d = p.dist2(q);
-                if d < best.0 { (d, Some(q)) } else { best }
-            })
-        } else {
-            meter.add(UNITS_QUERY);
-            // The score is at most the stored one, exact at `since`: the
-            // search starts there and looks only at cells joined since.
-            let since = if since == BOUND_ONLY { 0 } else { since };
-            let (exact, found) = state.index.nearest_excluding_since(p, uav, stored, since);
-            (exact, found.or(witness))
-        };
-        // Exact, or still ahead of every other entry's bound: the best.
-        if exact == stored
-            || heap.peek().is_none_or(|&(next, Reverse(id), _, _)| (exact, Reverse(cell)) >= (next, Reverse(id)))
-        {
-            return Pick::Cell(cell, exact, witness);
-        }
-        heap.push((exact, Reverse(cell), state.joined.len() as u32, witness));
     }
-    Pick::Nothing
 }
 
 impl Assigner for ClusterFormation {
     fn assignment(&self) -> &Assignment {
-        &self.assignment
+        &self.turns.assignment
     }
 
     fn is_finished(&self) -> bool {
-        self.done
+        self.turns.done
     }
 
     fn take_assignment(&mut self) -> Assignment {
-        std::mem::replace(&mut self.assignment, Assignment::with_starts(0, 0, &[]))
+        std::mem::replace(&mut self.turns.assignment, Assignment::with_starts(0, 0, &[]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{GridSpec, Layout};
+
+    /// The rounds on two cores make the choices of one turn at a time
+    /// (the threshold lowered so that a small area plays them).
+    #[test]
+    fn two_core_rounds_pick_what_single_turns_pick() {
+        for (side, uavs) in [(2000.0, 16), (1500.0, 5), (900.0, 2)] {
+            let spec = GridSpec { length_m: side, width_m: side, radius_m: 20.0, layout: Layout::Paper };
+            let grid = Arc::new(Grid::new(&spec).expect("grid"));
+            let sink = grid.default_sink();
+            let starts = crate::starts::start_cells(&grid, sink, uavs).expect("starts");
+            let mut parallel = ClusterFormation::new(Arc::clone(&grid), sink, &starts);
+            parallel.two_cores_from = 0;
+            let together = parallel.run_to_end();
+            let mut stepped = ClusterFormation::new(Arc::clone(&grid), sink, &starts);
+            let one_by_one = loop {
+                if let Step::Done(a) = stepped.step() {
+                    break a;
+                }
+            };
+            assert_eq!(together.owner, one_by_one.owner, "{side} m, {uavs} UAVs");
+            assert_eq!(together.stats, one_by_one.stats, "{side} m, {uavs} UAVs");
+        }
     }
 }

@@ -4,6 +4,7 @@
 //! between steps. [`Method`] lists them and builds them.
 
 pub mod balanced;
+mod candidates;
 pub mod cluster;
 pub mod coalition;
 pub mod owner_index;

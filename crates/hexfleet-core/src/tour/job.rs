@@ -25,6 +25,10 @@ pub(super) struct Input<'a> {
     pub cells: &'a [CellId],
     /// A tour of the same cells to start from, if any.
     pub initial: Option<&'a [CellId]>,
+    /// With a tour to start from: the cells around which it changed since
+    /// it was a local optimum; the search then starts from them only and
+    /// proves nothing ([`TwoOpt::focused_on`]).
+    pub focus: Option<&'a [CellId]>,
 }
 
 /// Where a job is.
@@ -35,12 +39,21 @@ enum Stage {
     /// search; each pass (count, sum, place) a slice at a time.
     Bin { pass: BinPass, slice: Sliced, nn: Binning, search: Binning },
     /// Reading the starting order off the given tour: first each point's
-    /// cell (`index[cell]` = point + 1), then the tour's points.
-    Initial { slice: Sliced, index: Vec<u32>, order: Vec<u32>, nn: BucketGrid, search: BucketGrid },
+    /// cell (`index[cell]` = point + 1), then the tour's points (and the
+    /// focus cells' points, when focused).
+    Initial {
+        slice: Sliced,
+        index: Vec<u32>,
+        order: Vec<u32>,
+        nn: BucketGrid,
+        search: BucketGrid,
+        focus: Option<Vec<u32>>,
+    },
     /// Nearest-neighbour construction.
     Construct { nn: NearestNeighbour, search: BucketGrid },
-    /// Each point's position in the starting order, for the local search.
-    Positions { slice: Sliced, order: Vec<u32>, pos: Vec<u32>, search: BucketGrid },
+    /// Each point's position in the starting order, for the local search
+    /// (and the points to search from, when focused).
+    Positions { slice: Sliced, order: Vec<u32>, pos: Vec<u32>, search: BucketGrid, focus: Option<Vec<u32>> },
     /// Or-opt neighbour lists.
     Lists { run: Box<TwoOpt>, slice: Sliced, lists: Vec<two_opt::OrList> },
     /// Local search.
@@ -110,11 +123,13 @@ impl TourJob {
             self.stage = match stage {
                 Stage::Collect(slice) => self.collect(grid, input.cells, slice, meter),
                 Stage::Bin { pass, slice, nn, search } => self.bin(input.initial, pass, slice, nn, search, meter),
-                Stage::Initial { slice, index, order, nn, search } => {
-                    self.read_initial(input.initial, slice, index, order, nn, search, meter)
+                Stage::Initial { slice, index, order, nn, search, focus } => {
+                    self.read_initial(input, slice, index, order, (nn, search), focus, meter)
                 }
                 Stage::Construct { nn, search } => self.construct(nn, search, meter),
-                Stage::Positions { slice, order, pos, search } => self.positions(slice, order, pos, search, meter),
+                Stage::Positions { slice, order, pos, search, focus } => {
+                    self.positions(slice, order, pos, search, focus, meter)
+                }
                 Stage::Lists { run, slice, lists } => Self::lists(run, slice, lists, meter),
                 Stage::Search(mut run) => {
                     if run.step_metered(meter) {
@@ -205,7 +220,8 @@ impl TourJob {
                 let slice = Sliced::new(2 * self.ids.len());
                 // Zeroed memory is mapped lazily: only the pages of these cells are touched.
                 let index = vec![0; self.grid_cells];
-                Stage::Initial { slice, index, order: Vec::with_capacity(tour.len()), nn, search }
+                let order = Vec::with_capacity(tour.len());
+                Stage::Initial { slice, index, order, nn, search, focus: None }
             }
             _ => Stage::Construct { nn: NearestNeighbour::new(nn, &self.points), search },
         }
@@ -214,15 +230,15 @@ impl TourJob {
     #[allow(clippy::too_many_arguments)] // one stage's state, taken apart
     fn read_initial(
         &mut self,
-        initial: Option<&[CellId]>,
+        input: Input<'_>,
         mut slice: Sliced,
         mut index: Vec<u32>,
         mut order: Vec<u32>,
-        nn: BucketGrid,
-        search: BucketGrid,
+        (nn, search): (BucketGrid, BucketGrid),
+        mut focus: Option<Vec<u32>>,
         meter: &mut Meter,
     ) -> Stage {
-        let Some(tour) = initial else {
+        let Some(tour) = input.initial else {
             return Stage::Construct { nn: NearestNeighbour::new(nn, &self.points), search };
         };
         let m = self.ids.len();
@@ -238,6 +254,13 @@ impl TourJob {
                 index[ids[k] as usize] = k as u32 + 1;
                 return;
             }
+            if k == m
+                && let Some(cells) = input.focus
+            {
+                // Every point indexed, none cleared yet: the focus's points.
+                let points = cells.iter().filter_map(|&c| index.get(c as usize).and_then(|&p| p.checked_sub(1)));
+                focus = Some(points.collect());
+            }
             // Each point once: a used entry is cleared.
             match index.get_mut(tour[k - m] as usize).map(std::mem::take) {
                 Some(point @ 1..) => order.push(point - 1),
@@ -248,9 +271,9 @@ impl TourJob {
             return Stage::Construct { nn: NearestNeighbour::new(nn, &self.points), search };
         }
         if !slice.over() {
-            return Stage::Initial { slice, index, order, nn, search };
+            return Stage::Initial { slice, index, order, nn, search, focus };
         }
-        self.search_from(order, search, meter)
+        self.search_from(order, search, focus, meter)
     }
 
     fn construct(&mut self, mut nn: NearestNeighbour, search: BucketGrid, meter: &mut Meter) -> Stage {
@@ -261,14 +284,14 @@ impl TourJob {
         if !nn.extend(points, flown.as_ref().map(|f| f as &dyn Fn(u32, u32) -> f64), meter) {
             return Stage::Construct { nn, search };
         }
-        self.search_from(nn.into_order(), search, meter)
+        self.search_from(nn.into_order(), search, None, meter)
     }
 
     /// The local search from `order`: first each point's position in it.
-    fn search_from(&mut self, order: Vec<u32>, search: BucketGrid, meter: &mut Meter) -> Stage {
+    fn search_from(&mut self, order: Vec<u32>, search: BucketGrid, focus: Option<Vec<u32>>, meter: &mut Meter) -> Stage {
         let slice = Sliced::new(order.len());
         let pos = vec![0; order.len()];
-        self.positions(slice, order, pos, search, meter)
+        self.positions(slice, order, pos, search, focus, meter)
     }
 
     /// Records the points' positions a slice at a time, then starts the
@@ -279,14 +302,18 @@ impl TourJob {
         order: Vec<u32>,
         mut pos: Vec<u32>,
         search: BucketGrid,
+        focus: Option<Vec<u32>>,
         meter: &mut Meter,
     ) -> Stage {
         // Scattered first writes into a fresh array: page faults as much as the stores.
         if !slice.run(meter, 4, |k| pos[order[k] as usize] = k as u32) {
-            return Stage::Positions { slice, order, pos, search };
+            return Stage::Positions { slice, order, pos, search, focus };
         }
         let points = std::mem::take(&mut self.points);
         let mut run = TwoOpt::with_positions(points, order, pos, search).with_metric(self.metric.clone());
+        if let Some(points) = &focus {
+            run = run.focused_on(points);
+        }
         if self.options.kicks {
             let n = run.points().len() as u64;
             run = run.with_kicks(n);

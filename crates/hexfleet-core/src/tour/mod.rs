@@ -130,23 +130,32 @@ pub fn optimise_tour_with(
     options: TourOptions,
     initial: Option<&[CellId]>,
 ) -> Tour {
-    let mut job = TourJob::new(grid, sink, cells, options);
+    optimise_input(grid, sink, Input { cells, initial, focus: None }, options)
+}
+
+/// The tour of one UAV as `input` says (its cells, a tour to start from,
+/// the cells to focus on), optimised with `options`.
+fn optimise_input(grid: &Grid, sink: CellId, input: Input<'_>, options: TourOptions) -> Tour {
+    let mut job = TourJob::new(grid, sink, input.cells, options);
     let mut meter = Meter { done: 0, until: u64::MAX };
-    job.advance(grid, Input { cells, initial }, &mut meter);
+    job.advance(grid, input, &mut meter);
     job.finish()
 }
 
 /// Optimises the tours of UAVs whose cells are `cells[i]`, each from
-/// `initial[i]` when given, in parallel natively.
-pub fn optimise_all(
+/// `initial[i]` when given (focused on `focus[i]` when given), in parallel
+/// natively.
+fn optimise_all(
     grid: &Grid,
     sink: CellId,
     cells: &[Vec<CellId>],
     options: TourOptions,
-    initial: &[Option<Tour>],
+    (initial, focus): (&[Option<Tour>], &[Option<Vec<CellId>>]),
 ) -> Vec<Tour> {
     let solve = |(uav, cells): (usize, &Vec<CellId>)| {
-        optimise_tour_with(grid, sink, cells, options, initial.get(uav).and_then(Option::as_deref))
+        let initial = initial.get(uav).and_then(Option::as_deref);
+        let focus = focus.get(uav).and_then(Option::as_deref);
+        optimise_input(grid, sink, Input { cells, initial, focus }, options)
     };
     #[cfg(not(target_arch = "wasm32"))]
     {
@@ -166,6 +175,8 @@ pub struct TourPlanner {
     cells: Vec<Vec<CellId>>,
     initial: Vec<Option<Tour>>,
     options: TourOptions,
+    /// Per UAV, where its starting tour changed (see [`TourPlanner::focused`]).
+    focus: Vec<Option<Vec<CellId>>>,
     tours: Vec<Tour>,
     job: Option<TourJob>,
     meter: Meter,
@@ -185,7 +196,26 @@ impl TourPlanner {
         options: TourOptions,
         initial: Vec<Option<Tour>>,
     ) -> TourPlanner {
-        TourPlanner { grid, sink, cells, initial, options, tours: Vec::new(), job: None, meter: Meter::default() }
+        TourPlanner {
+            grid,
+            sink,
+            cells,
+            initial,
+            options,
+            focus: Vec::new(),
+            tours: Vec::new(),
+            job: None,
+            meter: Meter::default(),
+        }
+    }
+
+    /// Each tour with a starting tour and `focus[i]` given is searched from
+    /// the points around those cells only, with no sweep proving it a local
+    /// optimum: for tours that were one before a few cells moved.
+    #[must_use]
+    pub fn focused(mut self, focus: Vec<Option<Vec<CellId>>>) -> TourPlanner {
+        self.focus = focus;
+        self
     }
 
     /// The tours finished so far, plus the one in progress (as it stands).
@@ -211,7 +241,11 @@ impl TourPlanner {
 
     /// What UAV `uav`'s job works on.
     fn input(&self, uav: usize) -> Input<'_> {
-        Input { cells: &self.cells[uav], initial: self.initial.get(uav).and_then(Option::as_deref) }
+        Input {
+            cells: &self.cells[uav],
+            initial: self.initial.get(uav).and_then(Option::as_deref),
+            focus: self.focus.get(uav).and_then(Option::as_deref),
+        }
     }
 
     /// Optimises every remaining tour at once (in parallel natively) and
@@ -225,7 +259,9 @@ impl TourPlanner {
         let from = self.tours.len();
         let initial: Vec<Option<Tour>> =
             (from..self.cells.len()).map(|u| self.initial.get(u).cloned().flatten()).collect();
-        let done = optimise_all(&self.grid, self.sink, &self.cells[from..], self.options, &initial);
+        let focus: Vec<Option<Vec<CellId>>> =
+            (from..self.cells.len()).map(|u| self.focus.get(u).cloned().flatten()).collect();
+        let done = optimise_all(&self.grid, self.sink, &self.cells[from..], self.options, (&initial, &focus));
         self.tours.extend(done);
         self.tours.clone()
     }

@@ -160,6 +160,9 @@ pub struct TwoOpt {
     refill: Option<usize>,
     /// Perturbation after the first local optimum (none: plain local search).
     kicks: Option<Kicks>,
+    /// Searching from some points only, with no sweep at the end
+    /// ([`TwoOpt::focused_on`]).
+    focused: bool,
 }
 
 /// Iterated local search: from a local optimum, a kick moves a short
@@ -294,7 +297,26 @@ impl TwoOpt {
             scan: None,
             refill: Some(0),
             kicks: None,
+            focused: false,
         }
+    }
+
+    /// Searches from `points` only (queued in that order, and then the
+    /// points each move touches), and ends when the queue runs dry: no sweep
+    /// proves the tour a local optimum. For a tour that was one before a few
+    /// changes around these points, where a full search would look at every
+    /// point twice to find the same few moves.
+    #[must_use]
+    pub fn focused_on(mut self, points: &[u32]) -> TwoOpt {
+        self.refill = None;
+        self.sweeping = false;
+        self.focused = true;
+        for &p in points {
+            if (p as usize) < self.points.len() {
+                self.enqueue(p);
+            }
+        }
+        self
     }
 
     /// Goes on from the first local optimum with iterated local search
@@ -468,6 +490,10 @@ impl TwoOpt {
                 continue;
             }
             let Some(a) = self.queue.pop_front() else {
+                if self.focused {
+                    self.done = true;
+                    break;
+                }
                 if self.kicks.as_ref().is_some_and(|k| k.active) {
                     self.end_kick();
                     meter.add(KICK_UNITS);
