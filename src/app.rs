@@ -17,6 +17,7 @@ use hexfleet_core::area::AreaSpec;
 
 use crate::files::{FileStatus, Files, OpenKind, Opened};
 use crate::history::History;
+use crate::page::PageState;
 use crate::render::scene::{MapView, Scene, SceneDelta, SceneInput};
 use crate::settings::Settings;
 use crate::shortcuts::{self, Action, take_shortcut};
@@ -26,7 +27,6 @@ use crate::ui::area_editor::{self, AreaEditor};
 use crate::ui::background::MapBackground;
 use crate::ui::image_export::{self, ImageExport};
 use crate::ui::map_view::{self, MapInput};
-use crate::page::PageState;
 use crate::ui::{metrics_panel, probe, scenario_panel};
 use crate::worker::{Command, CompareRow, PhaseKind, Timings, Update, Worker, WorkerGone};
 

@@ -6,9 +6,9 @@ pub mod files;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod headless;
 pub mod history;
-pub mod page;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod launch;
+pub mod page;
 pub mod render;
 pub mod settings;
 pub mod shortcuts;

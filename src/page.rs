@@ -27,8 +27,7 @@ pub fn plan_summary(plan: &Plan) -> serde_json::Value {
 /// Writes `text` into the page's element `id` (the browser build only).
 #[cfg(target_arch = "wasm32")]
 fn write(id: &str, text: &str) {
-    if let Some(element) = eframe::web_sys::window().and_then(|w| w.document()).and_then(|d| d.get_element_by_id(id))
-    {
+    if let Some(element) = eframe::web_sys::window().and_then(|w| w.document()).and_then(|d| d.get_element_by_id(id)) {
         element.set_text_content(Some(text));
     }
 }

@@ -87,7 +87,11 @@ fn the_pipelines_and_the_shipped_shader_agree() {
         let fed: Vec<_> = attributes.iter().map(|a| (a.shader_location, shader_type(a.format))).collect();
         assert_eq!(inputs, fed, "{name}: the shader's inputs and the pipeline's attributes differ");
         for a in attributes {
-            assert!(a.offset + a.format.size() <= stride as u64, "{name}: attribute {} past the instance", a.shader_location);
+            assert!(
+                a.offset + a.format.size() <= stride as u64,
+                "{name}: attribute {} past the instance",
+                a.shader_location
+            );
         }
     }
 }

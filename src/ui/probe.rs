@@ -58,7 +58,7 @@ mod tests {
         let ctx = egui::Context::default();
         let mut frame = |show_second: bool| {
             let mut marks = Vec::new();
-            let _ = ctx.run_ui(egui::RawInput::default(), |ui| {
+            let mut output = ctx.run_ui(egui::RawInput::default(), |ui| {
                 let first = ui.button("first");
                 mark(ui, "first", &first);
                 if show_second {
@@ -67,6 +67,7 @@ mod tests {
                 }
                 marks = take(ui.ctx());
             });
+            output.textures_delta.clear();
             marks
         };
         let marks = frame(true);

@@ -309,9 +309,9 @@ mod tests {
         // Nothing of the older scenario came once the newer one started.
         let started = seen.iter().position(|u| matches!(u, Update::Started { generation: 2, .. }));
         let started = started.expect("the newer scenario's run never started");
-        let stale = seen[started..].iter().any(|u| {
-            matches!(u, Update::Finished { generation: 1, .. } | Update::Compared { generation: 1, .. })
-        });
+        let stale = seen[started..]
+            .iter()
+            .any(|u| matches!(u, Update::Finished { generation: 1, .. } | Update::Compared { generation: 1, .. }));
         assert!(!stale, "an update of the older scenario came after the newer one started");
     }
 

@@ -652,7 +652,15 @@ fn two_processes_write_the_same_plan_and_export_bytes() {
                 let o = hexfleet(&[&["plan"], &case[..], &["--out", file.to_str().unwrap()]].concat());
                 assert!(o.status.success(), "{case:?}: {}", stderr(&o));
                 let out = dir.join(format!("{k}-{run}-csv"));
-                let o = hexfleet(&["export", "--plan", file.to_str().unwrap(), "--format", "csv", "--out", out.to_str().unwrap()]);
+                let o = hexfleet(&[
+                    "export",
+                    "--plan",
+                    file.to_str().unwrap(),
+                    "--format",
+                    "csv",
+                    "--out",
+                    out.to_str().unwrap(),
+                ]);
                 assert!(o.status.success(), "{case:?}: {}", stderr(&o));
                 (std::fs::read(&file).unwrap(), std::fs::read(out.join("waypoints.csv")).unwrap())
             })

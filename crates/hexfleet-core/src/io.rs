@@ -75,7 +75,11 @@ pub fn write_dir_atomic(dir: &Path, files: &[(&str, &[u8])], may_replace: &dyn F
         Err(err) if err.kind() == io::ErrorKind::NotFound => {
             return Err(io::Error::new(
                 io::ErrorKind::NotFound,
-                format!("the folder {} does not exist (the export folder {} is made in it)", parent.display(), dir.display()),
+                format!(
+                    "the folder {} does not exist (the export folder {} is made in it)",
+                    parent.display(),
+                    dir.display()
+                ),
             ));
         }
         Err(err) => return Err(err),

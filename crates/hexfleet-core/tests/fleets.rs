@@ -320,7 +320,12 @@ fn a_short_range_uav_hands_far_cells_to_one_that_reaches_them() {
 #[test]
 fn short_range_uavs_get_start_cells_they_reach() {
     use hexfleet_core::starts::start_cells;
-    let kind = |name: &str, endurance_s: Option<f64>| UavType { name: name.into(), speed_mps: 10.0, hover_s: 5.0, endurance_s };
+    let kind = |name: &str, endurance_s: Option<f64>| UavType {
+        name: name.into(),
+        speed_mps: 10.0,
+        hover_s: 5.0,
+        endurance_s,
+    };
     // The sink in the south-west corner: ring 1 has too few cells for 4
     // UAVs, so some starts lie on ring 2 (twice as far).
     let mut s = Scenario::paper(300.0, Method::Balanced);

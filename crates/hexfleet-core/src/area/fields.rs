@@ -64,7 +64,8 @@ pub fn square_with_zone(side_m: f64, zone: ZoneBySink, uavs: usize, method: Meth
 /// north side) with `zones` small no-fly quadrilaterals spread over it and a
 /// 10 m margin, at the default mission's origin.
 pub fn notched_with_zones(side_m: f64, zones: usize) -> AreaSpec {
-    let scaled = |points: &[(f64, f64)]| -> Vec<DVec2> { points.iter().map(|&(x, y)| DVec2::new(x, y) * side_m).collect() };
+    let scaled =
+        |points: &[(f64, f64)]| -> Vec<DVec2> { points.iter().map(|&(x, y)| DVec2::new(x, y) * side_m).collect() };
     let field =
         scaled(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.65, 1.0), (0.6, 0.7), (0.4, 0.7), (0.35, 1.0), (0.0, 1.0)]);
     let per_row = (zones as f64).sqrt().ceil().max(1.0) as usize;

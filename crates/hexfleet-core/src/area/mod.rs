@@ -115,7 +115,12 @@ impl AreaSpec {
     /// A spec from polygons given in `mission`'s local frame (metres; each
     /// an outer ring, first point not repeated), placed on the globe by
     /// that frame.
-    pub fn from_local(boundary: &[Vec<DVec2>], no_fly: &[Vec<DVec2>], no_fly_margin_m: f64, mission: &Mission) -> AreaSpec {
+    pub fn from_local(
+        boundary: &[Vec<DVec2>],
+        no_fly: &[Vec<DVec2>],
+        no_fly_margin_m: f64,
+        mission: &Mission,
+    ) -> AreaSpec {
         let frame = GeoFrame::new(mission);
         let rings = |polygon: &Vec<DVec2>| -> Rings {
             let mut ring: Ring = polygon

@@ -521,7 +521,8 @@ impl Turns {
     fn rescue_starved(&mut self, board: &Board, heap: &mut Heap, uav: UavId) -> bool {
         let u = uav as usize;
         let assigned = self.total_free - self.free_left + self.counts.len();
-        if !self.rescue || self.rescued[u] || self.free_left == 0 || 2 * self.counts[u] * self.counts.len() >= assigned {
+        if !self.rescue || self.rescued[u] || self.free_left == 0 || 2 * self.counts[u] * self.counts.len() >= assigned
+        {
             return false;
         }
         self.rescued[u] = true;

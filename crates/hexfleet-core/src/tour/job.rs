@@ -288,7 +288,13 @@ impl TourJob {
     }
 
     /// The local search from `order`: first each point's position in it.
-    fn search_from(&mut self, order: Vec<u32>, search: BucketGrid, focus: Option<Vec<u32>>, meter: &mut Meter) -> Stage {
+    fn search_from(
+        &mut self,
+        order: Vec<u32>,
+        search: BucketGrid,
+        focus: Option<Vec<u32>>,
+        meter: &mut Meter,
+    ) -> Stage {
         let slice = Sliced::new(order.len());
         let pos = vec![0; order.len()];
         self.positions(slice, order, pos, search, focus, meter)

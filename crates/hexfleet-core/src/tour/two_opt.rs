@@ -1003,6 +1003,7 @@ mod tests {
     use proptest::prelude::*;
 
     use super::{SWAPS_PER_CHECK, TwoOpt, closed_length};
+    use crate::step::Meter;
 
     /// A reversal of thousands of points goes on over many small steps,
     /// each a bounded number of swaps, and ends on the tour an unsliced run
@@ -1029,6 +1030,41 @@ mod tests {
         assert!(moving >= 2_500 / SWAPS_PER_CHECK, "{moving} of {steps} steps ended mid-reversal");
         assert_eq!(sliced.order(), whole.order());
         assert!(!sliced.is_moving());
+    }
+
+    /// A focused search repairs a local change from the points around it
+    /// and ends when they settle, without the sweeps of a full search: a
+    /// 2-opt optimum with one stretch turned round is 2-opt optimal again,
+    /// as short as before, after a few points' searches.
+    #[test]
+    fn a_focused_search_repairs_a_local_change_without_sweeping() {
+        let n = 4_000u32;
+        let points: Vec<DVec2> =
+            (0..n).map(|k| DVec2::from_angle(f64::from(k) / f64::from(n) * std::f64::consts::TAU) * 1000.0).collect();
+        let optimal: Vec<u32> = (0..n).collect();
+        let mut changed = optimal.clone();
+        changed[1_000..1_010].reverse();
+        let bucket = 10.0;
+        let grid = crate::spatial::BucketGrid::new(&points, bucket);
+        let mut pos = vec![0; n as usize];
+        for (k, &p) in changed.iter().enumerate() {
+            pos[p as usize] = k as u32;
+        }
+        let mut run =
+            TwoOpt::with_positions(points.clone(), changed.clone(), pos, grid).focused_on(&[999, 1_000, 1_009, 1_010]);
+        let mut meter = Meter { done: 0, until: u64::MAX };
+        assert!(run.step_metered(&mut meter));
+        let before = closed_length(&points, &optimal);
+        assert!(
+            (closed_length(&points, run.order()) - before).abs() < 1e-6,
+            "the repair is not as short as the optimum"
+        );
+        assert!(run.moves() >= 1);
+        // A full search from the same tour reads every point at least twice.
+        let mut full = TwoOpt::new(points.clone(), changed, bucket);
+        let mut full_meter = Meter { done: 0, until: u64::MAX };
+        assert!(full.step_metered(&mut full_meter));
+        assert!(meter.done * 50 < full_meter.done, "focused {} units, full {}", meter.done, full_meter.done);
     }
 
     /// A scrambled order of `n` points (deterministic per seed).
