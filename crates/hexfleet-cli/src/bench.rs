@@ -30,7 +30,8 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = Tours::Best)]
     pub tours: Tours,
     /// Numbers of no-fly zones of the polygon-area rows (about 100k cells,
-    /// 16 UAVs, balanced, 10 m margin); `--zones` alone skips them.
+    /// 16 UAVs, balanced, 10 m margin); `--zones` alone skips them and the
+    /// rows of fields with a zone beside the sink.
     #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = [0, 1, 4, 20, 64])]
     pub zones: Vec<usize>,
     /// Cells of the polygon-area rows (approximately).
@@ -292,7 +293,9 @@ pub fn run(args: &Args) -> Result<()> {
         }
     }
     polygon_rows(args)?;
-    crate::targets::zone_field_rows(args.json, args.save_areas.as_deref())?;
+    if !args.zones.is_empty() {
+        crate::targets::zone_field_rows(args.json, args.save_areas.as_deref())?;
+    }
     fleet_rows(args)?;
     if args.json {
         return Ok(());

@@ -134,6 +134,9 @@ pub struct Grid {
     /// The largest distance between a cell's centre and its point (zero
     /// for a rectangle; see [`Grid::min_leg_m`]).
     leg_shift_m: f64,
+    /// The sum of those distances over every cell (zero for a rectangle;
+    /// see [`Grid::lattice_lower_bound_m`]).
+    shift_total_m: f64,
 }
 
 impl Grid {
@@ -213,6 +216,7 @@ impl Grid {
             area: None,
             origin_of_bounds: DVec2::ZERO,
             leg_shift_m: 0.0,
+            shift_total_m: 0.0,
         }
     }
 
@@ -248,8 +252,9 @@ impl Grid {
             points.iter().map(|&p| router.clearance(p)).collect()
         };
         grid.area = Some(Arc::new(AreaGrid::new(local.clone(), router, points, clearance)));
-        grid.leg_shift_m =
-            (0..grid.len() as CellId).map(|c| grid.point(c).distance(grid.centres[c as usize])).fold(0.0, f64::max);
+        let shifts: Vec<f64> = (0..grid.len() as CellId).map(|c| grid.shift_m(c)).collect();
+        grid.leg_shift_m = shifts.iter().copied().fold(0.0, f64::max);
+        grid.shift_total_m = shifts.iter().sum();
         Ok(grid)
     }
 
@@ -339,6 +344,22 @@ impl Grid {
     /// area fly a point inside the area).
     pub fn min_leg_m(&self) -> f64 {
         (self.spacing_m - 2.0 * self.leg_shift_m).max(0.0)
+    }
+
+    /// How far `cell`'s point lies from its lattice centre (moved out of a
+    /// no-fly zone; zero for a rectangle).
+    pub fn shift_m(&self, cell: CellId) -> f64 {
+        self.point(cell).distance(self.centres[cell as usize])
+    }
+
+    /// A lower bound on the whole length of `uavs` closed tours from `sink`
+    /// through `tasks` other cells: each of the `tasks + uavs` legs joins
+    /// two lattice centres at least a spacing apart, less the shifts of its
+    /// two ends, and each cell ends two legs (the sink two per tour).
+    pub fn lattice_lower_bound_m(&self, sink: CellId, tasks: usize, uavs: usize) -> f64 {
+        let sink_shift = if (sink as usize) < self.len() { self.shift_m(sink) } else { 0.0 };
+        let others = (self.shift_total_m - sink_shift).max(0.0);
+        ((tasks + uavs) as f64 * self.spacing_m - 2.0 * others - 2.0 * uavs as f64 * sink_shift).max(0.0)
     }
 
     /// Hexagon circumradius in metres.

@@ -246,7 +246,7 @@ impl FleetMetrics {
         let total_distance_m: f64 = distances.iter().sum();
         let n_uavs = per_uav.len();
         let tasks: usize = counts.iter().sum();
-        let lower_bound_m = (tasks + n_uavs) as f64 * grid.spacing_m();
+        let lower_bound_m = grid.lattice_lower_bound_m(assignment.sink, tasks, n_uavs);
         let longest_lower_bound_m =
             if tasks == 0 { 0.0 } else { (lower_bound_m / n_uavs.max(1) as f64).max(far_longest_m) };
         let AssignStats { rounds, switches, reassigned } = assignment.stats;

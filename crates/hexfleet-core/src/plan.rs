@@ -498,7 +498,7 @@ impl Sizes {
             bounds.makespan_s
         } else {
             let tasks = self.area.tasks();
-            ((tasks + uavs) as f64 * self.whole.grid.spacing_m() / uavs as f64).max(bounds.far_longest_m)
+            (self.whole.grid.lattice_lower_bound_m(self.whole.sink, tasks, uavs) / uavs as f64).max(bounds.far_longest_m)
         };
         Some((bounds, key))
     }
@@ -695,7 +695,8 @@ impl StepMachine for PlanRun {
                     self.meter.add(planner.work());
                     crate::step::retire(planner);
                     let assembly = Assembly::new(assignment, sorties, self.bounds);
-                    (Phase::Assembling(Box::new(assembly)), total)
+                    // All but the plan itself: `total` once it is made.
+                    (Phase::Assembling(Box::new(assembly)), total - 1)
                 }
             },
             Phase::Assembling(mut assembly) => {
@@ -704,9 +705,12 @@ impl StepMachine for PlanRun {
                 self.meter = meter;
                 if ready {
                     let plan = Arc::new(assembly.into_plan(&self.scenario, &self.prepared));
-                    (self.after_plan(plan), total)
+                    // A smaller fleet's plan starts from nothing done.
+                    let next = self.after_plan(plan);
+                    let done = if matches!(next, Phase::Done(_)) { total } else { 0 };
+                    (next, done)
                 } else {
-                    (Phase::Assembling(assembly), total)
+                    (Phase::Assembling(assembly), total - 1)
                 }
             }
             Phase::Done(plan) => {

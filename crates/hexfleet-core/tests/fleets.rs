@@ -327,23 +327,30 @@ fn short_range_uavs_get_start_cells_they_reach() {
         endurance_s,
     };
     // The sink in the south-west corner: ring 1 has too few cells for 4
-    // UAVs, so some starts lie on ring 2 (twice as far).
+    // UAVs, so the starts lie on ring 2, some straight out (two spacings),
+    // some between (√3 spacings).
     let mut s = Scenario::paper(300.0, Method::Balanced);
     s.sink = Some(0);
     let grid = hexfleet_core::Grid::new(&s.grid_spec()).unwrap();
-    let d = grid.spacing_m();
     let starts = start_cells(&grid, 0, 4).unwrap();
-    let far: Vec<usize> = (0..4).filter(|&k| grid.distance_m(0, starts[k]) > 1.5 * d).collect();
+    let dist: Vec<f64> = starts.iter().map(|&c| grid.distance_m(0, c)).collect();
+    let near_m = dist.iter().copied().fold(f64::INFINITY, f64::min);
+    let far: Vec<usize> = (0..4).filter(|&k| dist[k] > near_m + 1.0).collect();
     let near = 4 - far.len();
-    assert!(!far.is_empty() && near >= 1, "{starts:?}");
-    // A short-range UAV reaches one lattice step (2d/v + h = 11.9 s within
-    // 12.8 s usable), not two (18.9 s); it is numbered at a far start.
-    let short = kind("short", Some(16.0));
+    assert!(!far.is_empty() && near >= 1, "{starts:?} at {dist:?}");
+    let far_m = far.iter().map(|&k| dist[k]).fold(f64::INFINITY, f64::min);
+    // A short-range UAV reaches the near starts (out, hover, back), not the
+    // far ones: its usable time lies halfway between; it is numbered at a
+    // far start.
+    let trip = |m: f64| 2.0 * m / 10.0 + 5.0;
+    let usable_s = f64::midpoint(trip(near_m), trip(far_m));
+    let short = kind("short", Some(usable_s / (1.0 - s.fleet.reserve)));
     let mut fleet = vec![kind("long", None); 4];
     fleet[far[0]] = short.clone();
     s.fleet.uavs = fleet;
     let p = plan(&s).unwrap();
-    assert!(grid.distance_m(0, p.starts[far[0]]) < 1.01 * d, "the short-range UAV starts at {}", p.starts[far[0]]);
+    let at = p.starts[far[0]];
+    assert!(grid.distance_m(0, at) < near_m + 1.0, "the short-range UAV starts at {at}");
     let mut sorted = p.starts.clone();
     sorted.sort_unstable();
     assert_eq!(sorted, starts, "the start cells are the rule's, only paired otherwise");

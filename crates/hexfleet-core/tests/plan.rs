@@ -232,12 +232,20 @@ fn the_longest_tour_is_never_below_its_lower_bound() {
                 let m = &p.metrics;
                 let grid = hexfleet_core::Grid::new(&p.scenario.grid_spec()).unwrap();
                 let sink = grid.point(p.sink);
-                let farthest = (0..grid.len() as u32)
-                    .filter(|&c| c != p.sink)
-                    .map(|c| grid.point(c).distance(sink))
+                let mut radii: Vec<f64> =
+                    (0..grid.len() as u32).filter(|&c| c != p.sink).map(|c| grid.point(c).distance(sink)).collect();
+                radii.sort_by(|a, b| b.total_cmp(a));
+                let simple = (m.lower_bound_m / uavs as f64).max(2.0 * radii[0]);
+                // The far-cells argument at its strongest: some UAV gets a
+                // k-th of the k farthest cells, flies out past the k-th radius
+                // and back, and a spacing between two of its cells.
+                let far_cells = (1..=radii.len())
+                    .map(|k| 2.0 * radii[k - 1] + (k.div_ceil(uavs) as f64 - 1.0) * grid.spacing_m())
                     .fold(0.0, f64::max);
-                let expected = (m.lower_bound_m / uavs as f64).max(2.0 * farthest);
-                assert!((m.longest_lower_bound_m - expected).abs() < 1e-9, "{side} {method:?} {uavs}");
+                let strongest = simple.max(far_cells);
+                let bound = m.longest_lower_bound_m;
+                assert!(bound >= simple - 1e-9, "{side} {method:?} {uavs}: {bound} below {simple}");
+                assert!(bound <= strongest + 1e-9, "{side} {method:?} {uavs}: {bound} above {strongest}");
                 assert!(m.max_distance_m >= m.longest_lower_bound_m - 1e-9, "{side} {method:?} {uavs}");
                 // Better than the fleet bound split evenly wherever the far cell decides.
                 assert!(m.longest_lower_bound_m >= m.lower_bound_m / uavs as f64);
