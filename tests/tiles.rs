@@ -46,7 +46,7 @@ fn picture(store: Option<&mut TileStore>) -> Picture {
     let mut store = store;
     if let Some(store) = store.as_deref_mut() {
         visible = visible_tiles(&view, size, 1.0, &frame, store.source().max_zoom);
-        assert!(store.wait_for(&visible.keys, Duration::from_secs(60)), "tiles did not come");
+        assert!(store.wait_for(&visible.keys, Duration::from_mins(1)), "tiles did not come");
     }
     let gpu = common::gpu();
     let input = PictureInput {
@@ -294,7 +294,7 @@ fn a_server_that_never_answers_frees_its_slots_and_says_tiles_are_unavailable() 
     let mut tiles = store(&template, &cache).with_timeout(Duration::from_millis(400));
     let keys: Vec<hexfleet_core::tiles::TileKey> =
         (0..6).map(|x| hexfleet_core::tiles::TileKey { z: 17, x: 66392 + x, y: 45093 }).collect();
-    assert!(tiles.wait_for(&keys, Duration::from_secs(60)), "every tile settles (as failed)");
+    assert!(tiles.wait_for(&keys, Duration::from_mins(1)), "every tile settles (as failed)");
     assert_eq!(tiles.in_flight(), 0, "every slot is free again");
     // Given up on by the store ("no answer") or by the request's own time limit.
     let why = tiles.unavailable().unwrap();

@@ -26,7 +26,7 @@ pub struct Mark {
 
 /// Where a frame's marks are kept until [`take`].
 fn key() -> Id {
-    Id::new("hexfleet.probe.marks")
+    Id::unique("hexfleet.probe.marks")
 }
 
 /// Marks `response`'s widget as `name` for this frame, if it can be
@@ -56,7 +56,7 @@ mod tests {
     #[test]
     fn marks_name_the_widgets_drawn_this_frame_only() {
         let ctx = egui::Context::default();
-        let mut frame = |show_second: bool| {
+        let frame = |show_second: bool| {
             let mut marks = Vec::new();
             let mut output = ctx.run_ui(egui::RawInput::default(), |ui| {
                 let first = ui.button("first");

@@ -498,7 +498,8 @@ impl Sizes {
             bounds.makespan_s
         } else {
             let tasks = self.area.tasks();
-            (self.whole.grid.lattice_lower_bound_m(self.whole.sink, tasks, uavs) / uavs as f64).max(bounds.far_longest_m)
+            (self.whole.grid.lattice_lower_bound_m(self.whole.sink, tasks, uavs) / uavs as f64)
+                .max(bounds.far_longest_m)
         };
         Some((bounds, key))
     }

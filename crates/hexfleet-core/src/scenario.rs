@@ -159,7 +159,7 @@ impl Scenario {
         self.check_only_needed()?;
         let starts = start_cells(&grid, sink, self.uavs)?;
         let uavs = self.fleet.resolve(self.uavs, &self.mission)?;
-        let starts = pair_with_fleet(&grid, sink, starts, &uavs)?;
+        let starts = pair_with_fleet(&grid, sink, &starts, &uavs)?;
         crate::sortie::check_reachable(&grid, sink, &starts, &uavs)?;
         Ok(Prepared { grid: Arc::new(grid), sink, starts, uavs, turnaround_s: self.fleet.turnaround_s })
     }
@@ -187,7 +187,7 @@ impl Prepared {
     pub fn flying(&self, scenario: &Scenario, uavs: usize) -> Result<Prepared, PlanError> {
         let starts = start_cells(&self.grid, self.sink, uavs)?;
         let fleet = scenario.fleet.resolve(uavs, &scenario.mission)?;
-        let starts = pair_with_fleet(&self.grid, self.sink, starts, &fleet)?;
+        let starts = pair_with_fleet(&self.grid, self.sink, &starts, &fleet)?;
         crate::sortie::check_reachable(&self.grid, self.sink, &starts, &fleet)?;
         Ok(Prepared {
             grid: Arc::clone(&self.grid),

@@ -145,9 +145,9 @@ fn spread_by_angle(grid: &Grid, sink: CellId, ring: &[CellId], m: usize) -> Vec<
 /// let starts = start_cells(&grid, 46, 4).unwrap();
 /// let uav = Uav { name: "UAV".into(), speed_mps: 10.0, hover_s: 5.0, endurance_s: None, usable_s: f64::INFINITY };
 /// let uavs = vec![uav; 4];
-/// assert_eq!(pair_with_fleet(&grid, 46, starts.clone(), &uavs).unwrap(), starts);
+/// assert_eq!(pair_with_fleet(&grid, 46, &starts, &uavs).unwrap(), starts);
 /// ```
-pub fn pair_with_fleet(grid: &Grid, sink: CellId, starts: Vec<CellId>, uavs: &[Uav]) -> Result<Vec<CellId>, PlanError> {
+pub fn pair_with_fleet(grid: &Grid, sink: CellId, starts: &[CellId], uavs: &[Uav]) -> Result<Vec<CellId>, PlanError> {
     let u = starts.len().min(uavs.len());
     let distance: Vec<f64> = starts.iter().map(|&s| grid.distance_m(sink, s)).collect();
     let works = |uav: usize, start: usize| uavs[uav].reaches(distance[start]);
@@ -183,7 +183,7 @@ pub fn pair_with_fleet(grid: &Grid, sink: CellId, starts: Vec<CellId>, uavs: &[U
             )));
         }
     }
-    let mut paired = starts.clone();
+    let mut paired = starts.to_vec();
     for (uav, start) in start_of.iter().enumerate() {
         if let Some(s) = start {
             paired[uav] = starts[*s];

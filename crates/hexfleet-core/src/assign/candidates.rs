@@ -113,6 +113,7 @@ impl Board {
     /// joined, is still its best: the cell is free and no cell of another
     /// UAV joined since is nearer than its score (scores only ever fall,
     /// so nothing overtook it, ties included).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn still_best(&self, grid: &Grid, uav: UavId, pick: Pick, start: usize) -> bool {
         let Pick::Cell(cell, score, _) = pick else { return true };
         let p = grid.lattice_pos(cell);

@@ -101,7 +101,9 @@ pub struct ClusterFormation {
     /// Each UAV's candidates.
     heaps: Vec<Mutex<Heap>>,
     turns: Turns,
-    /// Areas of at least this many cells play on two cores when run to the end.
+    /// Areas of at least this many cells play on two cores when run to the
+    /// end (natively; the browser has one thread for it).
+    #[cfg(not(target_arch = "wasm32"))]
     two_cores_from: usize,
 }
 
@@ -136,6 +138,7 @@ struct Turns {
 
 /// Areas of at least this many cells play on two cores when run to the
 /// end (below, a round is too short for the hand-overs to pay).
+#[cfg(not(target_arch = "wasm32"))]
 const TWO_CORES_FROM_CELLS: usize = 100_000;
 
 /// What a cell costs a UAV, for turns by cost.
@@ -184,6 +187,7 @@ impl ClusterFormation {
                 rescued: vec![false; starts.len()],
             },
             grid,
+            #[cfg(not(target_arch = "wasm32"))]
             two_cores_from: TWO_CORES_FROM_CELLS,
         };
         let board = machine.board.get_mut().unwrap_or_else(PoisonError::into_inner);
@@ -291,7 +295,7 @@ impl ClusterFormation {
             let mut spins = 0u32;
             while !ready() {
                 spins = spins.wrapping_add(1);
-                if spins % 4096 == 0 {
+                if spins.is_multiple_of(4096) {
                     std::thread::yield_now();
                 } else {
                     std::hint::spin_loop();
