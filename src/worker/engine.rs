@@ -562,4 +562,21 @@ mod tests {
         engine.set_mode(RunMode::Instant);
         assert_eq!(finished(&drain(&mut engine))[0].0, 4);
     }
+
+    #[test]
+    fn a_newer_plan_drops_the_comparison_of_an_older_scenario() {
+        let mut engine = Engine::default();
+        engine.set_mode(RunMode::Paused);
+        let _ = start(&mut engine, 1, &Scenario::default());
+        engine.compare(1, &Scenario::default());
+        // The same generation again (a re-plan of the same scenario) keeps it.
+        let _ = start(&mut engine, 1, &Scenario::default());
+        assert!(engine.is_comparing(), "a comparison of the scenario being planned was dropped");
+        let _ = start(&mut engine, 2, &Scenario::paper(200.0, Method::Cluster));
+        assert!(!engine.is_comparing(), "the older scenario's comparison goes on");
+        engine.set_mode(RunMode::Instant);
+        let updates = drain(&mut engine);
+        assert!(!updates.iter().any(|u| matches!(u, Update::Compared { .. })), "a stale comparison was reported");
+        assert_eq!(finished(&updates).iter().map(|(g, _)| *g).collect::<Vec<_>>(), vec![2]);
+    }
 }

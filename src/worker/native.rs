@@ -323,11 +323,12 @@ mod tests {
         wait_for(&worker, |u| matches!(u, Update::Started { generation: 1, .. }));
         worker.send(Command::Cancel);
         worker.send(Command::SetMode(RunMode::Instant));
-        worker.send(Command::Step(1_000_000));
-        // The worker takes commands in order: had the cancelled run gone
-        // on, it would finish before the next plan does.
-        worker.send(Command::Plan { generation: 2, scenario: Scenario::paper(200.0, hexfleet_core::Method::Cluster) });
-        let seen = updates_until(&worker, |u| matches!(u, Update::Finished { generation: 2, .. }));
+        // A comparison of a run's own generation keeps the run and waits
+        // for it (see `Engine::compare`): had the cancelled run gone on, it
+        // would finish before the comparison does.
+        let small = Scenario::paper(200.0, hexfleet_core::Method::Cluster);
+        worker.send(Command::Compare { generation: 1, scenario: small });
+        let seen = updates_until(&worker, |u| matches!(u, Update::Compared { generation: 1, .. }));
         assert!(
             !seen.iter().any(|u| matches!(u, Update::Finished { generation: 1, .. })),
             "the cancelled run finished"
