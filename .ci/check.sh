@@ -74,8 +74,10 @@ cargo test --workspace --doc --locked
 step "benchmarks, each run once in test mode (cargo bench gives the timings)"
 cargo test --workspace --benches --locked
 
-step "browser build (dev profile: the release build checks nothing more, in twice the time)"
-WEB_PROFILE=dev bash .ci/web.sh build
+# The release bundle: measured here, a dev-profile bundle took as long to
+# build (8 min) and its planning made the e2e test 2.4 times slower.
+step "browser build (release)"
+bash .ci/web.sh build
 
 step "browser end-to-end test in headless Chromium"
 bash .ci/e2e.sh

@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
 # Builds the browser bundle into dist/ (index.html, web/ assets, pkg/ with the
 # wasm and its JS glue): .ci/web.sh [build|serve [PORT]]
-# WEB_PROFILE=dev builds with the dev profile (what CI's end-to-end test
-# drives: the same code, debug assertions on, dependencies optimised, and
-# its host build scripts and macros shared with the native test build);
-# the default, release, is the bundle to deploy.
+# WEB_PROFILE=dev builds with the dev profile (debug assertions on, the
+# dependencies optimised); the default, release, is the bundle to deploy and
+# the one CI's end-to-end test drives.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash .ci/setup.sh
