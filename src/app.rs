@@ -61,7 +61,7 @@ struct Live {
     /// Cells each UAV holds in `owner` (kept up to date with it).
     counts: Vec<usize>,
     /// Where only the UAVs needed fly: the search over fleet sizes so far.
-    sizes: Option<hexfleet_core::plan::SizeSearch>,
+    sizes: Option<hexfleet_core::sizes::SizeSearch>,
 }
 
 impl Live {

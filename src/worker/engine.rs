@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 use hexfleet_core::assign::UavId;
 use hexfleet_core::grid::CellId;
-use hexfleet_core::plan::{Phase, PlanRun};
+use hexfleet_core::run::{Phase, PlanRun};
 use hexfleet_core::step::{Step, StepMachine};
 use hexfleet_core::tour::Tour;
 use hexfleet_core::{Method, Scenario};

@@ -124,7 +124,7 @@ pub struct Snapshot {
     /// Steps taken so far.
     pub steps: u64,
     /// Where only the UAVs needed fly: the search over fleet sizes so far.
-    pub sizes: Option<hexfleet_core::plan::SizeSearch>,
+    pub sizes: Option<hexfleet_core::sizes::SizeSearch>,
 }
 
 impl Snapshot {

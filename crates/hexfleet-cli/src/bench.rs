@@ -70,7 +70,7 @@ pub struct Args {
 }
 
 /// The longest single step of each phase of a run stepped as the app's
-/// worker steps it ([`hexfleet_core::plan::PlanRun`], one `step()` at a
+/// worker steps it ([`hexfleet_core::run::PlanRun`], one `step()` at a
 /// time), and how many steps it took.
 ///
 /// The run is stepped twice: a plan is the same step for step, so each
@@ -123,7 +123,7 @@ pub fn longest_steps(scenario: &Scenario) -> Result<Steps> {
 /// Each step of a stepped run of `scenario`: its phase (0 assignment,
 /// 1 tours, 2 sorties) and how long it took.
 fn timed_steps(scenario: &Scenario) -> Result<Vec<(u8, Duration)>> {
-    use hexfleet_core::plan::{Phase, PlanRun};
+    use hexfleet_core::run::{Phase, PlanRun};
     use hexfleet_core::step::StepMachine as _;
     let mut run = PlanRun::new(scenario)?;
     let mut steps = Vec::new();

@@ -9,7 +9,7 @@ use hexfleet_core::Method;
 use hexfleet_core::io::write_atomic;
 use plotters::prelude::*;
 
-use crate::paper::{PAPER_JAIN_CELLS, Row, TABLE_ONE};
+use crate::published::{PAPER_JAIN_CELLS, Row, TABLE_ONE};
 
 /// Chart size in pixels.
 const SIZE: (u32, u32) = (900, 540);

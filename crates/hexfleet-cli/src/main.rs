@@ -18,6 +18,7 @@ mod export;
 mod figures;
 mod paper;
 mod plan;
+mod published;
 mod targets;
 mod timed;
 

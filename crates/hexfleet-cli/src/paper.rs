@@ -13,10 +13,11 @@ use hexfleet_core::assign::readings::{CoalitionFormation, Reading};
 use hexfleet_core::io::write_atomic;
 use hexfleet_core::metrics::jain;
 use hexfleet_core::step::StepMachine;
-use hexfleet_core::{Method, Plan, Scenario, Tours};
+use hexfleet_core::{Method, Scenario, Tours};
 
 use crate::figures;
-use crate::timed::{self, Timings, human};
+use crate::published::{Row, TABLE_ONE};
+use crate::timed::{self, human};
 
 /// Arguments of `hexfleet paper`.
 #[derive(Debug, clap::Args)]
@@ -37,40 +38,6 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     pub figures: Option<PathBuf>,
 }
-
-/// What the paper states of Jain's index on cells (Fig. 6), per method:
-/// `(method, side, value, at least)`: "better than 0.98" up to 250 m for
-/// both methods, 1 for cluster formation and 0.76 for the coalition game
-/// at 400 m.
-pub const PAPER_JAIN_CELLS: [(Method, u32, f64, bool); 6] = [
-    (Method::Cluster, 200, 0.98, true),
-    (Method::Cluster, 250, 0.98, true),
-    (Method::Cluster, 400, 1.0, false),
-    (Method::Coalition, 200, 0.98, true),
-    (Method::Coalition, 250, 0.98, true),
-    (Method::Coalition, 400, 0.76, false),
-];
-
-/// One configuration and method of the evaluation.
-pub struct Row {
-    /// Side of the square area, metres.
-    pub side: u32,
-    /// The method.
-    pub method: Method,
-    /// Its plan.
-    pub plan: Plan,
-    /// Median phase times.
-    pub timings: Timings,
-}
-
-/// The paper's Table I: side (m), cells, cluster time (s), coalition time (s), switches, iterations.
-pub const TABLE_ONE: [(u32, usize, f64, f64, usize, usize); 5] = [
-    (200, 39, 0.016, 62.9, 34, 4),
-    (250, 63, 0.016, 61.8, 58, 5),
-    (300, 85, 0.016, 151.0, 80, 6),
-    (350, 120, 0.047, 774.0, 115, 8),
-    (400, 161, 0.047, 12300.0, 156, 9),
-];
 
 /// The first line of `--csv`.
 const CSV_HEADER: &str = "side_m,method,cells,cells_per_uav,jain_cells,jain_distance,average_distance_m,max_distance_m,efficiency,assign_s,tours_s,switches,iterations,paper_cells,paper_time_s,paper_switches,paper_iterations\n";

@@ -3,8 +3,9 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use hexfleet_core::plan::{SizeStep, Sizes, fix_reach, sortie_planner, tour_planner};
+use hexfleet_core::run::{fix_reach, sortie_planner, tour_planner};
 use hexfleet_core::scenario::Prepared;
+use hexfleet_core::sizes::{SizeStep, Sizes};
 use hexfleet_core::{Plan, PlanError, Scenario};
 
 /// Wall-clock time of each phase.

@@ -196,3 +196,15 @@ impl Assembly {
         }
     }
 }
+
+impl Plan {
+    /// Assembles a plan from its parts: `sorties[i]` are the sorties of UAV
+    /// `i` (its tour is their concatenation).
+    pub fn assemble(scenario: &Scenario, prepared: &Prepared, assignment: Assignment, sorties: Vec<Vec<Tour>>) -> Plan {
+        let bounds =
+            crate::metrics::area_bounds(&prepared.grid, assignment.sink, &prepared.uavs, prepared.turnaround_s);
+        let mut assembly = Assembly::new(assignment, sorties, bounds);
+        assembly.advance(&prepared.grid, &mut Meter { done: 0, until: u64::MAX });
+        assembly.into_plan(scenario, prepared)
+    }
+}

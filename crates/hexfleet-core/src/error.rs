@@ -46,7 +46,7 @@ pub enum PlanError {
     },
     /// A polygon area or its no-fly zones are unusable.
     #[error("invalid area: {0}")]
-    Area(#[from] crate::area::AreaError),
+    Area(#[from] crate::area::error::AreaError),
     /// The sink lies in a no-fly zone.
     #[error("invalid sink: {0}")]
     SinkInNoFly(String),

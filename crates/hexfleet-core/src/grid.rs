@@ -28,42 +28,15 @@ use serde::{Deserialize, Serialize};
 use crate::area::flown::AreaGrid;
 use crate::area::tessellate::{Lattice, tessellate};
 use crate::area::{AreaError, LocalArea, Router};
+pub use crate::cells::{CellId, Layout};
 use crate::error::PlanError;
 use crate::limits;
-
-/// Index of a cell in its grid (row-major, from 0).
-pub type CellId = u32;
 
 /// Default cap on the number of cells a grid may hold ([`crate::limits::MAX_CELLS`]).
 pub const DEFAULT_MAX_CELLS: usize = crate::limits::MAX_CELLS;
 
 /// Number of lattice phases tried per axis by the cover layout.
 const COVER_PHASES: u32 = 16;
-
-/// How the hexagonal lattice is laid over the area.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-#[serde(rename_all = "lowercase")]
-pub enum Layout {
-    /// The paper's layout: centres inside the rectangle, lattice anchored at `(d/2, r/2)`.
-    #[default]
-    Paper,
-    /// Full coverage: every point of the rectangle is within `r` of a centre.
-    Cover,
-}
-
-impl Layout {
-    /// Every layout, in display order.
-    pub const ALL: [Layout; 2] = [Layout::Paper, Layout::Cover];
-
-    /// The layout's name as used on the command line and in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Layout::Paper => "paper",
-            Layout::Cover => "cover",
-        }
-    }
-}
 
 /// The inputs of a tessellation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used, clippy::float_cmp)] // tests compare exact results
 
 use glam::DVec2;
-use hexfleet_core::plan::PlanRun;
+use hexfleet_core::run::PlanRun;
 use hexfleet_core::step::{Step, StepMachine};
 use hexfleet_core::tour::construct::nearest_neighbour;
 use hexfleet_core::tour::tour_length_m;

@@ -6,7 +6,7 @@
 use hexfleet_core::Tours;
 use hexfleet_core::assign::Method;
 use hexfleet_core::fleet::Fleet;
-use hexfleet_core::plan::PlanRun;
+use hexfleet_core::run::PlanRun;
 use hexfleet_core::scenario::Scenario;
 use hexfleet_core::step::{STEP_WORK, Step, StepMachine, UNITS_QUERY};
 

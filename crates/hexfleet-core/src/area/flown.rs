@@ -10,7 +10,7 @@ use std::sync::Mutex;
 use glam::DVec2;
 
 use super::{LocalArea, Router};
-use crate::grid::CellId;
+use crate::cells::CellId;
 
 /// What a polygon area adds to its grid: the area, the router around its
 /// no-fly zones, the flown point of every cell and per-cell caches.

@@ -18,8 +18,8 @@
 use geo::{Area, MultiPolygon};
 use glam::DVec2;
 
+use crate::cells::Layout;
 use crate::error::PlanError;
-use crate::grid::Layout;
 
 /// Rows of a lattice: the origin, the first row and the sorted doubled
 /// columns (`hx`) of each row's cells.

@@ -3,10 +3,12 @@
 //! Each assigner is a [`StepMachine`] whose partial [`Assignment`] can be read
 //! between steps. [`Method`] lists them and builds them.
 
+pub mod assignment;
 pub mod balanced;
 mod candidates;
 pub mod cluster;
 pub mod coalition;
+pub mod method;
 pub mod owner_index;
 pub mod readings;
 #[cfg(test)]
@@ -15,52 +17,14 @@ pub mod routes;
 
 use std::sync::Arc;
 
-use serde::{Deserialize, Serialize};
+pub use assignment::{AssignStats, Assignment, UavId};
+pub use method::Method;
 
 use crate::grid::{CellId, Grid};
 use crate::step::StepMachine;
-use crate::tour::{Tour, TourOptions};
-
-/// Index of a UAV (0-based; UAV `i` starts at `starts[i]`).
-pub type UavId = u16;
-
-/// The cell assignment methods.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
-    /// The paper's cluster formation (Algorithm 1).
-    #[default]
-    Cluster,
-    /// The paper's coalition formation, a hedonic game (Algorithm 2), read
-    /// as only cells still in their singleton coalition playing, ties to
-    /// the smallest coalition: the reading nearest to the paper's figures
-    /// ([`readings::Reading::COALITION`]).
-    Coalition,
-    /// Coalition formation with every cell playing in every round (this
-    /// project's first reading of Algorithm 2).
-    #[serde(rename = "coalition-all")]
-    #[cfg_attr(feature = "clap", value(name = "coalition-all"))]
-    CoalitionAll,
-    /// Beyond the paper: regions balanced on mission time (min-max), with
-    /// 2-opt + Or-opt tours.
-    Balanced,
-}
+use crate::tour::TourOptions;
 
 impl Method {
-    /// Every method, in display order.
-    pub const ALL: [Method; 4] = [Method::Cluster, Method::Coalition, Method::CoalitionAll, Method::Balanced];
-
-    /// The method's name as used on the command line and in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Cluster => "cluster",
-            Method::Coalition => "coalition",
-            Method::CoalitionAll => "coalition-all",
-            Method::Balanced => "balanced",
-        }
-    }
-
     /// The tour local search this method's plans use with
     /// [`Tours::Paper`](crate::tour::Tours::Paper): the paper's methods keep
     /// plain 2-opt, the balanced method adds Or-opt.
@@ -105,77 +69,6 @@ impl Method {
             }
             Method::Balanced => Box::new(balanced::Balanced::new(grid, sink, starts)),
         }
-    }
-}
-
-/// Counters an assigner reports.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub struct AssignStats {
-    /// Rounds played (cluster formation: picking rounds; coalition formation:
-    /// iterations; balanced: tour re-optimisation passes).
-    pub rounds: usize,
-    /// Coalition switches (cluster formation: 0; balanced: cells moved).
-    pub switches: usize,
-    /// Cells given to another UAV after the assignment because their owner
-    /// could not reach them within its endurance.
-    #[serde(default)]
-    pub reassigned: usize,
-}
-
-/// A (possibly partial) assignment of cells to UAVs.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Assignment {
-    /// The sink cell (never assigned).
-    pub sink: CellId,
-    /// Start cell of each UAV.
-    pub starts: Vec<CellId>,
-    /// Owner of every cell; `None` for the sink and for cells not assigned yet.
-    pub owner: Vec<Option<UavId>>,
-    /// The assigner's counters.
-    pub stats: AssignStats,
-    /// Tours the assigner already built (the balanced method), as starting
-    /// orders for the tour planner.
-    pub tours_hint: Option<Vec<Tour>>,
-}
-
-impl Assignment {
-    /// An assignment where only the start cells are owned.
-    pub fn with_starts(cells: usize, sink: CellId, starts: &[CellId]) -> Assignment {
-        let mut owner = vec![None; cells];
-        for (uav, &cell) in starts.iter().enumerate() {
-            owner[cell as usize] = Some(uav as UavId);
-        }
-        Assignment { sink, starts: starts.to_vec(), owner, stats: AssignStats::default(), tours_hint: None }
-    }
-
-    /// Number of UAVs.
-    pub fn uavs(&self) -> usize {
-        self.starts.len()
-    }
-
-    /// The cells of each UAV, in increasing id order.
-    pub fn cells_by_uav(&self) -> Vec<Vec<CellId>> {
-        let mut cells = vec![Vec::new(); self.uavs()];
-        for (cell, owner) in self.owner.iter().enumerate() {
-            if let Some(uav) = owner {
-                cells[*uav as usize].push(cell as CellId);
-            }
-        }
-        cells
-    }
-
-    /// Number of cells owned by each UAV.
-    pub fn counts(&self) -> Vec<usize> {
-        let mut counts = vec![0; self.uavs()];
-        for uav in self.owner.iter().flatten() {
-            counts[*uav as usize] += 1;
-        }
-        counts
-    }
-
-    /// Number of cells owned by some UAV.
-    pub fn assigned(&self) -> usize {
-        self.owner.iter().filter(|o| o.is_some()).count()
     }
 }
 

@@ -69,7 +69,7 @@ impl Tours {
     }
 
     /// The local search for `method`'s tours.
-    pub fn options(self, method: crate::assign::Method) -> TourOptions {
+    pub fn options(self, method: crate::assign::method::Method) -> TourOptions {
         match self {
             Tours::Paper => method.tour_options(),
             Tours::Best => TourOptions { or_opt: true, kicks: true },
