@@ -105,6 +105,9 @@ pub struct ClusterFormation {
     /// end (natively; the browser has one thread for it).
     #[cfg(not(target_arch = "wasm32"))]
     two_cores_from: usize,
+    /// A wait for the helper longer than this counts as a stall ([`STALL`]).
+    #[cfg(not(target_arch = "wasm32"))]
+    stall: std::time::Duration,
 }
 
 /// Everything of a run but its board and heaps: whose turn it is, the
@@ -140,6 +143,17 @@ struct Turns {
 /// end (below, a round is too short for the hand-overs to pay).
 #[cfg(not(target_arch = "wasm32"))]
 const TWO_CORES_FROM_CELLS: usize = 100_000;
+
+/// A wait for the helper longer than this (a round takes tens of
+/// microseconds) means that it lost its core to another thread.
+#[cfg(not(target_arch = "wasm32"))]
+const STALL: std::time::Duration = std::time::Duration::from_millis(1);
+
+/// Stalls after which the two-core rounds give up for the rest of the run:
+/// on a busy machine, waiting for a descheduled helper costs more than
+/// the helper gains.
+#[cfg(not(target_arch = "wasm32"))]
+const MAX_STALLS: u32 = 64;
 
 /// What a cell costs a UAV, for turns by cost.
 pub type CellCost = Box<dyn Fn(usize, CellId) -> f64 + Send + Sync>;
@@ -189,6 +203,8 @@ impl ClusterFormation {
             grid,
             #[cfg(not(target_arch = "wasm32"))]
             two_cores_from: TWO_CORES_FROM_CELLS,
+            #[cfg(not(target_arch = "wasm32"))]
+            stall: STALL,
         };
         let board = machine.board.get_mut().unwrap_or_else(PoisonError::into_inner);
         for (uav, &cell) in starts.iter().enumerate() {
@@ -261,10 +277,13 @@ impl ClusterFormation {
 
     /// Plays the paper's turns on two cores until the run ends or a
     /// widening to any free cell begins (see the module documentation).
+    /// Returns false where the helper kept losing its core (a busy
+    /// machine): the run then goes on one turn at a time, to the same end.
     #[cfg(not(target_arch = "wasm32"))]
-    fn two_core_rounds(&mut self) {
+    fn two_core_rounds(&mut self) -> bool {
         use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
         let uavs = self.heaps.len();
+        let stall = self.stall;
         let (grid, board, heaps, turns) = (&*self.grid, &self.board, &self.heaps[..], &mut self.turns);
         // Per UAV: its pick, the work it took, and the other cells near it.
         let picks: Vec<Mutex<(Pick, u64, Vec<LatticePos>)>> =
@@ -315,13 +334,17 @@ impl ClusterFormation {
                     searched.store(seen, Ordering::Release);
                 }
             });
-            let mut number = 0;
-            while !turns.done && turns.turn == 0 && turns.widening.is_none() {
+            let (mut number, mut stalls) = (0, 0);
+            while !turns.done && turns.turn == 0 && turns.widening.is_none() && stalls <= MAX_STALLS {
                 number += 1;
                 next.store(0, Ordering::Release);
                 round.store(number, Ordering::Release);
                 search();
+                let waited = std::time::Instant::now();
                 wait(&|| searched.load(Ordering::Acquire) == number);
+                if waited.elapsed() > stall {
+                    stalls += 1;
+                }
                 let mut board = board.write().unwrap_or_else(PoisonError::into_inner);
                 let start = board.joined.len();
                 for (uav, slot) in picks.iter().enumerate() {
@@ -356,7 +379,8 @@ impl ClusterFormation {
                 }
             }
             stop.store(true, Ordering::Release);
-        });
+            stalls <= MAX_STALLS
+        })
     }
 }
 
@@ -606,7 +630,9 @@ impl StepMachine for ClusterFormation {
                 && self.heaps.len() >= 2
                 && self.turns.assignment.owner.len() >= self.two_cores_from
             {
-                self.two_core_rounds();
+                if !self.two_core_rounds() {
+                    self.two_cores_from = usize::MAX;
+                }
                 continue;
             }
             if let Step::Done(assignment) = self.step() {
@@ -655,6 +681,14 @@ mod tests {
             };
             assert_eq!(together.owner, one_by_one.owner, "{side} m, {uavs} UAVs");
             assert_eq!(together.stats, one_by_one.stats, "{side} m, {uavs} UAVs");
+            // Every wait a stall: the rounds give up after MAX_STALLS of
+            // them and the run ends one turn at a time, to the same end.
+            let mut giving_up = ClusterFormation::new(Arc::clone(&grid), sink, &starts);
+            (giving_up.two_cores_from, giving_up.stall) = (0, std::time::Duration::ZERO);
+            let given_up = giving_up.run_to_end();
+            assert_eq!(giving_up.two_cores_from, usize::MAX, "{side} m, {uavs} UAVs: the rounds never gave up");
+            assert_eq!(given_up.owner, one_by_one.owner, "{side} m, {uavs} UAVs (given up)");
+            assert_eq!(given_up.stats, one_by_one.stats, "{side} m, {uavs} UAVs (given up)");
         }
     }
 }
