@@ -91,24 +91,42 @@ async function target(page, name, { focused, timeout = 60_000 } = {}) {
   return handle.jsonValue();
 }
 
-// Clicks the widget `name` once the app shows it, then waits for `done`
-// (a promise-returning function: the click's effect). A click can race a
-// layout change between reading the place and clicking it, so a click
-// without its effect is made again, three times at most.
-async function clickUntil(page, name, done) {
+// Clicks the widget `name` once the app shows it, waits until the app saw
+// the click (a frame with the pointer's release: a busy machine can take
+// long to draw one), then for `done` (a promise-returning function: the
+// click's effect). A click can race a layout change between reading the
+// place and clicking it, so a click without its effect is made again, three
+// times at most. `already` (when given) says whether the effect came late
+// after all: a menu's button toggles it, and a second click would close it.
+// Each miss is logged with the app's state and a screenshot.
+async function clickUntil(page, name, done, already) {
   let failure;
   for (let attempt = 1; attempt <= 3; attempt++) {
+    if (attempt > 1 && already && (await already())) return;
+    const before = await uiState(page);
     const at = await target(page, name);
     await page.mouse.click(at.x, at.y);
+    await page.waitForFunction((released) => {
+      const t = document.getElementById("ui_state")?.textContent;
+      return t && JSON.parse(t).released > released;
+    }, before?.released ?? 0, { timeout: 120_000 });
     try {
       return await done();
     } catch (e) {
       failure = e;
-      console.log(`click on ${name}, try ${attempt}: no effect (${String(e.message).split("\n")[0]})`);
+      const now = await uiState(page);
+      console.log(`click on ${name} at (${at.x}, ${at.y}), try ${attempt}: no effect ` +
+        `(${String(e.message).split("\n")[0]}); frames ${before?.frame} to ${now?.frame}, the release seen in ` +
+        `frame ${now?.released}, ready ${now?.ready}, running ${now?.running}, shown: ${Object.keys(now?.targets ?? {}).join(" ")}`);
+      await page.screenshot({ path: path.join(out, `web-missed-${name}-${attempt}.png`) });
     }
   }
   throw failure;
 }
+
+// Opens the File menu until `entry` is listed in it.
+const openFileMenu = (page, entry) =>
+  clickUntil(page, "menu.file", () => target(page, entry, { timeout: 30_000 }), () => shown(page, entry));
 
 // The widget is shown in the app's latest frame.
 async function shown(page, name) {
@@ -123,7 +141,7 @@ async function openThroughMenu(page, entry, file) {
   let failure;
   for (let attempt = 1; attempt <= 3; attempt++) {
     if (!(await shown(page, entry))) {
-      await clickUntil(page, "menu.file", () => target(page, entry, { timeout: 20_000 }));
+      await openFileMenu(page, entry);
     }
     const at = await target(page, entry);
     const chooser = page.waitForEvent("filechooser", { timeout: 30_000 }).then((c) => ({ chooser: c }), () => null);
@@ -192,7 +210,7 @@ test("the browser opens the example field through its file input and plans it as
     await page.goto(`http://127.0.0.1:${port}/?tiles=off`);
     await summary(page, 4);
     // File → Open area…: the app asks rfd for a file.
-    await clickUntil(page, "menu.file", () => target(page, "file.open_area", { timeout: 20_000 }));
+    await openFileMenu(page, "file.open_area");
     await page.screenshot({ path: path.join(out, "web-file-menu.png") });
     await openThroughMenu(page, "file.open_area", example);
     const area = await planWhere(page, "cells", expectedArea.cells);
@@ -330,7 +348,7 @@ test("the browser draws the example field over the loopback tile server's tiles"
 
     // File → Export image… → Export PNG…: the picture arrives as a download
     // (rfd's link in the page), 1920 × 1080, with the tiles under the plan.
-    await clickUntil(page, "menu.file", () => target(page, "file.export_image", { timeout: 20_000 }));
+    await openFileMenu(page, "file.export_image");
     await clickUntil(page, "file.export_image", () => target(page, "image_export.export", { timeout: 20_000 }));
     await page.screenshot({ path: path.join(out, "web-export-image.png") });
     await clickUntil(page, "image_export.export", () => page.waitForSelector("#rfd-output", { timeout: 60_000 }));
