@@ -45,6 +45,9 @@ struct Job {
 #[derive(Default)]
 struct Sent {
     owner: Vec<Option<UavId>>,
+    /// The cells `owner` gives a UAV (start cells included). A fleet-size
+    /// search's smaller fleets leave some of the whole fleet's start cells
+    /// free again, so this counts what is assigned now, not what was added.
     assigned: usize,
     tours: Vec<Tour>,
     sorties: Vec<Vec<Tour>>,
@@ -159,7 +162,8 @@ impl Engine {
             owner: owner.clone(),
             scene,
         });
-        let sent = Sent { owner, assigned: 0, tours: Vec::new(), sorties: Vec::new() };
+        let assigned = owner.iter().filter(|o| o.is_some()).count();
+        let sent = Sent { owner, assigned, tours: Vec::new(), sorties: Vec::new() };
         self.job = Some(Job {
             generation,
             run,
@@ -378,8 +382,6 @@ fn snapshot(job: &mut Job) -> Snapshot {
     let tour_changes = changed(&mut sent.tours, tours);
     let sortie_changes = changed(&mut sent.sorties, sorties.to_vec());
     let grid_len = job.run.prepared().grid.len();
-    // The start cells count as assigned (as they always did).
-    let assigned = sent.assigned + job.run.prepared().starts.len();
     Snapshot {
         generation: job.generation,
         owner_changes,
@@ -388,7 +390,7 @@ fn snapshot(job: &mut Job) -> Snapshot {
         sortie_changes,
         sortie_count: sent.sorties.len(),
         phase,
-        assigned,
+        assigned: sent.assigned,
         to_assign: grid_len.saturating_sub(1),
         timings: job.timings,
         steps: job.steps,
@@ -500,6 +502,40 @@ mod tests {
         let done = finished(&all);
         assert_eq!(done.len(), 1);
         assert_eq!(done[0].1.to_json(), hexfleet_core::plan(&scenario).unwrap().to_json());
+    }
+
+    /// A fleet-size search (*only the UAVs needed*) tries smaller fleets,
+    /// whose owners leave some of the whole fleet's start cells free: every
+    /// step's snapshot still counts the cells its owners assign.
+    #[test]
+    fn a_size_search_counts_what_is_assigned_at_every_step() {
+        let mut scenario = Scenario { uavs: 16, ..Scenario::paper(300.0, Method::Balanced) };
+        scenario.fleet.only_needed = true;
+        let mut engine = Engine::default();
+        engine.set_mode(RunMode::Paused);
+        let mut owner = match &start(&mut engine, 1, &scenario)[..] {
+            [Update::Started { owner, .. }] => owner.clone(),
+            other => panic!("no start: {} updates", other.len()),
+        };
+        let (mut snapshots, mut freed, mut all) = (0, 0, Vec::new());
+        while engine.is_running() {
+            engine.add_steps(1);
+            for update in advance(&mut engine, Duration::from_secs(1)) {
+                if let Update::Snapshot(s) = &update {
+                    for &(cell, now) in &s.owner_changes {
+                        freed += usize::from(now.is_none() && owner[cell as usize].is_some());
+                        owner[cell as usize] = now;
+                    }
+                    assert_eq!(s.assigned, owner.iter().filter(|o| o.is_some()).count(), "step {}", s.steps);
+                    snapshots += 1;
+                }
+                all.push(update);
+            }
+        }
+        assert!(snapshots > 100 && freed > 0, "{snapshots} snapshots, {freed} cells freed");
+        let done = finished(&all);
+        assert_eq!(done.len(), 1);
+        assert!(done[0].1.starts.len() < 16, "all 16 fly");
     }
 
     #[test]
