@@ -11,10 +11,10 @@
 //! since are scanned (a few) or queried from the [`OwnerIndex`] (more).
 
 use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 use super::UavId;
 use super::owner_index::OwnerIndex;
+use super::quad_heap::QuadHeap;
 use crate::grid::{CellId, Grid, LatticePos};
 use crate::step::{Meter, UNITS_QUERY};
 
@@ -25,7 +25,7 @@ use crate::step::{Meter, UNITS_QUERY};
 pub(crate) type Entry = (i64, Reverse<CellId>, u32, Option<LatticePos>);
 
 /// A UAV's candidates.
-pub(crate) type Heap = BinaryHeap<Entry>;
+pub(crate) type Heap = QuadHeap<Entry>;
 
 /// The score of a candidate not scored yet.
 pub(crate) const UNSCORED: i64 = i64::MAX;
@@ -75,9 +75,9 @@ impl Board {
             if meter.spent() {
                 return Pick::Pending;
             }
-            heap.pop();
             meter.add(UNITS_HEAP);
             if !self.free[cell as usize] {
+                heap.pop();
                 continue;
             }
             let p = grid.lattice_pos(cell);
@@ -99,12 +99,16 @@ impl Board {
                 (exact, found.or(witness))
             };
             // Exact, or still ahead of every other entry's bound: the best.
+            let next = heap.second();
             if exact == stored
-                || heap.peek().is_none_or(|&(next, Reverse(id), _, _)| (exact, Reverse(cell)) >= (next, Reverse(id)))
+                || next.is_none_or(|&(next, Reverse(id), _, _)| (exact, Reverse(cell)) >= (next, Reverse(id)))
             {
+                heap.pop();
                 return Pick::Cell(cell, exact, witness);
             }
-            heap.push((exact, Reverse(cell), self.joined.len() as u32, witness));
+            // Lowered in place: one sift down instead of a pop and a push
+            // (the same entries, so the same order of choices).
+            heap.replace_top((exact, Reverse(cell), self.joined.len() as u32, witness));
         }
         Pick::Nothing
     }
@@ -133,6 +137,6 @@ pub(crate) fn compact(heap: &mut Heap, free: &[bool]) -> usize {
     entries.sort_unstable_by_key(|e| (e.1.0, e.0));
     entries.dedup_by_key(|e| e.1.0);
     let kept = entries.len();
-    *heap = BinaryHeap::from(entries);
+    *heap = QuadHeap::from_vec(entries);
     kept
 }

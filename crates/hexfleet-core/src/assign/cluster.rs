@@ -37,10 +37,12 @@
 //! start cell included; ties: lowest UAV) among those that still have
 //! candidates; when none has, the reach widens as above.
 //!
-//! Data structures: each UAV's candidates sit in a max-heap keyed by an
-//! upper bound of their score, the top scored exactly before it is taken
+//! Data structures: each UAV's candidates sit in a max-heap (four children
+//! a node) keyed by an upper bound of their score, the top scored exactly
+//! before it is taken and lowered in place when it was stale
 //! ([`super::candidates`]), against an index of the joined cells by owner
-//! ([`OwnerIndex`] pyramid). Re-scoring is incremental, since cells are only
+//! ([`OwnerIndex`] pyramid, queried from the level that covers the
+//! score's reach). Re-scoring is incremental, since cells are only
 //! ever added: an entry remembers how many cells had joined when its score
 //! was exact, and the cells joined since are scanned (a few) or queried
 //! (more). A cell that joins carries the other UAV's cell at its score's
@@ -57,7 +59,6 @@
 //! and none is nearer than its score), else searched again. The same
 //! choices as one turn at a time.
 
-use std::collections::BinaryHeap;
 use std::sync::{Arc, Mutex, PoisonError, RwLock};
 
 use super::candidates::{BOUND_ONLY, Board, COMPACT_FROM, Entry, Heap, Pick, UNITS_HEAP, UNSCORED, compact};
@@ -181,7 +182,7 @@ impl ClusterFormation {
         let board = Board { index: OwnerIndex::new(&grid, starts.len()), joined: Vec::with_capacity(n), free };
         let mut machine = ClusterFormation {
             board: RwLock::new(board),
-            heaps: (0..starts.len()).map(|_| Mutex::new(BinaryHeap::new())).collect(),
+            heaps: (0..starts.len()).map(|_| Mutex::new(Heap::new())).collect(),
             turns: Turns {
                 total_free: free_left,
                 free_left,

@@ -10,6 +10,7 @@ pub mod cluster;
 pub mod coalition;
 pub mod method;
 pub mod owner_index;
+mod quad_heap;
 pub mod readings;
 #[cfg(test)]
 mod reference;

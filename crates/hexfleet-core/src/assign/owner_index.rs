@@ -142,9 +142,12 @@ impl OwnerIndex {
     /// Exact squared lattice distance (units of `(d/2)²`) from `p` to the
     /// nearest indexed cell not owned by `uav`; `i64::MAX` if there is none.
     ///
-    /// Depth-first down the pyramid, nearest block first: blocks without
-    /// another owner are never opened, and a block whose lower bound is not
-    /// below the best distance found so far is pruned with all it holds.
+    /// Depth-first down the pyramid, nearest block first, from the lowest
+    /// level whose blocks are as large as the box of cells below the bound
+    /// (at most 2 × 2 of them meet it; the top without a bound): blocks
+    /// without another owner are never opened, and a block whose lower
+    /// bound is not below the best distance found so far is pruned with all
+    /// it holds.
     pub fn nearest_excluding(&self, p: LatticePos, uav: UavId) -> i64 {
         self.nearest_excluding_below(p, uav, i64::MAX)
     }
@@ -169,21 +172,74 @@ impl OwnerIndex {
         since: u32,
     ) -> (i64, Option<LatticePos>) {
         let query = Query { p, uav, word: uav as usize / 64, bit: 1u64 << (uav % 64), since };
-        let top = self.levels.len() - 1;
         let mut best = (bound, None);
-        if self.latest[top][0] > since && has_others(&self.levels[top].2[0], query.word, query.bit) {
-            self.visit(&query, top, 0, 0, &mut best);
+        let (k, rows, cols) = self.covering(p, bound);
+        let mut blocks = [(i64::MAX, 0, 0); 4];
+        let mut n = 0;
+        for r in rows.0..=rows.1 {
+            for c in cols.0..=cols.1 {
+                if let Some(b) = self.opens(&query, k, r, c) {
+                    blocks[n] = (b, r, c);
+                    n += 1;
+                }
+            }
+        }
+        let blocks = &mut blocks[..n];
+        blocks.sort_unstable();
+        for &(lower, r, c) in blocks.iter() {
+            if lower >= best.0 {
+                break;
+            }
+            self.visit(&query, k, r, c, &mut best);
         }
         best
+    }
+
+    /// The lowest pyramid level whose blocks are at least as large as the
+    /// box holding every cell within squared distance `bound` of `p`, and
+    /// the ranges of its block rows and columns that meet that box (at
+    /// most two of each; the top block when `bound` is larger than the
+    /// area). Queries start there instead of at the top.
+    fn covering(&self, p: LatticePos, bound: i64) -> (usize, (i32, i32), (i32, i32)) {
+        let top = self.levels.len() - 1;
+        // dist² = dx² + 3·dy²: a cell below `bound` is within these of `p`.
+        let reach = |limit: i64| i32::try_from(limit.max(0).isqrt()).unwrap_or(i32::MAX / 4).min(i32::MAX / 4);
+        let (rx, ry) = (reach(bound), reach(bound / 3));
+        let mut k = 0;
+        while k < top && (((2 * B) << k) <= 2 * rx || (B << k) <= 2 * ry) {
+            k += 1;
+        }
+        if k == top {
+            return (top, (0, 0), (0, 0));
+        }
+        let (rows, cols, _) = &self.levels[k];
+        let span =
+            |lo: i32, hi: i32, size: i32, last: i32| ((lo.max(0) / size).min(last), (hi.max(0) / size).min(last));
+        let row_span = span(p.row - ry - self.row_first, p.row + ry - self.row_first, B << k, rows - 1);
+        let col_span = span(p.hx - rx - self.hx_first, p.hx + rx - self.hx_first, (2 * B) << k, cols - 1);
+        (k, row_span, col_span)
+    }
+
+    /// The lower bound of block (`r`, `c`) of level `k` for `q`, when the
+    /// block holds a cell that `q` may find (inserted since `q.since`, of
+    /// another UAV).
+    fn opens(&self, q: &Query, k: usize, r: i32, c: i32) -> Option<i64> {
+        let (_, cols, masks) = &self.levels[k];
+        let b = (r * cols + c) as usize;
+        (self.latest[k][b] > q.since && has_others(&masks[b], q.word, q.bit)).then(|| self.lower_bound(q.p, k, r, c))
     }
 
     /// Every indexed cell not owned by `uav` at a squared distance below
     /// `bound` from `p`, appended to `out` (in no particular order).
     pub fn others_within(&self, p: LatticePos, uav: UavId, bound: i64, out: &mut Vec<LatticePos>) {
         let query = Query { p, uav, word: uav as usize / 64, bit: 1u64 << (uav % 64), since: 0 };
-        let top = self.levels.len() - 1;
-        if has_others(&self.levels[top].2[0], query.word, query.bit) {
-            self.collect(&query, top, 0, 0, bound, out);
+        let (k, rows, cols) = self.covering(p, bound);
+        for r in rows.0..=rows.1 {
+            for c in cols.0..=cols.1 {
+                if self.opens(&query, k, r, c).is_some_and(|lower| lower < bound) {
+                    self.collect(&query, k, r, c, bound, out);
+                }
+            }
         }
     }
 
@@ -254,4 +310,83 @@ struct Query {
     word: usize,
     bit: u64,
     since: u32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{CellId, GridSpec, Layout};
+
+    /// A small deterministic generator (the test needs no crate for it).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn below(&mut self, n: u64) -> u64 {
+            self.0 = self.0.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (self.0 >> 33) % n
+        }
+    }
+
+    /// Every query answers what a scan of all indexed cells answers:
+    /// nearest other-UAV cell since an insertion number and below a bound
+    /// (the witness at that distance), and every other-UAV cell within a
+    /// bound; from cells, from points off the grid, with bounds from 0 to
+    /// unbounded, after removals.
+    #[test]
+    fn queries_answer_what_a_scan_of_every_cell_answers() {
+        let spec = GridSpec { length_m: 3000.0, width_m: 2000.0, radius_m: 20.0, layout: Layout::Paper };
+        let grid = Grid::new(&spec).expect("grid");
+        let uavs = 5;
+        let mut index = OwnerIndex::new(&grid, uavs);
+        assert!(index.levels.len() >= 4, "the test needs a pyramid of several levels");
+        let mut rng = Lcg(7);
+        // (position, owner, insertion number, still indexed)
+        let mut cells: Vec<(LatticePos, UavId, u32, bool)> = Vec::new();
+        let mut order: Vec<u32> = (0..grid.len() as u32).collect();
+        for k in (1..order.len()).rev() {
+            order.swap(k, rng.below(k as u64 + 1) as usize);
+        }
+        for (number, &cell) in order.iter().take(grid.len() / 3).enumerate() {
+            let p = grid.lattice_pos(cell);
+            let owner = rng.below(uavs as u64) as UavId;
+            index.insert(p, owner);
+            cells.push((p, owner, number as u32, true));
+            if rng.below(10) == 0 {
+                let victim = rng.below(cells.len() as u64) as usize;
+                if cells[victim].3 {
+                    index.remove(cells[victim].0, cells[victim].1);
+                    cells[victim].3 = false;
+                }
+            }
+        }
+        let bounds = [0, 1, 4, 12, 100, 1_000, 10_000, 100_000, 10_000_000, i64::MAX];
+        for _ in 0..3000 {
+            let p = if rng.below(4) == 0 {
+                // Off the grid, on either side.
+                LatticePos { hx: rng.below(800) as i32 - 300, row: rng.below(300) as i32 - 100 }
+            } else {
+                grid.lattice_pos(rng.below(grid.len() as u64) as CellId)
+            };
+            let uav = rng.below(uavs as u64) as UavId;
+            let bound = bounds[rng.below(bounds.len() as u64) as usize];
+            let since = if rng.below(3) == 0 { 0 } else { rng.below(u64::from(index.inserted()) + 1) as u32 };
+            let live = || cells.iter().filter(|c| c.3 && c.1 != uav);
+            let want = live().filter(|c| c.2 >= since).map(|c| p.dist2(c.0)).fold(bound, i64::min);
+            let (got, witness) = index.nearest_excluding_since(p, uav, bound, since);
+            assert_eq!(got, want, "nearest from {p:?} for UAV {uav}, bound {bound}, since {since}");
+            match witness {
+                Some(w) => {
+                    assert_eq!(p.dist2(w), got, "the witness is at the distance");
+                    assert!(live().any(|c| c.0 == w && c.2 >= since), "the witness is an indexed cell");
+                }
+                None => assert_eq!(got, bound, "a distance below the bound comes with its witness"),
+            }
+            let mut within = Vec::new();
+            index.others_within(p, uav, bound, &mut within);
+            within.sort_unstable();
+            let mut expected: Vec<LatticePos> = live().filter(|c| p.dist2(c.0) < bound).map(|c| c.0).collect();
+            expected.sort_unstable();
+            assert_eq!(within, expected, "cells within {bound} of {p:?} for UAV {uav}");
+        }
+    }
 }
