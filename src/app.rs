@@ -227,6 +227,7 @@ impl HexfleetApp {
         fit_requested: bool,
         tile_cache_dir: Option<std::path::PathBuf>,
     ) -> HexfleetApp {
+        crate::input::configure(ctx);
         let background = MapBackground::new(tile_cache_dir, &settings.background);
         let settings_scenario = settings.scenario.clone();
         let mut app = HexfleetApp {

@@ -6,6 +6,7 @@ pub mod files;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod headless;
 pub mod history;
+pub mod input;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod launch;
 pub mod page;
