@@ -1,6 +1,6 @@
 //! `hexfleet-app --render PLAN.json --out map.png`: a picture of a plan file
 //! without a window, for scripts and CI: the same picture File → Export
-//! image… writes (see [`crate::render::picture`]).
+//! image… writes (see [`crate::ui::picture`]).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -9,10 +9,10 @@ use glam::DVec2;
 use hexfleet_core::Plan;
 use web_time::Duration;
 
-use crate::render::picture::{self, PictureInput};
 use crate::render::scene::{MapView, Scene};
 use crate::tiles::layer::visible_tiles;
 use crate::tiles::{Background, TileStore};
+use crate::ui::picture::{self, PictureInput};
 
 /// How long a headless render waits for its tiles.
 pub const TILE_WAIT: Duration = Duration::from_secs(20);

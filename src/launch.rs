@@ -63,7 +63,7 @@ pub fn parse_size(value: &str) -> Result<[u32; 2], String> {
     let bad = || format!("--size {value:?}: give width x height in pixels, e.g. 1920x1080");
     let (w, h) = value.split_once(['x', 'X', '×']).ok_or_else(bad)?;
     let size = [w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?];
-    crate::render::picture::check_size(size).map_err(|e| e.to_string())?;
+    crate::ui::picture::check_size(size).map_err(|e| e.to_string())?;
     Ok(size)
 }
 

@@ -11,11 +11,11 @@ use std::sync::Arc;
 
 use common::tiles::{BORDER, TileServer, temp_dir, tile_colour};
 use glam::DVec2;
-use hexfleet_app::render::picture::{self, PictureInput};
 use hexfleet_app::render::scene::{MapView, Scene};
 use hexfleet_app::tiles::layer::{Visible, visible_tiles};
 use hexfleet_app::tiles::{Background, TileStore};
 use hexfleet_app::ui::map_view::CELL_ALPHA_OVER_TILES;
+use hexfleet_app::ui::picture::{self, PictureInput};
 use hexfleet_core::geo::{GeoFrame, LatLon};
 use hexfleet_core::{Method, Plan, Scenario};
 use web_time::Duration;

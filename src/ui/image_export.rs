@@ -4,7 +4,7 @@
 //! (desktop: a save dialog and an atomic write; browser: a download).
 //!
 //! The picture waits (at most [`TILE_WAIT`]) for the tiles it shows, then
-//! renders through [`crate::render::picture`] and reads back frame by frame.
+//! renders through [`crate::ui::picture`] and reads back frame by frame.
 
 use std::sync::Arc;
 
@@ -14,10 +14,10 @@ use hexfleet_core::mission::Mission;
 use web_time::{Duration, Instant};
 
 use crate::files::FileStatus;
-use crate::render::picture::{self, PendingPicture, PictureInput};
 use crate::render::scene::{MapView, Scene};
 use crate::tiles::TileStore;
 use crate::tiles::layer::visible_tiles;
+use crate::ui::picture::{self, PendingPicture, PictureInput};
 
 /// Longest wait for the picture's tiles.
 pub const TILE_WAIT: Duration = Duration::from_secs(10);

@@ -7,6 +7,7 @@ pub mod legend;
 pub mod map_overlay;
 pub mod map_view;
 pub mod metrics_panel;
+pub mod picture;
 pub mod probe;
 pub mod scenario_panel;
 pub mod timeline;

@@ -204,7 +204,7 @@ pub fn readings_table() -> String {
     let mut out = String::new();
     let _ = writeln!(out, "Readings of Algorithm 2 on the paper's configurations (200-400 m, 4 UAVs, r = 20 m):");
     let _ = writeln!(out, "switches, iterations and Jain's index on cells at 200/250/300/350/400 m; score: distance");
-    let _ = writeln!(out, "to the paper's figures (0 = all of them; see the README).\n");
+    let _ = writeln!(out, "to the paper's figures (0 = all of them; see docs/methods.md).\n");
     let _ = writeln!(
         out,
         "{:<52} {:<20} {:<11} {:<34} {:>6}",

@@ -84,7 +84,7 @@ pub struct FleetArgs {
     #[arg(long, value_name = "F", default_value_t = Fleet::default().reserve)]
     pub reserve: f64,
     /// A fleet file: a JSON list of objects with a name, a speed in m/s, a
-    /// hover time and an endurance in s, one per UAV (see the README);
+    /// hover time and an endurance in s, one per UAV (see docs/fleets.md);
     /// --speed and --hover then do not apply.
     #[arg(long, value_name = "FILE.json")]
     pub fleet: Option<PathBuf>,

@@ -1,19 +1,19 @@
 //! Planning with the assignment and the tours timed separately.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
-use hexfleet_core::run::{fix_reach, sortie_planner, tour_planner};
-use hexfleet_core::scenario::Prepared;
-use hexfleet_core::sizes::{SizeStep, Sizes};
+use hexfleet_core::run::{PlanRun, Stage};
+use hexfleet_core::step::StepMachine as _;
 use hexfleet_core::{Plan, PlanError, Scenario};
 
 /// Wall-clock time of each phase.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Timings {
-    /// Tessellation (and, for polygon areas, zones and router).
+    /// Tessellation (and, for polygon areas, zones and router), and the
+    /// area's lower bounds.
     pub prepare: Duration,
-    /// Cell assignment.
+    /// Cell assignment (with the hand-over of cells out of reach).
     pub assign: Duration,
     /// Tour construction and optimisation.
     pub tours: Duration,
@@ -21,37 +21,38 @@ pub struct Timings {
     pub sorties: Duration,
 }
 
-/// Plans `scenario`, timing the phases (summed over the fleet sizes
-/// planned when only the UAVs needed fly).
-pub fn plan(scenario: &Scenario) -> Result<(Plan, Timings), PlanError> {
-    let started = Instant::now();
-    let prepared = scenario.prepare()?;
-    let mut timings = Timings { prepare: started.elapsed(), ..Timings::default() };
-    let mut sizes = Sizes::new(scenario, &prepared);
-    let mut prepared = prepared;
-    loop {
-        let plan = plan_prepared(scenario, &prepared, &mut timings);
-        let Some(search) = &mut sizes else { return Ok((plan, timings)) };
-        match search.offer(Arc::new(plan)) {
-            SizeStep::Next(next, _) => prepared = next,
-            SizeStep::Done(best) => return Ok((Arc::unwrap_or_clone(best), timings)),
+impl Timings {
+    /// Adds `took` to the phase that `stage` belongs to (the assembly is
+    /// not timed).
+    fn add(&mut self, stage: Stage, took: Duration) {
+        match stage {
+            Stage::Assign | Stage::Reach => self.assign += took,
+            Stage::Tours => self.tours += took,
+            Stage::Sorties => self.sorties += took,
+            Stage::Assemble | Stage::Done => {}
         }
     }
 }
 
-/// Plans `scenario` as `prepared`, adding each phase's time to `timings`.
-fn plan_prepared(scenario: &Scenario, prepared: &Prepared, timings: &mut Timings) -> Plan {
+/// Plans `scenario` to the end as the app's run does, timing the phases
+/// from the run's own stage changes (summed over the fleet sizes planned
+/// when only the UAVs needed fly).
+pub fn plan(scenario: &Scenario) -> Result<(Plan, Timings), PlanError> {
     let started = Instant::now();
-    let mut assignment = scenario.method.assigner_for(prepared, scenario.tours).run_to_end();
-    fix_reach(prepared, &mut assignment);
-    timings.assign += started.elapsed();
-    let started = Instant::now();
-    let tours = tour_planner(scenario, &prepared.grid, &assignment).finish();
-    timings.tours += started.elapsed();
-    let started = Instant::now();
-    let sorties = sortie_planner(prepared, tours).finish();
-    timings.sorties += started.elapsed();
-    Plan::assemble(scenario, prepared, assignment, sorties)
+    let run = PlanRun::new(scenario)?;
+    let prepare = started.elapsed();
+    let clock = Arc::new(Mutex::new((Timings { prepare, ..Timings::default() }, Stage::Assign, Instant::now())));
+    let heard = Arc::clone(&clock);
+    let mut run = run.observed(Box::new(move |stage| {
+        let mut held = heard.lock().unwrap_or_else(PoisonError::into_inner);
+        let (timings, current, since) = &mut *held;
+        let now = Instant::now();
+        timings.add(*current, now - *since);
+        (*current, *since) = (stage, now);
+    }));
+    let plan = Arc::unwrap_or_clone(run.run_to_end());
+    let timings = clock.lock().unwrap_or_else(PoisonError::into_inner).0;
+    Ok((plan, timings))
 }
 
 /// Plans `scenario` `runs` times and keeps the median time of each phase.

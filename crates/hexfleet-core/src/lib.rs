@@ -1,13 +1,42 @@
-//! hexfleet-core: plans how a fleet of UAVs monitors a rectangular area.
+//! hexfleet-core: plans how a fleet of UAVs monitors an area: a rectangle,
+//! or a polygon field with holes and no-fly zones.
 //!
-//! The area is cut into hexagonal cells ([`grid`]); each cell goes to one UAV
-//! ([`assign`]: the paper's cluster and coalition formation); each UAV flies a
-//! closed tour from the sink ([`tour`]); [`metrics`] measures fairness and
-//! length; [`plan`](mod@plan) holds the result as versioned JSON. Every algorithm is a
-//! [`step::StepMachine`], so front ends can run it in slices and show its
-//! partial state.
+//! The area is cut into hexagonal cells the size of the sensing range; each
+//! cell goes to exactly one UAV; each UAV flies closed tours from the sink,
+//! split into sorties where its endurance needs it; the plan records it all
+//! with its metrics, and exports it for ground-control software.
 //!
-//! This crate has no GUI or GPU dependency and builds for `wasm32`.
+//! # Architecture, from the bottom up
+//!
+//! Every module imports only from the layers below it (no import circles):
+//!
+//! 1. **Foundations**: [`cells`] (cell ids and the tessellation layout),
+//!    [`step`] (the [`step::StepMachine`] every algorithm is, so front ends
+//!    run it in slices and show partial state), [`error`], [`limits`],
+//!    [`io`] (atomic writes), [`spatial`] (bucket grids), [`palette`].
+//! 2. **Geometry**: [`geo`] and [`mission`] (the geo-reference and the
+//!    flight settings), [`grid`] (the hexagonal tessellation and flown
+//!    distances), [`area`] (polygon fields, no-fly zones and routes around
+//!    them), [`fleet`] (UAV types, endurance, turnaround), [`tiles`].
+//! 3. **Algorithms**: [`tour`] (nearest neighbour, 2-opt, Or-opt, iterated
+//!    local search), [`starts`] (each UAV's start cell), [`sortie`] (the
+//!    optimal split of a tour within an endurance), [`scenario`] (the inputs,
+//!    validated into a [`scenario::Prepared`]: the one value every planner
+//!    takes, with the grid, the sink, each UAV's start cell and type, and the
+//!    turnaround), [`assign`] (the paper's cluster and coalition formation,
+//!    and the balanced method with its route search).
+//! 4. **The result**: [`metrics`] (fairness, lengths, mission times and
+//!    their lower bounds), [`plan`](mod@plan) (the plan as versioned JSON,
+//!    read back with older schemas migrated, and checked against its
+//!    scenario), [`assembly`] (a plan put together from a run's results),
+//!    [`sizes`] (the search over fleet sizes where only the UAVs needed fly).
+//! 5. **The run and the files**: [`run`] sequences the pipeline once
+//!    (assignment → reach → tours → sorties → assembly) as one step
+//!    machine, stepped by the app or run to the end (in parallel natively),
+//!    with an observer for timings; [`export`] writes the mission formats.
+//!
+//! The same inputs give the same plan, byte for byte. This crate has no GUI
+//! or GPU dependency and builds for `wasm32`.
 
 pub mod area;
 pub mod assembly;

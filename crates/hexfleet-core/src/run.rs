@@ -11,7 +11,7 @@ use crate::grid::{CellId, Grid};
 use crate::plan::Plan;
 use crate::scenario::{Prepared, Scenario};
 use crate::sizes::{SizeSearch, SizeStep, Sizes};
-use crate::sortie::{SortiePlanner, reassign_cell, reassign_unreachable};
+use crate::sortie::{SortiePlanner, reassign_cell};
 use crate::step::{Meter, Progress, STEP_WORK, Sliced, Step, StepMachine};
 use crate::tour::{Tour, TourPlanner};
 
@@ -67,7 +67,65 @@ impl Preparing {
     }
 }
 
+/// The stages of a run, in order, as a run's observer hears of them
+/// ([`PlanRun::observed`]): each is told when it begins.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// Assigning cells (again for each fleet size where only the UAVs needed fly).
+    Assign,
+    /// Handing cells out of their owner's reach over, listing each UAV's cells.
+    Reach,
+    /// Optimising tours.
+    Tours,
+    /// Splitting the tours into sorties.
+    Sorties,
+    /// Putting the plan together (metrics included).
+    Assemble,
+    /// The run is over.
+    Done,
+}
+
+impl Phase {
+    /// The stage this phase belongs to.
+    pub fn stage(&self) -> Stage {
+        match self {
+            Phase::Assigning(_) => Stage::Assign,
+            Phase::Preparing(..) => Stage::Reach,
+            Phase::Touring(..) => Stage::Tours,
+            Phase::Splitting(..) => Stage::Sorties,
+            Phase::Assembling(_) => Stage::Assemble,
+            Phase::Done(_) => Stage::Done,
+        }
+    }
+}
+
+/// What a run's observer is called with: the stage that begins.
+pub type Observer = Box<dyn FnMut(Stage) + Send>;
+
+/// How a phase is worked on: one step's budget, or to its end (natively
+/// in parallel where the phase can be).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Pace {
+    Step,
+    ToEnd,
+}
+
+/// A phase's work: finished with what the next phase starts from, or
+/// still going (with its own progress, where it reports one).
+#[allow(clippy::large_enum_variant)] // one value a step, moved on at once; boxing buys nothing
+enum Worked {
+    Going(Phase, Option<Progress>),
+    Assigned(Assignment),
+    Listed(Assignment, Vec<Vec<CellId>>),
+    Toured(Assignment, Vec<Tour>),
+    Split(Assignment, Vec<Vec<Tour>>),
+    Assembled(Arc<Plan>),
+}
+
 /// A whole planning run (assignment, tours, sorties) as one step machine.
+///
+/// The pipeline is sequenced here once (`PlanRun::then`): a step and a
+/// run to the end differ only in how far each phase is worked on at a time.
 pub struct PlanRun {
     scenario: Scenario,
     prepared: Prepared,
@@ -77,6 +135,8 @@ pub struct PlanRun {
     bounds: crate::metrics::AreaBounds,
     /// Where only the UAVs needed fly: the fleet sizes still to plan.
     sizes: Option<Sizes>,
+    /// Told of every stage as it begins.
+    observer: Option<Observer>,
 }
 
 impl PlanRun {
@@ -95,26 +155,17 @@ impl PlanRun {
             meter: Meter::default(),
             bounds,
             sizes,
+            observer: None,
         })
     }
 
-    /// After a whole plan: where only the UAVs needed fly, offers it to
-    /// the search over fleet sizes and starts the next size; otherwise (or
-    /// at the search's end) the run is done.
-    fn after_plan(&mut self, plan: Arc<Plan>) -> Phase {
-        let Some(sizes) = &mut self.sizes else { return Phase::Done(plan) };
-        match sizes.offer(plan) {
-            SizeStep::Next(prepared, bounds) => {
-                let assigner = self.scenario.method.assigner_for(&prepared, self.scenario.tours);
-                self.prepared = prepared;
-                self.bounds = bounds;
-                Phase::Assigning(assigner)
-            }
-            SizeStep::Done(best) => {
-                self.sizes = None;
-                Phase::Done(best)
-            }
-        }
+    /// The same run, with `observer` told of the current stage now and of
+    /// every later one as it begins (for timings: the same plan either way).
+    #[must_use]
+    pub fn observed(mut self, mut observer: Observer) -> PlanRun {
+        observer(self.phase.stage());
+        self.observer = Some(observer);
+        self
     }
 
     /// Where only the UAVs needed fly: how far the search over fleet sizes
@@ -138,16 +189,164 @@ impl PlanRun {
         !matches!(self.phase, Phase::Assigning(_))
     }
 
-    /// The tour planner for `assignment` and its cell lists.
-    fn tours_for(&self, assignment: &mut Assignment, cells: Vec<Vec<CellId>>) -> TourPlanner {
-        let initial = assignment.tours_hint.take().map(|t| t.into_iter().map(Some).collect()).unwrap_or_default();
-        TourPlanner::with_options(
-            Arc::clone(&self.prepared.grid),
-            assignment.sink,
-            cells,
-            self.scenario.tours.options(self.scenario.method),
-            initial,
-        )
+    /// The pipeline: the phase that follows a finished one. After a whole
+    /// plan, where only the UAVs needed fly, the plan goes to the search
+    /// over fleet sizes, which may start the next size; otherwise (or at
+    /// the search's end) the run is done.
+    fn then(&mut self, worked: Worked) -> Phase {
+        match worked {
+            Worked::Going(phase, _) => phase,
+            Worked::Assigned(assignment) => {
+                let preparing = Preparing::new(&self.prepared, &assignment);
+                Phase::Preparing(assignment, preparing)
+            }
+            Worked::Listed(mut assignment, cells) => {
+                let hint = assignment.tours_hint.take();
+                let tours = tours_from(&self.scenario, &self.prepared.grid, assignment.sink, cells, hint);
+                Phase::Touring(assignment, tours)
+            }
+            Worked::Toured(assignment, tours) => Phase::Splitting(assignment, sortie_planner(&self.prepared, tours)),
+            Worked::Split(assignment, sorties) => {
+                Phase::Assembling(Box::new(Assembly::new(assignment, sorties, self.bounds)))
+            }
+            Worked::Assembled(plan) => {
+                let Some(sizes) = &mut self.sizes else { return Phase::Done(plan) };
+                match sizes.offer(plan) {
+                    SizeStep::Next(prepared, bounds) => {
+                        let assigner = self.scenario.method.assigner_for(&prepared, self.scenario.tours);
+                        self.prepared = prepared;
+                        self.bounds = bounds;
+                        Phase::Assigning(assigner)
+                    }
+                    SizeStep::Done(best) => {
+                        self.sizes = None;
+                        Phase::Done(best)
+                    }
+                }
+            }
+        }
+    }
+
+    /// Works on `phase` at `pace` (a step: until the meter's budget is
+    /// spent, or the inner machine's step).
+    fn work(&mut self, phase: Phase, pace: Pace) -> Worked {
+        match phase {
+            Phase::Assigning(mut assigner) => {
+                let assignment = match drive(&mut *assigner, pace, Assigner::is_finished, Assigner::take_assignment) {
+                    Ok(assignment) => assignment,
+                    Err(p) => return Worked::Going(Phase::Assigning(assigner), Some(p)),
+                };
+                self.meter.add(assigner.work());
+                crate::step::retire(assigner);
+                Worked::Assigned(assignment)
+            }
+            Phase::Preparing(mut assignment, mut preparing) => {
+                let mut meter = match pace {
+                    Pace::Step => self.meter,
+                    Pace::ToEnd => Meter { done: 0, until: u64::MAX },
+                };
+                let ready = preparing.advance(&self.prepared, &mut assignment, &mut meter);
+                if pace == Pace::Step {
+                    self.meter = meter;
+                }
+                if ready {
+                    Worked::Listed(assignment, preparing.listing.into_lists())
+                } else {
+                    Worked::Going(Phase::Preparing(assignment, preparing), None)
+                }
+            }
+            Phase::Touring(assignment, mut tours) => {
+                let done = match drive(&mut tours, pace, TourPlanner::is_finished, TourPlanner::take_tours) {
+                    Ok(done) => done,
+                    Err(p) => return Worked::Going(Phase::Touring(assignment, tours), Some(p)),
+                };
+                self.meter.add(tours.work());
+                crate::step::retire(tours);
+                Worked::Toured(assignment, done)
+            }
+            Phase::Splitting(assignment, mut planner) => {
+                let sorties = match drive(&mut planner, pace, SortiePlanner::is_finished, SortiePlanner::take_sorties) {
+                    Ok(sorties) => sorties,
+                    Err(p) => return Worked::Going(Phase::Splitting(assignment, planner), Some(p)),
+                };
+                self.meter.add(planner.work());
+                crate::step::retire(planner);
+                Worked::Split(assignment, sorties)
+            }
+            Phase::Assembling(mut assembly) => {
+                let mut meter = match pace {
+                    Pace::Step => self.meter,
+                    Pace::ToEnd => Meter { done: 0, until: u64::MAX },
+                };
+                let ready = assembly.advance(&self.prepared.grid, &mut meter);
+                if pace == Pace::Step {
+                    self.meter = meter;
+                }
+                if ready {
+                    Worked::Assembled(Arc::new(assembly.into_plan(&self.scenario, &self.prepared)))
+                } else {
+                    Worked::Going(Phase::Assembling(assembly), None)
+                }
+            }
+            done @ Phase::Done(_) => Worked::Going(done, None),
+        }
+    }
+
+    /// Works on the current phase at `pace` and moves on to the next one
+    /// when it is finished (telling the observer); returns the progress.
+    fn advance(&mut self, pace: Pace) -> Progress {
+        let phase = std::mem::replace(&mut self.phase, placeholder());
+        let before = phase.stage();
+        let worked = self.work(phase, pace);
+        let inner = match &worked {
+            Worked::Going(_, inner) => *inner,
+            _ => None,
+        };
+        self.phase = self.then(worked);
+        let stage = self.phase.stage();
+        if stage != before
+            && let Some(observer) = &mut self.observer
+        {
+            observer(stage);
+        }
+        self.progress(inner)
+    }
+
+    /// How far the run has come (a phase's share of the work by its own
+    /// progress, where it reports one).
+    fn progress(&self, inner: Option<Progress>) -> Progress {
+        let cells = self.prepared.grid.len();
+        let total = 2 * cells + self.prepared.uavs.len();
+        let share = |width: usize| inner.map_or(0, |p| p.done * width / p.total.max(1));
+        let done = match &self.phase {
+            Phase::Assigning(_) => share(cells),
+            Phase::Preparing(..) => cells,
+            Phase::Touring(..) => cells + share(cells),
+            Phase::Splitting(..) => 2 * cells + inner.map_or(0, |p| p.done),
+            // All but the plan itself: `total` once it is made.
+            Phase::Assembling(_) => total - 1,
+            Phase::Done(_) => total,
+        };
+        Progress { done, total }
+    }
+}
+
+/// Works an inner machine at `pace`: its output once it is finished (taken
+/// without a copy where the step that ends it says `Running`), else its
+/// progress.
+fn drive<M: StepMachine + ?Sized>(
+    machine: &mut M,
+    pace: Pace,
+    finished: impl Fn(&M) -> bool,
+    take: impl FnOnce(&mut M) -> M::Output,
+) -> Result<M::Output, Progress> {
+    match pace {
+        Pace::ToEnd => Ok(machine.run_to_end()),
+        Pace::Step => match machine.step() {
+            Step::Running(p) if !finished(machine) => Err(p),
+            Step::Running(_) => Ok(take(machine)),
+            Step::Done(output) => Ok(output),
+        },
     }
 }
 
@@ -163,90 +362,11 @@ impl StepMachine for PlanRun {
     type Output = Arc<Plan>;
 
     fn step(&mut self) -> Step<Arc<Plan>> {
-        let cells = self.prepared.grid.len();
-        let uavs = self.prepared.uavs.len();
-        let total = 2 * cells + uavs;
+        if let Phase::Done(plan) = &self.phase {
+            return Step::Done(Arc::clone(plan));
+        }
         self.meter.start(STEP_WORK);
-        let phase = std::mem::replace(&mut self.phase, placeholder());
-        let (phase, done) = match phase {
-            Phase::Assigning(mut assigner) => match assigner.step() {
-                Step::Running(p) if !assigner.is_finished() => {
-                    let done = p.done * cells / p.total.max(1);
-                    (Phase::Assigning(assigner), done)
-                }
-                step => {
-                    let assignment = match step {
-                        Step::Done(assignment) => assignment,
-                        Step::Running(_) => assigner.take_assignment(),
-                    };
-                    self.meter.add(assigner.work());
-                    crate::step::retire(assigner);
-                    let preparing = Preparing::new(&self.prepared, &assignment);
-                    (Phase::Preparing(assignment, preparing), cells)
-                }
-            },
-            Phase::Preparing(mut assignment, mut preparing) => {
-                let mut meter = self.meter;
-                let ready = preparing.advance(&self.prepared, &mut assignment, &mut meter);
-                self.meter = meter;
-                if ready {
-                    let tours = self.tours_for(&mut assignment, preparing.listing.into_lists());
-                    (Phase::Touring(assignment, tours), cells)
-                } else {
-                    (Phase::Preparing(assignment, preparing), cells)
-                }
-            }
-            Phase::Touring(assignment, mut tours) => match tours.step() {
-                Step::Running(p) if !tours.is_finished() => {
-                    (Phase::Touring(assignment, tours), cells + p.done * cells / p.total.max(1))
-                }
-                step => {
-                    let done = match step {
-                        Step::Done(done) => done,
-                        Step::Running(_) => tours.take_tours(),
-                    };
-                    self.meter.add(tours.work());
-                    crate::step::retire(tours);
-                    (Phase::Splitting(assignment, sortie_planner(&self.prepared, done)), 2 * cells)
-                }
-            },
-            Phase::Splitting(assignment, mut planner) => match planner.step() {
-                Step::Running(p) if !planner.is_finished() => {
-                    (Phase::Splitting(assignment, planner), 2 * cells + p.done)
-                }
-                step => {
-                    let sorties = match step {
-                        Step::Done(sorties) => sorties,
-                        Step::Running(_) => planner.take_sorties(),
-                    };
-                    self.meter.add(planner.work());
-                    crate::step::retire(planner);
-                    let assembly = Assembly::new(assignment, sorties, self.bounds);
-                    // All but the plan itself: `total` once it is made.
-                    (Phase::Assembling(Box::new(assembly)), total - 1)
-                }
-            },
-            Phase::Assembling(mut assembly) => {
-                let mut meter = self.meter;
-                let ready = assembly.advance(&self.prepared.grid, &mut meter);
-                self.meter = meter;
-                if ready {
-                    let plan = Arc::new(assembly.into_plan(&self.scenario, &self.prepared));
-                    // A smaller fleet's plan starts from nothing done.
-                    let next = self.after_plan(plan);
-                    let done = if matches!(next, Phase::Done(_)) { total } else { 0 };
-                    (next, done)
-                } else {
-                    (Phase::Assembling(assembly), total - 1)
-                }
-            }
-            Phase::Done(plan) => {
-                self.phase = Phase::Done(Arc::clone(&plan));
-                return Step::Done(plan);
-            }
-        };
-        self.phase = phase;
-        Step::Running(Progress { done, total })
+        Step::Running(self.advance(Pace::Step))
     }
 
     fn work(&self) -> u64 {
@@ -263,43 +383,11 @@ impl StepMachine for PlanRun {
     /// natively (the same plan as stepping).
     fn run_to_end(&mut self) -> Arc<Plan> {
         loop {
-            let phase = std::mem::replace(&mut self.phase, placeholder());
-            self.phase = match phase {
-                Phase::Assigning(mut assigner) => {
-                    let assignment = assigner.run_to_end();
-                    let preparing = Preparing::new(&self.prepared, &assignment);
-                    Phase::Preparing(assignment, preparing)
-                }
-                Phase::Touring(assignment, mut tours) => {
-                    let tours = tours.finish();
-                    Phase::Splitting(assignment, sortie_planner(&self.prepared, tours))
-                }
-                Phase::Splitting(assignment, mut sorties) => {
-                    let sorties = sorties.finish();
-                    let mut assembly = Assembly::new(assignment, sorties, self.bounds);
-                    assembly.advance(&self.prepared.grid, &mut Meter { done: 0, until: u64::MAX });
-                    let plan = Arc::new(assembly.into_plan(&self.scenario, &self.prepared));
-                    self.after_plan(plan)
-                }
-                other => {
-                    self.phase = other;
-                    if let Step::Done(plan) = self.step() {
-                        return plan;
-                    }
-                    continue;
-                }
-            };
+            if let Phase::Done(plan) = &self.phase {
+                return Arc::clone(plan);
+            }
+            self.advance(Pace::ToEnd);
         }
-    }
-}
-
-/// Gives cells their owner cannot reach to a UAV that can (counted in the
-/// assignment's stats).
-pub fn fix_reach(prepared: &Prepared, assignment: &mut Assignment) {
-    let moved = reassign_unreachable(&prepared.grid, assignment, &prepared.uavs);
-    if moved > 0 {
-        assignment.stats.reassigned += moved;
-        assignment.tours_hint = None;
     }
 }
 
@@ -311,14 +399,20 @@ pub fn sortie_planner(prepared: &Prepared, tours: Vec<Tour>) -> SortiePlanner {
 /// The tour planner for a finished assignment of `scenario` (starting from
 /// the assigner's own tours when it has them).
 pub fn tour_planner(scenario: &Scenario, grid: &Arc<Grid>, assignment: &Assignment) -> TourPlanner {
-    let initial = assignment.tours_hint.clone().map(|t| t.into_iter().map(Some).collect()).unwrap_or_default();
-    TourPlanner::with_options(
-        Arc::clone(grid),
-        assignment.sink,
-        assignment.cells_by_uav(),
-        scenario.tours.options(scenario.method),
-        initial,
-    )
+    tours_from(scenario, grid, assignment.sink, assignment.cells_by_uav(), assignment.tours_hint.clone())
+}
+
+/// The tour planner of `scenario` for UAVs whose cells are `cells[i]`,
+/// starting from `hint`'s tours when given.
+fn tours_from(
+    scenario: &Scenario,
+    grid: &Arc<Grid>,
+    sink: CellId,
+    cells: Vec<Vec<CellId>>,
+    hint: Option<Vec<Tour>>,
+) -> TourPlanner {
+    let initial = hint.map(|t| t.into_iter().map(Some).collect()).unwrap_or_default();
+    TourPlanner::with_options(Arc::clone(grid), sink, cells, scenario.tours.options(scenario.method), initial)
 }
 
 /// Plans `scenario` from start to finish.
@@ -332,4 +426,59 @@ pub fn tour_planner(scenario: &Scenario, grid: &Arc<Grid>, assignment: &Assignme
 /// ```
 pub fn plan(scenario: &Scenario) -> Result<Plan, PlanError> {
     Ok(Arc::unwrap_or_clone(PlanRun::new(scenario)?.run_to_end()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::assign::method::Method;
+
+    /// Runs `scenario` stepped or to the end, with an observer; returns the
+    /// plan and the stages it heard.
+    fn observed(scenario: &Scenario, stepped: bool) -> (Plan, Vec<Stage>) {
+        let heard = Arc::new(std::sync::Mutex::new(Vec::new()));
+        let log = Arc::clone(&heard);
+        let mut run = PlanRun::new(scenario)
+            .expect("a valid scenario")
+            .observed(Box::new(move |stage| log.lock().expect("not poisoned").push(stage)));
+        let plan = if stepped {
+            loop {
+                if let Step::Done(plan) = run.step() {
+                    break plan;
+                }
+            }
+        } else {
+            run.run_to_end()
+        };
+        let stages = heard.lock().expect("not poisoned").clone();
+        (Arc::unwrap_or_clone(plan), stages)
+    }
+
+    #[test]
+    fn a_run_goes_through_every_stage_once_in_order_stepped_or_to_the_end() {
+        use Stage::*;
+        for method in [Method::Cluster, Method::Coalition, Method::Balanced] {
+            let scenario = Scenario::paper(300.0, method);
+            let (stepped, by_step) = observed(&scenario, true);
+            let (whole, at_once) = observed(&scenario, false);
+            assert_eq!(by_step, vec![Assign, Reach, Tours, Sorties, Assemble, Done], "{method:?}");
+            assert_eq!(at_once, by_step, "{method:?}");
+            assert_eq!(stepped, whole, "{method:?}: the same plan either way");
+            assert_eq!(whole, plan(&scenario).expect("plans"), "{method:?}: the same plan as `plan`");
+        }
+    }
+
+    #[test]
+    fn a_fleet_size_search_assigns_again_for_each_size_it_plans() {
+        let mut scenario = Scenario { uavs: 16, ..Scenario::paper(300.0, Method::Balanced) };
+        scenario.fleet.only_needed = true;
+        let (stepped, by_step) = observed(&scenario, true);
+        let (whole, at_once) = observed(&scenario, false);
+        let sizes = by_step.iter().filter(|&&s| s == Stage::Assign).count();
+        assert!(sizes >= 2, "a search plans several sizes: {by_step:?}");
+        assert_eq!(by_step.iter().filter(|&&s| s == Stage::Assemble).count(), sizes, "{by_step:?}");
+        assert_eq!(by_step.last(), Some(&Stage::Done));
+        assert_eq!(at_once, by_step);
+        assert_eq!(stepped, whole);
+    }
 }

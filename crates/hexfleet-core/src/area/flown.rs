@@ -118,7 +118,7 @@ impl AreaGrid {
         self.clearance[cell as usize]
     }
 
-    /// Flown distance between two cells' points (see [`Grid::distance_m`]).
+    /// Flown distance between two cells' points (see [`crate::grid::Grid::distance_m`]).
     pub fn distance_m(&self, a: CellId, b: CellId) -> f64 {
         let (p, q) = (self.points[a as usize], self.points[b as usize]);
         let d = p.distance(q);
@@ -160,7 +160,7 @@ impl AreaGrid {
         }
     }
 
-    /// The points where the leg from `a` to `b` bends (see [`Grid::leg_bends`]).
+    /// The points where the leg from `a` to `b` bends (see [`crate::grid::Grid::leg_bends`]).
     pub fn leg_bends(&self, a: CellId, b: CellId) -> Vec<DVec2> {
         let (p, q) = (self.points[a as usize], self.points[b as usize]);
         // A straight leg is flown exactly its straight length (cached); a

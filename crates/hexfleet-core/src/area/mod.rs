@@ -10,7 +10,7 @@
 //! *allowed region* is the boundary minus the zones (`geo` boolean
 //! operations). The [`LocalArea`] is stored in the plan file beside the spec.
 //!
-//! - [`file`] reads GeoJSON and KML, [`validate`] checks rings;
+//! - [`file`](mod@file) reads GeoJSON and KML, [`validate`] checks rings;
 //! - [`tessellate`] lays the hexagonal lattice over the allowed region;
 //! - [`route`] finds the shortest legs around the zones;
 //! - [`fields`] builds the synthetic fields that benchmarks and tests share.

@@ -40,7 +40,7 @@
 //!    is searched from the cells around its changes only, without a sweep
 //!    proving it a local optimum (it was one before a few cells moved; the
 //!    plan's tours are optimised in full at the end), and up to
-//!    [`MAX_FOCUSED_PASSES`] passes are made instead of [`MAX_PASSES`]:
+//!    `MAX_FOCUSED_PASSES` passes are made instead of `MAX_PASSES`:
 //!    at 1,000,000 cells a pass then costs a tenth of a full one, and the
 //!    longest tour and the total both end shorter.
 //! 6. **Routes** (fleets without an endurance, up to

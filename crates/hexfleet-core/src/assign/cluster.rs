@@ -40,7 +40,7 @@
 //! Data structures: each UAV's candidates sit in a max-heap (four children
 //! a node) keyed by an upper bound of their score, the top scored exactly
 //! before it is taken and lowered in place when it was stale
-//! ([`super::candidates`]), against an index of the joined cells by owner
+//! (the `candidates` module), against an index of the joined cells by owner
 //! ([`OwnerIndex`] pyramid, queried from the level that covers the
 //! score's reach). Re-scoring is incremental, since cells are only
 //! ever added: an entry remembers how many cells had joined when its score

@@ -51,7 +51,7 @@
 //! (members found beyond the limit by earlier tests, which usually still
 //! are), then a threshold search that stops at the first member beyond the
 //! limit. The float comparison of the paper's test is made on integers
-//! ([`largest_at_most`]), with the same outcome. Every decision equals the
+//! (`largest_at_most`), with the same outcome. Every decision equals the
 //! straightforward O(|C|) evaluation of the test-only `reference` module,
 //! which the unit tests check.
 //!

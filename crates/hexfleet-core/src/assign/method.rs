@@ -14,7 +14,7 @@ pub enum Method {
     /// The paper's coalition formation, a hedonic game (Algorithm 2), read
     /// as only cells still in their singleton coalition playing, ties to
     /// the smallest coalition: the reading nearest to the paper's figures
-    /// ([`readings::Reading::COALITION`]).
+    /// ([`crate::assign::readings::Reading::COALITION`]).
     Coalition,
     /// Coalition formation with every cell playing in every round (this
     /// project's first reading of Algorithm 2).

@@ -4,7 +4,7 @@
 //!
 //! The picture is laid out by its own egui context (two passes, so the
 //! legend sizes itself), with the app's own drawing code
-//! ([`crate::ui::map_view::paint_picture`], [`crate::ui::legend`]), and
+//! ([`super::map_view::paint_picture`], [`super::legend`]), and
 //! rendered by egui-wgpu with the map's pipelines into an [`Offscreen`]
 //! target. Natively [`render_rgba`] waits for the GPU; in the browser a
 //! [`PendingPicture`] is polled frame by frame.
@@ -14,10 +14,9 @@ use std::sync::{Arc, mpsc};
 use hexfleet_core::grid::CellId;
 use hexfleet_core::mission::Mission;
 
-use super::offscreen::{FORMAT, Offscreen, RenderError};
-use super::palette::BACKGROUND;
-use super::pipeline::MapRenderer;
-use super::scene::{MapView, Scene};
+use crate::render::offscreen::{FORMAT, Offscreen, RenderError};
+use crate::render::pipeline::MapRenderer;
+use crate::render::scene::{MapView, Scene};
 use crate::tiles::TileStore;
 use crate::tiles::layer::TileLayer;
 
@@ -83,9 +82,9 @@ fn layout(input: PictureInput<'_>) -> (Vec<egui::ClippedPrimitive>, Vec<egui::Te
         let output = ctx.run_ui(raw.clone(), |ui| {
             let painter = ui.painter_at(rect);
             let layers = tiles.as_deref_mut().map(|store| (&mut layer, store));
-            crate::ui::map_view::paint_picture(&painter, rect, &view, &input.scene, input.mission, layers);
+            super::map_view::paint_picture(&painter, rect, &view, &input.scene, input.mission, layers);
             if let Some((counts, sink)) = &input.legend {
-                crate::ui::legend::legend_ui(ui.ctx(), rect, counts, *sink);
+                super::legend::legend_ui(ui.ctx(), rect, counts, *sink);
             }
         });
         deltas.push(output.textures_delta);
@@ -116,7 +115,7 @@ impl PendingPicture {
     /// Natively: waits for the picture.
     #[cfg(not(target_arch = "wasm32"))]
     pub fn wait(self, device: &wgpu::Device, index: wgpu::SubmissionIndex) -> Result<Vec<u8>, RenderError> {
-        super::offscreen::wait(device, index)?;
+        crate::render::offscreen::wait(device, index)?;
         self.mapped
             .recv()
             .map_err(|e| RenderError(format!("readback lost: {e}")))?
@@ -151,25 +150,7 @@ pub fn submit(
         device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hexfleet picture encoder") });
     let first = renderer.update_buffers(device, queue, &mut encoder, &primitives, &screen);
     {
-        let [r, g, b, a] = BACKGROUND.map(|c| f64::from(c) / 255.0);
-        let mut pass = encoder
-            .begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("hexfleet picture pass"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target.view(),
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            })
-            .forget_lifetime();
+        let mut pass = target.cleared_pass(&mut encoder, "hexfleet picture pass").forget_lifetime();
         renderer.render(&mut pass, &primitives, &screen);
     }
     let (index, mapped) = target.submit_readback(queue, first, encoder);

@@ -1,0 +1,81 @@
+//! Reading a plan file: the schema version, the migration of older
+//! versions to this one, and the check that the metrics match the tours.
+
+use super::{OLDEST_SCHEMA_VERSION, Plan, SCHEMA_VERSION};
+use crate::assign::Method;
+use crate::error::LoadError;
+
+impl Plan {
+    /// Parses and checks a plan file.
+    pub fn from_json(text: &str) -> Result<Plan, LoadError> {
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| syntax(&e))?;
+        let version = value.get("schema_version").and_then(serde_json::Value::as_u64);
+        match version {
+            Some(v) if (u64::from(OLDEST_SCHEMA_VERSION)..=u64::from(SCHEMA_VERSION)).contains(&v) => {}
+            Some(v) => return Err(LoadError::Version { found: v, supported: SCHEMA_VERSION }),
+            None => {
+                return Err(LoadError::Field {
+                    field: "schema_version".into(),
+                    reason: "missing or not a whole number".into(),
+                });
+            }
+        }
+        let mut plan: Plan = serde_json::from_str(text).map_err(|e| syntax(&e))?;
+        if version == Some(1) && (plan.area.is_some() || plan.scenario.area.is_some()) {
+            let reason = "polygon areas need schema_version 2".into();
+            return Err(LoadError::Field { field: "area".into(), reason });
+        }
+        if version.is_some_and(|v| v < 5) && plan.scenario.fleet.only_needed {
+            let reason = "only_needed needs schema_version 5".into();
+            return Err(LoadError::Field { field: "scenario.fleet.only_needed".into(), reason });
+        }
+        let legacy = version.is_some_and(|v| v < 3);
+        if legacy {
+            if plan.scenario.fleet != crate::fleet::Fleet::default() || !plan.sorties.is_empty() {
+                let reason = "fleets and sorties need schema_version 3".into();
+                return Err(LoadError::Field { field: "sorties".into(), reason });
+            }
+            plan.sorties = plan.tours.iter().map(|t| vec![t.clone()]).collect();
+        }
+        plan.schema_version = SCHEMA_VERSION;
+        if version.is_some_and(|v| v < 4) && plan.scenario.method == Method::Coalition {
+            // Before version 4, "coalition" was the game with every cell playing.
+            plan.scenario.method = Method::CoalitionAll;
+        }
+        let expected = plan.verify()?;
+        // The makespan's lower bound is a property of the scenario, not of
+        // the plan, and may get tighter from one release to the next: it is
+        // taken as this build computes it.
+        plan.metrics.makespan_lower_bound_s = expected.makespan_lower_bound_s;
+        plan.metrics.longest_lower_bound_m = expected.longest_lower_bound_m;
+        if legacy {
+            // Older files lack the mission-time metrics: they are taken as
+            // computed (whatever such fields an old file holds); the fields
+            // of their schema must still match.
+            let m = &mut plan.metrics;
+            for (have, want) in m.per_uav.iter_mut().zip(&expected.per_uav) {
+                have.name.clone_from(&want.name);
+                have.sorties.clone_from(&want.sorties);
+                have.mission_time_s = want.mission_time_s;
+                have.idle_s = want.idle_s;
+            }
+            m.reassigned = expected.reassigned;
+            m.sorties = expected.sorties;
+            m.makespan_s = expected.makespan_s;
+            m.makespan_lower_bound_s = expected.makespan_lower_bound_s;
+            m.jain_mission_time = expected.jain_mission_time;
+            m.idle_s = expected.idle_s;
+        }
+        if plan.metrics != expected {
+            return Err(LoadError::Field {
+                field: "metrics".into(),
+                reason: "do not match the tours (edited by hand?)".into(),
+            });
+        }
+        Ok(plan)
+    }
+}
+
+fn syntax(e: &serde_json::Error) -> LoadError {
+    LoadError::Syntax { line: e.line(), column: e.column(), message: e.to_string() }
+}

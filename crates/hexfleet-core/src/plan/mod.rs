@@ -1,0 +1,85 @@
+//! The plan model: inputs, cells, assignment, tours and metrics, as versioned JSON.
+//!
+//! The JSON of a plan depends only on its scenario: the same scenario gives
+//! the same bytes on every platform (no timings, no maps, no randomness).
+//! Reading a file, older schemas included, is the `load` module's; checking a plan
+//! against its own scenario is the `verify` module's; a plan is put together from a
+//! run's results in [`crate::assembly`].
+
+mod load;
+mod verify;
+
+use serde::{Deserialize, Serialize};
+
+use crate::area::LocalArea;
+use crate::assign::UavId;
+use crate::grid::CellId;
+use crate::metrics::FleetMetrics;
+use crate::scenario::Scenario;
+use crate::tour::Tour;
+
+/// The plan file schema version this build writes.
+///
+/// Version 2 added polygon areas (`scenario.area` and the plan's `area`);
+/// version 3 the fleet (`scenario.fleet`), per-UAV `sorties` and the
+/// mission-time metrics (older files still load: their UAVs fly one sortie
+/// each); version 4 the tour setting's readings of the coalition game;
+/// version 5 fleets that fly only the UAVs needed (`scenario.fleet.only_needed`,
+/// the plan then holds the starts, tours and sorties of the UAVs that fly).
+pub const SCHEMA_VERSION: u32 = 5;
+/// The oldest schema version this build reads.
+pub const OLDEST_SCHEMA_VERSION: u32 = 1;
+/// Largest plan file a reader should accept, bytes: a plan at the cell cap
+/// ([`crate::limits::MAX_CELLS`], 2,000,000) is about 250 MB of JSON.
+pub const MAX_PLAN_FILE_BYTES: usize = 512 * 1024 * 1024;
+
+/// One cell of a plan: id and centre.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellRecord {
+    /// Cell id (row-major index).
+    pub id: CellId,
+    /// Centre x (east) in metres.
+    pub x_m: f64,
+    /// Centre y (north) in metres.
+    pub y_m: f64,
+}
+
+/// A finished plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// File schema version ([`SCHEMA_VERSION`]).
+    pub schema_version: u32,
+    /// The inputs.
+    pub scenario: Scenario,
+    /// The resolved sink.
+    pub sink: CellId,
+    /// Start cell of each UAV.
+    pub starts: Vec<CellId>,
+    /// Every cell.
+    pub cells: Vec<CellRecord>,
+    /// Owner of each cell (`null` for the sink).
+    pub owner: Vec<Option<UavId>>,
+    /// One entry per UAV: the sink, then the UAV's cells in flying order
+    /// across all its sorties.
+    pub tours: Vec<Tour>,
+    /// Per UAV, its sorties in flying order: each the sink first, then its
+    /// cells (closed back to the sink). One sortie per UAV without an endurance.
+    #[serde(default)]
+    pub sorties: Vec<Vec<Tour>>,
+    /// A polygon area's rings in the local frame, as the plan used them
+    /// (absent for a rectangle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub area: Option<LocalArea>,
+    /// Fleet metrics.
+    pub metrics: FleetMetrics,
+}
+
+impl Plan {
+    /// Pretty JSON, ending with a newline.
+    pub fn to_json(&self) -> String {
+        // Serialising plain structs of numbers and strings cannot fail.
+        let mut text = serde_json::to_string_pretty(self).unwrap_or_default();
+        text.push('\n');
+        text
+    }
+}

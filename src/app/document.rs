@@ -1,0 +1,323 @@
+//! The document: opening plans and areas, saving, exporting, the window
+//! title, and the question asked before unsaved edits are lost.
+
+use crate::files::{FileStatus, OpenKind, Opened};
+use crate::history::History;
+use crate::worker::Command;
+use hexfleet_core::Plan;
+use hexfleet_core::area::AreaSpec;
+use hexfleet_core::export::Format;
+use std::sync::Arc;
+
+use super::HexfleetApp;
+use super::updates::Live;
+#[cfg(test)]
+use crate::shortcuts::Action;
+
+/// What waits for the user's answer about unsaved changes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) enum Pending {
+    /// Open a file (the dialog, or this path).
+    Open(Option<String>),
+    /// Close the window.
+    Close,
+}
+
+impl HexfleetApp {
+    /// Loads a plan file's text; on error keeps the current plan and says why.
+    /// A loaded plan is shown as it is (never re-planned) until the next edit.
+    pub fn load_plan_text(&mut self, name: &str, text: &str) {
+        match Plan::from_json(text).map_err(|e| e.to_string()).and_then(|plan| {
+            let prepared = plan.scenario.prepare_with(plan.area.as_ref()).map_err(|e| e.to_string())?;
+            Ok((plan, prepared))
+        }) {
+            Ok((plan, prepared)) => {
+                // Anything running or compared belongs to the old scenario.
+                self.generation += 1;
+                self.worker.send(Command::Cancel);
+                self.comparison = None;
+                self.comparing = false;
+                self.settings.scenario = plan.scenario.clone();
+                self.live = Live {
+                    grid: Some(prepared.grid),
+                    sink: plan.sink,
+                    starts: plan.starts.clone(),
+                    owner: plan.owner.clone(),
+                    tours: plan.tours.clone(),
+                    sorties: plan.sorties.clone(),
+                    phase: None,
+                    assigned: plan.cells.len().saturating_sub(1),
+                    to_assign: plan.cells.len().saturating_sub(1),
+                    running: false,
+                    counts: Vec::new(),
+                    sizes: None,
+                };
+                self.live.recount();
+                self.plan = Some(Arc::new(plan));
+                self.timings = None;
+                self.error = None;
+                self.scene_dirty = true;
+                self.fit_requested = true;
+                self.history = History::new(&self.settings.scenario);
+                self.editor.reset();
+                self.saved = self.settings.scenario.clone();
+                self.document = Some(name.to_owned());
+                self.file_status = Some(FileStatus::Done(format!("opened {name}")));
+            }
+            Err(err) => self.file_status = Some(FileStatus::Failed(format!("{name}: {err}"))),
+        }
+    }
+
+    /// Reads an area file (GeoJSON or KML) as the new boundary
+    /// ([`OpenKind::Area`]) or as more no-fly zones ([`OpenKind::NoFly`]);
+    /// an edit like any other (undoable, re-planned). On error the scenario
+    /// and the plan stay as they are and the status says why.
+    pub fn load_area_text(&mut self, kind: OpenKind, name: &str, text: &str) {
+        let result = hexfleet_core::area::file::read_polygons(name, text.as_bytes())
+            .map_err(|e| e.to_string())
+            .and_then(|polygons| {
+                let mut scenario = self.settings.scenario.clone();
+                match (kind, &mut scenario.area) {
+                    (OpenKind::NoFly, Some(area)) => {
+                        area.no_fly.extend(polygons.iter().map(hexfleet_core::area::rings_of));
+                        scenario.sink = None; // the cells are numbered anew
+                    }
+                    (OpenKind::NoFly, None) => return Err("open or draw an area first: no-fly zones need one".into()),
+                    _ => {
+                        let margin = scenario.area.as_ref().map_or(0.0, |a| a.no_fly_margin_m);
+                        let area = AreaSpec::from_polygons(&polygons, &[], margin);
+                        area.validate().map_err(|e| e.to_string())?;
+                        let corner = area.south_west();
+                        scenario.mission.origin_lat_deg = corner.lat_deg;
+                        scenario.mission.origin_lon_deg = corner.lon_deg;
+                        scenario.area = Some(area);
+                        scenario.sink = None;
+                    }
+                }
+                scenario.fit_extent().map_err(|e| e.to_string())?;
+                Ok(scenario)
+            });
+        match result {
+            Ok(scenario) => {
+                let what = if kind == OpenKind::NoFly { "no-fly zones" } else { "area" };
+                self.file_status = Some(FileStatus::Done(format!("opened {what} {name}")));
+                self.fit_requested = true;
+                self.settings.scenario = scenario;
+                self.editor.reset();
+                self.replan();
+            }
+            Err(err) => self.file_status = Some(FileStatus::Failed(format!("{name}: {err}"))),
+        }
+    }
+
+    /// Loads a file the user picked (or says why it could not be read).
+    pub(super) fn load_opened(&mut self, opened: Opened) {
+        if opened.kind != OpenKind::Plan {
+            match &opened.text {
+                Ok(text) => self.load_area_text(opened.kind, &opened.name, text),
+                Err(err) => self.file_status = Some(FileStatus::Failed(format!("{}: {err}", opened.name))),
+            }
+            return;
+        }
+        match opened.text {
+            Ok(text) => {
+                self.load_plan_text(&opened.name, &text);
+                if !cfg!(target_arch = "wasm32") && self.file_status.as_ref().is_some_and(FileStatus::is_ok) {
+                    self.settings.remember_file(&opened.name);
+                }
+            }
+            Err(err) => self.file_status = Some(FileStatus::Failed(format!("{}: {err}", opened.name))),
+        }
+    }
+
+    /// Opens the plan file at `path`; on error keeps the current plan and says why.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn open_path(&mut self, path: &std::path::Path) {
+        self.load_opened(crate::files::read(path, OpenKind::Plan));
+    }
+
+    /// Writes the current plan in `format` as the folder `folder`, whole or not at all.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn export_to(&mut self, format: Format, folder: &std::path::Path) {
+        if !self.check_current() {
+            return;
+        }
+        let Some(plan) = &self.plan else { return };
+        self.file_status = Some(match hexfleet_core::export::export(plan, format) {
+            Ok(files) => crate::files::export_into(folder, format, &files),
+            Err(err) => FileStatus::Failed(format!("export failed: {err}")),
+        });
+    }
+
+    /// The current plan as file text, if there is one.
+    pub fn plan_text(&self) -> Option<String> {
+        self.plan.as_ref().map(|p| p.to_json())
+    }
+
+    #[cfg_attr(test, allow(dead_code))] // tests record the action instead of opening a dialog
+    pub(super) fn save_dialog(&mut self) {
+        if !self.check_current() {
+            return;
+        }
+        if let Some(text) = self.plan_text()
+            && let Some(saved) = self.files.save_plan(&text)
+        {
+            self.on_saved(saved);
+        }
+    }
+
+    /// Saves the current plan to `path` (atomically), as File → Save does.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn save_to(&mut self, path: &std::path::Path) {
+        if !self.check_current() {
+            return;
+        }
+        if let Some(text) = self.plan_text() {
+            let saved = crate::files::save_to(path, &text);
+            self.on_saved(saved);
+        }
+    }
+
+    pub(super) fn on_saved(&mut self, saved: Result<String, String>) {
+        self.file_status = Some(match saved {
+            Ok(name) => {
+                // A browser download cannot tell whether it was kept: the edits
+                // stay marked (and the leave-page prompt armed) there.
+                if !cfg!(target_arch = "wasm32") {
+                    if let Some(plan) = &self.plan {
+                        self.saved = plan.scenario.clone();
+                    }
+                    self.settings.remember_file(&name);
+                }
+                let status = FileStatus::Done(format!("saved {name}"));
+                self.document = Some(name);
+                status
+            }
+            Err(message) => FileStatus::Failed(message),
+        });
+    }
+
+    /// The window title: the file's name, with "•" while there are unsaved edits.
+    pub fn window_title(&self) -> String {
+        let name = self.document.as_deref().map_or("untitled", |d| d.rsplit(['/', '\\']).next().unwrap_or(d));
+        format!("{}{name} — hexfleet", if self.has_unsaved_changes() { "• " } else { "" })
+    }
+
+    /// Whether the scenario was edited since the plan was last opened or saved.
+    pub fn has_unsaved_changes(&self) -> bool {
+        self.settings.scenario != self.saved
+    }
+
+    /// Whether the plan shown is the current scenario's, finished: what Save
+    /// and Export write (not a previous plan while a run is going or after an
+    /// edit that was not planned).
+    pub fn plan_is_current(&self) -> bool {
+        !self.live.running && self.plan.as_ref().is_some_and(|p| p.scenario == self.settings.scenario)
+    }
+
+    /// Says why there is nothing to save or export yet; true when there is.
+    pub(super) fn check_current(&mut self) -> bool {
+        let current = self.plan_is_current();
+        if !current {
+            self.file_status = Some(FileStatus::Failed(
+                "the plan is not ready: wait for the run of the current scenario to finish".into(),
+            ));
+        }
+        current
+    }
+
+    /// Does what a menu entry or shortcut asked.
+    /// Asks for an area file (the boundary, or more no-fly zones); unit
+    /// tests record the request instead of opening a dialog.
+    pub(super) fn open_area(&mut self, kind: OpenKind) {
+        #[cfg(not(test))]
+        self.files.open_dialog(kind, &self.ctx.clone());
+        #[cfg(test)]
+        self.opened_kinds.push(kind);
+    }
+
+    /// Runs `pending` now, or asks first when there are unsaved edits.
+    pub(super) fn ask_before(&mut self, pending: Pending) {
+        if self.has_unsaved_changes() {
+            self.pending = Some(pending);
+        } else {
+            self.run_pending(pending);
+        }
+    }
+
+    #[cfg_attr(target_arch = "wasm32", allow(clippy::needless_pass_by_value))] // no paths to open there
+    pub(super) fn run_pending(&mut self, pending: Pending) {
+        match pending {
+            Pending::Open(None) => {
+                #[cfg(test)]
+                self.performed.push(Action::Open);
+                #[cfg(not(test))]
+                self.files.open_dialog(OpenKind::Plan, &self.ctx.clone());
+            }
+            #[cfg(not(target_arch = "wasm32"))]
+            Pending::Open(Some(path)) => self.open_path(std::path::Path::new(&path)),
+            #[cfg(target_arch = "wasm32")]
+            Pending::Open(Some(_)) => {}
+            Pending::Close => {
+                self.close_confirmed = true;
+                self.ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        }
+    }
+
+    /// The "unsaved changes" question, while one is pending.
+    pub(super) fn confirm_ui(&mut self, ctx: &egui::Context) {
+        let Some(pending) = self.pending.clone() else { return };
+        let what = match pending {
+            Pending::Open(_) => "Open another plan",
+            Pending::Close => "Close the planner",
+        };
+        let mut answer = None;
+        egui::Modal::new(egui::Id::unique("unsaved_changes")).show(ctx, |ui| {
+            ui.heading("Unsaved changes");
+            ui.label(format!("The scenario was edited since it was last saved. {what} and lose the edits?"));
+            ui.horizontal(|ui| {
+                if ui.button("Discard edits").clicked() {
+                    answer = Some(true);
+                }
+                if ui.button("Cancel").clicked() {
+                    answer = Some(false);
+                }
+            });
+        });
+        match answer {
+            Some(true) => {
+                self.pending = None;
+                self.run_pending(pending);
+            }
+            Some(false) => self.pending = None,
+            None => {}
+        }
+    }
+
+    /// Keeps the window title (and the browser's leave-page prompt) in step with the document.
+    pub(super) fn update_title(&mut self, ctx: &egui::Context) {
+        let title = self.window_title();
+        if title != self.title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.files.document_changed(&title, self.has_unsaved_changes());
+            self.title = title;
+        }
+    }
+
+    pub(super) fn export_dialog(&mut self, format: Format) {
+        self.last_export = format;
+        if !self.check_current() {
+            return;
+        }
+        let Some(plan) = &self.plan else { return };
+        match hexfleet_core::export::export(plan, format) {
+            Ok(files) => {
+                if let Some(status) = self.files.export(format, &files) {
+                    self.file_status = Some(status);
+                }
+            }
+            Err(err) => self.file_status = Some(FileStatus::Failed(format!("export failed: {err}"))),
+        }
+    }
+}
