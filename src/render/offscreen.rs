@@ -6,7 +6,6 @@ use std::sync::mpsc;
 #[cfg(not(target_arch = "wasm32"))]
 use std::time::Duration;
 
-#[cfg(not(target_arch = "wasm32"))]
 use super::palette::BACKGROUND;
 #[cfg(not(target_arch = "wasm32"))]
 use super::pipeline::MapRenderer;

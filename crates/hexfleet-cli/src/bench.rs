@@ -186,10 +186,10 @@ fn write_geojson(path: &std::path::Path, polygons: &[Vec<Vec<[f64; 2]>>]) -> Res
 /// A concave field (a square with a notch cut from its north side) of about
 /// `cells` cells at r = 20 m, with `zones` small no-fly quadrilaterals spread
 /// over it, as a scenario in WGS84 around the default origin
-/// ([`hexfleet_core::area::fields::notched_with_zones`]).
+/// ([`hexfleet_core::fields::notched_with_zones`]).
 pub fn polygon_scenario(cells: usize, zones: usize) -> Result<Scenario> {
     let side = (cells as f64 * CELL_AREA_M2 / 0.9).sqrt();
-    let area = hexfleet_core::area::fields::notched_with_zones(side, zones);
+    let area = hexfleet_core::fields::notched_with_zones(side, zones);
     let mut scenario = Scenario::polygon(area)?;
     scenario.uavs = 16;
     scenario.method = Method::Balanced;

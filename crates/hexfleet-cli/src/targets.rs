@@ -5,7 +5,7 @@
 use std::time::Duration;
 
 use anyhow::Result;
-use hexfleet_core::area::fields::{ZoneBySink, square_with_zone};
+use hexfleet_core::fields::{ZoneBySink, square_with_zone};
 use hexfleet_core::{Method, Plan, Scenario};
 
 use crate::timed::{self, human};

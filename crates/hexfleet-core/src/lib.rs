@@ -11,7 +11,7 @@
 //! Every module imports only from the layers below it (no import circles):
 //!
 //! 1. **Foundations**: [`cells`] (cell ids and the tessellation layout),
-//!    [`step`] (the [`step::StepMachine`] every algorithm is, so front ends
+//!    [`choices`] (the method and the tour setting), [`step`] (the [`step::StepMachine`] every algorithm is, so front ends
 //!    run it in slices and show partial state), [`error`], [`limits`],
 //!    [`io`] (atomic writes), [`spatial`] (bucket grids), [`palette`].
 //! 2. **Geometry**: [`geo`] and [`mission`] (the geo-reference and the
@@ -19,7 +19,8 @@
 //!    distances), [`area`] (polygon fields, no-fly zones and routes around
 //!    them), [`fleet`] (UAV types, endurance, turnaround), [`tiles`].
 //! 3. **Algorithms**: [`tour`] (nearest neighbour, 2-opt, Or-opt, iterated
-//!    local search), [`starts`] (each UAV's start cell), [`sortie`] (the
+//!    local search), [`assignment`] (which UAV holds which cell: what the
+//!    assigners make and the sorties split), [`starts`] (each UAV's start cell), [`sortie`] (the
 //!    optimal split of a tour within an endurance), [`scenario`] (the inputs,
 //!    validated into a [`scenario::Prepared`]: the one value every planner
 //!    takes, with the grid, the sink, each UAV's start cell and type, and the
@@ -29,7 +30,8 @@
 //!    their lower bounds), [`plan`](mod@plan) (the plan as versioned JSON,
 //!    read back with older schemas migrated, and checked against its
 //!    scenario), [`assembly`] (a plan put together from a run's results),
-//!    [`sizes`] (the search over fleet sizes where only the UAVs needed fly).
+//!    [`sizes`] (the search over fleet sizes where only the UAVs needed fly),
+//!    [`fields`] (synthetic fields for benchmarks and tests).
 //! 5. **The run and the files**: [`run`] sequences the pipeline once
 //!    (assignment → reach → tours → sorties → assembly) as one step
 //!    machine, stepped by the app or run to the end (in parallel natively),
@@ -41,9 +43,12 @@
 pub mod area;
 pub mod assembly;
 pub mod assign;
+pub mod assignment;
 pub mod cells;
+pub mod choices;
 pub mod error;
 pub mod export;
+pub mod fields;
 pub mod fleet;
 pub mod geo;
 pub mod grid;

@@ -431,7 +431,7 @@ pub fn plan(scenario: &Scenario) -> Result<Plan, PlanError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::assign::method::Method;
+    use crate::choices::Method;
 
     /// Runs `scenario` stepped or to the end, with an observer; returns the
     /// plan and the stages it heard.

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use crate::area::{AreaSpec, LocalArea};
-use crate::assign::method::Method;
+use crate::choices::Method;
 use crate::error::PlanError;
 use crate::fleet::{Fleet, Uav};
 use crate::grid::{CellId, Grid, GridSpec, Layout};

@@ -29,7 +29,7 @@
 use std::collections::{HashMap, VecDeque};
 use std::sync::Arc;
 
-use crate::assign::assignment::{Assignment, UavId};
+use crate::assignment::{Assignment, UavId};
 use crate::error::PlanError;
 use crate::fleet::{Uav, fits};
 use crate::grid::{CellId, Grid};

@@ -7,7 +7,7 @@ use kml::Kml;
 use kml::types::{Geometry as KmlGeometry, LinearRing, Placemark, Polygon as KmlPolygon};
 use quick_xml::events::Event;
 
-use super::error::AreaError;
+use super::AreaError;
 use super::validate::check_polygon;
 
 /// Largest area file read, bytes.

@@ -13,10 +13,7 @@
 //! - [`file`](mod@file) reads GeoJSON and KML, [`validate`] checks rings;
 //! - [`tessellate`] lays the hexagonal lattice over the allowed region;
 //! - [`route`] finds the shortest legs around the zones;
-//! - [`fields`] builds the synthetic fields that benchmarks and tests share.
 
-pub mod error;
-pub mod fields;
 pub mod file;
 pub mod flown;
 pub mod route;
@@ -28,7 +25,7 @@ use geo::{Area, BooleanOps, Buffer, Coord, LineString, MultiPolygon, Orient, Pol
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
-pub use error::AreaError;
+pub use crate::error::AreaError;
 pub use route::Router;
 
 use crate::geo::{GeoFrame, LatLon};

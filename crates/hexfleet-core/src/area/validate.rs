@@ -10,7 +10,7 @@ use geo_types::{Coord, Line, LineString, Polygon};
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{RTree, RTreeObject};
 
-use super::error::AreaError;
+use super::AreaError;
 
 /// Perpendicular distance, degrees (about 0.1 mm), within which a ring whose points all lie on one
 /// line counts as having zero area.

@@ -1,14 +1,12 @@
 //! Cell assignment: which UAV visits which cell.
 //!
 //! Each assigner is a [`StepMachine`] whose partial [`Assignment`] can be read
-//! between steps. [`Method`] lists them and builds them.
+//! between steps. [`Method`] (in [`crate::choices`]) lists them; here it builds them.
 
-pub mod assignment;
 pub mod balanced;
 mod candidates;
 pub mod cluster;
 pub mod coalition;
-pub mod method;
 pub mod owner_index;
 mod quad_heap;
 pub mod readings;
@@ -18,21 +16,13 @@ pub mod routes;
 
 use std::sync::Arc;
 
-pub use assignment::{AssignStats, Assignment, UavId};
-pub use method::Method;
+pub use crate::assignment::{AssignStats, Assignment, UavId};
+pub use crate::choices::Method;
 
 use crate::grid::{CellId, Grid};
 use crate::step::StepMachine;
-use crate::tour::TourOptions;
 
 impl Method {
-    /// The tour local search this method's plans use with
-    /// [`Tours::Paper`](crate::tour::Tours::Paper): the paper's methods keep
-    /// plain 2-opt, the balanced method adds Or-opt.
-    pub fn tour_options(self) -> TourOptions {
-        TourOptions { or_opt: self == Method::Balanced, kicks: false }
-    }
-
     /// Builds the method's step machine for a prepared scenario (the
     /// balanced method balances its fleet's mission times, and with
     /// [`Tours::Best`](crate::tour::Tours::Best) ends with its route search,

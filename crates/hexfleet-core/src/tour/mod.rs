@@ -16,66 +16,15 @@ pub mod two_opt;
 use std::sync::Arc;
 
 use glam::DVec2;
-use serde::{Deserialize, Serialize};
 
 use crate::grid::{CellId, Grid};
 use crate::step::{Meter, Progress, STEP_WORK, Step, StepMachine};
 use job::{Input, TourJob};
 
+pub use crate::choices::{TourOptions, Tours};
+
 /// The closed tour of one UAV: the sink first, then its cells in flying order.
 pub type Tour = Vec<CellId>;
-
-/// Which moves the local search makes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct TourOptions {
-    /// Or-opt segment moves on top of 2-opt.
-    pub or_opt: bool,
-    /// Iterated local search from the first local optimum: kicks that
-    /// exchange two short stretches, each kept only when the tour settles
-    /// shorter ([`two_opt::TwoOpt::with_kicks`]).
-    pub kicks: bool,
-}
-
-/// How hard a plan's tours are optimised.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-#[serde(rename_all = "lowercase")]
-pub enum Tours {
-    /// As the paper (and earlier releases): plain 2-opt for the paper's
-    /// methods, 2-opt + Or-opt for the balanced method.
-    Paper,
-    /// 2-opt + Or-opt, then iterated local search, for every method; tours of
-    /// at most 12 points solved exactly.
-    #[default]
-    Best,
-}
-
-impl Tours {
-    /// Both settings, in display order.
-    pub const ALL: [Tours; 2] = [Tours::Paper, Tours::Best];
-
-    /// The setting's name on the command line and in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Tours::Paper => "paper",
-            Tours::Best => "best",
-        }
-    }
-
-    /// The plan files written before this setting existed: their tours
-    /// were made the paper's way.
-    pub fn earlier() -> Tours {
-        Tours::Paper
-    }
-
-    /// The local search for `method`'s tours.
-    pub fn options(self, method: crate::assign::method::Method) -> TourOptions {
-        match self {
-            Tours::Paper => method.tour_options(),
-            Tours::Best => TourOptions { or_opt: true, kicks: true },
-        }
-    }
-}
 
 /// Flown length in metres of the closed tour `tour` (back to its first
 /// cell), around no-fly zones where a straight leg would cross one.

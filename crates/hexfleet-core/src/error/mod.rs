@@ -2,6 +2,9 @@
 
 use thiserror::Error;
 
+mod area;
+pub use area::AreaError;
+
 /// Everything that can go wrong when a scenario is turned into a plan.
 ///
 /// Each variant names the input that is wrong, so that a front end can show
@@ -46,7 +49,7 @@ pub enum PlanError {
     },
     /// A polygon area or its no-fly zones are unusable.
     #[error("invalid area: {0}")]
-    Area(#[from] crate::area::error::AreaError),
+    Area(#[from] AreaError),
     /// The sink lies in a no-fly zone.
     #[error("invalid sink: {0}")]
     SinkInNoFly(String),

@@ -4,7 +4,7 @@
 
 use glam::DVec2;
 
-use super::AreaSpec;
+use crate::area::AreaSpec;
 use crate::assign::Method;
 use crate::error::PlanError;
 use crate::mission::Mission;
