@@ -166,6 +166,7 @@ fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
                     speed_mps: mission.speed_mps,
                     hover_s: mission.hover_s,
                     endurance_s: scenario.fleet.endurance_s,
+                    base: None,
                 })
                 .collect();
             // Each row holds its endurance now.

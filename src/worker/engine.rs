@@ -153,11 +153,11 @@ impl Engine {
         for (uav, &cell) in prepared.starts.iter().enumerate() {
             owner[cell as usize] = Some(uav as UavId);
         }
-        let scene = Arc::new(Scene::opening(&prepared.grid, prepared.sink, &prepared.starts, &owner));
+        let scene = Arc::new(Scene::opening(&prepared.grid, prepared.sink(), &prepared.starts, &owner));
         emit(Update::Started {
             generation,
             grid: Arc::clone(&prepared.grid),
-            sink: prepared.sink,
+            sink: prepared.sink(),
             starts: prepared.starts.clone(),
             owner: owner.clone(),
             scene,

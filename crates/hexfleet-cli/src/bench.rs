@@ -163,6 +163,7 @@ pub fn fleet_scenario(cells: usize, endurance_s: f64, method: Method, mixed: boo
                     speed_mps: if fast { 2.0 * m.speed_mps } else { m.speed_mps },
                     hover_s: m.hover_s,
                     endurance_s: Some(if fast { 1.5 * endurance_s } else { endurance_s }),
+                    base: None,
                 }
             })
             .collect();
@@ -201,12 +202,12 @@ const CELL_AREA_M2: f64 = 34.641_016_151_377_55 * 30.0;
 
 /// Resets the kernel's peak-RSS counter of this process (Linux), so the next
 /// reading is the peak of what follows.
-fn reset_peak() -> bool {
+pub(crate) fn reset_peak() -> bool {
     std::fs::write("/proc/self/clear_refs", "5").is_ok()
 }
 
 /// Peak resident memory of this process since the last reset, in MiB (Linux).
-fn peak_mib() -> Option<f64> {
+pub(crate) fn peak_mib() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
@@ -241,6 +242,8 @@ pub fn run(args: &Args) -> Result<()> {
                     layout: Layout::Paper,
                     uavs,
                     sink: None,
+                    bases: Vec::new(),
+                    uavs_per_base: Vec::new(),
                     method,
                     tours: args.tours,
                     mission: hexfleet_core::mission::Mission::default(),

@@ -162,7 +162,7 @@ struct ReadingRun {
 fn play(side: u32, reading: Reading) -> Result<Assignment> {
     let prepared = Scenario::paper(f64::from(side), Method::Coalition).prepare()?;
     let mut game =
-        CoalitionFormation::with_reading(Arc::clone(&prepared.grid), prepared.sink, &prepared.starts, reading);
+        CoalitionFormation::with_reading(Arc::clone(&prepared.grid), &prepared.depots, &prepared.starts, reading);
     Ok(game.run_to_end())
 }
 

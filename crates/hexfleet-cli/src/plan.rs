@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use hexfleet_core::area::points::read_points;
 use hexfleet_core::area::{AreaSpec, file};
+use hexfleet_core::base::{BaseSpec, Place, default_name, parse_base};
 use hexfleet_core::fleet::{Fleet, parse_fleet};
 use hexfleet_core::geo::{GeoFrame, LatLon};
 use hexfleet_core::io::write_atomic;
@@ -29,8 +31,21 @@ pub struct Args {
     pub uavs: Option<usize>,
     /// Sink: a cell id, or `LAT,LON` (the cell containing that point);
     /// default: the cell nearest to the centre of the area's bounding box.
-    #[arg(long, value_parser = parse_sink, allow_hyphen_values = true)]
+    #[arg(long, value_parser = parse_sink, allow_hyphen_values = true, conflicts_with_all = ["base", "bases"])]
     pub sink: Option<Sink>,
+    /// A base (launch site), repeatable: `CELL[@NAME]`, `LAT,LON[@NAME]` or
+    /// `xy:X,Y[@NAME]` (local metres), inside the area (it occupies its
+    /// cell) or outside it [default: one base, at --sink].
+    #[arg(long, value_name = "PLACE[@NAME]", allow_hyphen_values = true)]
+    pub base: Vec<String>,
+    /// Bases from a GeoJSON or KML file of points, each with a `name`
+    /// (after any --base).
+    #[arg(long, value_name = "FILE")]
+    pub bases: Option<PathBuf>,
+    /// UAVs of a uniform fleet per base, in the bases' order, e.g. 4,4,8
+    /// [default: as evenly as possible, the first bases one more].
+    #[arg(long, value_name = "N,N,...", value_delimiter = ',')]
+    pub uavs_per_base: Vec<usize>,
     /// A polygon area instead of --area: GeoJSON (a polygon or multipolygon,
     /// bare or in features) or KML (polygons with inner boundaries); holes
     /// are no-fly zones. The local frame's origin defaults to the
@@ -221,6 +236,8 @@ impl Args {
             layout: self.layout,
             uavs,
             sink: None,
+            bases: self.bases()?,
+            uavs_per_base: self.uavs_per_base.clone(),
             method: self.method,
             tours: self.tours,
             mission: self.mission.mission(LatLon { lat_deg: default.origin_lat_deg, lon_deg: default.origin_lon_deg }),
@@ -247,6 +264,37 @@ impl Args {
             Some(Sink::At(at)) => Some(sink_at(&scenario, at)?),
         };
         Ok(scenario)
+    }
+}
+
+impl Args {
+    /// The bases of --base and --bases, in that order (unnamed ones
+    /// numbered by their place in the list).
+    fn bases(&self) -> Result<Vec<BaseSpec>> {
+        let mut bases = Vec::new();
+        for text in &self.base {
+            bases.push(parse_base(text, bases.len()).map_err(|e| anyhow::anyhow!("--base {text}: {e}"))?);
+        }
+        if let Some(path) = &self.bases {
+            let name = path.display().to_string();
+            let size = std::fs::metadata(path).with_context(|| format!("--bases: cannot read {name}"))?.len();
+            if size > file::MAX_FILE_BYTES as u64 {
+                bail!("--bases: {name}: {size} bytes, more than the limit of {} bytes", file::MAX_FILE_BYTES);
+            }
+            let bytes = std::fs::read(path).with_context(|| format!("--bases: cannot read {name}"))?;
+            for point in read_points(&name, &bytes).map_err(|e| anyhow::anyhow!("--bases: {e}"))? {
+                let spec = BaseSpec {
+                    name: point.name.unwrap_or_else(|| default_name(bases.len())),
+                    at: Place::LatLon { lat_deg: point.at.lat_deg, lon_deg: point.at.lon_deg },
+                };
+                spec.validate().map_err(|e| anyhow::anyhow!("--bases: {name}: {e}"))?;
+                bases.push(spec);
+            }
+        }
+        if !self.uavs_per_base.is_empty() && bases.is_empty() && self.uavs_per_base.len() != 1 {
+            bail!("--uavs-per-base gives {} counts for one base", self.uavs_per_base.len());
+        }
+        Ok(bases)
     }
 }
 
@@ -309,8 +357,49 @@ fn flag_for(err: &PlanError) -> &'static str {
         PlanError::TooManyCells { .. } | PlanError::EmptyArea { .. } => "--area/--radius",
         PlanError::Area(_) => "--area-file/--no-fly",
         PlanError::NoSuchSink { .. } | PlanError::SinkInNoFly(_) => "--sink",
-        PlanError::InvalidUavCount { .. } => "--uavs",
+        PlanError::InvalidUavCount { .. } => "--uavs/--uavs-per-base",
+        PlanError::Base { .. } => "--base/--bases",
     }
+}
+
+/// The bases of a plan, one line each: where, its UAVs, their cells, distance and mission times.
+fn base_table(plan: &Plan) -> String {
+    use std::fmt::Write as _;
+    let m = &plan.metrics;
+    let width = plan.bases.iter().map(|b| b.name.chars().count()).max().unwrap_or(4).max(4);
+    let mut out = String::new();
+    let _ = writeln!(out);
+    let _ = writeln!(
+        out,
+        "{:<width$} {:>22} {:>6} {:>6} {:>12} {:>9}  missions (UAV: time)",
+        "base", "at", "UAVs", "cells", "distance_m", "longest"
+    );
+    for base in &plan.bases {
+        let at = match base.cell {
+            Some(cell) => format!("cell {cell}"),
+            None => format!("outside ({:.0}, {:.0})", base.x_m, base.y_m),
+        };
+        let of = |f: &dyn Fn(&hexfleet_core::metrics::UavMetrics) -> f64| -> f64 {
+            base.uavs.iter().filter_map(|&u| m.per_uav.get(u)).map(f).sum()
+        };
+        let cells: usize = base.uavs.iter().filter_map(|&u| m.per_uav.get(u)).map(|u| u.cells).sum();
+        let longest = base.uavs.iter().filter_map(|&u| m.per_uav.get(u)).map(|u| u.mission_time_s).fold(0.0, f64::max);
+        let missions: Vec<String> = base
+            .uavs
+            .iter()
+            .filter_map(|&u| m.per_uav.get(u).map(|x| format!("{u}: {}", clock(x.mission_time_s))))
+            .collect();
+        let _ = writeln!(
+            out,
+            "{:<width$} {at:>22} {:>6} {cells:>6} {:>12.1} {:>9}  {}",
+            base.name,
+            base.uavs.len(),
+            of(&|u| u.distance_m),
+            clock(longest),
+            missions.join(", ")
+        );
+    }
+    out
 }
 
 /// Most sorties the report lists one by one.
@@ -324,7 +413,7 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{} {} m x {} m, r = {} m, {} layout, {} cells, sink {}, {}, method {}, tours {}",
+        "{} {} m x {} m, r = {} m, {} layout, {} cells, {}, {}, method {}, tours {}",
         if s.area.is_some() {
             format!("polygon area ({} no-fly zones),", plan.area.as_ref().map_or(0, |a| a.no_fly_m.len()))
         } else {
@@ -335,7 +424,7 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         s.radius_m,
         s.layout.name(),
         plan.cells.len(),
-        plan.sink,
+        if plan.bases.len() > 1 { format!("{} bases", plan.bases.len()) } else { format!("sink {}", plan.sink) },
         if s.fleet.only_needed {
             format!("{} of {} UAVs fly (only those needed)", plan.starts.len(), s.uavs)
         } else {
@@ -378,6 +467,9 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
             clock(u.mission_time_s),
             clock(u.idle_s)
         );
+    }
+    if plan.bases.len() > 1 {
+        out.push_str(&base_table(plan));
     }
     if s.fleet.has_endurance() {
         out.push_str(&sortie_table(plan));

@@ -5,6 +5,7 @@
 use std::time::Duration;
 
 use anyhow::Result;
+use hexfleet_core::base::{BaseSpec, Place};
 use hexfleet_core::fields::{ZoneBySink, square_with_zone};
 use hexfleet_core::{Method, Plan, Scenario};
 
@@ -19,18 +20,36 @@ struct Goal {
     runs: usize,
     /// The budget of the median whole plan (none: a row to compare with).
     budget: Option<Duration>,
+    /// Bases: one at the default sink, or four, at the centres of the
+    /// square's quarters (its UAVs spread four a base).
+    bases: usize,
 }
 
 /// The goals: about 1,000,000 cells with cluster formation (8 s) and the
 /// balanced method (10 s), one run each, coalition formation beside them
 /// (no budget), and about 100,000 cells with the balanced method (1.5 s,
-/// median of five).
-const GOALS: [Goal; 4] = [
-    Goal { side_m: 32_200.0, method: Method::Cluster, runs: 1, budget: Some(Duration::from_secs(8)) },
-    Goal { side_m: 32_200.0, method: Method::Coalition, runs: 1, budget: None },
-    Goal { side_m: 32_200.0, method: Method::Balanced, runs: 1, budget: Some(Duration::from_secs(10)) },
-    Goal { side_m: 10_200.0, method: Method::Balanced, runs: 5, budget: Some(Duration::from_millis(1500)) },
+/// median of five), and with four bases (3 s, median of three).
+const GOALS: [Goal; 5] = [
+    Goal { side_m: 32_200.0, method: Method::Cluster, runs: 1, budget: Some(Duration::from_secs(8)), bases: 1 },
+    Goal { side_m: 32_200.0, method: Method::Coalition, runs: 1, budget: None, bases: 1 },
+    Goal { side_m: 32_200.0, method: Method::Balanced, runs: 1, budget: Some(Duration::from_secs(10)), bases: 1 },
+    Goal { side_m: 10_200.0, method: Method::Balanced, runs: 5, budget: Some(Duration::from_millis(1500)), bases: 1 },
+    Goal { side_m: 10_200.0, method: Method::Balanced, runs: 3, budget: Some(Duration::from_secs(3)), bases: 4 },
 ];
+
+/// The scenario of `goal`: 16 UAVs over its square.
+fn scenario_of(goal: &Goal) -> Scenario {
+    let mut scenario = Scenario { uavs: 16, ..Scenario::paper(goal.side_m, goal.method) };
+    if goal.bases == 4 {
+        let q = goal.side_m / 4.0;
+        scenario.bases =
+            [(1.0, 1.0, "south-west"), (3.0, 1.0, "south-east"), (1.0, 3.0, "north-west"), (3.0, 3.0, "north-east")]
+                .iter()
+                .map(|&(x, y, name)| BaseSpec { name: name.into(), at: Place::Local { x_m: x * q, y_m: y * q } })
+                .collect();
+    }
+    scenario
+}
 
 /// The whole plan's wall time (tessellation, assignment, tours, sorties).
 fn whole(t: &timed::Timings) -> Duration {
@@ -43,25 +62,28 @@ fn whole(t: &timed::Timings) -> Duration {
 pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
     if !json {
         outln!(
-            "\ngoals: whole plans (hexfleet plan --area SIDExSIDE --uavs 16), median of the runs\n{:>8} {:>4} {:<10} {:>4} {:>9} {:>9} {:>8} {:>7} {:>12} {:>14}",
+            "\ngoals: whole plans (hexfleet plan --area SIDExSIDE --uavs 16), median of the runs\n{:>8} {:>4} {:>5} {:<10} {:>4} {:>9} {:>9} {:>8} {:>7} {:>8} {:>12} {:>14}",
             "cells",
             "UAVs",
+            "bases",
             "method",
             "runs",
             "median",
             "assign",
             "budget",
             "met",
+            "peak MiB",
             "longest m",
             "total m"
         );
     }
     for goal in &GOALS {
-        let scenario = Scenario { uavs: 16, ..Scenario::paper(goal.side_m, goal.method) };
+        let scenario = scenario_of(goal);
         let runs = runs.unwrap_or(goal.runs).max(1);
         let mut times = Vec::with_capacity(runs);
         let mut assign = Vec::with_capacity(runs);
         let mut plan: Option<Plan> = None;
+        let tracked = crate::bench::reset_peak();
         for _ in 0..runs {
             let (p, t) = timed::plan(&scenario)?;
             times.push(whole(&t));
@@ -74,11 +96,14 @@ pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
         let Some(plan) = plan else { continue };
         let m = &plan.metrics;
         let met = goal.budget.map(|b| median <= b);
+        let peak = if tracked { crate::bench::peak_mib() } else { None };
         if json {
             let row = serde_json::json!({
                 "table": "goals",
                 "cells": plan.cells.len(),
                 "uavs": 16,
+                "bases": goal.bases,
+                "peak_mib": peak,
                 "method": goal.method.name(),
                 "runs": runs,
                 "median_s": median.as_secs_f64(),
@@ -93,9 +118,10 @@ pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
             continue;
         }
         outln!(
-            "{:>8} {:>4} {:<10} {runs:>4} {:>9} {:>9} {:>8} {:>7} {:>12.1} {:>14.1}",
+            "{:>8} {:>4} {:>5} {:<10} {runs:>4} {:>9} {:>9} {:>8} {:>7} {:>8} {:>12.1} {:>14.1}",
             plan.cells.len(),
             16,
+            goal.bases,
             goal.method.name(),
             human(median),
             human(assign),
@@ -105,6 +131,7 @@ pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
                 Some(false) => "NO",
                 None => "-",
             },
+            peak.map_or_else(|| "-".to_string(), |p| format!("{p:.0}")),
             m.max_distance_m,
             m.total_distance_m
         );

@@ -31,13 +31,15 @@ fn bench_config(c: &mut Criterion, group_name: &str, sides: &[f64], samples: usi
         let label = format!("{side}m/{}cells", p.grid.len());
         for method in Method::ALL {
             group.bench_with_input(BenchmarkId::new(method.name(), &label), &p, |b, p| {
-                b.iter(|| method.assigner(Arc::clone(&p.grid), p.sink, &p.starts).run_to_end());
+                b.iter(|| method.assigner(Arc::clone(&p.grid), &p.depots, &p.starts).run_to_end());
             });
         }
-        let assignment = Method::Cluster.assigner(Arc::clone(&p.grid), p.sink, &p.starts).run_to_end();
+        let assignment = Method::Cluster.assigner(Arc::clone(&p.grid), &p.depots, &p.starts).run_to_end();
         let cells = assignment.cells_by_uav();
         group.bench_with_input(BenchmarkId::new("tours", &label), &cells, |b, cells| {
-            b.iter(|| TourPlanner::new(Arc::clone(&p.grid), p.sink, black_box(cells.clone())).run_to_end());
+            b.iter(|| {
+                TourPlanner::new(Arc::clone(&p.grid), p.depots.homes().to_vec(), black_box(cells.clone())).run_to_end()
+            });
         });
     }
     group.finish();
@@ -66,9 +68,9 @@ fn scale(c: &mut Criterion) {
                 let p = scenario.prepare().expect("valid benchmark scenario");
                 let label = format!("{cells}cells/{uavs}uavs");
                 group.bench_with_input(BenchmarkId::new(format!("{}_assign", method.name()), &label), &p, |b, p| {
-                    b.iter(|| method.assigner(Arc::clone(&p.grid), p.sink, &p.starts).run_to_end());
+                    b.iter(|| method.assigner(Arc::clone(&p.grid), &p.depots, &p.starts).run_to_end());
                 });
-                let assignment = method.assigner(Arc::clone(&p.grid), p.sink, &p.starts).run_to_end();
+                let assignment = method.assigner(Arc::clone(&p.grid), &p.depots, &p.starts).run_to_end();
                 group.bench_with_input(
                     BenchmarkId::new(format!("{}_tours", method.name()), &label),
                     &assignment,

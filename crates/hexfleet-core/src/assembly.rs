@@ -43,9 +43,9 @@ pub struct Assembly {
     joining: Tour,
 }
 
-/// A UAV's tour: the sink, then the cells of its sorties in flying order.
-pub fn joined(sink: CellId, sorties: &[Tour]) -> Tour {
-    let mut tour = vec![sink];
+/// A UAV's tour: its depot, then the cells of its sorties in flying order.
+pub fn joined(depot: CellId, sorties: &[Tour]) -> Tour {
+    let mut tour = vec![depot];
     tour.extend(sorties.iter().flat_map(|s| s.iter().skip(1).copied()));
     tour
 }
@@ -107,7 +107,7 @@ impl Assembly {
                     if self.joining.is_empty() {
                         let cells: usize = list.iter().map(|s| s.len().saturating_sub(1)).sum();
                         self.joining = Vec::with_capacity(cells + 1);
-                        self.joining.push(self.assignment.sink);
+                        self.joining.push(self.assignment.depots.home(self.tours.len()));
                     }
                     self.stage = if let Some(s) = list.get(sortie) {
                         let from = next.min(s.len());
@@ -162,7 +162,7 @@ impl Assembly {
 
     /// Each UAV's tour (its sorties joined).
     pub fn tours(&self) -> Vec<Tour> {
-        self.sorties.iter().map(|list| joined(self.assignment.sink, list)).collect()
+        self.sorties.iter().enumerate().map(|(u, list)| joined(self.assignment.depots.home(u), list)).collect()
     }
 
     /// Each UAV's sorties.
@@ -185,7 +185,8 @@ impl Assembly {
         Plan {
             schema_version: SCHEMA_VERSION,
             scenario: scenario.clone(),
-            sink: self.assignment.sink,
+            sink: self.assignment.depots.first(),
+            bases: prepared.bases.clone(),
             starts: self.assignment.starts,
             cells: self.cells,
             owner: self.assignment.owner,
@@ -202,7 +203,7 @@ impl Plan {
     /// `i` (its tour is their concatenation).
     pub fn assemble(scenario: &Scenario, prepared: &Prepared, assignment: Assignment, sorties: Vec<Vec<Tour>>) -> Plan {
         let bounds =
-            crate::metrics::area_bounds(&prepared.grid, assignment.sink, &prepared.uavs, prepared.turnaround_s);
+            crate::metrics::area_bounds(&prepared.grid, &assignment.depots, &prepared.uavs, prepared.turnaround_s);
         let mut assembly = Assembly::new(assignment, sorties, bounds);
         assembly.advance(&prepared.grid, &mut Meter { done: 0, until: u64::MAX });
         assembly.into_plan(scenario, prepared)

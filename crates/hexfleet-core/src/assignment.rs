@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::depots::Depots;
 use crate::grid::CellId;
 use crate::tour::Tour;
 
@@ -26,11 +27,11 @@ pub struct AssignStats {
 /// A (possibly partial) assignment of cells to UAVs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Assignment {
-    /// The sink cell (never assigned).
-    pub sink: CellId,
+    /// Each UAV's depot and the cells bases occupy (never assigned).
+    pub depots: Depots,
     /// Start cell of each UAV.
     pub starts: Vec<CellId>,
-    /// Owner of every cell; `None` for the sink and for cells not assigned yet.
+    /// Owner of every cell; `None` for the bases' cells and for cells not assigned yet.
     pub owner: Vec<Option<UavId>>,
     /// The assigner's counters.
     pub stats: AssignStats,
@@ -41,12 +42,23 @@ pub struct Assignment {
 
 impl Assignment {
     /// An assignment where only the start cells are owned.
-    pub fn with_starts(cells: usize, sink: CellId, starts: &[CellId]) -> Assignment {
+    pub fn with_starts(cells: usize, depots: &Depots, starts: &[CellId]) -> Assignment {
         let mut owner = vec![None; cells];
         for (uav, &cell) in starts.iter().enumerate() {
             owner[cell as usize] = Some(uav as UavId);
         }
-        Assignment { sink, starts: starts.to_vec(), owner, stats: AssignStats::default(), tours_hint: None }
+        Assignment {
+            depots: depots.clone(),
+            starts: starts.to_vec(),
+            owner,
+            stats: AssignStats::default(),
+            tours_hint: None,
+        }
+    }
+
+    /// An assignment of no cell to no UAV (what a spent assigner leaves).
+    pub fn empty() -> Assignment {
+        Assignment::with_starts(0, &Depots::default(), &[])
     }
 
     /// Number of UAVs.

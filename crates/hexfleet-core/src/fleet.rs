@@ -32,6 +32,9 @@ pub struct UavType {
     /// Seconds of flight per battery, hover included; `None`: unlimited (one sortie).
     #[serde(default)]
     pub endurance_s: Option<f64>,
+    /// The name of the base it flies from; `None`: spread over the bases in order.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base: Option<String>,
 }
 
 /// The fleet of a scenario.
@@ -184,6 +187,7 @@ impl UavType {
             speed_mps,
             hover_s,
             endurance_s: Some(endurance_s),
+            base: None,
         };
         vec![
             preset("Quadrotor, 25 min", 10.0, 5.0, 1500.0),

@@ -29,6 +29,7 @@ use crate::area::flown::AreaGrid;
 use crate::area::tessellate::{Lattice, tessellate};
 use crate::area::{AreaError, LocalArea, Router};
 pub use crate::cells::{CellId, Layout};
+use crate::depots::Depots;
 use crate::error::PlanError;
 use crate::limits;
 
@@ -100,7 +101,10 @@ pub struct Grid {
     row_first: i32,
     rows: Vec<Row>,
     lattice: Vec<LatticePos>,
+    /// Every cell's centre, then the points of the depots outside the area.
     centres: Vec<DVec2>,
+    /// Number of cells (the depots outside the area follow them in `centres`).
+    cells: usize,
     area: Option<Arc<AreaGrid>>,
     /// South-west corner of the area's bounding box (zero for a rectangle).
     origin_of_bounds: DVec2,
@@ -185,6 +189,7 @@ impl Grid {
             row_first: lattice_rows.row_first,
             rows,
             lattice,
+            cells: centres.len(),
             centres,
             area: None,
             origin_of_bounds: DVec2::ZERO,
@@ -298,12 +303,42 @@ impl Grid {
 
     /// Number of cells.
     pub fn len(&self) -> usize {
-        self.centres.len()
+        self.cells
     }
 
     /// Whether the grid has no cell (never true for a built grid).
     pub fn is_empty(&self) -> bool {
-        self.centres.is_empty()
+        self.cells == 0
+    }
+
+    /// Adds the depot of a base outside the area at `point` and gives its
+    /// id, past the last cell: [`Grid::point`], [`Grid::centre`] and
+    /// [`Grid::distance_m`] (around the no-fly zones) answer for it as for
+    /// a cell; it has no hexagon and no neighbours, and [`Grid::len`]
+    /// still counts only the cells.
+    pub fn add_depot(&mut self, point: DVec2) -> CellId {
+        let id = self.centres.len() as CellId;
+        self.centres.push(point);
+        self.lattice.push(self.lattice_of(point));
+        if let Some(area) = &mut self.area {
+            Arc::make_mut(area).push_point(point);
+        }
+        id
+    }
+
+    /// Number of ids: the cells, then the depots outside the area.
+    pub fn id_count(&self) -> usize {
+        self.centres.len()
+    }
+
+    /// Whether `id` names a depot outside the area rather than a cell.
+    pub fn is_outside_depot(&self, id: CellId) -> bool {
+        id as usize >= self.cells
+    }
+
+    /// The depots outside the area, by id.
+    pub fn depots(&self) -> impl Iterator<Item = (CellId, DVec2)> + '_ {
+        self.centres[self.cells..].iter().enumerate().map(|(k, &p)| ((self.cells + k) as CellId, p))
     }
 
     /// Distance between adjacent centres, `d = √3·r`, in metres.
@@ -335,6 +370,35 @@ impl Grid {
         ((tasks + uavs) as f64 * self.spacing_m - 2.0 * others - 2.0 * uavs as f64 * sink_shift).max(0.0)
     }
 
+    /// The lattice bound ([`Grid::lattice_lower_bound_m`]) for UAVs flying
+    /// from `depots`. With one base inside the area it is that bound from
+    /// its cell. Otherwise each of the `uavs` tours of `k ≥ 1` cells flies
+    /// `k − 1` legs between cells, each at least the spacing less the
+    /// shifts of its ends (each cell ends at most two), and two legs from
+    /// and to its depot, each at least `δ`, the shortest distance from any
+    /// depot to any cell's point: `(tasks − uavs)·d − 2·Σ shifts + 2·uavs·δ`.
+    pub fn lattice_lower_bound_for(&self, depots: &Depots, tasks: usize, uavs: usize) -> f64 {
+        let ids = depots.ids();
+        if let [only] = ids.as_slice()
+            && (*only as usize) < self.len()
+        {
+            return self.lattice_lower_bound_m(*only, tasks, uavs);
+        }
+        let uavs = uavs.min(tasks);
+        let delta = ids
+            .iter()
+            .map(|&h| {
+                let p = self.point(h);
+                (0..self.len() as CellId)
+                    .filter(|&c| !depots.occupies(c))
+                    .map(|c| self.point(c).distance(p))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(f64::INFINITY, f64::min);
+        let delta = if delta.is_finite() { delta } else { 0.0 };
+        ((tasks - uavs) as f64 * self.spacing_m - 2.0 * self.shift_total_m + 2.0 * uavs as f64 * delta).max(0.0)
+    }
+
     /// Hexagon circumradius in metres.
     pub fn radius_m(&self) -> f64 {
         self.spec.radius_m
@@ -342,7 +406,7 @@ impl Grid {
 
     /// Every cell centre, indexed by cell id.
     pub fn centres(&self) -> &[DVec2] {
-        &self.centres
+        &self.centres[..self.cells]
     }
 
     /// Centre of `cell` in the area's frame (metres; x east, y north).
@@ -429,6 +493,16 @@ impl Grid {
         if !pos_in_world.is_finite() {
             return None;
         }
+        let pos = self.lattice_of(pos_in_world);
+        if pos.hx.abs() > i32::MAX / 2 || pos.row.abs() > i32::MAX / 4 {
+            return None;
+        }
+        self.cell_at(pos)
+    }
+
+    /// The lattice position whose hexagon contains `pos_in_world` (cube
+    /// rounding of the fractional axial coordinates; saturating far away).
+    fn lattice_of(&self, pos_in_world: DVec2) -> LatticePos {
         let radius = self.spec.radius_m;
         let rel = pos_in_world - self.origin;
         // Fractional cube coordinates (q, s, t) with q + s + t = 0.
@@ -442,18 +516,17 @@ impl Grid {
         } else if ds > dt {
             rs = -rq - rt;
         }
-        if rq.abs() > f64::from(i32::MAX / 4) || rs.abs() > f64::from(i32::MAX / 4) {
-            return None;
-        }
+        let limit = f64::from(i32::MAX / 4);
+        let (rq, rs) = (rq.clamp(-limit, limit), rs.clamp(-limit, limit));
         let row = rs as i32;
-        self.cell_at(LatticePos { hx: 2 * rq as i32 + row, row })
+        LatticePos { hx: 2 * rq as i32 + row, row }
     }
 
     /// The cell whose centre is nearest to `pos_in_world` (ties: lowest id).
     pub fn nearest(&self, pos_in_world: DVec2) -> CellId {
         let mut best = 0;
         let mut best_d2 = f64::INFINITY;
-        for (id, c) in self.centres.iter().enumerate() {
+        for (id, c) in self.centres().iter().enumerate() {
             let d2 = c.distance_squared(pos_in_world);
             if d2 < best_d2 {
                 best_d2 = d2;
@@ -470,7 +543,7 @@ impl Grid {
         let target = self.origin_of_bounds + DVec2::new(self.spec.length_m / 2.0, self.spec.width_m / 2.0);
         let Some(area) = &self.area else { return self.nearest(target) };
         let mut best: Option<(f64, CellId)> = None;
-        for (id, (c, p)) in self.centres.iter().zip(area.points()).enumerate() {
+        for (id, (c, p)) in self.centres().iter().zip(area.points()).enumerate() {
             let d2 = c.distance_squared(target);
             if c == p && best.is_none_or(|(b, _)| d2 < b) {
                 best = Some((d2, id as CellId));

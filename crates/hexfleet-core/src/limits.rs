@@ -13,6 +13,8 @@ use crate::error::PlanError;
 pub const MAX_CELLS: usize = 2_000_000;
 /// Most UAVs a scenario may have.
 pub const MAX_UAVS: usize = 256;
+/// How far from the local origin a base may lie, metres (either axis).
+pub const MAX_BASE_OFFSET_M: f64 = 1_000_000.0;
 /// Number of UAVs.
 pub const UAVS: RangeInclusive<usize> = 1..=MAX_UAVS;
 /// Area length and width, metres.

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::assign::{AssignStats, Assignment};
+use crate::depots::Depots;
 use crate::fleet::Uav;
 use crate::grid::{CellId, Grid};
 use crate::tour::{Tour, tour_length_m};
@@ -184,7 +185,7 @@ impl FleetMetrics {
     ) -> FleetMetrics {
         let lengths: Vec<Vec<f64>> =
             sorties.iter().map(|list| list.iter().map(|s| tour_length_m(grid, s)).collect()).collect();
-        let bounds = area_bounds(grid, assignment.sink, uavs, turnaround_s);
+        let bounds = area_bounds(grid, &assignment.depots, uavs, turnaround_s);
         let parts = Measured {
             counts: &assignment.counts(),
             sorties,
@@ -246,7 +247,7 @@ impl FleetMetrics {
         let total_distance_m: f64 = distances.iter().sum();
         let n_uavs = per_uav.len();
         let tasks: usize = counts.iter().sum();
-        let lower_bound_m = grid.lattice_lower_bound_m(assignment.sink, tasks, n_uavs);
+        let lower_bound_m = grid.lattice_lower_bound_for(&assignment.depots, tasks, n_uavs);
         let longest_lower_bound_m =
             if tasks == 0 { 0.0 } else { (lower_bound_m / n_uavs.max(1) as f64).max(far_longest_m) };
         let AssignStats { rounds, switches, reassigned } = assignment.stats;
@@ -298,46 +299,62 @@ impl FleetMetrics {
 ///   the makespan is at least `W / UAVs − T`. (The fleet's fastest speed,
 ///   shortest hover and longest usable endurance stand for every UAV;
 ///   `ρ` takes 64 quantiles of the distances; only with endurances.)
-pub fn makespan_lower_bound_s(grid: &Grid, sink: CellId, uavs: &[Uav], turnaround_s: f64) -> f64 {
-    area_bounds(grid, sink, uavs, turnaround_s).makespan_s
+///
+/// With several bases each cell's distance is the one to its nearest base
+/// (a sortie to it flies at least that far out and back, whichever base it
+/// flies from), so every bound holds fleet-wide as it stands; the
+/// farthest cell is the one whose nearest base is farthest.
+pub fn makespan_lower_bound_s(grid: &Grid, depots: &Depots, uavs: &[Uav], turnaround_s: f64) -> f64 {
+    area_bounds(grid, depots, uavs, turnaround_s).makespan_s
 }
 
-/// The [`AreaBounds`] of `grid` from `sink` for `uavs`: O(cells log cells).
-pub fn area_bounds(grid: &Grid, sink: CellId, uavs: &[Uav], turnaround_s: f64) -> AreaBounds {
-    area_bounds_from(&SinkDistances::new(grid, sink), uavs, turnaround_s)
+/// The [`AreaBounds`] of `grid` from the `depots` for `uavs`: O(cells log cells) a base.
+pub fn area_bounds(grid: &Grid, depots: &Depots, uavs: &[Uav], turnaround_s: f64) -> AreaBounds {
+    area_bounds_from(&BaseDistances::new(grid, depots), uavs, turnaround_s)
 }
 
 /// What the area's bounds read of its grid, for any fleet: every cell's
-/// distance from the sink, farthest first, and the shortest leg.
+/// distance from its nearest base, farthest first, and the shortest leg.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct SinkDistances {
-    /// Distance from the sink of every cell but the sink, farthest first.
+pub struct BaseDistances {
+    /// Distance from the nearest base of every cell but the bases', farthest first.
     radii: Vec<f64>,
     /// The shortest leg between two flown points ([`Grid::min_leg_m`]).
     min_leg_m: f64,
 }
 
-impl SinkDistances {
-    /// Measures `grid` from `sink`: O(cells log cells), and around no-fly
-    /// zones each cell's distance is the flown one (the shortest way around
-    /// them: every sortie to the cell flies at least that, out and back),
-    /// which a field with a zone in the way makes larger.
-    pub fn new(grid: &Grid, sink: CellId) -> SinkDistances {
-        let here = grid.point(sink);
-        let flown = grid.area().filter(|a| !a.router().is_empty()).map(|a| a.distances_from(sink));
-        let distance = |c: CellId| flown.as_ref().map_or_else(|| grid.point(c).distance(here), |f| f[c as usize]);
-        let mut radii: Vec<f64> = (0..grid.len() as CellId).filter(|&c| c != sink).map(distance).collect();
+impl BaseDistances {
+    /// Measures `grid` from the bases of `depots`: O(cells log cells), and
+    /// around no-fly zones each cell's distance is the flown one (the
+    /// shortest way around them: every sortie to the cell flies at least
+    /// that, out and back), which a field with a zone in the way makes larger.
+    pub fn new(grid: &Grid, depots: &Depots) -> BaseDistances {
+        let homes = depots.ids();
+        let zoned = grid.area().is_some_and(|a| !a.router().is_empty());
+        let mut nearest = vec![f64::INFINITY; grid.len()];
+        for &home in &homes {
+            let here = grid.point(home);
+            let flown = grid.area().filter(|_| zoned).map(|a| a.distances_from(home));
+            for (c, best) in nearest.iter_mut().enumerate() {
+                let d = flown.as_ref().map_or_else(|| grid.point(c as CellId).distance(here), |f| f[c]);
+                if d < *best {
+                    *best = d;
+                }
+            }
+        }
+        let mut radii: Vec<f64> =
+            (0..grid.len() as CellId).filter(|&c| !depots.occupies(c)).map(|c| nearest[c as usize]).collect();
         radii.sort_unstable_by(|a, b| b.total_cmp(a));
-        SinkDistances { radii, min_leg_m: grid.min_leg_m() }
+        BaseDistances { radii, min_leg_m: grid.min_leg_m() }
     }
 
-    /// The farthest cell's distance from the sink (0 without cells; flown
+    /// The farthest cell's distance from its nearest base (0 without cells; flown
     /// around the no-fly zones).
     pub fn farthest_m(&self) -> f64 {
         self.radii.first().copied().unwrap_or(0.0)
     }
 
-    /// Cells to visit (every cell but the sink).
+    /// Cells to visit (every cell but the bases').
     pub fn tasks(&self) -> usize {
         self.radii.len()
     }
@@ -350,7 +367,7 @@ impl SinkDistances {
 
 /// The [`AreaBounds`] for `uavs` of an area measured as `area`: O(cells)
 /// at most, most of it independent of the cells' number.
-pub fn area_bounds_from(area: &SinkDistances, uavs: &[Uav], turnaround_s: f64) -> AreaBounds {
+pub fn area_bounds_from(area: &BaseDistances, uavs: &[Uav], turnaround_s: f64) -> AreaBounds {
     let tasks = area.tasks();
     if tasks == 0 || uavs.is_empty() {
         return AreaBounds::default();

@@ -145,7 +145,7 @@ impl PlanRun {
         let prepared = scenario.prepare()?;
         let assigner = scenario.method.assigner_for(&prepared, scenario.tours);
         // O(cells log cells), with the set-up rather than in a step.
-        let area = crate::metrics::SinkDistances::new(&prepared.grid, prepared.sink);
+        let area = crate::metrics::BaseDistances::new(&prepared.grid, &prepared.depots);
         let bounds = crate::metrics::area_bounds_from(&area, &prepared.uavs, prepared.turnaround_s);
         let sizes = Sizes::measured(scenario, &prepared, area);
         Ok(PlanRun {
@@ -202,7 +202,7 @@ impl PlanRun {
             }
             Worked::Listed(mut assignment, cells) => {
                 let hint = assignment.tours_hint.take();
-                let tours = tours_from(&self.scenario, &self.prepared.grid, assignment.sink, cells, hint);
+                let tours = tours_from(&self.scenario, &self.prepared.grid, assignment.depots.homes(), cells, hint);
                 Phase::Touring(assignment, tours)
             }
             Worked::Toured(assignment, tours) => Phase::Splitting(assignment, sortie_planner(&self.prepared, tours)),
@@ -355,7 +355,7 @@ fn drive<M: StepMachine + ?Sized>(
 fn placeholder() -> Phase {
     let empty = Sliced::new(0);
     let preparing = Preparing { reach: empty, moved: 0, listing: Listing::new(0, Vec::new()) };
-    Phase::Preparing(Assignment::with_starts(0, 0, &[]), preparing)
+    Phase::Preparing(Assignment::empty(), preparing)
 }
 
 impl StepMachine for PlanRun {
@@ -393,13 +393,19 @@ impl StepMachine for PlanRun {
 
 /// The sortie planner for finished `tours`.
 pub fn sortie_planner(prepared: &Prepared, tours: Vec<Tour>) -> SortiePlanner {
-    SortiePlanner::new(Arc::clone(&prepared.grid), prepared.sink, tours, prepared.uavs.clone(), prepared.turnaround_s)
+    SortiePlanner::new(
+        Arc::clone(&prepared.grid),
+        prepared.depots.clone(),
+        tours,
+        prepared.uavs.clone(),
+        prepared.turnaround_s,
+    )
 }
 
 /// The tour planner for a finished assignment of `scenario` (starting from
 /// the assigner's own tours when it has them).
 pub fn tour_planner(scenario: &Scenario, grid: &Arc<Grid>, assignment: &Assignment) -> TourPlanner {
-    tours_from(scenario, grid, assignment.sink, assignment.cells_by_uav(), assignment.tours_hint.clone())
+    tours_from(scenario, grid, assignment.depots.homes(), assignment.cells_by_uav(), assignment.tours_hint.clone())
 }
 
 /// The tour planner of `scenario` for UAVs whose cells are `cells[i]`,
@@ -407,12 +413,12 @@ pub fn tour_planner(scenario: &Scenario, grid: &Arc<Grid>, assignment: &Assignme
 fn tours_from(
     scenario: &Scenario,
     grid: &Arc<Grid>,
-    sink: CellId,
+    homes: &[CellId],
     cells: Vec<Vec<CellId>>,
     hint: Option<Vec<Tour>>,
 ) -> TourPlanner {
     let initial = hint.map(|t| t.into_iter().map(Some).collect()).unwrap_or_default();
-    TourPlanner::with_options(Arc::clone(grid), sink, cells, scenario.tours.options(scenario.method), initial)
+    TourPlanner::with_options(Arc::clone(grid), homes.to_vec(), cells, scenario.tours.options(scenario.method), initial)
 }
 
 /// Plans `scenario` from start to finish.

@@ -5,12 +5,15 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use crate::area::{AreaSpec, LocalArea};
+use crate::base::{Base, BaseSpec, MAX_BASES, Place, default_name};
 use crate::choices::Method;
+use crate::depots::Depots;
 use crate::error::PlanError;
 use crate::fleet::{Fleet, Uav};
 use crate::grid::{CellId, Grid, GridSpec, Layout};
 use crate::mission::Mission;
-use crate::starts::{pair_with_fleet, start_cells};
+#[cfg(doc)]
+use crate::starts::pair_with_fleet;
 use crate::tour::Tours;
 
 /// Everything a user chooses: area, radius, layout, fleet, sink and method.
@@ -26,8 +29,17 @@ pub struct Scenario {
     pub layout: Layout,
     /// Number of UAVs.
     pub uavs: usize,
-    /// The sink cell; `None` picks the cell nearest to the area's centre.
+    /// The sink cell of a one-base scenario; `None` picks the cell nearest
+    /// to the area's centre. Ignored when `bases` is given.
     pub sink: Option<CellId>,
+    /// The bases (launch sites), each with its name and place; empty: one
+    /// base, `base 1`, at `sink`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bases: Vec<BaseSpec>,
+    /// UAVs of a uniform fleet per base, in the bases' order; empty: the
+    /// UAVs spread as evenly as possible over the bases in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub uavs_per_base: Vec<usize>,
     /// Cell assignment method.
     pub method: Method,
     /// How hard the tours are optimised (the paper's way when absent from
@@ -65,6 +77,8 @@ impl Scenario {
             layout: Layout::Paper,
             uavs: 4,
             sink: None,
+            bases: Vec::new(),
+            uavs_per_base: Vec::new(),
             method,
             tours: Tours::Best,
             mission: Mission::default(),
@@ -129,20 +143,24 @@ impl Scenario {
         flown
     }
 
-    /// Builds the grid, resolves the sink and chooses the start cells.
+    /// Builds the grid, resolves the bases and chooses the start cells.
     pub fn prepare(&self) -> Result<Prepared, PlanError> {
         let local = self.local_area()?;
         self.prepare_with(local.as_ref())
     }
 
-    /// Like [`Scenario::prepare`], with a polygon area's local rings given
-    /// (those a plan file stores) rather than computed.
-    pub fn prepare_with(&self, local: Option<&LocalArea>) -> Result<Prepared, PlanError> {
-        self.mission.validate()?;
-        let grid = match local {
-            Some(local) => Grid::from_area(local, self.radius_m, self.layout, crate::limits::MAX_CELLS)?,
-            None => Grid::new(&self.grid_spec())?,
-        };
+    /// The bases as given, or the one base at `sink` (the default sink
+    /// when none is set) of a scenario without `bases`.
+    pub fn base_specs(&self, grid: &Grid) -> Result<Vec<BaseSpec>, PlanError> {
+        if self.bases.len() > MAX_BASES {
+            return Err(PlanError::Base {
+                name: self.bases[MAX_BASES].name.clone(),
+                reason: format!("a scenario has at most {MAX_BASES} bases"),
+            });
+        }
+        if !self.bases.is_empty() {
+            return Ok(self.bases.clone());
+        }
         let sink = match self.sink {
             Some(sink) if sink as usize >= grid.len() => {
                 return Err(PlanError::NoSuchSink { sink, last: grid.len() as CellId - 1 });
@@ -150,51 +168,108 @@ impl Scenario {
             Some(sink) => sink,
             None => grid.default_sink(),
         };
-        if let Some(area) = grid.area()
+        Ok(vec![BaseSpec { name: default_name(0), at: Place::Cell(sink) }])
+    }
+
+    /// Like [`Scenario::prepare`], with a polygon area's local rings given
+    /// (those a plan file stores) rather than computed.
+    pub fn prepare_with(&self, local: Option<&LocalArea>) -> Result<Prepared, PlanError> {
+        self.mission.validate()?;
+        let mut grid = match local {
+            Some(local) => Grid::from_area(local, self.radius_m, self.layout, crate::limits::MAX_CELLS)?,
+            None => Grid::new(&self.grid_spec())?,
+        };
+        let specs = self.base_specs(&grid)?;
+        if self.bases.is_empty()
+            && let Some(area) = grid.area()
+            && let Some(Place::Cell(sink)) = specs.first().map(|b| b.at)
             && area.router().inside(grid.centre(sink))
         {
             return Err(PlanError::SinkInNoFly(format!("the centre of cell {sink} lies in a no-fly zone")));
         }
-        grid.check_reachable(sink)?;
         self.check_only_needed()?;
-        let starts = start_cells(&grid, sink, self.uavs)?;
         let uavs = self.fleet.resolve(self.uavs, &self.mission)?;
-        let starts = pair_with_fleet(&grid, sink, &starts, &uavs)?;
-        crate::sortie::check_reachable(&grid, sink, &starts, &uavs)?;
-        Ok(Prepared { grid: Arc::new(grid), sink, starts, uavs, turnaround_s: self.fleet.turnaround_s })
+        let names: Vec<&str> = specs.iter().map(|b| b.name.as_str()).collect();
+        let base_of = self.base_of_uavs(&names, uavs.len())?;
+        let bases = crate::base::resolve(&specs, &mut grid, &self.mission, &base_of)?;
+        for base in &bases {
+            grid.check_reachable(base.id).map_err(|e| match e {
+                PlanError::Area(_) if self.bases.is_empty() => e,
+                other => PlanError::Base { name: base.name.clone(), reason: other.to_string() },
+            })?;
+        }
+        Prepared::place(Arc::new(grid), bases, uavs, self.fleet.turnaround_s)
+    }
+
+    /// The base of each of `count` UAVs of this scenario's fleet.
+    fn base_of_uavs(&self, names: &[&str], count: usize) -> Result<Vec<usize>, PlanError> {
+        let named: Vec<Option<String>> = self.fleet.uavs.iter().map(|u| u.base.clone()).collect();
+        let per_base = if self.fleet.uavs.is_empty() { self.uavs_per_base.as_slice() } else { &[] };
+        if !self.uavs_per_base.is_empty() && !self.fleet.uavs.is_empty() {
+            return Err(PlanError::Fleet(
+                "uavs_per_base applies to a uniform fleet; a fleet file names each UAV's base".into(),
+            ));
+        }
+        crate::base::base_of_uavs(names, count, &named, per_base)
     }
 }
 
-/// A scenario made concrete: its grid, sink and start cells.
+/// A scenario made concrete: its grid, bases, depots and start cells.
 #[derive(Debug, Clone)]
 pub struct Prepared {
-    /// The tessellation.
+    /// The tessellation (with the depots of the bases outside the area).
     pub grid: Arc<Grid>,
-    /// The resolved sink.
-    pub sink: CellId,
-    /// One start cell per UAV (`starts[i]` is UAV `i`'s, one it reaches:
-    /// [`pair_with_fleet`]).
+    /// The bases, each with its UAVs.
+    pub bases: Vec<Base>,
+    /// Each UAV's depot, and the cells the bases occupy.
+    pub depots: Depots,
+    /// One start cell per UAV (`starts[i]` is UAV `i`'s, one it reaches
+    /// from its base: [`pair_with_fleet`]).
     pub starts: Vec<CellId>,
     /// Every UAV as the fleet gives it (`uavs[i]` flies from `starts[i]`).
     pub uavs: Vec<Uav>,
-    /// Time at the sink between two sorties, seconds.
+    /// Time at a base between two sorties, seconds.
     pub turnaround_s: f64,
 }
 
 impl Prepared {
-    /// The same grid and sink flown by `uavs` UAVs of `scenario`'s fleet
-    /// (their start cells chosen again).
+    /// Places `uavs` at `bases` (each base's `uavs` listing its own) over
+    /// `grid`: the start cells around each base, paired with its UAVs so
+    /// that each reaches its own, and every cell checked to be in reach.
+    pub fn place(grid: Arc<Grid>, bases: Vec<Base>, uavs: Vec<Uav>, turnaround_s: f64) -> Result<Prepared, PlanError> {
+        let mut home = vec![0; uavs.len()];
+        for base in &bases {
+            for &u in &base.uavs {
+                home[u] = base.id;
+            }
+        }
+        let depots = Depots::new(home, bases.iter().filter_map(|b| b.cell).collect());
+        crate::sortie::check_bases_reach(&grid, &bases, &uavs)?;
+        let starts = crate::starts::starts_at_bases(&grid, &bases, &depots, &uavs)?;
+        crate::sortie::check_reachable(&grid, &depots, &starts, &uavs)?;
+        Ok(Prepared { grid, bases, depots, starts, uavs, turnaround_s })
+    }
+
+    /// The first base's depot: the paper's sink for one base.
+    pub fn sink(&self) -> CellId {
+        self.depots.first()
+    }
+
+    /// The same grid and bases flown by `uavs` UAVs of `scenario`'s fleet
+    /// (their bases and start cells chosen again).
     pub fn flying(&self, scenario: &Scenario, uavs: usize) -> Result<Prepared, PlanError> {
-        let starts = start_cells(&self.grid, self.sink, uavs)?;
         let fleet = scenario.fleet.resolve(uavs, &scenario.mission)?;
-        let starts = pair_with_fleet(&self.grid, self.sink, &starts, &fleet)?;
-        crate::sortie::check_reachable(&self.grid, self.sink, &starts, &fleet)?;
-        Ok(Prepared {
-            grid: Arc::clone(&self.grid),
-            sink: self.sink,
-            starts,
-            uavs: fleet,
-            turnaround_s: self.turnaround_s,
-        })
+        let names: Vec<&str> = self.bases.iter().map(|b| b.name.as_str()).collect();
+        // A smaller fleet than the scenario's spreads evenly (its counts per base are for all UAVs).
+        let base_of = if uavs == scenario.uavs {
+            scenario.base_of_uavs(&names, fleet.len())?
+        } else {
+            crate::base::base_of_uavs(&names, fleet.len(), &[], &[])?
+        };
+        let mut bases = self.bases.clone();
+        for (k, base) in bases.iter_mut().enumerate() {
+            base.uavs = base_of.iter().enumerate().filter(|&(_, &b)| b == k).map(|(u, _)| u).collect();
+        }
+        Prepared::place(Arc::clone(&self.grid), bases, fleet, self.turnaround_s)
     }
 }

@@ -25,7 +25,7 @@ pub struct Sizes {
     /// Whether the fleet has an endurance (and balances mission times).
     timed: bool,
     /// The area as its bounds read it (the same for every size).
-    area: crate::metrics::SinkDistances,
+    area: crate::metrics::BaseDistances,
     /// Sizes planned so far, and the size being planned.
     planned: usize,
     planning: usize,
@@ -70,14 +70,14 @@ impl Sizes {
     /// The search for `scenario` (prepared for its whole fleet as `whole`),
     /// or `None` when every UAV flies.
     pub fn new(scenario: &Scenario, whole: &Prepared) -> Option<Sizes> {
-        Sizes::measured(scenario, whole, crate::metrics::SinkDistances::new(&whole.grid, whole.sink))
+        Sizes::measured(scenario, whole, crate::metrics::BaseDistances::new(&whole.grid, &whole.depots))
     }
 
-    /// Like [`Sizes::new`], with the area already measured from the sink.
+    /// Like [`Sizes::new`], with the area already measured from the bases.
     pub(crate) fn measured(
         scenario: &Scenario,
         whole: &Prepared,
-        area: crate::metrics::SinkDistances,
+        area: crate::metrics::BaseDistances,
     ) -> Option<Sizes> {
         let next = scenario.uavs.saturating_sub(1);
         scenario.fleet.only_needed.then(|| Sizes {
@@ -108,7 +108,7 @@ impl Sizes {
             bounds.makespan_s
         } else {
             let tasks = self.area.tasks();
-            (self.whole.grid.lattice_lower_bound_m(self.whole.sink, tasks, uavs) / uavs as f64)
+            (self.whole.grid.lattice_lower_bound_for(&self.whole.depots, tasks, uavs) / uavs as f64)
                 .max(bounds.far_longest_m)
         };
         Some((bounds, key))

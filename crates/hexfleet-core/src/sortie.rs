@@ -1,4 +1,4 @@
-//! Sorties: a UAV's cells flown as closed tours from the sink, each within
+//! Sorties: a UAV's cells flown as closed tours from its base, each within
 //! the UAV's usable endurance, with a battery swap between two of them.
 //!
 //! A UAV's mission is planned route first, cluster second:
@@ -30,6 +30,8 @@ use std::collections::{HashMap, VecDeque};
 use std::sync::Arc;
 
 use crate::assignment::{Assignment, UavId};
+use crate::base::Base;
+use crate::depots::Depots;
 use crate::error::PlanError;
 use crate::fleet::{Uav, fits};
 use crate::grid::{CellId, Grid};
@@ -232,14 +234,14 @@ pub fn reassign_unreachable(grid: &Grid, assignment: &mut Assignment, uavs: &[Ua
 /// [`reassign_unreachable`] does, cell by cell in id order); returns
 /// whether it moved.
 pub fn reassign_cell(grid: &Grid, assignment: &mut Assignment, uavs: &[Uav], cell: CellId) -> bool {
-    let sink = assignment.sink;
+    let depots = &assignment.depots;
     {
         let Some(owner) = assignment.owner[cell as usize] else { return false };
-        let distance = grid.distance_m(sink, cell);
-        if uavs[owner as usize].reaches(distance) {
+        let distance = |u: UavId| grid.distance_m(depots.home(u as usize), cell);
+        if uavs[owner as usize].reaches(distance(owner)) {
             return false;
         }
-        let capable = |u: UavId| uavs[u as usize].reaches(distance);
+        let capable = |u: UavId| uavs[u as usize].reaches(distance(u));
         let by_neighbour =
             grid.neighbours(cell).filter_map(|nb| assignment.owner[nb as usize]).filter(|&u| capable(u)).min();
         let by_start = || {
@@ -258,31 +260,57 @@ pub fn reassign_cell(grid: &Grid, assignment: &mut Assignment, uavs: &[Uav], cel
     false
 }
 
-/// Checks that every UAV reaches its start cell and that some UAV reaches
-/// every cell, naming the first cell that fails.
-pub fn check_reachable(grid: &Grid, sink: CellId, starts: &[CellId], uavs: &[Uav]) -> Result<(), PlanError> {
+/// Checks that every UAV reaches its start cell from its base and that
+/// some UAV reaches every cell from its own, naming the first cell that fails.
+pub fn check_reachable(grid: &Grid, depots: &Depots, starts: &[CellId], uavs: &[Uav]) -> Result<(), PlanError> {
     if uavs.iter().all(|u| !u.limited()) {
         return Ok(());
     }
+    let from = if depots.is_single() { "the sink" } else { "its base" };
     for (k, (&start, uav)) in starts.iter().zip(uavs).enumerate() {
-        let distance = grid.distance_m(sink, start);
+        let distance = grid.distance_m(depots.home(k), start);
         if !uav.reaches(distance) {
             return Err(PlanError::StartOutOfReach(format!(
-                "UAV {k} ({}) cannot reach even its start cell {start}, {distance:.0} m from the sink: a sortie there takes {:.0} s, its usable endurance is {:.0} s",
+                "UAV {k} ({}) cannot reach even its start cell {start}, {distance:.0} m from {from}: a sortie there takes {:.0} s, its usable endurance is {:.0} s",
                 uav.name,
                 uav.flight_time_s(2.0 * distance, 1),
                 uav.usable_s
             )));
         }
     }
-    for cell in (0..grid.len() as CellId).filter(|&c| c != sink) {
-        let distance = grid.distance_m(sink, cell);
-        if uavs.iter().any(|u| u.reaches(distance)) {
+    // Per depot, its UAVs (a distance is measured once per depot).
+    let mut homes: Vec<(CellId, Vec<&Uav>)> = Vec::new();
+    for (k, uav) in uavs.iter().enumerate() {
+        let home = depots.home(k);
+        match homes.iter_mut().find(|(h, _)| *h == home) {
+            Some((_, list)) => list.push(uav),
+            None => homes.push((home, vec![uav])),
+        }
+    }
+    for cell in (0..grid.len() as CellId).filter(|&c| !depots.occupies(c)) {
+        let mut nearest: Option<(f64, &Uav)> = None;
+        let mut reached = false;
+        for (home, list) in &homes {
+            let distance = grid.distance_m(*home, cell);
+            if list.iter().any(|u| u.reaches(distance)) {
+                reached = true;
+                break;
+            }
+            let needed = |u: &Uav| u.flight_time_s(2.0 * distance, 1);
+            for &u in list {
+                if nearest.is_none_or(|(d, n)| needed(u) < n.flight_time_s(2.0 * d, 1)) {
+                    nearest = Some((distance, u));
+                }
+            }
+        }
+        if reached {
             continue;
         }
-        let needed = |u: &Uav| u.flight_time_s(2.0 * distance, 1);
-        let quickest = uavs.iter().min_by(|a, b| needed(a).total_cmp(&needed(b)));
-        let needed_s = quickest.map_or(0.0, needed);
+        let (distance, quickest) = match nearest {
+            Some((d, u)) => (d, Some(u)),
+            None => (0.0, None),
+        };
+        let needed_s = quickest.map_or(0.0, |u| u.flight_time_s(2.0 * distance, 1));
         let usable_s = uavs.iter().map(|u| u.usable_s).fold(0.0, f64::max);
         let share = quickest.and_then(|u| u.endurance_s.map(|e| u.usable_s / e)).unwrap_or(1.0);
         return Err(PlanError::OutOfEndurance {
@@ -296,11 +324,37 @@ pub fn check_reachable(grid: &Grid, sink: CellId, starts: &[CellId], uavs: &[Uav
     Ok(())
 }
 
+/// With several bases, checks that the UAVs of each base reach the cell
+/// nearest to it (out, hover, back), naming the base whose UAVs reach none.
+pub fn check_bases_reach(grid: &Grid, bases: &[Base], uavs: &[Uav]) -> Result<(), PlanError> {
+    if bases.len() < 2 {
+        return Ok(());
+    }
+    for base in bases.iter().filter(|b| b.uavs.iter().any(|&u| uavs[u].limited())) {
+        let nearest = (0..grid.len() as CellId)
+            .filter(|&c| bases.iter().all(|b| b.cell != Some(c)))
+            .map(|c| (grid.distance_m(base.id, c), c))
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let Some((distance, cell)) = nearest else { continue };
+        if base.uavs.iter().any(|&u| uavs[u].reaches(distance)) {
+            continue;
+        }
+        let best = base.uavs.iter().map(|&u| uavs[u].usable_s).fold(0.0, f64::max);
+        return Err(PlanError::Base {
+            name: base.name.clone(),
+            reason: format!(
+                "its UAVs reach no cell within their endurance: the nearest, cell {cell}, is {distance:.0} m away, and their usable endurance is at most {best:.0} s"
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Plans every UAV's sorties from its tour, one UAV a step (natively,
 /// [`SortiePlanner::finish`] does the rest in parallel, with the same result).
 pub struct SortiePlanner {
     grid: Arc<Grid>,
-    sink: CellId,
+    depots: Depots,
     tours: Vec<Tour>,
     uavs: Vec<Uav>,
     turnaround_s: f64,
@@ -313,9 +367,9 @@ pub struct SortiePlanner {
 }
 
 impl SortiePlanner {
-    /// Prepares the sorties of `tours[i]`, flown by `uavs[i]`.
-    pub fn new(grid: Arc<Grid>, sink: CellId, tours: Vec<Tour>, uavs: Vec<Uav>, turnaround_s: f64) -> SortiePlanner {
-        SortiePlanner { grid, sink, tours, uavs, turnaround_s, sorties: Vec::new(), copying: None, work: 0 }
+    /// Prepares the sorties of `tours[i]`, flown by `uavs[i]` from its depot.
+    pub fn new(grid: Arc<Grid>, depots: Depots, tours: Vec<Tour>, uavs: Vec<Uav>, turnaround_s: f64) -> SortiePlanner {
+        SortiePlanner { grid, depots, tours, uavs, turnaround_s, sorties: Vec::new(), copying: None, work: 0 }
     }
 
     /// The tours being split.
@@ -329,7 +383,7 @@ impl SortiePlanner {
     }
 
     fn plan_one(&self, uav: usize) -> Vec<Tour> {
-        plan_sorties(&self.grid, self.sink, &self.tours[uav], &self.uavs[uav], self.turnaround_s)
+        plan_sorties(&self.grid, self.depots.home(uav), &self.tours[uav], &self.uavs[uav], self.turnaround_s)
     }
 
     /// Whether every UAV's sorties are planned: the step that plans the

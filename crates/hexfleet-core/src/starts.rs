@@ -25,6 +25,8 @@
 
 use std::f64::consts::{PI, TAU};
 
+use crate::base::Base;
+use crate::depots::Depots;
 use crate::error::PlanError;
 use crate::fleet::Uav;
 use crate::grid::{CellId, Grid};
@@ -42,6 +44,17 @@ use crate::limits::MAX_UAVS;
 /// assert_eq!(start_cells(&grid, 46, 4).unwrap(), vec![37, 38, 54, 55]);
 /// ```
 pub fn start_cells(grid: &Grid, sink: CellId, uavs: usize) -> Result<Vec<CellId>, PlanError> {
+    start_cells_avoiding(grid, sink, uavs, &|_| false)
+}
+
+/// Like [`start_cells`] around `sink`, never choosing a cell `taken` names
+/// (the cells of other bases and their UAVs' starts).
+pub fn start_cells_avoiding(
+    grid: &Grid,
+    sink: CellId,
+    uavs: usize,
+    taken: &dyn Fn(CellId) -> bool,
+) -> Result<Vec<CellId>, PlanError> {
     if sink as usize >= grid.len() {
         return Err(PlanError::NoSuchSink { sink, last: grid.len() as CellId - 1 });
     }
@@ -60,7 +73,7 @@ pub fn start_cells(grid: &Grid, sink: CellId, uavs: usize) -> Result<Vec<CellId>
     let sink_pos = grid.lattice_pos(sink);
     let mut rings: Vec<Vec<CellId>> = Vec::new();
     let mut by_distance: Vec<(u32, CellId)> = (0..grid.len() as CellId)
-        .filter(|&c| c != sink)
+        .filter(|&c| c != sink && !taken(c))
         .map(|c| (grid.lattice_pos(c).hex_distance(sink_pos), c))
         .collect();
     by_distance.sort_unstable();
@@ -88,7 +101,75 @@ pub fn start_cells(grid: &Grid, sink: CellId, uavs: usize) -> Result<Vec<CellId>
             starts.extend(spread_by_angle(grid, sink, ring, need));
         }
     }
+    if starts.len() < uavs {
+        return Err(PlanError::InvalidUavCount {
+            uavs,
+            reason: format!("more UAVs than cells to visit ({}) around their base", starts.len()),
+        });
+    }
     starts.sort_unstable();
+    Ok(starts)
+}
+
+/// The start cell of every UAV of `uavs`, base by base in order: around a
+/// base inside the area, the paper's rule ([`start_cells`]) around its
+/// cell; for a base outside the area, the paper's rule around the cell
+/// nearest to the base (lowest id on a tie), which stays a cell to visit
+/// (a UAV started on it, at the area's edge, would be walled in by the
+/// others). No start is another base's cell or another UAV's
+/// start. Each base's starts are then paired with its UAVs
+/// ([`pair_with_fleet`]).
+pub fn starts_at_bases(grid: &Grid, bases: &[Base], depots: &Depots, uavs: &[Uav]) -> Result<Vec<CellId>, PlanError> {
+    if uavs.is_empty() {
+        return Err(PlanError::InvalidUavCount { uavs: 0, reason: "at least one UAV is needed".into() });
+    }
+    if uavs.len() > MAX_UAVS {
+        return Err(PlanError::InvalidUavCount {
+            uavs: uavs.len(),
+            reason: format!("at most {MAX_UAVS} UAVs are supported"),
+        });
+    }
+    let free = grid.len() - depots.occupied().len();
+    if uavs.len() > free {
+        return Err(PlanError::InvalidUavCount {
+            uavs: uavs.len(),
+            reason: format!("more UAVs than cells to visit ({free})"),
+        });
+    }
+    let mut starts = vec![0; uavs.len()];
+    let mut taken = vec![false; grid.len()];
+    for &cell in depots.occupied() {
+        taken[cell as usize] = true;
+    }
+    for base in bases.iter().filter(|b| !b.uavs.is_empty()) {
+        let fleet: Vec<Uav> = base.uavs.iter().map(|&u| uavs[u].clone()).collect();
+        // The paper's rule around the base's cell, or around the cell nearest to a base outside.
+        let centre = base.cell.or_else(|| {
+            let p = base.point();
+            (0..grid.len() as CellId)
+                .filter(|&c| !taken[c as usize])
+                .min_by(|&a, &b| grid.point(a).distance(p).total_cmp(&grid.point(b).distance(p)).then(a.cmp(&b)))
+        });
+        let Some(centre) = centre else {
+            return Err(PlanError::Base { name: base.name.clone(), reason: "no cell is left to start from".into() });
+        };
+        let chosen = start_cells_avoiding(grid, centre, fleet.len(), &|c| taken[c as usize]).map_err(|e| match e {
+            PlanError::InvalidUavCount { reason, .. } if bases.len() > 1 => {
+                PlanError::Base { name: base.name.clone(), reason: format!("{} UAVs: {reason}", fleet.len()) }
+            }
+            other => other,
+        })?;
+        let paired = pair_with_fleet(grid, base.id, &chosen, &fleet).map_err(|e| match e {
+            PlanError::StartOutOfReach(reason) if bases.len() > 1 => {
+                PlanError::Base { name: base.name.clone(), reason: reason.replace("the sink", "the base") }
+            }
+            other => other,
+        })?;
+        for (&u, &cell) in base.uavs.iter().zip(&paired) {
+            starts[u] = cell;
+            taken[cell as usize] = true;
+        }
+    }
     Ok(starts)
 }
 

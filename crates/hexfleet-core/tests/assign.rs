@@ -90,7 +90,8 @@ fn cluster_formation_picks_the_cell_farthest_from_the_others() {
     // First pick of UAV 0 (start 37) in the 300 m example, by brute force.
     let grid = paper_grid(300.0);
     let starts = start_cells(&grid, 46, 4).unwrap();
-    let mut machine = Method::Cluster.assigner(Arc::clone(&grid), 46, &starts);
+    let mut machine =
+        Method::Cluster.assigner(Arc::clone(&grid), &hexfleet_core::depots::Depots::single(46, starts.len()), &starts);
     let before = machine.assignment().clone();
     let _ = machine.step();
     let after = machine.assignment();
@@ -128,7 +129,11 @@ fn partial_assignments_grow_step_by_step() {
     for method in Method::ALL {
         let grid = paper_grid(250.0);
         let starts = start_cells(&grid, grid.default_sink(), 4).unwrap();
-        let mut machine = method.assigner(Arc::clone(&grid), grid.default_sink(), &starts);
+        let mut machine = method.assigner(
+            Arc::clone(&grid),
+            &hexfleet_core::depots::Depots::single(grid.default_sink(), starts.len()),
+            &starts,
+        );
         let mut last_done = 0;
         let mut steps = 0;
         loop {

@@ -313,7 +313,7 @@ fn start_given_away(p: &Plan) -> Plan {
     tours[0].retain(|&c| c != start);
     tours[1].push(start);
     let assignment = Assignment {
-        sink: p.sink,
+        depots: prepared.depots.clone(),
         starts: p.starts.clone(),
         owner,
         stats: AssignStats { rounds: p.metrics.rounds, switches: p.metrics.switches, reassigned: 0 },

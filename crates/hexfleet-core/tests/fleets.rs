@@ -23,6 +23,7 @@ fn mixed(side: f64, method: Method) -> Scenario {
         speed_mps,
         hover_s: 5.0,
         endurance_s: Some(endurance_s),
+        base: None,
     };
     let mut s = Scenario::paper(side, method);
     s.fleet.uavs = vec![
@@ -325,6 +326,7 @@ fn short_range_uavs_get_start_cells_they_reach() {
         speed_mps: 10.0,
         hover_s: 5.0,
         endurance_s,
+        base: None,
     };
     // The sink in the south-west corner: ring 1 has too few cells for 4
     // UAVs, so the starts lie on ring 2, some straight out (two spacings),

@@ -30,8 +30,8 @@ fn valid(method: usize) -> &'static str {
 const VALID: usize = Method::ALL.len() + 1;
 
 /// The top-level fields of a plan file.
-const PLAN_FIELDS: [&str; 9] =
-    ["schema_version", "scenario", "sink", "starts", "cells", "owner", "tours", "sorties", "metrics"];
+const PLAN_FIELDS: [&str; 10] =
+    ["schema_version", "scenario", "sink", "starts", "cells", "owner", "tours", "sorties", "metrics", "bases"];
 
 /// The inputs of a scenario (its mission's included), as named in a file.
 const SCENARIO_FIELDS: [&str; 17] = [
@@ -79,6 +79,7 @@ fn assert_names_what_is_wrong(err: &LoadError) -> Result<(), TestCaseError> {
                 PlanError::Area(_) => message.contains("area"),
                 PlanError::NoSuchSink { .. } | PlanError::SinkInNoFly(_) => message.contains("sink"),
                 PlanError::InvalidUavCount { .. } => message.contains("uavs"),
+                PlanError::Base { name, .. } => message.contains("base") && message.contains(name.as_str()),
                 PlanError::Fleet(_) => message.contains("fleet") || message.contains("UAV"),
                 PlanError::OutOfEndurance { .. } | PlanError::StartOutOfReach(_) => message.contains("endurance"),
             };

@@ -72,7 +72,7 @@ fn lattice_tours_are_two_opt_optimal() {
         let grid = paper_grid(400.0);
         let a = assign(&grid, method, 4);
         for cells in a.cells_by_uav() {
-            let tour = optimise_tour(&grid, a.sink, &cells);
+            let tour = optimise_tour(&grid, a.depots.first(), &cells);
             let points: Vec<DVec2> = tour.iter().map(|&c| grid.centre(c)).collect();
             let order: Vec<u32> = (0..tour.len() as u32).collect();
             assert!(best_exhaustive_gain(&points, &order) <= MIN_GAIN_M);

@@ -47,7 +47,7 @@ const MAX_NAME_CHARS: usize = 60;
 
 /// An area file's format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Format {
+pub(crate) enum Format {
     /// RFC 7946 GeoJSON.
     GeoJson,
     /// OGC KML 2.2 or 2.3.
@@ -98,7 +98,7 @@ pub fn read_polygons(file: &str, bytes: &[u8]) -> Result<Vec<Polygon<f64>>, Area
 }
 
 /// The format, by the name's extension, else by the first non-blank byte.
-fn detect_format(file: &str, bytes: &[u8]) -> Result<Format, AreaError> {
+pub(crate) fn detect_format(file: &str, bytes: &[u8]) -> Result<Format, AreaError> {
     let unknown = |reason: String| AreaError::UnknownFormat { file: file.to_owned(), reason };
     let Some(first) = bytes.iter().position(|b| !b.is_ascii_whitespace()) else {
         return Err(unknown("the file is empty".to_owned()));
@@ -134,7 +134,7 @@ fn has_extension(file: &str, extension: &str) -> bool {
 }
 
 /// The bytes as UTF-8 text, or where they stop being UTF-8.
-fn decode<'a>(file: &str, bytes: &'a [u8]) -> Result<&'a str, AreaError> {
+pub(crate) fn decode<'a>(file: &str, bytes: &'a [u8]) -> Result<&'a str, AreaError> {
     std::str::from_utf8(bytes).map_err(|error| {
         let valid = error.valid_up_to();
         // The prefix is valid UTF-8 by definition; the fallback is never taken.
@@ -144,7 +144,7 @@ fn decode<'a>(file: &str, bytes: &'a [u8]) -> Result<&'a str, AreaError> {
 }
 
 /// A syntax error at a byte offset of `text`.
-fn syntax(file: &str, text: &str, offset: usize, message: String) -> AreaError {
+pub(crate) fn syntax(file: &str, text: &str, offset: usize, message: String) -> AreaError {
     let (line, column) = line_column(text, offset);
     AreaError::Syntax { file: file.to_owned(), line, column, message }
 }
@@ -324,7 +324,7 @@ impl GeoJsonOwner<'_> {
 }
 
 /// A JSON error: a syntax error where `serde_json` says, or not GeoJSON at all.
-fn json_error(file: &str, text: &str, error: &serde_json::Error) -> AreaError {
+pub(crate) fn json_error(file: &str, text: &str, error: &serde_json::Error) -> AreaError {
     let full = error.to_string();
     let suffix = format!(" at line {} column {}", error.line(), error.column());
     let message = full.strip_suffix(&suffix).unwrap_or(&full).to_owned();
@@ -385,7 +385,7 @@ fn kml_polygons(file: &str, text: &str) -> Result<Vec<Polygon<f64>>, AreaError> 
 /// the XML is well formed with every element closed, that the root element is a KML one, that every
 /// `<coordinates>` tuple is `lon,lat[,alt]` and that every `<Point>` has one. Returns whether the
 /// text has a root element at all.
-fn precheck_kml(file: &str, text: &str) -> Result<bool, AreaError> {
+pub(crate) fn precheck_kml(file: &str, text: &str) -> Result<bool, AreaError> {
     let mut reader = quick_xml::Reader::from_str(text);
     let mut open: Vec<(String, usize)> = Vec::new();
     let mut has_root = false;

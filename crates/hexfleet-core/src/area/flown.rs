@@ -84,7 +84,21 @@ impl PartialEq for AreaGrid {
     }
 }
 
+impl Clone for AreaGrid {
+    /// The same area and points, with empty leg caches.
+    fn clone(&self) -> AreaGrid {
+        AreaGrid::new(self.local.clone(), self.router.clone(), self.points.clone(), self.clearance.clone())
+    }
+}
+
 impl AreaGrid {
+    /// Adds the point of a depot outside the area (after every cell's).
+    pub(crate) fn push_point(&mut self, point: DVec2) {
+        let clearance = if self.router.is_empty() { f64::INFINITY } else { self.router.clearance(point) };
+        self.points.push(point);
+        self.clearance.push(clearance);
+    }
+
     /// The area data of a grid: its local area, the router around its
     /// zones, and each cell's flown point and clearance.
     pub(crate) fn new(local: LocalArea, router: Router, points: Vec<DVec2>, clearance: Vec<f64>) -> AreaGrid {

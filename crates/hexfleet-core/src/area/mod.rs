@@ -16,6 +16,7 @@
 
 pub mod file;
 pub mod flown;
+pub mod points;
 pub mod route;
 pub mod tessellate;
 pub mod validate;

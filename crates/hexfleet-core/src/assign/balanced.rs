@@ -9,7 +9,7 @@
 //! time) plus, for a UAV with an endurance, `(s − 1) · c` for the sorties
 //! its tour needs, counted fractionally: `s = max(1, F / C)`, where a
 //! sortie holds `C` seconds of flight and one more sortie costs `c` (its
-//! return to the sink and the turnaround), both measured from the optimal
+//! return to its base and the turnaround), both measured from the optimal
 //! split of its tour ([`crate::sortie`]) whenever the tour is optimised
 //! (`C` is the usable endurance while the tour fits one sortie). The
 //! estimate is exact at a measured tour with several sorties, and charges
@@ -19,7 +19,7 @@
 //! 1. **Seed**: cluster formation (connected, balanced on cell counts);
 //!    balancing mission times, with turns by what the cells cost each UAV
 //!    (its lattice step and hover time, and for a UAV with an endurance a
-//!    share of the returns to the sink, see `seed_cost`). Cells a UAV cannot reach within its
+//!    share of the returns to its base, see `seed_cost`). Cells a UAV cannot reach within its
 //!    endurance then go to one that can ([`crate::sortie::reassign_unreachable`]),
 //!    and no move below ever gives a cell to a UAV that cannot reach it.
 //! 2. **Tours**: each region's tour by nearest neighbour, 2-opt and Or-opt.
@@ -71,6 +71,7 @@ use std::sync::Arc;
 use super::cluster::ClusterFormation;
 use super::routes::RouteSearch;
 use super::{Assigner, Assignment, UavId};
+use crate::depots::Depots;
 use crate::fleet::Uav;
 use crate::grid::{CellId, Grid, LatticePos};
 use crate::sortie;
@@ -180,13 +181,13 @@ pub struct BalancedFleet {
 
 impl BalancedFleet {
     /// Prepares the run(s) for `uavs` (one per start cell).
-    pub fn new(grid: &Arc<Grid>, sink: CellId, starts: &[CellId], uavs: &[Uav], turnaround_s: f64) -> BalancedFleet {
+    pub fn new(grid: &Arc<Grid>, depots: &Depots, starts: &[CellId], uavs: &[Uav], turnaround_s: f64) -> BalancedFleet {
         let both = !Balanced::balances_lengths(uavs) && grid.len() <= BOTH_SEEDS_UP_TO_CELLS;
         let seeds: &[Seed] = if both { &[Seed::ByCount, Seed::ByCost] } else { &[Seed::ByCost] };
         let runs = seeds
             .iter()
             .rev()
-            .map(|&seed| Balanced::with_seed(Arc::clone(grid), sink, starts, uavs.to_vec(), turnaround_s, seed))
+            .map(|&seed| Balanced::with_seed(Arc::clone(grid), depots, starts, uavs.to_vec(), turnaround_s, seed))
             .collect();
         BalancedFleet { runs, done: Vec::new(), work_done: 0 }
     }
@@ -253,7 +254,7 @@ impl BalancedFleet {
     fn finished(&self) -> Step<Assignment> {
         match self.best() {
             Some(k) => Step::Done(self.done[k].1.clone()),
-            None => Step::Done(Assignment::with_starts(0, 0, &[])),
+            None => Step::Done(Assignment::empty()),
         }
     }
 
@@ -278,7 +279,7 @@ impl Assigner for BalancedFleet {
     }
 
     fn take_assignment(&mut self) -> Assignment {
-        let Some(k) = self.best() else { return Assignment::with_starts(0, 0, &[]) };
+        let Some(k) = self.best() else { return Assignment::empty() };
         let best = self.done.swap_remove(k).1;
         crate::step::retire(std::mem::take(&mut self.done));
         best
@@ -289,18 +290,18 @@ impl Assigner for BalancedFleet {
 /// only there so that `assignment` never panics).
 fn unreachable_assignment() -> &'static Assignment {
     static EMPTY: std::sync::OnceLock<Assignment> = std::sync::OnceLock::new();
-    EMPTY.get_or_init(|| Assignment::with_starts(0, 0, &[]))
+    EMPTY.get_or_init(Assignment::empty)
 }
 
 /// What a cell costs each UAV in the seed's turns: the lattice step and the
-/// hover, plus its share of a sortie's return to the sink and battery swap,
+/// hover, plus its share of a sortie's return to its base and battery swap,
 /// `(2r / speed + turnaround) / K`, where `r` is the cell's distance from
-/// the sink and `K` the most cells a sortie reaching that far could hold (at
+/// the UAV's base and `K` the most cells a sortie reaching that far could hold (at
 /// most the lattice's and the hover's limit: an estimate, not a bound).
-fn seed_cost(grid: &Arc<Grid>, sink: CellId, uavs: &[Uav], turnaround_s: f64) -> super::cluster::CellCost {
+fn seed_cost(grid: &Arc<Grid>, depots: &Depots, uavs: &[Uav], turnaround_s: f64) -> super::cluster::CellCost {
     let grid = Arc::clone(grid);
     let uavs = uavs.to_vec();
-    let home = grid.point(sink);
+    let homes: Vec<_> = (0..uavs.len()).map(|u| grid.point(depots.home(u))).collect();
     let d = grid.spacing_m();
     Box::new(move |uav, cell| {
         let u = &uavs[uav];
@@ -308,7 +309,7 @@ fn seed_cost(grid: &Arc<Grid>, sink: CellId, uavs: &[Uav], turnaround_s: f64) ->
         if !u.limited() {
             return step;
         }
-        let r = grid.point(cell).distance(home);
+        let r = grid.point(cell).distance(homes[uav]);
         let by_hover =
             if u.hover_s > 0.0 { ((u.usable_s - 2.0 * r / u.speed_mps) / u.hover_s).floor() } else { f64::INFINITY };
         let by_legs = ((u.usable_s - d / u.speed_mps) / step).floor();
@@ -505,17 +506,23 @@ pub struct Balanced {
 
 impl Balanced {
     /// Prepares a run for a uniform fleet without endurance (10 m/s, 5 s
-    /// hover); `starts` holds one distinct start cell per UAV, none of them the sink.
-    pub fn new(grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> Balanced {
+    /// hover); `starts` holds one distinct start cell per UAV, none of them a base's cell.
+    pub fn new(grid: Arc<Grid>, depots: &Depots, starts: &[CellId]) -> Balanced {
         let mission = crate::mission::Mission::default();
         let uavs = crate::fleet::Fleet::default().resolve(starts.len(), &mission).unwrap_or_default();
-        Balanced::for_fleet(grid, sink, starts, uavs, 0.0)
+        Balanced::for_fleet(grid, depots, starts, uavs, 0.0)
     }
 
     /// Prepares a run for `uavs` (one per start cell), with `turnaround_s`
     /// between two sorties.
-    pub fn for_fleet(grid: Arc<Grid>, sink: CellId, starts: &[CellId], uavs: Vec<Uav>, turnaround_s: f64) -> Balanced {
-        Balanced::with_seed(grid, sink, starts, uavs, turnaround_s, Seed::ByCost)
+    pub fn for_fleet(
+        grid: Arc<Grid>,
+        depots: &Depots,
+        starts: &[CellId],
+        uavs: Vec<Uav>,
+        turnaround_s: f64,
+    ) -> Balanced {
+        Balanced::with_seed(grid, depots, starts, uavs, turnaround_s, Seed::ByCost)
     }
 
     /// `uavs`, or the default uniform fleet when they are not one per start cell.
@@ -537,7 +544,7 @@ impl Balanced {
     /// always seeds by cell counts).
     fn with_seed(
         grid: Arc<Grid>,
-        sink: CellId,
+        depots: &Depots,
         starts: &[CellId],
         uavs: Vec<Uav>,
         turnaround_s: f64,
@@ -546,12 +553,12 @@ impl Balanced {
         let uavs = Balanced::one_per_start(uavs, starts.len());
         let by_length = Balanced::balances_lengths(&uavs);
         let seed = if by_length || uavs.len() != starts.len() || seed == Seed::ByCount {
-            ClusterFormation::new(Arc::clone(&grid), sink, starts)
+            ClusterFormation::new(Arc::clone(&grid), depots, starts)
         } else {
-            ClusterFormation::by_cost(Arc::clone(&grid), sink, starts, seed_cost(&grid, sink, &uavs, turnaround_s))
+            ClusterFormation::by_cost(Arc::clone(&grid), depots, starts, seed_cost(&grid, depots, &uavs, turnaround_s))
         };
         let seed = seed.rescuing_starved();
-        let assignment = Assignment::with_starts(grid.len(), sink, starts);
+        let assignment = Assignment::with_starts(grid.len(), depots, starts);
         let n = grid.len();
         let mut is_start = vec![false; n];
         for &s in starts {
@@ -591,8 +598,9 @@ impl Balanced {
         }
     }
 
-    fn sink(&self) -> CellId {
-        self.assignment.sink
+    /// The depot of UAV `uav`.
+    fn home(&self, uav: usize) -> CellId {
+        self.assignment.depots.home(uav)
     }
 
     fn dist(&self, a: CellId, b: CellId) -> f64 {
@@ -637,7 +645,8 @@ impl Balanced {
                 .map(|&u| if job.all { None } else { self.tours.get_mut(u).map(std::mem::take) })
                 .collect();
             let options = TourOptions { or_opt: true, kicks: false };
-            let mut planner = TourPlanner::with_options(Arc::clone(&self.grid), self.sink(), chosen, options, initial);
+            let homes = job.uavs.iter().map(|&u| self.home(u)).collect();
+            let mut planner = TourPlanner::with_options(Arc::clone(&self.grid), homes, chosen, options, initial);
             // Between passes on a large area, each changed tour is searched
             // around its changes only: it was a local optimum before a few
             // cells moved (the plan's tours are optimised in full at the end).
@@ -704,7 +713,7 @@ impl Balanced {
         if !u.limited() || tour.len() <= 1 {
             return (Packing::UNLIMITED, flight);
         }
-        let Ok(sorties) = sortie::split(&self.grid, self.sink(), &tour[1..], u, self.turnaround_s) else {
+        let Ok(sorties) = sortie::split(&self.grid, self.home(uav), &tour[1..], u, self.turnaround_s) else {
             return (Packing::UNLIMITED, flight);
         };
         let mission = sortie::mission_time_s(&self.grid, &sorties, u, self.turnaround_s);
@@ -713,8 +722,9 @@ impl Balanced {
             (mission - flight) / (count - 1.0)
         } else {
             // No return measured yet: a turnaround and a flight out and back
-            // to the tour's mean distance from the sink.
-            let mean = tour[1..].iter().map(|&c| self.dist(self.sink(), c)).sum::<f64>() / (tour.len() - 1) as f64;
+            // to the tour's mean distance from its base.
+            let home = self.home(uav);
+            let mean = tour[1..].iter().map(|&c| self.dist(home, c)).sum::<f64>() / (tour.len() - 1) as f64;
             self.turnaround_s + 2.0 * mean / u.speed_mps
         };
         // One sortie holds up to the usable endurance; several hold what they hold on average.
@@ -906,19 +916,21 @@ impl Balanced {
         let (p, n) = (tour[k - 1], tour[(k + 1) % m]);
         let saving = self.dist(p, cell) + self.dist(cell, n) - self.dist(p, n);
         let from_time = self.time(from as usize, self.lengths[from as usize] - saving, m - 2);
-        let sink_distance = self.dist(self.sink(), cell);
-        let sink_adjacent = self.grid.adjacent(cell, self.sink());
-        for &to in takers.iter().filter(|&&t| self.uavs[t as usize].reaches(sink_distance)) {
+        for &to in &takers {
+            let home = self.home(to as usize);
+            if !self.uavs[to as usize].reaches(self.dist(home, cell)) {
+                continue;
+            }
             let target = &self.tours[to as usize];
             let t = target.len();
-            // Insertion next to the taker's points adjacent to the cell (and the sink).
+            // Insertion next to the taker's points adjacent to the cell (and its base).
             let mut anchors: Vec<usize> = self
                 .grid
                 .neighbours(cell)
                 .filter(|&nb| self.assignment.owner[nb as usize] == Some(to))
                 .map(|nb| self.position[nb as usize] as usize)
                 .collect();
-            if sink_adjacent {
+            if self.grid.adjacent(cell, home) {
                 anchors.push(0);
             }
             let mut cost = f64::INFINITY;
@@ -1311,7 +1323,8 @@ impl Balanced {
         let tours = std::mem::take(&mut self.tours);
         let starts = self.assignment.starts.clone();
         Phase::Routes(Box::new(
-            RouteSearch::new(Arc::clone(&self.grid), self.sink(), tours, &starts, rates, self.eps).with_ruins(ruins),
+            RouteSearch::new(Arc::clone(&self.grid), &self.assignment.depots, tours, &starts, rates, self.eps)
+                .with_ruins(ruins),
         ))
     }
 
@@ -1495,7 +1508,7 @@ impl Assigner for Balanced {
     }
 
     fn take_assignment(&mut self) -> Assignment {
-        std::mem::replace(&mut self.assignment, Assignment::with_starts(0, 0, &[]))
+        std::mem::replace(&mut self.assignment, Assignment::empty())
     }
 }
 
@@ -1512,7 +1525,7 @@ mod tests {
         );
         let sink = grid.default_sink();
         let starts = crate::starts::start_cells(&grid, sink, 4).expect("starts");
-        let mut run = Balanced::new(Arc::clone(&grid), sink, &starts);
+        let mut run = Balanced::new(Arc::clone(&grid), &crate::depots::Depots::single(sink, starts.len()), &starts);
         for _ in 0..100_000 {
             if let Phase::Routes(search) = &run.phase {
                 assert_eq!(search.ruins_total(), super::super::routes::ruins_for(grid.len(), 4));

@@ -14,10 +14,10 @@
 //!   use exact integer lattice distances, so mathematical ties are real ties;
 //! - the other UAVs' cells include their start cells; with a single UAV every
 //!   candidate scores +∞ and the lowest id wins;
-//! - the sink is never free and never a candidate;
+//! - the bases' cells (the paper's sink) are never free and never candidates;
 //! - when a whole round passes without a pick while cells are still free,
-//!   free cells adjacent to the sink become candidates of every UAV (the UAVs
-//!   fly from the sink); if that still leaves a round without a pick, every
+//!   free cells adjacent to a base become candidates of every UAV (the UAVs
+//!   fly from the bases); if that still leaves a round without a pick, every
 //!   free cell becomes a candidate of every UAV, and stays one (the reach is
 //!   never narrowed again).
 //!
@@ -64,6 +64,7 @@ use std::sync::{Arc, Mutex, PoisonError, RwLock};
 use super::candidates::{BOUND_ONLY, Board, COMPACT_FROM, Entry, Heap, Pick, UNITS_HEAP, UNSCORED, compact};
 use super::owner_index::OwnerIndex;
 use super::{Assigner, Assignment, UavId};
+use crate::depots::Depots;
 use crate::grid::{CellId, Grid, LatticePos};
 use crate::step::{Meter, Progress, STEP_WORK, Sliced, Step, StepMachine, UNITS_QUERY};
 
@@ -75,7 +76,7 @@ use crate::step::{Meter, Progress, STEP_WORK, Sliced, Step, StepMachine, UNITS_Q
 pub(crate) enum Reach {
     /// Free cells adjacent to the cluster (the paper's rule).
     Adjacent,
-    /// Also free cells adjacent to the sink.
+    /// Also free cells adjacent to a base.
     ViaSink,
     /// Any free cell.
     Anywhere,
@@ -173,11 +174,11 @@ fn lock<T>(mutex: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 }
 
 impl ClusterFormation {
-    /// Prepares a run; `starts` holds one distinct start cell per UAV, none of them the sink.
-    pub fn new(grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> ClusterFormation {
+    /// Prepares a run; `starts` holds one distinct start cell per UAV, none of them a base's cell.
+    pub fn new(grid: Arc<Grid>, depots: &Depots, starts: &[CellId]) -> ClusterFormation {
         let n = grid.len();
-        let assignment = Assignment::with_starts(n, sink, starts);
-        let free: Vec<bool> = (0..n).map(|c| c as CellId != sink && assignment.owner[c].is_none()).collect();
+        let assignment = Assignment::with_starts(n, depots, starts);
+        let free: Vec<bool> = (0..n).map(|c| !depots.occupies(c as CellId) && assignment.owner[c].is_none()).collect();
         let free_left = free.iter().filter(|&&f| f).count();
         let board = Board { index: OwnerIndex::new(&grid, starts.len()), joined: Vec::with_capacity(n), free };
         let mut machine = ClusterFormation {
@@ -218,8 +219,8 @@ impl ClusterFormation {
 
     /// Like [`ClusterFormation::new`], with turns by `cost` (finite and
     /// positive; see the module documentation).
-    pub fn by_cost(grid: Arc<Grid>, sink: CellId, starts: &[CellId], cost: CellCost) -> ClusterFormation {
-        let mut machine = ClusterFormation::new(grid, sink, starts);
+    pub fn by_cost(grid: Arc<Grid>, depots: &Depots, starts: &[CellId], cost: CellCost) -> ClusterFormation {
+        let mut machine = ClusterFormation::new(grid, depots, starts);
         let spent = starts.iter().enumerate().map(|(u, &s)| cost(u, s)).collect();
         machine.turns.weighted = Some(Weighted { cost, spent, blocked: vec![false; starts.len()] });
         machine
@@ -496,8 +497,14 @@ impl Turns {
         match self.reach {
             Reach::Adjacent => {}
             Reach::ViaSink => {
-                let extra: Vec<CellId> =
-                    grid.neighbours(self.assignment.sink).filter(|&c| board.free[c as usize]).collect();
+                let mut extra: Vec<CellId> = Vec::new();
+                for depot in self.assignment.depots.ids() {
+                    for c in grid.neighbours(depot) {
+                        if board.free[c as usize] && !extra.contains(&c) {
+                            extra.push(c);
+                        }
+                    }
+                }
                 for heap in heaps {
                     lock(heap).extend(extra.iter().map(|&c| (UNSCORED, std::cmp::Reverse(c), BOUND_ONLY, None)));
                 }
@@ -653,7 +660,7 @@ impl Assigner for ClusterFormation {
     }
 
     fn take_assignment(&mut self) -> Assignment {
-        std::mem::replace(&mut self.turns.assignment, Assignment::with_starts(0, 0, &[]))
+        std::mem::replace(&mut self.turns.assignment, Assignment::empty())
     }
 }
 
@@ -671,10 +678,12 @@ mod tests {
             let grid = Arc::new(Grid::new(&spec).expect("grid"));
             let sink = grid.default_sink();
             let starts = crate::starts::start_cells(&grid, sink, uavs).expect("starts");
-            let mut parallel = ClusterFormation::new(Arc::clone(&grid), sink, &starts);
+            let mut parallel =
+                ClusterFormation::new(Arc::clone(&grid), &crate::depots::Depots::single(sink, starts.len()), &starts);
             parallel.two_cores_from = 0;
             let together = parallel.run_to_end();
-            let mut stepped = ClusterFormation::new(Arc::clone(&grid), sink, &starts);
+            let mut stepped =
+                ClusterFormation::new(Arc::clone(&grid), &crate::depots::Depots::single(sink, starts.len()), &starts);
             let one_by_one = loop {
                 if let Step::Done(a) = stepped.step() {
                     break a;
@@ -684,7 +693,8 @@ mod tests {
             assert_eq!(together.stats, one_by_one.stats, "{side} m, {uavs} UAVs");
             // Every wait a stall: the rounds give up after MAX_STALLS of
             // them and the run ends one turn at a time, to the same end.
-            let mut giving_up = ClusterFormation::new(Arc::clone(&grid), sink, &starts);
+            let mut giving_up =
+                ClusterFormation::new(Arc::clone(&grid), &crate::depots::Depots::single(sink, starts.len()), &starts);
             (giving_up.two_cores_from, giving_up.stall) = (0, std::time::Duration::ZERO);
             let given_up = giving_up.run_to_end();
             assert_eq!(giving_up.two_cores_from, usize::MAX, "{side} m, {uavs} UAVs: the rounds never gave up");

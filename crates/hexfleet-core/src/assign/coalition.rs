@@ -15,7 +15,7 @@
 //!   centroid of `C` is at most `√(L²+W²)/4`.
 //!
 //! Interpretations of the printed pseudo-code:
-//! - `n` is the number of cells to visit: every cell but the sink (start cells
+//! - `n` is the number of cells to visit: every cell but the bases' (start cells
 //!   included, since they are visited); sizes count the start cell;
 //! - "centroid(C) ≤ √(L²+W²)/4" is read, as the paper's prose explains, as the
 //!   largest member-to-centroid distance of `C`;
@@ -27,7 +27,7 @@
 //! - a round is one pass over all players; "iterations" are rounds played,
 //!   the last one (without a switch) included;
 //! - when a round ends without a switch but singletons remain, cells
-//!   adjacent to the sink count as adjacent to every UAV coalition; if still
+//!   adjacent to a base count as adjacent to every UAV coalition; if still
 //!   stuck, every UAV coalition counts as adjacent to every singleton.
 //!
 //! **Pieces no coalition reaches by adjacency** (a polygon area cut in two
@@ -71,6 +71,7 @@ use std::sync::Arc;
 use super::cluster::Reach;
 use super::readings::{Players, Reading, Tie};
 use super::{Assigner, Assignment, UavId};
+use crate::depots::Depots;
 use crate::grid::{CellId, Grid, LatticePos};
 use crate::step::{Meter, Progress, STEP_WORK, Step, StepMachine, UNITS_QUERY};
 
@@ -397,10 +398,10 @@ impl Coalition {
 }
 
 impl CoalitionFormation {
-    /// Prepares a run; `starts` holds one distinct start cell per UAV, none of them the sink.
-    pub fn new(grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> CoalitionFormation {
+    /// Prepares a run; `starts` holds one distinct start cell per UAV, none of them a base's cell.
+    pub fn new(grid: Arc<Grid>, depots: &Depots, starts: &[CellId]) -> CoalitionFormation {
         let coalition = Reading::COALITION;
-        CoalitionFormation::with_rules(grid, sink, starts, coalition.players, coalition.tie)
+        CoalitionFormation::with_rules(grid, depots, starts, coalition.players, coalition.tie)
     }
 
     /// Prepares a run in which `players` play (in increasing id, the current
@@ -409,15 +410,15 @@ impl CoalitionFormation {
     /// readings' oracle plays it).
     pub fn with_rules(
         grid: Arc<Grid>,
-        sink: CellId,
+        depots: &Depots,
         starts: &[CellId],
         players_rule: Players,
         tie: Tie,
     ) -> CoalitionFormation {
         let n_cells = grid.len();
-        let assignment = Assignment::with_starts(n_cells, sink, starts);
+        let assignment = Assignment::with_starts(n_cells, depots, starts);
         let uavs = starts.len().max(1);
-        let players = n_cells.saturating_sub(1);
+        let players = n_cells.saturating_sub(depots.occupied().len());
         let row_first = grid.first_row();
         let empty = Coalition {
             size: 0,
@@ -593,7 +594,7 @@ impl CoalitionFormation {
         let everywhere = current.is_none()
             && match self.reach {
                 Reach::Adjacent => false,
-                Reach::ViaSink => self.grid.adjacent(cell, self.assignment.sink),
+                Reach::ViaSink => self.assignment.depots.ids().iter().any(|&d| self.grid.adjacent(cell, d)),
                 Reach::Anywhere => true,
             };
         if everywhere {
@@ -616,7 +617,7 @@ impl CoalitionFormation {
     /// belongs to a UAV coalition it may join (not its own, not one it left).
     fn refresh_frontier(&mut self, cell: CellId) {
         let own = self.assignment.owner[cell as usize];
-        let can_play = cell != self.assignment.sink
+        let can_play = !self.assignment.depots.occupies(cell)
             && !self.is_start[cell as usize]
             && (self.players_rule == Players::All || own.is_none());
         let can_join = |o: UavId| Some(o) != own && !self.history.contains(cell, o);
@@ -646,7 +647,7 @@ impl CoalitionFormation {
 
     /// Lets player `cell` play once; returns whether it switched.
     fn play(&mut self, cell: CellId, scratch: &mut Vec<UavId>) -> bool {
-        if cell == self.assignment.sink || self.is_start[cell as usize] {
+        if self.assignment.depots.occupies(cell) || self.is_start[cell as usize] {
             return false;
         }
         if self.players_rule == Players::Singletons && self.assignment.owner[cell as usize].is_some() {
@@ -789,7 +790,7 @@ impl Assigner for CoalitionFormation {
     }
 
     fn take_assignment(&mut self) -> Assignment {
-        std::mem::replace(&mut self.assignment, Assignment::with_starts(0, 0, &[]))
+        std::mem::replace(&mut self.assignment, Assignment::empty())
     }
 }
 

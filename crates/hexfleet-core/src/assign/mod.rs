@@ -19,6 +19,7 @@ use std::sync::Arc;
 pub use crate::assignment::{AssignStats, Assignment, UavId};
 pub use crate::choices::Method;
 
+use crate::depots::Depots;
 use crate::grid::{CellId, Grid};
 use crate::step::StepMachine;
 
@@ -37,28 +38,29 @@ impl Method {
             Method::Balanced => Box::new(
                 balanced::BalancedFleet::new(
                     &grid,
-                    prepared.sink,
+                    &prepared.depots,
                     &prepared.starts,
                     &prepared.uavs,
                     prepared.turnaround_s,
                 )
                 .with_routes(tours == crate::tour::Tours::Best),
             ),
-            _ => self.assigner(grid, prepared.sink, &prepared.starts),
+            _ => self.assigner(grid, &prepared.depots, &prepared.starts),
         }
     }
 
-    /// Builds the method's step machine for `grid`, `sink` and the given
-    /// start cells (the balanced method for a uniform fleet without endurance).
-    pub fn assigner(self, grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> Box<dyn Assigner + Send> {
+    /// Builds the method's step machine for `grid`, the UAVs' `depots` and
+    /// the given start cells (the balanced method for a uniform fleet
+    /// without endurance).
+    pub fn assigner(self, grid: Arc<Grid>, depots: &Depots, starts: &[CellId]) -> Box<dyn Assigner + Send> {
         match self {
-            Method::Cluster => Box::new(cluster::ClusterFormation::new(grid, sink, starts)),
-            Method::Coalition => Box::new(coalition::CoalitionFormation::new(grid, sink, starts)),
+            Method::Cluster => Box::new(cluster::ClusterFormation::new(grid, depots, starts)),
+            Method::Coalition => Box::new(coalition::CoalitionFormation::new(grid, depots, starts)),
             Method::CoalitionAll => {
                 let all = readings::Reading::ALL_PLAYERS;
-                Box::new(coalition::CoalitionFormation::with_rules(grid, sink, starts, all.players, all.tie))
+                Box::new(coalition::CoalitionFormation::with_rules(grid, depots, starts, all.players, all.tie))
             }
-            Method::Balanced => Box::new(balanced::Balanced::new(grid, sink, starts)),
+            Method::Balanced => Box::new(balanced::Balanced::new(grid, depots, starts)),
         }
     }
 }

@@ -51,6 +51,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::assign::cluster::Reach;
 use crate::assign::{Assigner, Assignment, UavId};
+use crate::depots::Depots;
 use crate::grid::{CellId, Grid, LatticePos};
 use crate::step::{Progress, Step, StepMachine};
 
@@ -196,17 +197,17 @@ pub struct CoalitionFormation {
 
 impl CoalitionFormation {
     /// Prepares a run of [`Reading::ALL_PLAYERS`]; `starts` holds one
-    /// distinct start cell per UAV, none of them the sink.
-    pub fn new(grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> CoalitionFormation {
-        CoalitionFormation::with_reading(grid, sink, starts, Reading::ALL_PLAYERS)
+    /// distinct start cell per UAV, none of them a base's cell.
+    pub fn new(grid: Arc<Grid>, depots: &Depots, starts: &[CellId]) -> CoalitionFormation {
+        CoalitionFormation::with_reading(grid, depots, starts, Reading::ALL_PLAYERS)
     }
 
     /// Prepares a run under `reading`.
-    pub fn with_reading(grid: Arc<Grid>, sink: CellId, starts: &[CellId], reading: Reading) -> CoalitionFormation {
+    pub fn with_reading(grid: Arc<Grid>, depots: &Depots, starts: &[CellId], reading: Reading) -> CoalitionFormation {
         let n_cells = grid.len();
-        let assignment = Assignment::with_starts(n_cells, sink, starts);
+        let assignment = Assignment::with_starts(n_cells, depots, starts);
         let uavs = starts.len().max(1);
-        let players = n_cells.saturating_sub(1);
+        let players = n_cells.saturating_sub(depots.occupied().len());
         let mut coalitions = vec![Coalition::default(); starts.len()];
         let mut slot = vec![0; n_cells];
         let mut is_start = vec![false; n_cells];
@@ -227,10 +228,10 @@ impl CoalitionFormation {
         let done = assignment.assigned() == players;
         let mut order: Vec<CellId> = (0..n_cells as CellId).collect();
         if reading.order == Order::FromSink {
-            let here = grid.point(sink);
-            order.sort_by(|&a, &b| {
-                grid.point(a).distance(here).total_cmp(&grid.point(b).distance(here)).then(a.cmp(&b))
-            });
+            // From the nearest base, with several.
+            let homes: Vec<_> = depots.ids().iter().map(|&d| grid.point(d)).collect();
+            let near = |c: CellId| homes.iter().map(|&h| grid.point(c).distance(h)).fold(f64::INFINITY, f64::min);
+            order.sort_by(|&a, &b| near(a).total_cmp(&near(b)).then(a.cmp(&b)));
         }
         CoalitionFormation {
             reading,
@@ -338,7 +339,10 @@ impl CoalitionFormation {
             Reach::Anywhere if current.is_none() => (0..self.coalitions.len() as UavId).collect(),
             _ => self.grid.neighbours(cell).filter_map(|nb| self.assignment.owner[nb as usize]).collect(),
         };
-        if self.reach == Reach::ViaSink && current.is_none() && self.grid.adjacent(cell, self.assignment.sink) {
+        if self.reach == Reach::ViaSink
+            && current.is_none()
+            && self.assignment.depots.ids().iter().any(|&d| self.grid.adjacent(cell, d))
+        {
             uavs.extend(0..self.coalitions.len() as UavId);
         }
         uavs.sort_unstable();
@@ -372,7 +376,7 @@ impl CoalitionFormation {
 
     /// Lets player `cell` play once; returns whether it switched.
     fn play(&mut self, cell: CellId) -> bool {
-        if cell == self.assignment.sink || self.is_start[cell as usize] {
+        if self.assignment.depots.occupies(cell) || self.is_start[cell as usize] {
             return false;
         }
         if self.reading.players == Players::Singletons && self.assignment.owner[cell as usize].is_some() {

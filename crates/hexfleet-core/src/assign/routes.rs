@@ -51,6 +51,7 @@
 use std::collections::VecDeque;
 use std::sync::Arc;
 
+use crate::depots::Depots;
 use crate::grid::{CellId, Grid, LatticePos};
 use crate::step::{Meter, UNITS_QUERY};
 use crate::tour::Tour;
@@ -112,10 +113,13 @@ struct Candidate {
 /// The route search's state (see the module documentation).
 pub struct RouteSearch {
     grid: Arc<Grid>,
-    sink: CellId,
-    /// Per UAV: its tour, the sink first.
+    /// Every depot once (for the order a ruin puts cells back in).
+    homes: Vec<CellId>,
+    /// Per UAV: its tour, its depot first (a tour keeps its depot: cells
+    /// move between tours of different bases, and only tours from the same
+    /// depot exchange their heads or tails).
     tours: Vec<Tour>,
-    /// Per UAV: `cum[k]` is the length flown from the sink to slot `k`;
+    /// Per UAV: `cum[k]` is the length flown from its depot to slot `k`;
     /// `cum[m]` (one past the last slot) the closed tour's length.
     cum: Vec<Vec<f64>>,
     /// Per UAV: its cost per metre and per cell.
@@ -124,7 +128,7 @@ pub struct RouteSearch {
     costs: Vec<f64>,
     /// The UAVs of the three largest costs, largest first.
     top: [usize; 3],
-    /// Per cell: its owner (`u32::MAX` for the sink) and its slot.
+    /// Per cell: its owner (`u32::MAX` for a base's cell) and its slot.
     owner: Vec<u32>,
     slot: Vec<u32>,
     is_start: Vec<bool>,
@@ -165,21 +169,27 @@ pub struct RouteSearch {
 }
 
 impl RouteSearch {
-    /// Prepares a search over `tours` (one per UAV, each starting with the
-    /// sink and holding its UAV's start cell `starts[u]`), with each UAV's
+    /// Prepares a search over `tours` (one per UAV, each starting with its
+    /// UAV's depot and holding its UAV's start cell `starts[u]`), with each UAV's
     /// cost per metre and per cell in `rates`; costs within `eps` count as
     /// equal.
     pub fn new(
         grid: Arc<Grid>,
-        sink: CellId,
+        depots: &Depots,
         tours: Vec<Tour>,
         starts: &[CellId],
         rates: Vec<(f64, f64)>,
         eps: f64,
     ) -> RouteSearch {
         let n = grid.len();
+        let mut tours = tours;
+        for (t, tour) in tours.iter_mut().enumerate() {
+            if tour.is_empty() {
+                tour.push(depots.home(t));
+            }
+        }
         let mut search = RouteSearch {
-            sink,
+            homes: depots.ids(),
             cum: vec![Vec::new(); tours.len()],
             costs: vec![0.0; tours.len()],
             top: [0; 3],
@@ -326,9 +336,10 @@ impl RouteSearch {
         self.grid.distance_m(a, b)
     }
 
-    /// The cell at slot `k` of tour `t` (slot `m`, one past the end: the sink).
+    /// The cell at slot `k` of tour `t` (slot `m`, one past the end: its depot).
     fn at(&self, t: usize, k: usize) -> CellId {
-        self.tours[t].get(k).copied().unwrap_or(self.sink)
+        let tour = &self.tours[t];
+        tour.get(k).or_else(|| tour.first()).copied().unwrap_or(0)
     }
 
     fn cost(&self, t: usize, length: f64, cells: usize) -> f64 {
@@ -356,7 +367,7 @@ impl RouteSearch {
         }
         let mut total = cum[from - 1];
         for k in from..=tour.len() {
-            let next = tour.get(k).copied().unwrap_or(self.sink);
+            let next = tour.get(k).or_else(|| tour.first()).copied().unwrap_or(0);
             total += self.grid.distance_m(tour[k - 1], next);
             cum.push(total);
         }
@@ -388,7 +399,8 @@ impl RouteSearch {
     }
 
     fn push(&mut self, c: CellId) {
-        if c != self.sink && !self.queued[c as usize] && self.owner[c as usize] != u32::MAX {
+        // (A base's cell has no owner; a depot outside the area is no cell.)
+        if (c as usize) < self.owner.len() && !self.queued[c as usize] && self.owner[c as usize] != u32::MAX {
             self.queued[c as usize] = true;
             self.queue.push_back(c);
         }
@@ -443,7 +455,7 @@ impl RouteSearch {
         for &(dx, dy) in &NEAR_OFFSETS {
             let Some(v) = self.grid.cell_at(LatticePos { hx: pos.hx + dx, row: pos.row + dy }) else { continue };
             let b = self.owner[v as usize] as usize;
-            if v == self.sink || b >= self.tours.len() {
+            if b >= self.tours.len() {
                 continue;
             }
             looked += 1;
@@ -559,7 +571,11 @@ impl RouteSearch {
             let mv = Move::SwapStar { a, i, b, j, after_a, after_b };
             self.offer(best, mv, a, la + gain_a, ma - 1, b, lb + gain_b, mb - 1);
         }
-        // Crossings.
+        // Crossings (between tours from one depot: a crossing swaps the
+        // tours' ends, and each end returns to its tour's depot).
+        if self.tours[a][0] != self.tours[b][0] {
+            return;
+        }
         let (ca, cb) = (&self.cum[a], &self.cum[b]);
         let sa = self.slot[self.starts[a] as usize] as usize;
         let sb = self.slot[self.starts[b] as usize] as usize;
@@ -627,7 +643,7 @@ impl RouteSearch {
         let pos = self.grid.lattice_pos(w);
         for &(dx, dy) in &NEAR_OFFSETS {
             let Some(x) = self.grid.cell_at(LatticePos { hx: pos.hx + dx, row: pos.row + dy }) else { continue };
-            if x == gone || x == self.sink || self.owner[x as usize] as usize != t {
+            if x == gone || self.owner[x as usize] as usize != t {
                 continue;
             }
             let slot = self.slot[x as usize] as usize;
@@ -707,14 +723,14 @@ impl RouteSearch {
                     Cross::Heads => {
                         first.extend_from_slice(&ta[..=i]);
                         first.extend(tb[1..=j].iter().rev());
-                        second.push(self.sink);
+                        second.push(tb[0]);
                         second.extend(ta[i + 1..].iter().rev());
                         second.extend_from_slice(&tb[j + 1..]);
                     }
                     Cross::HeadsBefore => {
                         first.extend_from_slice(&ta[..i]);
                         first.extend(tb[1..j].iter().rev());
-                        second.push(self.sink);
+                        second.push(tb[0]);
                         second.extend(tb[j..].iter().rev());
                         second.extend_from_slice(&ta[i..]);
                     }
@@ -889,7 +905,7 @@ impl RouteSearch {
         let n = self.grid.len() as u64;
         let seed = self.draw(n) as CellId;
         let mut work = UNITS_QUERY;
-        if seed == self.sink || self.owner[seed as usize] == u32::MAX {
+        if self.owner[seed as usize] == u32::MAX {
             return work;
         }
         let strings = 1 + self.draw(RUIN_STRINGS.min(self.tours.len() as u64));
@@ -904,7 +920,7 @@ impl RouteSearch {
             };
             let Some(c) = c else { continue };
             let t = self.owner[c as usize] as usize;
-            if c == self.sink || t >= self.tours.len() || hit.contains(&t) {
+            if t >= self.tours.len() || hit.contains(&t) {
                 continue;
             }
             hit.push(t);
@@ -913,11 +929,11 @@ impl RouteSearch {
                 break;
             }
         }
-        // Back in: far from the sink first, or in random order.
+        // Back in: far from the nearest base first, or in random order.
         let mut removed = std::mem::take(&mut self.removed);
         if self.draw(2) == 0 {
-            let sink = self.sink;
-            removed.sort_by(|&a, &b| self.d(sink, b).total_cmp(&self.d(sink, a)).then(a.cmp(&b)));
+            let far = |c: CellId| self.homes.iter().map(|&h| self.d(h, c)).fold(f64::INFINITY, f64::min);
+            removed.sort_by(|&a, &b| far(b).total_cmp(&far(a)).then(a.cmp(&b)));
         } else {
             for k in (1..removed.len()).rev() {
                 let j = self.draw(k as u64 + 1) as usize;
@@ -997,7 +1013,7 @@ impl RouteSearch {
         for &(dx, dy) in &self.around {
             let Some(v) = self.grid.cell_at(LatticePos { hx: centre.hx + dx, row: centre.row + dy }) else { continue };
             let t = self.owner[v as usize] as usize;
-            if v == self.sink || t >= self.tours.len() {
+            if t >= self.tours.len() {
                 continue;
             }
             let j = self.slot[v as usize] as usize;
@@ -1018,7 +1034,7 @@ impl RouteSearch {
         }
         if best.is_none() {
             for t in 0..self.tours.len() {
-                let (p, q) = (self.sink, self.at(t, 1));
+                let (p, q) = (self.at(t, 0), self.at(t, 1));
                 let added = self.d(p, c) + self.d(c, q) - self.d(p, q);
                 let cost = self.cost(t, self.length(t) + added, self.tours[t].len());
                 let change = cost - self.costs[t] + self.score_change(self.costs[t], cost, longest);
@@ -1136,7 +1152,14 @@ mod tests {
     fn moves_keep_every_cell_once_and_shorten_the_plan() {
         let (grid, sink, starts, tours) = dealt();
         let before = lengths(&grid, &tours);
-        let search = RouteSearch::new(Arc::clone(&grid), sink, tours, &starts, vec![(1.0, 0.0); 5], 1e-6);
+        let search = RouteSearch::new(
+            Arc::clone(&grid),
+            &crate::depots::Depots::single(sink, 5),
+            tours,
+            &starts,
+            vec![(1.0, 0.0); 5],
+            1e-6,
+        );
         let (costs, tours, steps) = run(search);
         assert!(steps > 1);
         let after = lengths(&grid, &tours);
@@ -1151,10 +1174,24 @@ mod tests {
     #[test]
     fn ruins_balance_the_longest_tour_and_repeat_exactly() {
         let (grid, sink, starts, tours) = dealt();
-        let plain = RouteSearch::new(Arc::clone(&grid), sink, tours.clone(), &starts, vec![(1.0, 0.0); 5], 1e-6);
+        let plain = RouteSearch::new(
+            Arc::clone(&grid),
+            &crate::depots::Depots::single(sink, 5),
+            tours.clone(),
+            &starts,
+            vec![(1.0, 0.0); 5],
+            1e-6,
+        );
         let (_, plain, _) = run(plain);
         let ruined = || {
-            let s = RouteSearch::new(Arc::clone(&grid), sink, tours.clone(), &starts, vec![(1.0, 0.0); 5], 1e-6);
+            let s = RouteSearch::new(
+                Arc::clone(&grid),
+                &crate::depots::Depots::single(sink, 5),
+                tours.clone(),
+                &starts,
+                vec![(1.0, 0.0); 5],
+                1e-6,
+            );
             run(s.with_ruins(4000))
         };
         let (costs, first, _) = ruined();
@@ -1178,7 +1215,16 @@ mod tests {
     #[test]
     fn exchanges_to_best_places_change_the_lengths_as_evaluated() {
         let (grid, sink, starts, tours) = dealt();
-        let fresh = || RouteSearch::new(Arc::clone(&grid), sink, tours.clone(), &starts, vec![(1.0, 0.0); 5], 1e-6);
+        let fresh = || {
+            RouteSearch::new(
+                Arc::clone(&grid),
+                &crate::depots::Depots::single(sink, 5),
+                tours.clone(),
+                &starts,
+                vec![(1.0, 0.0); 5],
+                1e-6,
+            )
+        };
         let search = fresh();
         let mut checked = 0;
         let mut moved_away = 0;
@@ -1227,8 +1273,15 @@ mod tests {
     #[test]
     fn insertions_change_the_first_halfs_score_as_evaluated() {
         let (grid, sink, starts, tours) = dealt();
-        let mut search =
-            RouteSearch::new(Arc::clone(&grid), sink, tours, &starts, vec![(1.0, 0.0); 5], 1e-6).with_ruins(100);
+        let mut search = RouteSearch::new(
+            Arc::clone(&grid),
+            &crate::depots::Depots::single(sink, 5),
+            tours,
+            &starts,
+            vec![(1.0, 0.0); 5],
+            1e-6,
+        )
+        .with_ruins(100);
         assert!(search.pull(1000.0) > 0.0, "the first half pulls the missions together");
         let cells: Vec<CellId> = (0..grid.len() as CellId).filter(|&c| c != sink && !starts.contains(&c)).collect();
         for (k, &c) in cells.iter().enumerate().step_by(7) {
@@ -1257,8 +1310,15 @@ mod tests {
     #[test]
     fn the_second_half_keeps_the_first_halfs_longest_tour() {
         let (grid, sink, starts, tours) = dealt();
-        let mut search =
-            RouteSearch::new(Arc::clone(&grid), sink, tours, &starts, vec![(1.0, 0.0); 5], 1e-6).with_ruins(4000);
+        let mut search = RouteSearch::new(
+            Arc::clone(&grid),
+            &crate::depots::Depots::single(sink, 5),
+            tours,
+            &starts,
+            vec![(1.0, 0.0); 5],
+            1e-6,
+        )
+        .with_ruins(4000);
         let mut meter = Meter::default();
         let mut over = 0;
         while search.cap.is_none() {

@@ -43,6 +43,12 @@ pub enum AreaError {
         /// What it is, e.g. `LineString` or `null geometry`.
         kind: String,
     },
+    /// A bases file without a point.
+    #[error("{file}: no point found (a bases file holds GeoJSON Points or KML Placemarks with a Point and a name)")]
+    NoPoint {
+        /// The file's name as the user gave it.
+        file: String,
+    },
     /// Nothing to plan.
     #[error("{file}: no polygon found")]
     NoPolygon {

@@ -50,6 +50,14 @@ pub enum PlanError {
     /// A polygon area or its no-fly zones are unusable.
     #[error("invalid area: {0}")]
     Area(#[from] AreaError),
+    /// A base (launch site) is unusable: it names the base.
+    #[error("invalid base {name}: {reason}")]
+    Base {
+        /// The base's name.
+        name: String,
+        /// Why it is refused.
+        reason: String,
+    },
     /// The sink lies in a no-fly zone.
     #[error("invalid sink: {0}")]
     SinkInNoFly(String),

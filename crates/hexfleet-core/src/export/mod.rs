@@ -152,7 +152,7 @@ impl<'a> Waypoints<'a> {
                 let mut eta = 0.0;
                 let mut flight: Vec<Waypoint> = Vec::with_capacity(sortie.len() + 1);
                 let mut stops: Vec<CellId> = sortie.clone();
-                stops.push(plan.sink);
+                stops.extend(sortie.first().copied());
                 for (j, &cell) in stops.iter().enumerate() {
                     let bends = if j == 0 { Vec::new() } else { grid.leg_bends(stops[j - 1], cell) };
                     let points = bends.into_iter().map(|p| (p, true)).chain([(grid.point(cell), false)]);

@@ -29,6 +29,10 @@ impl Plan {
             let reason = "only_needed needs schema_version 5".into();
             return Err(LoadError::Field { field: "scenario.fleet.only_needed".into(), reason });
         }
+        if version.is_some_and(|v| v < 6) && (!plan.scenario.bases.is_empty() || !plan.bases.is_empty()) {
+            let reason = "several bases need schema_version 6".into();
+            return Err(LoadError::Field { field: "scenario.bases".into(), reason });
+        }
         let legacy = version.is_some_and(|v| v < 3);
         if legacy {
             if plan.scenario.fleet != crate::fleet::Fleet::default() || !plan.sorties.is_empty() {
@@ -42,7 +46,14 @@ impl Plan {
             // Before version 4, "coalition" was the game with every cell playing.
             plan.scenario.method = Method::CoalitionAll;
         }
-        let expected = plan.verify()?;
+        let (expected, bases) = plan.verify()?;
+        if version.is_some_and(|v| v < 6) {
+            // Older files have one base, at their sink.
+            plan.bases = bases;
+        } else if plan.bases != bases {
+            let reason = "do not match the scenario's bases".into();
+            return Err(LoadError::Field { field: "bases".into(), reason });
+        }
         // The makespan's lower bound is a property of the scenario, not of
         // the plan, and may get tighter from one release to the next: it is
         // taken as this build computes it.

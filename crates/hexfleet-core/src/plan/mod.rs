@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::area::LocalArea;
 use crate::assign::UavId;
+use crate::base::Base;
 use crate::grid::CellId;
 use crate::metrics::FleetMetrics;
 use crate::scenario::Scenario;
@@ -25,8 +26,11 @@ use crate::tour::Tour;
 /// mission-time metrics (older files still load: their UAVs fly one sortie
 /// each); version 4 the tour setting's readings of the coalition game;
 /// version 5 fleets that fly only the UAVs needed (`scenario.fleet.only_needed`,
-/// the plan then holds the starts, tours and sorties of the UAVs that fly).
-pub const SCHEMA_VERSION: u32 = 5;
+/// the plan then holds the starts, tours and sorties of the UAVs that fly);
+/// version 6 several bases (`scenario.bases`, `scenario.uavs_per_base`, a
+/// fleet entry's `base`, and the plan's resolved `bases`; older files load
+/// as one base at their sink).
+pub const SCHEMA_VERSION: u32 = 6;
 /// The oldest schema version this build reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 1;
 /// Largest plan file a reader should accept, bytes: a plan at the cell cap
@@ -51,19 +55,27 @@ pub struct Plan {
     pub schema_version: u32,
     /// The inputs.
     pub scenario: Scenario,
-    /// The resolved sink.
+    /// The first base's depot id (the paper's sink with one base).
     pub sink: CellId,
+    /// The bases, resolved: each with its depot id, the cell it occupies,
+    /// its take-off point and its UAVs. A depot id is the base's cell for a
+    /// base inside the area, and `cells + k` for the `k`-th base outside it
+    /// (ids past the last cell name no cell: the base's `x_m`, `y_m` are
+    /// where its UAVs take off). Every tour and sortie of a UAV starts with
+    /// its base's depot id.
+    #[serde(default)]
+    pub bases: Vec<Base>,
     /// Start cell of each UAV.
     pub starts: Vec<CellId>,
     /// Every cell.
     pub cells: Vec<CellRecord>,
-    /// Owner of each cell (`null` for the sink).
+    /// Owner of each cell (`null` for a base's cell).
     pub owner: Vec<Option<UavId>>,
-    /// One entry per UAV: the sink, then the UAV's cells in flying order
+    /// One entry per UAV: its base's depot id, then the UAV's cells in flying order
     /// across all its sorties.
     pub tours: Vec<Tour>,
-    /// Per UAV, its sorties in flying order: each the sink first, then its
-    /// cells (closed back to the sink). One sortie per UAV without an endurance.
+    /// Per UAV, its sorties in flying order: each its base's depot id
+    /// first, then its cells (closed back to the base). One sortie per UAV without an endurance.
     #[serde(default)]
     pub sorties: Vec<Vec<Tour>>,
     /// A polygon area's rings in the local frame, as the plan used them

@@ -3,6 +3,7 @@
 
 use super::Plan;
 use crate::assign::{AssignStats, Assignment, UavId};
+use crate::base::Base;
 use crate::error::LoadError;
 use crate::fleet::fits;
 use crate::grid::CellId;
@@ -14,7 +15,10 @@ impl Plan {
     /// Checks that the plan is consistent with its own scenario.
     /// (The makespan's lower bound is not compared: see [`Plan::from_json`].)
     pub fn check(&self) -> Result<(), LoadError> {
-        let mut expected = self.verify()?;
+        let (mut expected, bases) = self.verify()?;
+        if self.bases != bases {
+            return Err(LoadError::Field { field: "bases".into(), reason: "do not match the scenario's bases".into() });
+        }
         expected.makespan_lower_bound_s = self.metrics.makespan_lower_bound_s;
         expected.longest_lower_bound_m = self.metrics.longest_lower_bound_m;
         if self.metrics != expected {
@@ -26,8 +30,9 @@ impl Plan {
         Ok(())
     }
 
-    /// Checks everything but the metrics, and returns the metrics the plan should have.
-    pub(super) fn verify(&self) -> Result<FleetMetrics, LoadError> {
+    /// Checks everything but the metrics and the bases, and returns the
+    /// metrics and the bases the plan should have.
+    pub(super) fn verify(&self) -> Result<(FleetMetrics, Vec<Base>), LoadError> {
         let local = self.scenario.local_area()?;
         match (&local, &self.area) {
             (Some(_), None) => return Err(LoadError::Field { field: "area".into(), reason: "missing".into() }),
@@ -51,20 +56,21 @@ impl Plan {
         if self.owner.len() != grid.len() {
             return Err(field("owner", format!("{} entries for {} cells", self.owner.len(), grid.len())));
         }
-        if self.sink != prepared.sink {
-            return Err(field("sink", format!("cell {}, the scenario gives {}", self.sink, prepared.sink)));
+        if self.sink != prepared.sink() {
+            return Err(field("sink", format!("cell {}, the scenario gives {}", self.sink, prepared.sink())));
         }
+        let depots = &prepared.depots;
         let uavs = flown.uavs;
         if self.tours.len() != uavs {
             return Err(field("tours", format!("{} tours for {uavs} UAVs", self.tours.len())));
         }
         for (cell, owner) in self.owner.iter().enumerate() {
             match owner {
-                None if cell as CellId != self.sink => {
+                None if !depots.occupies(cell as CellId) => {
                     return Err(field(&format!("owner[{cell}]"), "cell has no UAV".into()));
                 }
-                Some(_) if cell as CellId == self.sink => {
-                    return Err(field(&format!("owner[{cell}]"), "the sink is not assigned".into()));
+                Some(_) if depots.occupies(cell as CellId) => {
+                    return Err(field(&format!("owner[{cell}]"), "a base's cell is not assigned".into()));
                 }
                 Some(uav) if *uav as usize >= uavs => {
                     return Err(field(&format!("owner[{cell}]"), format!("UAV {uav} does not exist")));
@@ -74,15 +80,15 @@ impl Plan {
         }
         let mut seen = vec![false; grid.len()];
         for (uav, tour) in self.tours.iter().enumerate() {
-            if tour.first() != Some(&self.sink) {
-                return Err(field(&format!("tours[{uav}]"), "must start at the sink".into()));
+            if tour.first() != Some(&depots.home(uav)) {
+                return Err(field(&format!("tours[{uav}]"), "must start at its UAV's base".into()));
             }
             for &cell in &tour[1..] {
                 let name = format!("tours[{uav}]");
                 if cell as usize >= grid.len() {
                     return Err(field(&name, format!("cell {cell} does not exist")));
                 }
-                if seen[cell as usize] || cell == self.sink {
+                if seen[cell as usize] || depots.occupies(cell) {
                     return Err(field(&name, format!("cell {cell} is visited twice")));
                 }
                 seen[cell as usize] = true;
@@ -91,7 +97,7 @@ impl Plan {
                 }
             }
         }
-        if let Some(cell) = (0..grid.len()).find(|&c| !seen[c] && c as CellId != self.sink) {
+        if let Some(cell) = (0..grid.len()).find(|&c| !seen[c] && !depots.occupies(c as CellId)) {
             return Err(field("tours", format!("cell {cell} is skipped")));
         }
         if self.starts != prepared.starts {
@@ -108,7 +114,7 @@ impl Plan {
         self.check_sorties(&prepared)?;
         // Derived data must be what the scenario, owners and sorties give.
         let assignment = Assignment {
-            sink: self.sink,
+            depots: depots.clone(),
             starts: self.starts.clone(),
             owner: self.owner.clone(),
             stats: AssignStats {
@@ -122,7 +128,7 @@ impl Plan {
         if let Some(i) = (0..grid.len()).find(|&i| self.cells[i] != expected.cells[i]) {
             return Err(field(&format!("cells[{i}]"), "does not match the scenario's tessellation".into()));
         }
-        Ok(expected.metrics)
+        Ok((expected.metrics, expected.bases))
     }
 
     /// The scenario as flown: the plan's scenario, or, where only the
@@ -142,7 +148,7 @@ impl Plan {
         Ok(self.scenario.flying(flying))
     }
 
-    /// Checks the sorties: one list per UAV, each sortie from the sink,
+    /// Checks the sorties: one list per UAV, each sortie from its UAV's base,
     /// flying its tour's cells in order, within the UAV's usable endurance.
     /// (The tours are checked first, so the sorties' cells exist.)
     fn check_sorties(&self, prepared: &Prepared) -> Result<(), LoadError> {
@@ -162,8 +168,9 @@ impl Plan {
                 return Err(field(&name, format!("{} sorties for a UAV without an endurance", list.len())));
             }
             for (j, sortie) in list.iter().enumerate() {
-                if sortie.first() != Some(&self.sink) || sortie.len() < 2 {
-                    return Err(field(&format!("{name}[{j}]"), "must start at the sink and visit a cell".into()));
+                if sortie.first() != Some(&prepared.depots.home(k)) || sortie.len() < 2 {
+                    let reason = "must start at its UAV's base and visit a cell".into();
+                    return Err(field(&format!("{name}[{j}]"), reason));
                 }
             }
             let flown = list.iter().flat_map(|s| s[1..].iter());

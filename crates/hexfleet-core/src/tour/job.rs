@@ -108,7 +108,18 @@ impl TourJob {
         let mut bounds = Bounds::default();
         bounds.include(grid.point(sink));
         let stage = Stage::Collect(Sliced::new(cells.len()));
-        TourJob { sink, grid_cells: grid.len(), options, area, ids, points, clearance, bounds, metric: None, stage }
+        TourJob {
+            sink,
+            grid_cells: grid.id_count(),
+            options,
+            area,
+            ids,
+            points,
+            clearance,
+            bounds,
+            metric: None,
+            stage,
+        }
     }
 
     /// Works until the meter's budget is spent or the tour is a local

@@ -1,6 +1,6 @@
-//! Tours: each UAV flies sink → its cells → sink.
+//! Tours: each UAV flies its base → its cells → its base.
 //!
-//! A tour is built by nearest neighbour from the sink (or starts from a given
+//! A tour is built by nearest neighbour from its base (or starts from a given
 //! order) and improved by local search ([`two_opt`]) until no move improves
 //! it: plain 2-opt for the paper's methods, 2-opt with Or-opt segment moves
 //! for the balanced method ([`TourOptions`]), which also solves tours of at
@@ -23,7 +23,9 @@ use job::{Input, TourJob};
 
 pub use crate::choices::{TourOptions, Tours};
 
-/// The closed tour of one UAV: the sink first, then its cells in flying order.
+/// The closed tour of one UAV: its depot first (the base's cell, or an id
+/// past the last cell for a base outside the area: [`crate::depots`]), then
+/// its cells in flying order.
 pub type Tour = Vec<CellId>;
 
 /// Flown length in metres of the closed tour `tour` (back to its first
@@ -96,7 +98,7 @@ fn optimise_input(grid: &Grid, sink: CellId, input: Input<'_>, options: TourOpti
 /// natively.
 fn optimise_all(
     grid: &Grid,
-    sink: CellId,
+    homes: &[CellId],
     cells: &[Vec<CellId>],
     options: TourOptions,
     (initial, focus): (&[Option<Tour>], &[Option<Vec<CellId>>]),
@@ -104,7 +106,7 @@ fn optimise_all(
     let solve = |(uav, cells): (usize, &Vec<CellId>)| {
         let initial = initial.get(uav).and_then(Option::as_deref);
         let focus = focus.get(uav).and_then(Option::as_deref);
-        optimise_input(grid, sink, Input { cells, initial, focus }, options)
+        optimise_input(grid, homes.get(uav).copied().unwrap_or(0), Input { cells, initial, focus }, options)
     };
     #[cfg(not(target_arch = "wasm32"))]
     {
@@ -120,7 +122,8 @@ fn optimise_all(
 /// Plans every UAV's tour, one UAV after the other, in bounded steps.
 pub struct TourPlanner {
     grid: Arc<Grid>,
-    sink: CellId,
+    /// Per tour, the depot it starts from.
+    homes: Vec<CellId>,
     cells: Vec<Vec<CellId>>,
     initial: Vec<Option<Tour>>,
     options: TourOptions,
@@ -132,22 +135,24 @@ pub struct TourPlanner {
 }
 
 impl TourPlanner {
-    /// Prepares the 2-opt tours of UAVs whose cells are `cells[i]`.
-    pub fn new(grid: Arc<Grid>, sink: CellId, cells: Vec<Vec<CellId>>) -> TourPlanner {
-        TourPlanner::with_options(grid, sink, cells, TourOptions::default(), Vec::new())
+    /// Prepares the 2-opt tours of UAVs whose cells are `cells[i]`, each
+    /// from its depot `homes[i]`.
+    pub fn new(grid: Arc<Grid>, homes: Vec<CellId>, cells: Vec<Vec<CellId>>) -> TourPlanner {
+        TourPlanner::with_options(grid, homes, cells, TourOptions::default(), Vec::new())
     }
 
-    /// Prepares the tours with `options`, each starting from `initial[i]` when given.
+    /// Prepares the tours with `options`, each starting from `initial[i]`
+    /// when given (`homes[i]`: the depot of tour `i`).
     pub fn with_options(
         grid: Arc<Grid>,
-        sink: CellId,
+        homes: Vec<CellId>,
         cells: Vec<Vec<CellId>>,
         options: TourOptions,
         initial: Vec<Option<Tour>>,
     ) -> TourPlanner {
         TourPlanner {
             grid,
-            sink,
+            homes,
             cells,
             initial,
             options,
@@ -210,7 +215,7 @@ impl TourPlanner {
             (from..self.cells.len()).map(|u| self.initial.get(u).cloned().flatten()).collect();
         let focus: Vec<Option<Vec<CellId>>> =
             (from..self.cells.len()).map(|u| self.focus.get(u).cloned().flatten()).collect();
-        let done = optimise_all(&self.grid, self.sink, &self.cells[from..], self.options, (&initial, &focus));
+        let done = optimise_all(&self.grid, &self.homes[from..], &self.cells[from..], self.options, (&initial, &focus));
         self.tours.extend(done);
         self.tours.clone()
     }
@@ -226,8 +231,9 @@ impl StepMachine for TourPlanner {
         }
         // One UAV's job per step, as far as the step's budget goes.
         self.meter.start(STEP_WORK);
-        let mut job =
-            self.job.take().unwrap_or_else(|| TourJob::new(&self.grid, self.sink, &self.cells[uav], self.options));
+        let mut job = self.job.take().unwrap_or_else(|| {
+            TourJob::new(&self.grid, self.homes.get(uav).copied().unwrap_or(0), &self.cells[uav], self.options)
+        });
         let mut meter = self.meter;
         let done = job.advance(&self.grid, self.input(uav), &mut meter);
         self.meter = meter;

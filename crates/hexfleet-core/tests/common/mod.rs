@@ -17,7 +17,7 @@ pub fn paper_grid(side_m: f64) -> Arc<Grid> {
 pub fn assign(grid: &Arc<Grid>, method: Method, uavs: usize) -> Assignment {
     let sink = grid.default_sink();
     let starts = start_cells(grid, sink, uavs).unwrap();
-    method.assigner(Arc::clone(grid), sink, &starts).run_to_end()
+    method.assigner(Arc::clone(grid), &hexfleet_core::depots::Depots::single(sink, starts.len()), &starts).run_to_end()
 }
 
 /// Whether `cells` form one connected piece in the grid's adjacency.

@@ -39,6 +39,7 @@ use std::sync::Arc;
 
 use crate::assign::cluster::Reach;
 use crate::assign::{AssignStats, Assigner, Assignment, UavId};
+use crate::depots::Depots;
 use crate::grid::{CellId, Grid};
 use crate::step::{Progress, Step, StepMachine};
 
@@ -91,11 +92,11 @@ pub struct ClusterFormation {
 
 impl ClusterFormation {
     /// Prepares a run; `starts` holds one distinct start cell per UAV, none of them the sink.
-    pub fn new(grid: Arc<Grid>, sink: CellId, starts: &[CellId]) -> ClusterFormation {
+    pub fn new(grid: Arc<Grid>, depots: &Depots, starts: &[CellId]) -> ClusterFormation {
         let n = grid.len();
-        let assignment = Assignment::with_starts(n, sink, starts);
+        let assignment = Assignment::with_starts(n, depots, starts);
         let free: BTreeSet<CellId> =
-            (0..n as CellId).filter(|&c| c != sink && assignment.owner[c as usize].is_none()).collect();
+            (0..n as CellId).filter(|&c| !depots.occupies(c) && assignment.owner[c as usize].is_none()).collect();
         let mut machine = ClusterFormation {
             nearest: vec![NearestTwo::NONE; n],
             frontier: vec![BTreeSet::new(); starts.len()],
@@ -138,7 +139,17 @@ impl ClusterFormation {
         self.reach = self.reach.widen();
         let extra: Vec<CellId> = match self.reach {
             Reach::Adjacent => Vec::new(),
-            Reach::ViaSink => self.grid.neighbours(self.assignment.sink).filter(|c| self.free.contains(c)).collect(),
+            Reach::ViaSink => {
+                let mut extra: Vec<CellId> = Vec::new();
+                for depot in self.assignment.depots.ids() {
+                    for c in self.grid.neighbours(depot) {
+                        if self.free.contains(&c) && !extra.contains(&c) {
+                            extra.push(c);
+                        }
+                    }
+                }
+                extra
+            }
             Reach::Anywhere => self.free.iter().copied().collect(),
         };
         for frontier in &mut self.frontier {

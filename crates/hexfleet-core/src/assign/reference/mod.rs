@@ -34,13 +34,37 @@ mod tests {
         let grid = Arc::new(Grid::new(spec)?);
         let sink = sink_seed % grid.len() as u32;
         let starts = start_cells(&grid, sink, uavs)?;
-        let fast_cluster = run(&mut *Method::Cluster.assigner(Arc::clone(&grid), sink, &starts));
-        let slow_cluster = run(&mut super::cluster::ClusterFormation::new(Arc::clone(&grid), sink, &starts));
-        let fast_coalition = run(&mut *Method::CoalitionAll.assigner(Arc::clone(&grid), sink, &starts));
-        let slow_coalition = run(&mut readings::CoalitionFormation::new(Arc::clone(&grid), sink, &starts));
-        let fast_singletons = run(&mut *Method::Coalition.assigner(Arc::clone(&grid), sink, &starts));
-        let slow_singletons =
-            run(&mut readings::CoalitionFormation::with_reading(Arc::clone(&grid), sink, &starts, Reading::COALITION));
+        let fast_cluster = run(&mut *Method::Cluster.assigner(
+            Arc::clone(&grid),
+            &crate::depots::Depots::single(sink, starts.len()),
+            &starts,
+        ));
+        let slow_cluster = run(&mut super::cluster::ClusterFormation::new(
+            Arc::clone(&grid),
+            &crate::depots::Depots::single(sink, starts.len()),
+            &starts,
+        ));
+        let fast_coalition = run(&mut *Method::CoalitionAll.assigner(
+            Arc::clone(&grid),
+            &crate::depots::Depots::single(sink, starts.len()),
+            &starts,
+        ));
+        let slow_coalition = run(&mut readings::CoalitionFormation::new(
+            Arc::clone(&grid),
+            &crate::depots::Depots::single(sink, starts.len()),
+            &starts,
+        ));
+        let fast_singletons = run(&mut *Method::Coalition.assigner(
+            Arc::clone(&grid),
+            &crate::depots::Depots::single(sink, starts.len()),
+            &starts,
+        ));
+        let slow_singletons = run(&mut readings::CoalitionFormation::with_reading(
+            Arc::clone(&grid),
+            &crate::depots::Depots::single(sink, starts.len()),
+            &starts,
+            Reading::COALITION,
+        ));
         Ok([(fast_cluster, slow_cluster), (fast_coalition, slow_coalition), (fast_singletons, slow_singletons)])
     }
 
