@@ -991,3 +991,98 @@ fn export_image_writes_the_map_as_shown_over_its_tiles() {
         assert!(n > 1000, "UAV {uav}: {n} samples of its colour over a tile");
     }
 }
+
+/// Replaces the text of the field that has the keyboard with `text`, and
+/// waits for the plan.
+fn replace_text(h: &mut Harness<'static, HexfleetApp>, text: &str) {
+    h.run_steps(2);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.event(egui::Event::Text(text.into()));
+    h.key_press(egui::Key::Enter);
+    wait_for_plan(h);
+}
+
+#[test]
+fn bases_are_added_moved_renamed_and_removed_on_the_map_and_each_edit_undoes() {
+    let _ = common::gpu();
+    let mut h = Harness::builder()
+        .with_size([1280.0, 800.0])
+        .with_step_dt(0.05)
+        .wgpu()
+        .build_eframe(|cc| HexfleetApp::with_startup(cc, Startup::offline()));
+    wait_for_plan(&mut h);
+    assert!(h.state().scenario().bases.is_empty());
+    // Add: the button, then a click on the map, on cell 20.
+    h.get_by_label("Add a base").click();
+    h.run_steps(2);
+    let pos = h.state().cell_screen_pos(20).unwrap();
+    h.hover_at(pos);
+    h.drag_at(pos);
+    h.drop_at(pos);
+    wait_for_plan(&mut h);
+    let bases = h.state().scenario().bases.clone();
+    assert_eq!(bases.len(), 2, "{bases:?}");
+    assert_eq!(bases[0].at, hexfleet_core::base::Place::Cell(46), "the sink becomes the first base");
+    assert!(matches!(bases[1].at, hexfleet_core::base::Place::Local { .. }), "{bases:?}");
+    let plan = h.state().plan().unwrap();
+    assert_eq!(plan.bases.len(), 2);
+    assert_eq!(plan.bases[1].cell, Some(20), "a base clicked on a cell occupies it");
+    assert_eq!(plan.owner[20], None);
+    assert_eq!((plan.bases[0].uavs.len(), plan.bases[1].uavs.len()), (2, 2));
+    // Rename the new base.
+    let name_field = egui_kittest::kittest::By::new().role(egui::accesskit::Role::TextInput).value("base 2");
+    h.get(name_field).click();
+    replace_text(&mut h, "west track");
+    assert_eq!(h.state().scenario().bases[1].name, "west track");
+    assert_eq!(h.state().plan().unwrap().bases[1].name, "west track");
+    // Drag it from cell 20 to cell 30.
+    let (from, to) = (h.state().cell_screen_pos(20).unwrap(), h.state().cell_screen_pos(30).unwrap());
+    h.hover_at(from);
+    h.drag_at(from);
+    h.run_steps(2);
+    h.hover_at(from + (to - from) * 0.5);
+    h.run_steps(2);
+    h.hover_at(to);
+    h.run_steps(2);
+    h.drop_at(to);
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().plan().unwrap().bases[1].cell, Some(30), "{:?}", h.state().scenario().bases[1]);
+    // A double-click on it: its name field takes the keyboard.
+    // (This harness's frames are 0.05 s apart: a double-click's two clicks
+    // come within 0.3 s.)
+    for _ in 0..2 {
+        h.drag_at(to);
+        h.step();
+        h.drop_at(to);
+        h.step();
+    }
+    replace_text(&mut h, "north pad");
+    assert_eq!(h.state().scenario().bases[1].name, "north pad");
+    // Selected on the map, Delete removes it: one base left, at a cell, is the sink again.
+    h.drag_at(to);
+    h.drop_at(to);
+    h.run_steps(2);
+    h.key_press(egui::Key::Delete);
+    wait_for_plan(&mut h);
+    assert!(h.state().scenario().bases.is_empty());
+    assert_eq!(h.state().scenario().sink, Some(46));
+    assert_eq!(h.state().plan().unwrap().bases.len(), 1);
+    // Undo each edit.
+    let undo = |h: &mut Harness<'static, HexfleetApp>| {
+        press(h, egui::Modifiers::COMMAND, egui::Key::Z);
+        wait_for_plan(h);
+    };
+    undo(&mut h);
+    assert_eq!(h.state().scenario().bases[1].name, "north pad", "undoing the removal");
+    undo(&mut h);
+    assert_eq!(h.state().scenario().bases[1].name, "west track", "undoing the rename on the map");
+    assert_eq!(h.state().plan().unwrap().bases[1].cell, Some(30));
+    undo(&mut h);
+    assert_eq!(h.state().plan().unwrap().bases[1].cell, Some(20), "undoing the move");
+    undo(&mut h);
+    assert_eq!(h.state().scenario().bases[1].name, "base 2", "undoing the rename in the panel");
+    undo(&mut h);
+    assert!(h.state().scenario().bases.is_empty(), "undoing the addition");
+    assert_eq!(h.state().plan().unwrap().bases.len(), 1);
+    assert!(!h.state().can_undo());
+}

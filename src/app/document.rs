@@ -41,6 +41,7 @@ impl HexfleetApp {
                 self.live = Live {
                     grid: Some(prepared.grid),
                     sink: plan.sink,
+                    bases: plan.bases.clone(),
                     starts: plan.starts.clone(),
                     owner: plan.owner.clone(),
                     tours: plan.tours.clone(),

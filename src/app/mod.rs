@@ -73,6 +73,8 @@ pub struct HexfleetApp {
     history: History,
     /// Drawing and editing the polygon area on the map.
     editor: AreaEditor,
+    /// The bases on the map and in the panel.
+    bases_editor: crate::ui::bases_panel::BasesEditor,
     /// Area files asked for (unit tests only: no dialogs there).
     #[cfg(test)]
     opened_kinds: Vec<OpenKind>,
@@ -185,6 +187,7 @@ impl HexfleetApp {
             comparing: false,
             history: History::new(&settings_scenario),
             editor: AreaEditor::default(),
+            bases_editor: crate::ui::bases_panel::BasesEditor::default(),
             #[cfg(test)]
             opened_kinds: Vec::new(),
             saved: settings_scenario.clone(),
@@ -266,6 +269,41 @@ impl HexfleetApp {
         }
     }
 
+    /// The map's editors (area, bases), its legend and the sink click, after the map drew.
+    fn map_editors_ui(&mut self, ui: &egui::Ui, response: &map_view::MapResponse) {
+        if let (Some(map), Some(rect)) = (&response.response, response.rect)
+            && self.editor.ui(ui, map, &self.settings.view, rect, &mut self.settings.scenario)
+            && self.settings.auto_replan
+        {
+            self.replan();
+        }
+        if self.settings.show_legend
+            && let Some(rect) = response.rect
+            && self.live.grid.is_some()
+        {
+            crate::ui::legend::legend_ui(ui.ctx(), rect, &self.live_counts(), self.live.sink, &self.live.bases);
+        }
+        if let (Some(map), Some(rect)) = (&response.response, response.rect)
+            && self.bases_editor.map_ui(
+                ui,
+                map_view::MapFrame { response: map, view: &self.settings.view, rect },
+                &mut self.settings.scenario,
+                (&self.live.bases, self.live.sink),
+            )
+            && self.settings.auto_replan
+        {
+            self.replan();
+        }
+        if let Some(cell) = response.clicked
+            && cell != self.live.sink
+        {
+            self.settings.scenario.sink = Some(cell);
+            if self.settings.auto_replan {
+                self.replan();
+            }
+        }
+    }
+
     /// A frame's UI.
     fn ui_frame(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
@@ -288,9 +326,10 @@ impl HexfleetApp {
         self.timeline_panel(ui);
         egui::CentralPanel::no_frame().show(ui, |ui| {
             let press = ui.input(|i| i.pointer.press_origin());
-            let grabs = self
-                .map_rect
-                .is_some_and(|rect| self.editor.grabs(&self.settings.scenario, &self.settings.view, rect, press));
+            let grabs = self.map_rect.is_some_and(|rect| {
+                self.editor.grabs(&self.settings.scenario, &self.settings.view, rect, press)
+                    || self.bases_editor.grabs(&self.live.bases, &self.settings.view, rect, press)
+            });
             let input = MapInput {
                 grid: self.live.grid.as_ref(),
                 owner: &self.live.owner,
@@ -298,7 +337,8 @@ impl HexfleetApp {
                 scene: &self.scene,
                 gpu: self.gpu,
                 pan: !grabs,
-                click_sets_sink: !self.editor.takes_clicks(),
+                click_sets_sink: !self.editor.takes_clicks()
+                    && !self.bases_editor.takes_clicks(&self.settings.scenario),
                 mission: &self.settings.scenario.mission,
             };
             self.settings.view.rotation_rad =
@@ -306,26 +346,7 @@ impl HexfleetApp {
             let response = map_view::map_ui(ui, &mut self.settings.view, &input, self.background.tiles());
             self.map_rect = response.rect;
             self.tiles_drawn = response.tiles;
-            if let (Some(map), Some(rect)) = (&response.response, response.rect)
-                && self.editor.ui(ui, map, &self.settings.view, rect, &mut self.settings.scenario)
-                && self.settings.auto_replan
-            {
-                self.replan();
-            }
-            if self.settings.show_legend
-                && let Some(rect) = response.rect
-                && self.live.grid.is_some()
-            {
-                crate::ui::legend::legend_ui(ui.ctx(), rect, &self.live_counts(), self.live.sink);
-            }
-            if let Some(cell) = response.clicked
-                && cell != self.live.sink
-            {
-                self.settings.scenario.sink = Some(cell);
-                if self.settings.auto_replan {
-                    self.replan();
-                }
-            }
+            self.map_editors_ui(ui, &response);
         });
         if self.fit_requested
             && let (Some(rect), Some(grid)) = (self.map_rect, &self.live.grid)

@@ -176,6 +176,7 @@ impl HexfleetApp {
         let area_before = self.settings.scenario.area.is_some();
         let mut changed = area_editor::panel_ui(ui, &mut self.settings.scenario, &mut self.editor);
         changed |= scenario_panel::scenario_ui(ui, &mut self.settings.scenario);
+        changed |= self.bases_editor.panel_ui(ui, &mut self.settings.scenario);
         self.fit_requested |= area_before != self.settings.scenario.area.is_some();
         if changed && self.settings.auto_replan {
             self.replan();
@@ -289,7 +290,8 @@ impl HexfleetApp {
         if self.settings.show_timeline
             && let Some(plan) = &self.plan
         {
-            let height = crate::ui::timeline::panel_height(plan.metrics.per_uav.len(), ui.available_height());
+            let height =
+                crate::ui::timeline::panel_height(crate::ui::timeline::rows(plan).0.len(), ui.available_height());
             egui::Panel::bottom("timeline").resizable(false).exact_size(height).show(ui, |ui| {
                 if self.live.running {
                     ui.multiply_opacity(0.45);

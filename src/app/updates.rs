@@ -25,6 +25,8 @@ pub(super) const WORKER_SLICE: Duration = Duration::from_millis(6);
 pub(super) struct Live {
     pub(super) grid: Option<Arc<Grid>>,
     pub(super) sink: CellId,
+    /// The bases, each with its UAVs.
+    pub(super) bases: Vec<hexfleet_core::base::Base>,
     pub(super) starts: Vec<CellId>,
     pub(super) owner: Vec<Option<UavId>>,
     pub(super) tours: Vec<Tour>,
@@ -176,7 +178,7 @@ impl HexfleetApp {
 
     pub(super) fn apply(&mut self, update: Update) {
         match update {
-            Update::Started { grid, sink, starts, owner, mut scene, .. } => {
+            Update::Started { grid, sink, bases, starts, owner, mut scene, .. } => {
                 let cells = grid.len();
                 let counts = (0..starts.len())
                     .map(|u| usize::from(starts.get(u).and_then(|&s| owner.get(s as usize)) == Some(&Some(u as UavId))))
@@ -186,6 +188,7 @@ impl HexfleetApp {
                 self.live = Live {
                     grid: Some(grid),
                     sink,
+                    bases,
                     starts,
                     owner,
                     tours: Vec::new(),

@@ -841,6 +841,13 @@ impl MapView {
                 max = max.max(q + half);
             }
         }
+        // The bases outside the area, with room for their names.
+        for (_, p) in grid.depots() {
+            let q = turn.rotate(p);
+            let room = DVec2::new(8.0, 3.0) * grid.radius_m();
+            min = min.min(q - room);
+            max = max.max(q + room);
+        }
         let mut view = MapView::fit(min, max, size_pt);
         view.centre_m = DVec2::new(turn.x, -turn.y).rotate(view.centre_m);
         view.rotation_rad = rotation_rad;

@@ -170,9 +170,7 @@ impl AreaEditor {
     ) -> bool {
         let painter = ui.painter_at(rect);
         let frame = GeoFrame::new(&scenario.mission);
-        let to_world = |pos: egui::Pos2| {
-            view.world_from_screen(DVec2::new(f64::from((pos - rect.center()).x), f64::from((pos - rect.center()).y)))
-        };
+        let to_world = |pos: egui::Pos2| crate::ui::map_view::world_at(view, rect, pos);
         let mut changed = false;
         match self.tool {
             Tool::Navigate => {}

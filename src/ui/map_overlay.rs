@@ -4,6 +4,7 @@
 //! while tiles are unavailable).
 
 use glam::DVec2;
+use hexfleet_core::base::Base;
 use hexfleet_core::geo::{GeoFrame, LatLon};
 
 use crate::render::scene::MapView;
@@ -16,6 +17,8 @@ pub const GRATICULE_FROM_M: f64 = 1500.0;
 const GRATICULE_STEPS: [f64; 14] = [0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0];
 
 const INK: egui::Color32 = egui::Color32::from_rgb(20, 20, 20);
+/// The fill of a base's marker.
+pub const BASE_FILL: egui::Color32 = egui::Color32::from_rgb(250, 210, 60);
 const PAPER: egui::Color32 = egui::Color32::from_rgba_premultiplied(235, 235, 235, 215);
 
 fn pos(rect: egui::Rect, view: &MapView, p: DVec2) -> egui::Pos2 {
@@ -42,6 +45,44 @@ fn label(painter: &egui::Painter, at: egui::Pos2, anchor: egui::Align2, text: &s
     painter.rect_filled(rect, 3.0, PAPER);
     painter.galley(rect.min + egui::vec2(4.0, 1.5), galley, INK);
     rect
+}
+
+/// Whether `bases` are drawn as markers: several, or one outside the area
+/// (the one base at a cell, the paper's sink, is drawn as its cell).
+pub fn marks_bases(bases: &[Base]) -> bool {
+    bases.len() > 1 || bases.iter().any(|b| b.cell.is_none())
+}
+
+/// Each base as a triangle at its take-off point, with its name and the
+/// number of its UAVs; `selected` (an index) ringed.
+pub fn bases(painter: &egui::Painter, rect: egui::Rect, view: &MapView, bases: &[Base], selected: Option<usize>) {
+    if !marks_bases(bases) {
+        return;
+    }
+    for (k, base) in bases.iter().enumerate() {
+        let at = pos(rect, view, base.point());
+        if !rect.expand(40.0).contains(at) {
+            continue;
+        }
+        let s = 9.0;
+        let triangle =
+            vec![at + egui::vec2(0.0, -s), at + egui::vec2(s * 0.87, s * 0.5), at + egui::vec2(-s * 0.87, s * 0.5)];
+        painter.add(egui::Shape::convex_polygon(triangle, BASE_FILL, egui::Stroke::new(1.5, INK)));
+        if selected == Some(k) {
+            painter.circle_stroke(at, s + 4.0, egui::Stroke::new(2.0, INK));
+        }
+        let uavs = match base.uavs.len() {
+            1 => "1 UAV".to_string(),
+            n => format!("{n} UAVs"),
+        };
+        label(
+            painter,
+            at + egui::vec2(0.0, s + 3.0),
+            egui::Align2::CENTER_TOP,
+            &format!("{} · {uavs}", base.name),
+            12.0,
+        );
+    }
 }
 
 /// The scale bar at the bottom-left corner of `rect`.

@@ -51,6 +51,22 @@ fn dvec(v: egui::Vec2) -> DVec2 {
     DVec2::new(f64::from(v.x), f64::from(v.y))
 }
 
+/// The map as a tool on it sees it in a frame: its response, view and rectangle.
+#[derive(Clone, Copy)]
+pub struct MapFrame<'a> {
+    /// The map's response this frame.
+    pub response: &'a egui::Response,
+    /// How the map is viewed.
+    pub view: &'a MapView,
+    /// The map's rectangle, in points.
+    pub rect: egui::Rect,
+}
+
+/// The world point under screen position `pos` in `rect` under `view`.
+pub fn world_at(view: &MapView, rect: egui::Rect, pos: egui::Pos2) -> DVec2 {
+    view.world_from_screen(dvec(pos - rect.center()))
+}
+
 /// Screen position of world point `p` in `rect` under `view`.
 pub fn screen_pos(view: &MapView, rect: egui::Rect, p: DVec2) -> egui::Pos2 {
     let s = view.screen_from_world(p);

@@ -25,7 +25,12 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
             ui.label(value);
             ui.end_row();
         };
-        row("Cells", format!("{} (sink {})", plan.cells.len(), plan.sink));
+        let bases = match plan.bases.as_slice() {
+            [one] if one.cell.is_some() => format!("sink {}", plan.sink),
+            [_] => "1 base".to_string(),
+            many => format!("{} bases", many.len()),
+        };
+        row("Cells", format!("{} ({bases})", plan.cells.len()));
         if plan.scenario.fleet.only_needed {
             let (flying, fleet) = (plan.starts.len(), plan.scenario.uavs);
             row("UAVs flying", format!("{flying} of {fleet} ({} stay at the base)", fleet - flying.min(fleet)));
@@ -42,7 +47,7 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
         row("Makespan", clock(m.makespan_s));
         row("Makespan bound", clock(m.makespan_lower_bound_s));
         row("Jain (mission time)", format!("{:.4}", m.jain_mission_time));
-        row("Idle at the sink", clock(m.idle_s));
+        row(if plan.bases.len() > 1 { "Idle at the bases" } else { "Idle at the sink" }, clock(m.idle_s));
         if m.reassigned > 0 {
             row("Reassigned cells", m.reassigned.to_string());
         }

@@ -2,6 +2,7 @@
 
 pub mod area_editor;
 pub mod background;
+pub mod bases_panel;
 pub mod image_export;
 pub mod legend;
 pub mod map_overlay;

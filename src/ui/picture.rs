@@ -84,7 +84,7 @@ fn layout(input: PictureInput<'_>) -> (Vec<egui::ClippedPrimitive>, Vec<egui::Te
             let layers = tiles.as_deref_mut().map(|store| (&mut layer, store));
             super::map_view::paint_picture(&painter, rect, &view, &input.scene, input.mission, layers);
             if let Some((counts, sink)) = &input.legend {
-                super::legend::legend_ui(ui.ctx(), rect, counts, *sink);
+                super::legend::legend_ui(ui.ctx(), rect, counts, *sink, &[]);
             }
         });
         deltas.push(output.textures_delta);

@@ -95,21 +95,26 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
             .labelled_by(label.id)
             .on_hover_text(tours_hint(scenario.tours));
         ui.end_row();
-        ui.label("Sink");
-        ui.horizontal(|ui| {
-            match scenario.sink {
-                Some(cell) => ui.label(format!("cell {cell}")),
-                None => ui.label("centre"),
-            };
-            if scenario.sink.is_some()
-                && ui.small_button("centre").on_hover_text("Put the sink back at the centre").clicked()
-            {
-                scenario.sink = None;
-            }
-        });
-        ui.end_row();
+        // With several bases the sink is theirs (the Bases section).
+        if scenario.bases.is_empty() {
+            ui.label("Sink");
+            ui.horizontal(|ui| {
+                match scenario.sink {
+                    Some(cell) => ui.label(format!("cell {cell}")),
+                    None => ui.label("centre"),
+                };
+                if scenario.sink.is_some()
+                    && ui.small_button("centre").on_hover_text("Put the sink back at the centre").clicked()
+                {
+                    scenario.sink = None;
+                }
+            });
+            ui.end_row();
+        }
     });
-    ui.label(egui::RichText::new("Click a cell on the map to make it the sink.").small().weak());
+    if scenario.bases.is_empty() {
+        ui.label(egui::RichText::new("Click a cell on the map to make it the sink.").small().weak());
+    }
     egui::CollapsingHeader::new("Mission").id_salt("mission").show(ui, |ui| mission_ui(ui, &mut scenario.mission));
     // A mixed fleet follows the UAV count (new UAVs copy the last one).
     if !scenario.fleet.uavs.is_empty() && scenario.uavs != scenario.fleet.uavs.len() {

@@ -61,6 +61,44 @@ fn color32(c: palette::Rgba8) -> egui::Color32 {
     egui::Color32::from_rgba_unmultiplied(c[0], c[1], c[2], c[3])
 }
 
+/// A row of the timeline: a base's name, or a UAV's bars.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Row {
+    /// The name of the base whose UAVs follow.
+    Base(String),
+    /// A UAV.
+    Uav(usize),
+}
+
+/// The rows of `plan`'s timeline, and each UAV's row: one a UAV, grouped
+/// under its base's name where there are several bases.
+pub fn rows(plan: &Plan) -> (Vec<Row>, Vec<usize>) {
+    let uavs = plan.metrics.per_uav.len();
+    if plan.bases.len() < 2 {
+        return ((0..uavs).map(Row::Uav).collect(), (0..uavs).collect());
+    }
+    let mut rows = Vec::with_capacity(uavs + plan.bases.len());
+    let mut row_of = vec![0; uavs];
+    for base in &plan.bases {
+        rows.push(Row::Base(base.name.clone()));
+        for &u in base.uavs.iter().filter(|&&u| u < uavs) {
+            row_of[u] = rows.len();
+            rows.push(Row::Uav(u));
+        }
+    }
+    (rows, row_of)
+}
+
+/// The names of the bases over their UAVs' rows.
+fn base_labels(painter: &egui::Painter, rect: egui::Rect, labels: &[Row], color: egui::Color32) {
+    for (row, label) in labels.iter().enumerate() {
+        let Row::Base(name) = label else { continue };
+        let y = rect.top() + ROW_PT * row as f32 + ROW_PT / 2.0;
+        let font = egui::FontId::proportional(12.0);
+        painter.text(egui::pos2(rect.left() + 2.0, y), egui::Align2::LEFT_CENTER, name, font, color);
+    }
+}
+
 /// Height of one UAV's row, points.
 const ROW_PT: f32 = 16.0;
 /// Width of the UAV labels, points.
@@ -72,27 +110,29 @@ pub fn timeline_ui(ui: &mut egui::Ui, plan: &Plan) {
     ui.horizontal(|ui| {
         ui.strong("Timeline");
         ui.label(format!(
-            "makespan {} (lower bound {}), {} sorties, {} idle at the sink",
+            "makespan {} (lower bound {}), {} sorties, {} idle at the {}",
             clock(m.makespan_s),
             clock(m.makespan_lower_bound_s),
             m.sorties,
-            clock(m.idle_s)
+            clock(m.idle_s),
+            if plan.bases.len() > 1 { "bases" } else { "sink" }
         ));
     });
-    let uavs = m.per_uav.len();
+    let (labels, row_of) = rows(plan);
     let all = bars(plan);
     let span = m.makespan_s.max(1.0);
     egui::ScrollArea::vertical().id_salt("timeline_rows").show(ui, |ui| {
         let width = ui.available_width().max(LABEL_PT + 40.0);
-        let height = ROW_PT * uavs as f32 + 18.0;
+        let height = ROW_PT * labels.len() as f32 + 18.0;
         let (rect, response) = ui.allocate_exact_size(egui::vec2(width, height), egui::Sense::hover());
         let painter = ui.painter_at(rect);
         let visuals = ui.visuals();
         let left = rect.left() + LABEL_PT;
         let right = rect.right() - 28.0;
         let x = |t: f64| left + (right - left) * (t / span) as f32;
-        let row_top = |uav: usize| rect.top() + ROW_PT * uav as f32;
+        let row_top = |uav: usize| rect.top() + ROW_PT * row_of.get(uav).copied().unwrap_or(uav) as f32;
         let font = egui::FontId::proportional(11.0);
+        base_labels(&painter, rect, &labels, visuals.strong_text_color());
         for (uav, u) in m.per_uav.iter().enumerate() {
             let y = row_top(uav) + ROW_PT / 2.0;
             // "UAV 3", the default name, already says which UAV it is.
@@ -137,7 +177,7 @@ pub fn timeline_ui(ui: &mut egui::Ui, plan: &Plan) {
             }
         }
         // The makespan and the time axis.
-        let axis_y = rect.top() + ROW_PT * uavs as f32 + 2.0;
+        let axis_y = rect.top() + ROW_PT * labels.len() as f32 + 2.0;
         let stroke = egui::Stroke::new(1.0, visuals.weak_text_color());
         painter.line_segment([egui::pos2(left, axis_y), egui::pos2(right, axis_y)], stroke);
         for k in 0..=4 {

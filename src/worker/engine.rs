@@ -158,6 +158,7 @@ impl Engine {
             generation,
             grid: Arc::clone(&prepared.grid),
             sink: prepared.sink(),
+            bases: prepared.bases.clone(),
             starts: prepared.starts.clone(),
             owner: owner.clone(),
             scene,

@@ -162,8 +162,10 @@ pub enum Update {
         generation: u64,
         /// The tessellation.
         grid: Arc<Grid>,
-        /// The sink.
+        /// The sink (the first base's depot).
         sink: CellId,
+        /// The bases, each with its UAVs.
+        bases: Vec<hexfleet_core::base::Base>,
         /// Start cells.
         starts: Vec<CellId>,
         /// Owner of each cell: each UAV its start cell, no other.

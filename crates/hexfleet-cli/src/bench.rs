@@ -200,20 +200,6 @@ pub fn polygon_scenario(cells: usize, zones: usize) -> Result<Scenario> {
 /// Area of one paper-layout cell at r = 20 m: d × 1.5 r.
 const CELL_AREA_M2: f64 = 34.641_016_151_377_55 * 30.0;
 
-/// Resets the kernel's peak-RSS counter of this process (Linux), so the next
-/// reading is the peak of what follows.
-pub(crate) fn reset_peak() -> bool {
-    std::fs::write("/proc/self/clear_refs", "5").is_ok()
-}
-
-/// Peak resident memory of this process since the last reset, in MiB (Linux).
-pub(crate) fn peak_mib() -> Option<f64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib / 1024.0)
-}
-
 /// Runs `hexfleet bench`.
 pub fn run(args: &Args) -> Result<()> {
     if args.goals {
@@ -250,9 +236,9 @@ pub fn run(args: &Args) -> Result<()> {
                     area: None,
                     fleet: hexfleet_core::fleet::Fleet::default(),
                 };
-                let measured = reset_peak();
+                let measured = crate::memory::reset_peak();
                 let (plan, t) = timed::plan(&scenario)?;
-                let peak = if measured { peak_mib() } else { None };
+                let peak = if measured { crate::memory::peak_mib() } else { None };
                 let steps = if args.no_steps { None } else { Some(longest_steps(&scenario)?) };
                 let m = &plan.metrics;
                 if args.json {
@@ -331,9 +317,9 @@ fn polygon_rows(args: &Args) -> Result<()> {
             write_geojson(&dir.join("field.geojson"), &area.boundary)?;
             write_geojson(&dir.join(format!("no-fly-{zones}.geojson")), &area.no_fly)?;
         }
-        let measured = reset_peak();
+        let measured = crate::memory::reset_peak();
         let (plan, t) = timed::plan(&scenario)?;
-        let peak = if measured { peak_mib() } else { None };
+        let peak = if measured { crate::memory::peak_mib() } else { None };
         if args.json {
             let row = serde_json::json!({
                 "table": "polygon",
@@ -389,9 +375,9 @@ fn fleet_rows(args: &Args) -> Result<()> {
             [(Method::Cluster, false), (Method::Balanced, false), (Method::Cluster, true), (Method::Balanced, true)]
         {
             let scenario = fleet_scenario(args.fleet_cells, endurance, method, mixed);
-            let measured = reset_peak();
+            let measured = crate::memory::reset_peak();
             let (plan, t) = timed::plan(&scenario)?;
-            let peak = if measured { peak_mib() } else { None };
+            let peak = if measured { crate::memory::peak_mib() } else { None };
             let m = &plan.metrics;
             if args.json {
                 let row = serde_json::json!({

@@ -16,6 +16,7 @@ macro_rules! outln {
 mod bench;
 mod export;
 mod figures;
+mod memory;
 mod paper;
 mod plan;
 mod published;

@@ -83,7 +83,7 @@ pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
         let mut times = Vec::with_capacity(runs);
         let mut assign = Vec::with_capacity(runs);
         let mut plan: Option<Plan> = None;
-        let tracked = crate::bench::reset_peak();
+        let tracked = crate::memory::reset_peak();
         for _ in 0..runs {
             let (p, t) = timed::plan(&scenario)?;
             times.push(whole(&t));
@@ -96,7 +96,7 @@ pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
         let Some(plan) = plan else { continue };
         let m = &plan.metrics;
         let met = goal.budget.map(|b| median <= b);
-        let peak = if tracked { crate::bench::peak_mib() } else { None };
+        let peak = if tracked { crate::memory::peak_mib() } else { None };
         if json {
             let row = serde_json::json!({
                 "table": "goals",

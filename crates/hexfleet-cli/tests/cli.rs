@@ -670,3 +670,55 @@ fn two_processes_write_the_same_plan_and_export_bytes() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn bases_from_flags_and_files_print_a_line_a_base_and_bad_ones_are_named() {
+    let dir = std::env::temp_dir().join(format!("hexfleet-cli-bases-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Two named points near the default origin (48.8566, 2.3522), beside the 300 m square.
+    let file = dir.join("bases.geojson");
+    let points = r#"{"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"name": "north gate"}, "geometry": {"type": "Point", "coordinates": [2.3541, 48.8597]}},
+        {"type": "Feature", "properties": {"name": "south gate"}, "geometry": {"type": "Point", "coordinates": [2.3541, 48.8563]}}]}"#;
+    std::fs::write(&file, points).unwrap();
+    let o = hexfleet(&["plan", "--uavs", "5", "--base", "46@middle", "--bases", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("3 bases"), "{text}");
+    for (name, uavs) in [("middle", 2), ("north gate", 2), ("south gate", 1)] {
+        let line = text.lines().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("no line for {name}:\n{text}"));
+        let after = line[name.len()..].split_whitespace().collect::<Vec<_>>();
+        let at = if after[0] == "cell" { 2 } else { 3 };
+        assert_eq!(after[at], uavs.to_string(), "{line}");
+    }
+    let o = hexfleet(&[
+        "plan",
+        "--uavs",
+        "4",
+        "--base",
+        "xy:-30,150@w",
+        "--base",
+        "xy:330,150@e",
+        "--uavs-per-base",
+        "1,3",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let plan = hexfleet_core::Plan::from_json(&stdout(&o)).unwrap();
+    assert_eq!(plan.bases.iter().map(|b| b.uavs.len()).collect::<Vec<_>>(), vec![1, 3]);
+    // Bad bases: each error names the flag and the base.
+    let empty = dir.join("none.geojson");
+    std::fs::write(&empty, r#"{"type": "FeatureCollection", "features": []}"#).unwrap();
+    let cases: [(Vec<&str>, &str); 4] = [
+        (vec!["--bases", empty.to_str().unwrap()], "no point found"),
+        (vec!["--base", "46@a", "--base", "46@b"], "invalid base b"),
+        (vec!["--base", "46@a", "--base", "3@b", "--uavs-per-base", "3,3"], "adds up to 6"),
+        (vec!["--base", "91,2@far"], "--base 91,2@far"),
+    ];
+    for (args, expected) in cases {
+        let o = hexfleet(&[&["plan"][..], &args].concat());
+        assert!(!o.status.success(), "{args:?} planned");
+        assert!(stderr(&o).contains(expected), "{args:?}: {}", stderr(&o));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -2,8 +2,8 @@
 //! or a polygon field with holes and no-fly zones.
 //!
 //! The area is cut into hexagonal cells the size of the sensing range; each
-//! cell goes to exactly one UAV; each UAV flies closed tours from the sink,
-//! split into sorties where its endurance needs it; the plan records it all
+//! cell goes to exactly one UAV; each UAV flies closed tours from its base
+//! (the paper's sink, or one of several launch sites), split into sorties where its endurance needs it; the plan records it all
 //! with its metrics, and exports it for ground-control software.
 //!
 //! # Architecture, from the bottom up
@@ -13,18 +13,22 @@
 //! 1. **Foundations**: [`cells`] (cell ids and the tessellation layout),
 //!    [`choices`] (the method and the tour setting), [`step`] (the [`step::StepMachine`] every algorithm is, so front ends
 //!    run it in slices and show partial state), [`error`], [`limits`],
-//!    [`io`] (atomic writes), [`spatial`] (bucket grids), [`palette`].
+//!    [`io`] (atomic writes), [`spatial`] (bucket grids), [`palette`],
+//!    [`depots`] (each UAV's depot and the cells the bases occupy: what
+//!    every tour and sortie starts with).
 //! 2. **Geometry**: [`geo`] and [`mission`] (the geo-reference and the
 //!    flight settings), [`grid`] (the hexagonal tessellation and flown
 //!    distances), [`area`] (polygon fields, no-fly zones and routes around
-//!    them), [`fleet`] (UAV types, endurance, turnaround), [`tiles`].
+//!    them), [`fleet`] (UAV types, endurance, turnaround), [`base`] (the
+//!    launch sites: a cell, a `LAT,LON` or local metres, inside the area or
+//!    beside it), [`tiles`].
 //! 3. **Algorithms**: [`tour`] (nearest neighbour, 2-opt, Or-opt, iterated
 //!    local search), [`assignment`] (which UAV holds which cell: what the
 //!    assigners make and the sorties split), [`starts`] (each UAV's start cell), [`sortie`] (the
 //!    optimal split of a tour within an endurance), [`scenario`] (the inputs,
 //!    validated into a [`scenario::Prepared`]: the one value every planner
-//!    takes, with the grid, the sink, each UAV's start cell and type, and the
-//!    turnaround), [`assign`] (the paper's cluster and coalition formation,
+//!    takes, with the grid, the bases and each UAV's depot, start cell and
+//!    type, and the turnaround), [`assign`] (the paper's cluster and coalition formation,
 //!    and the balanced method with its route search).
 //! 4. **The result**: [`metrics`] (fairness, lengths, mission times and
 //!    their lower bounds), [`plan`](mod@plan) (the plan as versioned JSON,

@@ -179,6 +179,8 @@ impl Scenario {
             Some(local) => Grid::from_area(local, self.radius_m, self.layout, crate::limits::MAX_CELLS)?,
             None => Grid::new(&self.grid_spec())?,
         };
+        // The count first: the fleet is resolved at its size.
+        crate::starts::check_uav_count(self.uavs)?;
         let specs = self.base_specs(&grid)?;
         if self.bases.is_empty()
             && let Some(area) = grid.area()
@@ -258,6 +260,7 @@ impl Prepared {
     /// The same grid and bases flown by `uavs` UAVs of `scenario`'s fleet
     /// (their bases and start cells chosen again).
     pub fn flying(&self, scenario: &Scenario, uavs: usize) -> Result<Prepared, PlanError> {
+        crate::starts::check_uav_count(uavs)?;
         let fleet = scenario.fleet.resolve(uavs, &scenario.mission)?;
         let names: Vec<&str> = self.bases.iter().map(|b| b.name.as_str()).collect();
         // A smaller fleet than the scenario's spreads evenly (its counts per base are for all UAVs).

@@ -33,6 +33,17 @@ use crate::grid::{CellId, Grid};
 
 use crate::limits::MAX_UAVS;
 
+/// Checks a fleet's size: 1 to [`MAX_UAVS`] UAVs.
+pub fn check_uav_count(uavs: usize) -> Result<(), PlanError> {
+    if uavs == 0 {
+        return Err(PlanError::InvalidUavCount { uavs, reason: "at least one UAV is needed".into() });
+    }
+    if uavs > MAX_UAVS {
+        return Err(PlanError::InvalidUavCount { uavs, reason: format!("at most {MAX_UAVS} UAVs are supported") });
+    }
+    Ok(())
+}
+
 /// Chooses one start cell per UAV around `sink`.
 ///
 /// Runs in O(cells + u²).
@@ -58,12 +69,7 @@ pub fn start_cells_avoiding(
     if sink as usize >= grid.len() {
         return Err(PlanError::NoSuchSink { sink, last: grid.len() as CellId - 1 });
     }
-    if uavs == 0 {
-        return Err(PlanError::InvalidUavCount { uavs, reason: "at least one UAV is needed".into() });
-    }
-    if uavs > MAX_UAVS {
-        return Err(PlanError::InvalidUavCount { uavs, reason: format!("at most {MAX_UAVS} UAVs are supported") });
-    }
+    check_uav_count(uavs)?;
     if uavs > grid.len() - 1 {
         return Err(PlanError::InvalidUavCount {
             uavs,
@@ -120,15 +126,7 @@ pub fn start_cells_avoiding(
 /// start. Each base's starts are then paired with its UAVs
 /// ([`pair_with_fleet`]).
 pub fn starts_at_bases(grid: &Grid, bases: &[Base], depots: &Depots, uavs: &[Uav]) -> Result<Vec<CellId>, PlanError> {
-    if uavs.is_empty() {
-        return Err(PlanError::InvalidUavCount { uavs: 0, reason: "at least one UAV is needed".into() });
-    }
-    if uavs.len() > MAX_UAVS {
-        return Err(PlanError::InvalidUavCount {
-            uavs: uavs.len(),
-            reason: format!("at most {MAX_UAVS} UAVs are supported"),
-        });
-    }
+    check_uav_count(uavs.len())?;
     let free = grid.len() - depots.occupied().len();
     if uavs.len() > free {
         return Err(PlanError::InvalidUavCount {

@@ -247,3 +247,49 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn exports_take_each_uav_off_from_its_own_base() {
+    use hexfleet_core::export::{Format, export};
+    use hexfleet_core::geo::GeoFrame;
+    let mut s = Scenario::paper(400.0, Method::Balanced);
+    s.fleet.endurance_s = Some(900.0);
+    s.bases = vec![base("west", xy(-30.0, 200.0)), base("mid", Place::Cell(40))];
+    let p = plan(&s).unwrap();
+    let frame = GeoFrame::new(&s.mission);
+    let home = |u: usize| {
+        let b = p.bases.iter().find(|b| b.uavs.contains(&u)).unwrap();
+        frame.to_wgs84(b.point())
+    };
+    let near = |a: f64, b: f64| (a - b).abs() < 1e-6;
+    // QGroundControl: the planned home and the take-off at the UAV's base.
+    for f in export(&p, Format::Qgc).unwrap() {
+        let u: usize = f.name[4..6].parse().unwrap();
+        let v: Value = serde_json::from_str(&f.contents).unwrap();
+        let at = &v["mission"]["plannedHomePosition"];
+        let h = home(u);
+        assert!(near(at[0].as_f64().unwrap(), h.lat_deg) && near(at[1].as_f64().unwrap(), h.lon_deg), "{}", f.name);
+    }
+    // CSV: every take-off and landing row at the UAV's base.
+    let csv = &export(&p, Format::Csv).unwrap()[0].contents;
+    let mut rows = 0;
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        if f[10] == "takeoff" || f[10] == "land" {
+            let h = home(f[0].parse().unwrap());
+            assert!(near(f[6].parse().unwrap(), h.lat_deg) && near(f[7].parse().unwrap(), h.lon_deg), "{line}");
+            rows += 1;
+        }
+    }
+    assert_eq!(rows, 2 * p.metrics.sorties);
+    // GeoJSON and KML: a point for each base.
+    let geojson: Value = serde_json::from_str(&export(&p, Format::GeoJson).unwrap()[0].contents).unwrap();
+    let points: Vec<&Value> =
+        geojson["features"].as_array().unwrap().iter().filter(|f| f["properties"]["kind"] == "base").collect();
+    assert_eq!(points.len(), 2);
+    assert_eq!(points[0]["properties"]["name"], "west");
+    let kml = &export(&p, Format::Kml).unwrap()[0].contents;
+    assert!(
+        kml.contains("<name>Bases</name>") && kml.contains("<name>west</name>") && kml.contains("<name>mid</name>")
+    );
+}

@@ -253,3 +253,11 @@ fn the_longest_tour_is_never_below_its_lower_bound() {
         }
     }
 }
+
+#[test]
+fn a_file_with_billions_of_uavs_is_refused_before_any_uav_is_made() {
+    let text = plan(&Scenario::default()).unwrap().to_json().replacen("\"uavs\": 4,", "\"uavs\": 4000000000,", 1);
+    assert!(text.contains("4000000000"));
+    let err = Plan::from_json(&text).unwrap_err().to_string();
+    assert!(err.contains("uavs") && err.contains("at most 256"), "{err}");
+}

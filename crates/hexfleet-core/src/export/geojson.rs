@@ -34,7 +34,7 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
                 "type": "Feature",
                 "geometry": { "type": "Polygon", "coordinates": [ring] },
                 "properties": {
-                    "kind": if cell == plan.sink { "sink" } else { "cell" },
+                    "kind": if plan.owner[cell as usize].is_none() { "sink" } else { "cell" },
                     "cell": cell,
                     "owner": plan.owner[cell as usize],
                     "index": index[cell as usize],
@@ -50,6 +50,13 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
             "type": "Feature",
             "geometry": { "type": "Polygon", "coordinates": rings },
             "properties": { "kind": "no-fly", "zone": zone },
+        }));
+    }
+    for (name, at, uavs) in w.base_points() {
+        features.push(json!({
+            "type": "Feature",
+            "geometry": { "type": "Point", "coordinates": [deg7(at.lon_deg), deg7(at.lat_deg)] },
+            "properties": { "kind": "base", "name": name, "uavs": uavs },
         }));
     }
     for f in &w.flights {

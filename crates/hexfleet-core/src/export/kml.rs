@@ -76,6 +76,22 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
         }
         k.push_str("</Folder>\n");
     }
+    let bases = w.base_points();
+    if !bases.is_empty() {
+        k.push_str("<Folder><name>Bases</name>\n");
+        for (name, at, uavs) in bases {
+            let uavs: Vec<String> = uavs.iter().map(ToString::to_string).collect();
+            let _ = writeln!(
+                k,
+                "<Placemark><name>{}</name><ExtendedData><Data name=\"uavs\"><value>{}</value></Data></ExtendedData><Point><coordinates>{:.7},{:.7},0</coordinates></Point></Placemark>",
+                xml_text(name),
+                uavs.join(" "),
+                at.lon_deg,
+                at.lat_deg
+            );
+        }
+        k.push_str("</Folder>\n");
+    }
     k.push_str("<Folder><name>Tours</name>\n");
     for f in &w.flights {
         let (uav, flight) = (f.uav, &f.waypoints);
@@ -98,4 +114,9 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
     }
     k.push_str("</Folder>\n</Document>\n</kml>\n");
     ExportFile { name: "plan.kml".into(), contents: k }
+}
+
+/// `text` with the characters XML gives a meaning escaped.
+fn xml_text(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }

@@ -135,6 +135,17 @@ pub struct Waypoints<'a> {
 }
 
 impl<'a> Waypoints<'a> {
+    /// The bases to mark as points (name, position, UAVs): every base
+    /// where there are several or one lies outside the area; none for one
+    /// base at a cell (the paper's sink, marked as its cell).
+    pub fn base_points(&self) -> Vec<(&'a str, crate::geo::LatLon, &'a [usize])> {
+        let bases = &self.plan.bases;
+        if bases.len() < 2 && bases.iter().all(|b| b.cell.is_some()) {
+            return Vec::new();
+        }
+        bases.iter().map(|b| (b.name.as_str(), self.frame.to_wgs84(b.point()), b.uavs.as_slice())).collect()
+    }
+
     /// Geo-references `plan`. The plan is checked first ([`Plan::check`]): a
     /// plan whose cells, owners or tours do not fit its scenario is refused
     /// with an error naming the field, never a panic.
