@@ -371,8 +371,8 @@ fn base_table(plan: &Plan) -> String {
     let _ = writeln!(out);
     let _ = writeln!(
         out,
-        "{:<width$} {:>22} {:>6} {:>6} {:>12} {:>9}  missions (UAV: time)",
-        "base", "at", "UAVs", "cells", "distance_m", "longest"
+        "{:<width$} {:>22} {:>6} {:>6} {:>12} {:>9} {:>9}  missions (UAV: time)",
+        "base", "at", "UAVs", "cells", "distance_m", "longest", "alone >="
     );
     for base in &plan.bases {
         let at = match base.cell {
@@ -389,16 +389,19 @@ fn base_table(plan: &Plan) -> String {
             .iter()
             .filter_map(|&u| m.per_uav.get(u).map(|x| format!("{u}: {}", clock(x.mission_time_s))))
             .collect();
+        let alone = m.per_base.iter().find(|b| b.name == base.name).map_or(0.0, |b| b.alone_lower_bound_s);
         let _ = writeln!(
             out,
-            "{:<width$} {at:>22} {:>6} {cells:>6} {:>12.1} {:>9}  {}",
+            "{:<width$} {at:>22} {:>6} {cells:>6} {:>12.1} {:>9} {:>9}  {}",
             base.name,
             base.uavs.len(),
             of(&|u| u.distance_m),
             clock(longest),
+            clock(alone),
             missions.join(", ")
         );
     }
+    let _ = writeln!(out, "(alone >=: no plan flying the whole fleet from that base alone lands before it)");
     out
 }
 

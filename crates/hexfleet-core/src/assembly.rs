@@ -180,8 +180,10 @@ impl Assembly {
             makespan_lower_bound_s: self.bounds.makespan_s,
             far_longest_m: self.bounds.far_longest_m,
         };
-        let metrics =
+        let mut metrics =
             FleetMetrics::from_measured(grid, &self.assignment, measured, &prepared.uavs, prepared.turnaround_s);
+        metrics.per_base =
+            crate::metrics::per_base(grid, &prepared.bases, &metrics, &prepared.uavs, prepared.turnaround_s);
         Plan {
             schema_version: SCHEMA_VERSION,
             scenario: scenario.clone(),

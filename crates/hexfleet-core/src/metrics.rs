@@ -138,6 +138,60 @@ pub struct FleetMetrics {
     /// Idle time of all UAVs at the sink (Σ makespan − mission time), seconds.
     #[serde(default)]
     pub idle_s: f64,
+    /// With several bases, one entry per base, in the bases' order (empty
+    /// with one base).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub per_base: Vec<BaseMetrics>,
+}
+
+/// Metrics of one base's UAVs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BaseMetrics {
+    /// The base's name.
+    pub name: String,
+    /// Its UAVs.
+    pub uavs: usize,
+    /// The cells they visit.
+    pub cells: usize,
+    /// The distance they fly, metres.
+    pub distance_m: f64,
+    /// The longest mission time among them, seconds.
+    pub makespan_s: f64,
+    /// A lower bound on the makespan of any plan in which the whole fleet
+    /// flies from this base alone ([`makespan_lower_bound_s`] from it): what
+    /// this base by itself could do at best, to compare the bases with.
+    pub alone_lower_bound_s: f64,
+}
+
+/// The [`BaseMetrics`] of `metrics` (a plan's, flown by `uavs` from
+/// `bases` over `grid` with `turnaround_s` between sorties): one entry per
+/// base where there are several, none with one.
+pub fn per_base(
+    grid: &Grid,
+    bases: &[crate::base::Base],
+    metrics: &FleetMetrics,
+    uavs: &[Uav],
+    turnaround_s: f64,
+) -> Vec<BaseMetrics> {
+    if bases.len() < 2 {
+        return Vec::new();
+    }
+    let occupied: Vec<CellId> = bases.iter().filter_map(|b| b.cell).collect();
+    bases
+        .iter()
+        .map(|b| {
+            let own = || b.uavs.iter().filter_map(|&u| metrics.per_uav.get(u));
+            let alone = Depots::new(vec![b.id; uavs.len()], occupied.clone());
+            BaseMetrics {
+                name: b.name.clone(),
+                uavs: b.uavs.len(),
+                cells: own().map(|u| u.cells).sum(),
+                distance_m: own().map(|u| u.distance_m).sum(),
+                makespan_s: own().map(|u| u.mission_time_s).fold(0.0, f64::max),
+                alone_lower_bound_s: makespan_lower_bound_s(grid, &alone, uavs, turnaround_s),
+            }
+        })
+        .collect()
 }
 
 /// What [`FleetMetrics::from_measured`] starts from.
@@ -270,6 +324,7 @@ impl FleetMetrics {
             jain_mission_time: jain(&times),
             idle_s: per_uav.iter().map(|u| u.idle_s).sum(),
             per_uav,
+            per_base: Vec::new(),
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Several bases: each UAV flies from its own. The plan files are read back
 //! as plain JSON and checked here from the bases' points, the cell centres
 //! and the fleet's figures, not with the planner's own code.
-#![allow(clippy::unwrap_used)] // tests
+#![allow(clippy::unwrap_used, clippy::float_cmp)] // tests compare exact results
 
 use hexfleet_core::base::{BaseSpec, Place, parse_base};
 use hexfleet_core::fleet::{Fleet, UavType};
@@ -142,11 +142,19 @@ fn two_bases_at_the_ends_of_a_long_field_beat_either_alone() {
     };
     let both = long(vec![base("west", xy(-20.0, 150.0)), base("east", xy(1820.0, 150.0))]);
     check_file(&both.to_json(), 0.8 * 900.0, 10.0, 5.0);
-    // The same sites, one at a time (the field has no access in between).
+    // The same sites, one at a time (the field has no access in between);
+    // each base's bound alone is the bound of the plan from it.
     let mut best_single = f64::INFINITY;
-    for x in [-20.0, 1820.0] {
-        best_single = best_single.min(long(vec![base("one", xy(x, 150.0))]).metrics.makespan_s);
+    assert_eq!(both.metrics.per_base.len(), 2);
+    for (k, x) in [-20.0, 1820.0].into_iter().enumerate() {
+        let single = long(vec![base("one", xy(x, 150.0))]);
+        assert!(single.metrics.per_base.is_empty());
+        assert_eq!(both.metrics.per_base[k].alone_lower_bound_s, single.metrics.makespan_lower_bound_s);
+        best_single = best_single.min(single.metrics.makespan_s);
     }
+    let per_base = &both.metrics.per_base;
+    assert_eq!(per_base.iter().map(|b| b.cells).sum::<usize>(), both.cells.len());
+    assert_eq!(per_base.iter().map(|b| b.makespan_s).fold(0.0, f64::max), both.metrics.makespan_s);
     assert!(
         both.metrics.makespan_s < best_single,
         "two bases {} s, the best single base {best_single} s",

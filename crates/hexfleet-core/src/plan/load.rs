@@ -59,6 +59,9 @@ impl Plan {
         // taken as this build computes it.
         plan.metrics.makespan_lower_bound_s = expected.makespan_lower_bound_s;
         plan.metrics.longest_lower_bound_m = expected.longest_lower_bound_m;
+        for (have, want) in plan.metrics.per_base.iter_mut().zip(&expected.per_base) {
+            have.alone_lower_bound_s = want.alone_lower_bound_s;
+        }
         if legacy {
             // Older files lack the mission-time metrics: they are taken as
             // computed (whatever such fields an old file holds); the fields

@@ -21,6 +21,9 @@ impl Plan {
         }
         expected.makespan_lower_bound_s = self.metrics.makespan_lower_bound_s;
         expected.longest_lower_bound_m = self.metrics.longest_lower_bound_m;
+        for (want, have) in expected.per_base.iter_mut().zip(&self.metrics.per_base) {
+            want.alone_lower_bound_s = have.alone_lower_bound_s;
+        }
         if self.metrics != expected {
             return Err(LoadError::Field {
                 field: "metrics".into(),
