@@ -171,6 +171,8 @@ fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
                     speed_mps: mission.speed_mps,
                     hover_s: mission.hover_s,
                     endurance_s: scenario.fleet.endurance_s,
+                    climb_mps: hexfleet_core::mission::DEFAULT_CLIMB_MPS,
+                    descent_mps: hexfleet_core::mission::DEFAULT_DESCENT_MPS,
                     base: None,
                 })
                 .collect();

@@ -163,6 +163,8 @@ pub fn fleet_scenario(cells: usize, endurance_s: f64, method: Method, mixed: boo
                     speed_mps: if fast { 2.0 * m.speed_mps } else { m.speed_mps },
                     hover_s: m.hover_s,
                     endurance_s: Some(if fast { 1.5 * endurance_s } else { endurance_s }),
+                    climb_mps: m.climb_mps,
+                    descent_mps: m.descent_mps,
                     base: None,
                 }
             })
@@ -235,6 +237,7 @@ pub fn run(args: &Args) -> Result<()> {
                     mission: hexfleet_core::mission::Mission::default(),
                     area: None,
                     fleet: hexfleet_core::fleet::Fleet::default(),
+                    terrain: None,
                 };
                 let measured = crate::memory::reset_peak();
                 let (plan, t) = timed::plan(&scenario)?;

@@ -21,6 +21,7 @@ mod paper;
 mod plan;
 mod published;
 mod targets;
+mod terrain;
 mod timed;
 
 use std::process::ExitCode;

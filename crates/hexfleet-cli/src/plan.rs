@@ -82,6 +82,9 @@ pub struct Args {
     /// Fleet: endurance, battery swaps, mixed UAV types.
     #[command(flatten)]
     pub fleet: FleetArgs,
+    #[allow(missing_docs)]
+    #[command(flatten)]
+    pub terrain: crate::terrain::TerrainArgs,
 }
 
 /// Fleet arguments of `hexfleet plan`.
@@ -153,9 +156,16 @@ pub struct MissionArgs {
     /// Rotation of the area, degrees clockwise from "x points east".
     #[arg(long, default_value_t = 0.0)]
     pub heading: f64,
-    /// Flight altitude above the sink, metres.
+    /// Flight altitude above the sink, metres (above the ground with
+    /// --dem: see --agl).
     #[arg(long, default_value_t = Mission::default().altitude_m)]
     pub altitude: f64,
+    /// Climb speed of a uniform fleet, metres per second.
+    #[arg(long, value_name = "M/S", default_value_t = Mission::default().climb_mps)]
+    pub climb: f64,
+    /// Descent speed of a uniform fleet, metres per second.
+    #[arg(long, value_name = "M/S", default_value_t = Mission::default().descent_mps)]
+    pub descent: f64,
     /// Cruise speed, metres per second.
     #[arg(long, default_value_t = Mission::default().speed_mps)]
     pub speed: f64,
@@ -177,6 +187,8 @@ impl MissionArgs {
             heading_deg: self.heading,
             altitude_m: self.altitude,
             speed_mps: self.speed,
+            climb_mps: self.climb,
+            descent_mps: self.descent,
             hover_s: self.hover,
             firmware: self.firmware,
         }
@@ -243,7 +255,11 @@ impl Args {
             mission: self.mission.mission(LatLon { lat_deg: default.origin_lat_deg, lon_deg: default.origin_lon_deg }),
             area: None,
             fleet,
+            terrain: self.terrain.spec(),
         };
+        if let Some(agl) = self.terrain.agl {
+            scenario.mission.altitude_m = agl;
+        }
         if let Some(path) = &self.area_file {
             let boundary = read_polygons(path)?;
             let mut zones = Vec::new();
@@ -252,7 +268,7 @@ impl Args {
             }
             let area = AreaSpec::from_polygons(&boundary, &zones, self.no_fly_margin);
             area.validate().map_err(|e| anyhow::anyhow!("--area-file/--no-fly: {e}"))?;
-            scenario.mission = self.mission.mission(area.south_west());
+            scenario.mission = Mission { altitude_m: scenario.mission.altitude_m, ..self.mission.mission(area.south_west()) };
             scenario.area = Some(area);
             scenario.fit_extent().map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?;
         } else if !self.no_fly.is_empty() {
@@ -322,7 +338,14 @@ fn parse_area(text: &str) -> Result<(f64, f64)> {
 /// Runs `hexfleet plan`.
 pub fn run(args: &Args) -> Result<()> {
     let scenario = args.scenario()?;
-    let (plan, timings) = timed::plan(&scenario).map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?;
+    // The model is read before planning: a bad file fails at once.
+    let dem = if args.terrain.dem.is_empty() { None } else { Some(crate::terrain::read_dems(&args.terrain.dem)?) };
+    let (mut plan, mut timings) = timed::plan(&scenario).map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?;
+    if let Some(dem) = &dem {
+        let started = std::time::Instant::now();
+        plan = hexfleet_core::terrain::fly(&plan, dem).map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?;
+        timings.terrain = started.elapsed();
+    }
     let json = plan.to_json();
     if let Some(path) = &args.out {
         write_atomic(path, json.as_bytes()).with_context(|| format!("cannot write --out {}", path.display()))?;
@@ -359,6 +382,7 @@ fn flag_for(err: &PlanError) -> &'static str {
         PlanError::NoSuchSink { .. } | PlanError::SinkInNoFly(_) => "--sink",
         PlanError::InvalidUavCount { .. } => "--uavs/--uavs-per-base",
         PlanError::Base { .. } => "--base/--bases",
+        PlanError::Terrain(_) => "--dem",
     }
 }
 
@@ -500,6 +524,7 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         if m.makespan_lower_bound_s > 0.0 { m.makespan_s / m.makespan_lower_bound_s } else { 1.0 }
     );
     let _ = writeln!(out, "idle at the sink    {} in all", clock(m.idle_s));
+    out.push_str(&crate::terrain::render(plan));
     if m.reassigned > 0 {
         let _ = writeln!(out, "reassigned          {} cells their owner could not reach", m.reassigned);
     }
@@ -508,6 +533,9 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     let _ = writeln!(out, "tour time           {}", human(timings.tours));
     if s.fleet.has_endurance() {
         let _ = writeln!(out, "sortie time         {}", human(timings.sorties));
+    }
+    if plan.terrain.is_some() {
+        let _ = writeln!(out, "terrain time        {}", human(timings.terrain));
     }
     out
 }

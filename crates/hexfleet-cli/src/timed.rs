@@ -19,6 +19,8 @@ pub struct Timings {
     pub tours: Duration,
     /// Splitting the tours into sorties (and improving them).
     pub sorties: Duration,
+    /// Flying the plan over the elevation model (not counting reading it).
+    pub terrain: Duration,
 }
 
 impl Timings {
@@ -79,6 +81,7 @@ pub fn plan_median(scenario: &Scenario, runs: usize) -> Result<(Plan, Timings), 
         assign: assign[assign.len() / 2],
         tours: tours[tours.len() / 2],
         sorties: sorties[sorties.len() / 2],
+        terrain: Duration::ZERO,
     };
     match last {
         Some(plan) => Ok((plan, timings)),

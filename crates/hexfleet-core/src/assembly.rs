@@ -41,6 +41,8 @@ pub struct Assembly {
     tours: Vec<Tour>,
     /// The tour being joined.
     joining: Tour,
+    /// Per UAV, each sortie's climb and descent over the terrain (empty: flat).
+    vertical: Vec<Vec<(f64, f64)>>,
 }
 
 /// A UAV's tour: its depot, then the cells of its sorties in flying order.
@@ -75,6 +77,7 @@ impl Assembly {
             cells: Vec::new(),
             tours: Vec::new(),
             joining: Vec::new(),
+            vertical: Vec::new(),
         }
     }
 
@@ -179,6 +182,7 @@ impl Assembly {
             lengths: &self.lengths,
             makespan_lower_bound_s: self.bounds.makespan_s,
             far_longest_m: self.bounds.far_longest_m,
+            vertical: &self.vertical,
         };
         let mut metrics =
             FleetMetrics::from_measured(grid, &self.assignment, measured, &prepared.uavs, prepared.turnaround_s);
@@ -196,6 +200,7 @@ impl Assembly {
             sorties: self.sorties,
             area: grid.area().map(|a| a.local().clone()),
             metrics,
+            terrain: None,
         }
     }
 }
@@ -204,9 +209,22 @@ impl Plan {
     /// Assembles a plan from its parts: `sorties[i]` are the sorties of UAV
     /// `i` (its tour is their concatenation).
     pub fn assemble(scenario: &Scenario, prepared: &Prepared, assignment: Assignment, sorties: Vec<Vec<Tour>>) -> Plan {
+        Plan::assemble_over_terrain(scenario, prepared, assignment, sorties, &[])
+    }
+
+    /// Like [`Plan::assemble`], the flight times with each sortie's climb
+    /// and descent (`vertical[i][j]`, metres, of UAV `i`'s sortie `j`).
+    pub fn assemble_over_terrain(
+        scenario: &Scenario,
+        prepared: &Prepared,
+        assignment: Assignment,
+        sorties: Vec<Vec<Tour>>,
+        vertical: &[Vec<(f64, f64)>],
+    ) -> Plan {
         let bounds =
             crate::metrics::area_bounds(&prepared.grid, &assignment.depots, &prepared.uavs, prepared.turnaround_s);
         let mut assembly = Assembly::new(assignment, sorties, bounds);
+        assembly.vertical = vertical.to_vec();
         assembly.advance(&prepared.grid, &mut Meter { done: 0, until: u64::MAX });
         assembly.into_plan(scenario, prepared)
     }

@@ -32,9 +32,23 @@ pub struct UavType {
     /// Seconds of flight per battery, hover included; `None`: unlimited (one sortie).
     #[serde(default)]
     pub endurance_s: Option<f64>,
+    /// Climb speed, metres per second.
+    #[serde(default = "default_climb")]
+    pub climb_mps: f64,
+    /// Descent speed, metres per second.
+    #[serde(default = "default_descent")]
+    pub descent_mps: f64,
     /// The name of the base it flies from; `None`: spread over the bases in order.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub base: Option<String>,
+}
+
+fn default_climb() -> f64 {
+    crate::mission::DEFAULT_CLIMB_MPS
+}
+
+fn default_descent() -> f64 {
+    crate::mission::DEFAULT_DESCENT_MPS
 }
 
 /// The fleet of a scenario.
@@ -75,6 +89,10 @@ pub struct Uav {
     pub speed_mps: f64,
     /// Hover time over each cell, seconds.
     pub hover_s: f64,
+    /// Climb speed, metres per second.
+    pub climb_mps: f64,
+    /// Descent speed, metres per second.
+    pub descent_mps: f64,
     /// Endurance per battery, seconds (`None`: unlimited).
     pub endurance_s: Option<f64>,
     /// Flight time a sortie may use, seconds: `(1 − reserve) × endurance`,
@@ -86,6 +104,12 @@ impl Uav {
     /// Flight time of a sortie: `distance / speed + hover × cells`, seconds.
     pub fn flight_time_s(&self, distance_m: f64, cells: usize) -> f64 {
         distance_m / self.speed_mps + self.hover_s * cells as f64
+    }
+
+    /// Time spent climbing `climb_m` and descending `descent_m`, seconds
+    /// (on top of the horizontal flight: a conservative estimate).
+    pub fn vertical_s(&self, climb_m: f64, descent_m: f64) -> f64 {
+        climb_m / self.climb_mps + descent_m / self.descent_mps
     }
 
     /// Whether a sortie to a single cell `distance_m` from the sink (and
@@ -131,6 +155,8 @@ impl Fleet {
                     name: format!("UAV {k}"),
                     speed_mps: mission.speed_mps,
                     hover_s: mission.hover_s,
+                    climb_mps: mission.climb_mps,
+                    descent_mps: mission.descent_mps,
                     endurance_s: self.endurance_s,
                     usable_s: usable(self.endurance_s),
                 })
@@ -155,6 +181,8 @@ impl Fleet {
                     name: t.name.clone(),
                     speed_mps: t.speed_mps,
                     hover_s: t.hover_s,
+                    climb_mps: t.climb_mps,
+                    descent_mps: t.descent_mps,
                     endurance_s: t.endurance_s,
                     usable_s: usable(t.endurance_s),
                 })
@@ -174,6 +202,8 @@ impl UavType {
         }
         limits::check("speed_mps", self.speed_mps, &limits::SPEED_MPS, " m/s")?;
         limits::check("hover_s", self.hover_s, &limits::HOVER_S, " s")?;
+        limits::check("climb_mps", self.climb_mps, &limits::VERTICAL_MPS, " m/s")?;
+        limits::check("descent_mps", self.descent_mps, &limits::VERTICAL_MPS, " m/s")?;
         if let Some(e) = self.endurance_s {
             limits::check("endurance_s", e, &limits::ENDURANCE_S, " s")?;
         }
@@ -187,6 +217,8 @@ impl UavType {
             speed_mps,
             hover_s,
             endurance_s: Some(endurance_s),
+            climb_mps: default_climb(),
+            descent_mps: default_descent(),
             base: None,
         };
         vec![

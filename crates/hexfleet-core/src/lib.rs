@@ -71,6 +71,7 @@ pub mod sortie;
 pub mod spatial;
 pub mod starts;
 pub mod step;
+pub mod terrain;
 pub mod tiles;
 pub mod tour;
 

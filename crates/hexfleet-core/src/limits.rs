@@ -31,6 +31,8 @@ pub const HEADING_DEG: RangeInclusive<f64> = -360.0..=360.0;
 pub const ALTITUDE_M: RangeInclusive<f64> = 0.1..=10_000.0;
 /// Cruise speed, metres per second.
 pub const SPEED_MPS: RangeInclusive<f64> = 0.1..=200.0;
+/// Climb and descent speeds, metres per second.
+pub const VERTICAL_MPS: RangeInclusive<f64> = 0.1..=50.0;
 /// Hover time over each cell, seconds.
 pub const HOVER_S: RangeInclusive<f64> = 0.0..=3600.0;
 

@@ -62,8 +62,21 @@ pub struct SortieMetrics {
     pub cells: usize,
     /// Flown length of the closed sortie, metres.
     pub distance_m: f64,
-    /// Flight time: distance / speed + hover × cells, seconds.
+    /// Flight time: distance / speed + hover × cells (+ climb / climb
+    /// speed + descent / descent speed over terrain), seconds.
     pub flight_time_s: f64,
+    /// Metres climbed over the terrain (0 without an elevation model).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub climb_m: f64,
+    /// Metres descended over the terrain.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub descent_m: f64,
+}
+
+/// Whether `x` is 0 (a field left out of the file).
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// Metrics of one UAV.
@@ -78,6 +91,9 @@ pub struct UavMetrics {
     pub distance_m: f64,
     /// Flight time of all its sorties (no turnarounds), seconds.
     pub flight_time_s: f64,
+    /// Metres climbed over the terrain in all its sorties.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub climb_m: f64,
     /// Each sortie, in flying order.
     #[serde(default)]
     pub sorties: Vec<SortieMetrics>,
@@ -208,6 +224,9 @@ pub struct Measured<'a> {
     /// The area's bound on the longest tour from its far cells
     /// ([`AreaBounds::far_longest_m`]), metres.
     pub far_longest_m: f64,
+    /// Per UAV, each sortie's metres climbed and descended over the
+    /// terrain (empty: flat, no elevation model).
+    pub vertical: &'a [Vec<(f64, f64)>],
 }
 
 /// What every plan of an area and fleet is bounded by, measured once.
@@ -246,6 +265,7 @@ impl FleetMetrics {
             lengths: &lengths,
             makespan_lower_bound_s: bounds.makespan_s,
             far_longest_m: bounds.far_longest_m,
+            vertical: &[],
         };
         FleetMetrics::from_measured(grid, assignment, parts, uavs, turnaround_s)
     }
@@ -259,7 +279,7 @@ impl FleetMetrics {
         uavs: &[Uav],
         turnaround_s: f64,
     ) -> FleetMetrics {
-        let Measured { counts, sorties, lengths, makespan_lower_bound_s, far_longest_m } = measured;
+        let Measured { counts, sorties, lengths, makespan_lower_bound_s, far_longest_m, vertical } = measured;
         let mut per_uav: Vec<UavMetrics> = counts
             .iter()
             .enumerate()
@@ -274,10 +294,13 @@ impl FleetMetrics {
                     .map(|(j, s)| {
                         let distance_m = lengths.get(k).and_then(|l| l.get(j)).copied().unwrap_or(0.0);
                         let cells = s.len().saturating_sub(1);
-                        SortieMetrics { cells, distance_m, flight_time_s: uav.flight_time_s(distance_m, cells) }
+                        let (climb_m, descent_m) = vertical.get(k).and_then(|v| v.get(j)).copied().unwrap_or_default();
+                        let flight_time_s = uav.flight_time_s(distance_m, cells) + uav.vertical_s(climb_m, descent_m);
+                        SortieMetrics { cells, distance_m, flight_time_s, climb_m, descent_m }
                     })
                     .collect();
                 let distance_m = list.iter().map(|s| s.distance_m).sum();
+                let climb_m = list.iter().map(|s| s.climb_m).sum();
                 let flight_time_s: f64 = list.iter().map(|s| s.flight_time_s).sum();
                 let mission_time_s = flight_time_s + turnaround_s * list.len().saturating_sub(1) as f64;
                 UavMetrics {
@@ -285,6 +308,7 @@ impl FleetMetrics {
                     cells,
                     distance_m,
                     flight_time_s,
+                    climb_m,
                     sorties: list,
                     mission_time_s,
                     idle_s: 0.0,

@@ -39,6 +39,11 @@ impl Firmware {
     }
 }
 
+/// Climb speed when none is given, m/s (PX4's default `MPC_Z_VEL_MAX_UP`).
+pub const DEFAULT_CLIMB_MPS: f64 = 3.0;
+/// Descent speed when none is given, m/s (PX4's default `MPC_Z_VEL_MAX_DN`).
+pub const DEFAULT_DESCENT_MPS: f64 = 1.5;
+
 /// Geo-reference and flight parameters of a scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -49,10 +54,16 @@ pub struct Mission {
     pub origin_lon_deg: f64,
     /// Rotation of the area, degrees clockwise from "x points east" (0: x east, y north).
     pub heading_deg: f64,
-    /// Flight altitude above the sink (take-off point), metres.
+    /// Flight altitude, metres: above the base (take-off point), or with an
+    /// elevation model in altitude mode `agl`, above the ground under each
+    /// waypoint (AGL).
     pub altitude_m: f64,
     /// Cruise speed, metres per second.
     pub speed_mps: f64,
+    /// Climb speed of a uniform fleet, metres per second.
+    pub climb_mps: f64,
+    /// Descent speed of a uniform fleet, metres per second.
+    pub descent_mps: f64,
     /// Hover (data collection) time over each cell, seconds.
     pub hover_s: f64,
     /// The autopilot the exported missions are for.
@@ -68,6 +79,8 @@ impl Default for Mission {
             heading_deg: 0.0,
             altitude_m: 30.0,
             speed_mps: 10.0,
+            climb_mps: DEFAULT_CLIMB_MPS,
+            descent_mps: DEFAULT_DESCENT_MPS,
             hover_s: 5.0,
             firmware: Firmware::Px4,
         }
@@ -83,6 +96,8 @@ impl Mission {
         limits::check("heading_deg", m.heading_deg, &limits::HEADING_DEG, "°")?;
         limits::check("altitude_m", m.altitude_m, &limits::ALTITUDE_M, " m")?;
         limits::check("speed_mps", m.speed_mps, &limits::SPEED_MPS, " m/s")?;
+        limits::check("climb_mps", m.climb_mps, &limits::VERTICAL_MPS, " m/s")?;
+        limits::check("descent_mps", m.descent_mps, &limits::VERTICAL_MPS, " m/s")?;
         limits::check("hover_s", m.hover_s, &limits::HOVER_S, " s")?;
         Ok(())
     }

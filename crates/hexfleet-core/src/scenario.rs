@@ -57,6 +57,10 @@ pub struct Scenario {
     /// fleet without endurance when absent from a file).
     #[serde(default)]
     pub fleet: Fleet,
+    /// Flying over an elevation model: its files, the altitude mode and the
+    /// clearance tolerance (absent: altitudes above the base, no terrain).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<crate::terrain::TerrainSpec>,
 }
 
 impl Default for Scenario {
@@ -84,6 +88,7 @@ impl Scenario {
             mission: Mission::default(),
             area: None,
             fleet: Fleet::default(),
+            terrain: None,
         }
     }
 

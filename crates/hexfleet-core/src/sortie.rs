@@ -72,11 +72,36 @@ pub fn split(grid: &Grid, sink: CellId, order: &[CellId], uav: &Uav, turnaround_
     }
     // Sortie over order[i..=j].
     let time = |i: usize, j: usize| uav.flight_time_s(to_sink[i] + (prefix[j] - prefix[i]) + to_sink[j], j - i + 1);
+    // key(i) = value[i] + time(i, j) − (the part that depends on j only).
+    let key = |value: &[f64], i: usize| value[i] + (to_sink[i] - prefix[i]) / uav.speed_mps - uav.hover_s * i as f64;
+    let cuts = split_by(n, time, key, uav.usable_s, turnaround_s).map_err(|j| order[j])?;
+    Ok(cuts
+        .windows(2)
+        .map(|w| {
+            let mut sortie = Vec::with_capacity(w[1] - w[0] + 1);
+            sortie.push(sink);
+            sortie.extend_from_slice(&order[w[0]..w[1]]);
+            sortie
+        })
+        .collect())
+}
+
+/// The optimal split of `n` cells in flying order into consecutive
+/// sorties, each within `usable_s`: `time(i, j)` is the flight time of
+/// the sortie over cells `i..=j`, and `key(value, i)` the part of
+/// `value[i] + time(i, j)` that does not depend on `j` (see the module
+/// documentation). Returns the cut points (0 first, `n` last); the error
+/// is a cell no sortie can hold.
+pub(crate) fn split_by(
+    n: usize,
+    time: impl Fn(usize, usize) -> f64,
+    key: impl Fn(&[f64], usize) -> f64,
+    usable_s: f64,
+    turnaround_s: f64,
+) -> Result<Vec<usize>, usize> {
     // value[k]: the best mission (with a turnaround after every sortie) over order[..k].
     let mut value = vec![0.0; n + 1];
     let mut cut = vec![0usize; n + 1];
-    // key(i) = value[i] + time(i, j) − (the part that depends on j only).
-    let key = |value: &[f64], i: usize| value[i] + (to_sink[i] - prefix[i]) / uav.speed_mps - uav.hover_s * i as f64;
     let mut window: VecDeque<(usize, f64)> = VecDeque::new();
     let mut lo = 0;
     for j in 0..n {
@@ -85,28 +110,24 @@ pub fn split(grid: &Grid, sink: CellId, order: &[CellId], uav: &Uav, turnaround_
             window.pop_back();
         }
         window.push_back((j, k));
-        while lo <= j && !fits(time(lo, j), uav.usable_s) {
+        while lo <= j && !fits(time(lo, j), usable_s) {
             lo += 1;
         }
         while window.front().is_some_and(|&(i, _)| i < lo) {
             window.pop_front();
         }
-        let Some(&(i, _)) = window.front() else { return Err(order[j]) };
+        let Some(&(i, _)) = window.front() else { return Err(j) };
         value[j + 1] = value[i] + time(i, j) + turnaround_s;
         cut[j + 1] = i;
     }
-    let mut sorties = Vec::new();
+    let mut cuts = vec![n];
     let mut end = n;
     while end > 0 {
-        let start = cut[end];
-        let mut sortie = Vec::with_capacity(end - start + 1);
-        sortie.push(sink);
-        sortie.extend_from_slice(&order[start..end]);
-        sorties.push(sortie);
-        end = start;
+        end = cut[end];
+        cuts.push(end);
     }
-    sorties.reverse();
-    Ok(sorties)
+    cuts.reverse();
+    Ok(cuts)
 }
 
 /// The sorties of one UAV whose tour is `tour` (the sink first): the tour
@@ -466,7 +487,15 @@ mod tests {
     }
 
     fn uav(usable_s: f64) -> Uav {
-        Uav { name: "t".into(), speed_mps: 10.0, hover_s: 5.0, endurance_s: Some(usable_s), usable_s }
+        Uav {
+            name: "t".into(),
+            speed_mps: 10.0,
+            hover_s: 5.0,
+            climb_mps: 3.0,
+            descent_mps: 1.5,
+            endurance_s: Some(usable_s),
+            usable_s,
+        }
     }
 
     /// The best mission time over every way to cut `order`, by enumeration.

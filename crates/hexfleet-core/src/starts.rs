@@ -222,7 +222,15 @@ fn spread_by_angle(grid: &Grid, sink: CellId, ring: &[CellId], m: usize) -> Vec<
 /// use hexfleet_core::starts::{pair_with_fleet, start_cells};
 /// let grid = Grid::new(&GridSpec { length_m: 300.0, width_m: 300.0, radius_m: 20.0, layout: Layout::Paper }).unwrap();
 /// let starts = start_cells(&grid, 46, 4).unwrap();
-/// let uav = Uav { name: "UAV".into(), speed_mps: 10.0, hover_s: 5.0, endurance_s: None, usable_s: f64::INFINITY };
+/// let uav = Uav {
+///     name: "UAV".into(),
+///     speed_mps: 10.0,
+///     hover_s: 5.0,
+///     climb_mps: 3.0,
+///     descent_mps: 1.5,
+///     endurance_s: None,
+///     usable_s: f64::INFINITY,
+/// };
 /// let uavs = vec![uav; 4];
 /// assert_eq!(pair_with_fleet(&grid, 46, &starts, &uavs).unwrap(), starts);
 /// ```

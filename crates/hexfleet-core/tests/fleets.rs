@@ -23,6 +23,8 @@ fn mixed(side: f64, method: Method) -> Scenario {
         speed_mps,
         hover_s: 5.0,
         endurance_s: Some(endurance_s),
+        climb_mps: hexfleet_core::mission::DEFAULT_CLIMB_MPS,
+        descent_mps: hexfleet_core::mission::DEFAULT_DESCENT_MPS,
         base: None,
     };
     let mut s = Scenario::paper(side, method);
@@ -326,6 +328,8 @@ fn short_range_uavs_get_start_cells_they_reach() {
         speed_mps: 10.0,
         hover_s: 5.0,
         endurance_s,
+        climb_mps: hexfleet_core::mission::DEFAULT_CLIMB_MPS,
+        descent_mps: hexfleet_core::mission::DEFAULT_DESCENT_MPS,
         base: None,
     };
     // The sink in the south-west corner: ring 1 has too few cells for 4

@@ -30,11 +30,11 @@ fn valid(method: usize) -> &'static str {
 const VALID: usize = Method::ALL.len() + 1;
 
 /// The top-level fields of a plan file.
-const PLAN_FIELDS: [&str; 10] =
-    ["schema_version", "scenario", "sink", "starts", "cells", "owner", "tours", "sorties", "metrics", "bases"];
+const PLAN_FIELDS: [&str; 11] =
+    ["schema_version", "scenario", "sink", "starts", "cells", "owner", "tours", "sorties", "metrics", "bases", "terrain"];
 
 /// The inputs of a scenario (its mission's included), as named in a file.
-const SCENARIO_FIELDS: [&str; 17] = [
+const SCENARIO_FIELDS: [&str; 19] = [
     "endurance_s",
     "turnaround_s",
     "reserve",
@@ -52,6 +52,8 @@ const SCENARIO_FIELDS: [&str; 17] = [
     "speed_mps",
     "hover_s",
     "firmware",
+    "climb_mps",
+    "descent_mps",
 ];
 
 /// A refusal must say what is wrong: a position in the text, the version, or
@@ -82,6 +84,7 @@ fn assert_names_what_is_wrong(err: &LoadError) -> Result<(), TestCaseError> {
                 PlanError::Base { name, .. } => message.contains("base") && message.contains(name.as_str()),
                 PlanError::Fleet(_) => message.contains("fleet") || message.contains("UAV"),
                 PlanError::OutOfEndurance { .. } | PlanError::StartOutOfReach(_) => message.contains("endurance"),
+                PlanError::Terrain(_) => message.contains("terrain"),
             };
             prop_assert!(names, "the message names no scenario input: {}", message);
         }

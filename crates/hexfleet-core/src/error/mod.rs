@@ -3,7 +3,9 @@
 use thiserror::Error;
 
 mod area;
+mod terrain;
 pub use area::AreaError;
+pub use terrain::TerrainError;
 
 /// Everything that can go wrong when a scenario is turned into a plan.
 ///
@@ -50,6 +52,9 @@ pub enum PlanError {
     /// A polygon area or its no-fly zones are unusable.
     #[error("invalid area: {0}")]
     Area(#[from] AreaError),
+    /// The elevation model cannot be read or flown over.
+    #[error("terrain: {0}")]
+    Terrain(#[from] TerrainError),
     /// A base (launch site) is unusable: it names the base.
     #[error("invalid base {name}: {reason}")]
     Base {

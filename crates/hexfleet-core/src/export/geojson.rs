@@ -2,6 +2,10 @@
 //! their UAV, sortie and visit index) and the sorties (one LineString per
 //! sortie of each UAV, `kind` "tour"). Positions are `[longitude, latitude]`;
 //! rings are closed and counter-clockwise, as RFC 7946 asks of exterior rings.
+//! Over terrain the tours' positions are 3-D, `[longitude, latitude,
+//! altitude]`, the altitude the elevation model's (orthometric, named by
+//! the `altitude_datum` property: RFC 7946 means the ellipsoid, and the
+//! geoid lies up to about 100 m from it).
 
 use serde_json::{Value, json};
 
@@ -62,18 +66,29 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
     for f in &w.flights {
         let (uav, sortie) = (f.uav, f.sortie);
         let stats = plan.metrics.per_uav.get(uav).and_then(|u| u.sorties.get(sortie - 1));
-        let line: Vec<Value> =
-            f.waypoints.iter().map(|wp| json!([deg7(wp.geo.lon_deg), deg7(wp.geo.lat_deg)])).collect();
+        let line: Vec<Value> = f
+            .waypoints
+            .iter()
+            .map(|wp| match wp.alt_amsl_m {
+                Some(alt) => json!([deg7(wp.geo.lon_deg), deg7(wp.geo.lat_deg), (alt * 100.0).round() / 100.0]),
+                None => json!([deg7(wp.geo.lon_deg), deg7(wp.geo.lat_deg)]),
+            })
+            .collect();
+        let mut properties = json!({
+            "kind": "tour",
+            "uav": uav,
+            "sortie": sortie,
+            "length_m": stats.map_or(0.0, |s| s.distance_m),
+            "flight_time_s": stats.map_or(0.0, |s| s.flight_time_s),
+        });
+        if let Some(record) = &plan.terrain {
+            properties["altitude_datum"] = json!(record.datum);
+            properties["climb_m"] = json!(stats.map_or(0.0, |s| s.climb_m));
+        }
         features.push(json!({
             "type": "Feature",
             "geometry": { "type": "LineString", "coordinates": line },
-            "properties": {
-                "kind": "tour",
-                "uav": uav,
-                "sortie": sortie,
-                "length_m": stats.map_or(0.0, |s| s.distance_m),
-                "flight_time_s": stats.map_or(0.0, |s| s.flight_time_s),
-            },
+            "properties": properties,
         }));
     }
     let collection = json!({ "type": "FeatureCollection", "features": features });

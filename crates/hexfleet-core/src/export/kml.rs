@@ -1,5 +1,8 @@
 //! KML 2.2: cells as polygons coloured per UAV, sorties as line strings.
-//! Coordinates are `longitude,latitude,altitude` as KML requires.
+//! Coordinates are `longitude,latitude,altitude` as KML requires: the
+//! sorties `relativeToGround` at the mission's altitude without terrain,
+//! `absolute` (above mean sea level, climb points included) over terrain;
+//! a sortie's line starts and ends on the ground at its base.
 
 use std::fmt::Write as _;
 
@@ -16,6 +19,7 @@ fn kml_color([r, g, b, _]: palette::Rgba8, alpha: u8) -> String {
 pub fn file(w: &Waypoints<'_>) -> ExportFile {
     let plan = w.plan;
     let alt = w.mission.altitude_m;
+    let mode = if plan.terrain.is_some() { "absolute" } else { "relativeToGround" };
     let mut k = String::new();
     k.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     k.push_str("<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n<name>hexfleet plan</name>\n");
@@ -100,13 +104,19 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
             .iter()
             .enumerate()
             .map(|(i, wp)| {
-                let a = if i == 0 || i == last { 0.0 } else { alt };
+                let ends = i == 0 || i == last;
+                let a = match (wp.alt_amsl_m, wp.terrain_m) {
+                    (Some(_), Some(ground)) if ends => ground,
+                    (Some(amsl), _) => amsl,
+                    _ if ends => 0.0,
+                    _ => alt,
+                };
                 format!("{:.7},{:.7},{a:.2}", wp.geo.lon_deg, wp.geo.lat_deg)
             })
             .collect();
         let _ = writeln!(
             k,
-            "<Placemark><name>UAV {uav}, sortie {}</name><styleUrl>#uav{uav}</styleUrl><ExtendedData><Data name=\"uav\"><value>{uav}</value></Data><Data name=\"sortie\"><value>{}</value></Data></ExtendedData><LineString><altitudeMode>relativeToGround</altitudeMode><coordinates>{}</coordinates></LineString></Placemark>",
+            "<Placemark><name>UAV {uav}, sortie {}</name><styleUrl>#uav{uav}</styleUrl><ExtendedData><Data name=\"uav\"><value>{uav}</value></Data><Data name=\"sortie\"><value>{}</value></Data></ExtendedData><LineString><altitudeMode>{mode}</altitudeMode><coordinates>{}</coordinates></LineString></Placemark>",
             f.sortie,
             f.sortie,
             coords.join(" ")

@@ -16,6 +16,20 @@
 //! When the fleet has an endurance, every mission file is one sortie (one
 //! battery), named `uav-NN-sKK` with `KK` counting from 01; otherwise each
 //! UAV flies one sortie, named `uav-NN`.
+//!
+//! **Altitudes.** Without terrain every waypoint flies at the mission's
+//! altitude above the base (the mission files' frame: relative to home).
+//! A plan flown over an elevation model has each point's altitude and
+//! terrain ([`crate::terrain::TerrainRecord`]), climb points included; its
+//! mission files are written in an [`AltitudeFrame`]: above mean sea level
+//! by default (`MAV_FRAME_GLOBAL`, the home position at its terrain
+//! height), relative to home, or above the terrain for autopilots that
+//! follow it themselves (`MAV_FRAME_GLOBAL_TERRAIN_ALT`). KML writes
+//! `absolute` altitudes, GeoJSON 3-D positions, the CSV `terrain_m`,
+//! `alt_amsl_m` and `alt_agl_m` columns. Heights are the elevation
+//! model's: orthometric (EGM96 for SRTM), which is what MAVLink's and
+//! KML's "above mean sea level" mean; GeoJSON's third coordinate is
+//! strictly ellipsoidal, so its features say which datum they use.
 
 mod csv;
 mod geojson;
@@ -77,6 +91,30 @@ impl Format {
     }
 }
 
+/// How mission files give altitudes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum AltitudeFrame {
+    /// Relative to the home (take-off) position: `MAV_FRAME_GLOBAL_RELATIVE_ALT` (3).
+    Relative,
+    /// Above mean sea level: `MAV_FRAME_GLOBAL` (0).
+    Amsl,
+    /// Above the terrain: `MAV_FRAME_GLOBAL_TERRAIN_ALT` (10).
+    Terrain,
+}
+
+impl AltitudeFrame {
+    /// The MAVLink `MAV_FRAME` value.
+    pub fn mav_frame(self) -> u32 {
+        match self {
+            AltitudeFrame::Relative => 3,
+            AltitudeFrame::Amsl => 0,
+            AltitudeFrame::Terrain => 10,
+        }
+    }
+}
+
 /// One exported file: its name (no folder) and contents.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ExportFile {
@@ -97,8 +135,15 @@ pub struct Waypoint {
     pub geo: LatLon,
     /// Estimated arrival time from take-off, seconds.
     pub eta_s: f64,
-    /// A turn point around a no-fly zone on the way to `cell` (no hover).
+    /// A turn point around a no-fly zone, or a climb point over the
+    /// terrain, on the way to `cell` (no hover).
     pub detour: bool,
+    /// A climb point (with terrain only).
+    pub climb: bool,
+    /// The terrain under it, metres (with terrain only).
+    pub terrain_m: Option<f64>,
+    /// Its altitude above mean sea level, metres (with terrain only).
+    pub alt_amsl_m: Option<f64>,
 }
 
 /// One sortie of one UAV as waypoints: sink, its cells in flying order with
@@ -116,6 +161,8 @@ pub struct Flight {
     pub hover_s: f64,
     /// The waypoints; `eta_s` counts from this sortie's take-off.
     pub waypoints: Vec<Waypoint>,
+    /// The terrain at its base (home) above mean sea level, metres (with terrain only).
+    pub home_amsl_m: Option<f64>,
 }
 
 /// Every sortie's flight as waypoints, and what the formats need besides.
@@ -132,6 +179,8 @@ pub struct Waypoints<'a> {
     pub flights: Vec<Flight>,
     /// Whether mission files are named per sortie (`uav-NN-sKK`): the fleet has an endurance.
     pub per_sortie: bool,
+    /// How mission files give altitudes.
+    pub frame_alt: AltitudeFrame,
 }
 
 impl<'a> Waypoints<'a> {
@@ -148,9 +197,20 @@ impl<'a> Waypoints<'a> {
 
     /// Geo-references `plan`. The plan is checked first ([`Plan::check`]): a
     /// plan whose cells, owners or tours do not fit its scenario is refused
-    /// with an error naming the field, never a panic.
+    /// with an error naming the field, never a panic. Altitudes: above mean
+    /// sea level over terrain, else relative to home.
     pub fn new(plan: &'a Plan) -> Result<Waypoints<'a>, ExportError> {
+        let frame = if plan.terrain.is_some() { AltitudeFrame::Amsl } else { AltitudeFrame::Relative };
+        Waypoints::in_frame(plan, frame)
+    }
+
+    /// Like [`Waypoints::new`], mission altitudes in `frame_alt` (above
+    /// mean sea level or the terrain only for a plan flown over terrain).
+    pub fn in_frame(plan: &'a Plan, frame_alt: AltitudeFrame) -> Result<Waypoints<'a>, ExportError> {
         plan.check()?;
+        if plan.terrain.is_none() && frame_alt != AltitudeFrame::Relative {
+            return Err(ExportError::NoTerrain);
+        }
         let mission = plan.scenario.mission;
         let flown = plan.flown()?;
         let grid = flown.prepare_with(plan.area.as_ref()).map_err(LoadError::from)?.grid;
@@ -160,33 +220,57 @@ impl<'a> Waypoints<'a> {
         let mut flights = Vec::new();
         for (uav, (list, spec)) in plan.sorties.iter().zip(&uavs).enumerate() {
             for (k, sortie) in list.iter().enumerate() {
+                let points = match &plan.terrain {
+                    Some(record) => terrain_points(&grid, record, uav, k),
+                    None => level_points(&grid, sortie),
+                };
                 let mut eta = 0.0;
-                let mut flight: Vec<Waypoint> = Vec::with_capacity(sortie.len() + 1);
-                let mut stops: Vec<CellId> = sortie.clone();
-                stops.extend(sortie.first().copied());
-                for (j, &cell) in stops.iter().enumerate() {
-                    let bends = if j == 0 { Vec::new() } else { grid.leg_bends(stops[j - 1], cell) };
-                    let points = bends.into_iter().map(|p| (p, true)).chain([(grid.point(cell), false)]);
-                    for (p, detour) in points {
-                        if let Some(q) = flight.last() {
-                            // Arrival after hovering over the previous cell and flying from it.
-                            let hovered = if flight.len() >= 2 && !q.detour { spec.hover_s } else { 0.0 };
-                            eta += hovered + q.local_m.distance(p) / spec.speed_mps;
-                        }
-                        flight.push(Waypoint { cell, local_m: p, geo: frame.to_wgs84(p), eta_s: eta, detour });
+                let mut flight: Vec<Waypoint> = Vec::with_capacity(points.len());
+                for mut wp in points {
+                    if let Some(q) = flight.last() {
+                        // Arrival after hovering over the previous cell and flying from it.
+                        let hovered = if flight.len() >= 2 && !q.detour { spec.hover_s } else { 0.0 };
+                        let dz = wp.alt_amsl_m.zip(q.alt_amsl_m).map_or(0.0, |(b, a)| b - a);
+                        let vertical = spec.vertical_s(dz.max(0.0), (-dz).max(0.0));
+                        eta += hovered + q.local_m.distance(wp.local_m) / spec.speed_mps + vertical;
                     }
+                    wp.geo = frame.to_wgs84(wp.local_m);
+                    wp.eta_s = eta;
+                    flight.push(wp);
                 }
+                let home_amsl_m = plan.terrain.as_ref().and_then(|r| {
+                    let home = sortie.first().copied()?;
+                    let b = plan.bases.iter().position(|b| b.id == home)?;
+                    r.bases_m.get(b).copied()
+                });
                 flights.push(Flight {
                     uav,
                     sortie: k + 1,
                     speed_mps: spec.speed_mps,
                     hover_s: spec.hover_s,
                     waypoints: flight,
+                    home_amsl_m,
                 });
             }
         }
         let per_sortie = plan.scenario.fleet.has_endurance();
-        Ok(Waypoints { plan, mission, grid, frame, flights, per_sortie })
+        Ok(Waypoints { plan, mission, grid, frame, flights, per_sortie, frame_alt })
+    }
+
+    /// A waypoint's altitude in the mission files' frame, metres.
+    pub fn altitude_m(&self, flight: &Flight, wp: &Waypoint) -> f64 {
+        match (self.frame_alt, wp.alt_amsl_m, wp.terrain_m, flight.home_amsl_m) {
+            (AltitudeFrame::Amsl, Some(alt), _, _) => alt,
+            (AltitudeFrame::Terrain, Some(alt), Some(ground), _) => alt - ground,
+            (AltitudeFrame::Relative, Some(alt), _, Some(home)) => alt - home,
+            _ => self.mission.altitude_m,
+        }
+    }
+
+    /// The home position's altitude in the mission files: the base's
+    /// terrain above mean sea level over terrain, else 0.
+    pub fn home_altitude_m(&self, flight: &Flight) -> f64 {
+        flight.home_amsl_m.unwrap_or(0.0)
     }
 
     /// The file stem of a flight's mission: `uav-NN`, or `uav-NN-sKK` per sortie.
@@ -209,6 +293,66 @@ impl<'a> Waypoints<'a> {
     }
 }
 
+/// A level sortie's points: its base, its cells with the bends around
+/// no-fly zones between them, its base again (positions local; the rest
+/// filled in by [`Waypoints::in_frame`]).
+fn level_points(grid: &Grid, sortie: &[CellId]) -> Vec<Waypoint> {
+    let mut stops: Vec<CellId> = sortie.to_vec();
+    stops.extend(sortie.first().copied());
+    let mut out = Vec::with_capacity(stops.len());
+    for (j, &cell) in stops.iter().enumerate() {
+        let bends = if j == 0 { Vec::new() } else { grid.leg_bends(stops[j - 1], cell) };
+        for (p, detour) in bends.into_iter().map(|p| (p, true)).chain([(grid.point(cell), false)]) {
+            out.push(Waypoint {
+                cell,
+                local_m: p,
+                geo: LatLon { lat_deg: 0.0, lon_deg: 0.0 },
+                eta_s: 0.0,
+                detour,
+                climb: false,
+                terrain_m: None,
+                alt_amsl_m: None,
+            });
+        }
+    }
+    out
+}
+
+/// A sortie's points over terrain, as the plan records them (those over a
+/// cell or base at its exact centre: the file rounds to millimetres).
+fn terrain_points(grid: &Grid, record: &crate::terrain::TerrainRecord, uav: usize, sortie: usize) -> Vec<Waypoint> {
+    use crate::terrain::PointKind;
+    let path = record.flights.get(uav).and_then(|l| l.get(sortie)).map_or(&[][..], Vec::as_slice);
+    // Each point is on the way to the next cell (or base) it reaches.
+    let mut out = Vec::with_capacity(path.len());
+    let mut next_cell = vec![0; path.len()];
+    let mut upcoming = path.last().and_then(|p| p.cell).unwrap_or(0);
+    for (i, p) in path.iter().enumerate().rev() {
+        if let Some(c) = p.cell {
+            upcoming = c;
+        }
+        next_cell[i] = upcoming;
+    }
+    for (p, &cell) in path.iter().zip(&next_cell) {
+        let between = matches!(p.kind, PointKind::Detour | PointKind::Climb);
+        let local_m = match p.cell {
+            Some(c) if !between && (c as usize) < grid.id_count() => grid.point(c),
+            _ => p.point(),
+        };
+        out.push(Waypoint {
+            cell,
+            local_m,
+            geo: LatLon { lat_deg: 0.0, lon_deg: 0.0 },
+            eta_s: 0.0,
+            detour: between,
+            climb: p.kind == PointKind::Climb,
+            terrain_m: Some(p.terrain_m),
+            alt_amsl_m: Some(p.alt_m),
+        });
+    }
+    out
+}
+
 /// Rounds to 7 decimals (about 1 cm in latitude).
 pub(crate) fn deg7(x: f64) -> f64 {
     (x * 1e7).round() / 1e7
@@ -225,6 +369,9 @@ pub enum ExportError {
     /// The plan does not fit its own scenario (an edited or unchecked plan).
     #[error("the plan cannot be exported: {0}")]
     InvalidPlan(#[from] LoadError),
+    /// Altitudes above sea level or the terrain asked of a plan without one.
+    #[error("the plan was not flown over an elevation model: its altitudes are relative to the base only (use the relative altitude frame, or plan with a DEM)")]
+    NoTerrain,
 }
 
 /// Whether `name` is a file name that some export writes (`uav-NN.plan`,
@@ -242,14 +389,25 @@ pub fn is_export_file_name(name: &str) -> bool {
     matches!(name, "plan.kml" | "plan.geojson" | "waypoints.csv") || per_uav(".plan") || per_uav(".waypoints")
 }
 
-/// Writes `plan` in `format`.
+/// Writes `plan` in `format` (altitudes as [`Waypoints::new`] gives them).
 pub fn export(plan: &Plan, format: Format) -> Result<Vec<ExportFile>, ExportError> {
     let w = Waypoints::new(plan)?;
-    Ok(match format {
-        Format::Qgc => qgc::files(&w),
-        Format::Wpl => wpl::files(&w),
-        Format::Kml => vec![kml::file(&w)],
-        Format::GeoJson => vec![geojson::file(&w)],
-        Format::Csv => vec![csv::file(&w)],
-    })
+    Ok(write(&w, format))
+}
+
+/// Writes `plan` in `format`, mission altitudes in `frame`.
+pub fn export_in(plan: &Plan, format: Format, frame: AltitudeFrame) -> Result<Vec<ExportFile>, ExportError> {
+    let w = Waypoints::in_frame(plan, frame)?;
+    Ok(write(&w, format))
+}
+
+/// The files of `w` in `format`.
+fn write(w: &Waypoints<'_>, format: Format) -> Vec<ExportFile> {
+    match format {
+        Format::Qgc => qgc::files(w),
+        Format::Wpl => wpl::files(w),
+        Format::Kml => vec![kml::file(w)],
+        Format::GeoJson => vec![geojson::file(w)],
+        Format::Csv => vec![csv::file(w)],
+    }
 }

@@ -4,8 +4,11 @@
 //! A `QGC WPL 110` header, then one line per item with 12 tab-separated
 //! fields: index, current, frame, command, param1–4, x = latitude,
 //! y = longitude, z = altitude, autocontinue. Line 0 is the home position
-//! (frame 0, absolute); the mission follows: take-off, one waypoint per cell
-//! holding for the hover time, return to launch.
+//! (frame 0, absolute: the base's terrain height over terrain, else 0); the
+//! mission follows in the waypoints' frame (3 relative to home, 0 above
+//! mean sea level, 10 above the terrain): take-off, one waypoint per cell
+//! holding for the hover time (0 s at a bend or climb point), return to
+//! launch.
 
 use std::fmt::Write as _;
 
@@ -13,7 +16,7 @@ use super::{ExportFile, Waypoints};
 
 /// One `.waypoints` file per sortie.
 pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
-    let m = &w.mission;
+    let frame = w.frame_alt.mav_frame() as u8;
     w.flights
         .iter()
         .map(|f| {
@@ -27,14 +30,14 @@ pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
                     );
                 };
             let home = flight[0].geo;
-            line(0, 1, 0, 16, 0.0, home.lat_deg, home.lon_deg, 0.0);
-            line(1, 0, 3, 22, 0.0, home.lat_deg, home.lon_deg, m.altitude_m);
+            line(0, 1, 0, 16, 0.0, home.lat_deg, home.lon_deg, w.home_altitude_m(f));
+            line(1, 0, frame, 22, 0.0, home.lat_deg, home.lon_deg, w.altitude_m(f, &flight[0]));
             let cells = &flight[1..flight.len() - 1];
             for (k, wp) in cells.iter().enumerate() {
                 let hold = if wp.detour { 0.0 } else { f.hover_s };
-                line(k + 2, 0, 3, 16, hold, wp.geo.lat_deg, wp.geo.lon_deg, m.altitude_m);
+                line(k + 2, 0, frame, 16, hold, wp.geo.lat_deg, wp.geo.lon_deg, w.altitude_m(f, wp));
             }
-            line(cells.len() + 2, 0, 3, 20, 0.0, 0.0, 0.0, 0.0);
+            line(cells.len() + 2, 0, frame, 20, 0.0, 0.0, 0.0, 0.0);
             ExportFile { name: format!("{}.waypoints", w.stem(f)), contents: text }
         })
         .collect()

@@ -33,6 +33,10 @@ impl Plan {
             let reason = "several bases need schema_version 6".into();
             return Err(LoadError::Field { field: "scenario.bases".into(), reason });
         }
+        if version.is_some_and(|v| v < 7) && (plan.scenario.terrain.is_some() || plan.terrain.is_some()) {
+            let reason = "terrain needs schema_version 7".into();
+            return Err(LoadError::Field { field: "scenario.terrain".into(), reason });
+        }
         let legacy = version.is_some_and(|v| v < 3);
         if legacy {
             if plan.scenario.fleet != crate::fleet::Fleet::default() || !plan.sorties.is_empty() {

@@ -29,8 +29,10 @@ use crate::tour::Tour;
 /// the plan then holds the starts, tours and sorties of the UAVs that fly);
 /// version 6 several bases (`scenario.bases`, `scenario.uavs_per_base`, a
 /// fleet entry's `base`, and the plan's resolved `bases`; older files load
-/// as one base at their sink).
-pub const SCHEMA_VERSION: u32 = 6;
+/// as one base at their sink); version 7 terrain (`scenario.terrain`, the
+/// fleet's climb and descent speeds, the plan's `terrain` with every
+/// waypoint's terrain height and altitude, the climbs in the metrics).
+pub const SCHEMA_VERSION: u32 = 7;
 /// The oldest schema version this build reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 1;
 /// Largest plan file a reader should accept, bytes: a plan at the cell cap
@@ -84,6 +86,11 @@ pub struct Plan {
     pub area: Option<LocalArea>,
     /// Fleet metrics.
     pub metrics: FleetMetrics,
+    /// The flight over an elevation model: its description, each cell's
+    /// terrain and every sortie's waypoints with their altitudes (absent
+    /// without one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<crate::terrain::TerrainRecord>,
 }
 
 impl Plan {

@@ -114,7 +114,9 @@ impl Plan {
                 ));
             }
         }
-        self.check_sorties(&prepared)?;
+        crate::terrain::check_record(self, &prepared)?;
+        let vertical = self.terrain.as_ref().map(crate::terrain::sortie_vertical).unwrap_or_default();
+        self.check_sorties(&prepared, &vertical)?;
         // Derived data must be what the scenario, owners and sorties give.
         let assignment = Assignment {
             depots: depots.clone(),
@@ -127,7 +129,8 @@ impl Plan {
             },
             tours_hint: None,
         };
-        let expected = Plan::assemble(&self.scenario, &prepared, assignment, self.sorties.clone());
+        let expected =
+            Plan::assemble_over_terrain(&self.scenario, &prepared, assignment, self.sorties.clone(), &vertical);
         if let Some(i) = (0..grid.len()).find(|&i| self.cells[i] != expected.cells[i]) {
             return Err(field(&format!("cells[{i}]"), "does not match the scenario's tessellation".into()));
         }
@@ -152,9 +155,10 @@ impl Plan {
     }
 
     /// Checks the sorties: one list per UAV, each sortie from its UAV's base,
-    /// flying its tour's cells in order, within the UAV's usable endurance.
+    /// flying its tour's cells in order, within the UAV's usable endurance
+    /// (with each sortie's climb and descent, `vertical`, over terrain).
     /// (The tours are checked first, so the sorties' cells exist.)
-    fn check_sorties(&self, prepared: &Prepared) -> Result<(), LoadError> {
+    fn check_sorties(&self, prepared: &Prepared, vertical: &[Vec<(f64, f64)>]) -> Result<(), LoadError> {
         let field = |field: &str, reason: String| LoadError::Field { field: field.into(), reason };
         let grid = &prepared.grid;
         let uavs = prepared.uavs.len();
@@ -181,7 +185,8 @@ impl Plan {
                 return Err(field(&name, format!("do not fly the cells of tours[{k}] in its order")));
             }
             for (j, sortie) in list.iter().enumerate() {
-                let time = sortie_time_s(grid, sortie, uav);
+                let (up, down) = vertical.get(k).and_then(|v| v.get(j)).copied().unwrap_or_default();
+                let time = sortie_time_s(grid, sortie, uav) + uav.vertical_s(up, down);
                 if !fits(time, uav.usable_s) {
                     let reason = format!("takes {time:.1} s, more than the usable {:.1} s", uav.usable_s);
                     return Err(field(&format!("{name}[{j}]"), reason));
