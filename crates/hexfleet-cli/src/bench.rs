@@ -61,6 +61,10 @@ pub struct Args {
     /// Runs of each goal row (default: 1 at 1M cells, 5 at 100k).
     #[arg(long, requires = "goals")]
     pub runs: Option<usize>,
+    /// Only the terrain goal row (the last of --goals): 100,000 cells over
+    /// a 5,000 × 5,000-sample elevation model.
+    #[arg(long, conflicts_with = "goals")]
+    pub terrain: bool,
     /// Skip the stepped runs that measure the longest single step (the
     /// `longest step` column), which plan each scale row twice more, one
     /// step at a time as the app's worker does (each step's time is the
@@ -206,6 +210,9 @@ const CELL_AREA_M2: f64 = 34.641_016_151_377_55 * 30.0;
 pub fn run(args: &Args) -> Result<()> {
     if args.goals {
         return crate::targets::goal_rows(args.runs, args.json);
+    }
+    if args.terrain {
+        return crate::terrain_goal::terrain_row(args.json);
     }
     let mut out = String::new();
     let _ = writeln!(

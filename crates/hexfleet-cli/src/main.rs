@@ -22,6 +22,7 @@ mod plan;
 mod published;
 mod targets;
 mod terrain;
+mod terrain_goal;
 mod timed;
 
 use std::process::ExitCode;
@@ -41,7 +42,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Plans one scenario and prints the per-UAV table and fleet metrics.
-    Plan(plan::Args),
+    Plan(Box<plan::Args>),
     /// Reproduces the paper's evaluation (Figs. 5-8 and Table I).
     Paper(paper::Args),
     /// Prints how the methods scale: time, peak memory and quality.

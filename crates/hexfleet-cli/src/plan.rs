@@ -258,6 +258,9 @@ impl Args {
             terrain: self.terrain.spec(),
         };
         if let Some(agl) = self.terrain.agl {
+            if !(agl.is_finite() && agl > 0.0) {
+                bail!("--agl {agl}: the altitude above the ground must be above 0 m");
+            }
             scenario.mission.altitude_m = agl;
         }
         if let Some(path) = &self.area_file {
@@ -268,7 +271,8 @@ impl Args {
             }
             let area = AreaSpec::from_polygons(&boundary, &zones, self.no_fly_margin);
             area.validate().map_err(|e| anyhow::anyhow!("--area-file/--no-fly: {e}"))?;
-            scenario.mission = Mission { altitude_m: scenario.mission.altitude_m, ..self.mission.mission(area.south_west()) };
+            scenario.mission =
+                Mission { altitude_m: scenario.mission.altitude_m, ..self.mission.mission(area.south_west()) };
             scenario.area = Some(area);
             scenario.fit_extent().map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?;
         } else if !self.no_fly.is_empty() {
@@ -340,10 +344,15 @@ pub fn run(args: &Args) -> Result<()> {
     let scenario = args.scenario()?;
     // The model is read before planning: a bad file fails at once.
     let dem = if args.terrain.dem.is_empty() { None } else { Some(crate::terrain::read_dems(&args.terrain.dem)?) };
-    let (mut plan, mut timings) = timed::plan(&scenario).map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?;
+    // The altitude is --agl's where given.
+    let flag = |e: &PlanError| match flag_for(e) {
+        "--altitude" if args.terrain.agl.is_some() => "--agl",
+        flag => flag,
+    };
+    let (mut plan, mut timings) = timed::plan(&scenario).map_err(|e| anyhow::anyhow!("{}: {e}", flag(&e)))?;
     if let Some(dem) = &dem {
         let started = std::time::Instant::now();
-        plan = hexfleet_core::terrain::fly(&plan, dem).map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?;
+        plan = hexfleet_core::terrain::fly(&plan, dem).map_err(|e| anyhow::anyhow!("{}: {e}", flag(&e)))?;
         timings.terrain = started.elapsed();
     }
     let json = plan.to_json();
@@ -524,7 +533,7 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         if m.makespan_lower_bound_s > 0.0 { m.makespan_s / m.makespan_lower_bound_s } else { 1.0 }
     );
     let _ = writeln!(out, "idle at the sink    {} in all", clock(m.idle_s));
-    out.push_str(&crate::terrain::render(plan));
+    out.push_str(&crate::terrain::render(plan, timings.terrain));
     if m.reassigned > 0 {
         let _ = writeln!(out, "reassigned          {} cells their owner could not reach", m.reassigned);
     }
@@ -533,9 +542,6 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     let _ = writeln!(out, "tour time           {}", human(timings.tours));
     if s.fleet.has_endurance() {
         let _ = writeln!(out, "sortie time         {}", human(timings.sorties));
-    }
-    if plan.terrain.is_some() {
-        let _ = writeln!(out, "terrain time        {}", human(timings.terrain));
     }
     out
 }

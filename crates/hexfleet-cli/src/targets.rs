@@ -136,7 +136,7 @@ pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
             m.total_distance_m
         );
     }
-    Ok(())
+    crate::terrain_goal::terrain_row(json)
 }
 
 /// Fields with a no-fly zone beside the sink: a 1 km square, the sink at

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use hexfleet_core::Plan;
-use hexfleet_core::terrain::{AltitudeMode, Dem, PointKind, TerrainSpec, read_dem};
+use hexfleet_core::terrain::{AltitudeMode, Dem, PointKind, TerrainSpec, read_dem_file};
 
 /// Largest DEM tile read, bytes.
 pub const MAX_DEM_BYTES: u64 = 1 << 30;
@@ -57,15 +57,15 @@ pub fn read_dems(paths: &[PathBuf]) -> Result<Dem> {
         if size > MAX_DEM_BYTES {
             bail!("--dem: {name}: {size} bytes, more than the limit of {MAX_DEM_BYTES} bytes");
         }
-        let bytes = std::fs::read(path).with_context(|| format!("--dem: cannot read {name}"))?;
-        tiles.push(read_dem(&file_name(path), &bytes).map_err(|e| anyhow::anyhow!("--dem: {e}"))?);
+        tiles.push(read_dem_file(path).map_err(|e| anyhow::anyhow!("--dem: {e}"))?);
     }
     Dem::new(tiles).map_err(|e| anyhow::anyhow!("--dem: {e}"))
 }
 
 /// The report's terrain lines: the model, the altitudes, the terrain
-/// range, the climbs and the lowest clearance.
-pub fn render(plan: &Plan) -> String {
+/// range, the climbs, the lowest clearance and the time `took` flying
+/// over the model.
+pub fn render(plan: &Plan, took: std::time::Duration) -> String {
     let Some(t) = &plan.terrain else { return String::new() };
     let mut out = String::new();
     for d in &t.dems {
@@ -90,8 +90,13 @@ pub fn render(plan: &Plan) -> String {
     let m = &plan.metrics;
     let climbed: f64 = m.per_uav.iter().map(|u| u.climb_m).sum();
     let per_uav: Vec<String> = m.per_uav.iter().map(|u| format!("{:.0}", u.climb_m)).collect();
-    let _ = writeln!(out, "climb               {climbed:.1} m in all (per UAV: {} m), {climbs} climb points", per_uav.join(", "));
+    let _ = writeln!(
+        out,
+        "climb               {climbed:.1} m in all (per UAV: {} m), {climbs} climb points",
+        per_uav.join(", ")
+    );
     let _ = writeln!(out, "lowest clearance    {:.1} m above the ground on any leg", t.lowest_clearance_m);
+    let _ = writeln!(out, "terrain time        {}", crate::timed::human(took));
     out
 }
 

@@ -428,10 +428,10 @@ fn export_writes_whole_folders_replaces_only_earlier_exports_and_refuses_a_bad_p
     assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
     assert!(!dir.join("typo").exists(), "a folder was made for a typo");
     // A plan that cannot be read is refused, naming --plan, before anything is written.
-    std::fs::write(&plan_path, "{ \"schema_version\": 7 }").unwrap();
+    std::fs::write(&plan_path, "{ \"schema_version\": 8 }").unwrap();
     let o = export("kml", &dir.join("x"));
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("--plan") && stderr(&o).contains("schema_version 7"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--plan") && stderr(&o).contains("schema_version 8"), "{}", stderr(&o));
     assert!(!dir.join("x").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -721,4 +721,107 @@ fn bases_from_flags_and_files_print_a_line_a_base_and_bad_ones_are_named() {
         assert!(stderr(&o).contains(expected), "{args:?}: {}", stderr(&o));
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The example field over the example hill: the report's terrain lines, a
+/// plan file that loads without the model and is checked with it, mission
+/// files in each altitude frame, and bad terrain input named by its flag.
+#[test]
+fn the_example_field_over_the_hill_prints_its_terrain_and_exports_absolute_altitudes() {
+    let dir = std::env::temp_dir().join(format!("hexfleet-cli-terrain-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("hill.json");
+    let (field, zones, hill) = (example("field.geojson"), example("no-fly.geojson"), example("hill.tif"));
+    let o = hexfleet(&[
+        "plan",
+        "--area-file",
+        &field,
+        "--no-fly",
+        &zones,
+        "--uavs",
+        "4",
+        "--method",
+        "balanced",
+        "--dem",
+        &hill,
+        "--agl",
+        "40",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    for line in [
+        "DEM hill.tif: GeoTIFF, EPSG:4326, 280 x 180 samples",
+        "altitude            40.0 m above the ground (legs keep at least 36.0 m: tolerance 4.0 m)",
+        "terrain under cells",
+        "climb points",
+        "lowest clearance",
+    ] {
+        assert!(text.contains(line), "{line} missing:\n{text}");
+    }
+    let plan = hexfleet_core::Plan::from_json(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let record = plan.terrain.as_ref().unwrap();
+    assert!(record.lowest_clearance_m >= 36.0 - 1e-6, "{}", record.lowest_clearance_m);
+    let path = out.to_str().unwrap();
+    for (frame, code) in [("amsl", 0), ("relative", 3), ("terrain", 10)] {
+        let folder = dir.join(frame);
+        let o = hexfleet(&[
+            "export",
+            "--plan",
+            path,
+            "--format",
+            "qgc",
+            "--altitude-frame",
+            frame,
+            "--dem",
+            &hill,
+            "--out",
+            folder.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(folder.join("uav-00.plan")).unwrap()).unwrap();
+        assert!(v["mission"]["items"].as_array().unwrap().iter().all(|i| i["frame"] == code), "{frame}");
+        let home = v["mission"]["plannedHomePosition"][2].as_f64().unwrap();
+        assert!((home - record.bases_m[0]).abs() < 1e-6, "home at its terrain height");
+    }
+    // Without the model the plan exports from its stored altitudes; another model is refused.
+    let o = hexfleet(&["export", "--plan", path, "--format", "kml", "--out", dir.join("kml").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let flat = dir.join("N48E001.hgt");
+    std::fs::write(&flat, vec![0u8; 1201 * 1201 * 2]).unwrap();
+    let o = hexfleet(&[
+        "export",
+        "--plan",
+        path,
+        "--format",
+        "kml",
+        "--dem",
+        flat.to_str().unwrap(),
+        "--out",
+        dir.join("kml2").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("--dem") && stderr(&o).contains("SHA-256"), "{}", stderr(&o));
+    // Bad terrain input: one line naming the flag.
+    let south = dir.join("N47E001.hgt");
+    std::fs::write(&south, vec![0u8; 1201 * 1201 * 2]).unwrap();
+    let bad = dir.join("bad.hgt");
+    std::fs::write(&bad, b"short").unwrap();
+    for (args, want) in [
+        (vec!["--dem", bad.to_str().unwrap()], "bad.hgt"),
+        (vec!["--dem", south.to_str().unwrap()], "does not cover"),
+        (vec!["--dem", &hill, "--agl", "0"], "--agl"),
+        (vec!["--dem", &hill, "--clearance-tolerance", "50"], "tolerance"),
+        (vec!["--altitude-mode", "base"], "--dem"),
+    ] {
+        let mut all = vec!["plan", "--area-file", &field];
+        all.extend(args.iter().copied());
+        let o = hexfleet(&all);
+        assert!(!o.status.success(), "{args:?} planned");
+        let err = stderr(&o);
+        assert!(err.contains(want) && err.lines().count() <= 6, "{args:?}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -30,8 +30,19 @@ fn valid(method: usize) -> &'static str {
 const VALID: usize = Method::ALL.len() + 1;
 
 /// The top-level fields of a plan file.
-const PLAN_FIELDS: [&str; 11] =
-    ["schema_version", "scenario", "sink", "starts", "cells", "owner", "tours", "sorties", "metrics", "bases", "terrain"];
+const PLAN_FIELDS: [&str; 11] = [
+    "schema_version",
+    "scenario",
+    "sink",
+    "starts",
+    "cells",
+    "owner",
+    "tours",
+    "sorties",
+    "metrics",
+    "bases",
+    "terrain",
+];
 
 /// The inputs of a scenario (its mission's included), as named in a file.
 const SCENARIO_FIELDS: [&str; 19] = [

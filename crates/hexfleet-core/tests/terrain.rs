@@ -6,6 +6,7 @@
 //! knows; the checks read the exported CSV (latitude, longitude, altitude)
 //! and compare with the test's own bilinear interpolation of the values it
 //! wrote, not with the planner's reader.
+#![allow(clippy::unwrap_used, clippy::float_cmp)] // tests compare exact results
 
 use std::io::Cursor;
 
@@ -63,11 +64,19 @@ impl Raster {
 
     /// As a float GeoTIFF (EPSG:4326, or `keys` given).
     fn tiff(&self, nodata: Option<&str>) -> Vec<u8> {
-        geotiff_f32(self.cols, self.rows, (self.west, self.north), (self.step, self.step), &self.values, nodata, &GEOGRAPHIC)
+        geotiff_f32(
+            self.cols,
+            self.rows,
+            (self.west, self.north),
+            (self.step, self.step),
+            &self.values,
+            nodata,
+            &GEOGRAPHIC,
+        )
     }
 }
 
-/// GeoKeys: version 1.1.0, 3 keys: geographic model, PixelIsArea, EPSG:4326.
+/// GeoKeys: version 1.1.0, 3 keys: geographic model, `PixelIsArea`, EPSG:4326.
 const GEOGRAPHIC: [u16; 16] = [1, 1, 0, 3, 1024, 0, 1, 2, 1025, 0, 1, 1, 2048, 0, 1, 4326];
 
 /// GeoKeys of a projected model in `epsg`.
@@ -248,7 +257,8 @@ fn waypoints_fly_the_agl_above_the_terrain_and_every_leg_keeps_its_clearance() {
         assert!((record.lowest_clearance_m - lowest).abs() < 0.3, "{} vs {lowest}", record.lowest_clearance_m);
         // Flight times count the climbs: the metrics' climb is the altitude
         // gained along the CSV's points.
-        let climbed: f64 = flights.iter().flat_map(|l| l.windows(2)).map(|w| (w[1].alt_amsl - w[0].alt_amsl).max(0.0)).sum();
+        let climbed: f64 =
+            flights.iter().flat_map(|l| l.windows(2)).map(|w| (w[1].alt_amsl - w[0].alt_amsl).max(0.0)).sum();
         let metric: f64 = flown.metrics.per_uav.iter().map(|u| u.climb_m).sum();
         assert!((climbed - metric).abs() < 0.05 * flights.len() as f64, "{climbed} vs {metric}");
         assert!(flown.metrics.makespan_s > level.metrics.makespan_s, "climbs take time");
@@ -368,7 +378,10 @@ fn sorties_stay_within_endurance_with_their_climbs() {
             let (bx, by) = local(w[1].lat, w[1].lon);
             let dz = w[1].alt_amsl - w[0].alt_amsl;
             let hover = if k > 0 && w[0].kind == "cell" { uav.hover_s } else { 0.0 };
-            t += hover + (bx - ax).hypot(by - ay) / uav.speed_mps + dz.max(0.0) / uav.climb_mps + (-dz).max(0.0) / uav.descent_mps;
+            t += hover
+                + (bx - ax).hypot(by - ay) / uav.speed_mps
+                + dz.max(0.0) / uav.climb_mps
+                + (-dz).max(0.0) / uav.descent_mps;
         }
         assert!(t <= usable + 0.5, "a sortie of {t:.1} s, {usable} s usable");
         assert!((t - f.last().unwrap().eta_s).abs() < 0.5, "{t} vs the CSV's {}", f.last().unwrap().eta_s);
@@ -441,7 +454,8 @@ fn exports_give_absolute_altitudes_and_each_frame_what_it_means() {
     }
     let kml = &export(&flown, Format::Kml).unwrap()[0].contents;
     assert!(kml.contains("<altitudeMode>absolute</altitudeMode>") && !kml.contains("relativeToGround"));
-    let geojson: serde_json::Value = serde_json::from_str(&export(&flown, Format::GeoJson).unwrap()[0].contents).unwrap();
+    let geojson: serde_json::Value =
+        serde_json::from_str(&export(&flown, Format::GeoJson).unwrap()[0].contents).unwrap();
     let tour = geojson["features"].as_array().unwrap().iter().find(|f| f["properties"]["kind"] == "tour").unwrap();
     let first = &tour["geometry"]["coordinates"][1];
     assert_eq!(first.as_array().unwrap().len(), 3, "3-D positions");
@@ -471,10 +485,7 @@ fn bad_models_and_settings_get_one_clear_error_each() {
     assert!(msg("m.tif", &mercator).contains("EPSG:3857"), "{}", msg("m.tif", &mercator));
     // A plain TIFF has no place on Earth.
     let mut plain = Vec::new();
-    TiffEncoder::new(Cursor::new(&mut plain))
-        .unwrap()
-        .write_image::<colortype::Gray32Float>(2, 2, &[0.0; 4])
-        .unwrap();
+    TiffEncoder::new(Cursor::new(&mut plain)).unwrap().write_image::<colortype::Gray32Float>(2, 2, &[0.0; 4]).unwrap();
     assert!(msg("plain.tif", &plain).contains("GeoTIFF keys"));
     // SRTM: the wrong size, and a name without its corner.
     assert!(msg("N45E006.hgt", &[0u8; 1000]).contains("1201 × 1201"));
@@ -484,7 +495,8 @@ fn bad_models_and_settings_get_one_clear_error_each() {
 
     let level = plan(&scenario(Method::Cluster)).unwrap();
     // A model that misses the area names the missing extent.
-    let small = Raster { cols: 20, rows: 20, values: raster.values[..400].to_vec(), ..Raster::geographic(0.0001, hill) };
+    let small =
+        Raster { cols: 20, rows: 20, values: raster.values[..400].to_vec(), ..Raster::geographic(0.0001, hill) };
     let err = fly(&level, &dem_of(&small.tiff(None))).unwrap_err().to_string();
     assert!(err.contains("does not cover") && err.contains("latitudes 45.0") && err.contains("more points"), "{err}");
     // Nodata under a waypoint names the cell.

@@ -13,7 +13,9 @@ pub enum TerrainError {
         reason: String,
     },
     /// Points of the mission lie outside every DEM tile.
-    #[error("the elevation model does not cover {what}: latitudes {south:.5}° to {north:.5}°, longitudes {west:.5}° to {east:.5}° are missing (the model covers {covered})")]
+    #[error(
+        "the elevation model does not cover {what}: latitudes {south:.5}° to {north:.5}°, longitudes {west:.5}° to {east:.5}° are missing (the model covers {covered})"
+    )]
     NotCovered {
         /// What is not covered ("cell 12 and 40 more cells", "base depot").
         what: String,
@@ -42,7 +44,9 @@ pub enum TerrainError {
     #[error("{0}")]
     Setting(String),
     /// Flying above the base, a waypoint would be too close to the ground.
-    #[error("cell {cell}: flying {altitude_m:.1} m above its base puts it {clearance_m:.1} m above the ground there, less than the {needed_m:.1} m the clearance rule asks (fly above the ground instead: altitude mode agl)")]
+    #[error(
+        "cell {cell}: flying {altitude_m:.1} m above its base puts it {clearance_m:.1} m above the ground there, less than the {needed_m:.1} m the clearance rule asks (fly above the ground instead: altitude mode agl)"
+    )]
     BelowClearance {
         /// The cell.
         cell: u32,
@@ -54,7 +58,9 @@ pub enum TerrainError {
         needed_m: f64,
     },
     /// A cell that no sortie can fly once its climbs are counted.
-    #[error("cell {cell} cannot be flown by {uav} within its usable endurance once the climbs are counted: {time_s:.1} s for a sortie to it alone, {usable_s:.1} s usable")]
+    #[error(
+        "cell {cell} cannot be flown by {uav} within its usable endurance once the climbs are counted: {time_s:.1} s for a sortie to it alone, {usable_s:.1} s usable"
+    )]
     OutOfEndurance {
         /// The cell.
         cell: u32,

@@ -18,8 +18,6 @@ fn kml_color([r, g, b, _]: palette::Rgba8, alpha: u8) -> String {
 /// The fleet's `plan.kml`.
 pub fn file(w: &Waypoints<'_>) -> ExportFile {
     let plan = w.plan;
-    let alt = w.mission.altitude_m;
-    let mode = if plan.terrain.is_some() { "absolute" } else { "relativeToGround" };
     let mut k = String::new();
     k.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     k.push_str("<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n<name>hexfleet plan</name>\n");
@@ -96,6 +94,20 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
         }
         k.push_str("</Folder>\n");
     }
+    tours_folder(w, &mut k);
+    k.push_str("</Document>\n</kml>\n");
+    ExportFile { name: "plan.kml".into(), contents: k }
+}
+
+/// `text` with the characters XML gives a meaning escaped.
+fn xml_text(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+/// The Tours folder: one line string per sortie (see the module documentation for its altitudes).
+fn tours_folder(w: &Waypoints<'_>, k: &mut String) {
+    let alt = w.mission.altitude_m;
+    let mode = if w.plan.terrain.is_some() { "absolute" } else { "relativeToGround" };
     k.push_str("<Folder><name>Tours</name>\n");
     for f in &w.flights {
         let (uav, flight) = (f.uav, &f.waypoints);
@@ -122,11 +134,5 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
             coords.join(" ")
         );
     }
-    k.push_str("</Folder>\n</Document>\n</kml>\n");
-    ExportFile { name: "plan.kml".into(), contents: k }
-}
-
-/// `text` with the characters XML gives a meaning escaped.
-fn xml_text(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    k.push_str("</Folder>\n");
 }

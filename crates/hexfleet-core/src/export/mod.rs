@@ -370,7 +370,9 @@ pub enum ExportError {
     #[error("the plan cannot be exported: {0}")]
     InvalidPlan(#[from] LoadError),
     /// Altitudes above sea level or the terrain asked of a plan without one.
-    #[error("the plan was not flown over an elevation model: its altitudes are relative to the base only (use the relative altitude frame, or plan with a DEM)")]
+    #[error(
+        "the plan was not flown over an elevation model: its altitudes are relative to the base only (use the relative altitude frame, or plan with a DEM)"
+    )]
     NoTerrain,
 }
 

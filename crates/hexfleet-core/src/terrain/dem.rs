@@ -134,7 +134,7 @@ impl DemTile {
             Crs::Utm { zone, north } => {
                 let south = if north { "" } else { " +south" };
                 let text = format!("+proj=utm +zone={zone}{south} +datum=WGS84 +units=m +no_defs");
-                let proj = proj4rs::Proj::from_proj_string(&text).map_err(|e| bad(format!("{}: {e}", text)))?;
+                let proj = proj4rs::Proj::from_proj_string(&text).map_err(|e| bad(format!("{text}: {e}")))?;
                 let wgs = proj4rs::Proj::from_proj_string("+proj=longlat +datum=WGS84 +no_defs")
                     .map_err(|e| bad(e.to_string()))?;
                 Some((wgs, proj))
@@ -144,7 +144,8 @@ impl DemTile {
         // The extent in degrees, from the corner samples (and edge middles for UTM).
         let mut lats = Vec::new();
         let mut lons = Vec::new();
-        for (fu, fv) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (0.5, 0.0), (0.5, 1.0), (0.0, 0.5), (1.0, 0.5)] {
+        for (fu, fv) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (0.5, 0.0), (0.5, 1.0), (0.0, 0.5), (1.0, 0.5)]
+        {
             let x = x0 + fu * (cols - 1) as f64 * dx;
             let y = y0 - fv * (rows - 1) as f64 * dy;
             let at = tile.to_wgs84(x, y).ok_or_else(|| bad("the tile's corners are not on Earth".into()))?;
@@ -152,8 +153,12 @@ impl DemTile {
             lons.push(at.lon_deg);
         }
         let fold = |v: &[f64], f: fn(f64, f64) -> f64, init| v.iter().copied().fold(init, f);
-        info.extent_deg =
-            [fold(&lons, f64::min, 180.0), fold(&lats, f64::min, 90.0), fold(&lons, f64::max, -180.0), fold(&lats, f64::max, -90.0)];
+        info.extent_deg = [
+            fold(&lons, f64::min, 180.0),
+            fold(&lats, f64::min, 90.0),
+            fold(&lons, f64::max, -180.0),
+            fold(&lats, f64::max, -90.0),
+        ];
         info.crs = format!("EPSG:{}", crs.epsg());
         info.columns = cols;
         info.rows = rows;
@@ -181,7 +186,7 @@ impl DemTile {
     }
 
     /// CRS coordinates of `at`.
-    fn from_wgs84(&self, at: LatLon) -> Option<(f64, f64)> {
+    fn crs_of(&self, at: LatLon) -> Option<(f64, f64)> {
         match &self.utm {
             None => Some((at.lon_deg, at.lat_deg)),
             Some((wgs, utm)) => {
@@ -207,7 +212,7 @@ impl DemTile {
 
     /// Continuous sample indices of `at`, if the tile covers it.
     fn spot(&self, at: LatLon) -> Option<(f64, f64)> {
-        let (x, y) = self.from_wgs84(at)?;
+        let (x, y) = self.crs_of(at)?;
         let u = (x - self.x0) / self.dx;
         let v = (self.y0 - y) / self.dy;
         let inside = |w: f64, n: usize| (-0.5..=(n as f64 - 0.5)).contains(&w);
@@ -220,31 +225,46 @@ impl DemTile {
             Samples::I16(values) => f64::from(values[row * self.cols + col]),
             Samples::Tiff(tiff) => {
                 // The sample's own point in model space (the middle of its pixel).
-                let coord = geo_types::Coord {
-                    x: self.x0 + col as f64 * self.dx,
-                    y: self.y0 - row as f64 * self.dy,
-                };
+                let coord = geo_types::Coord { x: self.x0 + col as f64 * self.dx, y: self.y0 - row as f64 * self.dy };
                 tiff.get_value_at::<f64>(&coord, 0)?
             }
         };
-        let missing = !value.is_finite() || self.nodata.is_some_and(|n| value == n || (n.is_nan() && value.is_nan()));
+        // Nodata is one exact value, compared at the samples' 32-bit
+        // precision (a file may write a float's nodata with fewer digits).
+        let same = |n: f64| (value as f32).to_bits() == (n as f32).to_bits();
+        let missing = !value.is_finite() || self.nodata.is_some_and(same);
         (!missing).then_some(value)
+    }
+
+    /// The square of four samples whose bilinear patch holds continuous
+    /// indices `(u, v)` (clamped to the samples): its north-west sample.
+    pub(crate) fn square_of(&self, u: f64, v: f64) -> (usize, usize) {
+        let u = u.clamp(0.0, (self.cols - 1) as f64);
+        let v = v.clamp(0.0, (self.rows - 1) as f64);
+        ((u.floor() as usize).min(self.cols - 2), (v.floor() as usize).min(self.rows - 2))
+    }
+
+    /// The four samples of the square at `(i, j)`: north-west, north-east,
+    /// south-west, south-east; `None` where one is nodata.
+    pub(crate) fn square(&self, (i, j): (usize, usize)) -> Option<[f64; 4]> {
+        Some([self.sample(i, j)?, self.sample(i + 1, j)?, self.sample(i, j + 1)?, self.sample(i + 1, j + 1)?])
+    }
+
+    /// The bilinear height at continuous indices `(u, v)` over the square
+    /// `(i, j)` with samples `h` (indices clamped to the samples).
+    pub(crate) fn bilinear(&self, (i, j): (usize, usize), h: [f64; 4], u: f64, v: f64) -> f64 {
+        let fu = u.clamp(0.0, (self.cols - 1) as f64) - i as f64;
+        let fv = v.clamp(0.0, (self.rows - 1) as f64) - j as f64;
+        let top = h[0] + (h[1] - h[0]) * fu;
+        let bottom = h[2] + (h[3] - h[2]) * fu;
+        top + (bottom - top) * fv
     }
 
     /// The bilinear height at continuous indices `(u, v)` (clamped to the
     /// samples), `None` where a sample needed is nodata.
     pub(crate) fn height_at(&self, u: f64, v: f64) -> Option<f64> {
-        let u = u.clamp(0.0, (self.cols - 1) as f64);
-        let v = v.clamp(0.0, (self.rows - 1) as f64);
-        let (i, j) = ((u.floor() as usize).min(self.cols - 2), (v.floor() as usize).min(self.rows - 2));
-        let (fu, fv) = (u - i as f64, v - j as f64);
-        let h00 = self.sample(i, j)?;
-        let h10 = self.sample(i + 1, j)?;
-        let h01 = self.sample(i, j + 1)?;
-        let h11 = self.sample(i + 1, j + 1)?;
-        let top = h00 + (h10 - h00) * fu;
-        let bottom = h01 + (h11 - h01) * fu;
-        Some(top + (bottom - top) * fv)
+        let square = self.square_of(u, v);
+        Some(self.bilinear(square, self.square(square)?, u, v))
     }
 }
 
@@ -307,7 +327,7 @@ impl Dem {
     /// The continuous indices of `at` in tile `k` (even outside it).
     pub(crate) fn indices_in(&self, k: usize, at: LatLon) -> Option<DVec2> {
         let t = &self.tiles[k];
-        let (x, y) = t.from_wgs84(at)?;
+        let (x, y) = t.crs_of(at)?;
         Some(DVec2::new((x - t.x0) / t.dx, (t.y0 - y) / t.dy))
     }
 

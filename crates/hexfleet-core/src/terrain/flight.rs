@@ -24,7 +24,7 @@
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
-use super::dem::{Dem, DemInfo, Missing};
+use super::dem::{Dem, DemInfo, Missing, Spot};
 use super::profile::{Flown, Gap, Profile};
 use super::{AltitudeMode, TerrainSpec};
 use crate::assign::Assignment;
@@ -133,33 +133,39 @@ fn mm(x: f64) -> f64 {
 
 /// The terrain under each cell and base; every point not covered is
 /// named in one error, with the extent missing.
-fn ground(dem: &Dem, frame: &GeoFrame, grid: &Grid, prepared: &Prepared) -> Result<(Vec<f64>, Vec<f64>), TerrainError> {
+fn ground(dem: &Dem, frame: &GeoFrame, grid: &Grid, prepared: &Prepared) -> Result<Ground, TerrainError> {
     let mut missing: Vec<(String, LatLon)> = Vec::new();
-    let mut height = |what: &dyn Fn() -> String, p: DVec2| {
+    let mut spots = vec![None; grid.id_count()];
+    let mut height = |what: &dyn Fn() -> String, id: Option<CellId>, p: DVec2| {
         let at = frame.to_wgs84(p);
-        match dem.height(at) {
-            Ok(h) => Ok(h),
-            Err(Missing::NoData) => Err(TerrainError::NoData { what: what(), lat: at.lat_deg, lon: at.lon_deg }),
-            Err(Missing::NotCovered) => {
-                missing.push((what(), at));
-                Ok(0.0)
-            }
+        let Some(spot) = dem.spot(at) else {
+            missing.push((what(), at));
+            return Ok(0.0);
+        };
+        if let Some(id) = id {
+            spots[id as usize] = Some(spot);
         }
+        dem.tile(spot.tile).height_at(spot.u, spot.v).ok_or_else(|| TerrainError::NoData {
+            what: what(),
+            lat: at.lat_deg,
+            lon: at.lon_deg,
+        })
     };
     let mut cells = Vec::with_capacity(grid.len());
     for c in 0..grid.len() as CellId {
-        cells.push(height(&|| format!("cell {c}"), grid.centre(c))?);
+        cells.push(height(&|| format!("cell {c}"), Some(c), grid.centre(c))?);
     }
     let mut bases = Vec::with_capacity(prepared.bases.len());
     for b in &prepared.bases {
-        bases.push(height(&|| format!("base {}", b.name), b.point())?);
+        bases.push(height(&|| format!("base {}", b.name), Some(b.id), b.point())?);
     }
     if let Some((first, _)) = missing.first() {
         let what = match missing.len() {
             1 => first.clone(),
             n => format!("{first} and {} more points", n - 1),
         };
-        let fold = |f: fn(&LatLon) -> f64, g: fn(f64, f64) -> f64, init| missing.iter().map(|(_, a)| f(a)).fold(init, g);
+        let fold =
+            |f: fn(&LatLon) -> f64, g: fn(f64, f64) -> f64, init| missing.iter().map(|(_, a)| f(a)).fold(init, g);
         return Err(TerrainError::NotCovered {
             what,
             south: fold(|a| a.lat_deg, f64::min, 90.0),
@@ -169,7 +175,22 @@ fn ground(dem: &Dem, frame: &GeoFrame, grid: &Grid, prepared: &Prepared) -> Resu
             covered: dem.coverage(),
         });
     }
-    Ok((cells, bases))
+    Ok(Ground { cells, bases, spots })
+}
+
+/// The terrain under each cell and base, and where each cell and depot
+/// lies in the model.
+struct Ground {
+    cells: Vec<f64>,
+    bases: Vec<f64>,
+    spots: Vec<Option<Spot>>,
+}
+
+/// One UAV flown over the terrain.
+struct UavFlight {
+    sorties: Vec<Tour>,
+    paths: Vec<Vec<PathPoint>>,
+    lowest_m: f64,
 }
 
 /// Everything a leg needs: the model, frame, grid and altitudes.
@@ -180,6 +201,7 @@ struct Legs<'a> {
     prepared: &'a Prepared,
     cell_m: &'a [f64],
     base_m: &'a [f64],
+    spots: &'a [Option<Spot>],
     mode: AltitudeMode,
     agl_m: f64,
     floor_m: f64,
@@ -222,7 +244,8 @@ impl Legs<'_> {
         let mut path = vec![self.grid.point(a)];
         path.extend(self.grid.leg_bends(a, b));
         path.push(self.grid.point(b));
-        let profile = Profile::along(self.dem, &self.frame, &path).map_err(|Gap { missing, at }| {
+        let known = (self.spots[a as usize], self.spots[b as usize]);
+        let profile = Profile::along(self.dem, &self.frame, &path, known).map_err(|Gap { missing, at }| {
             let at = self.frame.to_wgs84(at);
             let what = format!("the leg from {} to {} of UAV {uav}", self.name(a), self.name(b));
             match missing {
@@ -257,6 +280,53 @@ impl Legs<'_> {
         (0..sortie.len()).map(|j| self.leg(k, sortie[j], sortie[(j + 1) % sortie.len()])).collect()
     }
 
+    /// UAV `k`'s sorties `list` flown over the terrain: split again with
+    /// the climbs where one no longer fits, and every point of each.
+    fn fly_uav(&self, k: usize, list: &[Tour], uav: &Uav, turnaround_s: f64) -> Result<UavFlight, TerrainError> {
+        let mut legs_of: Vec<Vec<Flown>> = list.iter().map(|s| self.sortie_legs(k, s)).collect::<Result<_, _>>()?;
+        let mut list = list.to_vec();
+        let over = list.iter().zip(&legs_of).any(|(s, l)| !fits(self.sortie_time_s(s, l, uav), uav.usable_s));
+        if uav.limited() && over {
+            let order: Vec<CellId> = list.iter().flat_map(|s| s[1..].iter().copied()).collect();
+            list = self.split(k, &order, uav, turnaround_s)?;
+            legs_of = list.iter().map(|s| self.sortie_legs(k, s)).collect::<Result<_, _>>()?;
+        }
+        let mut lowest_m = f64::INFINITY;
+        let mut paths = Vec::with_capacity(list.len());
+        for (sortie, sortie_legs) in list.iter().zip(&legs_of) {
+            let point = |kind, cell: CellId| {
+                let p = self.grid.point(cell);
+                PathPoint {
+                    kind,
+                    cell: Some(cell),
+                    x_m: mm(p.x),
+                    y_m: mm(p.y),
+                    terrain_m: mm(self.terrain(cell)),
+                    alt_m: mm(self.altitude(k, cell)),
+                }
+            };
+            let mut path = Vec::with_capacity(sortie.len() + 1);
+            path.push(point(PointKind::Base, sortie[0]));
+            for (j, leg) in sortie_legs.iter().enumerate() {
+                lowest_m = lowest_m.min(leg.lowest_clearance_m);
+                for p in &leg.points {
+                    path.push(PathPoint {
+                        kind: if p.climb { PointKind::Climb } else { PointKind::Detour },
+                        cell: None,
+                        x_m: mm(p.at.x),
+                        y_m: mm(p.at.y),
+                        terrain_m: mm(p.terrain_m),
+                        alt_m: mm(p.alt_m),
+                    });
+                }
+                let next = sortie[(j + 1) % sortie.len()];
+                path.push(point(if j + 1 == sortie.len() { PointKind::Base } else { PointKind::Cell }, next));
+            }
+            paths.push(path);
+        }
+        Ok(UavFlight { sorties: list, paths, lowest_m })
+    }
+
     /// UAV `k`'s cells `order` (flying order) split into sorties within
     /// its usable endurance, the climbs counted.
     fn split(&self, k: usize, order: &[CellId], uav: &Uav, turnaround_s: f64) -> Result<Vec<Tour>, TerrainError> {
@@ -271,7 +341,12 @@ impl Legs<'_> {
             back.push(Legs::time_s(uav, d(c, home), &self.leg(k, c, home)?));
             let t = out[i] + back[i] + uav.hover_s;
             if !fits(t, uav.usable_s) {
-                return Err(TerrainError::OutOfEndurance { cell: c, uav: uav.name.clone(), time_s: t, usable_s: uav.usable_s });
+                return Err(TerrainError::OutOfEndurance {
+                    cell: c,
+                    uav: uav.name.clone(),
+                    time_s: t,
+                    usable_s: uav.usable_s,
+                });
             }
             if i > 0 {
                 prefix[i] = prefix[i - 1] + Legs::time_s(uav, d(order[i - 1], c), &self.leg(k, order[i - 1], c)?);
@@ -325,7 +400,7 @@ pub fn fly(plan: &Plan, dem: &Dem) -> Result<Plan, PlanError> {
     let prepared = flown.prepare_with(plan.area.as_ref())?;
     let grid = &prepared.grid;
     let frame = GeoFrame::new(&mission);
-    let (cell_m, base_m) = ground(dem, &frame, grid, &prepared)?;
+    let Ground { cells: cell_m, bases: base_m, spots } = ground(dem, &frame, grid, &prepared)?;
     let legs = Legs {
         dem,
         frame,
@@ -333,6 +408,7 @@ pub fn fly(plan: &Plan, dem: &Dem) -> Result<Plan, PlanError> {
         prepared: &prepared,
         cell_m: &cell_m,
         base_m: &base_m,
+        spots: &spots,
         mode: spec.mode,
         agl_m,
         floor_m: agl_m - tolerance_m,
@@ -354,47 +430,17 @@ pub fn fly(plan: &Plan, dem: &Dem) -> Result<Plan, PlanError> {
             }
         }
     }
-    let mut sorties = Vec::with_capacity(plan.sorties.len());
-    let mut flights = Vec::with_capacity(plan.sorties.len());
-    let mut lowest = f64::INFINITY;
-    for (k, list) in plan.sorties.iter().enumerate() {
-        let uav = &prepared.uavs[k];
-        let mut legs_of: Vec<Vec<Flown>> = list.iter().map(|s| legs.sortie_legs(k, s)).collect::<Result<_, _>>()?;
-        let mut list = list.clone();
-        let over = list.iter().zip(&legs_of).any(|(s, l)| !fits(legs.sortie_time_s(s, l, uav), uav.usable_s));
-        if uav.limited() && over {
-            let order: Vec<CellId> = list.iter().flat_map(|s| s[1..].iter().copied()).collect();
-            list = legs.split(k, &order, uav, prepared.turnaround_s)?;
-            legs_of = list.iter().map(|s| legs.sortie_legs(k, s)).collect::<Result<_, _>>()?;
-        }
-        let mut paths = Vec::with_capacity(list.len());
-        for (sortie, sortie_legs) in list.iter().zip(&legs_of) {
-            let point = |kind, cell: CellId| {
-                let p = grid.point(cell);
-                let terrain = legs.terrain(cell);
-                PathPoint { kind, cell: Some(cell), x_m: mm(p.x), y_m: mm(p.y), terrain_m: mm(terrain), alt_m: mm(legs.altitude(k, cell)) }
-            };
-            let mut path = vec![point(PointKind::Base, sortie[0])];
-            for (j, leg) in sortie_legs.iter().enumerate() {
-                lowest = lowest.min(leg.lowest_clearance_m);
-                for p in &leg.points {
-                    path.push(PathPoint {
-                        kind: if p.climb { PointKind::Climb } else { PointKind::Detour },
-                        cell: None,
-                        x_m: mm(p.at.x),
-                        y_m: mm(p.at.y),
-                        terrain_m: mm(p.terrain_m),
-                        alt_m: mm(p.alt_m),
-                    });
-                }
-                let next = sortie[(j + 1) % sortie.len()];
-                path.push(point(if j + 1 == sortie.len() { PointKind::Base } else { PointKind::Cell }, next));
-            }
-            paths.push(path);
-        }
-        sorties.push(list);
-        flights.push(paths);
-    }
+    let fly_one = |k: usize| legs.fly_uav(k, &plan.sorties[k], &prepared.uavs[k], prepared.turnaround_s);
+    #[cfg(not(target_arch = "wasm32"))]
+    let flown: Vec<UavFlight> = {
+        use rayon::prelude::*;
+        (0..plan.sorties.len()).into_par_iter().map(fly_one).collect::<Result<_, _>>()?
+    };
+    #[cfg(target_arch = "wasm32")]
+    let flown: Vec<UavFlight> = (0..plan.sorties.len()).map(fly_one).collect::<Result<_, _>>()?;
+    let lowest = flown.iter().map(|f| f.lowest_m).fold(f64::INFINITY, f64::min);
+    let (sorties, flights): (Vec<Vec<Tour>>, Vec<Vec<Vec<PathPoint>>>) =
+        flown.into_iter().map(|f| (f.sorties, f.paths)).unzip();
     let range = cell_m
         .iter()
         .enumerate()
@@ -453,7 +499,11 @@ pub fn check_against(plan: &Plan, dem: &Dem) -> Result<(), TerrainError> {
             for (i, p) in path.iter().enumerate() {
                 let at = frame.to_wgs84(p.point());
                 let what = format!("point {i} of UAV {k}'s sortie {}", j + 1);
-                let h = dem.height(at).map_err(|_| TerrainError::NoData { what: what.clone(), lat: at.lat_deg, lon: at.lon_deg })?;
+                let h = dem.height(at).map_err(|_| TerrainError::NoData {
+                    what: what.clone(),
+                    lat: at.lat_deg,
+                    lon: at.lon_deg,
+                })?;
                 if (h - p.terrain_m).abs() > 0.05 {
                     return Err(TerrainError::Setting(format!(
                         "{what}: the plan records the terrain at {:.2} m, the model gives {h:.2} m",
@@ -479,7 +529,7 @@ pub(crate) fn check_record(plan: &Plan, prepared: &Prepared) -> Result<(), LoadE
     };
     let agl = plan.scenario.mission.altitude_m;
     let tolerance = spec.tolerance(agl).map_err(|e| field("scenario.terrain", e.to_string()))?;
-    if record.mode != spec.mode || record.agl_m != agl || (record.tolerance_m - tolerance).abs() > 1e-9 {
+    if record.mode != spec.mode || (record.agl_m - agl).abs() > 1e-9 || (record.tolerance_m - tolerance).abs() > 1e-9 {
         return Err(field("terrain", "its mode, AGL or tolerance do not match the scenario's".into()));
     }
     let grid = &prepared.grid;
@@ -490,7 +540,10 @@ pub(crate) fn check_record(plan: &Plan, prepared: &Prepared) -> Result<(), LoadE
         return Err(field("terrain.bases_m", format!("not {} entries", prepared.bases.len())));
     }
     if record.flights.len() != plan.sorties.len() {
-        return Err(field("terrain.flights", format!("{} entries for {} UAVs", record.flights.len(), plan.sorties.len())));
+        return Err(field(
+            "terrain.flights",
+            format!("{} entries for {} UAVs", record.flights.len(), plan.sorties.len()),
+        ));
     }
     let near = |a: f64, b: f64, eps: f64| a.is_finite() && b.is_finite() && (a - b).abs() <= eps;
     for (k, (paths, list)) in record.flights.iter().zip(&plan.sorties).enumerate() {
@@ -500,12 +553,21 @@ pub(crate) fn check_record(plan: &Plan, prepared: &Prepared) -> Result<(), LoadE
         };
         let base_alt = record.bases_m[b] + agl;
         if paths.len() != list.len() {
-            return Err(field(&format!("terrain.flights[{k}]"), format!("{} sorties, the plan has {}", paths.len(), list.len())));
+            return Err(field(
+                &format!("terrain.flights[{k}]"),
+                format!("{} sorties, the plan has {}", paths.len(), list.len()),
+            ));
         }
         for (j, (path, sortie)) in paths.iter().zip(list).enumerate() {
             let name = format!("terrain.flights[{k}][{j}]");
             let ends = [path.first(), path.last()];
-            if path.len() < 3 || ends.iter().any(|p| p.is_none_or(|p| p.kind != PointKind::Base || p.cell != Some(home) || !near(p.alt_m, base_alt, 0.01))) {
+            if path.len() < 3
+                || ends.iter().any(|p| {
+                    p.is_none_or(|p| {
+                        p.kind != PointKind::Base || p.cell != Some(home) || !near(p.alt_m, base_alt, 0.01)
+                    })
+                })
+            {
                 return Err(field(&name, "must start and end over its UAV's base at its take-off altitude".into()));
             }
             let cells: Vec<&PathPoint> = path.iter().filter(|p| p.kind == PointKind::Cell).collect();
@@ -516,10 +578,11 @@ pub(crate) fn check_record(plan: &Plan, prepared: &Prepared) -> Result<(), LoadE
                 if !(p.x_m.is_finite() && p.y_m.is_finite() && p.terrain_m.is_finite() && p.alt_m.is_finite()) {
                     return Err(field(&name, "a point is not a finite number".into()));
                 }
-                if let (PointKind::Cell | PointKind::Base, Some(c)) = (p.kind, p.cell) {
-                    if (c as usize) < grid.id_count() && grid.point(c).distance(p.point()) > 0.002 {
-                        return Err(field(&name, format!("the point over {c} is not at its centre")));
-                    }
+                if let (PointKind::Cell | PointKind::Base, Some(c)) = (p.kind, p.cell)
+                    && (c as usize) < grid.id_count()
+                    && grid.point(c).distance(p.point()) > 0.002
+                {
+                    return Err(field(&name, format!("the point over {c} is not at its centre")));
                 }
                 let want = match (spec.mode, p.kind) {
                     (AltitudeMode::Agl, PointKind::Cell) => Some(p.terrain_m + agl),
@@ -527,7 +590,10 @@ pub(crate) fn check_record(plan: &Plan, prepared: &Prepared) -> Result<(), LoadE
                     _ => None,
                 };
                 if want.is_some_and(|w| !near(p.alt_m, w, 0.01)) {
-                    return Err(field(&name, format!("a waypoint's altitude {:.2} m is not what the altitude mode gives", p.alt_m)));
+                    return Err(field(
+                        &name,
+                        format!("a waypoint's altitude {:.2} m is not what the altitude mode gives", p.alt_m),
+                    ));
                 }
             }
         }

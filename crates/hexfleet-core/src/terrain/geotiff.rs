@@ -8,7 +8,7 @@
 //! transformation without rotation. Anything else is refused by
 //! name.
 
-use std::io::Cursor;
+use std::io::{Read, Seek};
 
 use tiff::decoder::Decoder;
 use tiff::tags::Tag;
@@ -20,13 +20,19 @@ use crate::error::TerrainError;
 const MODEL_PROJECTED: u16 = 1;
 const MODEL_GEOGRAPHIC: u16 = 2;
 
-/// Reads a GeoTIFF named `file` from `bytes`.
-pub fn read(file: &str, bytes: &[u8], info: DemInfo) -> Result<DemTile, TerrainError> {
+/// Reads a GeoTIFF named `file` from the source `open` gives (twice: the
+/// tags, then the raster, so that a file is never held in memory whole).
+pub fn read<R: Read + Seek>(
+    file: &str,
+    open: &dyn Fn() -> std::io::Result<R>,
+    info: DemInfo,
+) -> Result<DemTile, TerrainError> {
     let bad = |reason: String| TerrainError::File { file: file.to_owned(), reason };
     let tiff_error = |e: tiff::TiffError| bad(format!("not a readable TIFF ({e})"));
+    let io_error = |e: std::io::Error| bad(format!("cannot be read ({e})"));
     // Tags first (no raster decoded): the georeferencing and nodata tags.
-    let mut decoder = Decoder::new(Cursor::new(bytes)).map_err(tiff_error)?;
-    let has = |d: &mut Decoder<Cursor<&[u8]>>, tag: Tag| d.find_tag(tag).map(|v| v.is_some()).unwrap_or(false);
+    let mut decoder = Decoder::new(open().map_err(io_error)?).map_err(tiff_error)?;
+    let has = |d: &mut Decoder<R>, tag: Tag| d.find_tag(tag).is_ok_and(|v| v.is_some());
     if !has(&mut decoder, Tag::GeoKeyDirectoryTag) {
         return Err(bad("a plain TIFF without GeoTIFF keys: where it lies on Earth is unknown".into()));
     }
@@ -48,7 +54,8 @@ pub fn read(file: &str, bytes: &[u8], info: DemInfo) -> Result<DemTile, TerrainE
         Ok(None) => None,
         Err(e) => return Err(tiff_error(e)),
     };
-    let geo = geotiff::GeoTiff::read(Cursor::new(bytes)).map_err(tiff_error)?;
+    drop(decoder);
+    let geo = geotiff::GeoTiff::read(open().map_err(io_error)?).map_err(tiff_error)?;
     if geo.num_samples != 1 {
         return Err(bad(format!("{} bands: an elevation model has one", geo.num_samples)));
     }

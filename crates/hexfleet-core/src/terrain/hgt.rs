@@ -47,7 +47,15 @@ pub fn read(file: &str, bytes: &[u8], info: DemInfo) -> Result<DemTile, TerrainE
     let step = 1.0 / (side - 1) as f64;
     let info = DemInfo { format: "SRTM HGT".into(), datum: "EGM96 geoid (orthometric heights)".into(), ..info };
     let origin = (f64::from(lon), f64::from(lat) + 1.0);
-    DemTile::new(info, Crs::Geographic, (side, side), origin, (step, step), Samples::I16(samples), Some(f64::from(NODATA)))
+    DemTile::new(
+        info,
+        Crs::Geographic,
+        (side, side),
+        origin,
+        (step, step),
+        Samples::I16(samples),
+        Some(f64::from(NODATA)),
+    )
 }
 
 #[cfg(test)]

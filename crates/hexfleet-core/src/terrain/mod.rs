@@ -92,8 +92,56 @@ impl TerrainSpec {
 /// Reads one DEM tile named `file` (its name: `.hgt` tiles are located by
 /// it) from `bytes`: a GeoTIFF (by its TIFF header) or an SRTM `.hgt`.
 pub fn read_dem(file: &str, bytes: &[u8]) -> Result<DemTile, TerrainError> {
+    let sha256 = hex(&Sha256::digest(bytes));
+    let open = || Ok(std::io::Cursor::new(bytes));
+    read_tile(file, bytes.get(..4).unwrap_or_default(), &open, &|| Ok(bytes.to_vec()), sha256)
+}
+
+/// Reads one DEM tile from the file at `path`, never holding a GeoTIFF's
+/// bytes and its samples at once (the SHA-256 streamed beforehand).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn read_dem_file(path: &std::path::Path) -> Result<DemTile, TerrainError> {
+    use std::io::Read as _;
+    let name = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+    let bad = |e: std::io::Error| TerrainError::File { file: name.clone(), reason: format!("cannot be read ({e})") };
+    let open = || std::fs::File::open(path).map(std::io::BufReader::new);
+    let mut hasher = Sha256::new();
+    let mut head = Vec::new();
+    let mut reader = open().map_err(bad)?;
+    let mut chunk = vec![0u8; 1 << 20];
+    loop {
+        let n = reader.read(&mut chunk).map_err(bad)?;
+        if n == 0 {
+            break;
+        }
+        if head.len() < 4 {
+            head.extend_from_slice(&chunk[..n.min(4)]);
+        }
+        hasher.update(&chunk[..n]);
+    }
+    head.truncate(4);
+    read_tile(&name, &head, &open, &|| std::fs::read(path), hex(&hasher.finalize()))
+}
+
+/// Lower-case hexadecimal of `bytes`.
+fn hex(bytes: &[u8]) -> String {
+    use std::fmt::Write as _;
+    bytes.iter().fold(String::with_capacity(2 * bytes.len()), |mut out, b| {
+        let _ = write!(out, "{b:02x}");
+        out
+    })
+}
+
+/// Reads a tile named `file` whose first bytes are `head`: a GeoTIFF from
+/// `open`, an SRTM tile from `all`.
+fn read_tile<R: std::io::Read + std::io::Seek>(
+    file: &str,
+    head: &[u8],
+    open: &dyn Fn() -> std::io::Result<R>,
+    all: &dyn Fn() -> std::io::Result<Vec<u8>>,
+    sha256: String,
+) -> Result<DemTile, TerrainError> {
     let name = file.rsplit(['/', '\\']).next().unwrap_or(file);
-    let sha256: String = Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect();
     let info = DemInfo {
         file: name.to_owned(),
         format: String::new(),
@@ -106,11 +154,13 @@ pub fn read_dem(file: &str, bytes: &[u8]) -> Result<DemTile, TerrainError> {
         datum: String::new(),
         sha256,
     };
-    let tiff = bytes.starts_with(b"II*\0") || bytes.starts_with(b"MM\0*") || bytes.starts_with(b"II+\0");
+    let tiff = head.starts_with(b"II*\0") || head.starts_with(b"MM\0*") || head.starts_with(b"II+\0");
     if tiff {
-        geotiff::read(name, bytes, info)
+        geotiff::read(name, open, info)
     } else if name.to_ascii_lowercase().ends_with(".hgt") {
-        hgt::read(name, bytes, info)
+        let bytes =
+            all().map_err(|e| TerrainError::File { file: name.to_owned(), reason: format!("cannot be read ({e})") })?;
+        hgt::read(name, &bytes, info)
     } else {
         Err(TerrainError::File {
             file: name.to_owned(),

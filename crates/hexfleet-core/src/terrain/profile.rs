@@ -22,7 +22,7 @@
 
 use glam::DVec2;
 
-use super::dem::{Dem, Missing};
+use super::dem::{Dem, Missing, Spot};
 use crate::geo::GeoFrame;
 
 /// One piece of a leg: the height `f0 + b·x + c·x²` for `x` from 0 to 1
@@ -89,26 +89,48 @@ pub(crate) struct Gap {
 }
 
 impl Profile {
-    /// The terrain along `path` (local points; at least two).
-    pub(crate) fn along(dem: &Dem, frame: &GeoFrame, path: &[DVec2]) -> Result<Profile, Gap> {
+    /// The terrain along `path` (local points; at least two), where the
+    /// model has its first and last point when `known` gives them.
+    pub(crate) fn along(
+        dem: &Dem,
+        frame: &GeoFrame,
+        path: &[DVec2],
+        known: (Option<Spot>, Option<Spot>),
+    ) -> Result<Profile, Gap> {
         let mut profile = Profile::default();
         profile.s.push(0.0);
         profile.pos.push(path[0]);
         profile.vertices.push(0);
-        for w in path.windows(2) {
-            profile.segment(dem, frame, w[0], w[1], 0)?;
+        let last = path.len() - 2;
+        for (k, w) in path.windows(2).enumerate() {
+            let ends = (if k == 0 { known.0 } else { None }, if k == last { known.1 } else { None });
+            profile.segment(dem, frame, (w[0], w[1]), ends, 0)?;
             profile.vertices.push(profile.s.len() - 1);
         }
         Ok(profile)
     }
 
     /// Adds the pieces from `p` (the last cut) to `q`, split where a part
-    /// leaves the tile that covers its start.
-    fn segment(&mut self, dem: &Dem, frame: &GeoFrame, p: DVec2, q: DVec2, depth: u32) -> Result<(), Gap> {
-        let spot = dem.spot(frame.to_wgs84(p)).ok_or(Gap { missing: Missing::NotCovered, at: p })?;
+    /// leaves the tile that covers its start (`known`: where the model has
+    /// `p` and `q`, if given).
+    fn segment(
+        &mut self,
+        dem: &Dem,
+        frame: &GeoFrame,
+        (p, q): (DVec2, DVec2),
+        known: (Option<Spot>, Option<Spot>),
+        depth: u32,
+    ) -> Result<(), Gap> {
+        let spot = match known.0 {
+            Some(spot) => spot,
+            None => dem.spot(frame.to_wgs84(p)).ok_or(Gap { missing: Missing::NotCovered, at: p })?,
+        };
         let tile = spot.tile;
         let a = DVec2::new(spot.u, spot.v);
-        let b = dem.indices_in(tile, frame.to_wgs84(q)).filter(|&b| dem.within(tile, b));
+        let b = match known.1 {
+            Some(end) if end.tile == tile => Some(DVec2::new(end.u, end.v)),
+            _ => dem.indices_in(tile, frame.to_wgs84(q)).filter(|&b| dem.within(tile, b)),
+        };
         match b {
             Some(b) => self.pieces_in(dem, tile, (p, q), (a, b)),
             None if depth >= 40 || p.distance(q) < 1e-3 => {
@@ -119,8 +141,8 @@ impl Profile {
             }
             None => {
                 let mid = 0.5 * (p + q);
-                self.segment(dem, frame, p, mid, depth + 1)?;
-                self.segment(dem, frame, mid, q, depth + 1)
+                self.segment(dem, frame, (p, mid), (Some(spot), None), depth + 1)?;
+                self.segment(dem, frame, (mid, q), (None, known.1), depth + 1)
             }
         }
     }
@@ -145,15 +167,17 @@ impl Profile {
         cuts.dedup_by(|x, y| (*x - *y).abs() < 1e-12);
         let length = p.distance(q);
         let start = *self.s.last().unwrap_or(&0.0);
-        let height = |tau: f64| {
-            let w = a + (b - a) * tau;
-            t.height_at(w.x, w.y).ok_or(Gap { missing: Missing::NoData, at: p + (q - p) * tau })
-        };
-        let mut f_prev = height(0.0)?;
+        let gap = |tau: f64| Gap { missing: Missing::NoData, at: p + (q - p) * tau };
+        let mut f_prev = t.height_at(a.x, a.y).ok_or_else(|| gap(0.0))?;
         for w in cuts.windows(2) {
             let (ta, tb) = (w[0], w[1]);
-            let f1 = height(tb)?;
-            let fm = height(0.5 * (ta + tb))?;
+            // One square of samples holds the whole piece: read it once.
+            let mid = a + (b - a) * (0.5 * (ta + tb));
+            let square = t.square_of(mid.x, mid.y);
+            let h = t.square(square).ok_or_else(|| gap(ta))?;
+            let end = a + (b - a) * tb;
+            let f1 = t.bilinear(square, h, end.x, end.y);
+            let fm = t.bilinear(square, h, mid.x, mid.y);
             let c = 2.0 * (f_prev + f1 - 2.0 * fm);
             let piece = Piece { f0: f_prev, b: f1 - f_prev - c, c };
             self.pieces.push(piece);
@@ -215,8 +239,12 @@ impl Profile {
                 last = k;
             }
         }
-        let lowest_clearance_m =
-            self.pieces.iter().enumerate().map(|(k, p)| p.lowest_clearance(alt[k], alt[k + 1])).fold(f64::INFINITY, f64::min);
+        let lowest_clearance_m = self
+            .pieces
+            .iter()
+            .enumerate()
+            .map(|(k, p)| p.lowest_clearance(alt[k], alt[k + 1]))
+            .fold(f64::INFINITY, f64::min);
         // The points to fly through: climb points and the path's bends, in order.
         let bends = &self.vertices[1..self.vertices.len() - 1];
         let mut points = Vec::new();
@@ -230,7 +258,11 @@ impl Profile {
         let mut descent_m = 0.0;
         let mut prev = za;
         for a in points.iter().map(|p| p.alt_m).chain([zb]) {
-            if a > prev { climb_m += a - prev } else { descent_m += prev - a }
+            if a > prev {
+                climb_m += a - prev;
+            } else {
+                descent_m += prev - a;
+            }
             prev = a;
         }
         Flown { points, climb_m, descent_m, lowest_clearance_m }
