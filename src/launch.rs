@@ -1,7 +1,7 @@
 //! The desktop app's command line:
 //!
 //! ```text
-//! hexfleet-app [PLAN.json] [--tiles osm|off|URL] [--tile-cache DIR]
+//! hexfleet-app [PLAN.json] [--dem FILE] [--tiles osm|off|URL] [--tile-cache DIR]
 //! hexfleet-app --render PLAN.json --out MAP.png [--size WxH] [--tiles osm|off|URL]
 //!              [--tile-cache DIR] [--north-up] [--no-legend]
 //! ```
@@ -13,12 +13,13 @@ use crate::headless::RenderJob;
 use crate::tiles::{Background, BackgroundKind};
 
 /// The usage text.
-pub const USAGE: &str = "usage: hexfleet-app [PLAN.json] [--tiles osm|off|URL] [--tile-cache DIR]
+pub const USAGE: &str = "usage: hexfleet-app [PLAN.json] [--dem FILE] [--tiles osm|off|URL] [--tile-cache DIR]
        hexfleet-app --render PLAN.json --out MAP.png [--size WxH] [--tiles osm|off|URL]
                     [--tile-cache DIR] [--north-up] [--no-legend]
   --tiles       the map background: OpenStreetMap (osm), none (off), or a tile URL
                 template with {z}, {x} and {y}, e.g. http://localhost:8080/{z}/{x}/{y}.png
   --tile-cache  where tiles are cached on disk (default: the platform's cache folder)
+  --dem         an elevation model (GeoTIFF or SRTM .hgt) to fly the plans over
   --render      write a picture of the plan file to --out and exit, without a window
   --size        the picture's width and height in pixels (default 1920x1080)";
 
@@ -33,6 +34,8 @@ pub enum Launch {
         background: Option<Background>,
         /// The tile cache, if given.
         tile_cache_dir: Option<PathBuf>,
+        /// The elevation model to open first, if given.
+        dem: Option<PathBuf>,
     },
     /// Render a picture and exit.
     Render(RenderJob),
@@ -78,6 +81,7 @@ pub fn parse(args: &[String]) -> Result<Launch, String> {
     let mut tile_cache_dir = None;
     let mut north_up = false;
     let mut legend = true;
+    let mut dem = None;
     let mut it = args.iter();
     while let Some(arg) = it.next() {
         let mut value = |name: &str| it.next().cloned().ok_or_else(|| format!("{name} needs a value\n{USAGE}"));
@@ -93,12 +97,14 @@ pub fn parse(args: &[String]) -> Result<Launch, String> {
             "--tile-cache" => tile_cache_dir = Some(PathBuf::from(value("--tile-cache")?)),
             "--north-up" => north_up = true,
             "--no-legend" => legend = false,
+            "--dem" => dem = Some(PathBuf::from(value("--dem")?)),
             flag if flag.starts_with('-') => return Err(format!("unknown option {flag}\n{USAGE}")),
             path if plan.is_none() => plan = Some(PathBuf::from(path)),
             extra => return Err(format!("one plan file at most ({extra:?} is a second)\n{USAGE}")),
         }
     }
     match render {
+        Some(_) if dem.is_some() => Err(format!("--dem goes with the app, not --render\n{USAGE}")),
         Some(plan_file) => {
             if plan.is_some() {
                 return Err(format!("--render takes the plan file itself\n{USAGE}"));
@@ -117,7 +123,7 @@ pub fn parse(args: &[String]) -> Result<Launch, String> {
         None if out.is_some() || size_given || north_up || !legend => {
             Err(format!("--out, --size, --north-up and --no-legend go with --render\n{USAGE}"))
         }
-        None => Ok(Launch::App { plan, background, tile_cache_dir }),
+        None => Ok(Launch::App { plan, background, tile_cache_dir, dem }),
     }
 }
 
@@ -133,7 +139,9 @@ mod tests {
 
     #[test]
     fn the_app_and_render_command_lines_parse() {
-        assert_eq!(parse(&[]).unwrap(), Launch::App { plan: None, background: None, tile_cache_dir: None });
+        assert_eq!(parse(&[]).unwrap(), Launch::App { plan: None, background: None, tile_cache_dir: None, dem: None });
+        let Launch::App { dem, .. } = parse(&args("p.json --dem hill.tif")).unwrap() else { panic!() };
+        assert_eq!(dem, Some(PathBuf::from("hill.tif")));
         let Launch::App { plan, background, .. } = parse(&args("p.json --tiles off")).unwrap() else { panic!() };
         assert_eq!((plan.unwrap(), background.unwrap()), (PathBuf::from("p.json"), Background::off()));
         let Launch::Render(job) = parse(&args(

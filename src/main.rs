@@ -29,8 +29,8 @@ fn main() -> std::process::ExitCode {
                 ExitCode::FAILURE
             }
         },
-        Ok(Launch::App { plan, background, tile_cache_dir }) => {
-            match run_app(plan, Launch::startup(background, tile_cache_dir)) {
+        Ok(Launch::App { plan, background, tile_cache_dir, dem }) => {
+            match run_app(plan, dem, Launch::startup(background, tile_cache_dir)) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(err) => {
                     eprintln!("hexfleet-app: {err}");
@@ -42,7 +42,11 @@ fn main() -> std::process::ExitCode {
 }
 
 #[cfg(not(target_arch = "wasm32"))]
-fn run_app(plan_path: Option<std::path::PathBuf>, startup: hexfleet_app::app::Startup) -> eframe::Result {
+fn run_app(
+    plan_path: Option<std::path::PathBuf>,
+    dem: Option<std::path::PathBuf>,
+    startup: hexfleet_app::app::Startup,
+) -> eframe::Result {
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default()
@@ -57,6 +61,10 @@ fn run_app(plan_path: Option<std::path::PathBuf>, startup: hexfleet_app::app::St
         options,
         Box::new(move |cc| {
             let mut app = hexfleet_app::HexfleetApp::with_startup(cc, startup);
+            // The model first: an opened plan's altitudes are checked against it.
+            if let Some(path) = &dem {
+                app.open_elevation_path(path);
+            }
             if let Some(path) = &plan_path {
                 app.open_path(path);
             }

@@ -35,6 +35,8 @@ pub struct Settings {
     pub background: Background,
     /// Show the map north up (else turned so the area's x axis is across).
     pub north_up: bool,
+    /// Shade the terrain under the cells (with an elevation model open).
+    pub show_terrain: bool,
 }
 
 impl Default for Settings {
@@ -52,6 +54,7 @@ impl Default for Settings {
             recent_files: Vec::new(),
             background: Background::default(),
             north_up: false,
+            show_terrain: true,
         }
     }
 }

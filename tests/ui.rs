@@ -1086,3 +1086,47 @@ fn bases_are_added_moved_renamed_and_removed_on_the_map_and_each_edit_undoes() {
     assert_eq!(h.state().plan().unwrap().bases.len(), 1);
     assert!(!h.state().can_undo());
 }
+
+/// Opening an elevation model flies the plan over it (an undoable edit),
+/// shades the map under the cells, and a model that cannot be read or does
+/// not cover the area changes nothing but the status.
+#[test]
+fn an_elevation_model_flies_the_plan_above_the_ground_and_a_bad_one_keeps_the_plan() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let example = |name: &str| format!("{}/assets/examples/{name}", env!("CARGO_MANIFEST_DIR"));
+    let field = std::fs::read_to_string(example("field.geojson")).unwrap();
+    let hill = std::fs::read(example("hill.tif")).unwrap();
+    // Over the paper's area in Paris the example hill does not lie: refused, the plan kept.
+    let before = h.state().plan_text().unwrap();
+    h.state_mut().load_elevation("hill.tif", &hill);
+    h.run_steps(2);
+    let message = failed_status(h.state());
+    assert!(message.contains("hill.tif") && message.contains("does not cover"), "{message}");
+    assert!(h.state().scenario().terrain.is_none());
+    h.state_mut().load_elevation("broken.tif", &hill[..hill.len() / 3]);
+    h.run_steps(2);
+    assert!(failed_status(h.state()).contains("broken.tif"));
+    assert_eq!(h.state().plan_text().unwrap(), before);
+    // Over the example field it flies: altitudes above the ground, climbs counted.
+    h.state_mut().load_area_text(OpenKind::Area, "field.geojson", &field);
+    wait_for_plan(&mut h);
+    let level = h.state().plan().unwrap().clone();
+    h.state_mut().load_elevation("hill.tif", &hill);
+    wait_for_plan(&mut h);
+    let plan = h.state().plan().unwrap();
+    plan.check().unwrap();
+    let record = plan.terrain.as_ref().expect("flown over the model");
+    assert_eq!(record.dems[0].file, "hill.tif");
+    assert_eq!(plan.tours, level.tours, "the same tours, flown over the terrain");
+    assert!(plan.metrics.makespan_s > level.metrics.makespan_s, "climbs take time");
+    assert!(h.state().plan_is_current(), "a flown plan is the scenario's: it can be saved");
+    // The metrics panel reports it, and the map shades it (View → Shade the terrain).
+    assert!(h.query_by_label_contains("Lowest clearance").is_some());
+    assert!(h.state().settings().show_terrain);
+    // Undo takes the model off the scenario: the level plan again.
+    press(&mut h, egui::Modifiers::COMMAND, egui::Key::Z);
+    wait_for_plan(&mut h);
+    assert!(h.state().plan().unwrap().terrain.is_none());
+    assert_eq!(h.state().plan().unwrap().tours, level.tours);
+}

@@ -63,7 +63,22 @@ impl HexfleetApp {
                 self.editor.reset();
                 self.saved = self.settings.scenario.clone();
                 self.document = Some(name.to_owned());
-                self.file_status = Some(FileStatus::Done(format!("opened {name}")));
+                self.file_status = Some(match (self.plan.as_deref(), self.terrain.dem()) {
+                    // With the model it was made over open, its altitudes are checked.
+                    (Some(p), Some(dem))
+                        if p.terrain
+                            .as_ref()
+                            .is_some_and(|t| t.dems.iter().map(|d| &d.file).eq(self.terrain.names().iter())) =>
+                    {
+                        match hexfleet_core::terrain::check_against(p, dem) {
+                            Ok(()) => FileStatus::Done(format!(
+                                "opened {name} (altitudes checked against the elevation model)"
+                            )),
+                            Err(err) => FileStatus::Failed(format!("opened {name}, but {err}")),
+                        }
+                    }
+                    _ => FileStatus::Done(format!("opened {name}")),
+                });
             }
             Err(err) => self.file_status = Some(FileStatus::Failed(format!("{name}: {err}"))),
         }
@@ -113,15 +128,23 @@ impl HexfleetApp {
 
     /// Loads a file the user picked (or says why it could not be read).
     pub(super) fn load_opened(&mut self, opened: Opened) {
+        if opened.kind == OpenKind::Elevation {
+            match &opened.data {
+                Ok(bytes) => self.load_elevation(&opened.name, bytes),
+                Err(err) => self.file_status = Some(FileStatus::Failed(format!("{}: {err}", opened.name))),
+            }
+            return;
+        }
         if opened.kind != OpenKind::Plan {
-            match &opened.text {
+            match opened.text() {
                 Ok(text) => self.load_area_text(opened.kind, &opened.name, text),
                 Err(err) => self.file_status = Some(FileStatus::Failed(format!("{}: {err}", opened.name))),
             }
             return;
         }
-        match opened.text {
+        match opened.text() {
             Ok(text) => {
+                let text = text.to_owned();
                 self.load_plan_text(&opened.name, &text);
                 if !cfg!(target_arch = "wasm32") && self.file_status.as_ref().is_some_and(FileStatus::is_ok) {
                     self.settings.remember_file(&opened.name);
@@ -129,6 +152,68 @@ impl HexfleetApp {
             }
             Err(err) => self.file_status = Some(FileStatus::Failed(format!("{}: {err}", opened.name))),
         }
+    }
+
+    /// Opens an elevation model (GeoTIFF or SRTM tile) named `name`: the
+    /// plan is flown over it (above the ground, the scenario's altitude as
+    /// the AGL), an edit like any other. A file that cannot be read, or a
+    /// model that misses the area, changes nothing and the status says why.
+    pub fn load_elevation(&mut self, name: &str, bytes: &[u8]) {
+        let short = name.rsplit(['/', '\\']).next().unwrap_or(name).to_owned();
+        let dem = match crate::ui::terrain_layer::TerrainLayer::read(&short, bytes) {
+            Ok(dem) => dem,
+            Err(err) => {
+                self.file_status = Some(FileStatus::Failed(err));
+                return;
+            }
+        };
+        let mut scenario = self.settings.scenario.clone();
+        let mode = scenario.terrain.as_ref().map(|t| t.mode).unwrap_or_default();
+        let tolerance_m = scenario.terrain.as_ref().and_then(|t| t.tolerance_m);
+        scenario.terrain = Some(hexfleet_core::terrain::TerrainSpec { dems: vec![short.clone()], mode, tolerance_m });
+        // The model must cover the area: checked on the plan shown, if any.
+        if let Some(plan) = &self.plan {
+            let mut trial = Plan::clone(plan);
+            trial.scenario.terrain.clone_from(&scenario.terrain);
+            trial.terrain = None;
+            if let Err(err) = hexfleet_core::terrain::fly(&trial, &dem) {
+                self.file_status = Some(FileStatus::Failed(format!("{short}: {err}")));
+                return;
+            }
+        }
+        self.terrain.set(dem);
+        self.file_status = Some(FileStatus::Done(format!("opened elevation model {short}")));
+        self.settings.scenario = scenario;
+        self.replan();
+    }
+
+    /// A finished plan as shown: flown over the open model where its
+    /// scenario has terrain. Without the model (or where it cannot be
+    /// flown) the plan is shown level, its scenario without terrain (so it
+    /// is not saved as the scenario's), and the status says why.
+    pub(super) fn over_terrain(&mut self, plan: Arc<Plan>) -> Arc<Plan> {
+        let Some(spec) = &plan.scenario.terrain else { return plan };
+        let open = self.terrain.names();
+        let failed = match self.terrain.dem() {
+            Some(dem) if open == spec.dems => match hexfleet_core::terrain::fly(&plan, dem) {
+                Ok(flown) => return Arc::new(flown),
+                Err(err) => err.to_string(),
+            },
+            _ => format!(
+                "open the elevation model {} (File → Open elevation…) to fly this plan over it; shown above the base",
+                spec.dems.join(", ")
+            ),
+        };
+        self.file_status = Some(FileStatus::Failed(failed));
+        let mut level = Plan::clone(&plan);
+        level.scenario.terrain = None;
+        Arc::new(level)
+    }
+
+    /// Opens the elevation model at `path`, as File → Open elevation… does.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn open_elevation_path(&mut self, path: &std::path::Path) {
+        self.load_opened(crate::files::read(path, OpenKind::Elevation));
     }
 
     /// Opens the plan file at `path`; on error keeps the current plan and says why.

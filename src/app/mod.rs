@@ -75,6 +75,8 @@ pub struct HexfleetApp {
     editor: AreaEditor,
     /// The bases on the map and in the panel.
     bases_editor: crate::ui::bases_panel::BasesEditor,
+    /// The elevation model the plans fly over, and its shading.
+    terrain: crate::ui::terrain_layer::TerrainLayer,
     /// Area files asked for (unit tests only: no dialogs there).
     #[cfg(test)]
     opened_kinds: Vec<OpenKind>,
@@ -188,6 +190,7 @@ impl HexfleetApp {
             history: History::new(&settings_scenario),
             editor: AreaEditor::default(),
             bases_editor: crate::ui::bases_panel::BasesEditor::default(),
+            terrain: crate::ui::terrain_layer::TerrainLayer::default(),
             #[cfg(test)]
             opened_kinds: Vec::new(),
             saved: settings_scenario.clone(),
@@ -330,6 +333,7 @@ impl HexfleetApp {
                 self.editor.grabs(&self.settings.scenario, &self.settings.view, rect, press)
                     || self.bases_editor.grabs(&self.live.bases, &self.settings.view, rect, press)
             });
+            let dem = self.terrain.dem().cloned();
             let input = MapInput {
                 grid: self.live.grid.as_ref(),
                 owner: &self.live.owner,
@@ -340,10 +344,15 @@ impl HexfleetApp {
                 click_sets_sink: !self.editor.takes_clicks()
                     && !self.bases_editor.takes_clicks(&self.settings.scenario),
                 mission: &self.settings.scenario.mission,
+                dem: dem.as_deref(),
             };
             self.settings.view.rotation_rad =
                 if self.settings.north_up { -self.settings.scenario.mission.heading_deg.to_radians() } else { 0.0 };
-            let response = map_view::map_ui(ui, &mut self.settings.view, &input, self.background.tiles());
+            // The area's extent: its local frame starts at the south-west corner.
+            let s = &self.settings.scenario;
+            let extent = (DVec2::ZERO, DVec2::new(s.length_m, s.width_m));
+            let shade = self.settings.show_terrain.then_some((&mut self.terrain, extent));
+            let response = map_view::map_ui(ui, &mut self.settings.view, &input, self.background.tiles(), shade);
             self.map_rect = response.rect;
             self.tiles_drawn = response.tiles;
             self.map_editors_ui(ui, &response);

@@ -57,6 +57,11 @@ impl HexfleetApp {
         ui.checkbox(&mut self.settings.show_timings, "Show planning times");
         ui.checkbox(&mut self.settings.show_legend, "Show the legend");
         ui.checkbox(&mut self.settings.show_timeline, "Show the timeline");
+        ui.add_enabled(
+            self.terrain.dem().is_some(),
+            egui::Checkbox::new(&mut self.settings.show_terrain, "Shade the terrain"),
+        )
+        .on_hover_text("The elevation model's hillshade, tinted by height, under the cells");
         if ui
             .checkbox(&mut self.settings.north_up, "North up")
             .on_hover_text("Turn the map so north is up (else the area's x axis runs across)")
@@ -89,6 +94,14 @@ impl HexfleetApp {
                 probe::mark(ui, "file.open_area", &open_area);
                 if open_area.clicked() {
                     self.open_area(OpenKind::Area);
+                    ui.close();
+                }
+                let elevation = ui
+                    .button("Open elevation…")
+                    .on_hover_text("A GeoTIFF or SRTM .hgt elevation model: the plan flies above the ground");
+                probe::mark(ui, "file.open_elevation", &elevation);
+                if elevation.clicked() {
+                    self.open_area(OpenKind::Elevation);
                     ui.close();
                 }
                 if ui
@@ -292,11 +305,12 @@ impl HexfleetApp {
         {
             let height =
                 crate::ui::timeline::panel_height(crate::ui::timeline::rows(plan).0.len(), ui.available_height());
+            let dem = self.terrain.dem().cloned();
             egui::Panel::bottom("timeline").resizable(false).exact_size(height).show(ui, |ui| {
                 if self.live.running {
                     ui.multiply_opacity(0.45);
                 }
-                crate::ui::timeline::timeline_ui(ui, plan);
+                crate::ui::timeline::timeline_ui(ui, plan, dem.as_deref());
             });
         }
     }

@@ -252,6 +252,7 @@ impl HexfleetApp {
                 self.live.assigned = self.live.to_assign;
                 self.live.phase = None;
                 self.live.running = false;
+                let plan = self.over_terrain(plan);
                 crate::page::publish_summary(&plan);
                 self.plan = Some(plan);
                 self.timings = Some(timings);

@@ -49,6 +49,8 @@ pub enum OpenKind {
     Area,
     /// No-fly zones (GeoJSON or KML), added to the area's.
     NoFly,
+    /// An elevation model (GeoTIFF or SRTM `.hgt`): the plan flies over it.
+    Elevation,
 }
 
 impl OpenKind {
@@ -57,17 +59,45 @@ impl OpenKind {
         match self {
             OpenKind::Plan => ("hexfleet plan", &["json"]),
             OpenKind::Area | OpenKind::NoFly => ("GeoJSON or KML", &["geojson", "json", "kml"]),
+            OpenKind::Elevation => ("Elevation model (GeoTIFF or SRTM)", &["tif", "tiff", "hgt"]),
         }
+    }
+
+    /// Whether its files are text (all but elevation models).
+    pub fn is_text(self) -> bool {
+        self != OpenKind::Elevation
     }
 }
 
-/// A file the user picked: its name and text, or why it could not be read.
+/// A file the user picked: its name and contents, or why it could not be read.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Opened {
     /// What it was picked for.
     pub kind: OpenKind,
     /// The file's name (a path natively).
     pub name: String,
-    /// Its text, or the read error.
-    pub text: Result<String, String>,
+    /// Its bytes, or the read error.
+    pub data: Result<Vec<u8>, String>,
+}
+
+impl Opened {
+    /// A file of `kind` named `name` with `data` (refused over [`MAX_FILE_BYTES`]).
+    pub fn new(kind: OpenKind, name: String, data: Result<Vec<u8>, String>) -> Opened {
+        let data = data.and_then(|bytes| {
+            if bytes.len() > MAX_FILE_BYTES {
+                Err(format!("{} bytes, more than the limit of {MAX_FILE_BYTES} bytes", bytes.len()))
+            } else {
+                Ok(bytes)
+            }
+        });
+        Opened { kind, name, data }
+    }
+
+    /// Its text (UTF-8), or why there is none.
+    pub fn text(&self) -> Result<&str, String> {
+        match &self.data {
+            Ok(bytes) => std::str::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_owned()),
+            Err(err) => Err(err.clone()),
+        }
+    }
 }

@@ -20,16 +20,16 @@ pub struct Files {
     opened: Option<Opened>,
 }
 
-/// Reads the file at `path` (a plan, or an area file for `kind`), refusing
+/// Reads the file at `path` (a plan, an area file or a model for `kind`), refusing
 /// files over [`MAX_FILE_BYTES`].
 pub fn read(path: &Path, kind: OpenKind) -> Opened {
-    let text = match std::fs::metadata(path) {
+    let data = match std::fs::metadata(path) {
         Ok(meta) if meta.len() > MAX_FILE_BYTES as u64 => {
             Err(format!("{} bytes, more than the limit of {MAX_FILE_BYTES} bytes", meta.len()))
         }
-        _ => std::fs::read_to_string(path).map_err(|e| e.to_string()),
+        _ => std::fs::read(path).map_err(|e| e.to_string()),
     };
-    Opened { kind, name: path.display().to_string(), text }
+    Opened::new(kind, path.display().to_string(), data)
 }
 
 /// Writes the plan `text` to `path` atomically: the path, or why not.

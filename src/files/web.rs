@@ -57,12 +57,7 @@ impl Files {
         wasm_bindgen_futures::spawn_local(async move {
             if let Some(file) = rfd::AsyncFileDialog::new().add_filter(name, extensions).pick_file().await {
                 let bytes = file.read().await;
-                let text = if bytes.len() > MAX_FILE_BYTES {
-                    Err(format!("{} bytes, more than the limit of {MAX_FILE_BYTES} bytes", bytes.len()))
-                } else {
-                    String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_owned())
-                };
-                *slot.borrow_mut() = Some(Opened { kind, name: file.file_name(), text });
+                *slot.borrow_mut() = Some(Opened::new(kind, file.file_name(), Ok(bytes)));
                 ctx.request_repaint();
             }
         });

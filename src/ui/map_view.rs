@@ -13,6 +13,7 @@ use crate::render::scene::{MapView, Scene};
 use crate::tiles::TileStore;
 use crate::tiles::layer::{Drawn, TileLayer};
 use crate::ui::map_overlay;
+use crate::ui::terrain_layer::TerrainLayer;
 
 /// What the map reads.
 pub struct MapInput<'a> {
@@ -32,6 +33,8 @@ pub struct MapInput<'a> {
     pub click_sets_sink: bool,
     /// The geo-reference, for the cursor's latitude and longitude.
     pub mission: &'a hexfleet_core::mission::Mission,
+    /// The elevation model open, for the height under the cursor.
+    pub dem: Option<&'a hexfleet_core::terrain::Dem>,
 }
 
 /// What happened on the map this frame.
@@ -81,9 +84,13 @@ pub const TILES_UNAVAILABLE: &str = "tiles unavailable";
 /// The map background: the tile layer and the store it draws from.
 pub type Tiles<'a> = (&'a mut TileLayer, &'a mut TileStore);
 
+/// The terrain's shading and the extent it covers (local metres).
+pub type Shading<'a> = (&'a mut TerrainLayer, (DVec2, DVec2));
+
 /// Paints the map's picture in `rect`: the background (tiles, if any), the
-/// cells and tours, the graticule, the scale bar, the north arrow and the
-/// attribution. The app's map and exported images both draw through here.
+/// terrain's shading (if given), the cells and tours, the graticule, the
+/// scale bar, the north arrow and the attribution. The app's map and
+/// exported images both draw through here.
 pub fn paint_picture(
     painter: &egui::Painter,
     rect: egui::Rect,
@@ -91,6 +98,7 @@ pub fn paint_picture(
     scene: &Arc<Scene>,
     mission: &hexfleet_core::mission::Mission,
     tiles: Option<Tiles<'_>>,
+    shading: Option<Shading<'_>>,
 ) -> Option<Drawn> {
     let [r, g, b, _] = palette::BACKGROUND;
     painter.rect_filled(rect, 0.0, egui::Color32::from_rgb(r, g, b));
@@ -102,8 +110,9 @@ pub fn paint_picture(
         notice = store.unavailable().map(|_| TILES_UNAVAILABLE);
         drawn
     });
-    // Translucent cells only over tiles actually drawn: offline the map looks as without tiles.
-    let alpha = if drawn.is_some_and(|d| d.exact + d.coarser > 0) { CELL_ALPHA_OVER_TILES } else { 1.0 };
+    let shaded = shading.is_some_and(|(layer, extent)| layer.paint(painter, rect, view, mission, extent));
+    // Translucent cells only over tiles or terrain actually drawn: offline the map looks as without tiles.
+    let alpha = if shaded || drawn.is_some_and(|d| d.exact + d.coarser > 0) { CELL_ALPHA_OVER_TILES } else { 1.0 };
     let size_pt = dvec(rect.size());
     let uniform = view.uniform_with(size_pt, painter.ctx().pixels_per_point(), scene.hex_radius_m, alpha);
     egui_bridge::paint_map(painter, rect, Arc::clone(scene), uniform);
@@ -115,8 +124,15 @@ pub fn paint_picture(
     drawn
 }
 
-/// Shows the map filling `ui`'s remaining space, over `tiles` if given.
-pub fn map_ui(ui: &mut egui::Ui, view: &mut MapView, input: &MapInput<'_>, tiles: Option<Tiles<'_>>) -> MapResponse {
+/// Shows the map filling `ui`'s remaining space, over `tiles` and the
+/// terrain's `shading` if given.
+pub fn map_ui(
+    ui: &mut egui::Ui,
+    view: &mut MapView,
+    input: &MapInput<'_>,
+    tiles: Option<Tiles<'_>>,
+    shading: Option<Shading<'_>>,
+) -> MapResponse {
     let rect = ui.available_rect_before_wrap();
     let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
     let painter = ui.painter_at(rect);
@@ -134,7 +150,7 @@ pub fn map_ui(ui: &mut egui::Ui, view: &mut MapView, input: &MapInput<'_>, tiles
         }
     }
 
-    let drawn = paint_picture(&painter, rect, view, input.scene, input.mission, tiles);
+    let drawn = paint_picture(&painter, rect, view, input.scene, input.mission, tiles, shading);
     if !input.gpu {
         painter.text(
             rect.center(),
@@ -162,9 +178,20 @@ pub fn map_ui(ui: &mut egui::Ui, view: &mut MapView, input: &MapInput<'_>, tiles
         let g = frame.to_wgs84(view.world_from_screen(dvec(pos - rect.center())));
         format!("{:.6}, {:.6}", g.lat_deg, g.lon_deg)
     };
+    // The height of the ground under the cursor, with a model open.
+    let ground = |pos: egui::Pos2| {
+        let g = frame.to_wgs84(view.world_from_screen(dvec(pos - rect.center())));
+        input.dem.map(|dem| match dem.height(g) {
+            Ok(h) => format!("ground {h:.1} m"),
+            Err(_) => "ground: not in the elevation model".to_string(),
+        })
+    };
     if let Some(pos) = response.hover_pos().filter(|_| !input.click_sets_sink) {
         response.clone().on_hover_ui_at_pointer(|ui| {
             ui.label(lat_lon(pos));
+            if let Some(text) = ground(pos) {
+                ui.label(text);
+            }
         });
         return out;
     }
@@ -184,6 +211,9 @@ pub fn map_ui(ui: &mut egui::Ui, view: &mut MapView, input: &MapInput<'_>, tiles
             ui.label(format!("cell {cell}"));
             ui.label(format!("x {:.1} m, y {:.1} m", c.x, c.y));
             ui.label(format!("lat, lon {}", lat_lon(pos)));
+            if let Some(text) = ground(pos) {
+                ui.label(text);
+            }
             ui.label(owner);
         });
     }

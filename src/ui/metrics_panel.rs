@@ -54,6 +54,20 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
         row("Total", distance(m.total_distance_m));
         row("Lower bound", distance(m.lower_bound_m));
         row("Efficiency", format!("{:.1} %", 100.0 * m.efficiency));
+        if let Some(t) = &plan.terrain {
+            row("Altitude", format!("{:.0} m {}", t.agl_m, t.mode.label()));
+            row("Terrain", format!("{:.0} to {:.0} m", t.range_m[0], t.range_m[1]));
+            let climbed: f64 = m.per_uav.iter().map(|u| u.climb_m).sum();
+            let points = t
+                .flights
+                .iter()
+                .flatten()
+                .flatten()
+                .filter(|p| p.kind == hexfleet_core::terrain::PointKind::Climb)
+                .count();
+            row("Climb", format!("{climbed:.0} m ({points} climb points)"));
+            row("Lowest clearance", format!("{:.1} m (floor {:.1} m)", t.lowest_clearance_m, t.agl_m - t.tolerance_m));
+        }
         row("Rounds", m.rounds.to_string());
         row("Switches", m.switches.to_string());
         if let Some(t) = timings {

@@ -11,4 +11,5 @@ pub mod metrics_panel;
 pub mod picture;
 pub mod probe;
 pub mod scenario_panel;
+pub mod terrain_layer;
 pub mod timeline;

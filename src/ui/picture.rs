@@ -82,7 +82,7 @@ fn layout(input: PictureInput<'_>) -> (Vec<egui::ClippedPrimitive>, Vec<egui::Te
         let output = ctx.run_ui(raw.clone(), |ui| {
             let painter = ui.painter_at(rect);
             let layers = tiles.as_deref_mut().map(|store| (&mut layer, store));
-            super::map_view::paint_picture(&painter, rect, &view, &input.scene, input.mission, layers);
+            super::map_view::paint_picture(&painter, rect, &view, &input.scene, input.mission, layers, None);
             if let Some((counts, sink)) = &input.legend {
                 super::legend::legend_ui(ui.ctx(), rect, counts, *sink, &[]);
             }

@@ -104,8 +104,10 @@ const ROW_PT: f32 = 16.0;
 /// Width of the UAV labels, points.
 const LABEL_PT: f32 = 100.0;
 
-/// The timeline of `plan`: header, rows, time axis.
-pub fn timeline_ui(ui: &mut egui::Ui, plan: &Plan) {
+/// The timeline of `plan`: header, rows, time axis; a sortie's tooltip
+/// over terrain holds its altitude profile (the terrain between its points
+/// from `dem`, where given).
+pub fn timeline_ui(ui: &mut egui::Ui, plan: &Plan, dem: Option<&hexfleet_core::terrain::Dem>) {
     let m = &plan.metrics;
     ui.horizontal(|ui| {
         ui.strong("Timeline");
@@ -197,7 +199,12 @@ pub fn timeline_ui(ui: &mut egui::Ui, plan: &Plan) {
         );
         if let Some(bar) = hovered {
             let text = describe(plan, &bar);
-            response.on_hover_text_at_pointer(text);
+            response.on_hover_ui_at_pointer(|ui| {
+                ui.label(text);
+                if let (Activity::Sortie { k, .. }, Some(_)) = (bar.activity, &plan.terrain) {
+                    crate::ui::terrain_layer::profile_ui(ui, plan, bar.uav, k, dem);
+                }
+            });
         }
     });
 }
