@@ -127,7 +127,7 @@ impl HexfleetApp {
     }
 
     /// Loads a file the user picked (or says why it could not be read).
-    pub(super) fn load_opened(&mut self, opened: Opened) {
+    pub(super) fn load_opened(&mut self, opened: &Opened) {
         if opened.kind == OpenKind::Elevation {
             match &opened.data {
                 Ok(bytes) => self.load_elevation(&opened.name, bytes),
@@ -213,13 +213,13 @@ impl HexfleetApp {
     /// Opens the elevation model at `path`, as File → Open elevation… does.
     #[cfg(not(target_arch = "wasm32"))]
     pub fn open_elevation_path(&mut self, path: &std::path::Path) {
-        self.load_opened(crate::files::read(path, OpenKind::Elevation));
+        self.load_opened(&crate::files::read(path, OpenKind::Elevation));
     }
 
     /// Opens the plan file at `path`; on error keeps the current plan and says why.
     #[cfg(not(target_arch = "wasm32"))]
     pub fn open_path(&mut self, path: &std::path::Path) {
-        self.load_opened(crate::files::read(path, OpenKind::Plan));
+        self.load_opened(&crate::files::read(path, OpenKind::Plan));
     }
 
     /// Writes the current plan in `format` as the folder `folder`, whole or not at all.
@@ -313,8 +313,9 @@ impl HexfleetApp {
     }
 
     /// Does what a menu entry or shortcut asked.
-    /// Asks for an area file (the boundary, or more no-fly zones); unit
-    /// tests record the request instead of opening a dialog.
+    /// Asks for a file of `kind`: an area (the boundary, or more no-fly
+    /// zones) or an elevation model; unit tests record the request instead
+    /// of opening a dialog.
     pub(super) fn open_area(&mut self, kind: OpenKind) {
         #[cfg(not(test))]
         self.files.open_dialog(kind, &self.ctx.clone());

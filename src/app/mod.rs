@@ -252,7 +252,7 @@ impl HexfleetApp {
     /// A frame's logic: files, the worker's updates, the scene.
     fn logic_frame(&mut self) {
         if let Some(opened) = self.files.take_opened() {
-            self.load_opened(opened);
+            self.load_opened(&opened);
         }
         self.worker.tick(WORKER_SLICE);
         self.drain_updates();

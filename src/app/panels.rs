@@ -78,6 +78,32 @@ impl HexfleetApp {
         });
     }
 
+    /// The File menu's entries that open an area, zones or an elevation model.
+    fn open_menu_items(&mut self, ui: &mut egui::Ui) {
+        let open_area = ui.button("Open area…").on_hover_text("A GeoJSON or KML polygon: the new boundary");
+        probe::mark(ui, "file.open_area", &open_area);
+        if open_area.clicked() {
+            self.open_area(OpenKind::Area);
+            ui.close();
+        }
+        if ui
+            .add_enabled(self.settings.scenario.area.is_some(), egui::Button::new("Open no-fly zones…"))
+            .on_hover_text("A GeoJSON or KML file whose every polygon is a no-fly zone")
+            .clicked()
+        {
+            self.open_area(OpenKind::NoFly);
+            ui.close();
+        }
+        let elevation = ui
+            .button("Open elevation…")
+            .on_hover_text("A GeoTIFF or SRTM .hgt elevation model: the plan flies above the ground");
+        probe::mark(ui, "file.open_elevation", &elevation);
+        if elevation.clicked() {
+            self.open_area(OpenKind::Elevation);
+            ui.close();
+        }
+    }
+
     pub(super) fn menu_ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         let with_key = |text: &str, shortcut: &egui::KeyboardShortcut| {
@@ -90,28 +116,7 @@ impl HexfleetApp {
                     action = Some(Action::Open);
                     ui.close();
                 }
-                let open_area = ui.button("Open area…").on_hover_text("A GeoJSON or KML polygon: the new boundary");
-                probe::mark(ui, "file.open_area", &open_area);
-                if open_area.clicked() {
-                    self.open_area(OpenKind::Area);
-                    ui.close();
-                }
-                let elevation = ui
-                    .button("Open elevation…")
-                    .on_hover_text("A GeoTIFF or SRTM .hgt elevation model: the plan flies above the ground");
-                probe::mark(ui, "file.open_elevation", &elevation);
-                if elevation.clicked() {
-                    self.open_area(OpenKind::Elevation);
-                    ui.close();
-                }
-                if ui
-                    .add_enabled(self.settings.scenario.area.is_some(), egui::Button::new("Open no-fly zones…"))
-                    .on_hover_text("A GeoJSON or KML file whose every polygon is a no-fly zone")
-                    .clicked()
-                {
-                    self.open_area(OpenKind::NoFly);
-                    ui.close();
-                }
+                self.open_menu_items(ui);
                 if !cfg!(target_arch = "wasm32") {
                     ui.add_enabled_ui(!self.settings.recent_files.is_empty(), |ui| {
                         ui.menu_button("Open recent", |ui| {

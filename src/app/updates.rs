@@ -237,6 +237,8 @@ impl HexfleetApp {
                 self.live.sizes = s.sizes;
             }
             Update::Finished { plan, timings, .. } => {
+                // Over terrain the sorties may be split again: shown as flown.
+                let plan = self.over_terrain(plan);
                 // What the last snapshots did not show yet (one comparison, O(cells)).
                 for (cell, owner) in plan.owner.iter().enumerate() {
                     if self.live.owner.get(cell) != Some(owner) && self.live.set_owner(cell as CellId, *owner) {
@@ -252,7 +254,6 @@ impl HexfleetApp {
                 self.live.assigned = self.live.to_assign;
                 self.live.phase = None;
                 self.live.running = false;
-                let plan = self.over_terrain(plan);
                 crate::page::publish_summary(&plan);
                 self.plan = Some(plan);
                 self.timings = Some(timings);

@@ -7,7 +7,7 @@ use eframe::wasm_bindgen::closure::Closure;
 use eframe::wasm_bindgen::{JsCast as _, JsValue};
 use hexfleet_core::export::{ExportFile, Format};
 
-use super::{FileStatus, MAX_FILE_BYTES, OpenKind, Opened};
+use super::{FileStatus, OpenKind, Opened};
 
 /// The browser's picker (asynchronous: the file arrives in a later frame) and downloads.
 #[derive(Default)]
