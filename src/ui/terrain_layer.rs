@@ -17,7 +17,6 @@ use hexfleet_core::mission::Mission;
 use hexfleet_core::terrain::{Dem, PointKind, read_dem};
 
 use crate::render::scene::MapView;
-use crate::ui::map_view::screen_pos;
 
 /// Pixels of the shading along the area's longer side.
 pub const SHADE_PX: usize = 384;
@@ -99,7 +98,10 @@ impl TerrainLayer {
             self.shade = Some(Shade { key, texture, lo, hi });
         }
         let Some(Shade { texture: Some(texture), lo, hi, .. }) = &self.shade else { return false };
-        let corner = |x: f64, y: f64| screen_pos(view, rect, DVec2::new(x, y));
+        let corner = |x: f64, y: f64| {
+            let s = view.screen_from_world(DVec2::new(x, y));
+            rect.center() + egui::vec2(s.x as f32, s.y as f32)
+        };
         let mut mesh = egui::Mesh::with_texture(texture.id());
         let white = egui::Color32::WHITE;
         for (p, uv) in [
