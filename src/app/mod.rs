@@ -345,6 +345,7 @@ impl HexfleetApp {
                     && !self.bases_editor.takes_clicks(&self.settings.scenario),
                 mission: &self.settings.scenario.mission,
                 dem: dem.as_deref(),
+                camera: self.settings.scenario.camera.as_ref(),
             };
             self.settings.view.rotation_rad =
                 if self.settings.north_up { -self.settings.scenario.mission.heading_deg.to_radians() } else { 0.0 };

@@ -40,7 +40,7 @@ pub fn save_to(path: &Path, text: &str) -> Result<String, String> {
 
 /// Writes `files` as the export folder `folder`, whole or not at all.
 pub fn export_into(folder: &Path, format: Format, files: &[ExportFile]) -> FileStatus {
-    let entries: Vec<(&str, &[u8])> = files.iter().map(|f| (f.name.as_str(), f.contents.as_bytes())).collect();
+    let entries: Vec<(&str, &[u8])> = files.iter().map(|f| (f.name.as_str(), f.contents.as_slice())).collect();
     match write_dir_atomic(folder, &entries, &is_export_file_name) {
         Ok(()) => {
             FileStatus::Done(format!("exported {} {} file(s) to {}", files.len(), format.name(), folder.display()))

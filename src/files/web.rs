@@ -34,15 +34,9 @@ pub fn download_bytes(name: &str, bytes: Vec<u8>) {
 }
 
 /// Offers `files` (name, contents) as downloads.
-fn download(files: Vec<(String, String)>) {
+fn download(files: Vec<(String, Vec<u8>)>) {
     for (name, contents) in files {
-        wasm_bindgen_futures::spawn_local(async move {
-            if let Some(handle) = rfd::AsyncFileDialog::new().set_file_name(&name).save_file().await
-                && let Err(err) = handle.write(contents.as_bytes()).await
-            {
-                log::error!("download of {name} failed: {err}");
-            }
-        });
+        download_bytes(&name, contents);
     }
 }
 
@@ -71,7 +65,7 @@ impl Files {
     /// Offers `text` as the download `plan.json`.
     #[allow(clippy::unnecessary_wraps)] // the native back-end's signature
     pub fn save_plan(&mut self, text: &str) -> Option<Result<String, String>> {
-        download(vec![("plan.json".into(), text.to_owned())]);
+        download(vec![("plan.json".into(), text.as_bytes().to_vec())]);
         Some(Ok("plan.json (a download)".into()))
     }
 

@@ -1,6 +1,6 @@
 //! What the map always shows over the plan, with or without tiles: a scale
 //! bar, a north arrow, a light graticule at far zoom, the cursor's latitude
-//! and longitude, and the background's attribution (with a quiet notice
+//! and longitude, the hovered cell's photo footprint, and the background's attribution (with a quiet notice
 //! while tiles are unavailable).
 
 use glam::DVec2;
@@ -249,6 +249,26 @@ pub fn lat_lon_label(at: LatLon) -> String {
 /// The cursor's latitude and longitude at the bottom centre of `rect`.
 pub fn cursor_position(painter: &egui::Painter, rect: egui::Rect, at: LatLon) {
     label(painter, rect.center_bottom() + egui::vec2(0.0, -6.0), egui::Align2::CENTER_BOTTOM, &lat_lon_label(at), 12.0);
+}
+
+/// The ground footprint of the photo taken over a cell (`footprint`, four
+/// local corners), filled lightly, with its neighbours' footprints
+/// outlined (`neighbours`) so that the overlap shows.
+pub fn photo_footprints(
+    painter: &egui::Painter,
+    rect: egui::Rect,
+    view: &MapView,
+    footprint: &[DVec2; 4],
+    neighbours: &[[DVec2; 4]],
+) {
+    let ring = |corners: &[DVec2; 4]| corners.iter().map(|&p| pos(rect, view, p)).collect::<Vec<_>>();
+    for other in neighbours {
+        let stroke = egui::Stroke::new(1.0, egui::Color32::from_rgba_unmultiplied(255, 255, 255, 150));
+        painter.add(egui::Shape::closed_line(ring(other), stroke));
+    }
+    let fill = egui::Color32::from_rgba_unmultiplied(255, 255, 255, 50);
+    let stroke = egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 235, 80));
+    painter.add(egui::Shape::convex_polygon(ring(footprint), fill, stroke));
 }
 
 /// The attribution at the bottom-right corner, and the notice before it.

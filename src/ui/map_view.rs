@@ -35,6 +35,8 @@ pub struct MapInput<'a> {
     pub mission: &'a hexfleet_core::mission::Mission,
     /// The elevation model open, for the height under the cursor.
     pub dem: Option<&'a hexfleet_core::terrain::Dem>,
+    /// The scenario's camera, for the hovered cell's photo footprint.
+    pub camera: Option<&'a hexfleet_core::camera::CameraSetting>,
 }
 
 /// What happened on the map this frame.
@@ -186,6 +188,13 @@ pub fn map_ui(
             Err(_) => "ground: not in the elevation model".to_string(),
         })
     };
+    if let (Some(setting), Some(cell)) = (input.camera, response.hover_pos().and_then(cell_under)) {
+        let altitude = input.mission.altitude_m;
+        let orientation = setting.fit(altitude).orientation;
+        let photo = |c: CellId| hexfleet_core::camera::footprint(setting, orientation, grid.centre(c), altitude);
+        let neighbours: Vec<_> = grid.neighbours(cell).map(photo).collect();
+        map_overlay::photo_footprints(&painter, rect, view, &photo(cell), &neighbours);
+    }
     if let Some(pos) = response.hover_pos().filter(|_| !input.click_sets_sink) {
         response.clone().on_hover_ui_at_pointer(|ui| {
             ui.label(lat_lon(pos));

@@ -68,6 +68,7 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
             row("Climb", format!("{climbed:.0} m ({points} climb points)"));
             row("Lowest clearance", format!("{:.1} m (floor {:.1} m)", t.lowest_clearance_m, t.agl_m - t.tolerance_m));
         }
+        photo_rows(&mut row, plan);
         row("Rounds", m.rounds.to_string());
         row("Switches", m.switches.to_string());
         if let Some(t) = timings {
@@ -109,6 +110,25 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
     bar_chart_ui(ui, "cells_chart", "Cells per UAV", "cells", &cells);
     let lengths: Vec<f64> = m.per_uav.iter().map(|u| u.distance_m).collect();
     bar_chart_ui(ui, "distance_chart", "Tour length per UAV", "m", &lengths);
+}
+
+/// The photo rows of a plan made with a camera.
+fn photo_rows(row: &mut impl FnMut(&str, String), plan: &Plan) {
+    if let Some(p) = hexfleet_core::photos::photos(plan) {
+        row("Camera", p.camera.clone());
+        row("GSD", format!("{:.2} cm/px at {:.1} m", p.gsd_cm, p.altitude_m));
+        row("Footprint", format!("{:.1} × {:.1} m, heading {:.0}°", p.footprint_m[0], p.footprint_m[1], p.yaw_deg));
+        row("Overlap", format!("side {:.0} %, front {:.0} %", 100.0 * p.overlap[0], 100.0 * p.overlap[1]));
+        let per_uav = p.per_uav.iter().map(usize::to_string).collect::<Vec<_>>().join(" / ");
+        row("Photos", format!("{} ({per_uav})", p.photos));
+        let most = p.per_sortie.iter().flatten().max().copied().unwrap_or(0);
+        if p.per_sortie.iter().any(|s| s.len() > 1) {
+            row("Photos per sortie", format!("at most {most}"));
+        }
+        if p.storage_mb > 0.0 {
+            row("Storage", format!("{:.1} GB", p.storage_mb / 1000.0));
+        }
+    }
 }
 
 /// The comparison table (or the button that asks for it); returns whether it was clicked.

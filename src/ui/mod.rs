@@ -11,5 +11,6 @@ pub mod metrics_panel;
 pub mod picture;
 pub mod probe;
 pub mod scenario_panel;
+pub mod sensor_control;
 pub mod terrain_layer;
 pub mod timeline;

@@ -38,9 +38,11 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
             probe::mark(ui, "scenario.width", &width);
             ui.end_row();
         }
-        let label = ui.label("Sensing radius");
-        ui.add(drag(&mut scenario.radius_m, limits::RADIUS_M, 0.2, " m")).labelled_by(label.id);
-        ui.end_row();
+        if let Some(error) = crate::ui::sensor_control::sensor_ui(ui, scenario) {
+            ui.label("");
+            ui.colored_label(ui.visuals().error_fg_color, error);
+            ui.end_row();
+        }
         let label = ui.label("Layout");
         egui::ComboBox::from_id_salt("layout")
             .selected_text(scenario.layout.name())

@@ -245,6 +245,7 @@ pub fn run(args: &Args) -> Result<()> {
                     area: None,
                     fleet: hexfleet_core::fleet::Fleet::default(),
                     terrain: None,
+                    camera: None,
                 };
                 let measured = crate::memory::reset_peak();
                 let (plan, t) = timed::plan(&scenario)?;

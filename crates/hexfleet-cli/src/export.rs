@@ -42,7 +42,7 @@ pub fn run(args: &Args) -> Result<()> {
         None => export(&plan, args.format),
     }
     .with_context(|| format!("--plan {}", args.plan.display()))?;
-    let contents: Vec<(&str, &[u8])> = files.iter().map(|f| (f.name.as_str(), f.contents.as_bytes())).collect();
+    let contents: Vec<(&str, &[u8])> = files.iter().map(|f| (f.name.as_str(), f.contents.as_slice())).collect();
     write_dir_atomic(&args.out, &contents, &is_export_file_name)
         .with_context(|| format!("--out {}", args.out.display()))?;
     for file in &files {

@@ -14,6 +14,7 @@ macro_rules! outln {
 }
 
 mod bench;
+mod camera;
 mod export;
 mod figures;
 mod memory;

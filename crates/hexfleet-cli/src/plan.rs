@@ -85,6 +85,9 @@ pub struct Args {
     #[allow(missing_docs)]
     #[command(flatten)]
     pub terrain: crate::terrain::TerrainArgs,
+    #[allow(missing_docs)]
+    #[command(flatten)]
+    pub camera: crate::camera::CameraArgs,
 }
 
 /// Fleet arguments of `hexfleet plan`.
@@ -256,6 +259,7 @@ impl Args {
             area: None,
             fleet,
             terrain: self.terrain.spec(),
+            camera: self.camera.setting()?,
         };
         if let Some(agl) = self.terrain.agl {
             if !(agl.is_finite() && agl > 0.0) {
@@ -263,6 +267,7 @@ impl Args {
             }
             scenario.mission.altitude_m = agl;
         }
+        scenario.apply_camera().map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?;
         if let Some(path) = &self.area_file {
             let boundary = read_polygons(path)?;
             let mut zones = Vec::new();
@@ -392,6 +397,7 @@ fn flag_for(err: &PlanError) -> &'static str {
         PlanError::InvalidUavCount { .. } => "--uavs/--uavs-per-base",
         PlanError::Base { .. } => "--base/--bases",
         PlanError::Terrain(_) => "--dem",
+        PlanError::Camera(e) => crate::camera::flag_for(e),
     }
 }
 
@@ -533,7 +539,7 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         if m.makespan_lower_bound_s > 0.0 { m.makespan_s / m.makespan_lower_bound_s } else { 1.0 }
     );
     let _ = writeln!(out, "idle at the sink    {} in all", clock(m.idle_s));
-    out.push_str(&crate::terrain::render(plan, timings.terrain));
+    out.push_str(&(crate::terrain::render(plan, timings.terrain) + &crate::camera::render(plan)));
     if m.reassigned > 0 {
         let _ = writeln!(out, "reassigned          {} cells their owner could not reach", m.reassigned);
     }

@@ -21,7 +21,8 @@
 //!    distances), [`area`] (polygon fields, no-fly zones and routes around
 //!    them), [`fleet`] (UAV types, endurance, turnaround), [`base`] (the
 //!    launch sites: a cell, a `LAT,LON` or local metres, inside the area or
-//!    beside it), [`tiles`].
+//!    beside it), [`camera`] (the cell size from a camera, its footprints
+//!    and photo counts), [`tiles`].
 //! 3. **Algorithms**: [`tour`] (nearest neighbour, 2-opt, Or-opt, iterated
 //!    local search), [`assignment`] (which UAV holds which cell: what the
 //!    assigners make and the sorties split), [`starts`] (each UAV's start cell), [`sortie`] (the
@@ -34,6 +35,7 @@
 //!    their lower bounds), [`plan`](mod@plan) (the plan as versioned JSON,
 //!    read back with older schemas migrated, and checked against its
 //!    scenario), [`assembly`] (a plan put together from a run's results),
+//!    [`photos`] (a plan's photos: GSD, overlap, counts, storage),
 //!    [`sizes`] (the search over fleet sizes where only the UAVs needed fly),
 //!    [`fields`] (synthetic fields for benchmarks and tests).
 //! 5. **The run and the files**: [`run`] sequences the pipeline once
@@ -49,6 +51,7 @@ pub mod assembly;
 pub mod assign;
 pub mod assignment;
 pub mod base;
+pub mod camera;
 pub mod cells;
 pub mod choices;
 pub mod depots;
@@ -63,6 +66,7 @@ pub mod limits;
 pub mod metrics;
 pub mod mission;
 pub mod palette;
+pub mod photos;
 pub mod plan;
 pub mod run;
 pub mod scenario;

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::area::{AreaSpec, LocalArea};
 use crate::base::{Base, BaseSpec, MAX_BASES, Place, default_name};
+use crate::camera::CameraSetting;
 use crate::choices::Method;
 use crate::depots::Depots;
 use crate::error::PlanError;
@@ -61,6 +62,11 @@ pub struct Scenario {
     /// clearance tolerance (absent: altitudes above the base, no terrain).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub terrain: Option<crate::terrain::TerrainSpec>,
+    /// The camera that takes a photo at every cell: with it the radius
+    /// (and, with a target GSD, the altitude) follow from the camera
+    /// ([`Scenario::apply_camera`]); absent: `radius_m` is a sensing range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera: Option<CameraSetting>,
 }
 
 impl Default for Scenario {
@@ -89,6 +95,7 @@ impl Scenario {
             area: None,
             fleet: Fleet::default(),
             terrain: None,
+            camera: None,
         }
     }
 
@@ -121,6 +128,18 @@ impl Scenario {
             Some(area) => Ok(Some(area.to_local(&self.mission)?)),
             None => Ok(None),
         }
+    }
+
+    /// Sets the altitude (from a target GSD) and the radius from the
+    /// scenario's camera; nothing without one. Errors name the camera
+    /// setting that is wrong.
+    pub fn apply_camera(&mut self) -> Result<(), PlanError> {
+        if let Some(setting) = &self.camera {
+            let (altitude_m, radius_m) = crate::camera::derive(setting, self.mission.altitude_m)?;
+            self.mission.altitude_m = altitude_m;
+            self.radius_m = radius_m;
+        }
+        Ok(())
     }
 
     /// The tessellation inputs.
@@ -180,6 +199,9 @@ impl Scenario {
     /// (those a plan file stores) rather than computed.
     pub fn prepare_with(&self, local: Option<&LocalArea>) -> Result<Prepared, PlanError> {
         self.mission.validate()?;
+        if let Some(setting) = &self.camera {
+            crate::camera::check(setting, self.mission.altitude_m, self.radius_m)?;
+        }
         let mut grid = match local {
             Some(local) => Grid::from_area(local, self.radius_m, self.layout, crate::limits::MAX_CELLS)?,
             None => Grid::new(&self.grid_spec())?,
@@ -196,6 +218,9 @@ impl Scenario {
         }
         self.check_only_needed()?;
         let uavs = self.fleet.resolve(self.uavs, &self.mission)?;
+        if let Some(setting) = &self.camera {
+            setting.check_hover(&uavs)?;
+        }
         let names: Vec<&str> = specs.iter().map(|b| b.name.as_str()).collect();
         let base_of = self.base_of_uavs(&names, uavs.len())?;
         let bases = crate::base::resolve(&specs, &mut grid, &self.mission, &base_of)?;

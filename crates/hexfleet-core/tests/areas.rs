@@ -84,7 +84,7 @@ fn check(plan: &Plan, margin: f64, raw_zones: &[Polygon<f64>]) {
     // Exports hold the flown polyline, waypoint for waypoint.
     let w = Waypoints::new(plan).unwrap();
     let frame = GeoFrame::new(&plan.scenario.mission);
-    let csv = &export(plan, Format::Csv).unwrap()[0].contents;
+    let csv = &export(plan, Format::Csv).unwrap()[0].text().to_owned();
     for (uav, tour) in plan.tours.iter().enumerate() {
         let path = flown_path(grid, tour);
         let flight: Vec<DVec2> = w.flights[uav].waypoints.iter().map(|wp| wp.local_m).collect();

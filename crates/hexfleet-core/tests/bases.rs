@@ -275,13 +275,13 @@ fn exports_take_each_uav_off_from_its_own_base() {
     // QGroundControl: the planned home and the take-off at the UAV's base.
     for f in export(&p, Format::Qgc).unwrap() {
         let u: usize = f.name[4..6].parse().unwrap();
-        let v: Value = serde_json::from_str(&f.contents).unwrap();
+        let v: Value = serde_json::from_str(f.text()).unwrap();
         let at = &v["mission"]["plannedHomePosition"];
         let h = home(u);
         assert!(near(at[0].as_f64().unwrap(), h.lat_deg) && near(at[1].as_f64().unwrap(), h.lon_deg), "{}", f.name);
     }
     // CSV: every take-off and landing row at the UAV's base.
-    let csv = &export(&p, Format::Csv).unwrap()[0].contents;
+    let csv = &export(&p, Format::Csv).unwrap()[0].text().to_owned();
     let mut rows = 0;
     for line in csv.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
@@ -293,12 +293,12 @@ fn exports_take_each_uav_off_from_its_own_base() {
     }
     assert_eq!(rows, 2 * p.metrics.sorties);
     // GeoJSON and KML: a point for each base.
-    let geojson: Value = serde_json::from_str(&export(&p, Format::GeoJson).unwrap()[0].contents).unwrap();
+    let geojson: Value = serde_json::from_str(export(&p, Format::GeoJson).unwrap()[0].text()).unwrap();
     let points: Vec<&Value> =
         geojson["features"].as_array().unwrap().iter().filter(|f| f["properties"]["kind"] == "base").collect();
     assert_eq!(points.len(), 2);
     assert_eq!(points[0]["properties"]["name"], "west");
-    let kml = &export(&p, Format::Kml).unwrap()[0].contents;
+    let kml = &export(&p, Format::Kml).unwrap()[0].text().to_owned();
     assert!(
         kml.contains("<name>Bases</name>") && kml.contains("<name>west</name>") && kml.contains("<name>mid</name>")
     );

@@ -25,7 +25,7 @@ fn every_export_matches_its_golden_text() {
     let p = paper_200();
     for format in Format::ALL {
         for file in export(&p, format).unwrap() {
-            insta::assert_snapshot!(format!("{}__{}", format.name(), file.name), file.contents);
+            insta::assert_snapshot!(format!("{}__{}", format.name(), file.name), file.text());
         }
     }
 }
@@ -36,7 +36,7 @@ fn qgc_plan_has_the_fields_qgroundcontrol_requires() {
     let files = export(&p, Format::Qgc).unwrap();
     assert_eq!(files.len(), 4);
     for (uav, file) in files.iter().enumerate() {
-        let v: serde_json::Value = serde_json::from_str(&file.contents).unwrap();
+        let v: serde_json::Value = serde_json::from_str(file.text()).unwrap();
         assert_eq!(v["fileType"], "Plan");
         assert_eq!(v["version"], 1);
         assert!(v["groundStation"].is_string());
@@ -77,7 +77,7 @@ fn each_format_puts_latitude_and_longitude_in_its_own_order() {
     let is_lat = |x: f64| (48.85..48.87).contains(&x);
     let is_lon = |x: f64| (2.35..2.36).contains(&x);
     // WPL: x = latitude (field 9), y = longitude (field 10).
-    let wpl = &export(&p, Format::Wpl).unwrap()[0].contents;
+    let wpl = &export(&p, Format::Wpl).unwrap()[0].text().to_owned();
     let mut lines = wpl.lines();
     assert_eq!(lines.next(), Some("QGC WPL 110"));
     for line in lines.clone() {
@@ -87,12 +87,12 @@ fn each_format_puts_latitude_and_longitude_in_its_own_order() {
     assert_eq!(&home[..4], ["0", "1", "0", "16"]);
     assert!(is_lat(home[8].parse().unwrap()) && is_lon(home[9].parse().unwrap()));
     // KML: lon,lat,alt.
-    let kml = &export(&p, Format::Kml).unwrap()[0].contents;
+    let kml = &export(&p, Format::Kml).unwrap()[0].text().to_owned();
     let first = kml.split("<coordinates>").nth(1).unwrap().split_whitespace().next().unwrap();
     let xyz: Vec<f64> = first.split(',').map(|v| v.parse().unwrap()).collect();
     assert!(is_lon(xyz[0]) && is_lat(xyz[1]) && xyz.len() == 3, "{first}");
     // GeoJSON: [lon, lat]; rings closed and counter-clockwise.
-    let geojson: serde_json::Value = serde_json::from_str(&export(&p, Format::GeoJson).unwrap()[0].contents).unwrap();
+    let geojson: serde_json::Value = serde_json::from_str(export(&p, Format::GeoJson).unwrap()[0].text()).unwrap();
     let features = geojson["features"].as_array().unwrap();
     assert_eq!(features.len(), p.cells.len() + p.tours.len());
     for f in features.iter().filter(|f| f["geometry"]["type"] == "Polygon") {
@@ -110,7 +110,7 @@ fn each_format_puts_latitude_and_longitude_in_its_own_order() {
     }
     assert_eq!(features.iter().filter(|f| f["geometry"]["type"] == "LineString").count(), 4);
     // CSV: lat column before lon column.
-    let csv = &export(&p, Format::Csv).unwrap()[0].contents;
+    let csv = &export(&p, Format::Csv).unwrap()[0].text().to_owned();
     let mut rows = csv.lines();
     assert_eq!(rows.next(), Some("uav,sortie,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind"));
     let row: Vec<&str> = rows.next().unwrap().split(',').collect();
@@ -199,7 +199,7 @@ fn csv_waypoints_lie_on_their_cells_centres() {
         let p = turned(Method::Cluster, heading);
         let grid = Grid::new(&p.scenario.grid_spec()).unwrap();
         let frame = GeoFrame::new(&p.scenario.mission);
-        let csv = &export(&p, Format::Csv).unwrap()[0].contents;
+        let csv = &export(&p, Format::Csv).unwrap()[0].text().to_owned();
         let mut lines = csv.lines();
         assert_eq!(lines.next(), Some("uav,sortie,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind"));
         let mut rows_of = vec![Vec::new(); p.tours.len()];
@@ -278,7 +278,7 @@ fn the_last_arrival_is_the_plans_flight_time() {
         for mission in missions {
             let p = plan(&Scenario { mission, ..Scenario::paper(250.0, method) }).unwrap();
             let w = Waypoints::new(&p).unwrap();
-            let csv = &export(&p, Format::Csv).unwrap()[0].contents;
+            let csv = &export(&p, Format::Csv).unwrap()[0].text().to_owned();
             let mut last_csv = vec![f64::NAN; p.tours.len()];
             for line in csv.lines().skip(1) {
                 let f: Vec<&str> = line.split(',').collect();

@@ -213,7 +213,7 @@ fn every_sortie_is_its_own_mission_file_in_flying_order() {
         assert_eq!(w.name, format!("uav-{u:02}-s{k:02}.waypoints"));
         assert!(hexfleet_core::export::is_export_file_name(&q.name));
         // QGroundControl: take-off, one waypoint per cell in the sortie's order, return.
-        let v: Value = serde_json::from_str(&q.contents).unwrap();
+        let v: Value = serde_json::from_str(q.text()).unwrap();
         let items = v["mission"]["items"].as_array().unwrap();
         assert_eq!(items.len(), sortie.len() + 1);
         assert_eq!(items[0]["command"], 22);
@@ -229,10 +229,10 @@ fn every_sortie_is_its_own_mission_file_in_flying_order() {
             );
         }
         // WPL: home, take-off, the cells, return.
-        assert_eq!(w.contents.lines().count(), 1 + sortie.len() + 2);
+        assert_eq!(w.text().lines().count(), 1 + sortie.len() + 2);
     }
     // CSV and GeoJSON carry the sortie.
-    let csv = &export(&p, Format::Csv).unwrap()[0].contents;
+    let csv = &export(&p, Format::Csv).unwrap()[0].text().to_owned();
     let mut rows: std::collections::BTreeMap<(usize, usize), Vec<u32>> = std::collections::BTreeMap::new();
     for line in csv.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
@@ -243,10 +243,10 @@ fn every_sortie_is_its_own_mission_file_in_flying_order() {
     for (u, k, sortie) in &sorties {
         assert_eq!(rows[&(*u, *k)], sortie[1..].to_vec(), "CSV of UAV {u} sortie {k}");
     }
-    let geojson: Value = serde_json::from_str(&export(&p, Format::GeoJson).unwrap()[0].contents).unwrap();
+    let geojson: Value = serde_json::from_str(export(&p, Format::GeoJson).unwrap()[0].text()).unwrap();
     let lines = geojson["features"].as_array().unwrap().iter().filter(|f| f["properties"]["kind"] == "tour").count();
     assert_eq!(lines, sorties.len());
-    let kml = &export(&p, Format::Kml).unwrap()[0].contents;
+    let kml = &export(&p, Format::Kml).unwrap()[0].text().to_owned();
     assert_eq!(kml.matches("<LineString>").count(), sorties.len());
     assert!(kml.contains("<name>UAV 0, sortie 2</name>"));
 }

@@ -96,6 +96,7 @@ fn assert_names_what_is_wrong(err: &LoadError) -> Result<(), TestCaseError> {
                 PlanError::Fleet(_) => message.contains("fleet") || message.contains("UAV"),
                 PlanError::OutOfEndurance { .. } | PlanError::StartOutOfReach(_) => message.contains("endurance"),
                 PlanError::Terrain(_) => message.contains("terrain"),
+                PlanError::Camera(_) => message.contains("camera"),
             };
             prop_assert!(names, "the message names no scenario input: {}", message);
         }

@@ -147,7 +147,7 @@ struct Row {
 }
 
 fn csv_rows(plan: &Plan) -> Vec<Row> {
-    let csv = &export(plan, Format::Csv).unwrap()[0].contents;
+    let csv = &export(plan, Format::Csv).unwrap()[0].text().to_owned();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}"));
@@ -306,7 +306,7 @@ fn a_ridge_between_two_cells_gets_a_climb_point_and_a_flat_model_changes_only_th
             let v: serde_json::Value = serde_json::from_str(text).unwrap();
             v["mission"]["items"].as_array().unwrap().clone()
         };
-        let (l, a, r) = (items(&l.contents), items(&a.contents), items(&r.contents));
+        let (l, a, r) = (items(l.text()), items(a.text()), items(r.text()));
         assert_eq!(l, r, "relative to home, a flat model's mission is today's");
         for (li, ai) in l.iter().zip(&a) {
             assert_eq!(li["params"][4], ai["params"][4]);
@@ -435,7 +435,7 @@ fn exports_give_absolute_altitudes_and_each_frame_what_it_means() {
     assert!((home - raster.height(rows[0].lat, rows[0].lon)).abs() < 0.01);
     for (frame, code) in [(AltitudeFrame::Amsl, 0), (AltitudeFrame::Relative, 3), (AltitudeFrame::Terrain, 10)] {
         let files = export_in(&flown, Format::Wpl, frame).unwrap();
-        let lines: Vec<Vec<&str>> = files[0].contents.lines().skip(1).map(|l| l.split('\t').collect()).collect();
+        let lines: Vec<Vec<&str>> = files[0].text().lines().skip(1).map(|l| l.split('\t').collect()).collect();
         assert_eq!(lines[0][2], "0", "home is absolute");
         assert!((lines[0][10].parse::<f64>().unwrap() - home).abs() < 0.01, "home at its terrain height");
         for l in &lines[1..] {
@@ -452,10 +452,9 @@ fn exports_give_absolute_altitudes_and_each_frame_what_it_means() {
         };
         assert!((alt - want).abs() < 0.1, "{frame:?}: {alt} vs {want}");
     }
-    let kml = &export(&flown, Format::Kml).unwrap()[0].contents;
+    let kml = &export(&flown, Format::Kml).unwrap()[0].text().to_owned();
     assert!(kml.contains("<altitudeMode>absolute</altitudeMode>") && !kml.contains("relativeToGround"));
-    let geojson: serde_json::Value =
-        serde_json::from_str(&export(&flown, Format::GeoJson).unwrap()[0].contents).unwrap();
+    let geojson: serde_json::Value = serde_json::from_str(export(&flown, Format::GeoJson).unwrap()[0].text()).unwrap();
     let tour = geojson["features"].as_array().unwrap().iter().find(|f| f["properties"]["kind"] == "tour").unwrap();
     let first = &tour["geometry"]["coordinates"][1];
     assert_eq!(first.as_array().unwrap().len(), 3, "3-D positions");

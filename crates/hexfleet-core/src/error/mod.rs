@@ -3,8 +3,10 @@
 use thiserror::Error;
 
 mod area;
+mod camera;
 mod terrain;
 pub use area::AreaError;
+pub use camera::CameraError;
 pub use terrain::TerrainError;
 
 /// Everything that can go wrong when a scenario is turned into a plan.
@@ -55,6 +57,9 @@ pub enum PlanError {
     /// The elevation model cannot be read or flown over.
     #[error("terrain: {0}")]
     Terrain(#[from] TerrainError),
+    /// The camera or the survey setting is unusable.
+    #[error("camera: {0}")]
+    Camera(#[from] CameraError),
     /// A base (launch site) is unusable: it names the base.
     #[error("invalid base {name}: {reason}")]
     Base {

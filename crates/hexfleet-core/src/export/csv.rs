@@ -50,5 +50,5 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
             text.push('\n');
         }
     }
-    ExportFile { name: "waypoints.csv".into(), contents: text }
+    ExportFile::text_file("waypoints.csv".into(), text)
 }

@@ -94,5 +94,5 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
     let collection = json!({ "type": "FeatureCollection", "features": features });
     let mut contents = serde_json::to_string(&collection).unwrap_or_default();
     contents.push('\n');
-    ExportFile { name: "plan.geojson".into(), contents }
+    ExportFile::text_file("plan.geojson".into(), contents)
 }

@@ -96,7 +96,7 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
     }
     tours_folder(w, &mut k);
     k.push_str("</Document>\n</kml>\n");
-    ExportFile { name: "plan.kml".into(), contents: k }
+    ExportFile::text_file("plan.kml".into(), k)
 }
 
 /// `text` with the characters XML gives a meaning escaped.

@@ -12,10 +12,34 @@
 //! | [`Format::Kml`] | `plan.kml` | cells as coloured polygons, sorties as line strings |
 //! | [`Format::GeoJson`] | `plan.geojson` | RFC 7946 features: cells and sorties |
 //! | [`Format::Csv`] | `waypoints.csv` | one row per waypoint |
+//! | [`Format::Dji`] | `uav-NN.kmz`, or `uav-NN-sKK.kmz` | DJI WPML archive (DJI Pilot 2) |
+//! | [`Format::Litchi`] | `uav-NN.csv`, or `uav-NN-sKK.csv` | Litchi mission CSV |
 //!
 //! When the fleet has an endurance, every mission file is one sortie (one
 //! battery), named `uav-NN-sKK` with `KK` counting from 01; otherwise each
 //! UAV flies one sortie, named `uav-NN`.
+//!
+//! **Waypoint caps.** Flight controllers and apps refuse or lag on long
+//! missions; a sortie longer than its format's cap ([`Format::cap`]) is cut
+//! into consecutive missions `…-p01`, `…-p02`, … whose waypoints, one after
+//! the other, are the sortie's. The first part takes off, the last returns
+//! home; the others end hovering at their last waypoint, where the next
+//! part takes over. The caps: QGroundControl and WPL 2,000 mission items
+//! for PX4 (the missions its dataman stores) and 700 for ArduPilot (what a
+//! Pixhawk's FRAM holds, with a margin); DJI WPML 65,535 waypoints (the
+//! range of `wpml:index`); Litchi 99 waypoints (DJI's waypoint-mission
+//! limit, which Litchi's CSV import keeps).
+//!
+//! **Photos.** A plan made with a camera ([`crate::camera`]) takes one
+//! photo at every cell's waypoint, at the lattice-aligned yaw and the
+//! camera setting's gimbal pitch: QGroundControl and WPL files set the
+//! gimbal once per mission (`MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW` for PX4,
+//! `MAV_CMD_DO_MOUNT_CONTROL` for ArduPilot) and capture after each cell's
+//! waypoint (`MAV_CMD_IMAGE_START_CAPTURE`, one image, for PX4;
+//! `MAV_CMD_DO_DIGICAM_CONTROL` for ArduPilot, after a
+//! `MAV_CMD_CONDITION_YAW` since ArduPilot ignores a waypoint's yaw); DJI
+//! files rotate the gimbal, hover and take a photo at each cell; Litchi
+//! rows tilt the camera, stay and take a photo.
 //!
 //! **Altitudes.** Without terrain every waypoint flies at the mission's
 //! altitude above the base (the mission files' frame: relative to home).
@@ -32,10 +56,14 @@
 //! strictly ellipsoidal, so its features say which datum they use.
 
 mod csv;
+mod dji;
 mod geojson;
 mod kml;
+mod litchi;
+mod mavlink;
 mod qgc;
 mod wpl;
+mod xml;
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -43,7 +71,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::LoadError;
 use crate::geo::{GeoFrame, LatLon};
 use crate::grid::{CellId, Grid};
-use crate::mission::Mission;
+use crate::mission::{Firmware, Mission};
 use crate::plan::Plan;
 
 /// The export formats.
@@ -62,11 +90,16 @@ pub enum Format {
     GeoJson,
     /// CSV of every waypoint.
     Csv,
+    /// DJI WPML `.kmz` (one file per UAV or sortie).
+    Dji,
+    /// Litchi mission CSV (one file per UAV or sortie).
+    Litchi,
 }
 
 impl Format {
     /// Every format, in display order.
-    pub const ALL: [Format; 5] = [Format::Qgc, Format::Wpl, Format::Kml, Format::GeoJson, Format::Csv];
+    pub const ALL: [Format; 7] =
+        [Format::Qgc, Format::Wpl, Format::Dji, Format::Litchi, Format::Kml, Format::GeoJson, Format::Csv];
 
     /// The format's name on the command line.
     pub fn name(self) -> &'static str {
@@ -76,6 +109,21 @@ impl Format {
             Format::Kml => "kml",
             Format::GeoJson => "geojson",
             Format::Csv => "csv",
+            Format::Dji => "dji",
+            Format::Litchi => "litchi",
+        }
+    }
+
+    /// The most a mission file of this format holds for `firmware`:
+    /// MAVLink mission items for QGroundControl and WPL, waypoints for DJI
+    /// and Litchi (`None`: one file for the whole fleet, no cap).
+    pub fn cap(self, firmware: Firmware) -> Option<usize> {
+        match (self, firmware) {
+            (Format::Qgc | Format::Wpl, Firmware::Px4) => Some(2000),
+            (Format::Qgc | Format::Wpl, Firmware::ArduPilot) => Some(700),
+            (Format::Dji, _) => Some(65_535),
+            (Format::Litchi, _) => Some(99),
+            (Format::Kml | Format::GeoJson | Format::Csv, _) => None,
         }
     }
 
@@ -87,6 +135,8 @@ impl Format {
             Format::Kml => "KML (cells and tours)",
             Format::GeoJson => "GeoJSON (cells and tours)",
             Format::Csv => "CSV of waypoints",
+            Format::Dji => "DJI WPML .kmz (per UAV)",
+            Format::Litchi => "Litchi mission CSV (per UAV)",
         }
     }
 }
@@ -120,8 +170,20 @@ impl AltitudeFrame {
 pub struct ExportFile {
     /// File name, e.g. `uav-00.plan`.
     pub name: String,
-    /// File contents (UTF-8 text).
-    pub contents: String,
+    /// File contents: UTF-8 text, or a zip archive for DJI's `.kmz`.
+    pub contents: Vec<u8>,
+}
+
+impl ExportFile {
+    /// A text file.
+    pub fn text_file(name: String, text: String) -> ExportFile {
+        ExportFile { name, contents: text.into_bytes() }
+    }
+
+    /// The contents as text (empty for a binary file).
+    pub fn text(&self) -> &str {
+        std::str::from_utf8(&self.contents).unwrap_or_default()
+    }
 }
 
 /// A point of a UAV's flight.
@@ -144,6 +206,17 @@ pub struct Waypoint {
     pub terrain_m: Option<f64>,
     /// Its altitude above mean sea level, metres (with terrain only).
     pub alt_amsl_m: Option<f64>,
+    /// A photo is taken here (a cell's waypoint of a plan with a camera).
+    pub photo: bool,
+}
+
+/// How every photo of a plan with a camera is taken.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shot {
+    /// The UAV's heading at each photo, degrees clockwise from north, in `[-180, 180)`.
+    pub yaw_deg: f64,
+    /// The gimbal pitch, degrees (−90: nadir).
+    pub pitch_deg: f64,
 }
 
 /// One sortie of one UAV as waypoints: sink, its cells in flying order with
@@ -181,6 +254,8 @@ pub struct Waypoints<'a> {
     pub per_sortie: bool,
     /// How mission files give altitudes.
     pub frame_alt: AltitudeFrame,
+    /// How photos are taken (a plan with a camera only).
+    pub shot: Option<Shot>,
 }
 
 impl<'a> Waypoints<'a> {
@@ -254,7 +329,22 @@ impl<'a> Waypoints<'a> {
             }
         }
         let per_sortie = plan.scenario.fleet.has_endurance();
-        Ok(Waypoints { plan, mission, grid, frame, flights, per_sortie, frame_alt })
+        let shot = plan.scenario.camera.as_ref().map(|setting| Shot {
+            yaw_deg: crate::camera::CameraSetting::yaw_deg(
+                setting.fit(mission.altitude_m).orientation,
+                mission.heading_deg,
+            ),
+            pitch_deg: setting.gimbal_pitch_deg,
+        });
+        if shot.is_some() {
+            for flight in &mut flights {
+                let last = flight.waypoints.len().saturating_sub(1);
+                for (i, wp) in flight.waypoints.iter_mut().enumerate() {
+                    wp.photo = i > 0 && i < last && !wp.detour;
+                }
+            }
+        }
+        Ok(Waypoints { plan, mission, grid, frame, flights, per_sortie, frame_alt, shot })
     }
 
     /// A waypoint's altitude in the mission files' frame, metres.
@@ -263,6 +353,23 @@ impl<'a> Waypoints<'a> {
             (AltitudeFrame::Amsl, Some(alt), _, _) => alt,
             (AltitudeFrame::Terrain, Some(alt), Some(ground), _) => alt - ground,
             (AltitudeFrame::Relative, Some(alt), _, Some(home)) => alt - home,
+            _ => self.mission.altitude_m,
+        }
+    }
+
+    /// A waypoint's altitude above the take-off point, metres.
+    pub fn relative_m(&self, flight: &Flight, wp: &Waypoint) -> f64 {
+        match (wp.alt_amsl_m, flight.home_amsl_m) {
+            (Some(alt), Some(home)) => alt - home,
+            _ => self.mission.altitude_m,
+        }
+    }
+
+    /// A waypoint's height above the ground under it, metres (the
+    /// mission's altitude without terrain).
+    pub fn agl_m(&self, wp: &Waypoint) -> f64 {
+        match (wp.alt_amsl_m, wp.terrain_m) {
+            (Some(alt), Some(ground)) => alt - ground,
             _ => self.mission.altitude_m,
         }
     }
@@ -278,6 +385,29 @@ impl<'a> Waypoints<'a> {
         if self.per_sortie { format!("{}-s{:02}", uav_name(flight.uav), flight.sortie) } else { uav_name(flight.uav) }
     }
 
+    /// A flight's waypoints between take-off and landing, cut into
+    /// consecutive parts of at most `per_part` (at least one part).
+    pub fn parts<'f>(&self, flight: &'f Flight, per_part: usize) -> Vec<Part<'f>> {
+        let inner = match flight.waypoints.len() {
+            0..=2 => &[][..],
+            n => &flight.waypoints[1..n - 1],
+        };
+        let chunks: Vec<&[Waypoint]> =
+            if inner.is_empty() { vec![inner] } else { inner.chunks(per_part.max(1)).collect() };
+        let count = chunks.len();
+        chunks.into_iter().enumerate().map(|(k, waypoints)| Part { index: k + 1, count, waypoints }).collect()
+    }
+
+    /// The file name of a part of a flight's mission: the stem, `-pMM`
+    /// when the sortie is cut, and `ext`.
+    pub fn part_name(&self, flight: &Flight, part: &Part<'_>, ext: &str) -> String {
+        if part.count > 1 {
+            format!("{}-p{:02}.{ext}", self.stem(flight), part.index)
+        } else {
+            format!("{}.{ext}", self.stem(flight))
+        }
+    }
+
     /// The no-fly zones (as flown around) as WGS84 rings, outer ring first.
     pub fn zone_rings(&self) -> Vec<Vec<Vec<LatLon>>> {
         let Some(area) = &self.plan.area else { return Vec::new() };
@@ -290,6 +420,29 @@ impl<'a> Waypoints<'a> {
         let mut ring: Vec<LatLon> = self.grid.hexagon(cell).iter().map(|&p| self.frame.to_wgs84(p)).collect();
         ring.push(ring[0]);
         ring
+    }
+}
+
+/// Consecutive waypoints of a flight that one mission file holds.
+#[derive(Debug, Clone, Copy)]
+pub struct Part<'f> {
+    /// Its number, from 1.
+    pub index: usize,
+    /// How many parts the flight has.
+    pub count: usize,
+    /// Its waypoints (cells, bends and climb points; no take-off or landing).
+    pub waypoints: &'f [Waypoint],
+}
+
+impl Part<'_> {
+    /// Whether it is the flight's first part (it takes off).
+    pub fn first(&self) -> bool {
+        self.index == 1
+    }
+
+    /// Whether it is the flight's last part (it returns home).
+    pub fn last(&self) -> bool {
+        self.index == self.count
     }
 }
 
@@ -312,6 +465,7 @@ fn level_points(grid: &Grid, sortie: &[CellId]) -> Vec<Waypoint> {
                 climb: false,
                 terrain_m: None,
                 alt_amsl_m: None,
+                photo: false,
             });
         }
     }
@@ -348,6 +502,7 @@ fn terrain_points(grid: &Grid, record: &crate::terrain::TerrainRecord, uav: usiz
             climb: p.kind == PointKind::Climb,
             terrain_m: Some(p.terrain_m),
             alt_amsl_m: Some(p.alt_m),
+            photo: false,
         });
     }
     out
@@ -374,42 +529,66 @@ pub enum ExportError {
         "the plan was not flown over an elevation model: its altitudes are relative to the base only (use the relative altitude frame, or plan with a DEM)"
     )]
     NoTerrain,
+    /// A DJI mission asked of a plan without a DJI camera.
+    #[error(
+        "a DJI WPML mission needs a DJI camera preset (its drone and payload values): plan with one of {known}, or a camera file with a \"dji\" entry"
+    )]
+    NoDjiCamera {
+        /// The presets with DJI values, comma-separated.
+        known: String,
+    },
+    /// The archive or XML could not be written.
+    #[error("the {format} file could not be written: {reason}")]
+    Write {
+        /// The format.
+        format: &'static str,
+        /// What failed.
+        reason: String,
+    },
 }
 
 /// Whether `name` is a file name that some export writes (`uav-NN.plan`,
 /// `uav-NN-sKK.plan`, the same with `.waypoints`, `plan.kml`,
-/// `plan.geojson`, `waypoints.csv`): the files an export folder may hold
+/// `plan.geojson`, `waypoints.csv`, `.kmz` and Litchi's `.csv` per UAV
+/// or sortie, and any of those per part `…-pMM`): the files an export folder may hold
 /// and a new export may replace.
 pub fn is_export_file_name(name: &str) -> bool {
     let number = |n: &str| n.len() >= 2 && n.bytes().all(|b| b.is_ascii_digit());
-    let per_uav = |ext: &str| {
-        name.strip_prefix("uav-").and_then(|rest| rest.strip_suffix(ext)).is_some_and(|n| match n.split_once("-s") {
+    // `uav-NN` or `uav-NN-sKK`.
+    let stem = |n: &str| {
+        n.strip_prefix("uav-").is_some_and(|n| match n.split_once("-s") {
             Some((uav, sortie)) => number(uav) && number(sortie),
             None => number(n),
         })
     };
-    matches!(name, "plan.kml" | "plan.geojson" | "waypoints.csv") || per_uav(".plan") || per_uav(".waypoints")
+    // A stem, or a stem and `-pMM`.
+    let mission = |n: &str| stem(n) || n.rsplit_once("-p").is_some_and(|(s, part)| stem(s) && number(part));
+    let per_uav = |ext: &str| name.strip_suffix(ext).is_some_and(mission);
+    matches!(name, "plan.kml" | "plan.geojson" | "waypoints.csv")
+        || [".plan", ".waypoints", ".kmz", ".csv"].into_iter().any(per_uav)
 }
 
 /// Writes `plan` in `format` (altitudes as [`Waypoints::new`] gives them).
 pub fn export(plan: &Plan, format: Format) -> Result<Vec<ExportFile>, ExportError> {
     let w = Waypoints::new(plan)?;
-    Ok(write(&w, format))
+    write(&w, format)
 }
 
 /// Writes `plan` in `format`, mission altitudes in `frame`.
 pub fn export_in(plan: &Plan, format: Format, frame: AltitudeFrame) -> Result<Vec<ExportFile>, ExportError> {
     let w = Waypoints::in_frame(plan, frame)?;
-    Ok(write(&w, format))
+    write(&w, format)
 }
 
 /// The files of `w` in `format`.
-fn write(w: &Waypoints<'_>, format: Format) -> Vec<ExportFile> {
-    match format {
+fn write(w: &Waypoints<'_>, format: Format) -> Result<Vec<ExportFile>, ExportError> {
+    Ok(match format {
         Format::Qgc => qgc::files(w),
         Format::Wpl => wpl::files(w),
         Format::Kml => vec![kml::file(w)],
         Format::GeoJson => vec![geojson::file(w)],
         Format::Csv => vec![csv::file(w)],
-    }
+        Format::Dji => dji::files(w)?,
+        Format::Litchi => litchi::files(w),
+    })
 }

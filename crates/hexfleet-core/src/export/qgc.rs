@@ -2,71 +2,67 @@
 //!
 //! Layout as QGroundControl's plan file format documents it: `fileType`
 //! "Plan", `version` 1, `groundStation`, a `mission` (version 2) of
-//! SimpleItems, and `geoFence` / `rallyPoints` (version 2, empty), which
+//! SimpleItems only (no survey complex items, so that any MAVLink stack
+//! imports it), and `geoFence` / `rallyPoints` (version 2, empty), which
 //! QGroundControl's loader requires. Items: TAKEOFF (22) over the sink, one
 //! WAYPOINT (16) per cell holding for the hover time (and one, holding 0 s,
-//! per bend around a no-fly zone or climb point over terrain), RTL (20).
-//! Every item has the waypoints' frame (3, altitude relative to home,
-//! without terrain; over terrain 0, above mean sea level, by default, or 3,
-//! or 10, above the terrain) and 7 params with latitude, longitude and
-//! altitude in params 5–7; the planned home position has the base's
-//! terrain height.
+//! per bend around a no-fly zone or climb point over terrain), RTL (20);
+//! with a camera, the gimbal command after take-off and a capture after
+//! each cell's waypoint, whose yaw (param 4) is the photo's heading
+//! (the `mavlink` items). Every positional item has the waypoints' frame
+//! (3, altitude relative to home, without terrain; over terrain 0, above
+//! mean sea level, by default, or 3, or 10, above the terrain), the others
+//! frame 2; params 5–7 hold latitude, longitude and altitude; unset params
+//! are `null`. The planned home position has the base's terrain height. A
+//! sortie over the format's cap is cut into parts (`…-pMM.plan`).
 
 use serde_json::{Value, json};
 
-use super::{ExportFile, Waypoints, deg7};
+use super::mavlink::{self, Item, MAV_CMD_NAV_WAYPOINT};
+use super::{ExportFile, Format, Waypoints, deg7};
 
-const MAV_CMD_NAV_WAYPOINT: u32 = 16;
-const MAV_CMD_NAV_RETURN_TO_LAUNCH: u32 = 20;
-const MAV_CMD_NAV_TAKEOFF: u32 = 22;
 /// `MAV_TYPE_QUADROTOR`.
 const VEHICLE_QUADROTOR: u32 = 2;
 
-fn item(jump_id: usize, command: u32, frame: u32, params: [Value; 7]) -> Value {
-    json!({
-        "type": "SimpleItem",
-        "autoContinue": true,
-        "command": command,
-        "doJumpId": jump_id,
-        "frame": frame,
-        "params": Value::Array(params.into()),
-    })
+/// A param as QGroundControl writes it: `null` when unset, positions
+/// rounded (7 decimals, altitude to the centimetre), whole numbers as integers.
+fn param(item: &Item, i: usize) -> Value {
+    let x = item.params[i];
+    if x.is_nan() {
+        return Value::Null;
+    }
+    match i {
+        4 | 5 if item.positional() => json!(deg7(x)),
+        6 if item.positional() => json!((x * 100.0).round() / 100.0),
+        0 if item.command == MAV_CMD_NAV_WAYPOINT => json!(x),
+        _ if x.fract() == 0.0 && x.abs() < 1e15 => json!(x as i64),
+        _ => json!(x),
+    }
 }
 
-/// One `.plan` per sortie.
+/// One `.plan` per sortie (or part of one).
 pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
     let m = &w.mission;
-    let frame = w.frame_alt.mav_frame();
-    w.flights
-        .iter()
-        .map(|f| {
-            let flight = &f.waypoints;
-            let home = flight[0].geo;
-            let (lat, lon) = (deg7(home.lat_deg), deg7(home.lon_deg));
-            let alt = |wp| json!((w.altitude_m(f, wp) * 100.0).round() / 100.0);
-            let mut items = vec![item(
-                1,
-                MAV_CMD_NAV_TAKEOFF,
-                frame,
-                [json!(0), json!(0), json!(0), Value::Null, json!(lat), json!(lon), alt(&flight[0])],
-            )];
-            for wp in &flight[1..flight.len() - 1] {
-                items.push(item(
-                    items.len() + 1,
-                    MAV_CMD_NAV_WAYPOINT,
-                    frame,
-                    [
-                        json!(if wp.detour { 0.0 } else { f.hover_s }),
-                        json!(0),
-                        json!(0),
-                        Value::Null,
-                        json!(deg7(wp.geo.lat_deg)),
-                        json!(deg7(wp.geo.lon_deg)),
-                        alt(wp),
-                    ],
-                ));
-            }
-            items.push(item(items.len() + 1, MAV_CMD_NAV_RETURN_TO_LAUNCH, frame, std::array::from_fn(|_| json!(0))));
+    let cap = Format::Qgc.cap(m.firmware).unwrap_or(usize::MAX);
+    let mut files = Vec::new();
+    for f in &w.flights {
+        let home = f.waypoints[0].geo;
+        let (lat, lon) = (deg7(home.lat_deg), deg7(home.lon_deg));
+        for part in w.parts(f, mavlink::per_part(w, cap)) {
+            let items: Vec<Value> = mavlink::items(w, f, &part)
+                .iter()
+                .enumerate()
+                .map(|(k, item)| {
+                    json!({
+                        "type": "SimpleItem",
+                        "autoContinue": true,
+                        "command": item.command,
+                        "doJumpId": k + 1,
+                        "frame": item.frame,
+                        "params": (0..7).map(|i| param(item, i)).collect::<Vec<_>>(),
+                    })
+                })
+                .collect();
             let plan = json!({
                 "fileType": "Plan",
                 "version": 1,
@@ -85,7 +81,8 @@ pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
             });
             let mut contents = serde_json::to_string_pretty(&plan).unwrap_or_default();
             contents.push('\n');
-            ExportFile { name: format!("{}.plan", w.stem(f)), contents }
-        })
-        .collect()
+            files.push(ExportFile::text_file(w.part_name(f, &part, "plan"), contents));
+        }
+    }
+    files
 }

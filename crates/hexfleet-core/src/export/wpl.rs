@@ -5,40 +5,41 @@
 //! fields: index, current, frame, command, param1–4, x = latitude,
 //! y = longitude, z = altitude, autocontinue. Line 0 is the home position
 //! (frame 0, absolute: the base's terrain height over terrain, else 0); the
-//! mission follows in the waypoints' frame (3 relative to home, 0 above
-//! mean sea level, 10 above the terrain): take-off, one waypoint per cell
-//! holding for the hover time (0 s at a bend or climb point), return to
-//! launch.
+//! mission follows (the `mavlink` items, as in the `.plan` files) in the
+//! waypoints' frame (3 relative to home, 0 above mean sea level, 10 above
+//! the terrain): take-off, one waypoint per cell holding for the hover time
+//! (0 s at a bend or climb point), return to launch; with a camera the
+//! gimbal and capture commands (frame 2). Unset params are written 0. A
+//! sortie over the format's cap is cut into parts (`…-pMM.waypoints`).
 
 use std::fmt::Write as _;
 
-use super::{ExportFile, Waypoints};
+use super::mavlink::{self, Item};
+use super::{ExportFile, Format, Waypoints};
 
-/// One `.waypoints` file per sortie.
+/// One `.waypoints` file per sortie (or part of one).
 pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
-    let frame = w.frame_alt.mav_frame() as u8;
-    w.flights
-        .iter()
-        .map(|f| {
-            let flight = &f.waypoints;
+    let cap = Format::Wpl.cap(w.mission.firmware).unwrap_or(usize::MAX);
+    let mut files = Vec::new();
+    for f in &w.flights {
+        let home = f.waypoints[0].geo;
+        for part in w.parts(f, mavlink::per_part(w, cap)) {
             let mut text = String::from("QGC WPL 110\n");
-            let mut line =
-                |index: usize, current: u8, frame: u8, command: u16, p1: f64, lat: f64, lon: f64, alt: f64| {
-                    let _ = writeln!(
-                        text,
-                        "{index}\t{current}\t{frame}\t{command}\t{p1}\t0\t0\t0\t{lat:.7}\t{lon:.7}\t{alt:.2}\t1"
-                    );
-                };
-            let home = flight[0].geo;
-            line(0, 1, 0, 16, 0.0, home.lat_deg, home.lon_deg, w.home_altitude_m(f));
-            line(1, 0, frame, 22, 0.0, home.lat_deg, home.lon_deg, w.altitude_m(f, &flight[0]));
-            let cells = &flight[1..flight.len() - 1];
-            for (k, wp) in cells.iter().enumerate() {
-                let hold = if wp.detour { 0.0 } else { f.hover_s };
-                line(k + 2, 0, frame, 16, hold, wp.geo.lat_deg, wp.geo.lon_deg, w.altitude_m(f, wp));
+            let mut line = |index: usize, current: u8, item: &Item| {
+                let p = item.params.map(|x| if x.is_nan() { 0.0 } else { x });
+                let _ = writeln!(
+                    text,
+                    "{index}\t{current}\t{}\t{}\t{}\t{}\t{}\t{}\t{:.7}\t{:.7}\t{:.2}\t1",
+                    item.frame, item.command, p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+                );
+            };
+            let params = [0.0, 0.0, 0.0, 0.0, home.lat_deg, home.lon_deg, w.home_altitude_m(f)];
+            line(0, 1, &Item { command: mavlink::MAV_CMD_NAV_WAYPOINT, frame: 0, params });
+            for (k, item) in mavlink::items(w, f, &part).iter().enumerate() {
+                line(k + 1, 0, item);
             }
-            line(cells.len() + 2, 0, frame, 20, 0.0, 0.0, 0.0, 0.0);
-            ExportFile { name: format!("{}.waypoints", w.stem(f)), contents: text }
-        })
-        .collect()
+            files.push(ExportFile::text_file(w.part_name(f, &part, "waypoints"), text));
+        }
+    }
+    files
 }

@@ -31,8 +31,10 @@ use crate::tour::Tour;
 /// fleet entry's `base`, and the plan's resolved `bases`; older files load
 /// as one base at their sink); version 7 terrain (`scenario.terrain`, the
 /// fleet's climb and descent speeds, the plan's `terrain` with every
-/// waypoint's terrain height and altitude, the climbs in the metrics).
-pub const SCHEMA_VERSION: u32 = 7;
+/// waypoint's terrain height and altitude, the climbs in the metrics);
+/// version 8 cameras (`scenario.camera`: the camera's figures, the target
+/// GSD, the overlaps and the gimbal pitch; the radius is the one it gives).
+pub const SCHEMA_VERSION: u32 = 8;
 /// The oldest schema version this build reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 1;
 /// Largest plan file a reader should accept, bytes: a plan at the cell cap

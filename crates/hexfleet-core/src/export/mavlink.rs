@@ -1,0 +1,103 @@
+//! The MAVLink mission items of one part of a flight, shared by the
+//! QGroundControl `.plan` and WPL writers.
+
+use super::{Flight, Part, Waypoints};
+use crate::mission::Firmware;
+
+pub(crate) const MAV_CMD_NAV_WAYPOINT: u16 = 16;
+pub(crate) const MAV_CMD_NAV_RETURN_TO_LAUNCH: u16 = 20;
+pub(crate) const MAV_CMD_NAV_TAKEOFF: u16 = 22;
+const MAV_CMD_CONDITION_YAW: u16 = 115;
+const MAV_CMD_DO_DIGICAM_CONTROL: u16 = 203;
+const MAV_CMD_DO_MOUNT_CONTROL: u16 = 205;
+const MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW: u16 = 1000;
+const MAV_CMD_IMAGE_START_CAPTURE: u16 = 2000;
+/// `MAV_FRAME_MISSION`: the frame of commands without a position.
+const MAV_FRAME_MISSION: u32 = 2;
+/// `MAV_MOUNT_MODE_MAVLINK_TARGETING`.
+const MAV_MOUNT_MODE_MAVLINK_TARGETING: f64 = 2.0;
+
+/// One mission item: its command, frame and 7 params (NaN: unset).
+pub(crate) struct Item {
+    /// The `MAV_CMD`.
+    pub command: u16,
+    /// The `MAV_FRAME`.
+    pub frame: u32,
+    /// Params 1–7 (5–7 latitude, longitude, altitude for positions).
+    pub params: [f64; 7],
+}
+
+impl Item {
+    /// Whether params 5–7 are a position.
+    pub fn positional(&self) -> bool {
+        matches!(self.command, MAV_CMD_NAV_WAYPOINT | MAV_CMD_NAV_TAKEOFF)
+    }
+}
+
+/// The items of `part` of `f`: take-off (first part), the gimbal's pitch
+/// (with a camera), one waypoint per point holding the hover time over a
+/// cell, a capture after each photo waypoint, return to launch (last part).
+pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item> {
+    let frame = w.frame_alt.mav_frame();
+    let ardupilot = w.mission.firmware == Firmware::ArduPilot;
+    let mut out = Vec::with_capacity(part.waypoints.len() * 3 + 3);
+    let nan = f64::NAN;
+    if part.first() {
+        let home = f.waypoints[0];
+        let alt = w.altitude_m(f, &home);
+        out.push(Item {
+            command: MAV_CMD_NAV_TAKEOFF,
+            frame,
+            params: [0.0, 0.0, 0.0, nan, home.geo.lat_deg, home.geo.lon_deg, alt],
+        });
+    }
+    if let Some(shot) = w.shot {
+        let (command, params) = if ardupilot {
+            (MAV_CMD_DO_MOUNT_CONTROL, [shot.pitch_deg, 0.0, 0.0, 0.0, 0.0, 0.0, MAV_MOUNT_MODE_MAVLINK_TARGETING])
+        } else {
+            (MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW, [shot.pitch_deg, 0.0, nan, nan, 0.0, 0.0, 0.0])
+        };
+        out.push(Item { command, frame: MAV_FRAME_MISSION, params });
+    }
+    let mut shots = 0.0;
+    for wp in part.waypoints {
+        let hold = if wp.detour { 0.0 } else { f.hover_s };
+        // With a camera every point keeps the photos' heading.
+        let yaw = w.shot.map_or(nan, |shot| shot.yaw_deg);
+        let alt = w.altitude_m(f, wp);
+        out.push(Item {
+            command: MAV_CMD_NAV_WAYPOINT,
+            frame,
+            params: [hold, 0.0, 0.0, yaw, wp.geo.lat_deg, wp.geo.lon_deg, alt],
+        });
+        if !wp.photo {
+            continue;
+        }
+        shots += 1.0;
+        if ardupilot {
+            let heading = yaw.rem_euclid(360.0);
+            let (yaw_item, digicam) = ([heading, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+            out.push(Item { command: MAV_CMD_CONDITION_YAW, frame: MAV_FRAME_MISSION, params: yaw_item });
+            out.push(Item { command: MAV_CMD_DO_DIGICAM_CONTROL, frame: MAV_FRAME_MISSION, params: digicam });
+        } else {
+            let params = [0.0, 0.0, 1.0, shots, 0.0, 0.0, 0.0];
+            out.push(Item { command: MAV_CMD_IMAGE_START_CAPTURE, frame: MAV_FRAME_MISSION, params });
+        }
+    }
+    if part.last() {
+        out.push(Item { command: MAV_CMD_NAV_RETURN_TO_LAUNCH, frame, params: [0.0; 7] });
+    }
+    out
+}
+
+/// Waypoints per mission file within `cap` items: each point takes one
+/// item, two with a PX4 capture, three with ArduPilot's yaw and capture;
+/// take-off, gimbal and return take at most three.
+pub(crate) fn per_part(w: &Waypoints<'_>, cap: usize) -> usize {
+    let per_point = match (w.shot, w.mission.firmware) {
+        (None, _) => 1,
+        (Some(_), Firmware::Px4) => 2,
+        (Some(_), Firmware::ArduPilot) => 3,
+    };
+    (cap.saturating_sub(3) / per_point).max(1)
+}
