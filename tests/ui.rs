@@ -1130,3 +1130,49 @@ fn an_elevation_model_flies_the_plan_above_the_ground_and_a_bad_one_keeps_the_pl
     assert!(h.state().plan().unwrap().terrain.is_none());
     assert_eq!(h.state().plan().unwrap().tours, level.tours);
 }
+
+/// The Sensor control: a camera preset gives the radius, the metrics count
+/// the photos, the plan exports as DJI missions, and undo goes back to the
+/// sensing radius.
+#[test]
+fn a_camera_preset_sizes_the_cells_counts_the_photos_and_exports_dji_missions() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let level = h.state().plan().unwrap().clone();
+    assert!(h.query_by_label_contains("Photos").is_none());
+    h.get_by_label("Sensor").click();
+    h.run_steps(2);
+    h.get_by_label("DJI Mavic 3 Enterprise (wide camera)").click();
+    h.run_steps(2);
+    wait_for_plan(&mut h);
+    let s = h.state().scenario().clone();
+    let setting = s.camera.as_ref().expect("the camera is the scenario's");
+    assert_eq!(setting.camera.name, "m3e");
+    assert_eq!(s.radius_m, setting.fit(s.mission.altitude_m).radius_m, "the radius follows the camera");
+    let plan = h.state().plan().unwrap().clone();
+    assert!(plan.cells.len() > level.cells.len(), "smaller cells than the 20 m sensing range");
+    let photos = hexfleet_core::photos::photos(&plan).unwrap();
+    assert_eq!(photos.photos, plan.cells.len() - 1, "a photo at every cell but the sink's");
+    assert!(h.query_by_label_contains(&format!("{} (", photos.photos)).is_some(), "photo count not shown");
+    // The GSD drives the altitude.
+    h.get_by_role_and_label(egui::accesskit::Role::RadioButton, "GSD").click();
+    h.run_steps(2);
+    wait_for_plan(&mut h);
+    let s = h.state().scenario().clone();
+    let gsd = s.camera.as_ref().unwrap().gsd_cm.expect("a target GSD");
+    assert!((s.camera.as_ref().unwrap().camera.gsd_cm(s.mission.altitude_m) - gsd).abs() < 1e-9);
+    // File → Export writes one .kmz per UAV.
+    let dir = std::env::temp_dir().join(format!("hexfleet-ui-dji-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    h.state_mut().export_to(hexfleet_core::export::Format::Dji, &dir);
+    let kmz = std::fs::read(dir.join("uav-00.kmz")).expect("a DJI mission");
+    assert!(kmz.starts_with(b"PK\x03\x04"));
+    let _ = std::fs::remove_dir_all(&dir);
+    // Undo, twice: the sensing radius again, and the paper's plan.
+    press(&mut h, egui::Modifiers::COMMAND, egui::Key::Z);
+    wait_for_plan(&mut h);
+    press(&mut h, egui::Modifiers::COMMAND, egui::Key::Z);
+    wait_for_plan(&mut h);
+    assert!(h.state().scenario().camera.is_none());
+    assert_eq!(h.state().plan().unwrap().tours, level.tours);
+}

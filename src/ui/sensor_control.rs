@@ -29,9 +29,9 @@ pub fn sensor_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> Option<String> {
     let current = scenario.camera.as_ref().map(|c| c.camera.display_name().to_string());
     let combo = egui::ComboBox::from_id_salt("sensor")
         .width(170.0)
-        .selected_text(current.as_deref().unwrap_or("Sensing radius"))
+        .selected_text(current.as_deref().unwrap_or("None (sensing radius)"))
         .show_ui(ui, |ui| {
-            if ui.selectable_label(scenario.camera.is_none(), "Sensing radius").clicked() {
+            if ui.selectable_label(scenario.camera.is_none(), "None (sensing radius)").clicked() {
                 scenario.camera = None;
             }
             for camera in &cameras {

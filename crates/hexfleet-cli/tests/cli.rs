@@ -825,3 +825,106 @@ fn the_example_field_over_the_hill_prints_its_terrain_and_exports_absolute_altit
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_example_field_from_a_camera_at_a_gsd_prints_its_photos_and_exports_dji_and_litchi_missions() {
+    let dir = std::env::temp_dir().join(format!("hexfleet-cli-camera-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("survey.json");
+    let (field, zones, hill) = (example("field.geojson"), example("no-fly.geojson"), example("hill.tif"));
+    let base = ["plan", "--area-file", &field, "--no-fly", &zones, "--uavs", "3", "--method", "balanced"];
+    let mut args = base.to_vec();
+    args.extend(["--camera", "m3e", "--gsd", "4", "--overlap", "0.7,0.8", "--out", out.to_str().unwrap()]);
+    let o = hexfleet(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    for line in [
+        "camera              DJI Mavic 3 Enterprise (wide camera)",
+        "GSD                 4.00 cm/px at 149.6 m above the ground",
+        "footprint           210.6 m × 158.2 m per photo (image width along y, heading 90.0°, gimbal -90°)",
+        "radius              18.27 m (from the camera)",
+        "overlap             side 87.0 %, front 80.0 %",
+        "photos              ",
+        "storage             ",
+    ] {
+        assert!(text.contains(line), "{line} missing:\n{text}");
+    }
+    let plan = hexfleet_core::Plan::from_json(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let cells = plan.owner.iter().filter(|o| o.is_some()).count();
+    assert!(text.contains(&format!("photos              {cells} (")), "{text}");
+    for (format, ext) in [("dji", "kmz"), ("litchi", "csv")] {
+        let folder = dir.join(format);
+        let o = hexfleet(&[
+            "export",
+            "--plan",
+            out.to_str().unwrap(),
+            "--format",
+            format,
+            "--out",
+            folder.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let names: Vec<String> = std::fs::read_dir(&folder)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert!(names.iter().any(|n| n.starts_with("uav-00") && n.ends_with(ext)), "{format}: {names:?}");
+        if format == "dji" {
+            assert!(std::fs::read(folder.join("uav-00.kmz")).unwrap().starts_with(b"PK\x03\x04"), "not a zip");
+        }
+    }
+    // A plan without a DJI camera is refused for DJI, naming the presets that have one.
+    let plain = dir.join("plain.json");
+    let o = hexfleet(&["plan", "--out", plain.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = hexfleet(&[
+        "export",
+        "--plan",
+        plain.to_str().unwrap(),
+        "--format",
+        "dji",
+        "--out",
+        dir.join("x").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("m3e, m3t, m3m, p1-35"), "{}", stderr(&o));
+    // Over the hill in altitude mode base, the GSD differs from cell to cell.
+    let mut args = base.to_vec();
+    args.extend([
+        "--camera",
+        "m3e",
+        "--dem",
+        &hill,
+        "--agl",
+        "120",
+        "--altitude-mode",
+        "base",
+        "--clearance-tolerance",
+        "40",
+    ]);
+    let o = hexfleet(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("over the terrain)"), "{}", stdout(&o));
+    // Bad camera input: one line naming the flag.
+    for (extra, want) in [
+        (vec!["--camera", "mavic9"], "--camera: unknown camera \"mavic9\"; the presets are: m3e"),
+        (vec!["--camera", "m3e", "--gsd", "0.001"], "--gsd: camera: a GSD of 0.001 cm/px needs"),
+        (vec!["--camera", "m3e", "--overlap", "0.95,0.5"], "--overlap: camera: side overlap 0.95"),
+        (vec!["--camera", "phantom4rtk", "--hover", "1"], "--hover/--fleet: camera: UAV 0 hovers 1 s"),
+        (vec!["--camera", "m3e", "--gimbal-pitch", "-120"], "--gimbal-pitch"),
+        (vec!["--camera", "m3e", "--radius", "30"], "cannot be used with"),
+    ] {
+        let mut all = vec!["plan"];
+        all.extend(extra.iter().copied());
+        let o = hexfleet(&all);
+        assert!(!o.status.success(), "{extra:?} planned");
+        let err = stderr(&o);
+        assert!(err.contains(want) && err.lines().count() <= 6, "{extra:?}: {err}");
+    }
+    // A camera file with a focal length of 0.
+    let file = dir.join("cam.json");
+    std::fs::write(&file, br#"{"name":"mine","sensor_width_mm":10,"sensor_height_mm":7,"focal_length_mm":0,"image_width_px":4000,"image_height_px":3000,"min_interval_s":1}"#).unwrap();
+    let o = hexfleet(&["plan", "--camera", file.to_str().unwrap()]);
+    assert!(!o.status.success() && stderr(&o).contains("focal_length_mm must be a positive number"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}

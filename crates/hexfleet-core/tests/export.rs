@@ -20,12 +20,44 @@ fn paper_200() -> Plan {
     plan(&Scenario::paper(200.0, Method::Cluster)).unwrap()
 }
 
+/// The paper's 100 m square photographed by the Mavic 3 Enterprise at 4 cm/px.
+fn paper_camera() -> Plan {
+    let mut s = Scenario::paper(100.0, Method::Cluster);
+    let mut setting = hexfleet_core::camera::CameraSetting::new(hexfleet_core::camera::preset("m3e").unwrap());
+    setting.gsd_cm = Some(4.0);
+    s.camera = Some(setting);
+    s.apply_camera().unwrap();
+    plan(&s).unwrap()
+}
+
 #[test]
 fn every_export_matches_its_golden_text() {
     let p = paper_200();
     for format in Format::ALL {
+        if format == Format::Dji {
+            // DJI missions need a DJI camera.
+            assert!(matches!(export(&p, format), Err(hexfleet_core::export::ExportError::NoDjiCamera { .. })));
+            continue;
+        }
         for file in export(&p, format).unwrap() {
             insta::assert_snapshot!(format!("{}__{}", format.name(), file.name), file.text());
+        }
+    }
+    // With a camera: the photo items, and the DJI archives' two files.
+    let p = paper_camera();
+    for format in [Format::Qgc, Format::Wpl, Format::Litchi] {
+        for file in export(&p, format).unwrap() {
+            insta::assert_snapshot!(format!("camera__{}__{}", format.name(), file.name), file.text());
+        }
+    }
+    for file in export(&p, Format::Dji).unwrap() {
+        let mut archive = zip::ZipArchive::new(std::io::Cursor::new(&file.contents)).unwrap();
+        for i in 0..archive.len() {
+            let mut entry = archive.by_index(i).unwrap();
+            let mut text = String::new();
+            std::io::Read::read_to_string(&mut entry, &mut text).unwrap();
+            let name = entry.name().unwrap().replace('/', "_");
+            insta::assert_snapshot!(format!("camera__dji__{}__{name}", file.name), text);
         }
     }
 }
@@ -360,7 +392,8 @@ fn edited_plans_are_refused_by_every_format_without_a_panic() {
         ("a start given away", |p| *p = start_given_away(p)),
     ];
     for format in Format::ALL {
-        assert!(export(&good, format).is_ok(), "{format:?}");
+        // DJI missions need a DJI camera, which the paper's plan has not.
+        assert_eq!(export(&good, format).is_ok(), format != Format::Dji, "{format:?}");
     }
     for (what, edit) in &edits {
         let mut p = good.clone();

@@ -101,7 +101,7 @@ impl Mission<'_> {
             x.leaf("wpml:heightMode", self.height_mode())?;
             x.close("wpml:waylineCoordinateSysParam")?;
             x.leaf("wpml:autoFlightSpeed", speed)?;
-            x.leaf("wpml:globalHeight", self.w.mission.altitude_m)?;
+            x.leaf("wpml:globalHeight", format!("{:.2}", self.w.mission.altitude_m))?;
             x.leaf("wpml:caliFlightEnable", 0)?;
             x.leaf("wpml:gimbalPitchMode", "usePointSetting")?;
             x.open("wpml:globalWaypointHeadingParam", &[])?;
@@ -167,7 +167,7 @@ impl Mission<'_> {
         x.leaf("wpml:finishAction", if self.part.last() { "goHome" } else { "noAction" })?;
         x.leaf("wpml:exitOnRCLost", "executeLostAction")?;
         x.leaf("wpml:executeRCLostAction", "goBack")?;
-        x.leaf("wpml:takeOffSecurityHeight", self.w.mission.altitude_m.clamp(1.2, 20.0))?;
+        x.leaf("wpml:takeOffSecurityHeight", format!("{:.2}", self.w.mission.altitude_m.clamp(1.2, 20.0)))?;
         x.leaf("wpml:globalTransitionalSpeed", self.f.speed_mps)?;
         x.open("wpml:droneInfo", &[])?;
         x.leaf("wpml:droneEnumValue", self.model.drone)?;

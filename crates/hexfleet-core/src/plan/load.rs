@@ -37,6 +37,10 @@ impl Plan {
             let reason = "terrain needs schema_version 7".into();
             return Err(LoadError::Field { field: "scenario.terrain".into(), reason });
         }
+        if version.is_some_and(|v| v < 8) && plan.scenario.camera.is_some() {
+            let reason = "cameras need schema_version 8".into();
+            return Err(LoadError::Field { field: "scenario.camera".into(), reason });
+        }
         let legacy = version.is_some_and(|v| v < 3);
         if legacy {
             if plan.scenario.fleet != crate::fleet::Fleet::default() || !plan.sorties.is_empty() {
