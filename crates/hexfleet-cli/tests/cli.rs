@@ -428,10 +428,10 @@ fn export_writes_whole_folders_replaces_only_earlier_exports_and_refuses_a_bad_p
     assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
     assert!(!dir.join("typo").exists(), "a folder was made for a typo");
     // A plan that cannot be read is refused, naming --plan, before anything is written.
-    std::fs::write(&plan_path, "{ \"schema_version\": 8 }").unwrap();
+    std::fs::write(&plan_path, "{ \"schema_version\": 99 }").unwrap();
     let o = export("kml", &dir.join("x"));
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("--plan") && stderr(&o).contains("schema_version 8"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--plan") && stderr(&o).contains("schema_version 99"), "{}", stderr(&o));
     assert!(!dir.join("x").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }

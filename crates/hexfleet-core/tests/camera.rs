@@ -281,6 +281,13 @@ fn dji_litchi_and_mavlink_files_carry_every_waypoint_and_a_photo_at_every_cell()
         }
     }
     assert_eq!(row, litchi_rows.len());
+    // Export folders hold these names (and only such names are replaced).
+    for name in ["uav-00.kmz", "uav-02-s03.kmz", "uav-00-p01.csv", "uav-01-s02-p10.plan", "uav-00-p02.waypoints"] {
+        assert!(hexfleet_core::export::is_export_file_name(name), "{name}");
+    }
+    for name in ["uav-0.kmz", "uav-00-p1.csv", "notes.csv", "uav-00-px.kmz", "uav-00.kmz.bak"] {
+        assert!(!hexfleet_core::export::is_export_file_name(name), "{name}");
+    }
     let cells = p.owner.iter().filter(|o| o.is_some()).count();
     let captures: usize = qgc
         .iter()

@@ -13,9 +13,14 @@ struct PresetsFile {
     cameras: Vec<Camera>,
 }
 
+/// The presets, parsed once.
+static PRESETS: std::sync::LazyLock<Vec<Camera>> = std::sync::LazyLock::new(|| {
+    serde_json::from_str::<PresetsFile>(PRESETS_JSON).map(|f| f.cameras).unwrap_or_default()
+});
+
 /// Every preset, in the file's order.
 pub fn presets() -> Vec<Camera> {
-    serde_json::from_str::<PresetsFile>(PRESETS_JSON).map(|f| f.cameras).unwrap_or_default()
+    PRESETS.clone()
 }
 
 /// The preset named `name` (case-insensitive), or an error listing them all.

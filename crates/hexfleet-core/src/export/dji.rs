@@ -247,8 +247,10 @@ impl Mission<'_> {
     /// part, back to it for the last) and duration, metres and seconds.
     fn extent(&self) -> (f64, f64) {
         let all = &self.f.waypoints;
-        let Some(first) = self.part.waypoints.first() else { return (0.0, 0.0) };
-        let start = all.iter().position(|p| std::ptr::eq(p, first)).unwrap_or(1);
+        if self.part.waypoints.is_empty() || all.is_empty() {
+            return (0.0, 0.0);
+        }
+        let start = self.part.start;
         let from = if self.part.first() { 0 } else { start };
         let to = if self.part.last() { all.len() - 1 } else { start + self.part.waypoints.len() - 1 };
         let distance = all[from..=to].windows(2).map(|p| p[0].local_m.distance(p[1].local_m)).sum();

@@ -43,8 +43,8 @@ pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
         for part in w.parts(f, cap) {
             let mut text = header.clone();
             for (k, wp) in part.waypoints.iter().enumerate() {
-                let next = part.waypoints.get(k + 1).or(f.waypoints.last());
-                row(&mut text, w, f, wp, next);
+                // The next point flown, in this part or the next (or the landing).
+                row(&mut text, w, f, wp, f.waypoints.get(part.start + k + 1));
             }
             files.push(ExportFile::text_file(w.part_name(f, &part, "csv"), text));
         }

@@ -395,7 +395,13 @@ impl<'a> Waypoints<'a> {
         let chunks: Vec<&[Waypoint]> =
             if inner.is_empty() { vec![inner] } else { inner.chunks(per_part.max(1)).collect() };
         let count = chunks.len();
-        chunks.into_iter().enumerate().map(|(k, waypoints)| Part { index: k + 1, count, waypoints }).collect()
+        let mut start = 1;
+        let mut parts = Vec::with_capacity(count);
+        for (k, waypoints) in chunks.into_iter().enumerate() {
+            parts.push(Part { index: k + 1, count, start, waypoints });
+            start += waypoints.len();
+        }
+        parts
     }
 
     /// The file name of a part of a flight's mission: the stem, `-pMM`
@@ -430,6 +436,8 @@ pub struct Part<'f> {
     pub index: usize,
     /// How many parts the flight has.
     pub count: usize,
+    /// The index of its first waypoint in the flight's waypoints.
+    pub start: usize,
     /// Its waypoints (cells, bends and climb points; no take-off or landing).
     pub waypoints: &'f [Waypoint],
 }
