@@ -119,6 +119,10 @@ fn photo_rows(row: &mut impl FnMut(&str, String), plan: &Plan) {
         row("GSD", format!("{:.2} cm/px at {:.1} m", p.gsd_cm, p.altitude_m));
         row("Footprint", format!("{:.1} × {:.1} m, heading {:.0}°", p.footprint_m[0], p.footprint_m[1], p.yaw_deg));
         row("Overlap", format!("side {:.0} %, front {:.0} %", 100.0 * p.overlap[0], 100.0 * p.overlap[1]));
+        if p.short_of_overlap() {
+            let (side, front) = (100.0 * p.lowest_overlap[0], 100.0 * p.lowest_overlap[1]);
+            row("Lowest overlap", format!("side {side:.0} %, front {front:.0} % (below the asked: fly agl)"));
+        }
         let per_uav = p.per_uav.iter().map(usize::to_string).collect::<Vec<_>>().join(" / ");
         row("Photos", format!("{} ({per_uav})", p.photos));
         let most = p.per_sortie.iter().flatten().max().copied().unwrap_or(0);

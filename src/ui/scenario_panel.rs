@@ -38,11 +38,7 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
             probe::mark(ui, "scenario.width", &width);
             ui.end_row();
         }
-        if let Some(error) = crate::ui::sensor_control::sensor_ui(ui, scenario) {
-            ui.label("");
-            ui.colored_label(ui.visuals().error_fg_color, error);
-            ui.end_row();
-        }
+        crate::ui::sensor_control::sensor_ui(ui, scenario);
         let label = ui.label("Layout");
         egui::ComboBox::from_id_salt("layout")
             .selected_text(scenario.layout.name())
@@ -117,7 +113,11 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
     if scenario.bases.is_empty() {
         ui.label(egui::RichText::new("Click a cell on the map to make it the sink.").small().weak());
     }
-    egui::CollapsingHeader::new("Mission").id_salt("mission").show(ui, |ui| mission_ui(ui, &mut scenario.mission));
+    // A target GSD sets the altitude.
+    let by_gsd = scenario.camera.as_ref().is_some_and(|c| c.gsd_cm.is_some());
+    egui::CollapsingHeader::new("Mission")
+        .id_salt("mission")
+        .show(ui, |ui| mission_ui(ui, &mut scenario.mission, by_gsd));
     // A mixed fleet follows the UAV count (new UAVs copy the last one).
     if !scenario.fleet.uavs.is_empty() && scenario.uavs != scenario.fleet.uavs.len() {
         resize_fleet(&mut scenario.fleet.uavs, scenario.uavs);
@@ -126,6 +126,9 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
     if !scenario.fleet.uavs.is_empty() {
         scenario.uavs = scenario.fleet.uavs.len();
     }
+    // The radius (and the altitude of a target GSD) follow the camera after every edit;
+    // an unusable setting is shown by the Sensor rows and refused by the planner.
+    let _ = scenario.apply_camera();
     *scenario != before
 }
 
@@ -293,8 +296,9 @@ fn fleet_table_ui(ui: &mut egui::Ui, uavs: &mut Vec<UavType>) {
     });
 }
 
-/// Geo-reference and flight parameters.
-fn mission_ui(ui: &mut egui::Ui, m: &mut Mission) {
+/// Geo-reference and flight parameters; the altitude is read-only while a
+/// camera's target GSD sets it (`by_gsd`).
+fn mission_ui(ui: &mut egui::Ui, m: &mut Mission, by_gsd: bool) {
     egui::Grid::new("mission_grid").num_columns(2).spacing([8.0, 6.0]).show(ui, |ui| {
         let row = |ui: &mut egui::Ui,
                    name: &str,
@@ -310,7 +314,15 @@ fn mission_ui(ui: &mut egui::Ui, m: &mut Mission) {
         row(ui, "Latitude (SW corner)", &mut m.origin_lat_deg, limits::LATITUDE_DEG, 0.0001, "°", 7);
         row(ui, "Longitude (SW corner)", &mut m.origin_lon_deg, limits::LONGITUDE_DEG, 0.0001, "°", 7);
         row(ui, "Heading", &mut m.heading_deg, limits::HEADING_DEG, 0.5, "°", 2);
-        row(ui, "Altitude", &mut m.altitude_m, limits::ALTITUDE_M, 0.5, " m", 1);
+        if by_gsd {
+            let label = ui.label("Altitude");
+            ui.add_enabled(false, drag(&mut m.altitude_m, limits::ALTITUDE_M, 0.5, " m").max_decimals(1))
+                .on_disabled_hover_text("Set by the camera's target GSD")
+                .labelled_by(label.id);
+            ui.end_row();
+        } else {
+            row(ui, "Altitude", &mut m.altitude_m, limits::ALTITUDE_M, 0.5, " m", 1);
+        }
         row(ui, "Cruise speed", &mut m.speed_mps, limits::SPEED_MPS, 0.1, " m/s", 1);
         row(ui, "Hover per cell", &mut m.hover_s, limits::HOVER_S, 0.1, " s", 1);
         let label = ui.label("Firmware");

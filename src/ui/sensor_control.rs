@@ -21,9 +21,9 @@ fn drag<'a>(value: &'a mut f64, range: std::ops::RangeInclusive<f64>, speed: f64
 }
 
 /// The sensor rows of the scenario grid (two columns); the radius and, at
-/// a target GSD, the altitude follow the camera. Returns an error to show
-/// when the camera setting cannot be used.
-pub fn sensor_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> Option<String> {
+/// a target GSD, the altitude follow the camera, and a camera setting that
+/// cannot be used is shown in red under them.
+pub fn sensor_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
     let label = ui.label("Sensor");
     let cameras = presets();
     let current = scenario.camera.as_ref().map(|c| c.camera.display_name().to_string());
@@ -55,7 +55,7 @@ pub fn sensor_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> Option<String> {
         let label = ui.label("Sensing radius");
         ui.add(drag(&mut scenario.radius_m, limits::RADIUS_M, 0.2, " m")).labelled_by(label.id);
         ui.end_row();
-        return None;
+        return;
     };
     let label = ui.label("Height from");
     ui.horizontal(|ui| {
@@ -109,5 +109,9 @@ pub fn sensor_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> Option<String> {
     };
     ui.label(derived).labelled_by(label.id);
     ui.end_row();
-    error
+    if let Some(error) = error {
+        ui.label("");
+        ui.colored_label(ui.visuals().error_fg_color, error);
+        ui.end_row();
+    }
 }

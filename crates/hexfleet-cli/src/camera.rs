@@ -109,6 +109,14 @@ pub fn render(plan: &Plan) -> String {
         p.lowest_overlap[0] * 100.0,
         p.lowest_overlap[1] * 100.0
     );
+    if p.short_of_overlap() {
+        let _ = writeln!(
+            out,
+            "warning             over higher ground the overlap falls below the asked {:.0} %, {:.0} % (altitude mode agl keeps it)",
+            p.asked_overlap[0] * 100.0,
+            p.asked_overlap[1] * 100.0
+        );
+    }
     let per_uav = p.per_uav.iter().map(usize::to_string).collect::<Vec<_>>().join(", ");
     let _ = writeln!(out, "photos              {} ({per_uav} per UAV)", p.photos);
     if p.per_sortie.iter().any(|s| s.len() > 1) {

@@ -905,6 +905,7 @@ fn the_example_field_from_a_camera_at_a_gsd_prints_its_photos_and_exports_dji_an
     let o = hexfleet(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("over the terrain)"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("warning             over higher ground the overlap falls below"), "{}", stdout(&o));
     // Bad camera input: one line naming the flag.
     for (extra, want) in [
         (vec!["--camera", "mavic9"], "--camera: unknown camera \"mavic9\"; the presets are: m3e"),

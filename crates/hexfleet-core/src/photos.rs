@@ -33,6 +33,8 @@ pub struct Photos {
     pub overlap: [f64; 2],
     /// The lowest side and front overlap over every cell's height above the ground.
     pub lowest_overlap: [f64; 2],
+    /// The side and front overlap asked for.
+    pub asked_overlap: [f64; 2],
     /// Photos in all (one per cell).
     pub photos: usize,
     /// Photos per UAV.
@@ -41,6 +43,15 @@ pub struct Photos {
     pub per_sortie: Vec<Vec<usize>>,
     /// Estimated storage for every photo, megabytes (0 when the camera gives no image size).
     pub storage_mb: f64,
+}
+
+impl Photos {
+    /// Whether some photo overlaps its neighbours less than asked: over
+    /// ground higher than the base's in altitude mode `base`, where the
+    /// photos come closer to the ground than the radius was derived at.
+    pub fn short_of_overlap(&self) -> bool {
+        self.lowest_overlap.iter().zip(&self.asked_overlap).any(|(low, asked)| *low < asked - 1e-9)
+    }
 }
 
 /// The photo figures of `plan`, or `None` for a plan without a camera.
@@ -76,6 +87,7 @@ pub fn photos(plan: &Plan) -> Option<Photos> {
         gimbal_pitch_deg: setting.gimbal_pitch_deg,
         overlap: achieved_overlap(footprint_m, radius_m, fit.orientation),
         lowest_overlap,
+        asked_overlap: [setting.side_overlap, setting.front_overlap],
         photos,
         per_uav,
         per_sortie,

@@ -145,6 +145,18 @@ fn bad_camera_settings_get_one_clear_error_each() {
     s.mission.hover_s = 1.5;
     let hover = plan(&s).unwrap_err().to_string();
     assert!(hover.contains("hovers 1.5 s over a cell, less than the DJI Phantom 4 RTK's 2 s"), "{hover}");
+    // What DJI and Litchi cannot fly: too fast, or a hover longer than Litchi's stays.
+    let mut fast = plan(&surveyed("m3e", 3.0, 2)).unwrap();
+    fast.scenario.mission.speed_mps = 20.0;
+    let fast = plan(&fast.scenario).unwrap();
+    for format in [Format::Dji, Format::Litchi] {
+        let e = export(&fast, format).unwrap_err().to_string();
+        assert!(e.contains("at most 15 m/s; UAV 0 cruises at 20 m/s"), "{e}");
+    }
+    let mut long = surveyed("m3e", 3.0, 2);
+    long.mission.hover_s = 500.0;
+    let e = export(&plan(&long).unwrap(), Format::Litchi).unwrap_err().to_string();
+    assert!(e.contains("stays at most 426.0 s; UAV 0 hovers 500 s"), "{e}");
     // A radius that is not the camera's.
     let mut s = surveyed("m3e", 3.0, 2);
     s.radius_m += 1.0;
@@ -304,6 +316,16 @@ fn dji_litchi_and_mavlink_files_carry_every_waypoint_and_a_photo_at_every_cell()
     let shots: usize =
         wpl.iter().map(|f| f.text().lines().filter(|l| l.split('\t').nth(3) == Some("203")).count()).sum();
     assert_eq!(shots, cells, "one MAV_CMD_DO_DIGICAM_CONTROL per cell");
+    // ArduPilot runs a waypoint's commands once its hold is over: the photo waypoint holds 0 s,
+    // turns, shoots, and a loiter at the same point holds the hover.
+    for file in &wpl {
+        let lines: Vec<Vec<&str>> = file.text().lines().skip(1).map(|l| l.split('\t').collect()).collect();
+        for k in (0..lines.len()).filter(|&k| lines[k][3] == "203") {
+            let (at, yaw, loiter) = (&lines[k - 2], &lines[k - 1], &lines[k + 1]);
+            assert_eq!((at[3], at[4], yaw[3], loiter[3]), ("16", "0", "115", "19"), "{}: {k}", file.name);
+            assert_eq!((loiter[4], &loiter[8..11]), ("5", &at[8..11]), "the loiter holds the hover over the cell");
+        }
+    }
     // The same plan gives the same bytes.
     assert_eq!(export(&p, Format::Dji).unwrap(), dji);
 }

@@ -43,7 +43,7 @@ use crate::limits;
 
 /// The values DJI's WPML gives a drone and its camera (`droneEnumValue`,
 /// `droneSubEnumValue`, `payloadEnumValue`, `payloadSubEnumValue`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct DjiModel {
     /// `wpml:droneEnumValue`.
     pub drone: u32,
@@ -53,6 +53,10 @@ pub struct DjiModel {
     pub payload: u32,
     /// `wpml:payloadSubEnumValue`.
     pub payload_sub: u32,
+    /// The lens each photo is taken with (`wpml:payloadLensIndex`, e.g.
+    /// `wide`) on a payload with several; absent: the payload's default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lens: Option<String>,
 }
 
 /// A camera's published figures.

@@ -18,8 +18,9 @@
 //! `relativeToStartPoint` (relative), `EGM96` (above mean sea level) or
 //! `aboveGroundLevel` (above the terrain); the waylines always relative
 //! to the take-off point (the base), which over terrain carries the
-//! planned terrain following. `wpml:ellipsoidHeight` repeats the height:
-//! DJI Pilot 2 recomputes it.
+//! planned terrain following. `wpml:ellipsoidHeight` repeats the height
+//! (hexfleet has no geoid model): DJI Pilot 2 recomputes it from the
+//! height and the height mode. Speeds above WPML's 15 m/s are refused.
 
 use std::io::Write as _;
 
@@ -34,23 +35,33 @@ use crate::camera::DjiModel;
 const WPML_NS: &str = "http://www.dji.com/wpmz/1.0.2";
 /// The KML namespace.
 const KML_NS: &str = "http://www.opengis.net/kml/2.2";
+/// WPML's fastest speed, m/s.
+const MAX_SPEED_MPS: f64 = 15.0;
 /// Stop at each point (so that the photo is taken still).
 const TURN_MODE: &str = "toPointAndStopWithDiscontinuityCurvature";
 
 /// One `.kmz` per sortie (or part of one).
 pub fn files(w: &Waypoints<'_>) -> Result<Vec<ExportFile>, ExportError> {
-    let dji = w.plan.scenario.camera.as_ref().and_then(|s| s.camera.dji);
+    let dji = w.plan.scenario.camera.as_ref().and_then(|s| s.camera.dji.clone());
     let (Some(model), Some(shot)) = (dji, w.shot) else {
         let known: Vec<String> =
             crate::camera::presets().into_iter().filter(|c| c.dji.is_some()).map(|c| c.name).collect();
         return Err(ExportError::NoDjiCamera { known: known.join(", ") });
     };
     let cap = Format::Dji.cap(w.mission.firmware).unwrap_or(usize::MAX);
+    if let Some(f) = w.flights.iter().find(|f| f.speed_mps > MAX_SPEED_MPS) {
+        return Err(ExportError::Speed {
+            format: "DJI WPML",
+            uav: f.uav,
+            speed_mps: f.speed_mps,
+            max_mps: MAX_SPEED_MPS,
+        });
+    }
     let fail = |e: std::io::Error| ExportError::Write { format: "DJI WPML", reason: e.to_string() };
     let mut files = Vec::new();
     for f in &w.flights {
         for part in w.parts(f, cap) {
-            let mission = Mission { w, f, part: &part, model, shot };
+            let mission = Mission { w, f, part: &part, model: model.clone(), shot };
             let template = mission.document(true).map_err(fail)?;
             let waylines = mission.document(false).map_err(fail)?;
             let contents = archive(&template, &waylines)
@@ -195,6 +206,7 @@ impl Mission<'_> {
         x.leaf("wpml:actionId", 0)?;
         x.leaf("wpml:actionActuatorFunc", "gimbalRotate")?;
         x.open("wpml:actionActuatorFuncParam", &[])?;
+        x.leaf("wpml:gimbalHeadingYawBase", "aircraft")?;
         x.leaf("wpml:gimbalRotateMode", "absoluteAngle")?;
         x.leaf("wpml:gimbalPitchRotateEnable", 1)?;
         x.leaf("wpml:gimbalPitchRotateAngle", self.shot.pitch_deg)?;
@@ -219,7 +231,13 @@ impl Mission<'_> {
         x.leaf("wpml:actionActuatorFunc", "takePhoto")?;
         x.open("wpml:actionActuatorFuncParam", &[])?;
         x.leaf("wpml:payloadPositionIndex", 0)?;
-        x.leaf("wpml:useGlobalPayloadLensIndex", 1)?;
+        match &self.model.lens {
+            Some(lens) => {
+                x.leaf("wpml:payloadLensIndex", lens)?;
+                x.leaf("wpml:useGlobalPayloadLensIndex", 0)?;
+            }
+            None => x.leaf("wpml:useGlobalPayloadLensIndex", 1)?,
+        }
         x.close("wpml:actionActuatorFuncParam")?;
         x.close("wpml:action")?;
         x.close("wpml:actionGroup")
@@ -251,7 +269,8 @@ impl Mission<'_> {
             return (0.0, 0.0);
         }
         let start = self.part.start;
-        let from = if self.part.first() { 0 } else { start };
+        // From the take-off, or from the previous part's last point.
+        let from = if self.part.first() { 0 } else { start - 1 };
         let to = if self.part.last() { all.len() - 1 } else { start + self.part.waypoints.len() - 1 };
         let distance = all[from..=to].windows(2).map(|p| p[0].local_m.distance(p[1].local_m)).sum();
         (distance, all[to].eta_s - all[from].eta_s)

@@ -17,11 +17,15 @@
 //! heading points along the next leg. Altitudes are above the take-off
 //! point (`altitudemode` 0), or above the ground (1) in the terrain
 //! altitude frame. A sortie over 99 waypoints is cut into parts
-//! (`…-pMM.csv`).
+//! (`…-pMM.csv`). A speed above Litchi's 15 m/s, or a hover longer than
+//! the stays a row holds (13 × 32.767 s with a camera), is refused.
 
 use std::fmt::Write as _;
 
-use super::{AltitudeFrame, ExportFile, Flight, Format, Waypoint, Waypoints};
+use super::{AltitudeFrame, ExportError, ExportFile, Flight, Format, Waypoint, Waypoints};
+
+/// Litchi's fastest speed, m/s.
+const MAX_SPEED_MPS: f64 = 15.0;
 
 /// The longest single "stay" action, milliseconds.
 const MAX_STAY_MS: u32 = 32_767;
@@ -29,7 +33,23 @@ const MAX_STAY_MS: u32 = 32_767;
 const ACTIONS: usize = 15;
 
 /// One `.csv` per sortie (or part of one).
-pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
+pub fn files(w: &Waypoints<'_>) -> Result<Vec<ExportFile>, ExportError> {
+    // Stays fill the actions a tilt and a photo leave.
+    let stays = if w.shot.is_some() { ACTIONS - 2 } else { ACTIONS };
+    let longest_s = stays as f64 * f64::from(MAX_STAY_MS) / 1000.0;
+    for f in &w.flights {
+        if f.speed_mps > MAX_SPEED_MPS {
+            return Err(ExportError::Speed {
+                format: "Litchi",
+                uav: f.uav,
+                speed_mps: f.speed_mps,
+                max_mps: MAX_SPEED_MPS,
+            });
+        }
+        if f.hover_s > longest_s {
+            return Err(ExportError::LitchiHover { uav: f.uav, hover_s: f.hover_s, longest_s });
+        }
+    }
     let mut header = String::from(
         "latitude,longitude,altitude(m),heading(deg),curvesize(m),rotationdir,gimbalmode,gimbalpitchangle",
     );
@@ -49,7 +69,7 @@ pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
             files.push(ExportFile::text_file(w.part_name(f, &part, "csv"), text));
         }
     }
-    files
+    Ok(files)
 }
 
 /// One waypoint's row.
@@ -74,7 +94,7 @@ fn row(text: &mut String, w: &Waypoints<'_>, f: &Flight, wp: &Waypoint, next: Op
             actions.push((5, pitch));
         }
         let mut stay_ms = (f.hover_s * 1000.0).round() as u32;
-        while stay_ms > 0 && actions.len() < ACTIONS - 1 {
+        while stay_ms > 0 && actions.len() < ACTIONS - usize::from(wp.photo) {
             let ms = stay_ms.min(MAX_STAY_MS);
             actions.push((0, f64::from(ms)));
             stay_ms -= ms;

@@ -5,6 +5,7 @@ use super::{Flight, Part, Waypoints};
 use crate::mission::Firmware;
 
 pub(crate) const MAV_CMD_NAV_WAYPOINT: u16 = 16;
+const MAV_CMD_NAV_LOITER_TIME: u16 = 19;
 pub(crate) const MAV_CMD_NAV_RETURN_TO_LAUNCH: u16 = 20;
 pub(crate) const MAV_CMD_NAV_TAKEOFF: u16 = 22;
 const MAV_CMD_CONDITION_YAW: u16 = 115;
@@ -30,13 +31,20 @@ pub(crate) struct Item {
 impl Item {
     /// Whether params 5–7 are a position.
     pub fn positional(&self) -> bool {
-        matches!(self.command, MAV_CMD_NAV_WAYPOINT | MAV_CMD_NAV_TAKEOFF)
+        matches!(self.command, MAV_CMD_NAV_WAYPOINT | MAV_CMD_NAV_TAKEOFF | MAV_CMD_NAV_LOITER_TIME)
     }
 }
 
 /// The items of `part` of `f`: take-off (first part), the gimbal's pitch
 /// (with a camera), one waypoint per point holding the hover time over a
 /// cell, a capture after each photo waypoint, return to launch (last part).
+///
+/// PX4 runs the capture after the waypoint's hold, still over the cell.
+/// ArduPilot starts the commands after a waypoint only once its hold is
+/// over, flying on at the same moment: there a photo waypoint holds 0 s,
+/// then `CONDITION_YAW` turns to the photos' heading, `DO_DIGICAM_CONTROL`
+/// shoots, and a `NAV_LOITER_TIME` at the same point holds the hover time
+/// (the commands run while the UAV stays there).
 pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item> {
     let frame = w.frame_alt.mav_frame();
     let ardupilot = w.mission.firmware == Firmware::ArduPilot;
@@ -61,7 +69,7 @@ pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item>
     }
     let mut shots = 0.0;
     for wp in part.waypoints {
-        let hold = if wp.detour { 0.0 } else { f.hover_s };
+        let hold = if wp.detour || (ardupilot && wp.photo) { 0.0 } else { f.hover_s };
         // With a camera every point keeps the photos' heading.
         let yaw = w.shot.map_or(nan, |shot| shot.yaw_deg);
         let alt = w.altitude_m(f, wp);
@@ -79,6 +87,9 @@ pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item>
             let (yaw_item, digicam) = ([heading, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
             out.push(Item { command: MAV_CMD_CONDITION_YAW, frame: MAV_FRAME_MISSION, params: yaw_item });
             out.push(Item { command: MAV_CMD_DO_DIGICAM_CONTROL, frame: MAV_FRAME_MISSION, params: digicam });
+            // Loiter turns 0 (a copter), heading 0 (hold), no exit radius.
+            let params = [f.hover_s, 0.0, 0.0, 0.0, wp.geo.lat_deg, wp.geo.lon_deg, alt];
+            out.push(Item { command: MAV_CMD_NAV_LOITER_TIME, frame, params });
         } else {
             let params = [0.0, 0.0, 1.0, shots, 0.0, 0.0, 0.0];
             out.push(Item { command: MAV_CMD_IMAGE_START_CAPTURE, frame: MAV_FRAME_MISSION, params });
@@ -91,13 +102,13 @@ pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item>
 }
 
 /// Waypoints per mission file within `cap` items: each point takes one
-/// item, two with a PX4 capture, three with ArduPilot's yaw and capture;
+/// item, two with a PX4 capture, four with ArduPilot's yaw, capture and loiter;
 /// take-off, gimbal and return take at most three.
 pub(crate) fn per_part(w: &Waypoints<'_>, cap: usize) -> usize {
     let per_point = match (w.shot, w.mission.firmware) {
         (None, _) => 1,
         (Some(_), Firmware::Px4) => 2,
-        (Some(_), Firmware::ArduPilot) => 3,
+        (Some(_), Firmware::ArduPilot) => 4,
     };
     (cap.saturating_sub(3) / per_point).max(1)
 }

@@ -36,8 +36,9 @@
 //! gimbal once per mission (`MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW` for PX4,
 //! `MAV_CMD_DO_MOUNT_CONTROL` for ArduPilot) and capture after each cell's
 //! waypoint (`MAV_CMD_IMAGE_START_CAPTURE`, one image, for PX4;
-//! `MAV_CMD_DO_DIGICAM_CONTROL` for ArduPilot, after a
-//! `MAV_CMD_CONDITION_YAW` since ArduPilot ignores a waypoint's yaw); DJI
+//! for ArduPilot, which runs a waypoint's commands only as it flies on,
+//! a 0 s waypoint, `MAV_CMD_CONDITION_YAW`, `MAV_CMD_DO_DIGICAM_CONTROL`
+//! and a `MAV_CMD_NAV_LOITER_TIME` holding the hover at the same point); DJI
 //! files rotate the gimbal, hover and take a photo at each cell; Litchi
 //! rows tilt the camera, stay and take a photo.
 //!
@@ -545,6 +546,30 @@ pub enum ExportError {
         /// The presets with DJI values, comma-separated.
         known: String,
     },
+    /// A UAV faster than the format allows.
+    #[error("{format} missions fly at most {max_mps} m/s; UAV {uav} cruises at {speed_mps} m/s: lower its speed")]
+    Speed {
+        /// The format.
+        format: &'static str,
+        /// The UAV (0-based).
+        uav: usize,
+        /// Its cruise speed, m/s.
+        speed_mps: f64,
+        /// The format's fastest, m/s.
+        max_mps: f64,
+    },
+    /// A hover longer than a Litchi row's stay actions hold.
+    #[error(
+        "a Litchi waypoint stays at most {longest_s:.1} s; UAV {uav} hovers {hover_s} s over each cell: shorten the hover"
+    )]
+    LitchiHover {
+        /// The UAV (0-based).
+        uav: usize,
+        /// Its hover time, seconds.
+        hover_s: f64,
+        /// The longest stay a row holds, seconds.
+        longest_s: f64,
+    },
     /// The archive or XML could not be written.
     #[error("the {format} file could not be written: {reason}")]
     Write {
@@ -597,6 +622,6 @@ fn write(w: &Waypoints<'_>, format: Format) -> Result<Vec<ExportFile>, ExportErr
         Format::GeoJson => vec![geojson::file(w)],
         Format::Csv => vec![csv::file(w)],
         Format::Dji => dji::files(w)?,
-        Format::Litchi => litchi::files(w),
+        Format::Litchi => litchi::files(w)?,
     })
 }
