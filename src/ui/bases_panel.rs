@@ -56,13 +56,17 @@ fn remove_base(scenario: &mut Scenario, k: usize) {
 /// becomes the first base where there was only the sink).
 pub fn add_base(scenario: &mut Scenario, sink: CellId, at: DVec2) {
     if scenario.bases.is_empty() {
-        scenario.bases.push(BaseSpec { name: default_name(0), at: Place::Cell(scenario.sink.unwrap_or(sink)) });
+        scenario.bases.push(BaseSpec {
+            name: default_name(0),
+            at: Place::Cell(scenario.sink.unwrap_or(sink)),
+            pads: None,
+        });
     }
     let mut k = scenario.bases.len();
     while scenario.bases.iter().any(|b| b.name == default_name(k)) {
         k += 1;
     }
-    scenario.bases.push(BaseSpec { name: default_name(k), at: Place::Local { x_m: at.x, y_m: at.y } });
+    scenario.bases.push(BaseSpec { name: default_name(k), at: Place::Local { x_m: at.x, y_m: at.y }, pads: None });
     scenario.uavs_per_base.clear();
 }
 

@@ -167,6 +167,7 @@ fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
         {
             // The first UAV's endurance becomes the fleet's.
             scenario.fleet.endurance_s = scenario.fleet.uavs.first().and_then(|u| u.endurance_s);
+            scenario.fleet.batteries = scenario.fleet.uavs.first().and_then(|u| u.batteries);
             scenario.fleet.uavs.clear();
         }
         if ui.radio(mixed, "Mixed").on_hover_text("A table of UAVs, each with its own figures").clicked() && !mixed {
@@ -179,10 +180,12 @@ fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
                     climb_mps: hexfleet_core::mission::DEFAULT_CLIMB_MPS,
                     descent_mps: hexfleet_core::mission::DEFAULT_DESCENT_MPS,
                     base: None,
+                    batteries: scenario.fleet.batteries,
                 })
                 .collect();
-            // Each row holds its endurance now.
+            // Each row holds its endurance and batteries now.
             scenario.fleet.endurance_s = None;
+            scenario.fleet.batteries = None;
         }
     });
     let fleet = &mut scenario.fleet;

@@ -16,9 +16,13 @@ pub enum Activity {
         k: usize,
         /// Cells it visits.
         cells: usize,
+        /// The UAV was lost in this sortie (at the bar's end).
+        lost: bool,
     },
-    /// At the sink between two sorties.
+    /// At the base between two sorties: the battery swap.
     Turnaround,
+    /// On the ground beyond the swap: waiting for a pad or a charged battery.
+    Wait,
 }
 
 /// One stretch of one UAV's mission.
@@ -34,24 +38,31 @@ pub struct Bar {
     pub activity: Activity,
 }
 
-/// Every UAV's sorties and turnarounds, in order; all UAVs take off at 0.
+/// Every UAV's sorties, swaps and waits, in order, as the plan's schedule
+/// has them.
 pub fn bars(plan: &Plan) -> Vec<Bar> {
     let turnaround = plan.scenario.fleet.turnaround_s;
     let mut out = Vec::new();
-    for (uav, u) in plan.metrics.per_uav.iter().enumerate() {
-        let mut t = 0.0;
-        for (k, s) in u.sorties.iter().enumerate() {
-            if k > 0 {
-                out.push(Bar { uav, start_s: t, end_s: t + turnaround, activity: Activity::Turnaround });
-                t += turnaround;
+    for (uav, slots) in plan.schedule.uavs.iter().enumerate() {
+        let mut ground: Option<f64> = Some(0.0);
+        for (k, s) in slots.iter().enumerate() {
+            if let Some(from) = ground {
+                let swap_end = if k == 0 { from } else { (from + turnaround).min(s.takeoff_s) };
+                if k > 0 && swap_end > from {
+                    out.push(Bar { uav, start_s: from, end_s: swap_end, activity: Activity::Turnaround });
+                }
+                if s.takeoff_s > swap_end + 1e-9 {
+                    out.push(Bar { uav, start_s: swap_end, end_s: s.takeoff_s, activity: Activity::Wait });
+                }
             }
+            let cells = plan.sorties.get(uav).and_then(|l| l.get(k)).map_or(0, |t| t.len().saturating_sub(1));
             out.push(Bar {
                 uav,
-                start_s: t,
-                end_s: t + s.flight_time_s,
-                activity: Activity::Sortie { k, cells: s.cells },
+                start_s: s.takeoff_s,
+                end_s: s.landing_s,
+                activity: Activity::Sortie { k, cells, lost: s.lost },
             });
-            t += s.flight_time_s;
+            ground = (!s.lost).then_some(s.landing_s);
         }
     }
     out
@@ -156,24 +167,7 @@ pub fn timeline_ui(ui: &mut egui::Ui, plan: &Plan, dem: Option<&hexfleet_core::t
                 egui::pos2(x(bar.start_s), top),
                 egui::pos2(x(bar.end_s).max(x(bar.start_s) + 1.0), top + ROW_PT - 4.0),
             );
-            match bar.activity {
-                Activity::Sortie { k, .. } => {
-                    painter.rect_filled(r, 2.0, color32(palette::uav_color(bar.uav)));
-                    painter.rect_stroke(
-                        r,
-                        2.0,
-                        egui::Stroke::new(1.5, color32(palette::sortie_color(bar.uav, k))),
-                        egui::StrokeKind::Inside,
-                    );
-                }
-                Activity::Turnaround => {
-                    let mid = r.center().y;
-                    painter.line_segment(
-                        [egui::pos2(r.left(), mid), egui::pos2(r.right(), mid)],
-                        egui::Stroke::new(2.0, visuals.weak_text_color()),
-                    );
-                }
-            }
+            draw_bar(&painter, r, bar, visuals.weak_text_color());
             if response.hover_pos().is_some_and(|p| r.expand2(egui::vec2(0.0, 2.0)).contains(p)) {
                 hovered = Some(*bar);
             }
@@ -209,18 +203,53 @@ pub fn timeline_ui(ui: &mut egui::Ui, plan: &Plan, dem: Option<&hexfleet_core::t
     });
 }
 
+/// Draws one bar in `r`: a sortie in its UAV's colours (a cross where
+/// the UAV was lost), a swap or a wait as a line (`ground` its colour).
+fn draw_bar(painter: &egui::Painter, r: egui::Rect, bar: &Bar, ground: egui::Color32) {
+    match bar.activity {
+        Activity::Sortie { k, lost, .. } => {
+            painter.rect_filled(r, 2.0, color32(palette::uav_color(bar.uav)));
+            painter.rect_stroke(
+                r,
+                2.0,
+                egui::Stroke::new(1.5, color32(palette::sortie_color(bar.uav, k))),
+                egui::StrokeKind::Inside,
+            );
+            if lost {
+                // A cross where the UAV was lost.
+                let (c, d) = (egui::pos2(r.right(), r.center().y), 4.0);
+                let cross = egui::Stroke::new(2.0, color32(palette::NO_FLY));
+                painter.line_segment([c + egui::vec2(-d, -d), c + egui::vec2(d, d)], cross);
+                painter.line_segment([c + egui::vec2(-d, d), c + egui::vec2(d, -d)], cross);
+            }
+        }
+        Activity::Turnaround | Activity::Wait => {
+            let mid = r.center().y;
+            let width = if bar.activity == Activity::Wait { 1.0 } else { 2.0 };
+            painter.line_segment(
+                [egui::pos2(r.left(), mid), egui::pos2(r.right(), mid)],
+                egui::Stroke::new(width, ground),
+            );
+        }
+    }
+}
+
 /// What a bar is, for its tooltip.
 fn describe(plan: &Plan, bar: &Bar) -> String {
     let name = &plan.metrics.per_uav[bar.uav].name;
     match bar.activity {
-        Activity::Sortie { k, cells } => format!(
-            "{name}, sortie {}: {cells} cells, {} to {} ({})",
+        Activity::Sortie { k, cells, lost } => format!(
+            "{name}, sortie {}: {cells} cells, {} to {} ({}){}",
             k + 1,
             clock(bar.start_s),
             clock(bar.end_s),
-            clock(bar.end_s - bar.start_s)
+            clock(bar.end_s - bar.start_s),
+            if lost { ", lost" } else { "" }
         ),
         Activity::Turnaround => format!("{name}: battery swap, {} to {}", clock(bar.start_s), clock(bar.end_s)),
+        Activity::Wait => {
+            format!("{name}: waits for a pad or a charged battery, {} to {}", clock(bar.start_s), clock(bar.end_s))
+        }
     }
 }
 

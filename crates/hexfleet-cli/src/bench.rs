@@ -65,6 +65,10 @@ pub struct Args {
     /// a 5,000 × 5,000-sample elevation model.
     #[arg(long, conflicts_with = "goals")]
     pub terrain: bool,
+    /// Only the re-plan goal row: about 100,000 cells, 16 UAVs, one lost
+    /// at half time, re-planned (balanced).
+    #[arg(long, conflicts_with_all = ["goals", "terrain"])]
+    pub replan: bool,
     /// Skip the stepped runs that measure the longest single step (the
     /// `longest step` column), which plan each scale row twice more, one
     /// step at a time as the app's worker does (each step's time is the
@@ -170,6 +174,7 @@ pub fn fleet_scenario(cells: usize, endurance_s: f64, method: Method, mixed: boo
                     climb_mps: m.climb_mps,
                     descent_mps: m.descent_mps,
                     base: None,
+                    batteries: None,
                 }
             })
             .collect();
@@ -214,6 +219,9 @@ pub fn run(args: &Args) -> Result<()> {
     if args.terrain {
         return crate::terrain_goal::terrain_row(args.json);
     }
+    if args.replan {
+        return crate::replan_goal::replan_row(args.json);
+    }
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -246,6 +254,7 @@ pub fn run(args: &Args) -> Result<()> {
                     fleet: hexfleet_core::fleet::Fleet::default(),
                     terrain: None,
                     camera: None,
+                    pads: None,
                 };
                 let measured = crate::memory::reset_peak();
                 let (plan, t) = timed::plan(&scenario)?;

@@ -21,6 +21,9 @@ mod memory;
 mod paper;
 mod plan;
 mod published;
+mod replan;
+mod replan_goal;
+mod schedule;
 mod targets;
 mod terrain;
 mod terrain_goal;
@@ -50,6 +53,12 @@ enum Command {
     Bench(bench::Args),
     /// Writes a plan file as missions for ground control or GIS tools.
     Export(export::Args),
+    /// Prints a plan's take-off and landing table (and, with
+    /// --repeat-until, the plan flown in rounds).
+    Schedule(schedule::Args),
+    /// Re-plans a plan from a moment of its mission: a UAV lost, back or
+    /// added, a flight log's progress.
+    Replan(replan::Args),
 }
 
 impl Command {
@@ -60,6 +69,8 @@ impl Command {
             Command::Paper(args) => paper::run(args),
             Command::Bench(args) => bench::run(args),
             Command::Export(args) => export::run(args),
+            Command::Schedule(args) => schedule::run(args),
+            Command::Replan(args) => replan::run(args),
         }
     }
 }

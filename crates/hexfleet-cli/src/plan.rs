@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use hexfleet_core::area::points::read_points;
 use hexfleet_core::area::{AreaSpec, file};
-use hexfleet_core::base::{BaseSpec, Place, default_name, parse_base};
-use hexfleet_core::fleet::{Fleet, parse_fleet};
+use hexfleet_core::base::{BaseSpec, Pads, Place, default_name, parse_base};
+use hexfleet_core::fleet::{Batteries, Fleet, parse_fleet};
 use hexfleet_core::geo::{GeoFrame, LatLon};
 use hexfleet_core::io::write_atomic;
 use hexfleet_core::metrics::clock;
@@ -46,6 +46,11 @@ pub struct Args {
     /// [default: as evenly as possible, the first bases one more].
     #[arg(long, value_name = "N,N,...", value_delimiter = ',')]
     pub uavs_per_base: Vec<usize>,
+    /// Landing pads at every base: `COUNT` or `COUNT:INTERVAL_S` (`1:30`:
+    /// one pad, a take-off or landing on it at most every 30 s; a count
+    /// alone: 30 s) [default: unlimited].
+    #[arg(long, value_name = "N[:S]")]
+    pub pads: Option<String>,
     /// A polygon area instead of --area: GeoJSON (a polygon or multipolygon,
     /// bare or in features) or KML (polygons with inner boundaries); holes
     /// are no-fly zones. The local frame's origin defaults to the
@@ -115,6 +120,12 @@ pub struct FleetArgs {
     /// total distance; the other UAVs stay at the base.
     #[arg(long)]
     pub only_needed: bool,
+    /// Batteries of every UAV: `COUNT` or `COUNT:CHARGE_S` (`3:1800`: three
+    /// batteries, 30 min to charge one); a swap waits for a charged one
+    /// [default: a charged battery is always at hand]. A fleet file gives
+    /// each UAV's `batteries` instead.
+    #[arg(long, value_name = "N[:S]", conflicts_with = "fleet")]
+    pub batteries: Option<String>,
 }
 
 /// Largest fleet file read, bytes.
@@ -136,12 +147,17 @@ impl FleetArgs {
                 parse_fleet(&text).map_err(|e| anyhow::anyhow!("--fleet: {name}: {e}"))?
             }
         };
+        let batteries = match &self.batteries {
+            None => None,
+            Some(text) => Some(Batteries::parse(text).map_err(|e| anyhow::anyhow!("--batteries: {e}"))?),
+        };
         Ok(Fleet {
             uavs,
             endurance_s: self.endurance,
             turnaround_s: self.turnaround,
             reserve: self.reserve,
             only_needed: self.only_needed,
+            batteries,
         })
     }
 }
@@ -260,6 +276,10 @@ impl Args {
             fleet,
             terrain: self.terrain.spec(),
             camera: self.camera.setting()?,
+            pads: match &self.pads {
+                None => None,
+                Some(text) => Some(Pads::parse(text).map_err(|e| anyhow::anyhow!("--pads: {e}"))?),
+            },
         };
         if let Some(agl) = self.terrain.agl {
             if !(agl.is_finite() && agl > 0.0) {
@@ -311,6 +331,7 @@ impl Args {
                 let spec = BaseSpec {
                     name: point.name.unwrap_or_else(|| default_name(bases.len())),
                     at: Place::LatLon { lat_deg: point.at.lat_deg, lon_deg: point.at.lon_deg },
+                    pads: None,
                 };
                 spec.validate().map_err(|e| anyhow::anyhow!("--bases: {name}: {e}"))?;
                 bases.push(spec);

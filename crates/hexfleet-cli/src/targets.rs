@@ -45,7 +45,11 @@ fn scenario_of(goal: &Goal) -> Scenario {
         scenario.bases =
             [(1.0, 1.0, "south-west"), (3.0, 1.0, "south-east"), (1.0, 3.0, "north-west"), (3.0, 3.0, "north-east")]
                 .iter()
-                .map(|&(x, y, name)| BaseSpec { name: name.into(), at: Place::Local { x_m: x * q, y_m: y * q } })
+                .map(|&(x, y, name)| BaseSpec {
+                    name: name.into(),
+                    at: Place::Local { x_m: x * q, y_m: y * q },
+                    pads: None,
+                })
                 .collect();
     }
     scenario
@@ -136,7 +140,8 @@ pub fn goal_rows(runs: Option<usize>, json: bool) -> Result<()> {
             m.total_distance_m
         );
     }
-    crate::terrain_goal::terrain_row(json)
+    crate::terrain_goal::terrain_row(json)?;
+    crate::replan_goal::replan_row(json)
 }
 
 /// Fields with a no-fly zone beside the sink: a 1 km square, the sink at

@@ -479,7 +479,7 @@ fn a_polygon_field_with_no_fly_zones_is_planned_and_exported_with_its_detours() 
         hexfleet(&["export", "--plan", out.to_str().unwrap(), "--format", "csv", "--out", folder.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = std::fs::read_to_string(folder.join("waypoints.csv")).unwrap();
-    assert!(csv.lines().any(|l| l.ends_with(",detour")), "no detour waypoints");
+    assert!(csv.lines().any(|l| l.ends_with(",detour,")), "no detour waypoints");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -927,5 +927,58 @@ fn the_example_field_from_a_camera_at_a_gsd_prints_its_photos_and_exports_dji_an
     std::fs::write(&file, br#"{"name":"mine","sensor_width_mm":10,"sensor_height_mm":7,"focal_length_mm":0,"image_width_px":4000,"image_height_px":3000,"min_interval_s":1}"#).unwrap();
     let o = hexfleet(&["plan", "--camera", file.to_str().unwrap()]);
     assert!(!o.status.success() && stderr(&o).contains("focal_length_mm must be a positive number"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The paper's 400 m field with 300 s endurance and one pad: the schedule
+/// table, UAV 2 lost at mid-mission, the re-planned plan and its resume
+/// missions; bad moments and UAVs are refused by name.
+#[test]
+fn schedule_and_replan_a_uav_lost_at_mid_mission() {
+    let dir = std::env::temp_dir().join(format!("hexfleet-replan-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let (p, p2) = (dir.join("p.json"), dir.join("p2.json"));
+    let (p_s, p2_s) = (p.to_str().unwrap(), p2.to_str().unwrap());
+    let base = ["plan", "--area", "400x400", "--method", "balanced", "--endurance", "300", "--pads", "1:30"];
+    let o = hexfleet(&[&base[..], &["--out", p_s]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = hexfleet(&["schedule", "--plan", p_s]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = stdout(&o);
+    let plan = hexfleet_core::Plan::from_json(&std::fs::read_to_string(&p).unwrap()).unwrap();
+    let sorties: usize = plan.sorties.iter().map(Vec::len).sum();
+    let rows = table.lines().filter(|l| l.trim_start().chars().next().is_some_and(|c| c.is_ascii_digit())).count();
+    assert_eq!(rows, sorties, "a row per sortie:\n{table}");
+    assert!(table.contains("makespan ") && table.contains("1/1"), "{table}");
+    let half = hexfleet_core::metrics::clock(plan.schedule.makespan_s() / 2.0);
+    let o = hexfleet(&["replan", "--plan", p_s, "--at", &half, "--lost", "2", "--out", p2_s]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("open cells:") && text.contains("lower bound"), "{text}");
+    let new = hexfleet_core::Plan::from_json(&std::fs::read_to_string(&p2).unwrap()).unwrap();
+    let record = new.replan.as_ref().unwrap();
+    let resumed: usize = new.sorties.iter().zip(&record.resume).map(|(l, &r)| l.len() - r).sum();
+    let out = dir.join("resume");
+    let o = hexfleet(&["export", "--plan", p2_s, "--format", "qgc", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let files = names(&out);
+    assert_eq!(files.len(), resumed, "{files:?}");
+    assert!(files.iter().all(|f| !f.starts_with("uav-02")), "{files:?}");
+    for (args, needle) in [
+        (vec!["--at", "9:00:00", "--lost", "1"], "outside the mission"),
+        (vec!["--at", &half, "--lost", "9"], "UAV 9 does not exist"),
+        (vec!["--at", &half, "--lost", "0,1,2,3"], "stay open"),
+        (vec!["--at", "soon", "--lost", "1"], "not a time"),
+    ] {
+        let o = hexfleet(&[&["replan", "--plan", p_s, "--out", p2_s][..], &args[..]].concat());
+        assert!(!o.status.success(), "{args:?}");
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+    }
+    // The refused re-plans left the written plan as it was.
+    assert_eq!(hexfleet_core::Plan::from_json(&std::fs::read_to_string(&p2).unwrap()).unwrap(), new);
+    let o = hexfleet(&["schedule", "--plan", p_s, "--repeat-until", "2:00:00"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("revisit interval: worst"), "{}", stdout(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -7,6 +7,7 @@ use crate::grid::{CellId, Grid};
 use crate::metrics::{AreaBounds, FleetMetrics, Measured};
 use crate::plan::{CellRecord, Plan, SCHEMA_VERSION};
 use crate::scenario::{Prepared, Scenario};
+use crate::schedule::{Schedule, SortieSlot};
 use crate::step::{Meter, Sliced};
 use crate::tour::Tour;
 
@@ -186,8 +187,7 @@ impl Assembly {
         };
         let mut metrics =
             FleetMetrics::from_measured(grid, &self.assignment, measured, &prepared.uavs, prepared.turnaround_s);
-        metrics.per_base =
-            crate::metrics::per_base(grid, &prepared.bases, &metrics, &prepared.uavs, prepared.turnaround_s);
+        let schedule = scheduled(&mut metrics, prepared, &[], 0.0);
         Plan {
             schema_version: SCHEMA_VERSION,
             scenario: scenario.clone(),
@@ -201,8 +201,27 @@ impl Assembly {
             area: grid.area().map(|a| a.local().clone()),
             metrics,
             terrain: None,
+            schedule,
+            replan: None,
         }
     }
+}
+
+/// Schedules the sorties of `metrics` over `prepared` (`fixed` and
+/// `not_before_s` as in [`crate::schedule::Demand`]), sets the mission
+/// times from that schedule and the per-base figures from those; returns
+/// the schedule.
+pub fn scheduled(
+    metrics: &mut FleetMetrics,
+    prepared: &Prepared,
+    fixed: &[Vec<SortieSlot>],
+    not_before_s: f64,
+) -> Schedule {
+    let schedule = crate::schedule::for_plan(prepared, metrics, fixed, not_before_s);
+    crate::schedule::apply(metrics, &schedule, prepared.turnaround_s);
+    metrics.per_base =
+        crate::metrics::per_base(&prepared.grid, &prepared.bases, metrics, &prepared.uavs, prepared.turnaround_s);
+    schedule
 }
 
 impl Plan {

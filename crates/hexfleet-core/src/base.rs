@@ -41,6 +41,52 @@ pub enum Place {
     },
 }
 
+/// A base's landing pads: how many UAVs may take off or land at once.
+///
+/// Each take-off and each landing holds one pad for `interval_s`: two
+/// movements on one pad (take-off or landing) are at least that far
+/// apart, and at most `count` happen within any such stretch. The battery
+/// swap is made beside the pads.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pads {
+    /// Number of pads (1 or more).
+    pub count: u32,
+    /// Minimum interval between two movements on one pad, seconds.
+    pub interval_s: f64,
+}
+
+impl Pads {
+    /// Checks the count and the interval.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if !(1..=crate::limits::MAX_PADS).contains(&self.count) {
+            return Err(PlanError::InvalidValue {
+                field: "pads.count",
+                value: f64::from(self.count),
+                reason: format!("must be within 1 to {}", crate::limits::MAX_PADS),
+            });
+        }
+        crate::limits::check("pads.interval_s", self.interval_s, &crate::limits::PAD_INTERVAL_S, " s")?;
+        Ok(())
+    }
+
+    /// Parses `COUNT` or `COUNT:INTERVAL_S` (`1:30`: one pad, 30 s between
+    /// two movements on it; a count alone takes 30 s).
+    pub fn parse(text: &str) -> Result<Pads, PlanError> {
+        let bad = || PlanError::InvalidValue {
+            field: "pads",
+            value: f64::NAN,
+            reason: format!("{text:?} is not COUNT or COUNT:INTERVAL_S"),
+        };
+        let (count, interval) = text.split_once(':').unwrap_or((text, "30"));
+        let count = count.trim().parse::<u32>().map_err(|_| bad())?;
+        let interval_s = interval.trim().parse::<f64>().map_err(|_| bad())?;
+        let pads = Pads { count, interval_s };
+        pads.validate()?;
+        Ok(pads)
+    }
+}
+
 /// A base as the user gives it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -49,6 +95,9 @@ pub struct BaseSpec {
     pub name: String,
     /// Where it is.
     pub at: Place,
+    /// Its landing pads; `None`: the scenario's ([`crate::Scenario::pads`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pads: Option<Pads>,
 }
 
 /// A base resolved against a grid.
@@ -68,6 +117,10 @@ pub struct Base {
     pub y_m: f64,
     /// The UAVs that fly from it, by index.
     pub uavs: Vec<usize>,
+    /// Its landing pads (`None`: as many UAVs as need to take off or land
+    /// at once).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pads: Option<Pads>,
 }
 
 impl Base {
@@ -119,7 +172,7 @@ pub fn parse_base(text: &str, index: usize) -> Result<BaseSpec, PlanError> {
             place.parse::<CellId>().map_err(|_| bad(format!("{place:?} is not a cell id, LAT,LON or xy:X,Y")))?;
         Place::Cell(cell)
     };
-    let spec = BaseSpec { name, at };
+    let spec = BaseSpec { name, at, pads: None };
     spec.validate()?;
     Ok(spec)
 }
@@ -130,6 +183,9 @@ impl BaseSpec {
         let bad = |reason: &str| PlanError::Base { name: self.name.clone(), reason: reason.into() };
         if self.name.trim().is_empty() || self.name.chars().count() > crate::fleet::MAX_NAME_CHARS {
             return Err(bad("a name has 1 to 64 characters"));
+        }
+        if let Some(pads) = &self.pads {
+            pads.validate().map_err(|e| bad(&e.to_string()))?;
         }
         match self.at {
             Place::Cell(_) => Ok(()),
@@ -181,11 +237,13 @@ impl BaseSpec {
 /// the area it adds): each base inside the area at its cell's point, each
 /// outside at its own; `uavs` assigned in order by [`base_of_uavs`]. A base
 /// in a no-fly zone, two bases at one place or in one cell are refused.
+/// A base without pads of its own gets `pads`.
 pub fn resolve(
     specs: &[BaseSpec],
     grid: &mut Grid,
     mission: &Mission,
     base_of_uav: &[usize],
+    pads: Option<Pads>,
 ) -> Result<Vec<Base>, PlanError> {
     let mut bases: Vec<Base> = Vec::with_capacity(specs.len());
     for (k, spec) in specs.iter().enumerate() {
@@ -208,7 +266,15 @@ pub fn resolve(
             return Err(bad(format!("it is at {place} as base {}", other.name)));
         }
         let uavs = base_of_uav.iter().enumerate().filter(|&(_, &b)| b == k).map(|(u, _)| u).collect();
-        bases.push(Base { name: spec.name.clone(), id: cell.unwrap_or(0), cell, x_m: point.x, y_m: point.y, uavs });
+        bases.push(Base {
+            name: spec.name.clone(),
+            id: cell.unwrap_or(0),
+            cell,
+            x_m: point.x,
+            y_m: point.y,
+            uavs,
+            pads: spec.pads.or(pads),
+        });
     }
     for base in bases.iter_mut().filter(|b| b.cell.is_none()) {
         base.id = grid.add_depot(base.point());

@@ -41,6 +41,48 @@ pub struct UavType {
     /// The name of the base it flies from; `None`: spread over the bases in order.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub base: Option<String>,
+    /// Its batteries and their charging time; `None`: a charged battery
+    /// is always at hand (swaps never wait).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub batteries: Option<Batteries>,
+}
+
+/// A UAV's set of batteries: a swap takes the next battery in turn, which
+/// must have charged since it last flew.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Batteries {
+    /// How many batteries the UAV has (1 or more).
+    pub count: u32,
+    /// Seconds a battery needs from landing until it is charged again.
+    pub charge_s: f64,
+}
+
+impl Batteries {
+    /// Checks the count and the charging time.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if !(1..=limits::MAX_BATTERIES).contains(&self.count) {
+            return Err(PlanError::InvalidValue {
+                field: "batteries.count",
+                value: f64::from(self.count),
+                reason: format!("must be within 1 to {}", limits::MAX_BATTERIES),
+            });
+        }
+        limits::check("batteries.charge_s", self.charge_s, &limits::CHARGE_S, " s")?;
+        Ok(())
+    }
+
+    /// Parses `COUNT` or `COUNT:CHARGE_S` (`4:1800`: four batteries, 30
+    /// minutes to charge one; a count alone charges in no time).
+    pub fn parse(text: &str) -> Result<Batteries, PlanError> {
+        let bad = || PlanError::Fleet(format!("batteries {text:?} is not COUNT or COUNT:CHARGE_S"));
+        let (count, charge) = text.split_once(':').unwrap_or((text, "0"));
+        let count = count.trim().parse::<u32>().map_err(|_| bad())?;
+        let charge_s = charge.trim().parse::<f64>().map_err(|_| bad())?;
+        let batteries = Batteries { count, charge_s };
+        batteries.validate()?;
+        Ok(batteries)
+    }
 }
 
 fn default_climb() -> f64 {
@@ -71,12 +113,23 @@ pub struct Fleet {
     /// the base. `false`: every UAV flies.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub only_needed: bool,
+    /// The batteries of every UAV of a uniform fleet; `None`: swaps never
+    /// wait for a charged battery.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub batteries: Option<Batteries>,
 }
 
 impl Default for Fleet {
     /// A uniform fleet without endurance, 120 s swaps, a 20 % reserve.
     fn default() -> Fleet {
-        Fleet { uavs: Vec::new(), endurance_s: None, turnaround_s: 120.0, reserve: 0.2, only_needed: false }
+        Fleet {
+            uavs: Vec::new(),
+            endurance_s: None,
+            turnaround_s: 120.0,
+            reserve: 0.2,
+            only_needed: false,
+            batteries: None,
+        }
     }
 }
 
@@ -98,6 +151,8 @@ pub struct Uav {
     /// Flight time a sortie may use, seconds: `(1 − reserve) × endurance`,
     /// or +∞ without an endurance.
     pub usable_s: f64,
+    /// Its batteries (`None`: swaps never wait for one to charge).
+    pub batteries: Option<Batteries>,
 }
 
 impl Uav {
@@ -150,6 +205,9 @@ impl Fleet {
             if let Some(e) = self.endurance_s {
                 limits::check("endurance_s", e, &limits::ENDURANCE_S, " s")?;
             }
+            if let Some(b) = &self.batteries {
+                b.validate()?;
+            }
             return Ok((0..count)
                 .map(|k| Uav {
                     name: format!("UAV {k}"),
@@ -159,8 +217,13 @@ impl Fleet {
                     descent_mps: mission.descent_mps,
                     endurance_s: self.endurance_s,
                     usable_s: usable(self.endurance_s),
+                    batteries: self.batteries,
                 })
                 .collect());
+        }
+        if self.batteries.is_some() {
+            let reason = "batteries is the uniform fleet's; give each listed UAV its batteries";
+            return Err(PlanError::Fleet(reason.into()));
         }
         if self.endurance_s.is_some() {
             let reason = "endurance_s is the uniform fleet's; give each listed UAV its endurance_s";
@@ -185,6 +248,7 @@ impl Fleet {
                     descent_mps: t.descent_mps,
                     endurance_s: t.endurance_s,
                     usable_s: usable(t.endurance_s),
+                    batteries: t.batteries,
                 })
             })
             .collect()
@@ -207,6 +271,9 @@ impl UavType {
         if let Some(e) = self.endurance_s {
             limits::check("endurance_s", e, &limits::ENDURANCE_S, " s")?;
         }
+        if let Some(b) = &self.batteries {
+            b.validate()?;
+        }
         Ok(())
     }
 
@@ -220,6 +287,7 @@ impl UavType {
             climb_mps: default_climb(),
             descent_mps: default_descent(),
             base: None,
+            batteries: None,
         };
         vec![
             preset("Quadrotor, 25 min", 10.0, 5.0, 1500.0),

@@ -95,3 +95,14 @@ impl GeoFrame {
         LatLon { lat_deg, lon_deg }
     }
 }
+
+/// The geodesic distance between two WGS84 positions, metres.
+///
+/// ```
+/// use hexfleet_core::geo::distance_m;
+/// let d = distance_m(48.0, 2.0, 48.001, 2.0);
+/// assert!((d - 111.2).abs() < 0.5, "{d}");
+/// ```
+pub fn distance_m(lat1_deg: f64, lon1_deg: f64, lat2_deg: f64, lon2_deg: f64) -> f64 {
+    Geodesic::wgs84().inverse(lat1_deg, lon1_deg, lat2_deg, lon2_deg)
+}

@@ -43,6 +43,17 @@ pub const TURNAROUND_S: RangeInclusive<f64> = 0.0..=86_400.0;
 /// Fraction of the endurance kept unused.
 pub const RESERVE: RangeInclusive<f64> = 0.0..=0.9;
 
+/// Most batteries a UAV may have.
+pub const MAX_BATTERIES: u32 = 1000;
+/// Time to charge a battery, seconds.
+pub const CHARGE_S: RangeInclusive<f64> = 0.0..=604_800.0;
+/// Most landing pads at a base.
+pub const MAX_PADS: u32 = 256;
+/// Minimum interval between two movements on one pad, seconds.
+pub const PAD_INTERVAL_S: RangeInclusive<f64> = 0.0..=86_400.0;
+/// The latest moment of a mission, seconds from its start (30 days).
+pub const MISSION_TIME_S: RangeInclusive<f64> = 0.0..=2_592_000.0;
+
 /// Clearance kept around no-fly zones, metres.
 pub const NO_FLY_MARGIN_M: RangeInclusive<f64> = 0.0..=10_000.0;
 

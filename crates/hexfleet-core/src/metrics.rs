@@ -408,6 +408,12 @@ impl BaseDistances {
     /// shortest way around them: every sortie to the cell flies at least
     /// that, out and back), which a field with a zone in the way makes larger.
     pub fn new(grid: &Grid, depots: &Depots) -> BaseDistances {
+        BaseDistances::among(grid, depots, |c| !depots.occupies(c))
+    }
+
+    /// Like [`BaseDistances::new`], over the cells `keep` takes only (a
+    /// re-plan's open cells).
+    pub fn among(grid: &Grid, depots: &Depots, keep: impl Fn(CellId) -> bool) -> BaseDistances {
         let homes = depots.ids();
         let zoned = grid.area().is_some_and(|a| !a.router().is_empty());
         let mut nearest = vec![f64::INFINITY; grid.len()];
@@ -421,8 +427,7 @@ impl BaseDistances {
                 }
             }
         }
-        let mut radii: Vec<f64> =
-            (0..grid.len() as CellId).filter(|&c| !depots.occupies(c)).map(|c| nearest[c as usize]).collect();
+        let mut radii: Vec<f64> = (0..grid.len() as CellId).filter(|&c| keep(c)).map(|c| nearest[c as usize]).collect();
         radii.sort_unstable_by(|a, b| b.total_cmp(a));
         BaseDistances { radii, min_leg_m: grid.min_leg_m() }
     }
@@ -452,6 +457,23 @@ pub fn area_bounds_from(area: &BaseDistances, uavs: &[Uav], turnaround_s: f64) -
         return AreaBounds::default();
     }
     let d = area.min_leg_m;
+    let lo = work_bound_s(area, uavs, turnaround_s, &[]);
+    let farthest = area.farthest_m();
+    let reach = uavs.iter().map(|u| 2.0 * farthest / u.speed_mps + u.hover_s).fold(f64::INFINITY, f64::min);
+    let makespan_s = lo.max(reach).max(far_cells_bound_s(&area.radii, d, uavs, turnaround_s));
+    AreaBounds { makespan_s, farthest_m: farthest, far_longest_m: far_longest_m(&area.radii, d, uavs.len()) }
+}
+
+/// The work bound of [`makespan_lower_bound_s`] for UAVs that are free
+/// only `ready_s[i]` seconds after the start (none given: all at once):
+/// the least `M` at which the cells each UAV can fly in `M − ready_s[i]`
+/// add up to the area's cells.
+pub fn work_bound_s(area: &BaseDistances, uavs: &[Uav], turnaround_s: f64, ready_s: &[f64]) -> f64 {
+    let tasks = area.tasks();
+    if tasks == 0 || uavs.is_empty() {
+        return 0.0;
+    }
+    let d = area.min_leg_m;
     let per_sortie = |u: &Uav| -> f64 {
         let leg = d / u.speed_mps;
         if !u.limited() || leg + u.hover_s <= 0.0 {
@@ -465,6 +487,7 @@ pub fn area_bounds_from(area: &BaseDistances, uavs: &[Uav], turnaround_s: f64) -
         (n + s) * d / u.speed_mps + n * u.hover_s + (s - 1.0) * turnaround_s
     };
     let caps: Vec<f64> = uavs.iter().map(per_sortie).collect();
+    let ready = |i: usize| ready_s.get(i).copied().unwrap_or(0.0).max(0.0);
     let total = tasks as f64;
     // The largest n ≤ tasks with work(n) ≤ m, by bisection on the integer n.
     let capacity = |u: &Uav, k: f64, m: f64| -> f64 {
@@ -478,9 +501,17 @@ pub fn area_bounds_from(area: &BaseDistances, uavs: &[Uav], turnaround_s: f64) -
         }
         lo
     };
-    let enough = |m: f64| uavs.iter().zip(&caps).map(|(u, &k)| capacity(u, k, m)).sum::<f64>() >= total;
-    let (mut lo, mut hi) =
-        (0.0_f64, uavs.iter().zip(&caps).map(|(u, &k)| work(u, total, k)).fold(f64::INFINITY, f64::min));
+    let enough = |m: f64| {
+        uavs.iter().zip(&caps).enumerate().map(|(i, (u, &k))| capacity(u, k, m - ready(i))).sum::<f64>() >= total
+    };
+    let (mut lo, mut hi) = (
+        0.0_f64,
+        uavs.iter()
+            .zip(&caps)
+            .enumerate()
+            .map(|(i, (u, &k))| ready(i) + work(u, total, k))
+            .fold(f64::INFINITY, f64::min),
+    );
     for _ in 0..100 {
         let mid = f64::midpoint(lo, hi);
         if enough(mid) {
@@ -492,10 +523,7 @@ pub fn area_bounds_from(area: &BaseDistances, uavs: &[Uav], turnaround_s: f64) -
             break;
         }
     }
-    let farthest = area.farthest_m();
-    let reach = uavs.iter().map(|u| 2.0 * farthest / u.speed_mps + u.hover_s).fold(f64::INFINITY, f64::min);
-    let makespan_s = lo.max(reach).max(far_cells_bound_s(&area.radii, d, uavs, turnaround_s));
-    AreaBounds { makespan_s, farthest_m: farthest, far_longest_m: far_longest_m(&area.radii, d, uavs.len()) }
+    lo
 }
 
 /// [`AreaBounds::far_longest_m`] over cells at distances `radii`

@@ -142,7 +142,12 @@ pub struct PlanRun {
 impl PlanRun {
     /// Validates the scenario and prepares the run.
     pub fn new(scenario: &Scenario) -> Result<PlanRun, PlanError> {
-        let prepared = scenario.prepare()?;
+        PlanRun::with_prepared(scenario, scenario.prepare()?)
+    }
+
+    /// A run of `scenario` over `prepared` as given (a re-plan's: its
+    /// flown cells closed, the UAVs left at their bases).
+    pub fn with_prepared(scenario: &Scenario, prepared: Prepared) -> Result<PlanRun, PlanError> {
         let assigner = scenario.method.assigner_for(&prepared, scenario.tours);
         // O(cells log cells), with the set-up rather than in a step.
         let area = crate::metrics::BaseDistances::new(&prepared.grid, &prepared.depots);

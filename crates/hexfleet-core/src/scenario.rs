@@ -5,7 +5,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use crate::area::{AreaSpec, LocalArea};
-use crate::base::{Base, BaseSpec, MAX_BASES, Place, default_name};
+use crate::base::{Base, BaseSpec, MAX_BASES, Pads, Place, default_name};
 use crate::camera::CameraSetting;
 use crate::choices::Method;
 use crate::depots::Depots;
@@ -67,6 +67,10 @@ pub struct Scenario {
     /// ([`Scenario::apply_camera`]); absent: `radius_m` is a sensing range.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub camera: Option<CameraSetting>,
+    /// The landing pads of every base that gives none of its own (the
+    /// paper's sink's); `None`: unlimited.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pads: Option<Pads>,
 }
 
 impl Default for Scenario {
@@ -96,6 +100,7 @@ impl Scenario {
             fleet: Fleet::default(),
             terrain: None,
             camera: None,
+            pads: None,
         }
     }
 
@@ -192,7 +197,7 @@ impl Scenario {
             Some(sink) => sink,
             None => grid.default_sink(),
         };
-        Ok(vec![BaseSpec { name: default_name(0), at: Place::Cell(sink) }])
+        Ok(vec![BaseSpec { name: default_name(0), at: Place::Cell(sink), pads: None }])
     }
 
     /// Like [`Scenario::prepare`], with a polygon area's local rings given
@@ -223,7 +228,10 @@ impl Scenario {
         }
         let names: Vec<&str> = specs.iter().map(|b| b.name.as_str()).collect();
         let base_of = self.base_of_uavs(&names, uavs.len())?;
-        let bases = crate::base::resolve(&specs, &mut grid, &self.mission, &base_of)?;
+        if let Some(pads) = &self.pads {
+            pads.validate()?;
+        }
+        let bases = crate::base::resolve(&specs, &mut grid, &self.mission, &base_of, self.pads)?;
         for base in &bases {
             grid.check_reachable(base.id).map_err(|e| match e {
                 PlanError::Area(_) if self.bases.is_empty() => e,
@@ -269,13 +277,29 @@ impl Prepared {
     /// `grid`: the start cells around each base, paired with its UAVs so
     /// that each reaches its own, and every cell checked to be in reach.
     pub fn place(grid: Arc<Grid>, bases: Vec<Base>, uavs: Vec<Uav>, turnaround_s: f64) -> Result<Prepared, PlanError> {
+        Prepared::place_closing(grid, bases, uavs, turnaround_s, &[])
+    }
+
+    /// Like [`Prepared::place`], the cells of `closed` not to be visited
+    /// either (a re-plan's cells already flown): the planners then plan the
+    /// other cells only, as they leave out the bases' cells.
+    pub fn place_closing(
+        grid: Arc<Grid>,
+        bases: Vec<Base>,
+        uavs: Vec<Uav>,
+        turnaround_s: f64,
+        closed: &[CellId],
+    ) -> Result<Prepared, PlanError> {
         let mut home = vec![0; uavs.len()];
         for base in &bases {
             for &u in &base.uavs {
-                home[u] = base.id;
+                if let Some(h) = home.get_mut(u) {
+                    *h = base.id;
+                }
             }
         }
-        let depots = Depots::new(home, bases.iter().filter_map(|b| b.cell).collect());
+        let occupied = bases.iter().filter_map(|b| b.cell).chain(closed.iter().copied()).collect();
+        let depots = Depots::new(home, occupied);
         crate::sortie::check_bases_reach(&grid, &bases, &uavs)?;
         let starts = crate::starts::starts_at_bases(&grid, &bases, &depots, &uavs)?;
         crate::sortie::check_reachable(&grid, &depots, &starts, &uavs)?;

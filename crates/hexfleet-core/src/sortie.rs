@@ -495,6 +495,7 @@ mod tests {
             descent_mps: 1.5,
             endurance_s: Some(usable_s),
             usable_s,
+            batteries: None,
         }
     }
 

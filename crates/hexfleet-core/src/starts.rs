@@ -230,6 +230,7 @@ fn spread_by_angle(grid: &Grid, sink: CellId, ring: &[CellId], m: usize) -> Vec<
 ///     descent_mps: 1.5,
 ///     endurance_s: None,
 ///     usable_s: f64::INFINITY,
+///     batteries: None,
 /// };
 /// let uavs = vec![uav; 4];
 /// assert_eq!(pair_with_fleet(&grid, 46, &starts, &uavs).unwrap(), starts);

@@ -10,7 +10,7 @@ use proptest::prelude::*;
 use serde_json::Value;
 
 fn base(name: &str, at: Place) -> BaseSpec {
-    BaseSpec { name: name.into(), at }
+    BaseSpec { name: name.into(), at, pads: None }
 }
 
 fn xy(x_m: f64, y_m: f64) -> Place {
@@ -23,7 +23,7 @@ fn xy(x_m: f64, y_m: f64) -> Place {
 /// fits its UAV's usable endurance, recomputed from the points.
 fn check_file(json: &str, usable_s: f64, speed: f64, hover: f64) {
     let v: Value = serde_json::from_str(json).unwrap();
-    assert_eq!(v["schema_version"], 8);
+    assert_eq!(v["schema_version"], 9);
     let cells = v["cells"].as_array().unwrap();
     let n = cells.len() as u64;
     let bases = v["bases"].as_array().unwrap();
@@ -115,6 +115,7 @@ fn a_fleet_file_names_each_uavs_base() {
         climb_mps: hexfleet_core::mission::DEFAULT_CLIMB_MPS,
         descent_mps: hexfleet_core::mission::DEFAULT_DESCENT_MPS,
         base: base.map(str::to_owned),
+        batteries: None,
     };
     let mut s = Scenario::paper(500.0, Method::Balanced);
     s.bases = vec![base("north", xy(250.0, 520.0)), base("south", xy(250.0, -20.0))];

@@ -144,7 +144,7 @@ fn each_format_puts_latitude_and_longitude_in_its_own_order() {
     // CSV: lat column before lon column.
     let csv = &export(&p, Format::Csv).unwrap()[0].text().to_owned();
     let mut rows = csv.lines();
-    assert_eq!(rows.next(), Some("uav,sortie,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind"));
+    assert_eq!(rows.next(), Some("uav,sortie,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind,flown"));
     let row: Vec<&str> = rows.next().unwrap().split(',').collect();
     assert!(is_lat(row[6].parse().unwrap()) && is_lon(row[7].parse().unwrap()));
     assert_eq!(csv.lines().count(), 1 + p.tours.iter().map(|t| t.len() + 1).sum::<usize>());
@@ -233,11 +233,12 @@ fn csv_waypoints_lie_on_their_cells_centres() {
         let frame = GeoFrame::new(&p.scenario.mission);
         let csv = &export(&p, Format::Csv).unwrap()[0].text().to_owned();
         let mut lines = csv.lines();
-        assert_eq!(lines.next(), Some("uav,sortie,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind"));
+        assert_eq!(lines.next(), Some("uav,sortie,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind,flown"));
         let mut rows_of = vec![Vec::new(); p.tours.len()];
         for line in lines {
             let f: Vec<&str> = line.split(',').collect();
-            assert_eq!(f.len(), 11, "{line}");
+            assert_eq!(f.len(), 12, "{line}");
+            assert_eq!(f[11], "", "flown is left empty: {line}");
             assert_eq!(f[1], "1", "one sortie: {line}");
             let (uav, seq, cell): (usize, usize, u32) =
                 (f[0].parse().unwrap(), f[2].parse().unwrap(), f[3].parse().unwrap());

@@ -26,6 +26,7 @@ fn mixed(side: f64, method: Method) -> Scenario {
         climb_mps: hexfleet_core::mission::DEFAULT_CLIMB_MPS,
         descent_mps: hexfleet_core::mission::DEFAULT_DESCENT_MPS,
         base: None,
+        batteries: None,
     };
     let mut s = Scenario::paper(side, method);
     s.fleet.uavs = vec![
@@ -331,6 +332,7 @@ fn short_range_uavs_get_start_cells_they_reach() {
         climb_mps: hexfleet_core::mission::DEFAULT_CLIMB_MPS,
         descent_mps: hexfleet_core::mission::DEFAULT_DESCENT_MPS,
         base: None,
+        batteries: None,
     };
     // The sink in the south-west corner: ring 1 has too few cells for 4
     // UAVs, so the starts lie on ring 2, some straight out (two spacings),

@@ -30,7 +30,7 @@ fn valid(method: usize) -> &'static str {
 const VALID: usize = Method::ALL.len() + 1;
 
 /// The top-level fields of a plan file.
-const PLAN_FIELDS: [&str; 11] = [
+const PLAN_FIELDS: [&str; 13] = [
     "schema_version",
     "scenario",
     "sink",
@@ -42,10 +42,12 @@ const PLAN_FIELDS: [&str; 11] = [
     "metrics",
     "bases",
     "terrain",
+    "schedule",
+    "replan",
 ];
 
 /// The inputs of a scenario (its mission's included), as named in a file.
-const SCENARIO_FIELDS: [&str; 19] = [
+const SCENARIO_FIELDS: [&str; 24] = [
     "endurance_s",
     "turnaround_s",
     "reserve",
@@ -65,6 +67,11 @@ const SCENARIO_FIELDS: [&str; 19] = [
     "firmware",
     "climb_mps",
     "descent_mps",
+    "pads.count",
+    "pads.interval_s",
+    "batteries.count",
+    "batteries.charge_s",
+    "replan.at_s",
 ];
 
 /// A refusal must say what is wrong: a position in the text, the version, or

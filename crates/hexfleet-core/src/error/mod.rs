@@ -4,9 +4,11 @@ use thiserror::Error;
 
 mod area;
 mod camera;
+mod replan;
 mod terrain;
 pub use area::AreaError;
 pub use camera::CameraError;
+pub use replan::ReplanError;
 pub use terrain::TerrainError;
 
 /// Everything that can go wrong when a scenario is turned into a plan.

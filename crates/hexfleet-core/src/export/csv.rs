@@ -9,6 +9,9 @@
 //! `land`. A plan flown over terrain adds `terrain_m`, `alt_amsl_m` and
 //! `alt_agl_m` (the ground under each point, its altitude above mean sea
 //! level and above the ground); its `alt_m` is above the base's ground.
+//! The last column, `flown`, is left empty: a crew fills in `1` for each
+//! cell flown, and the file then tells a re-plan what was flown
+//! ([`crate::replan::read_csv_log`]).
 
 use std::fmt::Write as _;
 
@@ -18,7 +21,7 @@ use super::{ExportFile, Waypoints};
 pub fn file(w: &Waypoints<'_>) -> ExportFile {
     let terrain = w.plan.terrain.is_some();
     let mut text = String::from("uav,sortie,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind");
-    text.push_str(if terrain { ",terrain_m,alt_amsl_m,alt_agl_m\n" } else { "\n" });
+    text.push_str(if terrain { ",terrain_m,alt_amsl_m,alt_agl_m,flown\n" } else { ",flown\n" });
     for f in &w.flights {
         let (uav, sortie, flight) = (f.uav, f.sortie, &f.waypoints);
         let last = flight.len() - 1;
@@ -47,7 +50,7 @@ pub fn file(w: &Waypoints<'_>) -> ExportFile {
                 let amsl = if ends { ground } else { amsl };
                 let _ = write!(text, ",{ground:.2},{amsl:.2},{:.2}", amsl - ground);
             }
-            text.push('\n');
+            text.push_str(",\n");
         }
     }
     ExportFile::text_file("waypoints.csv".into(), text)

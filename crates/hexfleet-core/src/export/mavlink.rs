@@ -26,6 +26,10 @@ pub(crate) struct Item {
     pub frame: u32,
     /// Params 1–7 (5–7 latitude, longitude, altitude for positions).
     pub params: [f64; 7],
+    /// The cell whose hover ends when this item is done: a cell's
+    /// waypoint, or with ArduPilot's camera items its loiter (for reading
+    /// a flight log back, [`crate::replan`]).
+    pub cell: Option<crate::cells::CellId>,
 }
 
 impl Item {
@@ -57,6 +61,7 @@ pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item>
             command: MAV_CMD_NAV_TAKEOFF,
             frame,
             params: [0.0, 0.0, 0.0, nan, home.geo.lat_deg, home.geo.lon_deg, alt],
+            cell: None,
         });
     }
     if let Some(shot) = w.shot {
@@ -65,7 +70,7 @@ pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item>
         } else {
             (MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW, [shot.pitch_deg, 0.0, nan, nan, 0.0, 0.0, 0.0])
         };
-        out.push(Item { command, frame: MAV_FRAME_MISSION, params });
+        out.push(Item { command, frame: MAV_FRAME_MISSION, params, cell: None });
     }
     let mut shots = 0.0;
     for wp in part.waypoints {
@@ -73,10 +78,12 @@ pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item>
         // With a camera every point keeps the photos' heading.
         let yaw = w.shot.map_or(nan, |shot| shot.yaw_deg);
         let alt = w.altitude_m(f, wp);
+        let cell = (!wp.detour).then_some(wp.cell);
         out.push(Item {
             command: MAV_CMD_NAV_WAYPOINT,
             frame,
             params: [hold, 0.0, 0.0, yaw, wp.geo.lat_deg, wp.geo.lon_deg, alt],
+            cell: cell.filter(|_| !(ardupilot && wp.photo)),
         });
         if !wp.photo {
             continue;
@@ -85,18 +92,23 @@ pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item>
         if ardupilot {
             let heading = yaw.rem_euclid(360.0);
             let (yaw_item, digicam) = ([heading, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
-            out.push(Item { command: MAV_CMD_CONDITION_YAW, frame: MAV_FRAME_MISSION, params: yaw_item });
-            out.push(Item { command: MAV_CMD_DO_DIGICAM_CONTROL, frame: MAV_FRAME_MISSION, params: digicam });
+            out.push(Item { command: MAV_CMD_CONDITION_YAW, frame: MAV_FRAME_MISSION, params: yaw_item, cell: None });
+            out.push(Item {
+                command: MAV_CMD_DO_DIGICAM_CONTROL,
+                frame: MAV_FRAME_MISSION,
+                params: digicam,
+                cell: None,
+            });
             // Loiter turns 0 (a copter), heading 0 (hold), no exit radius.
             let params = [f.hover_s, 0.0, 0.0, 0.0, wp.geo.lat_deg, wp.geo.lon_deg, alt];
-            out.push(Item { command: MAV_CMD_NAV_LOITER_TIME, frame, params });
+            out.push(Item { command: MAV_CMD_NAV_LOITER_TIME, frame, params, cell });
         } else {
             let params = [0.0, 0.0, 1.0, shots, 0.0, 0.0, 0.0];
-            out.push(Item { command: MAV_CMD_IMAGE_START_CAPTURE, frame: MAV_FRAME_MISSION, params });
+            out.push(Item { command: MAV_CMD_IMAGE_START_CAPTURE, frame: MAV_FRAME_MISSION, params, cell: None });
         }
     }
     if part.last() {
-        out.push(Item { command: MAV_CMD_NAV_RETURN_TO_LAUNCH, frame, params: [0.0; 7] });
+        out.push(Item { command: MAV_CMD_NAV_RETURN_TO_LAUNCH, frame, params: [0.0; 7], cell: None });
     }
     out
 }
@@ -111,4 +123,54 @@ pub(crate) fn per_part(w: &Waypoints<'_>, cap: usize) -> usize {
         (Some(_), Firmware::ArduPilot) => 4,
     };
     (cap.saturating_sub(3) / per_point).max(1)
+}
+
+/// One item of a MAVLink mission as the vehicle numbers it (the home
+/// position is item 0, so the file's first item is 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MissionItem {
+    /// Its sequence number on the vehicle.
+    pub seq: u16,
+    /// The `MAV_CMD`.
+    pub command: u16,
+    /// Latitude and longitude of a positional item, degrees.
+    pub position: Option<(f64, f64)>,
+    /// The cell whose hover is over once this item is done.
+    pub cell: Option<crate::cells::CellId>,
+}
+
+/// One mission file's items: UAV, sortie (1-based), part (1-based).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MavMission {
+    /// The UAV.
+    pub uav: usize,
+    /// The sortie, 1-based.
+    pub sortie: usize,
+    /// The part of the sortie, 1-based.
+    pub part: usize,
+    /// Its items, home (0) not included.
+    pub items: Vec<MissionItem>,
+}
+
+/// The MAVLink missions that the `.plan` and WPL exports of `w` hold, in
+/// flying order for each UAV (the same items and numbering in both).
+pub fn missions(w: &Waypoints<'_>) -> Vec<MavMission> {
+    let cap = super::Format::Qgc.cap(w.mission.firmware).unwrap_or(usize::MAX);
+    let mut out = Vec::new();
+    for f in &w.flights {
+        for part in w.parts(f, per_part(w, cap)) {
+            let items = items(w, f, &part)
+                .iter()
+                .enumerate()
+                .map(|(i, item)| MissionItem {
+                    seq: u16::try_from(i + 1).unwrap_or(u16::MAX),
+                    command: item.command,
+                    position: item.positional().then_some((item.params[4], item.params[5])),
+                    cell: item.cell,
+                })
+                .collect();
+            out.push(MavMission { uav: f.uav, sortie: f.sortie, part: part.index, items });
+        }
+    }
+    out
 }

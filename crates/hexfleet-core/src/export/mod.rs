@@ -66,6 +66,8 @@ mod qgc;
 mod wpl;
 mod xml;
 
+pub use mavlink::{MavMission, MissionItem, missions};
+
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -74,6 +76,7 @@ use crate::geo::{GeoFrame, LatLon};
 use crate::grid::{CellId, Grid};
 use crate::mission::{Firmware, Mission};
 use crate::plan::Plan;
+use crate::tour::Tour;
 
 /// The export formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -283,6 +286,19 @@ impl<'a> Waypoints<'a> {
     /// Like [`Waypoints::new`], mission altitudes in `frame_alt` (above
     /// mean sea level or the terrain only for a plan flown over terrain).
     pub fn in_frame(plan: &'a Plan, frame_alt: AltitudeFrame) -> Result<Waypoints<'a>, ExportError> {
+        Waypoints::build(plan, frame_alt, false)
+    }
+
+    /// Every sortie of `plan`, a re-planned plan's flown part included (for
+    /// following the mission in time, [`crate::motion`]); altitudes as
+    /// [`Waypoints::new`] gives them.
+    pub fn every_sortie(plan: &'a Plan) -> Result<Waypoints<'a>, ExportError> {
+        let frame = if plan.terrain.is_some() { AltitudeFrame::Amsl } else { AltitudeFrame::Relative };
+        Waypoints::build(plan, frame, true)
+    }
+
+    /// The flights of the sorties to fly (`every`: of all sorties).
+    fn build(plan: &'a Plan, frame_alt: AltitudeFrame, every: bool) -> Result<Waypoints<'a>, ExportError> {
         plan.check()?;
         if plan.terrain.is_none() && frame_alt != AltitudeFrame::Relative {
             return Err(ExportError::NoTerrain);
@@ -294,8 +310,12 @@ impl<'a> Waypoints<'a> {
         let frame = GeoFrame::new(&mission);
         let uavs = flown.fleet.resolve(flown.uavs, &mission).map_err(LoadError::from)?;
         let mut flights = Vec::new();
-        for (uav, (list, spec)) in plan.sorties.iter().zip(&uavs).enumerate() {
-            for (k, sortie) in list.iter().enumerate() {
+        // A re-planned plan's files hold the resume missions only.
+        let all = plan.sorties.iter().enumerate().flat_map(|(u, l)| l.iter().enumerate().map(move |(k, s)| (u, k, s)));
+        let chosen: Vec<(usize, usize, &Tour)> = if every { all.collect() } else { plan.to_fly().collect() };
+        for (uav, k, sortie) in chosen {
+            let Some(spec) = uavs.get(uav) else { continue };
+            {
                 let points = match &plan.terrain {
                     Some(record) => terrain_points(&grid, record, uav, k),
                     None => level_points(&grid, sortie),
@@ -329,7 +349,8 @@ impl<'a> Waypoints<'a> {
                 });
             }
         }
-        let per_sortie = plan.scenario.fleet.has_endurance();
+        // A re-plan's files are named by the sortie they resume with.
+        let per_sortie = plan.scenario.fleet.has_endurance() || plan.replan.is_some();
         let shot = plan.scenario.camera.as_ref().map(|setting| Shot {
             yaw_deg: crate::camera::CameraSetting::yaw_deg(
                 setting.fit(mission.altitude_m).orientation,

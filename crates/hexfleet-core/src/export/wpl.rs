@@ -34,7 +34,7 @@ pub fn files(w: &Waypoints<'_>) -> Vec<ExportFile> {
                 );
             };
             let params = [0.0, 0.0, 0.0, 0.0, home.lat_deg, home.lon_deg, w.home_altitude_m(f)];
-            line(0, 1, &Item { command: mavlink::MAV_CMD_NAV_WAYPOINT, frame: 0, params });
+            line(0, 1, &Item { command: mavlink::MAV_CMD_NAV_WAYPOINT, frame: 0, params, cell: None });
             for (k, item) in mavlink::items(w, f, &part).iter().enumerate() {
                 line(k + 1, 0, item);
             }

@@ -54,7 +54,20 @@ impl Plan {
             // Before version 4, "coalition" was the game with every cell playing.
             plan.scenario.method = Method::CoalitionAll;
         }
-        let (expected, bases) = plan.verify()?;
+        if version.is_some_and(|v| v < 9)
+            && (plan.replan.is_some() || plan.scenario.pads.is_some() || plan.scenario.fleet.batteries.is_some())
+        {
+            let reason = "pads, batteries and re-plans need schema_version 9".into();
+            return Err(LoadError::Field { field: "replan".into(), reason });
+        }
+        let super::verify::Expected { metrics: expected, bases, schedule } = plan.verify()?;
+        if version.is_some_and(|v| v < 9) {
+            // Older files have no schedule: their sorties fly back to back.
+            plan.schedule = schedule;
+        } else if plan.schedule != schedule {
+            let reason = "does not match the sorties, pads and batteries (edited by hand?)".into();
+            return Err(LoadError::Field { field: "schedule".into(), reason });
+        }
         if version.is_some_and(|v| v < 6) {
             // Older files have one base, at their sink.
             plan.bases = bases;

@@ -14,9 +14,11 @@ use serde::{Deserialize, Serialize};
 use crate::area::LocalArea;
 use crate::assign::UavId;
 use crate::base::Base;
+use crate::events::Replanned;
 use crate::grid::CellId;
 use crate::metrics::FleetMetrics;
 use crate::scenario::Scenario;
+use crate::schedule::Schedule;
 use crate::tour::Tour;
 
 /// The plan file schema version this build writes.
@@ -33,8 +35,12 @@ use crate::tour::Tour;
 /// fleet's climb and descent speeds, the plan's `terrain` with every
 /// waypoint's terrain height and altitude, the climbs in the metrics);
 /// version 8 cameras (`scenario.camera`: the camera's figures, the target
-/// GSD, the overlaps and the gimbal pitch; the radius is the one it gives).
-pub const SCHEMA_VERSION: u32 = 8;
+/// GSD, the overlaps and the gimbal pitch; the radius is the one it gives);
+/// version 9 the mission in time (the `schedule` of every sortie, the bases'
+/// `pads`, the UAVs' `batteries`, and for a re-planned plan its `replan`:
+/// the moment, the events and the first resumed sortie of each UAV; older
+/// files load with the schedule computed).
+pub const SCHEMA_VERSION: u32 = 9;
 /// The oldest schema version this build reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 1;
 /// Largest plan file a reader should accept, bytes: a plan at the cell cap
@@ -93,9 +99,26 @@ pub struct Plan {
     /// without one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub terrain: Option<crate::terrain::TerrainRecord>,
+    /// When each sortie takes off and lands ([`crate::schedule`]); the
+    /// metrics' mission times and makespan come from it.
+    #[serde(default)]
+    pub schedule: Schedule,
+    /// For a re-planned plan: when, after what, and where each UAV's
+    /// resumed sorties begin (absent for a plan made from its scenario).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub replan: Option<Replanned>,
 }
 
 impl Plan {
+    /// The sorties to fly: every sortie, or for a re-planned plan the
+    /// resumed ones only (`(uav, sortie index, sortie)`, in order).
+    pub fn to_fly(&self) -> impl Iterator<Item = (usize, usize, &Tour)> + '_ {
+        self.sorties.iter().enumerate().flat_map(move |(u, list)| {
+            let from = self.replan.as_ref().map_or(0, |r| r.resume.get(u).copied().unwrap_or(list.len()));
+            list.iter().enumerate().skip(from).map(move |(k, s)| (u, k, s))
+        })
+    }
+
     /// Pretty JSON, ending with a newline.
     pub fn to_json(&self) -> String {
         // Serialising plain structs of numbers and strings cannot fail.

@@ -5,19 +5,35 @@ use super::Plan;
 use crate::assign::{AssignStats, Assignment, UavId};
 use crate::base::Base;
 use crate::error::LoadError;
+use crate::events::Replanned;
 use crate::fleet::fits;
 use crate::grid::CellId;
 use crate::metrics::FleetMetrics;
 use crate::scenario::{Prepared, Scenario};
+use crate::schedule::{Schedule, SortieSlot};
 use crate::sortie::sortie_time_s;
+
+/// What a plan's derived parts should be, from its scenario and sorties.
+pub(super) struct Expected {
+    /// The metrics.
+    pub metrics: FleetMetrics,
+    /// The bases, resolved.
+    pub bases: Vec<Base>,
+    /// The schedule.
+    pub schedule: Schedule,
+}
 
 impl Plan {
     /// Checks that the plan is consistent with its own scenario.
     /// (The makespan's lower bound is not compared: see [`Plan::from_json`].)
     pub fn check(&self) -> Result<(), LoadError> {
-        let (mut expected, bases) = self.verify()?;
+        let Expected { metrics: mut expected, bases, schedule } = self.verify()?;
         if self.bases != bases {
             return Err(LoadError::Field { field: "bases".into(), reason: "do not match the scenario's bases".into() });
+        }
+        if self.schedule != schedule {
+            let reason = "does not match the sorties, pads and batteries (edited by hand?)".into();
+            return Err(LoadError::Field { field: "schedule".into(), reason });
         }
         expected.makespan_lower_bound_s = self.metrics.makespan_lower_bound_s;
         expected.longest_lower_bound_m = self.metrics.longest_lower_bound_m;
@@ -33,22 +49,10 @@ impl Plan {
         Ok(())
     }
 
-    /// Checks everything but the metrics and the bases, and returns the
-    /// metrics and the bases the plan should have.
-    pub(super) fn verify(&self) -> Result<(FleetMetrics, Vec<Base>), LoadError> {
-        let local = self.scenario.local_area()?;
-        match (&local, &self.area) {
-            (Some(_), None) => return Err(LoadError::Field { field: "area".into(), reason: "missing".into() }),
-            (None, Some(_)) => {
-                let reason = "given, but the scenario has no polygon area".into();
-                return Err(LoadError::Field { field: "area".into(), reason });
-            }
-            (Some(computed), Some(stored)) if !computed.matches(stored) => {
-                let reason = "does not match the scenario's area and geo-reference".into();
-                return Err(LoadError::Field { field: "area".into(), reason });
-            }
-            _ => {}
-        }
+    /// Checks everything but the metrics, the bases and the schedule, and
+    /// returns those the plan should have.
+    pub(super) fn verify(&self) -> Result<Expected, LoadError> {
+        self.check_area()?;
         let flown = self.flown()?;
         let prepared = flown.prepare_with(self.area.as_ref())?;
         let grid = &prepared.grid;
@@ -103,10 +107,14 @@ impl Plan {
         if let Some(cell) = (0..grid.len()).find(|&c| !seen[c] && !depots.occupies(c as CellId)) {
             return Err(field("tours", format!("cell {cell} is skipped")));
         }
-        if self.starts != prepared.starts {
+        // A re-plan's UAVs keep the starts they had; the open cells went to
+        // whoever could fly them.
+        if let Some(replan) = &self.replan {
+            self.check_replan(replan, uavs)?;
+        } else if self.starts != prepared.starts {
             return Err(field("starts", format!("{:?}, the scenario gives {:?}", self.starts, prepared.starts)));
         }
-        for (uav, &start) in self.starts.iter().enumerate() {
+        for (uav, &start) in self.starts.iter().enumerate().filter(|_| self.replan.is_none()) {
             if self.owner[start as usize] != Some(uav as UavId) {
                 return Err(field(
                     &format!("owner[{start}]"),
@@ -134,7 +142,63 @@ impl Plan {
         if let Some(i) = (0..grid.len()).find(|&i| self.cells[i] != expected.cells[i]) {
             return Err(field(&format!("cells[{i}]"), "does not match the scenario's tessellation".into()));
         }
-        Ok((expected.metrics, expected.bases))
+        let Plan { mut metrics, bases, mut schedule, .. } = expected;
+        if let Some(replan) = &self.replan {
+            schedule = self.replan_schedule(replan, &prepared, &mut metrics);
+        }
+        Ok(Expected { metrics, bases, schedule })
+    }
+
+    /// Checks the stored polygon area against the scenario's.
+    fn check_area(&self) -> Result<(), LoadError> {
+        let local = self.scenario.local_area()?;
+        match (&local, &self.area) {
+            (Some(_), None) => Err(LoadError::Field { field: "area".into(), reason: "missing".into() }),
+            (None, Some(_)) => {
+                let reason = "given, but the scenario has no polygon area".into();
+                Err(LoadError::Field { field: "area".into(), reason })
+            }
+            (Some(computed), Some(stored)) if !computed.matches(stored) => {
+                let reason = "does not match the scenario's area and geo-reference".into();
+                Err(LoadError::Field { field: "area".into(), reason })
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// The schedule of a re-planned plan: its flown part as the file has
+    /// it, the rest from the re-plan's moment (the mission times of
+    /// `metrics` set from it).
+    fn replan_schedule(&self, replan: &Replanned, prepared: &Prepared, metrics: &mut FleetMetrics) -> Schedule {
+        let fixed: Vec<Vec<SortieSlot>> = self
+            .schedule
+            .uavs
+            .iter()
+            .zip(&replan.resume)
+            .map(|(slots, &from)| slots.get(..from).map(<[SortieSlot]>::to_vec).unwrap_or_default())
+            .collect();
+        crate::assembly::scheduled(metrics, prepared, &fixed, replan.at_s)
+    }
+
+    /// Checks a re-plan's record against the plan: one resume index per
+    /// UAV within its sorties, the flown part's slots in the schedule.
+    fn check_replan(&self, replan: &Replanned, uavs: usize) -> Result<(), LoadError> {
+        let field = |field: &str, reason: String| LoadError::Field { field: field.into(), reason };
+        crate::limits::check("replan.at_s", replan.at_s, &crate::limits::MISSION_TIME_S, " s")?;
+        if replan.resume.len() != uavs || self.starts.len() != uavs {
+            let reason =
+                format!("{} resume entries and {} starts for {uavs} UAVs", replan.resume.len(), self.starts.len());
+            return Err(field("replan.resume", reason));
+        }
+        for (u, &from) in replan.resume.iter().enumerate() {
+            let sorties = self.sorties.get(u).map_or(0, Vec::len);
+            let slots = self.schedule.uavs.get(u).map_or(0, Vec::len);
+            if from > sorties || from > slots {
+                let reason = format!("{from}, but UAV {u} has {sorties} sorties and {slots} scheduled");
+                return Err(field(&format!("replan.resume[{u}]"), reason));
+            }
+        }
+        Ok(())
     }
 
     /// The scenario as flown: the plan's scenario, or, where only the
@@ -168,10 +232,12 @@ impl Plan {
         for (k, (list, tour)) in self.sorties.iter().zip(&self.tours).enumerate() {
             let uav = &prepared.uavs[k];
             let name = format!("sorties[{k}]");
-            if list.is_empty() {
+            // After a re-plan a UAV lost before its first cell has none,
+            // and one without an endurance may fly a second.
+            if list.is_empty() && self.replan.is_none() {
                 return Err(field(&name, "no sortie".into()));
             }
-            if !uav.limited() && list.len() != 1 {
+            if !uav.limited() && list.len() != 1 && self.replan.is_none() {
                 return Err(field(&name, format!("{} sorties for a UAV without an endurance", list.len())));
             }
             for (j, sortie) in list.iter().enumerate() {
