@@ -37,6 +37,8 @@ pub struct Settings {
     pub north_up: bool,
     /// Shade the terrain under the cells (with an elevation model open).
     pub show_terrain: bool,
+    /// Colour the cells by their longest revisit interval (the plan flown in rounds).
+    pub show_revisit: bool,
 }
 
 impl Default for Settings {
@@ -55,6 +57,7 @@ impl Default for Settings {
             background: Background::default(),
             north_up: false,
             show_terrain: true,
+            show_revisit: false,
         }
     }
 }

@@ -1176,3 +1176,131 @@ fn a_camera_preset_sizes_the_cells_counts_the_photos_and_exports_dji_missions() 
     assert!(h.state().scenario().camera.is_none());
     assert_eq!(h.state().plan().unwrap().tours, level.tours);
 }
+
+/// Clicks the secondary (right) button at `pos`.
+fn right_click_at(h: &mut Harness<'static, HexfleetApp>, pos: egui::Pos2) {
+    h.hover_at(pos);
+    h.step();
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Secondary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+    }
+    h.run_steps(3);
+}
+
+/// The mission in time: dragging the clock's slider shows every UAV where
+/// it is at that moment; *Lost here* on a UAV's timeline row re-plans from
+/// the moment; Undo gives back the plan as it was, Redo the re-plan; *Back
+/// now* on a UAV's marker on the map re-plans too.
+#[test]
+fn the_time_slider_shows_the_uavs_and_a_uav_lost_through_the_ui_is_re_planned_and_undone() {
+    use hexfleet_core::motion::{Activity, Motion};
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let original = h.state().plan_text().unwrap();
+    let makespan = h.state().plan().unwrap().metrics.makespan_s;
+    assert_eq!(h.state().mission_time(), None, "the map shows the plan until the clock is used");
+    // Drag the mission time to half the makespan.
+    let rect = h.get_by_role_and_label(egui::accesskit::Role::Slider, "Mission time").rect();
+    let (y, x) = (rect.center().y, |f: f32| rect.left() + 2.0 + (rect.width() - 4.0) * f);
+    h.hover_at(egui::pos2(x(0.0), y));
+    h.drag_at(egui::pos2(x(0.0), y));
+    h.step();
+    for k in 1..=10 {
+        h.hover_at(egui::pos2(x(0.05 * k as f32), y));
+        h.step();
+    }
+    h.drop_at(egui::pos2(x(0.5), y));
+    h.run_steps(3);
+    let t = h.state().mission_time().expect("the slider shows the moment");
+    assert!((t / makespan - 0.5).abs() < 0.05, "the slider at half way shows {t} of {makespan} s");
+    // Every UAV's marker is where the plan's tracks put it at t.
+    let motion = Motion::new(h.state().plan().unwrap()).unwrap();
+    let texts = painted_texts(&h);
+    for (u, s) in motion.at(t).uavs.iter().enumerate() {
+        let at = h.state().world_screen_pos(s.at).unwrap();
+        let drawn = texts.iter().any(|(p, text)| *text == u.to_string() && p.distance(at) < 16.0);
+        assert!(drawn, "UAV {u}'s marker is not drawn at {at:?}");
+    }
+    let flying = (0..4).find(|&u| matches!(motion.uav_at(u, t).activity, Activity::Flying { .. })).unwrap();
+    // Lose it through its timeline row's context menu.
+    let label = format!("UAV {flying}");
+    let row = texts.iter().filter(|(_, text)| *text == label).map(|(p, _)| *p).max_by(|a, b| a.y.total_cmp(&b.y));
+    let row = row.expect("the timeline names the UAV");
+    right_click_at(&mut h, row + egui::vec2(160.0, 6.0));
+    h.get_by_label("Lost here").click();
+    h.run_steps(3);
+    let replanned = h.state().plan().unwrap().clone();
+    let r = replanned.replan.as_ref().expect("a re-plan");
+    assert_eq!(r.lost().iter().map(|l| l.0).collect::<Vec<_>>(), vec![flying]);
+    assert!((r.at_s - t).abs() < 1e-9, "re-planned at {} not {t}", r.at_s);
+    assert!(r.open_cells > 0);
+    assert!(replanned.check().is_ok(), "{:?}", replanned.check());
+    assert!(replanned.schedule.uavs[flying].iter().all(|s| s.takeoff_s <= t), "no sortie of the lost UAV after t");
+    let status = h.state().file_status().map(FileStatus::text).unwrap_or_default();
+    assert!(status.contains("lost at") && status.contains("re-planned"), "{status}");
+    assert!(h.state().window_title().starts_with("• "), "a re-plan is an unsaved change");
+    let replanned_text = h.state().plan_text().unwrap();
+    // Undo: the plan as it was, shown at once; Redo: the re-plan again.
+    h.get_by_label("Edit").click();
+    h.run_steps(2);
+    h.get_by_label_contains("Undo").click();
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().plan_text().unwrap(), original);
+    assert!(h.state().plan().unwrap().replan.is_none());
+    press(&mut h, shift_command(), egui::Key::Z);
+    h.run_steps(3);
+    assert_eq!(h.state().plan_text().unwrap(), replanned_text);
+    press(&mut h, egui::Modifiers::COMMAND, egui::Key::Z);
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().plan_text().unwrap(), original);
+    // Back now, from a flying UAV's marker on the map.
+    let other = (0..4).find(|&u| u != flying && matches!(motion.uav_at(u, t).activity, Activity::Flying { .. }));
+    let other = other.expect("a second UAV in the air");
+    let at = h.state().world_screen_pos(motion.uav_at(other, t).at).unwrap();
+    right_click_at(&mut h, at);
+    assert!(h.query_by_label("Lost here").is_some(), "the marker's menu opened");
+    h.get_by_label("Back now").click();
+    h.run_steps(3);
+    let plan = h.state().plan().unwrap();
+    let events = &plan.replan.as_ref().expect("a re-plan").events;
+    assert!(
+        matches!(events.as_slice(), [hexfleet_core::events::Event::Back { uav, .. }] if *uav == other),
+        "{events:?}"
+    );
+    assert!(plan.check().is_ok());
+}
+
+/// *Landing pads* and *Batteries* in the fleet panel: one pad makes the
+/// UAVs take off one after the other; batteries show once there is an
+/// endurance, two of an hour's charge by default.
+#[test]
+fn landing_pads_and_batteries_set_in_the_panel_reach_the_schedule() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let before = h.state().plan().unwrap().schedule.clone();
+    let waits = |s: &hexfleet_core::schedule::Schedule| (0..s.uavs.len()).map(|u| s.wait_s(u)).sum::<f64>();
+    assert_eq!(waits(&before), 0.0);
+    h.get_by_label("Landing pads").click();
+    wait_for_plan(&mut h);
+    let pads = hexfleet_core::base::Pads { count: 1, interval_s: 30.0 };
+    assert_eq!(h.state().scenario().pads, Some(pads));
+    let after = &h.state().plan().unwrap().schedule;
+    let mut takeoffs: Vec<f64> = after.uavs.iter().filter_map(|s| s.first()).map(|s| s.takeoff_s).collect();
+    takeoffs.sort_by(f64::total_cmp);
+    assert_eq!(takeoffs[0], 0.0);
+    assert!(takeoffs.windows(2).all(|w| w[1] - w[0] >= 30.0 - 1e-9), "one pad, 30 s apart at least: {takeoffs:?}");
+    assert!(waits(after) > 0.0 && after.makespan_s() > before.makespan_s());
+    assert!(h.query_by_label("Batteries").is_none(), "no batteries without an endurance");
+    h.get_by_label("Endurance").click();
+    wait_for_plan(&mut h);
+    h.get_by_label("Batteries").click();
+    wait_for_plan(&mut h);
+    let batteries = hexfleet_core::fleet::Batteries { count: 2, charge_s: 3600.0 };
+    assert_eq!(h.state().scenario().fleet.batteries, Some(batteries));
+    assert!(h.state().plan().unwrap().check().is_ok());
+}

@@ -3,14 +3,12 @@
 
 use crate::files::{FileStatus, OpenKind, Opened};
 use crate::history::History;
-use crate::worker::Command;
 use hexfleet_core::Plan;
 use hexfleet_core::area::AreaSpec;
 use hexfleet_core::export::Format;
 use std::sync::Arc;
 
 use super::HexfleetApp;
-use super::updates::Live;
 #[cfg(test)]
 use crate::shortcuts::Action;
 
@@ -32,34 +30,13 @@ impl HexfleetApp {
             Ok((plan, prepared))
         }) {
             Ok((plan, prepared)) => {
-                // Anything running or compared belongs to the old scenario.
-                self.generation += 1;
-                self.worker.send(Command::Cancel);
-                self.comparison = None;
-                self.comparing = false;
                 self.settings.scenario = plan.scenario.clone();
-                self.live = Live {
-                    grid: Some(prepared.grid),
-                    sink: plan.sink,
-                    bases: plan.bases.clone(),
-                    starts: plan.starts.clone(),
-                    owner: plan.owner.clone(),
-                    tours: plan.tours.clone(),
-                    sorties: plan.sorties.clone(),
-                    phase: None,
-                    assigned: plan.cells.len().saturating_sub(1),
-                    to_assign: plan.cells.len().saturating_sub(1),
-                    running: false,
-                    counts: Vec::new(),
-                    sizes: None,
-                };
-                self.live.recount();
-                self.plan = Some(Arc::new(plan));
-                self.timings = None;
-                self.error = None;
-                self.scene_dirty = true;
+                let plan = Arc::new(plan);
+                self.planned = plan.replan.is_none().then(|| Arc::clone(&plan));
+                self.saved_replan = plan.replan.is_some().then(|| Arc::clone(&plan));
+                self.show_plan(plan, prepared.grid);
                 self.fit_requested = true;
-                self.history = History::new(&self.settings.scenario);
+                self.history = History::new(&self.state());
                 self.editor.reset();
                 self.saved = self.settings.scenario.clone();
                 self.document = Some(name.to_owned());
@@ -272,6 +249,7 @@ impl HexfleetApp {
                 if !cfg!(target_arch = "wasm32") {
                     if let Some(plan) = &self.plan {
                         self.saved = plan.scenario.clone();
+                        self.saved_replan = plan.replan.is_some().then(|| Arc::clone(plan));
                     }
                     self.settings.remember_file(&name);
                 }
@@ -289,9 +267,16 @@ impl HexfleetApp {
         format!("{}{name} — hexfleet", if self.has_unsaved_changes() { "• " } else { "" })
     }
 
-    /// Whether the scenario was edited since the plan was last opened or saved.
+    /// Whether the scenario was edited, or the plan re-planned from a
+    /// moment, since the plan was last opened or saved.
     pub fn has_unsaved_changes(&self) -> bool {
+        let replanned = self.state().replanned;
         self.settings.scenario != self.saved
+            || match (&replanned, &self.saved_replan) {
+                (None, None) => false,
+                (Some(a), Some(b)) => !Arc::ptr_eq(a, b),
+                _ => true,
+            }
     }
 
     /// Whether the plan shown is the current scenario's, finished: what Save

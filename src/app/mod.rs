@@ -36,6 +36,7 @@ use crate::worker::{Command, CompareRow, Timings, Worker};
 
 mod document;
 mod inspect;
+mod mission;
 mod panels;
 mod updates;
 
@@ -65,12 +66,25 @@ pub struct HexfleetApp {
     scene_version: u64,
     gpu: bool,
     fit_requested: bool,
+    /// The view the last fit gave and the map's size then: while the view
+    /// is still that one, a new map size (the timeline appearing, a resized
+    /// window) fits again.
+    fitted: Option<(MapView, egui::Vec2)>,
     map_rect: Option<egui::Rect>,
     /// Every method's metrics on the current scenario, once asked for.
     comparison: Option<Vec<CompareRow>>,
     comparing: bool,
-    /// Undo / redo of scenario edits.
+    /// Undo / redo of scenario edits and re-plans.
     history: History,
+    /// The latest plan of a scenario (not a re-plan): what undoing a
+    /// re-plan shows again.
+    planned: Option<Arc<Plan>>,
+    /// The re-planned plan as last opened or saved, if it was one.
+    saved_replan: Option<Arc<Plan>>,
+    /// The moment of the mission the map shows.
+    clock: crate::ui::mission_clock::MissionClock,
+    /// The plan's tracks and rounds.
+    mission: crate::ui::mission_layer::MissionCache,
     /// Drawing and editing the polygon area on the map.
     editor: AreaEditor,
     /// The bases on the map and in the panel.
@@ -184,10 +198,15 @@ impl HexfleetApp {
             scene_version: 0,
             gpu,
             fit_requested,
+            fitted: None,
             map_rect: None,
             comparison: None,
             comparing: false,
-            history: History::new(&settings_scenario),
+            history: History::new(&crate::history::State { scenario: settings_scenario.clone(), replanned: None }),
+            planned: None,
+            saved_replan: None,
+            clock: crate::ui::mission_clock::MissionClock::default(),
+            mission: crate::ui::mission_layer::MissionCache::default(),
             editor: AreaEditor::default(),
             bases_editor: crate::ui::bases_panel::BasesEditor::default(),
             terrain: crate::ui::terrain_layer::TerrainLayer::default(),
@@ -257,6 +276,7 @@ impl HexfleetApp {
         self.worker.tick(WORKER_SLICE);
         self.drain_updates();
         self.rebuild_scene();
+        self.tick_clock();
         if self.image_export.busy() {
             let legend = self.settings.show_legend.then(|| (self.live_counts(), self.live.sink));
             let source = image_export::Source {
@@ -297,6 +317,9 @@ impl HexfleetApp {
         {
             self.replan();
         }
+        if let Some(asked) = response.asked {
+            self.on_asked(asked);
+        }
         if let Some(cell) = response.clicked
             && cell != self.live.sink
         {
@@ -334,6 +357,16 @@ impl HexfleetApp {
                     || self.bases_editor.grabs(&self.live.bases, &self.settings.view, rect, press)
             });
             let dem = self.terrain.dem().cloned();
+            let shown = self.plan.clone().filter(|_| !self.live.running);
+            let motion = shown.as_ref().filter(|_| self.clock.shown).and_then(|p| self.mission.motion(p).ok());
+            let heat = shown
+                .as_ref()
+                .filter(|p| self.settings.show_revisit && p.replan.is_none())
+                .and_then(|p| self.mission.rounds(p).ok());
+            let moment = match (&motion, &shown) {
+                (Some(motion), Some(plan)) => Some(map_view::MapMoment { motion, t_s: self.clock.t_s, plan }),
+                _ => None,
+            };
             let input = MapInput {
                 grid: self.live.grid.as_ref(),
                 owner: &self.live.owner,
@@ -346,6 +379,8 @@ impl HexfleetApp {
                 mission: &self.settings.scenario.mission,
                 dem: dem.as_deref(),
                 camera: self.settings.scenario.camera.as_ref(),
+                moment,
+                heat: heat.as_deref(),
             };
             self.settings.view.rotation_rad =
                 if self.settings.north_up { -self.settings.scenario.mission.heading_deg.to_radians() } else { 0.0 };
@@ -358,11 +393,18 @@ impl HexfleetApp {
             self.tiles_drawn = response.tiles;
             self.map_editors_ui(ui, &response);
         });
+        if let (Some((view, size)), Some(rect)) = (self.fitted, self.map_rect)
+            && view == self.settings.view
+            && size != rect.size()
+        {
+            self.fit_requested = true;
+        }
         if self.fit_requested
             && let (Some(rect), Some(grid)) = (self.map_rect, &self.live.grid)
         {
             let size = DVec2::new(f64::from(rect.width()), f64::from(rect.height()));
             self.settings.view = MapView::fit_grid_turned(grid, size, self.settings.view.rotation_rad);
+            self.fitted = Some((self.settings.view, rect.size()));
             self.fit_requested = false;
             ui.ctx().request_repaint();
         }
@@ -372,7 +414,7 @@ impl HexfleetApp {
         }
         // An edit is one undo step once no pointer button is held (a drag is one edit).
         if !ctx.input(|i| i.pointer.any_down()) {
-            self.history.commit(&self.settings.scenario);
+            self.history.commit(&self.state());
         }
         let map_pt = self.map_rect.map(|r| DVec2::new(f64::from(r.width()), f64::from(r.height())));
         self.image_export.dialog_ui(&ctx, &self.settings.view, map_pt);

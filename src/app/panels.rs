@@ -19,13 +19,13 @@ impl HexfleetApp {
         match action {
             Action::Undo | Action::Redo if dragging => {} // the drag is not over: nothing to undo yet
             Action::Undo => {
-                if let Some(previous) = self.history.undo(&self.settings.scenario) {
-                    self.set_scenario(previous);
+                if let Some(previous) = self.history.undo(&self.state()) {
+                    self.set_state(previous);
                 }
             }
             Action::Redo => {
-                if let Some(next) = self.history.redo(&self.settings.scenario) {
-                    self.set_scenario(next);
+                if let Some(next) = self.history.redo(&self.state()) {
+                    self.set_state(next);
                 }
             }
             Action::Fit => self.fit_requested = true,
@@ -57,6 +57,13 @@ impl HexfleetApp {
         ui.checkbox(&mut self.settings.show_timings, "Show planning times");
         ui.checkbox(&mut self.settings.show_legend, "Show the legend");
         ui.checkbox(&mut self.settings.show_timeline, "Show the timeline");
+        let repeatable = self.plan.as_ref().is_some_and(|p| p.replan.is_none());
+        ui.add_enabled(repeatable, egui::Checkbox::new(&mut self.settings.show_revisit, "Revisit-interval heat map"))
+            .on_hover_text(format!(
+                "The plan flown in rounds until {}× its makespan: each cell coloured by its longest revisit interval",
+                crate::ui::mission_layer::HEAT_ROUNDS
+            ))
+            .on_disabled_hover_text("A re-planned mission is flown once: repeat the plan it resumes");
         ui.add_enabled(
             self.terrain.dem().is_some(),
             egui::Checkbox::new(&mut self.settings.show_terrain, "Shade the terrain"),
@@ -303,20 +310,30 @@ impl HexfleetApp {
         });
     }
 
-    /// The timeline below the map (dimmed while a new plan runs).
-    pub(super) fn timeline_panel(&self, ui: &mut egui::Ui) {
+    /// The timeline below the map (dimmed while a new plan runs), with the
+    /// mission clock; a UAV's menu on it re-plans from the clock's moment.
+    pub(super) fn timeline_panel(&mut self, ui: &mut egui::Ui) {
         if self.settings.show_timeline
-            && let Some(plan) = &self.plan
+            && let Some(plan) = self.plan.clone()
         {
             let height =
-                crate::ui::timeline::panel_height(crate::ui::timeline::rows(plan).0.len(), ui.available_height());
+                crate::ui::timeline::panel_height(crate::ui::timeline::rows(&plan).0.len(), ui.available_height());
             let dem = self.terrain.dem().cloned();
-            egui::Panel::bottom("timeline").resizable(false).exact_size(height).show(ui, |ui| {
-                if self.live.running {
-                    ui.multiply_opacity(0.45);
-                }
-                crate::ui::timeline::timeline_ui(ui, plan, dem.as_deref());
-            });
+            let motion = (!self.live.running).then(|| self.mission.motion(&plan).ok()).flatten();
+            let asked = egui::Panel::bottom("timeline")
+                .resizable(false)
+                .exact_size(height)
+                .show(ui, |ui| {
+                    if self.live.running {
+                        ui.multiply_opacity(0.45);
+                    }
+                    let moment = crate::ui::timeline::Moment { clock: &mut self.clock, motion: motion.as_deref() };
+                    crate::ui::timeline::timeline_ui(ui, &plan, dem.as_deref(), moment)
+                })
+                .inner;
+            if let Some(asked) = asked {
+                self.on_asked(asked);
+            }
         }
     }
 

@@ -255,6 +255,7 @@ impl HexfleetApp {
                 self.live.phase = None;
                 self.live.running = false;
                 crate::page::publish_summary(&plan);
+                self.planned = Some(Arc::clone(&plan));
                 self.plan = Some(plan);
                 self.timings = Some(timings);
             }
@@ -271,6 +272,36 @@ impl HexfleetApp {
                 self.live.running = false;
             }
         }
+    }
+
+    /// Shows `plan` (over `grid`, the grid of its scenario) as it is: the
+    /// map, the metrics and the timeline, never re-planned until the next
+    /// edit. Anything running or compared belongs to what was shown before.
+    pub(super) fn show_plan(&mut self, plan: Arc<hexfleet_core::Plan>, grid: Arc<Grid>) {
+        self.generation += 1;
+        self.worker.send(Command::Cancel);
+        self.comparison = None;
+        self.comparing = false;
+        self.live = Live {
+            grid: Some(grid),
+            sink: plan.sink,
+            bases: plan.bases.clone(),
+            starts: plan.starts.clone(),
+            owner: plan.owner.clone(),
+            tours: plan.tours.clone(),
+            sorties: plan.sorties.clone(),
+            phase: None,
+            assigned: plan.cells.len().saturating_sub(1),
+            to_assign: plan.cells.len().saturating_sub(1),
+            running: false,
+            counts: Vec::new(),
+            sizes: None,
+        };
+        self.live.recount();
+        self.plan = Some(plan);
+        self.timings = None;
+        self.error = None;
+        self.scene_dirty = true;
     }
 
     /// Brings the scene up to the live state: whole after a new run or

@@ -14,6 +14,7 @@ use crate::tiles::TileStore;
 use crate::tiles::layer::{Drawn, TileLayer};
 use crate::ui::map_overlay;
 use crate::ui::terrain_layer::TerrainLayer;
+use crate::ui::{mission_layer, uav_menu};
 
 /// What the map reads.
 pub struct MapInput<'a> {
@@ -37,6 +38,28 @@ pub struct MapInput<'a> {
     pub dem: Option<&'a hexfleet_core::terrain::Dem>,
     /// The scenario's camera, for the hovered cell's photo footprint.
     pub camera: Option<&'a hexfleet_core::camera::CameraSetting>,
+    /// The mission at a moment, drawn over the plan (`None`: the plan as planned).
+    pub moment: Option<MapMoment<'a>>,
+    /// The plan flown in rounds: the cells coloured by their longest revisit interval.
+    pub heat: Option<&'a hexfleet_core::rounds::Rounds>,
+}
+
+/// The mission at a moment, as the map draws it.
+#[derive(Clone, Copy)]
+pub struct MapMoment<'a> {
+    /// The plan's tracks.
+    pub motion: &'a hexfleet_core::motion::Motion,
+    /// The moment, seconds from the mission's start.
+    pub t_s: f64,
+    /// The plan (its UAVs' names).
+    pub plan: &'a hexfleet_core::Plan,
+}
+
+impl MapMoment<'_> {
+    /// UAV `uav`'s name.
+    pub fn name(&self, uav: usize) -> String {
+        self.plan.metrics.per_uav.get(uav).map_or_else(|| format!("UAV {uav}"), |u| u.name.clone())
+    }
 }
 
 /// What happened on the map this frame.
@@ -50,6 +73,8 @@ pub struct MapResponse {
     pub response: Option<egui::Response>,
     /// What the tile layer drew, if it is on.
     pub tiles: Option<Drawn>,
+    /// What a UAV's menu on the map asked for.
+    pub asked: Option<crate::ui::uav_menu::Asked>,
 }
 
 fn dvec(v: egui::Vec2) -> DVec2 {
@@ -126,6 +151,31 @@ pub fn paint_picture(
     drawn
 }
 
+/// The mission at `moment` over the map: the layer, the UAVs' menu and,
+/// over a marker, what its UAV does. Returns what the menu asked for and
+/// whether the pointer is over a marker.
+fn moment_ui(
+    painter: &egui::Painter,
+    map: MapFrame<'_>,
+    grid: &Grid,
+    moment: &MapMoment<'_>,
+) -> (Option<uav_menu::Asked>, bool) {
+    let markers = mission_layer::paint(painter, map.rect, map.view, grid, moment.motion, moment.t_s);
+    let pick = |p: egui::Pos2| mission_layer::marker_at(&markers, p).map(|m| m.uav);
+    let asked = uav_menu::context_menu(map.response, pick, |ui, u| {
+        uav_menu::entries_ui(ui, (u, &moment.name(u)), &moment.motion.uav_at(u, moment.t_s), moment.t_s)
+    });
+    let Some(m) = map.response.hover_pos().and_then(|p| mission_layer::marker_at(&markers, p)) else {
+        return (asked, false);
+    };
+    let text = mission_layer::describe(&moment.name(m.uav), &m.state);
+    map.response.clone().on_hover_ui_at_pointer(|ui| {
+        ui.label(text);
+        ui.weak("Right-click: lost here, back now");
+    });
+    (asked, true)
+}
+
 /// Shows the map filling `ui`'s remaining space, over `tiles` and the
 /// terrain's `shading` if given.
 pub fn map_ui(
@@ -167,8 +217,19 @@ pub fn map_ui(
     if let Some(pos) = response.hover_pos() {
         map_overlay::cursor_position(&painter, rect, frame.to_wgs84(view.world_from_screen(dvec(pos - rect.center()))));
     }
-    let mut out = MapResponse { clicked: None, rect: Some(rect), response: Some(response.clone()), tiles: drawn };
+    let mut out =
+        MapResponse { clicked: None, rect: Some(rect), response: Some(response.clone()), tiles: drawn, asked: None };
     let Some(grid) = input.grid else { return out };
+    if let Some(heat) = input.heat {
+        mission_layer::paint_heat(&painter, rect, view, grid, heat);
+    }
+    if let Some(moment) = &input.moment {
+        let over_marker;
+        (out.asked, over_marker) = moment_ui(&painter, MapFrame { response: &response, view, rect }, grid, moment);
+        if over_marker {
+            return out; // a click on a marker is not a sink click
+        }
+    }
     let cell_under = |pos: egui::Pos2| grid.locate(view.world_from_screen(dvec(pos - rect.center())));
     if response.clicked()
         && input.click_sets_sink

@@ -191,9 +191,14 @@ fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
     let fleet = &mut scenario.fleet;
     if fleet.uavs.is_empty() {
         ui.horizontal(|ui| endurance_ui(ui, &mut fleet.endurance_s, "Endurance"));
+        if fleet.has_endurance() {
+            crate::ui::schedule_panel::batteries_ui(ui, &mut fleet.batteries);
+        }
     } else {
         fleet_table_ui(ui, &mut fleet.uavs);
     }
+    crate::ui::schedule_panel::pads_ui(ui, &mut scenario.pads);
+    let fleet = &mut scenario.fleet;
     ui.add_enabled_ui(fleet.has_endurance(), |ui| {
         egui::Grid::new("fleet_grid").num_columns(2).spacing([8.0, 6.0]).show(ui, |ui| {
             let label = ui.label("Battery swap");

@@ -1,11 +1,16 @@
 //! The timeline (a Gantt chart) of a plan: one row per UAV, its sorties as
 //! bars in their map shades, the turnarounds (battery swaps) between them,
-//! and the makespan marked.
+//! and the makespan marked; the mission clock's controls over it and its
+//! moment as a line across the rows (a click on the rows moves it there),
+//! and each UAV's context menu on its row.
 
 use hexfleet_core::Plan;
 use hexfleet_core::metrics::clock;
+use hexfleet_core::motion::Motion;
 
 use crate::render::palette;
+use crate::ui::mission_clock::MissionClock;
+use crate::ui::uav_menu::{self, Asked};
 
 /// What a UAV does over one stretch of the mission.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -115,10 +120,23 @@ const ROW_PT: f32 = 16.0;
 /// Width of the UAV labels, points.
 const LABEL_PT: f32 = 100.0;
 
-/// The timeline of `plan`: header, rows, time axis; a sortie's tooltip
-/// over terrain holds its altitude profile (the terrain between its points
-/// from `dem`, where given).
-pub fn timeline_ui(ui: &mut egui::Ui, plan: &Plan, dem: Option<&hexfleet_core::terrain::Dem>) {
+/// The mission clock and the plan's tracks the timeline works with.
+pub struct Moment<'a> {
+    /// The clock (its controls are in the timeline's header).
+    pub clock: &'a mut MissionClock,
+    /// The plan's tracks (`None`: none to show, no UAV menu).
+    pub motion: Option<&'a Motion>,
+}
+
+/// The timeline of `plan`: header, clock, rows, time axis; a sortie's
+/// tooltip over terrain holds its altitude profile (the terrain between its
+/// points from `dem`, where given). Returns what a UAV's menu asked for.
+pub fn timeline_ui(
+    ui: &mut egui::Ui,
+    plan: &Plan,
+    dem: Option<&hexfleet_core::terrain::Dem>,
+    moment: Moment<'_>,
+) -> Option<Asked> {
     let m = &plan.metrics;
     ui.horizontal(|ui| {
         ui.strong("Timeline");
@@ -131,76 +149,134 @@ pub fn timeline_ui(ui: &mut egui::Ui, plan: &Plan, dem: Option<&hexfleet_core::t
             if plan.bases.len() > 1 { "bases" } else { "sink" }
         ));
     });
+    let Moment { clock: mission_clock, motion } = moment;
+    mission_clock.controls_ui(ui, m.makespan_s);
     let (labels, row_of) = rows(plan);
     let all = bars(plan);
     let span = m.makespan_s.max(1.0);
-    egui::ScrollArea::vertical().id_salt("timeline_rows").show(ui, |ui| {
-        let width = ui.available_width().max(LABEL_PT + 40.0);
-        let height = ROW_PT * labels.len() as f32 + 18.0;
-        let (rect, response) = ui.allocate_exact_size(egui::vec2(width, height), egui::Sense::hover());
-        let painter = ui.painter_at(rect);
-        let visuals = ui.visuals();
-        let left = rect.left() + LABEL_PT;
-        let right = rect.right() - 28.0;
-        let x = |t: f64| left + (right - left) * (t / span) as f32;
-        let row_top = |uav: usize| rect.top() + ROW_PT * row_of.get(uav).copied().unwrap_or(uav) as f32;
-        let font = egui::FontId::proportional(11.0);
-        base_labels(&painter, rect, &labels, visuals.strong_text_color());
-        for (uav, u) in m.per_uav.iter().enumerate() {
-            let y = row_top(uav) + ROW_PT / 2.0;
-            // "UAV 3", the default name, already says which UAV it is.
-            let full = if u.name == format!("UAV {uav}") { u.name.clone() } else { format!("{uav} {}", u.name) };
-            let name: String =
-                if full.chars().count() > 16 { full.chars().take(15).chain(['…']).collect() } else { full };
-            painter.text(
-                egui::pos2(rect.left() + 2.0, y),
-                egui::Align2::LEFT_CENTER,
-                name,
-                font.clone(),
-                visuals.text_color(),
-            );
-        }
-        let mut hovered = None;
-        for bar in &all {
-            let top = row_top(bar.uav) + 2.0;
-            let r = egui::Rect::from_min_max(
-                egui::pos2(x(bar.start_s), top),
-                egui::pos2(x(bar.end_s).max(x(bar.start_s) + 1.0), top + ROW_PT - 4.0),
-            );
-            draw_bar(&painter, r, bar, visuals.weak_text_color());
-            if response.hover_pos().is_some_and(|p| r.expand2(egui::vec2(0.0, 2.0)).contains(p)) {
-                hovered = Some(*bar);
+    egui::ScrollArea::vertical()
+        .id_salt("timeline_rows")
+        .show(ui, |ui| {
+            let width = ui.available_width().max(LABEL_PT + 40.0);
+            let height = ROW_PT * labels.len() as f32 + 18.0;
+            let (rect, response) = ui.allocate_exact_size(egui::vec2(width, height), egui::Sense::click());
+            let painter = ui.painter_at(rect);
+            let visuals = ui.visuals();
+            let left = rect.left() + LABEL_PT;
+            let right = rect.right() - 28.0;
+            let x = |t: f64| left + (right - left) * (t / span) as f32;
+            let row_top = |uav: usize| rect.top() + ROW_PT * row_of.get(uav).copied().unwrap_or(uav) as f32;
+            let font = egui::FontId::proportional(11.0);
+            base_labels(&painter, rect, &labels, visuals.strong_text_color());
+            for (uav, u) in m.per_uav.iter().enumerate() {
+                let y = row_top(uav) + ROW_PT / 2.0;
+                // "UAV 3", the default name, already says which UAV it is.
+                let full = if u.name == format!("UAV {uav}") { u.name.clone() } else { format!("{uav} {}", u.name) };
+                let name: String =
+                    if full.chars().count() > 16 { full.chars().take(15).chain(['…']).collect() } else { full };
+                painter.text(
+                    egui::pos2(rect.left() + 2.0, y),
+                    egui::Align2::LEFT_CENTER,
+                    name,
+                    font.clone(),
+                    visuals.text_color(),
+                );
             }
-        }
-        // The makespan and the time axis.
-        let axis_y = rect.top() + ROW_PT * labels.len() as f32 + 2.0;
-        let stroke = egui::Stroke::new(1.0, visuals.weak_text_color());
-        painter.line_segment([egui::pos2(left, axis_y), egui::pos2(right, axis_y)], stroke);
-        for k in 0..=4 {
-            let t = span * f64::from(k) / 4.0;
-            painter.text(
-                egui::pos2(x(t), axis_y + 2.0),
-                egui::Align2::CENTER_TOP,
-                clock(t),
-                font.clone(),
-                visuals.weak_text_color(),
-            );
-        }
-        let end = x(m.makespan_s);
-        painter.line_segment(
-            [egui::pos2(end, rect.top()), egui::pos2(end, axis_y)],
-            egui::Stroke::new(1.5, color32(palette::NO_FLY)),
-        );
-        if let Some(bar) = hovered {
-            let text = describe(plan, &bar);
-            response.on_hover_ui_at_pointer(|ui| {
-                ui.label(text);
-                if let (Activity::Sortie { k, .. }, Some(_)) = (bar.activity, &plan.terrain) {
-                    crate::ui::terrain_layer::profile_ui(ui, plan, bar.uav, k, dem);
+            let mut hovered = None;
+            for bar in &all {
+                let top = row_top(bar.uav) + 2.0;
+                let r = egui::Rect::from_min_max(
+                    egui::pos2(x(bar.start_s), top),
+                    egui::pos2(x(bar.end_s).max(x(bar.start_s) + 1.0), top + ROW_PT - 4.0),
+                );
+                draw_bar(&painter, r, bar, visuals.weak_text_color());
+                if response.hover_pos().is_some_and(|p| r.expand2(egui::vec2(0.0, 2.0)).contains(p)) {
+                    hovered = Some(*bar);
                 }
-            });
-        }
-    });
+            }
+            // The makespan and the time axis.
+            let axis_y = rect.top() + ROW_PT * labels.len() as f32 + 2.0;
+            let stroke = egui::Stroke::new(1.0, visuals.weak_text_color());
+            painter.line_segment([egui::pos2(left, axis_y), egui::pos2(right, axis_y)], stroke);
+            for k in 0..=4 {
+                let t = span * f64::from(k) / 4.0;
+                painter.text(
+                    egui::pos2(x(t), axis_y + 2.0),
+                    egui::Align2::CENTER_TOP,
+                    clock(t),
+                    font.clone(),
+                    visuals.weak_text_color(),
+                );
+            }
+            let end = x(m.makespan_s);
+            painter.line_segment(
+                [egui::pos2(end, rect.top()), egui::pos2(end, axis_y)],
+                egui::Stroke::new(1.5, color32(palette::NO_FLY)),
+            );
+            let rows_area = RowsArea { rect, left, right, axis_y, span };
+            let asked = moment_ui(&painter, &response, rows_area, (plan, &labels), (mission_clock, motion));
+            if let Some(bar) = hovered {
+                let text = describe(plan, &bar);
+                response.on_hover_ui_at_pointer(|ui| {
+                    ui.label(text);
+                    if let (Activity::Sortie { k, .. }, Some(_)) = (bar.activity, &plan.terrain) {
+                        crate::ui::terrain_layer::profile_ui(ui, plan, bar.uav, k, dem);
+                    }
+                });
+            }
+            asked
+        })
+        .inner
+}
+
+/// Where the timeline's rows are drawn.
+#[derive(Clone, Copy)]
+struct RowsArea {
+    /// The rows' rectangle (labels included).
+    rect: egui::Rect,
+    /// Where time 0 and the end of the span are drawn.
+    left: f32,
+    right: f32,
+    /// The time axis.
+    axis_y: f32,
+    /// The time the rows span, seconds.
+    span: f64,
+}
+
+/// The clock's moment on the rows (a click moves it there) and the UAVs'
+/// menu on their rows; returns what the menu asked for.
+fn moment_ui(
+    painter: &egui::Painter,
+    response: &egui::Response,
+    area: RowsArea,
+    (plan, labels): (&Plan, &[Row]),
+    (mission_clock, motion): (&mut MissionClock, Option<&Motion>),
+) -> Option<Asked> {
+    let RowsArea { rect, left, right, axis_y, span } = area;
+    let end = plan.metrics.makespan_s;
+    if let Some(p) = response.interact_pointer_pos().filter(|_| response.clicked())
+        && p.x >= left
+    {
+        mission_clock.t_s = (f64::from((p.x - left) / (right - left)) * span).clamp(0.0, end);
+        mission_clock.shown = true;
+    }
+    if mission_clock.shown {
+        let at = left + (right - left) * (mission_clock.t_s.min(span) / span) as f32;
+        painter.line_segment(
+            [egui::pos2(at, rect.top()), egui::pos2(at, axis_y)],
+            egui::Stroke::new(2.0, egui::Color32::from_rgb(30, 90, 200)),
+        );
+    }
+    let t_s = mission_clock.t_s;
+    let pick = |p: egui::Pos2| match labels.get(((p.y - rect.top()) / ROW_PT).floor().max(0.0) as usize) {
+        Some(Row::Uav(u)) if p.y >= rect.top() => Some(*u),
+        _ => None,
+    };
+    let motion = motion?;
+    uav_menu::context_menu(response, pick, |ui, u| {
+        let name = plan.metrics.per_uav.get(u).map_or_else(|| format!("UAV {u}"), |p| p.name.clone());
+        uav_menu::entries_ui(ui, (u, &name), &motion.uav_at(u, t_s), t_s)
+    })
 }
 
 /// Draws one bar in `r`: a sortie in its UAV's colours (a cross where
@@ -255,7 +331,7 @@ fn describe(plan: &Plan, bar: &Bar) -> String {
 
 /// Height the timeline panel wants for `uavs` UAVs (at most 40 % of `available`).
 pub fn panel_height(uavs: usize, available: f32) -> f32 {
-    (ROW_PT * uavs as f32 + 48.0).min(0.4 * available).max(60.0)
+    (ROW_PT * uavs as f32 + 76.0).min(0.4 * available).max(88.0)
 }
 
 #[cfg(test)]

@@ -574,10 +574,9 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
 }
 
 /// The sorties of a plan, one line each (takeoff and landing from the
-/// mission's start), or their count when there are many.
+/// mission's start, as scheduled), or their count when there are many.
 fn sortie_table(plan: &Plan) -> String {
     use std::fmt::Write as _;
-    let s = &plan.scenario;
     let m = &plan.metrics;
     let mut out = String::new();
     let _ = writeln!(out);
@@ -588,11 +587,9 @@ fn sortie_table(plan: &Plan) -> String {
             "UAV", "sortie", "cells", "distance_m", "flight", "takeoff", "landing"
         );
         for (uav, u) in m.per_uav.iter().enumerate() {
-            let mut clock_s = 0.0;
             for (k, sortie) in u.sorties.iter().enumerate() {
-                if k > 0 {
-                    clock_s += s.fleet.turnaround_s;
-                }
+                let slot = plan.schedule.uavs.get(uav).and_then(|l| l.get(k));
+                let (takeoff, landing) = slot.map_or((f64::NAN, f64::NAN), |s| (s.takeoff_s, s.landing_s));
                 let _ = writeln!(
                     out,
                     "{uav:>4} {:>6} {:>6} {:>12.1} {:>9} {:>9} {:>9}",
@@ -600,10 +597,9 @@ fn sortie_table(plan: &Plan) -> String {
                     sortie.cells,
                     sortie.distance_m,
                     clock(sortie.flight_time_s),
-                    clock(clock_s),
-                    clock(clock_s + sortie.flight_time_s)
+                    clock(takeoff),
+                    clock(landing)
                 );
-                clock_s += sortie.flight_time_s;
             }
         }
     } else {

@@ -41,6 +41,9 @@ pub enum Place {
     },
 }
 
+/// The interval between two movements on a pad where none is given, seconds.
+pub const DEFAULT_PAD_INTERVAL_S: f64 = 30.0;
+
 /// A base's landing pads: how many UAVs may take off or land at once.
 ///
 /// Each take-off and each landing holds one pad for `interval_s`: two
@@ -78,9 +81,9 @@ impl Pads {
             value: f64::NAN,
             reason: format!("{text:?} is not COUNT or COUNT:INTERVAL_S"),
         };
-        let (count, interval) = text.split_once(':').unwrap_or((text, "30"));
+        let (count, interval) = text.split_once(':').map_or((text, None), |(c, i)| (c, Some(i)));
         let count = count.trim().parse::<u32>().map_err(|_| bad())?;
-        let interval_s = interval.trim().parse::<f64>().map_err(|_| bad())?;
+        let interval_s = interval.map_or(Ok(DEFAULT_PAD_INTERVAL_S), |i| i.trim().parse::<f64>()).map_err(|_| bad())?;
         let pads = Pads { count, interval_s };
         pads.validate()?;
         Ok(pads)

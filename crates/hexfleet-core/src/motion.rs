@@ -97,6 +97,28 @@ pub struct Motion {
     lost_at: Vec<Option<(f64, DVec2)>>,
 }
 
+/// The sortie of each UAV a re-plan called back, from the moment on: from
+/// where it was then straight to its base, landing when the schedule says
+/// (its file's waypoints go on from its last cell flown, the way a
+/// resumed mission is flown; in the air it turned home where it was).
+fn turn_back(tracks: &mut [Vec<Vec<TrackPoint>>], plan: &Plan) {
+    let Some(replanned) = &plan.replan else { return };
+    for event in &replanned.events {
+        let crate::events::Event::Back { uav, at_s, x_m, y_m } = *event else { continue };
+        let slots = plan.schedule.uavs.get(uav).map_or(&[][..], Vec::as_slice);
+        let Some(k) = slots.iter().position(|s| s.takeoff_s <= at_s && at_s <= s.landing_s) else { continue };
+        let Some(track) = tracks.get_mut(uav).and_then(|l| l.get_mut(k)) else { continue };
+        let Some(home) = track.last().map(|p| p.at) else { continue };
+        let (e, land) = (at_s - slots[k].takeoff_s, slots[k].landing_s - slots[k].takeoff_s);
+        track.retain(|p| p.arrive_s <= e);
+        for p in track.iter_mut() {
+            p.leave_s = p.leave_s.min(e);
+        }
+        track.push(TrackPoint { at: DVec2::new(x_m, y_m), arrive_s: e, leave_s: e, cell: None });
+        track.push(TrackPoint { at: home, arrive_s: land, leave_s: land, cell: None });
+    }
+}
+
 impl Motion {
     /// The tracks of `plan` (checked first, as an export is).
     pub fn new(plan: &Plan) -> Result<Motion, ExportError> {
@@ -119,6 +141,7 @@ impl Motion {
                 list.push(track);
             }
         }
+        turn_back(&mut tracks, plan);
         let flown = plan.flown()?;
         let fleet = flown.fleet.resolve(flown.uavs, &plan.scenario.mission).map_err(crate::LoadError::from)?;
         let mut homes = vec![DVec2::ZERO; uavs];

@@ -271,6 +271,34 @@ fn a_second_re_plan_keeps_the_first_ones_flown_part() {
     assert_eq!(twice.schedule.uavs[0], once.schedule.uavs[0]);
 }
 
+/// A UAV called back flies from where it is at the moment straight to its
+/// base: the state at the moment is unchanged by the re-plan, and it lands
+/// when the re-plan's schedule says.
+#[test]
+fn a_uav_called_back_turns_home_from_where_it_is() {
+    let p = plan(&field(None)).unwrap();
+    let before = Motion::new(&p).unwrap();
+    let end = p.schedule.makespan_s();
+    // A moment mid-leg of a flying UAV.
+    let (u, at) = (0..4)
+        .flat_map(|u| (1..40).map(move |k| (u, end * f64::from(k) / 40.0)))
+        .find(|&(u, t)| matches!(before.uav_at(u, t).activity, Activity::Flying { hovering: None, .. }))
+        .unwrap();
+    let here = before.uav_at(u, at).at;
+    let back = replan(&p, &Request { at_s: at, back: vec![u], ..Request::default() }).unwrap();
+    let after = Motion::new(&back).unwrap();
+    assert!(after.uav_at(u, at).at.distance(here) < 1e-6, "{:?} not {here:?}", after.uav_at(u, at).at);
+    let k = back.schedule.uavs[u].iter().position(|s| s.takeoff_s <= at && at <= s.landing_s).unwrap();
+    let slot = &back.schedule.uavs[u][k];
+    let home = back.bases[0].point();
+    let speed = back.scenario.mission.speed_mps;
+    assert!((slot.landing_s - at - here.distance(home) / speed).abs() < 1e-6);
+    // Half-way home at half the time, and at the base once landed.
+    let half = after.uav_at(u, f64::midpoint(at, slot.landing_s)).at;
+    assert!(half.distance((here + home) / 2.0) < 1e-6, "{half:?}");
+    assert!(after.uav_at(u, slot.landing_s + 1e-3).at.distance(home) < 1e-6);
+}
+
 /// A MAVLink 2 frame written here (not with the crate the product reads
 /// with): CRC-16/MCRF4XX over the header and payload, then the message's
 /// `CRC_EXTRA`.
