@@ -35,6 +35,7 @@ impl HexfleetApp {
                 self.planned = plan.replan.is_none().then(|| Arc::clone(&plan));
                 self.saved_replan = plan.replan.is_some().then(|| Arc::clone(&plan));
                 self.show_plan(plan, prepared.grid);
+                self.clock = crate::ui::mission_clock::MissionClock::default();
                 self.fit_requested = true;
                 self.history = History::new(&self.state());
                 self.editor.reset();

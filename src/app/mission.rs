@@ -12,15 +12,20 @@ use hexfleet_core::replan::{self, Request};
 
 use crate::files::FileStatus;
 use crate::history::State;
+use crate::ui::mission_clock::MissionClock;
 use crate::ui::uav_menu::{Asked, MissionEvent};
 
 use super::HexfleetApp;
 
 impl HexfleetApp {
-    /// The document as the history keeps it.
+    /// The document as the history keeps it (a re-planned plan shown while
+    /// its scenario is planned again is on its way out: not part of it).
     pub(super) fn state(&self) -> State {
-        let replanned =
-            self.plan.as_ref().filter(|p| p.replan.is_some() && p.scenario == self.settings.scenario).map(Arc::clone);
+        let replanned = self
+            .plan
+            .as_ref()
+            .filter(|p| !self.live.running && p.replan.is_some() && p.scenario == self.settings.scenario)
+            .map(Arc::clone);
         State { scenario: self.settings.scenario.clone(), replanned }
     }
 
@@ -37,6 +42,9 @@ impl HexfleetApp {
                 let area_changed = plan.scenario.grid_spec() != self.settings.scenario.grid_spec()
                     || plan.scenario.area != self.settings.scenario.area;
                 self.fit_requested |= area_changed;
+                if area_changed {
+                    self.editor.reset();
+                }
                 self.settings.scenario = state.scenario;
                 self.show_plan(plan, grid);
             }
@@ -50,14 +58,15 @@ impl HexfleetApp {
         }
     }
 
-    /// The grid of `plan`'s scenario: the one shown where it is the same.
+    /// The grid of `plan`'s scenario: the one shown where it is that one
+    /// (the same lattice, area and bases).
     fn grid_for(&self, plan: &Plan) -> Result<Arc<Grid>, String> {
-        if let (Some(grid), Some(shown)) = (&self.live.grid, &self.plan)
+        if let Some(grid) = &self.live.grid
             && !self.live.running
-            && shown.scenario.grid_spec() == plan.scenario.grid_spec()
-            && shown.area == plan.area
-            && shown.bases == plan.bases
-            && shown.owner.len() == plan.owner.len()
+            && *grid.spec() == plan.scenario.grid_spec()
+            && grid.len() == plan.owner.len()
+            && self.live.bases == plan.bases
+            && self.plan.as_ref().is_some_and(|shown| shown.area == plan.area && shown.owner.len() == grid.len())
         {
             return Ok(Arc::clone(grid));
         }
@@ -75,7 +84,7 @@ impl HexfleetApp {
             return;
         }
         let Some(plan) = self.plan.clone() else { return };
-        let at_s = self.clock.t_s;
+        let at_s = asked.at_s;
         let request = match asked.event {
             MissionEvent::Lost => Request { at_s, lost: vec![asked.uav], ..Request::default() },
             MissionEvent::Back => Request { at_s, back: vec![asked.uav], ..Request::default() },
@@ -88,14 +97,19 @@ impl HexfleetApp {
         match replan::replan(&plan, &request) {
             Ok(new) => {
                 self.history.commit(&self.state());
-                let Some(grid) = self.live.grid.clone() else { return };
+                let grid = match self.grid_for(&new) {
+                    Ok(grid) => grid,
+                    Err(err) => {
+                        self.file_status = Some(FileStatus::Failed(err));
+                        return;
+                    }
+                };
                 let open = new.replan.as_ref().map_or(0, |r| r.open_cells);
                 let end = clock(new.metrics.makespan_s);
                 self.settings.scenario = new.scenario.clone();
                 self.show_plan(Arc::new(new), grid);
                 self.history.commit(&self.state());
-                self.clock.shown = true;
-                self.clock.playing = false;
+                self.clock = MissionClock { t_s: at_s, shown: true, playing: false, ..self.clock.clone() };
                 self.file_status = Some(FileStatus::Done(format!(
                     "{name} {what} at {}: {open} cells re-planned; the mission ends at {end}",
                     clock(at_s)
@@ -109,6 +123,11 @@ impl HexfleetApp {
 
     /// Moves the clock on while it plays, and keeps it within the plan shown.
     pub(super) fn tick_clock(&mut self) {
+        if !self.settings.show_timeline {
+            // Its controls are on the timeline: with it hidden, the plan as planned.
+            self.clock.shown = false;
+            self.clock.playing = false;
+        }
         let Some(end) = self.plan.as_ref().map(|p| p.metrics.makespan_s) else { return };
         self.clock.clamp_to(end);
         if self.clock.playing {

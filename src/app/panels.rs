@@ -57,13 +57,22 @@ impl HexfleetApp {
         ui.checkbox(&mut self.settings.show_timings, "Show planning times");
         ui.checkbox(&mut self.settings.show_legend, "Show the legend");
         ui.checkbox(&mut self.settings.show_timeline, "Show the timeline");
-        let repeatable = self.plan.as_ref().is_some_and(|p| p.replan.is_none());
-        ui.add_enabled(repeatable, egui::Checkbox::new(&mut self.settings.show_revisit, "Revisit-interval heat map"))
+        let repeatable = self.plan.clone().filter(|p| p.replan.is_none());
+        let heat = egui::Checkbox::new(&mut self.settings.show_revisit, "Revisit-interval heat map");
+        let heat = ui
+            .add_enabled(repeatable.is_some(), heat)
             .on_hover_text(format!(
                 "The plan flown in rounds until {}× its makespan: each cell coloured by its longest revisit interval",
                 crate::ui::mission_layer::HEAT_ROUNDS
             ))
             .on_disabled_hover_text("A re-planned mission is flown once: repeat the plan it resumes");
+        if heat.changed()
+            && self.settings.show_revisit
+            && let Some(plan) = &repeatable
+            && let Err(err) = self.mission.rounds(plan)
+        {
+            self.file_status = Some(crate::files::FileStatus::Failed(format!("no heat map: {err}")));
+        }
         ui.add_enabled(
             self.terrain.dem().is_some(),
             egui::Checkbox::new(&mut self.settings.show_terrain, "Shade the terrain"),
@@ -319,7 +328,8 @@ impl HexfleetApp {
             let height =
                 crate::ui::timeline::panel_height(crate::ui::timeline::rows(&plan).0.len(), ui.available_height());
             let dem = self.terrain.dem().cloned();
-            let motion = (!self.live.running).then(|| self.mission.motion(&plan).ok()).flatten();
+            // The UAVs' menu acts at the moment shown: only while one is.
+            let motion = (!self.live.running && self.clock.shown).then(|| self.mission.motion(&plan).ok()).flatten();
             let asked = egui::Panel::bottom("timeline")
                 .resizable(false)
                 .exact_size(height)

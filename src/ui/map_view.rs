@@ -152,15 +152,20 @@ pub fn paint_picture(
 }
 
 /// The mission at `moment` over the map: the layer, the UAVs' menu and,
-/// over a marker, what its UAV does. Returns what the menu asked for and
+/// over a marker, what its UAV does (`picks`: the markers take clicks).
+/// Returns what the menu asked for and
 /// whether the pointer is over a marker.
 fn moment_ui(
     painter: &egui::Painter,
     map: MapFrame<'_>,
     grid: &Grid,
     moment: &MapMoment<'_>,
+    picks: bool,
 ) -> (Option<uav_menu::Asked>, bool) {
     let markers = mission_layer::paint(painter, map.rect, map.view, grid, moment.motion, moment.t_s);
+    if !picks {
+        return (None, false); // an editor takes the map's clicks: the UAVs are drawn, not picked
+    }
     let pick = |p: egui::Pos2| mission_layer::marker_at(&markers, p).map(|m| m.uav);
     let asked = uav_menu::context_menu(map.response, pick, |ui, u| {
         uav_menu::entries_ui(ui, (u, &moment.name(u)), &moment.motion.uav_at(u, moment.t_s), moment.t_s)
@@ -225,7 +230,8 @@ pub fn map_ui(
     }
     if let Some(moment) = &input.moment {
         let over_marker;
-        (out.asked, over_marker) = moment_ui(&painter, MapFrame { response: &response, view, rect }, grid, moment);
+        let map = MapFrame { response: &response, view, rect };
+        (out.asked, over_marker) = moment_ui(&painter, map, grid, moment, input.click_sets_sink);
         if over_marker {
             return out; // a click on a marker is not a sink click
         }

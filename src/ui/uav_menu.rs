@@ -14,12 +14,14 @@ pub enum MissionEvent {
 }
 
 /// A UAV and what happened to it, asked for in the menu.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Asked {
     /// The UAV.
     pub uav: usize,
     /// What happened.
     pub event: MissionEvent,
+    /// The moment the menu showed, seconds from the mission's start.
+    pub at_s: f64,
 }
 
 /// The menu's entries for UAV `uav` named `name` in `state` at `t_s`.
@@ -34,7 +36,7 @@ pub fn entries_ui(ui: &mut egui::Ui, (uav, name): (usize, &str), state: &UavStat
         .on_disabled_hover_text("Already lost")
         .clicked()
     {
-        asked = Some(Asked { uav, event: MissionEvent::Lost });
+        asked = Some(Asked { uav, event: MissionEvent::Lost, at_s: t_s });
         ui.close();
     }
     if ui
@@ -43,7 +45,7 @@ pub fn entries_ui(ui: &mut egui::Ui, (uav, name): (usize, &str), state: &UavStat
         .on_disabled_hover_text("Only a UAV in the air can come back early")
         .clicked()
     {
-        asked = Some(Asked { uav, event: MissionEvent::Back });
+        asked = Some(Asked { uav, event: MissionEvent::Back, at_s: t_s });
         ui.close();
     }
     asked

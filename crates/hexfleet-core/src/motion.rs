@@ -106,9 +106,9 @@ fn turn_back(tracks: &mut [Vec<Vec<TrackPoint>>], plan: &Plan) {
     for event in &replanned.events {
         let crate::events::Event::Back { uav, at_s, x_m, y_m } = *event else { continue };
         let slots = plan.schedule.uavs.get(uav).map_or(&[][..], Vec::as_slice);
-        let Some(k) = slots.iter().position(|s| s.takeoff_s <= at_s && at_s <= s.landing_s) else { continue };
+        let Some(k) = slots.iter().rposition(|s| s.takeoff_s <= at_s && at_s <= s.landing_s) else { continue };
         let Some(track) = tracks.get_mut(uav).and_then(|l| l.get_mut(k)) else { continue };
-        let Some(home) = track.last().map(|p| p.at) else { continue };
+        let Some(home) = track.pop().map(|p| p.at) else { continue };
         let (e, land) = (at_s - slots[k].takeoff_s, slots[k].landing_s - slots[k].takeoff_s);
         track.retain(|p| p.arrive_s <= e);
         for p in track.iter_mut() {

@@ -299,6 +299,37 @@ fn a_uav_called_back_turns_home_from_where_it_is() {
     assert!(after.uav_at(u, slot.landing_s + 1e-3).at.distance(home) < 1e-6);
 }
 
+/// A UAV called back on its way to its sortie's first cell (nothing flown
+/// yet) lands from where it is before it flies again; every export of the
+/// new plan is made.
+#[test]
+fn a_uav_called_back_before_its_first_cell_lands_before_it_flies_again() {
+    let p = plan(&field(None)).unwrap();
+    let before = Motion::new(&p).unwrap();
+    let (u, k) = (1, 1);
+    let slot = &p.schedule.uavs[u][k];
+    let at = slot.takeoff_s + before.track(u, k)[1].arrive_s / 2.0;
+    assert_eq!(before.uav_at(u, at).activity, Activity::Flying { sortie: k, hovering: None });
+    let here = before.uav_at(u, at).at;
+    let back = replan(&p, &Request { at_s: at, back: vec![u], ..Request::default() }).unwrap();
+    let home = back.bases[0].point();
+    let landing = at + here.distance(home) / back.scenario.mission.speed_mps;
+    let slots = &back.schedule.uavs[u];
+    let turned =
+        slots.iter().position(|s| s.takeoff_s <= at && at <= s.landing_s).expect("the sortie it turns back in");
+    assert!((slots[turned].landing_s - landing).abs() < 1e-6, "{} not {landing}", slots[turned].landing_s);
+    assert!(slots[turned + 1..].iter().all(|s| s.takeoff_s >= landing + back.scenario.fleet.turnaround_s - 1e-6));
+    let after = Motion::new(&back).unwrap();
+    assert!(after.uav_at(u, at).at.distance(here) < 1e-6);
+    assert!(after.uav_at(u, landing + 1e-3).at.distance(home) < 1e-6);
+    assert!(back.check().is_ok(), "{:?}", back.check());
+    assert_eq!(Plan::from_json(&back.to_json()).unwrap(), back);
+    // (DJI WPML needs a camera: not this plan's.)
+    for format in Format::ALL.into_iter().filter(|&f| f != Format::Dji) {
+        assert!(export(&back, format).is_ok(), "{format:?}: {:?}", export(&back, format).err());
+    }
+}
+
 /// A MAVLink 2 frame written here (not with the crate the product reads
 /// with): CRC-16/MCRF4XX over the header and payload, then the message's
 /// `CRC_EXTRA`.

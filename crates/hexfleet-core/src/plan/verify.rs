@@ -240,8 +240,11 @@ impl Plan {
             if !uav.limited() && list.len() != 1 && self.replan.is_none() {
                 return Err(field(&name, format!("{} sorties for a UAV without an endurance", list.len())));
             }
+            // A UAV a re-plan called back before its sortie's first cell
+            // keeps that sortie as its base alone (for the landing's slot).
+            let least = if self.replan.is_some() { 1 } else { 2 };
             for (j, sortie) in list.iter().enumerate() {
-                if sortie.first() != Some(&prepared.depots.home(k)) || sortie.len() < 2 {
+                if sortie.first() != Some(&prepared.depots.home(k)) || sortie.len() < least {
                     let reason = "must start at its UAV's base and visit a cell".into();
                     return Err(field(&format!("{name}[{j}]"), reason));
                 }

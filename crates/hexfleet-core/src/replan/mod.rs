@@ -235,7 +235,10 @@ fn keep(plan: &Plan, u: usize, at: f64, fate: Fate, flown: &[bool]) -> Kept {
             Fate::Back { landing_s } if in_air => slot.landing_s = landing_s,
             _ => {}
         }
-        if cells.is_empty() {
+        // A UAV called back before its sortie's first cell still flies home:
+        // its sortie is kept, the base alone, for its landing's slot.
+        let called_back = in_air && matches!(fate, Fate::Back { .. });
+        if cells.is_empty() && !called_back {
             continue;
         }
         let mut tour = Vec::with_capacity(cells.len() + 1);
