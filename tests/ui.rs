@@ -1304,3 +1304,35 @@ fn landing_pads_and_batteries_set_in_the_panel_reach_the_schedule() {
     assert_eq!(h.state().scenario().fleet.batteries, Some(batteries));
     assert!(h.state().plan().unwrap().check().is_ok());
 }
+
+#[test]
+fn a_points_file_opened_in_the_app_is_planned_as_a_points_mission_and_undone() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let before = h.state().plan_text().unwrap();
+    // A bad file names its row and keeps the plan.
+    h.state_mut().load_points("nodes.csv", b"x_m,y_m,name\n0,0,A\n0,0,B\n");
+    h.run_steps(2);
+    let message = failed_status(h.state());
+    assert!(message.contains("point 1 (\"A\") and point 2 (\"B\")"), "{message}");
+    assert_eq!(h.state().plan_text().unwrap(), before);
+    let rows = (0..30).fold(String::new(), |mut out, i| {
+        let _ = std::fmt::Write::write_fmt(&mut out, format_args!("{},{},Node {i}\n", (i * 37) % 400, (i * 53) % 300));
+        out
+    });
+    h.state_mut().load_points("nodes.csv", format!("x_m,y_m,name\n{rows}").as_bytes());
+    wait_for_plan(&mut h);
+    let plan = h.state().plan().unwrap();
+    plan.check().unwrap();
+    assert_eq!(plan.scenario.points.as_ref().map(Vec::len), Some(30));
+    assert_eq!(plan.cells.len(), 30, "the points are the plan's cells");
+    assert!(plan.tours.iter().all(|t| t[0] as usize >= 30), "every UAV flies from its base, not from a point");
+    match h.state().file_status() {
+        Some(FileStatus::Done(text)) => assert!(text.contains("opened 30 points"), "{text}"),
+        other => panic!("expected the points opened, got {other:?}"),
+    }
+    assert!(h.query_by_label("Points").is_some(), "the fleet panel counts points");
+    press(&mut h, egui::Modifiers::COMMAND, egui::Key::Z);
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().plan_text().unwrap(), before, "one undo step back to the area");
+}

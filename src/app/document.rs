@@ -3,9 +3,9 @@
 
 use crate::files::{FileStatus, OpenKind, Opened};
 use crate::history::History;
-use hexfleet_core::Plan;
 use hexfleet_core::area::AreaSpec;
 use hexfleet_core::export::Format;
+use hexfleet_core::{Method, Plan};
 use std::sync::Arc;
 
 use super::HexfleetApp;
@@ -85,6 +85,7 @@ impl HexfleetApp {
                         scenario.mission.origin_lat_deg = corner.lat_deg;
                         scenario.mission.origin_lon_deg = corner.lon_deg;
                         scenario.area = Some(area);
+                        scenario.points = None; // an area mission again
                         scenario.sink = None;
                     }
                 }
@@ -104,11 +105,64 @@ impl HexfleetApp {
         }
     }
 
+    /// Reads a points file (CSV, GeoJSON or KML) as a points mission: the
+    /// points replace the area (its polygon, terrain and camera go; bases
+    /// given as cells go too, so one base stands at the points' centre
+    /// unless others are placed), the coalition formation, which needs start
+    /// cells, gives way to cluster formation. An edit like any other
+    /// (undoable, re-planned); on error nothing changes and the status says why.
+    pub fn load_points(&mut self, name: &str, bytes: &[u8]) {
+        let short = name.rsplit(['/', '\\']).next().unwrap_or(name).to_owned();
+        let result = hexfleet_core::points::file::read_points_file(&short, bytes).and_then(|file| {
+            let mut scenario = self.settings.scenario.clone();
+            if let Some(corner) = file.south_west() {
+                scenario.mission.origin_lat_deg = corner.lat_deg;
+                scenario.mission.origin_lon_deg = corner.lon_deg;
+            }
+            let points = file.to_local(&scenario.mission)?;
+            let (lo, hi) = points
+                .iter()
+                .fold((glam::DVec2::splat(f64::INFINITY), glam::DVec2::splat(f64::NEG_INFINITY)), |(lo, hi), p| {
+                    (lo.min(p.position()), hi.max(p.position()))
+                });
+            scenario.length_m = hi.x - lo.x;
+            scenario.width_m = hi.y - lo.y;
+            scenario.area = None;
+            scenario.terrain = None;
+            scenario.camera = None;
+            scenario.sink = None;
+            scenario.bases.retain(|b| !matches!(b.at, hexfleet_core::base::Place::Cell(_)));
+            if matches!(scenario.method, Method::Coalition | Method::CoalitionAll) {
+                scenario.method = Method::Cluster;
+            }
+            scenario.points = Some(points);
+            Ok(scenario)
+        });
+        match result {
+            Ok(scenario) => {
+                let count = scenario.points.as_ref().map_or(0, Vec::len);
+                self.file_status = Some(FileStatus::Done(format!("opened {count} points from {short}")));
+                self.fit_requested = true;
+                self.settings.scenario = scenario;
+                self.editor.reset();
+                self.replan();
+            }
+            Err(err) => self.file_status = Some(FileStatus::Failed(err.to_string())),
+        }
+    }
+
     /// Loads a file the user picked (or says why it could not be read).
     pub(super) fn load_opened(&mut self, opened: &Opened) {
         if opened.kind == OpenKind::Elevation {
             match &opened.data {
                 Ok(bytes) => self.load_elevation(&opened.name, bytes),
+                Err(err) => self.file_status = Some(FileStatus::Failed(format!("{}: {err}", opened.name))),
+            }
+            return;
+        }
+        if opened.kind == OpenKind::Points {
+            match &opened.data {
+                Ok(bytes) => self.load_points(&opened.name, bytes),
                 Err(err) => self.file_status = Some(FileStatus::Failed(format!("{}: {err}", opened.name))),
             }
             return;

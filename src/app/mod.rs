@@ -374,13 +374,16 @@ impl HexfleetApp {
                 scene: &self.scene,
                 gpu: self.gpu,
                 pan: !grabs,
+                // (A points mission has no sink to click: its bases are places.)
                 click_sets_sink: !self.editor.takes_clicks()
-                    && !self.bases_editor.takes_clicks(&self.settings.scenario),
+                    && !self.bases_editor.takes_clicks(&self.settings.scenario)
+                    && self.settings.scenario.points.is_none(),
                 mission: &self.settings.scenario.mission,
                 dem: dem.as_deref(),
                 camera: self.settings.scenario.camera.as_ref(),
                 moment,
                 heat: heat.as_deref(),
+                points: self.settings.scenario.points.as_deref(),
             };
             self.settings.view.rotation_rad =
                 if self.settings.north_up { -self.settings.scenario.mission.heading_deg.to_radians() } else { 0.0 };

@@ -110,6 +110,14 @@ impl HexfleetApp {
             self.open_area(OpenKind::NoFly);
             ui.close();
         }
+        let points = ui.button("Open points…").on_hover_text(
+            "Points of interest to visit (CSV lat,lon or x_m,y_m; GeoJSON or KML points): a points mission",
+        );
+        probe::mark(ui, "file.open_points", &points);
+        if points.clicked() {
+            self.open_area(OpenKind::Points);
+            ui.close();
+        }
         let elevation = ui
             .button("Open elevation…")
             .on_hover_text("A GeoTIFF or SRTM .hgt elevation model: the plan flies above the ground");

@@ -51,6 +51,8 @@ pub enum OpenKind {
     NoFly,
     /// An elevation model (GeoTIFF or SRTM `.hgt`): the plan flies over it.
     Elevation,
+    /// Points of interest (CSV, GeoJSON or KML): a points mission.
+    Points,
 }
 
 impl OpenKind {
@@ -60,6 +62,7 @@ impl OpenKind {
             OpenKind::Plan => ("hexfleet plan", &["json"]),
             OpenKind::Area | OpenKind::NoFly => ("GeoJSON or KML", &["geojson", "json", "kml"]),
             OpenKind::Elevation => ("Elevation model (GeoTIFF or SRTM)", &["tif", "tiff", "hgt"]),
+            OpenKind::Points => ("Points (CSV, GeoJSON or KML)", &["csv", "geojson", "json", "kml"]),
         }
     }
 

@@ -182,7 +182,11 @@ pub struct CellLattice {
 impl CellLattice {
     /// The lattice of `grid` for `uavs` UAVs, if it fits the owner texture.
     fn of_grid(grid: &Grid, uavs: usize) -> Option<CellLattice> {
-        if grid.is_empty() || 4 * uavs + usize::from(CODE_UAV0) > OWNER_TEXTURE_WIDTH as usize {
+        // A points mission has no lattice rows: its points are drawn one by one.
+        if grid.is_empty() || grid.is_points() || grid.row_count() == 0 {
+            return None;
+        }
+        if 4 * uavs + usize::from(CODE_UAV0) > OWNER_TEXTURE_WIDTH as usize {
             return None;
         }
         // A row's cells run west to east: its ends bound its columns.
@@ -481,6 +485,8 @@ impl Scene {
         let mut segments = Vec::new();
         let line = segment;
         match input.grid.and_then(Grid::area) {
+            // A points mission outlines no area (unless it flies in one).
+            None if input.grid.is_some_and(Grid::is_points) => {}
             None => {
                 let (l, w) = (input.area_m.x, input.area_m.y);
                 let corners = [DVec2::ZERO, DVec2::new(l, 0.0), DVec2::new(l, w), DVec2::new(0.0, w)];
@@ -672,7 +678,8 @@ impl Linked {
 /// to its neighbour `b`, flown over both centres; `None` for any other leg
 /// (or one that touches the sink, whose legs are drawn as segments).
 fn link_direction(grid: &Grid, sink: CellId, a: CellId, b: CellId) -> Option<u32> {
-    if a == sink || b == sink || a as usize >= grid.len() || b as usize >= grid.len() {
+    // A points mission has no lattice: its legs are segments.
+    if grid.is_points() || a == sink || b == sink || a as usize >= grid.len() || b as usize >= grid.len() {
         return None;
     }
     let (pa, pb) = (grid.lattice_pos(a), grid.lattice_pos(b));
@@ -700,7 +707,9 @@ fn tour_layer(input: &SceneInput<'_>, uav: usize, links: bool, version: u64) -> 
     let mut paths = Vec::with_capacity(drawn.len());
     let mut linked = Linked::default();
     for (color, shade, tour) in drawn {
-        if tour.len() < 2 || tour.iter().any(|&c| c as usize >= input.centres.len()) {
+        // A depot outside the area (every base of a points mission) has an id past the cells.
+        let ids = input.grid.map_or(input.centres.len(), Grid::id_count);
+        if tour.len() < 2 || tour.iter().any(|&c| c as usize >= ids) {
             continue;
         }
         if let (true, Some(grid)) = (links, input.grid) {
@@ -715,7 +724,10 @@ fn tour_layer(input: &SceneInput<'_>, uav: usize, links: bool, version: u64) -> 
                 }
                 path
             }
-            None => tour.iter().map(|&c| (input.centres[c as usize], true)).collect(),
+            None => tour
+                .iter()
+                .map(|&c| (input.grid.map_or_else(|| input.centres[c as usize], |g| g.point(c)), true))
+                .collect(),
         };
         paths.push((color, path));
     }
@@ -821,6 +833,11 @@ impl MapView {
             let local = area.local();
             for &[x, y] in local.boundary_m.iter().chain(&local.no_fly_m).flatten().flatten() {
                 add(DVec2::new(x, y));
+            }
+        } else if grid.is_points() {
+            // Every point and base, wherever the local frame's origin is.
+            for id in 0..grid.id_count() as CellId {
+                add(grid.point(id));
             }
         } else {
             for corner in [DVec2::ZERO, DVec2::new(spec.length_m, 0.0), DVec2::new(0.0, spec.width_m)] {

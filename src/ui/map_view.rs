@@ -42,6 +42,8 @@ pub struct MapInput<'a> {
     pub moment: Option<MapMoment<'a>>,
     /// The plan flown in rounds: the cells coloured by their longest revisit interval.
     pub heat: Option<&'a hexfleet_core::rounds::Rounds>,
+    /// A points mission's points (their names show on hover).
+    pub points: Option<&'a [hexfleet_core::points::PointOfInterest]>,
 }
 
 /// The mission at a moment, as the map draws it.
@@ -181,6 +183,24 @@ fn moment_ui(
     (asked, true)
 }
 
+/// The height of the ground at `g`, with an elevation model open.
+fn ground_text(input: &MapInput<'_>, g: hexfleet_core::geo::LatLon) -> Option<String> {
+    input.dem.map(|dem| match dem.height(g) {
+        Ok(h) => format!("ground {h:.1} m"),
+        Err(_) => "ground: not in the elevation model".to_string(),
+    })
+}
+
+/// The name and owner of a points mission's point under the pointer.
+fn point_ui(ui: &mut egui::Ui, input: &MapInput<'_>, cell: Option<CellId>) {
+    let Some((c, p)) = input.points.zip(cell).and_then(|(pts, c)| pts.get(c as usize).map(|p| (c, p))) else {
+        return;
+    };
+    ui.strong(p.name.clone().unwrap_or_else(|| format!("point {}", c + 1)));
+    let owner = input.owner.get(c as usize).copied().flatten();
+    ui.label(owner.map_or_else(|| "not assigned yet".to_string(), |u| format!("UAV {u}")));
+}
+
 /// Shows the map filling `ui`'s remaining space, over `tiles` and the
 /// terrain's `shading` if given.
 pub fn map_ui(
@@ -248,13 +268,8 @@ pub fn map_ui(
         format!("{:.6}, {:.6}", g.lat_deg, g.lon_deg)
     };
     // The height of the ground under the cursor, with a model open.
-    let ground = |pos: egui::Pos2| {
-        let g = frame.to_wgs84(view.world_from_screen(dvec(pos - rect.center())));
-        input.dem.map(|dem| match dem.height(g) {
-            Ok(h) => format!("ground {h:.1} m"),
-            Err(_) => "ground: not in the elevation model".to_string(),
-        })
-    };
+    let ground =
+        |pos: egui::Pos2| ground_text(input, frame.to_wgs84(view.world_from_screen(dvec(pos - rect.center()))));
     if let (Some(setting), Some(cell)) = (input.camera, response.hover_pos().and_then(cell_under)) {
         let altitude = input.mission.altitude_m;
         let orientation = setting.fit(altitude).orientation;
@@ -264,6 +279,7 @@ pub fn map_ui(
     }
     if let Some(pos) = response.hover_pos().filter(|_| !input.click_sets_sink) {
         response.clone().on_hover_ui_at_pointer(|ui| {
+            point_ui(ui, input, cell_under(pos));
             ui.label(lat_lon(pos));
             if let Some(text) = ground(pos) {
                 ui.label(text);

@@ -30,7 +30,8 @@ pub fn metrics_ui(ui: &mut egui::Ui, plan: &Plan, timings: Option<&Timings>) {
             [_] => "1 base".to_string(),
             many => format!("{} bases", many.len()),
         };
-        row("Cells", format!("{} ({bases})", plan.cells.len()));
+        let what = if plan.scenario.points.is_some() { "Points" } else { "Cells" };
+        row(what, format!("{} ({bases})", plan.cells.len()));
         if plan.scenario.fleet.only_needed {
             let (flying, fleet) = (plan.starts.len(), plan.scenario.uavs);
             row("UAVs flying", format!("{flying} of {fleet} ({} stay at the base)", fleet - flying.min(fleet)));

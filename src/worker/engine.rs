@@ -130,6 +130,10 @@ impl Engine {
             _ => {}
         }
         let mut methods = Method::ALL.to_vec();
+        if scenario.points.is_some() {
+            // The coalition game needs start cells, which points do not have.
+            methods.retain(|m| !matches!(m, Method::Coalition | Method::CoalitionAll));
+        }
         methods.reverse(); // popped from the back: display order
         self.compare =
             Some(Comparison { generation, scenario: scenario.clone(), methods, run: None, rows: Vec::new() });
@@ -151,7 +155,9 @@ impl Engine {
         // The UI starts from the start cells (see the app's `Started`).
         let mut owner = vec![None; prepared.grid.len()];
         for (uav, &cell) in prepared.starts.iter().enumerate() {
-            owner[cell as usize] = Some(uav as UavId);
+            if let Some(o) = owner.get_mut(cell as usize) {
+                *o = Some(uav as UavId);
+            }
         }
         let scene = Arc::new(Scene::opening(&prepared.grid, prepared.sink(), &prepared.starts, &owner));
         emit(Update::Started {

@@ -69,6 +69,10 @@ pub struct Args {
     /// at half time, re-planned (balanced).
     #[arg(long, conflicts_with_all = ["goals", "terrain"])]
     pub replan: bool,
+    /// Point counts of the points rows (random points in a square, 16 UAVs,
+    /// balanced, from its centre); `--points` alone skips them.
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = [10_000])]
+    pub points: Vec<usize>,
     /// Skip the stepped runs that measure the longest single step (the
     /// `longest step` column), which plan each scale row twice more, one
     /// step at a time as the app's worker does (each step's time is the
@@ -212,6 +216,7 @@ pub fn polygon_scenario(cells: usize, zones: usize) -> Result<Scenario> {
 const CELL_AREA_M2: f64 = 34.641_016_151_377_55 * 30.0;
 
 /// Runs `hexfleet bench`.
+#[allow(clippy::too_many_lines)] // the scale table, then each table's rows in turn
 pub fn run(args: &Args) -> Result<()> {
     if args.goals {
         return crate::targets::goal_rows(args.runs, args.json);
@@ -255,6 +260,7 @@ pub fn run(args: &Args) -> Result<()> {
                     terrain: None,
                     camera: None,
                     pads: None,
+                    points: None,
                 };
                 let measured = crate::memory::reset_peak();
                 let (plan, t) = timed::plan(&scenario)?;
@@ -306,6 +312,7 @@ pub fn run(args: &Args) -> Result<()> {
         crate::targets::zone_field_rows(args.json, args.save_areas.as_deref())?;
     }
     fleet_rows(args)?;
+    points_rows(args)?;
     if args.json {
         return Ok(());
     }
@@ -365,6 +372,81 @@ fn polygon_rows(args: &Args) -> Result<()> {
             human(t.prepare + t.assign + t.tours),
             peak.map_or_else(|| "n/a".to_string(), |p| format!("{p:.0}")),
             plan.metrics.jain_distance
+        );
+    }
+    Ok(())
+}
+
+/// The scenario of a points row: `count` random points in a square of
+/// 50 m² a point, 16 UAVs, balanced, one base at the square's centre.
+pub fn points_scenario(count: usize) -> Scenario {
+    let side = (count as f64 * 50.0 * 50.0).sqrt().round();
+    let points = hexfleet_core::fields::random_points(count, side, 2026);
+    let base = hexfleet_core::base::BaseSpec {
+        name: hexfleet_core::base::default_name(0),
+        at: hexfleet_core::base::Place::Local { x_m: side / 2.0, y_m: side / 2.0 },
+        pads: None,
+    };
+    Scenario {
+        length_m: side,
+        width_m: side,
+        uavs: 16,
+        bases: vec![base],
+        points: Some(points),
+        ..Scenario::paper(side, Method::Balanced)
+    }
+}
+
+/// The points rows of `hexfleet bench`.
+fn points_rows(args: &Args) -> Result<()> {
+    if !args.points.is_empty() && !args.json {
+        outln!(
+            "\npoints, 16 UAVs, balanced (random points, 50 m apart on average)\n{:>7} {:>10} {:>10} {:>10} {:>10} {:>9} {:>10} {:>10} {:>6}",
+            "points",
+            "prepare",
+            "assign",
+            "tours",
+            "total",
+            "peak MiB",
+            "longest m",
+            "bound m",
+            "gap"
+        );
+    }
+    for &count in &args.points {
+        let scenario = points_scenario(count);
+        let measured = crate::memory::reset_peak();
+        let (plan, t) = timed::plan(&scenario)?;
+        let peak = if measured { crate::memory::peak_mib() } else { None };
+        let m = &plan.metrics;
+        let gap = 100.0 * (m.max_distance_m / m.longest_lower_bound_m.max(1e-9) - 1.0);
+        if args.json {
+            let row = serde_json::json!({
+                "table": "points",
+                "points": plan.cells.len(),
+                "uavs": 16,
+                "method": "balanced",
+                "prepare_s": t.prepare.as_secs_f64(),
+                "assign_s": t.assign.as_secs_f64(),
+                "tours_s": t.tours.as_secs_f64(),
+                "peak_mib": peak,
+                "longest_m": m.max_distance_m,
+                "longest_lower_bound_m": m.longest_lower_bound_m,
+            });
+            outln!("{row}");
+            continue;
+        }
+        outln!(
+            "{:>7} {:>10} {:>10} {:>10} {:>10} {:>9} {:>10.0} {:>10.0} {:>5.1}%",
+            plan.cells.len(),
+            human(t.prepare),
+            human(t.assign),
+            human(t.tours),
+            human(t.prepare + t.assign + t.tours + t.sorties),
+            peak.map_or_else(|| "n/a".to_string(), |p| format!("{p:.0}")),
+            m.max_distance_m,
+            m.longest_lower_bound_m,
+            gap
         );
     }
     Ok(())

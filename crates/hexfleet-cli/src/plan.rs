@@ -57,6 +57,15 @@ pub struct Args {
     /// south-west corner of its bounding box.
     #[arg(long, value_name = "FILE")]
     pub area_file: Option<PathBuf>,
+    /// Points of interest to visit instead of an area's cells: GeoJSON
+    /// (`Point` and `MultiPoint` features, optional `name` and `hover_s`
+    /// properties), KML (Placemarks with a Point) or CSV (`lat,lon` or
+    /// `x_m,y_m` columns, optionally `name` and `hover_s`). Geographic
+    /// points put the local origin at the south-west of their bounding box
+    /// (of --area-file's, given one: the points must then lie in it, and
+    /// the legs fly around its no-fly zones).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["sink"])]
+    pub points: Option<PathBuf>,
     /// A GeoJSON or KML file whose every polygon is a no-fly zone
     /// (repeatable; needs --area-file).
     #[arg(long, value_name = "FILE")]
@@ -237,6 +246,17 @@ fn parse_sink(text: &str) -> Result<Sink> {
     Ok(Sink::Cell(cell))
 }
 
+/// Reads a points file, naming the file in every error.
+fn read_points_file(path: &Path) -> Result<hexfleet_core::points::file::PointsFile> {
+    let name = path.display().to_string();
+    let size = std::fs::metadata(path).with_context(|| format!("--points: cannot read {name}"))?.len();
+    if size > file::MAX_FILE_BYTES as u64 {
+        bail!("--points: {name}: {size} bytes, more than the limit of {} bytes", file::MAX_FILE_BYTES);
+    }
+    let bytes = std::fs::read(path).with_context(|| format!("--points: cannot read {name}"))?;
+    hexfleet_core::points::file::read_points_file(&name, &bytes).map_err(|e| anyhow::anyhow!("--points: {e}"))
+}
+
 /// Reads the polygons of an area file, naming the file in every error.
 fn read_polygons(path: &Path) -> Result<Vec<geo_types::Polygon<f64>>> {
     let name = path.display().to_string();
@@ -280,6 +300,7 @@ impl Args {
                 None => None,
                 Some(text) => Some(Pads::parse(text).map_err(|e| anyhow::anyhow!("--pads: {e}"))?),
             },
+            points: None,
         };
         if let Some(agl) = self.terrain.agl {
             if !(agl.is_finite() && agl > 0.0) {
@@ -302,6 +323,24 @@ impl Args {
             scenario.fit_extent().map_err(|e| anyhow::anyhow!("{}: {e}", flag_for(&e)))?;
         } else if !self.no_fly.is_empty() {
             bail!("--no-fly needs a polygon area (--area-file)");
+        }
+        if let Some(path) = &self.points {
+            let file = read_points_file(path)?;
+            if let (Some(corner), None) = (file.south_west(), &scenario.area) {
+                scenario.mission = Mission { altitude_m: scenario.mission.altitude_m, ..self.mission.mission(corner) };
+            }
+            let points = file.to_local(&scenario.mission).map_err(|e| anyhow::anyhow!("--points: {e}"))?;
+            if scenario.area.is_none() {
+                let xs = points
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.x_m), hi.max(p.x_m)));
+                let ys = points
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.y_m), hi.max(p.y_m)));
+                scenario.length_m = xs.1 - xs.0;
+                scenario.width_m = ys.1 - ys.0;
+            }
+            scenario.points = Some(points);
         }
         scenario.sink = match self.sink {
             None => None,
@@ -419,6 +458,7 @@ fn flag_for(err: &PlanError) -> &'static str {
         PlanError::Base { .. } => "--base/--bases",
         PlanError::Terrain(_) => "--dem",
         PlanError::Camera(e) => crate::camera::flag_for(e),
+        PlanError::Points(_) => "--points",
     }
 }
 
@@ -469,6 +509,7 @@ fn base_table(plan: &Plan) -> String {
 const LISTED_SORTIES: usize = 64;
 
 /// The human-readable report of a plan.
+#[allow(clippy::too_many_lines)] // one table after the other, in the order printed
 pub fn render(plan: &Plan, timings: &Timings) -> String {
     use std::fmt::Write as _;
     let s = &plan.scenario;
@@ -476,8 +517,10 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{} {} m x {} m, r = {} m, {} layout, {} cells, {}, {}, method {}, tours {}",
-        if s.area.is_some() {
+        "{} {} m x {} m, r = {} m, {} layout, {}, {}, {}, method {}, tours {}",
+        if s.points.is_some() {
+            "points mission,".into()
+        } else if s.area.is_some() {
             format!("polygon area ({} no-fly zones),", plan.area.as_ref().map_or(0, |a| a.no_fly_m.len()))
         } else {
             "area".into()
@@ -486,8 +529,14 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         s.width_m.round(),
         s.radius_m,
         s.layout.name(),
-        plan.cells.len(),
-        if plan.bases.len() > 1 { format!("{} bases", plan.bases.len()) } else { format!("sink {}", plan.sink) },
+        if s.points.is_some() { format!("{} points", plan.cells.len()) } else { format!("{} cells", plan.cells.len()) },
+        if plan.bases.len() > 1 {
+            format!("{} bases", plan.bases.len())
+        } else if s.points.is_some() {
+            plan.bases.first().map_or_else(String::new, |b| format!("base at ({:.1}, {:.1}) m", b.x_m, b.y_m))
+        } else {
+            format!("sink {}", plan.sink)
+        },
         if s.fleet.only_needed {
             format!("{} of {} UAVs fly (only those needed)", plan.starts.len(), s.uavs)
         } else {
@@ -522,7 +571,7 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
             out,
             "{uav:>4} {}{:>6} {:>6} {:>12.1} {share:>6.1}% {:>7} {:>9} {:>9} {:>9}",
             name_of(&u.name),
-            plan.starts[uav],
+            if s.points.is_some() { "base".to_string() } else { plan.starts[uav].to_string() },
             u.cells,
             u.distance_m,
             u.sorties.len(),
@@ -533,6 +582,9 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     }
     if plan.bases.len() > 1 {
         out.push_str(&base_table(plan));
+    }
+    if let Some(points) = &s.points {
+        out.push_str(&points_table(plan, points));
     }
     if s.fleet.has_endurance() {
         out.push_str(&sortie_table(plan));
@@ -550,7 +602,8 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         gap(m.max_distance_m, m.longest_lower_bound_m)
     );
     let _ = writeln!(out, "total distance      {:.1} m", m.total_distance_m);
-    let _ = writeln!(out, "lattice lower bound {:.1} m (efficiency {:.3})", m.lower_bound_m, m.efficiency);
+    let bound_name = if s.points.is_some() { "spanning bound     " } else { "lattice lower bound" };
+    let _ = writeln!(out, "{bound_name} {:.1} m (efficiency {:.3})", m.lower_bound_m, m.efficiency);
     let _ = writeln!(out, "sorties             {}", m.sorties);
     let _ = writeln!(
         out,
@@ -604,6 +657,32 @@ fn sortie_table(plan: &Plan) -> String {
         }
     } else {
         let _ = writeln!(out, "{} sorties in all (--json or --out lists each one)", m.sorties);
+    }
+    out
+}
+
+/// Most points the report lists per UAV.
+const LISTED_POINTS: usize = 40;
+
+/// Each UAV's points in flying order (their names, else their numbers from 1).
+fn points_table(plan: &Plan, points: &[hexfleet_core::points::PointOfInterest]) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let _ = writeln!(out);
+    let _ = writeln!(out, "points in flying order (names, or numbers from 1):");
+    for (uav, tour) in plan.tours.iter().enumerate() {
+        let names: Vec<String> = tour
+            .iter()
+            .skip(1)
+            .filter_map(|&c| points.get(c as usize).map(|p| p.name.clone().unwrap_or_else(|| (c + 1).to_string())))
+            .collect();
+        let shown = names.iter().take(LISTED_POINTS).cloned().collect::<Vec<_>>().join(", ");
+        let more = if names.len() > LISTED_POINTS {
+            format!(", … ({} more)", names.len() - LISTED_POINTS)
+        } else {
+            String::new()
+        };
+        let _ = writeln!(out, "{uav:>4}: {shown}{more}");
     }
     out
 }

@@ -278,11 +278,24 @@ fn bench_prints_a_row_per_method_with_the_cell_count() {
         "200",
         "--fleet-cells",
         "400",
+        "--points",
+        "40",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     let (grid_rows, rest) = text.split_once("polygon area").expect("a polygon-area table");
-    let (polygon_rows, fleet_rows) = rest.split_once("fleets").expect("a fleet table");
+    let (polygon_rows, rest) = rest.split_once("fleets").expect("a fleet table");
+    let (fleet_rows, points_rows) = rest.split_once("points,").expect("a points table");
+    // Points: one row of 40 points, its longest tour at or above its bound.
+    let points: Vec<Vec<&str>> = points_rows
+        .lines()
+        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+        .filter(|f| f.len() > 8 && f[0].parse::<usize>().is_ok() && f.last().is_some_and(|g| g.ends_with('%')))
+        .collect();
+    assert_eq!(points.len(), 1, "{text}");
+    let n = points[0].len();
+    let (longest, bound): (f64, f64) = (points[0][n - 3].parse().unwrap(), points[0][n - 2].parse().unwrap());
+    assert!(points[0][0] == "40" && longest >= bound && bound > 0.0, "{text}");
     // Fleets: uniform and mixed, cluster and balanced, about 400 cells, several sorties each.
     let fleet: Vec<Vec<&str>> = fleet_rows
         .lines()
@@ -339,6 +352,7 @@ fn bench_json_prints_one_object_per_row_with_the_longest_step() {
         "cluster,coalition",
         "--zones",
         "--endurances",
+        "--points",
         "--json",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -607,7 +621,7 @@ fn endurance_and_fleet_files_plan_sorties_print_them_and_export_one_mission_each
 #[test]
 fn a_closed_output_pipe_stops_the_program_quietly() {
     // As `hexfleet paper | head -0`: the reader is gone before the first line.
-    for args in [&["paper"][..], &["bench", "--cells", "1000", "--uavs", "4", "--methods", "cluster"][..]] {
+    for args in [&["paper"][..], &["bench", "--cells", "1000", "--uavs", "4", "--methods", "cluster", "--points"][..]] {
         let mut child = Command::new(env!("CARGO_BIN_EXE_hexfleet"))
             .args(args)
             .stdout(Stdio::piped())
@@ -981,4 +995,51 @@ fn schedule_and_replan_a_uav_lost_at_mid_mission() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("revisit interval: worst"), "{}", stdout(&o));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn points_missions_print_each_uavs_points_and_bad_points_files_are_named() {
+    let dir = std::env::temp_dir().join(format!("hexfleet-points-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = dir.join("nodes.csv");
+    std::fs::write(&good, "x_m,y_m,name\n0,0,Pump A\n300,0,Pump B\n300,300,Mast\n0,300,Trap\n150,420,Well\n").unwrap();
+    let o = hexfleet(&[
+        "plan",
+        "--points",
+        good.to_str().unwrap(),
+        "--base",
+        "xy:150,150",
+        "--uavs",
+        "2",
+        "--method",
+        "balanced",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("points mission") && text.contains("5 points"), "{text}");
+    for name in ["Pump A", "Pump B", "Mast", "Trap", "Well"] {
+        assert_eq!(text.matches(name).count(), 1, "{name} once in:\n{text}");
+    }
+    assert!(text.contains("spanning bound"), "{text}");
+    for (body, expected) in [
+        ("x_m,y_m,name\n0,0,A\n5,5,B\n0,0,C\n", "point 1 (\"A\") and point 3 (\"C\") are at the same position"),
+        ("", "no point found"),
+        ("east,north\n1,2\n", "unknown CSV header"),
+        ("x_m,y_m\n1,2\nnan,3\n", "line 3: x_m \"nan\" is not a number"),
+        ("lat,lon\n48.8,200\n", "longitude 200 is outside -180 to 180"),
+    ] {
+        let bad = dir.join("bad.csv");
+        std::fs::write(&bad, body).unwrap();
+        let o = hexfleet(&["plan", "--points", bad.to_str().unwrap()]);
+        assert!(!o.status.success(), "{body:?} is refused");
+        assert!(stderr(&o).contains("--points") && stderr(&o).contains(expected), "{body:?}: {}", stderr(&o));
+    }
+    let line = dir.join("road.geojson");
+    std::fs::write(&line, r#"{"type":"Feature","properties":{"name":"Road"},"geometry":{"type":"LineString","coordinates":[[2,48],[2.1,48]]}}"#).unwrap();
+    let o = hexfleet(&["plan", "--points", line.to_str().unwrap()]);
+    assert!(stderr(&o).contains("feature 1 (\"Road\") is a LineString"), "{}", stderr(&o));
+    let far = dir.join("far.csv");
+    std::fs::write(&far, "x_m,y_m,name\n0,0,Near\n20000,0,Far\n").unwrap();
+    let o = hexfleet(&["plan", "--points", far.to_str().unwrap(), "--base", "xy:0,10", "--endurance", "600"]);
+    assert!(stderr(&o).contains("point 2 (\"Far\")") && stderr(&o).contains("nearest base"), "{}", stderr(&o));
 }

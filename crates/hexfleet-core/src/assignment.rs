@@ -44,7 +44,8 @@ impl Assignment {
     /// An assignment where only the start cells are owned.
     pub fn with_starts(cells: usize, depots: &Depots, starts: &[CellId]) -> Assignment {
         let mut owner = vec![None; cells];
-        for (uav, &cell) in starts.iter().enumerate() {
+        // A points mission's starts are the UAVs' depots, past the cells.
+        for (uav, &cell) in starts.iter().enumerate().filter(|&(_, &c)| (c as usize) < cells) {
             owner[cell as usize] = Some(uav as UavId);
         }
         Assignment {

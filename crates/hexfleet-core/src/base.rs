@@ -214,7 +214,13 @@ impl BaseSpec {
     /// The base's point in the local frame of `mission`, and the cell of
     /// `grid` it lies in, if any.
     fn locate(&self, grid: &Grid, mission: &Mission) -> Result<(DVec2, Option<CellId>), PlanError> {
+        // A points mission's base never takes a point's place: it is a depot of its own.
+        let inside = |p: DVec2| if grid.is_points() { None } else { grid.locate(p) };
         match self.at {
+            Place::Cell(_) if grid.is_points() => Err(PlanError::Base {
+                name: self.name.clone(),
+                reason: "a points mission's base is a LAT,LON or xy:X,Y place, not a cell".into(),
+            }),
             Place::Cell(cell) => {
                 if cell as usize >= grid.len() {
                     return Err(PlanError::Base {
@@ -226,11 +232,11 @@ impl BaseSpec {
             }
             Place::LatLon { lat_deg, lon_deg } => {
                 let p = GeoFrame::new(mission).to_local(LatLon { lat_deg, lon_deg });
-                Ok((p, grid.locate(p)))
+                Ok((p, inside(p)))
             }
             Place::Local { x_m, y_m } => {
                 let p = DVec2::new(x_m, y_m);
-                Ok((p, grid.locate(p)))
+                Ok((p, inside(p)))
             }
         }
     }

@@ -79,3 +79,25 @@ pub fn notched_with_zones(side_m: f64, zones: usize) -> AreaSpec {
         .collect();
     AreaSpec::from_local(&[field], &no_fly, 10.0, &Mission::default())
 }
+
+/// `count` points drawn uniformly in the square `[0, side_m]²` by a
+/// generator seeded with `seed` (xorshift64*), rounded to the centimetre
+/// and kept distinct: the points of the points benchmark.
+pub fn random_points(count: usize, side_m: f64, seed: u64) -> Vec<crate::points::PointOfInterest> {
+    let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut next = move || {
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut seen = std::collections::HashSet::new();
+    let mut points = Vec::with_capacity(count);
+    while points.len() < count {
+        let (x, y) = ((next() * side_m * 100.0).round(), (next() * side_m * 100.0).round());
+        if seen.insert((x as i64, y as i64)) {
+            points.push(crate::points::PointOfInterest { x_m: x / 100.0, y_m: y / 100.0, name: None, hover_s: None });
+        }
+    }
+    points
+}

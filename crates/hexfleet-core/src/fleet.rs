@@ -12,6 +12,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::cells::CellId;
 use crate::error::PlanError;
 use crate::limits;
 use crate::mission::Mission;
@@ -161,6 +162,22 @@ impl Uav {
         distance_m / self.speed_mps + self.hover_s * cells as f64
     }
 
+    /// The hover at a cell that asks for `own` seconds itself (a point's
+    /// `hover_s`, replacing the UAV's), else the UAV's, seconds.
+    pub fn hover_at_s(&self, own: Option<f64>) -> f64 {
+        own.unwrap_or(self.hover_s)
+    }
+
+    /// The flight time of `distance_m` over `cells` of `grid`: the
+    /// distance at the UAV's speed, and each cell's hover (its own where it
+    /// asks for one; [`Uav::flight_time_s`] exactly where none does).
+    pub fn flight_time_over_s(&self, grid: &crate::grid::Grid, distance_m: f64, cells: &[CellId]) -> f64 {
+        if !grid.has_own_hovers() {
+            return self.flight_time_s(distance_m, cells.len());
+        }
+        distance_m / self.speed_mps + cells.iter().map(|&c| self.hover_at_s(grid.own_hover_s(c))).sum::<f64>()
+    }
+
     /// Time spent climbing `climb_m` and descending `descent_m`, seconds
     /// (on top of the horizontal flight: a conservative estimate).
     pub fn vertical_s(&self, climb_m: f64, descent_m: f64) -> f64 {
@@ -171,6 +188,11 @@ impl Uav {
     /// back) fits the usable endurance.
     pub fn reaches(&self, distance_m: f64) -> bool {
         fits(self.flight_time_s(2.0 * distance_m, 1), self.usable_s)
+    }
+
+    /// Like [`Uav::reaches`], for `cell` of `grid` (with its own hover where it asks for one).
+    pub fn reaches_cell(&self, grid: &crate::grid::Grid, distance_m: f64, cell: CellId) -> bool {
+        fits(self.flight_time_over_s(grid, 2.0 * distance_m, &[cell]), self.usable_s)
     }
 
     /// Whether the UAV flies battery-bound sorties.

@@ -32,6 +32,7 @@ pub use crate::cells::{CellId, Layout};
 use crate::depots::Depots;
 use crate::error::PlanError;
 use crate::limits;
+use crate::points::graph::PointGraph;
 
 /// Default cap on the number of cells a grid may hold ([`crate::limits::MAX_CELLS`]).
 pub const DEFAULT_MAX_CELLS: usize = crate::limits::MAX_CELLS;
@@ -114,6 +115,11 @@ pub struct Grid {
     /// The sum of those distances over every cell (zero for a rectangle;
     /// see [`Grid::lattice_lower_bound_m`]).
     shift_total_m: f64,
+    /// A points mission's neighbourhood ([`Grid::from_points`]); `None` on a lattice.
+    graph: Option<Arc<PointGraph>>,
+    /// A points mission's own hover at each point (NaN: the UAV's), where
+    /// any point gives one ([`Grid::with_hovers`]).
+    hovers: Option<Arc<[f64]>>,
 }
 
 impl Grid {
@@ -195,7 +201,101 @@ impl Grid {
             origin_of_bounds: DVec2::ZERO,
             leg_shift_m: 0.0,
             shift_total_m: 0.0,
+            graph: None,
+            hovers: None,
         }
+    }
+
+    /// The grid of a points mission: each point is a "cell" (its id its
+    /// index), visited over its position; the neighbours are the points'
+    /// Gabriel graph ([`crate::points::graph`]), there are no lattice rows,
+    /// and `radius_m` is the sensing range drawn around each point. The
+    /// points must be valid ([`crate::points::validate`]).
+    pub fn from_points(points: &[DVec2], radius_m: f64) -> Result<Grid, PlanError> {
+        Grid::from_points_in(points, radius_m, None)
+    }
+
+    /// Like [`Grid::from_points`], within a polygon area whose no-fly
+    /// zones the legs fly around (`local`; the points must lie outside the
+    /// zones: [`crate::scenario::Scenario::prepare`] checks).
+    pub fn from_points_in(points: &[DVec2], radius_m: f64, local: Option<&LocalArea>) -> Result<Grid, PlanError> {
+        let radius_m = limits::check("radius_m", radius_m, &limits::RADIUS_M, " m")?;
+        if points.is_empty() {
+            return Err(PlanError::Points(crate::error::PointsError::Empty { file: String::new() }));
+        }
+        let graph = PointGraph::new(points)?;
+        let (lo, hi) =
+            points.iter().fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(lo, hi), &p| {
+                (lo.min(p), hi.max(p))
+            });
+        let extent = hi - lo;
+        let spec = GridSpec { length_m: extent.x, width_m: extent.y, radius_m, layout: Layout::Paper };
+        // The typical distance between neighbouring points (the tours' bucket size).
+        let typical = (extent.x.max(radius_m) * extent.y.max(radius_m) / points.len() as f64).sqrt();
+        let mut grid = Grid {
+            spec,
+            spacing_m: typical.max(1e-3),
+            origin: DVec2::ZERO,
+            row_first: 0,
+            rows: Vec::new(),
+            lattice: Vec::with_capacity(points.len()),
+            centres: points.to_vec(),
+            cells: points.len(),
+            area: None,
+            origin_of_bounds: lo,
+            leg_shift_m: 0.0,
+            shift_total_m: 0.0,
+            graph: Some(Arc::new(graph)),
+            hovers: None,
+        };
+        grid.lattice = points.iter().map(|&p| grid.lattice_of(p)).collect();
+        if let Some(local) = local {
+            let router = Router::new(local.zones())?;
+            let clearance = if router.is_empty() {
+                vec![f64::INFINITY; points.len()]
+            } else {
+                points.iter().map(|&p| router.clearance(p)).collect()
+            };
+            grid.area = Some(Arc::new(AreaGrid::new(local.clone(), router, points.to_vec(), clearance)));
+        }
+        Ok(grid)
+    }
+
+    /// This grid with each cell's own hover, seconds (`None`: the UAV's);
+    /// nothing changes where none is given.
+    #[must_use]
+    pub fn with_hovers(mut self, hovers: &[Option<f64>]) -> Grid {
+        if hovers.iter().any(Option::is_some) {
+            self.hovers = Some(hovers.iter().map(|h| h.unwrap_or(f64::NAN)).collect());
+        }
+        self
+    }
+
+    /// The hover `cell` asks for itself (a point's `hover_s`), if any:
+    /// it replaces the UAV's hover there.
+    pub fn own_hover_s(&self, cell: CellId) -> Option<f64> {
+        self.hovers.as_ref().and_then(|h| h.get(cell as usize).copied()).filter(|h| !h.is_nan())
+    }
+
+    /// Whether some cell asks for a hover of its own.
+    pub fn has_own_hovers(&self) -> bool {
+        self.hovers.is_some()
+    }
+
+    /// The shortest hover any cell asks for itself, if any does.
+    pub fn shortest_own_hover_s(&self) -> Option<f64> {
+        let h = self.hovers.as_ref()?;
+        h.iter().copied().filter(|h| !h.is_nan()).reduce(f64::min)
+    }
+
+    /// Whether this is a points mission's grid ([`Grid::from_points`]).
+    pub fn is_points(&self) -> bool {
+        self.graph.is_some()
+    }
+
+    /// A points mission's neighbourhood graph.
+    pub fn point_graph(&self) -> Option<&PointGraph> {
+        self.graph.as_deref()
     }
 
     /// Tessellates a polygon area's allowed region (see
@@ -351,6 +451,9 @@ impl Grid {
     /// cell's flown point and its centre (cover-layout cells of a polygon
     /// area fly a point inside the area).
     pub fn min_leg_m(&self) -> f64 {
+        if self.is_points() {
+            return 0.0;
+        }
         (self.spacing_m - 2.0 * self.leg_shift_m).max(0.0)
     }
 
@@ -365,6 +468,9 @@ impl Grid {
     /// two lattice centres at least a spacing apart, less the shifts of its
     /// two ends, and each cell ends two legs (the sink two per tour).
     pub fn lattice_lower_bound_m(&self, sink: CellId, tasks: usize, uavs: usize) -> f64 {
+        if self.is_points() {
+            return self.lattice_lower_bound_for(&Depots::single(sink, uavs), tasks, uavs);
+        }
         let sink_shift = if (sink as usize) < self.len() { self.shift_m(sink) } else { 0.0 };
         let others = (self.shift_total_m - sink_shift).max(0.0);
         ((tasks + uavs) as f64 * self.spacing_m - 2.0 * others - 2.0 * uavs as f64 * sink_shift).max(0.0)
@@ -377,8 +483,17 @@ impl Grid {
     /// shifts of its ends (each cell ends at most two), and two legs from
     /// and to its depot, each at least `δ`, the shortest distance from any
     /// depot to any cell's point: `(tasks − uavs)·d − 2·Σ shifts + 2·uavs·δ`.
+    ///
+    /// For a points mission it is the spanning bound of
+    /// [`PointGraph::total_bound_m`]: `T + δ` (at least one tour flies;
+    /// a UAV may stay on the ground).
     pub fn lattice_lower_bound_for(&self, depots: &Depots, tasks: usize, uavs: usize) -> f64 {
         let ids = depots.ids();
+        if let Some(graph) = &self.graph {
+            let homes: Vec<DVec2> = ids.iter().map(|&h| self.point(h)).collect();
+            let (tree, delta) = graph.total_bound_m(self.centres(), &homes, &|p| !depots.occupies(p));
+            return if tasks == 0 || uavs == 0 { 0.0 } else { tree + delta };
+        }
         if let [only] = ids.as_slice()
             && (*only as usize) < self.len()
         {
@@ -474,24 +589,40 @@ impl Grid {
     }
 
     /// The cells adjacent to `cell` (centres `d` apart), counter-clockwise from east.
+    /// Between points: their Gabriel neighbours, ascending.
     pub fn neighbours(&self, cell: CellId) -> impl Iterator<Item = CellId> + '_ {
         let pos = self.lattice_pos(cell);
-        LatticePos::NEIGHBOUR_OFFSETS
-            .iter()
-            .filter_map(move |&(dx, dy)| self.cell_at(LatticePos { hx: pos.hx + dx, row: pos.row + dy }))
+        let (list, lattice): (&[CellId], bool) = match &self.graph {
+            Some(graph) => (graph.neighbours(cell), false),
+            None => (&[], true),
+        };
+        list.iter().copied().chain(
+            LatticePos::NEIGHBOUR_OFFSETS
+                .iter()
+                .take(if lattice { 6 } else { 0 })
+                .filter_map(move |&(dx, dy)| self.cell_at(LatticePos { hx: pos.hx + dx, row: pos.row + dy })),
+        )
     }
 
-    /// Whether two cells are adjacent.
+    /// Whether two cells are adjacent (two points: Gabriel neighbours).
     pub fn adjacent(&self, a: CellId, b: CellId) -> bool {
-        self.lattice_dist2(a, b) == 4
+        match &self.graph {
+            Some(graph) => graph.adjacent(a, b),
+            None => self.lattice_dist2(a, b) == 4,
+        }
     }
 
     /// The cell whose hexagon contains `pos_in_world`, if the grid holds it.
     ///
     /// Runs in O(1) (cube rounding of the fractional axial coordinates).
+    /// Between points: the nearest point within the radius (O(points)).
     pub fn locate(&self, pos_in_world: DVec2) -> Option<CellId> {
         if !pos_in_world.is_finite() {
             return None;
+        }
+        if self.is_points() {
+            let near = self.nearest(pos_in_world);
+            return (self.centre(near).distance(pos_in_world) <= self.spec.radius_m).then_some(near);
         }
         let pos = self.lattice_of(pos_in_world);
         if pos.hx.abs() > i32::MAX / 2 || pos.row.abs() > i32::MAX / 4 {
@@ -556,7 +687,8 @@ impl Grid {
     pub fn hexagon(&self, cell: CellId) -> [DVec2; 6] {
         let c = self.centre(cell);
         let r = self.spec.radius_m;
-        let h = self.spacing_m / 2.0;
+        // (A points grid's spacing is the points' typical one, not the hexagon's.)
+        let h = if self.is_points() { 3f64.sqrt() * r / 2.0 } else { self.spacing_m / 2.0 };
         [
             c + DVec2::new(0.0, r),
             c + DVec2::new(-h, r / 2.0),

@@ -22,7 +22,9 @@
 //!    them), [`fleet`] (UAV types, endurance, turnaround), [`base`] (the
 //!    launch sites: a cell, a `LAT,LON` or local metres, inside the area or
 //!    beside it), [`camera`] (the cell size from a camera, its footprints
-//!    and photo counts), [`tiles`].
+//!    and photo counts), [`tiles`], [`points`] (a points mission's points:
+//!    their files, their Gabriel neighbourhood and spanning bound, and the
+//!    min-max multiple-TSP search over them).
 //! 3. **Algorithms**: [`tour`] (nearest neighbour, 2-opt, Or-opt, iterated
 //!    local search), [`assignment`] (which UAV holds which cell: what the
 //!    assigners make and the sorties split), [`starts`] (each UAV's start cell), [`sortie`] (the
@@ -30,7 +32,8 @@
 //!    validated into a [`scenario::Prepared`]: the one value every planner
 //!    takes, with the grid, the bases and each UAV's depot, start cell and
 //!    type, and the turnaround), [`assign`] (the paper's cluster and coalition formation,
-//!    and the balanced method with its route search).
+//!    and the balanced method with its route search; over points, the
+//!    points' cluster formation and min-max search).
 //! 4. **The result**: [`metrics`] (fairness, lengths, mission times and
 //!    their lower bounds), [`plan`](mod@plan) (the plan as versioned JSON,
 //!    read back with older schemas migrated, and checked against its
@@ -70,6 +73,7 @@ pub mod motion;
 pub mod palette;
 pub mod photos;
 pub mod plan;
+pub mod points;
 pub mod replan;
 pub mod rounds;
 pub mod run;

@@ -1,5 +1,6 @@
 //! Fleet metrics: fairness, distances and the lattice lower bound.
 
+use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use crate::assign::{AssignStats, Assignment};
@@ -295,7 +296,9 @@ impl FleetMetrics {
                         let distance_m = lengths.get(k).and_then(|l| l.get(j)).copied().unwrap_or(0.0);
                         let cells = s.len().saturating_sub(1);
                         let (climb_m, descent_m) = vertical.get(k).and_then(|v| v.get(j)).copied().unwrap_or_default();
-                        let flight_time_s = uav.flight_time_s(distance_m, cells) + uav.vertical_s(climb_m, descent_m);
+                        let flown = s.get(1..).unwrap_or_default();
+                        let flight_time_s =
+                            uav.flight_time_over_s(grid, distance_m, flown) + uav.vertical_s(climb_m, descent_m);
                         SortieMetrics { cells, distance_m, flight_time_s, climb_m, descent_m }
                     })
                     .collect();
@@ -388,6 +391,11 @@ pub fn makespan_lower_bound_s(grid: &Grid, depots: &Depots, uavs: &[Uav], turnar
 }
 
 /// The [`AreaBounds`] of `grid` from the `depots` for `uavs`: O(cells log cells) a base.
+///
+/// A points mission adds the spanning bound ([`Grid::lattice_lower_bound_for`]):
+/// the tours' summed length is at least `L`, so the longest tour is at
+/// least `L / UAVs`, and the makespan at least `(L / v + N·h) / UAVs`
+/// with the fleet's fastest speed `v` and shortest hover `h`.
 pub fn area_bounds(grid: &Grid, depots: &Depots, uavs: &[Uav], turnaround_s: f64) -> AreaBounds {
     area_bounds_from(&BaseDistances::new(grid, depots), uavs, turnaround_s)
 }
@@ -400,6 +408,12 @@ pub struct BaseDistances {
     radii: Vec<f64>,
     /// The shortest leg between two flown points ([`Grid::min_leg_m`]).
     min_leg_m: f64,
+    /// A points mission's spanning tree and shortest depot distance
+    /// ([`crate::points::graph::PointGraph::total_bound_m`]); zero on a lattice.
+    spanning: (f64, f64),
+    /// The shortest hover a point asks for itself, if any does: the
+    /// bounds then take no UAV's hover above it.
+    hover_floor_s: Option<f64>,
 }
 
 impl BaseDistances {
@@ -429,7 +443,11 @@ impl BaseDistances {
         }
         let mut radii: Vec<f64> = (0..grid.len() as CellId).filter(|&c| keep(c)).map(|c| nearest[c as usize]).collect();
         radii.sort_unstable_by(|a, b| b.total_cmp(a));
-        BaseDistances { radii, min_leg_m: grid.min_leg_m() }
+        let spanning = grid.point_graph().map_or((0.0, 0.0), |graph| {
+            let points: Vec<DVec2> = homes.iter().map(|&h| grid.point(h)).collect();
+            graph.total_bound_m(grid.centres(), &points, &|p| keep(p) && !depots.occupies(p))
+        });
+        BaseDistances { radii, min_leg_m: grid.min_leg_m(), spanning, hover_floor_s: grid.shortest_own_hover_s() }
     }
 
     /// The farthest cell's distance from its nearest base (0 without cells; flown
@@ -447,11 +465,21 @@ impl BaseDistances {
     pub fn min_leg_m(&self) -> f64 {
         self.min_leg_m
     }
+
+    /// `uavs` as the bounds take them: no hover above the shortest a
+    /// point asks for itself (the same UAVs where none asks).
+    pub fn bounded_uavs<'u>(&self, uavs: &'u [Uav]) -> std::borrow::Cow<'u, [Uav]> {
+        match self.hover_floor_s {
+            Some(floor) => uavs.iter().map(|u| Uav { hover_s: u.hover_s.min(floor), ..u.clone() }).collect(),
+            None => std::borrow::Cow::Borrowed(uavs),
+        }
+    }
 }
 
 /// The [`AreaBounds`] for `uavs` of an area measured as `area`: O(cells)
 /// at most, most of it independent of the cells' number.
 pub fn area_bounds_from(area: &BaseDistances, uavs: &[Uav], turnaround_s: f64) -> AreaBounds {
+    let uavs = &*area.bounded_uavs(uavs);
     let tasks = area.tasks();
     if tasks == 0 || uavs.is_empty() {
         return AreaBounds::default();
@@ -460,8 +488,21 @@ pub fn area_bounds_from(area: &BaseDistances, uavs: &[Uav], turnaround_s: f64) -
     let lo = work_bound_s(area, uavs, turnaround_s, &[]);
     let farthest = area.farthest_m();
     let reach = uavs.iter().map(|u| 2.0 * farthest / u.speed_mps + u.hover_s).fold(f64::INFINITY, f64::min);
-    let makespan_s = lo.max(reach).max(far_cells_bound_s(&area.radii, d, uavs, turnaround_s));
-    AreaBounds { makespan_s, farthest_m: farthest, far_longest_m: far_longest_m(&area.radii, d, uavs.len()) }
+    let mut makespan_s = lo.max(reach).max(far_cells_bound_s(&area.radii, d, uavs, turnaround_s));
+    let mut far_longest = far_longest_m(&area.radii, d, uavs.len());
+    let (tree_m, delta_m) = area.spanning;
+    if tree_m > 0.0 {
+        // A points mission: the `k ≤ UAVs` tours flown sum to at least
+        // `T + k·δ`, so the longest is at least `T/k + δ ≥ T/UAVs + δ`, and
+        // the makespan at least `(T/v + N·h)/UAVs + δ/v` (fastest speed,
+        // shortest hover).
+        let fleet = uavs.len() as f64;
+        let speed = uavs.iter().map(|u| u.speed_mps).fold(0.0, f64::max);
+        let hover = uavs.iter().map(|u| u.hover_s).fold(f64::INFINITY, f64::min);
+        far_longest = far_longest.max(tree_m / fleet + delta_m);
+        makespan_s = makespan_s.max((tree_m / speed + tasks as f64 * hover) / fleet + delta_m / speed);
+    }
+    AreaBounds { makespan_s, farthest_m: farthest, far_longest_m: far_longest }
 }
 
 /// The work bound of [`makespan_lower_bound_s`] for UAVs that are free
@@ -469,6 +510,7 @@ pub fn area_bounds_from(area: &BaseDistances, uavs: &[Uav], turnaround_s: f64) -
 /// the least `M` at which the cells each UAV can fly in `M − ready_s[i]`
 /// add up to the area's cells.
 pub fn work_bound_s(area: &BaseDistances, uavs: &[Uav], turnaround_s: f64, ready_s: &[f64]) -> f64 {
+    let uavs = &*area.bounded_uavs(uavs);
     let tasks = area.tasks();
     if tasks == 0 || uavs.is_empty() {
         return 0.0;

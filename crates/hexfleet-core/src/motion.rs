@@ -133,7 +133,7 @@ impl Motion {
                 .enumerate()
                 .map(|(i, wp)| {
                     let cell = (i > 0 && i < last && !wp.detour).then_some(wp.cell);
-                    let hover = if cell.is_some() { f.hover_s } else { 0.0 };
+                    let hover = if cell.is_some() { wp.hover_s } else { 0.0 };
                     TrackPoint { at: wp.local_m, arrive_s: wp.eta_s, leave_s: wp.eta_s + hover, cell }
                 })
                 .collect();

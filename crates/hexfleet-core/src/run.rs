@@ -413,6 +413,9 @@ pub fn tour_planner(scenario: &Scenario, grid: &Arc<Grid>, assignment: &Assignme
     tours_from(scenario, grid, assignment.depots.homes(), assignment.cells_by_uav(), assignment.tours_hint.clone())
 }
 
+/// Points missions above this many points plan their balanced tours without kicks.
+const LARGE_POINTS: usize = 2000;
+
 /// The tour planner of `scenario` for UAVs whose cells are `cells[i]`,
 /// starting from `hint`'s tours when given.
 fn tours_from(
@@ -423,7 +426,14 @@ fn tours_from(
     hint: Option<Vec<Tour>>,
 ) -> TourPlanner {
     let initial = hint.map(|t| t.into_iter().map(Some).collect()).unwrap_or_default();
-    TourPlanner::with_options(Arc::clone(grid), homes.to_vec(), cells, scenario.tours.options(scenario.method), initial)
+    let mut options = scenario.tours.options(scenario.method);
+    // A large points mission's balanced tours come searched already
+    // ([`crate::points::minmax`]): 2-opt and Or-opt finish them, without the
+    // kicks (seconds at 10,000 points for a fraction of a per cent).
+    if grid.is_points() && scenario.method == crate::choices::Method::Balanced && grid.len() > LARGE_POINTS {
+        options.kicks = false;
+    }
+    TourPlanner::with_options(Arc::clone(grid), homes.to_vec(), cells, options, initial)
 }
 
 /// Plans `scenario` from start to finish.

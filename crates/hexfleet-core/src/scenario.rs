@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use crate::area::{AreaSpec, LocalArea};
@@ -13,6 +14,7 @@ use crate::error::PlanError;
 use crate::fleet::{Fleet, Uav};
 use crate::grid::{CellId, Grid, GridSpec, Layout};
 use crate::mission::Mission;
+use crate::points::PointOfInterest;
 #[cfg(doc)]
 use crate::starts::pair_with_fleet;
 use crate::tour::Tours;
@@ -71,6 +73,10 @@ pub struct Scenario {
     /// paper's sink's); `None`: unlimited.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pads: Option<Pads>,
+    /// A points mission's points (sensor nodes, assets) in the local frame:
+    /// visited instead of an area's cells ([`crate::points`]); `None` for an area.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<PointOfInterest>>,
 }
 
 impl Default for Scenario {
@@ -101,6 +107,7 @@ impl Scenario {
             terrain: None,
             camera: None,
             pads: None,
+            points: None,
         }
     }
 
@@ -190,6 +197,17 @@ impl Scenario {
         if !self.bases.is_empty() {
             return Ok(self.bases.clone());
         }
+        if grid.is_points() {
+            // The centre of the points' bounding box.
+            let (lo, hi) = grid
+                .centres()
+                .iter()
+                .fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(lo, hi), &p| {
+                    (lo.min(p), hi.max(p))
+                });
+            let c = (lo + hi) / 2.0;
+            return Ok(vec![BaseSpec { name: default_name(0), at: Place::Local { x_m: c.x, y_m: c.y }, pads: None }]);
+        }
         let sink = match self.sink {
             Some(sink) if sink as usize >= grid.len() => {
                 return Err(PlanError::NoSuchSink { sink, last: grid.len() as CellId - 1 });
@@ -207,9 +225,28 @@ impl Scenario {
         if let Some(setting) = &self.camera {
             crate::camera::check(setting, self.mission.altitude_m, self.radius_m)?;
         }
-        let mut grid = match local {
-            Some(local) => Grid::from_area(local, self.radius_m, self.layout, crate::limits::MAX_CELLS)?,
-            None => Grid::new(&self.grid_spec())?,
+        let mut grid = match (&self.points, local) {
+            (Some(points), _) => {
+                crate::points::validate(points)?;
+                if self.terrain.is_some() || self.camera.is_some() {
+                    return Err(PlanError::Points(crate::error::PointsError::File(
+                        "a points mission takes no terrain or camera (yet): plan them as an area mission".into(),
+                    )));
+                }
+                if let Some(local) = local {
+                    check_points_in(points, local)?;
+                }
+                if matches!(self.method, Method::Coalition | Method::CoalitionAll) {
+                    return Err(PlanError::Points(crate::error::PointsError::File(
+                        "the coalition formation needs start cells, which a points mission does not have: plan it with cluster or balanced".into(),
+                    )));
+                }
+                let positions: Vec<DVec2> = points.iter().map(PointOfInterest::position).collect();
+                let hovers: Vec<Option<f64>> = points.iter().map(|p| p.hover_s).collect();
+                Grid::from_points_in(&positions, self.radius_m, local)?.with_hovers(&hovers)
+            }
+            (None, Some(local)) => Grid::from_area(local, self.radius_m, self.layout, crate::limits::MAX_CELLS)?,
+            (None, None) => Grid::new(&self.grid_spec())?,
         };
         // The count first: the fleet is resolved at its size.
         crate::starts::check_uav_count(self.uavs)?;
@@ -238,7 +275,19 @@ impl Scenario {
                 other => PlanError::Base { name: base.name.clone(), reason: other.to_string() },
             })?;
         }
-        Prepared::place(Arc::new(grid), bases, uavs, self.fleet.turnaround_s)
+        Prepared::place(Arc::new(grid), bases, uavs, self.fleet.turnaround_s).map_err(|e| match (e, &self.points) {
+            (PlanError::OutOfEndurance { cell, distance_m, needed_s, usable_s, endurance_s }, Some(points)) => {
+                let name = points.get(cell as usize).and_then(|p| p.name.as_deref());
+                PlanError::Points(crate::error::PointsError::Value {
+                    file: String::new(),
+                    place: crate::points::label(cell as usize, name),
+                    reason: format!(
+                        "{distance_m:.0} m from the nearest base: a sortie to it takes at least {needed_s:.0} s, more than any UAV's usable endurance (at best {usable_s:.0} s); it needs an endurance of at least {endurance_s:.0} s"
+                    ),
+                })
+            }
+            (e, _) => e,
+        })
     }
 
     /// The base of each of `count` UAVs of this scenario's fleet.
@@ -254,6 +303,30 @@ impl Scenario {
     }
 }
 
+/// Checks that every point of a points mission lies in the area's
+/// boundary and outside its no-fly zones (margins included), naming the
+/// first that does not.
+fn check_points_in(points: &[PointOfInterest], local: &LocalArea) -> Result<(), PlanError> {
+    use geo::Contains as _;
+    let boundary = geo::MultiPolygon::new(local.boundary_m.iter().map(crate::area::polygon_of).collect());
+    let zones = crate::area::Router::new(local.zones())?;
+    for (i, p) in points.iter().enumerate() {
+        let point = crate::points::label(i, p.name.as_deref());
+        if zones.inside(p.position()) {
+            return Err(PlanError::Points(crate::error::PointsError::InNoFly { point }));
+        }
+        let at = geo::Point::new(p.x_m, p.y_m);
+        if !boundary.contains(&at) && !geo::Intersects::intersects(&boundary, &at) {
+            return Err(PlanError::Points(crate::error::PointsError::Value {
+                file: String::new(),
+                place: point,
+                reason: format!("({:.1}, {:.1}) m lies outside the area's boundary", p.x_m, p.y_m),
+            }));
+        }
+    }
+    Ok(())
+}
+
 /// A scenario made concrete: its grid, bases, depots and start cells.
 #[derive(Debug, Clone)]
 pub struct Prepared {
@@ -264,7 +337,8 @@ pub struct Prepared {
     /// Each UAV's depot, and the cells the bases occupy.
     pub depots: Depots,
     /// One start cell per UAV (`starts[i]` is UAV `i`'s, one it reaches
-    /// from its base: [`pair_with_fleet`]).
+    /// from its base: [`pair_with_fleet`]); in a points mission, each
+    /// UAV's depot (it has no start cell).
     pub starts: Vec<CellId>,
     /// Every UAV as the fleet gives it (`uavs[i]` flies from `starts[i]`).
     pub uavs: Vec<Uav>,
@@ -301,7 +375,12 @@ impl Prepared {
         let occupied = bases.iter().filter_map(|b| b.cell).chain(closed.iter().copied()).collect();
         let depots = Depots::new(home, occupied);
         crate::sortie::check_bases_reach(&grid, &bases, &uavs)?;
-        let starts = crate::starts::starts_at_bases(&grid, &bases, &depots, &uavs)?;
+        // A points mission has no start cells: each UAV starts from its base.
+        let starts = if grid.is_points() {
+            depots.homes().to_vec()
+        } else {
+            crate::starts::starts_at_bases(&grid, &bases, &depots, &uavs)?
+        };
         crate::sortie::check_reachable(&grid, &depots, &starts, &uavs)?;
         Ok(Prepared { grid, bases, depots, starts, uavs, turnaround_s })
     }

@@ -45,7 +45,7 @@ const MIN_GAIN_S: f64 = 1e-7;
 
 /// Flight time of the sortie `sortie` (the sink first, closed back to it).
 pub fn sortie_time_s(grid: &Grid, sortie: &[CellId], uav: &Uav) -> f64 {
-    uav.flight_time_s(tour_length_m(grid, sortie), sortie.len().saturating_sub(1))
+    uav.flight_time_over_s(grid, tour_length_m(grid, sortie), sortie.get(1..).unwrap_or_default())
 }
 
 /// Mission time of sorties flown one after the other: their flight times
@@ -70,11 +70,26 @@ pub fn split(grid: &Grid, sink: CellId, order: &[CellId], uav: &Uav, turnaround_
     for k in 1..n {
         prefix[k] = prefix[k - 1] + grid.distance_m(order[k - 1], order[k]);
     }
-    // Sortie over order[i..=j].
-    let time = |i: usize, j: usize| uav.flight_time_s(to_sink[i] + (prefix[j] - prefix[i]) + to_sink[j], j - i + 1);
-    // key(i) = value[i] + time(i, j) − (the part that depends on j only).
-    let key = |value: &[f64], i: usize| value[i] + (to_sink[i] - prefix[i]) / uav.speed_mps - uav.hover_s * i as f64;
-    let cuts = split_by(n, time, key, uav.usable_s, turnaround_s).map_err(|j| order[j])?;
+    let cuts = if grid.has_own_hovers() {
+        // Points that ask for their own hover: `hovered[k]` over order[..k].
+        let mut hovered = vec![0.0; n + 1];
+        for k in 0..n {
+            hovered[k + 1] = hovered[k] + uav.hover_at_s(grid.own_hover_s(order[k]));
+        }
+        let time = |i: usize, j: usize| {
+            (to_sink[i] + (prefix[j] - prefix[i]) + to_sink[j]) / uav.speed_mps + (hovered[j + 1] - hovered[i])
+        };
+        let key = |value: &[f64], i: usize| value[i] + (to_sink[i] - prefix[i]) / uav.speed_mps - hovered[i];
+        split_by(n, time, key, uav.usable_s, turnaround_s)
+    } else {
+        // Sortie over order[i..=j].
+        let time = |i: usize, j: usize| uav.flight_time_s(to_sink[i] + (prefix[j] - prefix[i]) + to_sink[j], j - i + 1);
+        // key(i) = value[i] + time(i, j) − (the part that depends on j only).
+        let key =
+            |value: &[f64], i: usize| value[i] + (to_sink[i] - prefix[i]) / uav.speed_mps - uav.hover_s * i as f64;
+        split_by(n, time, key, uav.usable_s, turnaround_s)
+    }
+    .map_err(|j| order[j])?;
     Ok(cuts
         .windows(2)
         .map(|w| {
@@ -191,13 +206,14 @@ fn relocate(grid: &Grid, sink: CellId, sorties: &mut Vec<Tour>, uav: &Uav, turna
                 let saving = if s.len() == 2 {
                     times[k] + turnaround_s
                 } else {
-                    (d(prev, c) + d(c, next) - d(prev, next)) / uav.speed_mps + uav.hover_s
+                    (d(prev, c) + d(c, next) - d(prev, next)) / uav.speed_mps + uav.hover_at_s(grid.own_hover_s(c))
                 };
                 // Insertion points: next to the cell's neighbours in other
                 // sorties, and next to the sink when the cell touches it.
                 let mut anchors: Vec<(usize, usize)> =
                     grid.neighbours(c).filter_map(|nb| at.get(&nb).copied()).filter(|&(k2, _)| k2 != k).collect();
-                if grid.adjacent(c, sink) {
+                // (Between points every point may go next to the base.)
+                if grid.is_points() || grid.adjacent(c, sink) {
                     // (Not into an emptied sortie: its turnaround is saved already.)
                     anchors.extend((0..sorties.len()).filter(|&k2| k2 != k && sorties[k2].len() > 1).map(|k2| (k2, 0)));
                 }
@@ -206,7 +222,7 @@ fn relocate(grid: &Grid, sink: CellId, sorties: &mut Vec<Tour>, uav: &Uav, turna
                     let t = &sorties[k2];
                     for e in [q, (q + t.len() - 1) % t.len()] {
                         let (u, w) = (t[e], t[(e + 1) % t.len()]);
-                        let cost = (d(u, c) + d(c, w) - d(u, w)) / uav.speed_mps + uav.hover_s;
+                        let cost = (d(u, c) + d(c, w) - d(u, w)) / uav.speed_mps + uav.hover_at_s(grid.own_hover_s(c));
                         let gain = saving - cost;
                         if gain > MIN_GAIN_S
                             && fits(times[k2] + cost, uav.usable_s)
@@ -259,10 +275,10 @@ pub fn reassign_cell(grid: &Grid, assignment: &mut Assignment, uavs: &[Uav], cel
     {
         let Some(owner) = assignment.owner[cell as usize] else { return false };
         let distance = |u: UavId| grid.distance_m(depots.home(u as usize), cell);
-        if uavs[owner as usize].reaches(distance(owner)) {
+        if uavs[owner as usize].reaches_cell(grid, distance(owner), cell) {
             return false;
         }
-        let capable = |u: UavId| uavs[u as usize].reaches(distance(u));
+        let capable = |u: UavId| uavs[u as usize].reaches_cell(grid, distance(u), cell);
         let by_neighbour =
             grid.neighbours(cell).filter_map(|nb| assignment.owner[nb as usize]).filter(|&u| capable(u)).min();
         let by_start = || {
@@ -313,13 +329,13 @@ pub fn check_reachable(grid: &Grid, depots: &Depots, starts: &[CellId], uavs: &[
         let mut reached = false;
         for (home, list) in &homes {
             let distance = grid.distance_m(*home, cell);
-            if list.iter().any(|u| u.reaches(distance)) {
+            let needed = |u: &Uav, d: f64| u.flight_time_over_s(grid, 2.0 * d, &[cell]);
+            if list.iter().any(|u| fits(needed(u, distance), u.usable_s)) {
                 reached = true;
                 break;
             }
-            let needed = |u: &Uav| u.flight_time_s(2.0 * distance, 1);
             for &u in list {
-                if nearest.is_none_or(|(d, n)| needed(u) < n.flight_time_s(2.0 * d, 1)) {
+                if nearest.is_none_or(|(d, n)| needed(u, distance) < needed(n, d)) {
                     nearest = Some((distance, u));
                 }
             }
@@ -331,7 +347,7 @@ pub fn check_reachable(grid: &Grid, depots: &Depots, starts: &[CellId], uavs: &[
             Some((d, u)) => (d, Some(u)),
             None => (0.0, None),
         };
-        let needed_s = quickest.map_or(0.0, |u| u.flight_time_s(2.0 * distance, 1));
+        let needed_s = quickest.map_or(0.0, |u| u.flight_time_over_s(grid, 2.0 * distance, &[cell]));
         let usable_s = uavs.iter().map(|u| u.usable_s).fold(0.0, f64::max);
         let share = quickest.and_then(|u| u.endurance_s.map(|e| u.usable_s / e)).unwrap_or(1.0);
         return Err(PlanError::OutOfEndurance {
@@ -357,7 +373,7 @@ pub fn check_bases_reach(grid: &Grid, bases: &[Base], uavs: &[Uav]) -> Result<()
             .map(|c| (grid.distance_m(base.id, c), c))
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let Some((distance, cell)) = nearest else { continue };
-        if base.uavs.iter().any(|&u| uavs[u].reaches(distance)) {
+        if base.uavs.iter().any(|&u| uavs[u].reaches_cell(grid, distance, cell)) {
             continue;
         }
         let best = base.uavs.iter().map(|&u| uavs[u].usable_s).fold(0.0, f64::max);

@@ -23,7 +23,7 @@ fn xy(x_m: f64, y_m: f64) -> Place {
 /// fits its UAV's usable endurance, recomputed from the points.
 fn check_file(json: &str, usable_s: f64, speed: f64, hover: f64) {
     let v: Value = serde_json::from_str(json).unwrap();
-    assert_eq!(v["schema_version"], 9);
+    assert_eq!(v["schema_version"], 10);
     let cells = v["cells"].as_array().unwrap();
     let n = cells.len() as u64;
     let bases = v["bases"].as_array().unwrap();

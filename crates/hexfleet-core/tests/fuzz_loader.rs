@@ -104,6 +104,7 @@ fn assert_names_what_is_wrong(err: &LoadError) -> Result<(), TestCaseError> {
                 PlanError::OutOfEndurance { .. } | PlanError::StartOutOfReach(_) => message.contains("endurance"),
                 PlanError::Terrain(_) => message.contains("terrain"),
                 PlanError::Camera(_) => message.contains("camera"),
+                PlanError::Points(_) => message.contains("point"),
             };
             prop_assert!(names, "the message names no scenario input: {}", message);
         }

@@ -8,6 +8,8 @@ mod candidates;
 pub mod cluster;
 pub mod coalition;
 pub mod owner_index;
+pub mod points_balanced;
+pub mod points_cluster;
 mod quad_heap;
 pub mod readings;
 #[cfg(test)]
@@ -34,6 +36,9 @@ impl Method {
         tours: crate::tour::Tours,
     ) -> Box<dyn Assigner + Send> {
         let grid = Arc::clone(&prepared.grid);
+        if grid.is_points() && self == Method::Balanced {
+            return Box::new(points_balanced::PointsBalanced::new(&grid, &prepared.depots, &prepared.uavs));
+        }
         match self {
             Method::Balanced => Box::new(
                 balanced::BalancedFleet::new(
@@ -52,7 +57,19 @@ impl Method {
     /// Builds the method's step machine for `grid`, the UAVs' `depots` and
     /// the given start cells (the balanced method for a uniform fleet
     /// without endurance).
+    ///
+    /// Over a points mission's grid: the points' cluster formation and
+    /// balanced method ([`crate::points`]), without start cells; the
+    /// coalition formation needs start cells and plays from the UAVs'
+    /// depots there (which [`crate::scenario::Scenario::prepare`] refuses).
     pub fn assigner(self, grid: Arc<Grid>, depots: &Depots, starts: &[CellId]) -> Box<dyn Assigner + Send> {
+        if grid.is_points() {
+            match self {
+                Method::Cluster => return Box::new(points_cluster::PointsCluster::new(grid, depots)),
+                Method::Balanced => return Box::new(points_balanced::PointsBalanced::by_length(&grid, depots)),
+                Method::Coalition | Method::CoalitionAll => {}
+            }
+        }
         match self {
             Method::Cluster => Box::new(cluster::ClusterFormation::new(grid, depots, starts)),
             Method::Coalition => Box::new(coalition::CoalitionFormation::new(grid, depots, starts)),

@@ -4,10 +4,12 @@ use thiserror::Error;
 
 mod area;
 mod camera;
+mod points;
 mod replan;
 mod terrain;
 pub use area::AreaError;
 pub use camera::CameraError;
+pub use points::PointsError;
 pub use replan::ReplanError;
 pub use terrain::TerrainError;
 
@@ -59,6 +61,9 @@ pub enum PlanError {
     /// The elevation model cannot be read or flown over.
     #[error("terrain: {0}")]
     Terrain(#[from] TerrainError),
+    /// A points mission's points are unusable.
+    #[error("{0}")]
+    Points(#[from] PointsError),
     /// The camera or the survey setting is unusable.
     #[error("camera: {0}")]
     Camera(#[from] CameraError),

@@ -46,8 +46,9 @@ pub fn files(w: &Waypoints<'_>) -> Result<Vec<ExportFile>, ExportError> {
                 max_mps: MAX_SPEED_MPS,
             });
         }
-        if f.hover_s > longest_s {
-            return Err(ExportError::LitchiHover { uav: f.uav, hover_s: f.hover_s, longest_s });
+        let hover_s = f.waypoints.iter().map(|wp| wp.hover_s).fold(f.hover_s, f64::max);
+        if hover_s > longest_s {
+            return Err(ExportError::LitchiHover { uav: f.uav, hover_s, longest_s });
         }
     }
     let mut header = String::from(
@@ -93,7 +94,7 @@ fn row(text: &mut String, w: &Waypoints<'_>, f: &Flight, wp: &Waypoint, next: Op
         if w.shot.is_some() {
             actions.push((5, pitch));
         }
-        let mut stay_ms = (f.hover_s * 1000.0).round() as u32;
+        let mut stay_ms = (wp.hover_s * 1000.0).round() as u32;
         while stay_ms > 0 && actions.len() < ACTIONS - usize::from(wp.photo) {
             let ms = stay_ms.min(MAX_STAY_MS);
             actions.push((0, f64::from(ms)));

@@ -74,7 +74,7 @@ pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item>
     }
     let mut shots = 0.0;
     for wp in part.waypoints {
-        let hold = if wp.detour || (ardupilot && wp.photo) { 0.0 } else { f.hover_s };
+        let hold = if wp.detour || (ardupilot && wp.photo) { 0.0 } else { wp.hover_s };
         // With a camera every point keeps the photos' heading.
         let yaw = w.shot.map_or(nan, |shot| shot.yaw_deg);
         let alt = w.altitude_m(f, wp);
@@ -100,7 +100,7 @@ pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item>
                 cell: None,
             });
             // Loiter turns 0 (a copter), heading 0 (hold), no exit radius.
-            let params = [f.hover_s, 0.0, 0.0, 0.0, wp.geo.lat_deg, wp.geo.lon_deg, alt];
+            let params = [wp.hover_s, 0.0, 0.0, 0.0, wp.geo.lat_deg, wp.geo.lon_deg, alt];
             out.push(Item { command: MAV_CMD_NAV_LOITER_TIME, frame, params, cell });
         } else {
             let params = [0.0, 0.0, 1.0, shots, 0.0, 0.0, 0.0];

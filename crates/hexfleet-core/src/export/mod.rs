@@ -212,6 +212,9 @@ pub struct Waypoint {
     pub alt_amsl_m: Option<f64>,
     /// A photo is taken here (a cell's waypoint of a plan with a camera).
     pub photo: bool,
+    /// How long the UAV hovers here, seconds: its hover, or the point's own
+    /// (a points mission's `hover_s`); turn and climb points are flown through.
+    pub hover_s: f64,
 }
 
 /// How every photo of a plan with a camera is taken.
@@ -323,9 +326,10 @@ impl<'a> Waypoints<'a> {
                 let mut eta = 0.0;
                 let mut flight: Vec<Waypoint> = Vec::with_capacity(points.len());
                 for mut wp in points {
+                    wp.hover_s = if wp.detour { 0.0 } else { spec.hover_at_s(grid.own_hover_s(wp.cell)) };
                     if let Some(q) = flight.last() {
                         // Arrival after hovering over the previous cell and flying from it.
-                        let hovered = if flight.len() >= 2 && !q.detour { spec.hover_s } else { 0.0 };
+                        let hovered = if flight.len() >= 2 && !q.detour { q.hover_s } else { 0.0 };
                         let dz = wp.alt_amsl_m.zip(q.alt_amsl_m).map_or(0.0, |(b, a)| b - a);
                         let vertical = spec.vertical_s(dz.max(0.0), (-dz).max(0.0));
                         eta += hovered + q.local_m.distance(wp.local_m) / spec.speed_mps + vertical;
@@ -496,6 +500,7 @@ fn level_points(grid: &Grid, sortie: &[CellId]) -> Vec<Waypoint> {
                 terrain_m: None,
                 alt_amsl_m: None,
                 photo: false,
+                hover_s: 0.0,
             });
         }
     }
@@ -533,6 +538,7 @@ fn terrain_points(grid: &Grid, record: &crate::terrain::TerrainRecord, uav: usiz
             terrain_m: Some(p.terrain_m),
             alt_amsl_m: Some(p.alt_m),
             photo: false,
+            hover_s: 0.0,
         });
     }
     out

@@ -41,6 +41,10 @@ impl Plan {
             let reason = "cameras need schema_version 8".into();
             return Err(LoadError::Field { field: "scenario.camera".into(), reason });
         }
+        if version.is_some_and(|v| v < 10) && plan.scenario.points.is_some() {
+            let reason = "points missions need schema_version 10".into();
+            return Err(LoadError::Field { field: "scenario.points".into(), reason });
+        }
         let legacy = version.is_some_and(|v| v < 3);
         if legacy {
             if plan.scenario.fleet != crate::fleet::Fleet::default() || !plan.sorties.is_empty() {

@@ -39,8 +39,10 @@ use crate::tour::Tour;
 /// version 9 the mission in time (the `schedule` of every sortie, the bases'
 /// `pads`, the UAVs' `batteries`, and for a re-planned plan its `replan`:
 /// the moment, the events and the first resumed sortie of each UAV; older
-/// files load with the schedule computed).
-pub const SCHEMA_VERSION: u32 = 9;
+/// files load with the schedule computed); version 10 points missions
+/// (`scenario.points`: each point's position in the local frame, its name
+/// and hover where given; the plan's cells are then the points).
+pub const SCHEMA_VERSION: u32 = 10;
 /// The oldest schema version this build reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 1;
 /// Largest plan file a reader should accept, bytes: a plan at the cell cap

@@ -114,7 +114,9 @@ impl Plan {
         } else if self.starts != prepared.starts {
             return Err(field("starts", format!("{:?}, the scenario gives {:?}", self.starts, prepared.starts)));
         }
-        for (uav, &start) in self.starts.iter().enumerate().filter(|_| self.replan.is_none()) {
+        for (uav, &start) in
+            self.starts.iter().enumerate().filter(|&(_, &s)| self.replan.is_none() && (s as usize) < grid.len())
+        {
             if self.owner[start as usize] != Some(uav as UavId) {
                 return Err(field(
                     &format!("owner[{start}]"),

@@ -318,7 +318,9 @@ fn resume(
     let mut starts = plan.starts.clone();
     for (i, &u) in left.iter().enumerate() {
         if u >= n {
-            starts.push(new_starts[i].unwrap_or_else(|| prepared.depots.home(u)));
+            // (A points mission's UAVs start from their depots.)
+            let depot = prepared.depots.home(u);
+            starts.push(if prepared.grid.is_points() { depot } else { new_starts[i].unwrap_or(depot) });
         }
     }
     let stats = AssignStats {
@@ -447,8 +449,8 @@ fn plan_open(
     let area = BaseDistances::among(&sub.grid, &bases_only, |c| !sub.depots.occupies(c));
     let turnaround = sub.turnaround_s;
     let farthest = area.farthest_m();
-    let reach = sub
-        .uavs
+    let reach = area
+        .bounded_uavs(&sub.uavs)
         .iter()
         .zip(ready)
         .map(|(u, r)| r + 2.0 * farthest / u.speed_mps + u.hover_s)

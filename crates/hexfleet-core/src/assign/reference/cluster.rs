@@ -38,49 +38,17 @@ use std::collections::BTreeSet;
 use std::sync::Arc;
 
 use crate::assign::cluster::Reach;
+use crate::assign::points_cluster::NearestTwo;
 use crate::assign::{AssignStats, Assigner, Assignment, UavId};
 use crate::depots::Depots;
 use crate::grid::{CellId, Grid};
 use crate::step::{Progress, Step, StepMachine};
 
-/// Distances of one cell to the nearest and second-nearest clusters.
-#[derive(Debug, Clone, Copy)]
-struct NearestTwo {
-    first: (i64, UavId),
-    second: (i64, UavId),
-}
-
-impl NearestTwo {
-    const NONE: NearestTwo = NearestTwo { first: (i64::MAX, UavId::MAX), second: (i64::MAX, UavId::MAX) };
-
-    /// Records that cluster `k` now has a cell at squared distance `d2`.
-    fn update(&mut self, d2: i64, k: UavId) {
-        if self.first.1 == k {
-            self.first.0 = self.first.0.min(d2);
-        } else if self.second.1 == k {
-            self.second.0 = self.second.0.min(d2);
-            if self.second.0 < self.first.0 {
-                std::mem::swap(&mut self.first, &mut self.second);
-            }
-        } else if d2 < self.first.0 {
-            self.second = self.first;
-            self.first = (d2, k);
-        } else if d2 < self.second.0 {
-            self.second = (d2, k);
-        }
-    }
-
-    /// Squared distance to the nearest cluster other than `k` (`i64::MAX` if none).
-    fn excluding(&self, k: UavId) -> i64 {
-        if self.first.1 == k { self.second.0 } else { self.first.0 }
-    }
-}
-
 /// The cluster formation step machine. One step is one UAV's turn.
 pub struct ClusterFormation {
     grid: Arc<Grid>,
     assignment: Assignment,
-    nearest: Vec<NearestTwo>,
+    nearest: Vec<NearestTwo<i64>>,
     frontier: Vec<BTreeSet<CellId>>,
     free: BTreeSet<CellId>,
     total_free: usize,
@@ -98,7 +66,7 @@ impl ClusterFormation {
         let free: BTreeSet<CellId> =
             (0..n as CellId).filter(|&c| !depots.occupies(c) && assignment.owner[c as usize].is_none()).collect();
         let mut machine = ClusterFormation {
-            nearest: vec![NearestTwo::NONE; n],
+            nearest: vec![NearestTwo::none(i64::MAX); n],
             frontier: vec![BTreeSet::new(); starts.len()],
             total_free: free.len(),
             free,
