@@ -1336,3 +1336,35 @@ fn a_points_file_opened_in_the_app_is_planned_as_a_points_mission_and_undone() {
     wait_for_plan(&mut h);
     assert_eq!(h.state().plan_text().unwrap(), before, "one undo step back to the area");
 }
+
+#[test]
+fn a_wind_set_in_the_panel_slows_the_plan_shows_its_arrow_and_the_dial_turns_it() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let calm = h.state().plan().unwrap().metrics.makespan_s;
+    h.get_by_label("Wind").click();
+    h.run_steps(2);
+    h.get_by_label("Plan in a wind").click();
+    wait_for_plan(&mut h);
+    let wind = h.state().scenario().mission.wind.expect("a wind");
+    assert_eq!((wind.speed_mps, wind.from_deg), (5.0, 270.0));
+    let plan = h.state().plan().unwrap();
+    plan.check().unwrap();
+    let metrics = plan.metrics.wind.as_ref().expect("the wind's metrics");
+    assert!(plan.metrics.makespan_s > calm, "{} vs calm {calm}", plan.metrics.makespan_s);
+    assert!((metrics.calm_makespan_s - plan.metrics.makespan_s).abs() > 1.0);
+    // The map's arrow says the wind; the timeline runs in wind time.
+    let texts = painted_texts(&h);
+    assert!(texts.iter().any(|(_, t)| t == "5.0 m/s from 270°"), "no wind label among the painted texts");
+    let stamp = hexfleet_core::metrics::clock(plan.metrics.makespan_s);
+    assert!(texts.iter().any(|(_, t)| t.contains(&format!("makespan {stamp}"))), "the timeline's makespan {stamp}");
+    // A click at the dial's top sets a northerly.
+    let dial = h.get_by_label("Wind direction").rect();
+    let top = egui::pos2(dial.center().x, dial.top() + 10.0);
+    h.hover_at(top);
+    h.drag_at(top);
+    h.drop_at(top);
+    wait_for_plan(&mut h);
+    assert_eq!(h.state().scenario().mission.wind.map(|w| w.from_deg), Some(0.0));
+    assert!(painted_texts(&h).iter().any(|(_, t)| t == "5.0 m/s from 0°"));
+}

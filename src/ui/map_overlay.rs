@@ -1,11 +1,12 @@
 //! What the map always shows over the plan, with or without tiles: a scale
-//! bar, a north arrow, a light graticule at far zoom, the cursor's latitude
+//! bar, a north arrow (and the wind's arrow in a wind), a light graticule at far zoom, the cursor's latitude
 //! and longitude, the hovered cell's photo footprint, and the background's attribution (with a quiet notice
 //! while tiles are unavailable).
 
 use glam::DVec2;
 use hexfleet_core::base::Base;
 use hexfleet_core::geo::{GeoFrame, LatLon};
+use hexfleet_core::wind::Wind;
 
 use crate::render::scene::MapView;
 
@@ -145,6 +146,31 @@ pub fn north_arrow(painter: &egui::Painter, rect: egui::Rect, view: &MapView, fr
         egui::Stroke::NONE,
     ));
     painter.text(tip + up * 2.0, egui::Align2::CENTER_CENTER, "N", egui::FontId::proportional(11.0), INK);
+}
+
+/// The wind's badge under the north arrow: an arrow blowing the way the
+/// wind blows (from `from_deg` towards the opposite side) and its speed.
+pub fn wind_arrow(painter: &egui::Painter, rect: egui::Rect, view: &MapView, frame: &GeoFrame, wind: &Wind) {
+    let centre = rect.left_top() + egui::vec2(30.0, 78.0);
+    painter.circle_filled(centre, 19.0, PAPER);
+    let north = north_on_screen(view, frame);
+    let east = DVec2::new(-north.y, north.x);
+    // Where it blows to, on screen.
+    let (s, c) = (wind.from_deg + 180.0).to_radians().sin_cos();
+    let to = north * c + east * s;
+    let to = egui::vec2(to.x as f32, to.y as f32);
+    let colour = egui::Color32::from_rgb(20, 90, 170);
+    let tail = centre - to * 14.0;
+    let tip = centre + to * 14.0;
+    let side = egui::vec2(-to.y, to.x);
+    painter.line_segment([tail, centre + to * 6.0], egui::Stroke::new(3.0, colour));
+    painter.add(egui::Shape::convex_polygon(
+        vec![tip, centre + to * 4.0 + side * 6.0, centre + to * 4.0 - side * 6.0],
+        colour,
+        egui::Stroke::NONE,
+    ));
+    let text = format!("{:.1} m/s from {:.0}°", wind.speed_mps, wind.from_deg);
+    label(painter, egui::pos2(rect.left() + 8.0, centre.y + 22.0), egui::Align2::LEFT_TOP, &text, 11.0);
 }
 
 /// The spacing (degrees) of a graticule over `span_deg` degrees: 3 to 8 lines.

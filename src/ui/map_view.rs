@@ -149,6 +149,9 @@ pub fn paint_picture(
     map_overlay::graticule(painter, rect, view, &frame);
     map_overlay::scale_bar(painter, rect, view);
     map_overlay::north_arrow(painter, rect, view, &frame);
+    if let Some(wind) = mission.wind.as_ref().filter(|w| !w.is_calm()) {
+        map_overlay::wind_arrow(painter, rect, view, &frame, wind);
+    }
     map_overlay::attribution(painter, rect, attribution.as_deref(), notice);
     drawn
 }

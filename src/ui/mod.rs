@@ -3,6 +3,7 @@
 pub mod area_editor;
 pub mod background;
 pub mod bases_panel;
+pub mod drag;
 pub mod image_export;
 pub mod legend;
 pub mod map_overlay;
@@ -18,3 +19,4 @@ pub mod sensor_control;
 pub mod terrain_layer;
 pub mod timeline;
 pub mod uav_menu;
+pub mod wind_control;

@@ -11,17 +11,8 @@ use hexfleet_core::mission::{Firmware, Mission};
 use hexfleet_core::{Layout, Method, Scenario, Tours};
 
 use crate::settings::Settings;
+use crate::ui::drag::drag;
 use crate::ui::probe;
-
-/// A drag value over `range` that leaves a shown value alone.
-fn drag<'a>(value: &'a mut f64, range: std::ops::RangeInclusive<f64>, speed: f64, suffix: &str) -> egui::DragValue<'a> {
-    egui::DragValue::new(value)
-        .range(range)
-        .clamp_existing_to_range(false)
-        .update_while_editing(false)
-        .speed(speed)
-        .suffix(suffix)
-}
 
 /// Scenario inputs; returns whether any changed.
 pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
@@ -113,11 +104,7 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
     if scenario.bases.is_empty() {
         ui.label(egui::RichText::new("Click a cell on the map to make it the sink.").small().weak());
     }
-    // A target GSD sets the altitude.
-    let by_gsd = scenario.camera.as_ref().is_some_and(|c| c.gsd_cm.is_some());
-    egui::CollapsingHeader::new("Mission")
-        .id_salt("mission")
-        .show(ui, |ui| mission_ui(ui, &mut scenario.mission, by_gsd));
+    mission_sections_ui(ui, scenario);
     // A mixed fleet follows the UAV count (new UAVs copy the last one).
     if !scenario.fleet.uavs.is_empty() && scenario.uavs != scenario.fleet.uavs.len() {
         resize_fleet(&mut scenario.fleet.uavs, scenario.uavs);
@@ -130,6 +117,19 @@ pub fn scenario_ui(ui: &mut egui::Ui, scenario: &mut Scenario) -> bool {
     // an unusable setting is shown by the Sensor rows and refused by the planner.
     let _ = scenario.apply_camera();
     *scenario != before
+}
+
+/// The Mission and Wind sections.
+fn mission_sections_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
+    // A target GSD sets the altitude.
+    let by_gsd = scenario.camera.as_ref().is_some_and(|c| c.gsd_cm.is_some());
+    egui::CollapsingHeader::new("Mission")
+        .id_salt("mission")
+        .show(ui, |ui| mission_ui(ui, &mut scenario.mission, by_gsd));
+    egui::CollapsingHeader::new("Wind")
+        .id_salt("wind")
+        .default_open(scenario.mission.wind.is_some())
+        .show(ui, |ui| crate::ui::wind_control::wind_ui(ui, &mut scenario.mission.wind));
 }
 
 /// Grows (copying the last UAV) or shrinks a mixed fleet to `count` UAVs.
@@ -168,6 +168,7 @@ fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
             // The first UAV's endurance becomes the fleet's.
             scenario.fleet.endurance_s = scenario.fleet.uavs.first().and_then(|u| u.endurance_s);
             scenario.fleet.batteries = scenario.fleet.uavs.first().and_then(|u| u.batteries);
+            scenario.fleet.max_wind_mps = scenario.fleet.uavs.first().and_then(|u| u.max_wind_mps);
             scenario.fleet.uavs.clear();
         }
         if ui.radio(mixed, "Mixed").on_hover_text("A table of UAVs, each with its own figures").clicked() && !mixed {
@@ -176,6 +177,7 @@ fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
                     name: format!("UAV {k}"),
                     speed_mps: mission.speed_mps,
                     hover_s: mission.hover_s,
+                    max_wind_mps: scenario.fleet.max_wind_mps,
                     endurance_s: scenario.fleet.endurance_s,
                     climb_mps: hexfleet_core::mission::DEFAULT_CLIMB_MPS,
                     descent_mps: hexfleet_core::mission::DEFAULT_DESCENT_MPS,
@@ -186,11 +188,16 @@ fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
             // Each row holds its endurance and batteries now.
             scenario.fleet.endurance_s = None;
             scenario.fleet.batteries = None;
+            scenario.fleet.max_wind_mps = None;
         }
     });
     let fleet = &mut scenario.fleet;
     if fleet.uavs.is_empty() {
         ui.horizontal(|ui| endurance_ui(ui, &mut fleet.endurance_s, "Endurance"));
+        ui.horizontal(|ui| {
+            let label = ui.label("Max wind");
+            optional_cell_ui(ui, &mut fleet.max_wind_mps, &MAX_WIND).labelled_by(label.id);
+        });
         if fleet.has_endurance() {
             crate::ui::schedule_panel::batteries_ui(ui, &mut fleet.batteries);
         }
@@ -231,33 +238,64 @@ fn fleet_ui(ui: &mut egui::Ui, scenario: &mut Scenario) {
     });
 }
 
-/// A table cell's endurance: a drag value from 0 ("none": unlimited, one
-/// sortie) up; 0 means no endurance, never a zero one.
+/// What an optional table cell edits: its range, drag speed, decimals and hover text.
+struct Optional {
+    range: std::ops::RangeInclusive<f64>,
+    speed: f64,
+    decimals: usize,
+    hover: &'static str,
+}
+
+/// A UAV's endurance: none is unlimited, one sortie.
+const ENDURANCE: Optional = Optional {
+    range: limits::ENDURANCE_S,
+    speed: 5.0,
+    decimals: 0,
+    hover: "Seconds of flight per battery; none: one sortie, however long",
+};
+
+/// A UAV's strongest wind: none is no limit but the ground-speed floor.
+const MAX_WIND: Optional = Optional {
+    range: limits::MAX_WIND_MPS,
+    speed: 0.1,
+    decimals: 1,
+    hover: "The strongest wind, gusts included, it may fly in (m/s); none: no limit but the ground-speed floor",
+};
+
+/// A table cell's optional value: a drag value from 0 ("none") up; 0
+/// means none, never a zero value.
 fn endurance_cell_ui(ui: &mut egui::Ui, endurance: &mut Option<f64>) {
-    let mut value = endurance.unwrap_or(0.0);
+    optional_cell_ui(ui, endurance, &ENDURANCE);
+}
+
+/// An optional value as [`endurance_cell_ui`] shows one, over `what`'s range.
+fn optional_cell_ui(ui: &mut egui::Ui, current: &mut Option<f64>, what: &Optional) -> egui::Response {
+    let mut value = current.unwrap_or(0.0);
+    let decimals = what.decimals;
     let response = ui
         .add(
             egui::DragValue::new(&mut value)
-                .range(0.0..=*limits::ENDURANCE_S.end())
+                .range(0.0..=*what.range.end())
                 .clamp_existing_to_range(false)
                 .update_while_editing(false)
-                .speed(5.0)
-                .max_decimals(0)
-                .custom_formatter(|v, _| if v <= 0.0 { "none".into() } else { format!("{v:.0}") })
+                .speed(what.speed)
+                .max_decimals(decimals)
+                .custom_formatter(move |v, _| if v <= 0.0 { "none".into() } else { format!("{v:.decimals$}") })
                 .custom_parser(|s| if s.trim() == "none" { Some(0.0) } else { s.trim().parse().ok() }),
         )
-        .on_hover_text("Seconds of flight per battery; none: one sortie, however long");
+        .on_hover_text(what.hover);
     if response.changed() {
-        *endurance = (value > 0.0).then_some(value.max(*limits::ENDURANCE_S.start()));
+        *current = (value > 0.0).then_some(value.max(*what.range.start()));
     }
+    response
 }
 
 /// The mixed fleet's table: name, speed, hover, endurance per UAV; remove
 /// and add (presets of common types).
 fn fleet_table_ui(ui: &mut egui::Ui, uavs: &mut Vec<UavType>) {
     let mut remove = None;
-    egui::Grid::new("fleet_table").num_columns(6).min_col_width(8.0).spacing([3.0, 4.0]).striped(true).show(ui, |ui| {
-        for head in ["", "name", "m/s", "hover s", "endur. s", ""] {
+    egui::Grid::new("fleet_table").num_columns(7).min_col_width(8.0).spacing([3.0, 4.0]).striped(true).show(ui, |ui| {
+        for head in ["", "name", "m/s", "hover s", "endur. s", "wind ≤", ""] {
             ui.label(egui::RichText::new(head).small().weak());
         }
         ui.end_row();
@@ -272,6 +310,7 @@ fn fleet_table_ui(ui: &mut egui::Ui, uavs: &mut Vec<UavType>) {
             ui.add(drag(&mut t.speed_mps, limits::SPEED_MPS, 0.1, "").max_decimals(1));
             ui.add(drag(&mut t.hover_s, limits::HOVER_S, 0.1, "").max_decimals(1));
             endurance_cell_ui(ui, &mut t.endurance_s);
+            optional_cell_ui(ui, &mut t.max_wind_mps, &MAX_WIND);
             let remove_button = egui::Button::new("×").small();
             if ui.add_enabled(count > 1, remove_button).on_hover_text(format!("Remove UAV {k}")).clicked() {
                 remove = Some(k);
@@ -331,7 +370,7 @@ fn mission_ui(ui: &mut egui::Ui, m: &mut Mission, by_gsd: bool) {
         } else {
             row(ui, "Altitude", &mut m.altitude_m, limits::ALTITUDE_M, 0.5, " m", 1);
         }
-        row(ui, "Cruise speed", &mut m.speed_mps, limits::SPEED_MPS, 0.1, " m/s", 1);
+        row(ui, "Cruise airspeed", &mut m.speed_mps, limits::SPEED_MPS, 0.1, " m/s", 1);
         row(ui, "Hover per cell", &mut m.hover_s, limits::HOVER_S, 0.1, " s", 1);
         let label = ui.label("Firmware");
         egui::ComboBox::from_id_salt("firmware")

@@ -5,20 +5,11 @@ use hexfleet_core::Scenario;
 use hexfleet_core::camera::{CameraSetting, NADIR_DEG, presets};
 use hexfleet_core::limits;
 
+use crate::ui::drag::drag;
 use crate::ui::probe;
 
 /// The overlaps a widget offers: the core's `[0, 0.95)`.
 const OVERLAP: std::ops::RangeInclusive<f64> = 0.0..=0.949;
-
-/// A drag value over `range` that leaves a shown value alone.
-fn drag<'a>(value: &'a mut f64, range: std::ops::RangeInclusive<f64>, speed: f64, suffix: &str) -> egui::DragValue<'a> {
-    egui::DragValue::new(value)
-        .range(range)
-        .clamp_existing_to_range(false)
-        .update_while_editing(false)
-        .speed(speed)
-        .suffix(suffix)
-}
 
 /// The sensor rows of the scenario grid (two columns); the radius and, at
 /// a target GSD, the altitude follow the camera, and a camera setting that

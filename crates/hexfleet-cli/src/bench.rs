@@ -73,6 +73,11 @@ pub struct Args {
     /// balanced, from its centre); `--points` alone skips them.
     #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = [10_000])]
     pub points: Vec<usize>,
+    /// Wind speeds (m/s, from 270°) for the wind rows: the fleet rows'
+    /// balanced plan of a uniform fleet at each endurance, planned in that
+    /// wind, against the same plan without wind (`--winds` alone skips them).
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = [8.0])]
+    pub winds: Vec<f64>,
     /// Skip the stepped runs that measure the longest single step (the
     /// `longest step` column), which plan each scale row twice more, one
     /// step at a time as the app's worker does (each step's time is the
@@ -174,6 +179,7 @@ pub fn fleet_scenario(cells: usize, endurance_s: f64, method: Method, mixed: boo
                     name: if fast { format!("fast {k}") } else { format!("slow {k}") },
                     speed_mps: if fast { 2.0 * m.speed_mps } else { m.speed_mps },
                     hover_s: m.hover_s,
+                    max_wind_mps: None,
                     endurance_s: Some(if fast { 1.5 * endurance_s } else { endurance_s }),
                     climb_mps: m.climb_mps,
                     descent_mps: m.descent_mps,
@@ -312,12 +318,13 @@ pub fn run(args: &Args) -> Result<()> {
         crate::targets::zone_field_rows(args.json, args.save_areas.as_deref())?;
     }
     fleet_rows(args)?;
+    wind_rows(args)?;
     points_rows(args)?;
     if args.json {
         return Ok(());
     }
     outln!(
-        "\nTimes are wall clock of one run each (release builds give the real figures); peak MiB is the\nprocess's peak resident memory during that run (planning, metrics and the plan in memory).\nlongest step: the run stepped twice as the app's worker steps it, each step timed as the\nsmaller of its two runs (--json adds the first run's own longest step).\n/mix: a mixed fleet, every other UAV twice as fast with 1.5 times the endurance."
+        "\nTimes are wall clock of one run each (release builds give the real figures); peak MiB is the\nprocess's peak resident memory during that run (planning, metrics and the plan in memory).\nlongest step: the run stepped twice as the app's worker steps it, each step timed as the\nsmaller of its two runs (--json adds the first run's own longest step).\n/mix: a mixed fleet, every other UAV twice as fast with 1.5 times the endurance.\nwind: calm plan is the plan made without wind, its routes flown in the wind and cut anew into sorties that fit (overruns: its own sorties then over the usable endurance)."
     );
     Ok(())
 }
@@ -448,6 +455,111 @@ fn points_rows(args: &Args) -> Result<()> {
             m.longest_lower_bound_m,
             gap
         );
+    }
+    Ok(())
+}
+
+/// `plan`'s routes flown by `uavs` (in whatever air they fly): the
+/// makespan with each UAV's cells, in the plan's flying order, cut anew
+/// into the sorties that fit its battery there (the optimal split), and
+/// how many of the plan's own sorties would overrun the usable endurance.
+pub fn makespan_flown_by(plan: &hexfleet_core::Plan, uavs: &[hexfleet_core::fleet::Uav]) -> Result<(f64, usize)> {
+    use hexfleet_core::sortie;
+    let grid = plan.scenario.prepare()?.grid;
+    let turnaround_s = plan.scenario.fleet.turnaround_s;
+    let mut makespan = 0.0_f64;
+    let mut over = 0;
+    for (list, uav) in plan.sorties.iter().zip(uavs) {
+        let Some(&home) = list.first().and_then(|s| s.first()) else { continue };
+        over +=
+            list.iter().filter(|s| !hexfleet_core::fleet::fits(uav.sortie_time_s(&grid, s, 0.0), uav.usable_s)).count();
+        let order: Vec<u32> = list.iter().flat_map(|s| s[1..].iter().copied()).collect();
+        let sorties = sortie::split(&grid, home, &order, uav, turnaround_s)
+            .map_err(|cell| anyhow::anyhow!("cell {cell} is out of reach in the wind"))?;
+        makespan = makespan.max(sortie::mission_time_s(&grid, &sorties, uav, turnaround_s));
+    }
+    Ok((makespan, over))
+}
+
+/// The airspeed of the wind rows' UAVs, m/s (an 8 m/s wind is at the
+/// limit of the default 10 m/s quadrotor: 2 m/s over the ground into it).
+const WIND_AIRSPEED_MPS: f64 = 15.0;
+
+/// The wind rows of `hexfleet bench`: per endurance and wind speed, the
+/// balanced plan of 16 uniform UAVs planned in the wind and without it.
+fn wind_rows(args: &Args) -> Result<()> {
+    if args.winds.is_empty() || args.endurances.is_empty() {
+        return Ok(());
+    }
+    if !args.json {
+        outln!(
+            "\nwind from 270°, 16 UAVs of {WIND_AIRSPEED_MPS} m/s airspeed, balanced, 120 s turnaround, 20 % reserve\n{:>7} {:>6} {:>5} {:>10} {:>10} {:>6} {:>9} {:>9} {:>9} {:>9}",
+            "cells",
+            "endur.",
+            "wind",
+            "total",
+            "calm total",
+            "×calm",
+            "makespan",
+            "bound",
+            "calm plan",
+            "overruns"
+        );
+    }
+    for &endurance in &args.endurances {
+        let mut calm = fleet_scenario(args.fleet_cells, endurance, Method::Balanced, false);
+        calm.mission.speed_mps = WIND_AIRSPEED_MPS;
+        let (calm_plan, calm_t) = timed::plan(&calm)?;
+        let calm_total = calm_t.prepare + calm_t.assign + calm_t.tours + calm_t.sorties;
+        for &speed in &args.winds {
+            let mut windy = calm.clone();
+            windy.mission.wind = Some(hexfleet_core::wind::Wind::new(speed, 270.0));
+            let (plan, t) = match timed::plan(&windy) {
+                Ok(done) => done,
+                Err(e) => {
+                    // Too strong for the fleet: the row says why.
+                    if args.json {
+                        let row = serde_json::json!({ "table": "wind", "endurance_s": endurance, "wind_mps": speed, "error": e.to_string() });
+                        outln!("{row}");
+                    } else {
+                        outln!("{:>7} {endurance:>6} {speed:>5} refused: {e}", calm_plan.cells.len());
+                    }
+                    continue;
+                }
+            };
+            let total = t.prepare + t.assign + t.tours + t.sorties;
+            let uavs = windy.fleet.resolve(windy.uavs, &windy.mission)?;
+            // The calm plan flown in the wind: its makespan, and its sorties that overrun.
+            let (calm_in_wind, overruns) = makespan_flown_by(&calm_plan, &uavs)?;
+            let m = &plan.metrics;
+            let ratio = total.as_secs_f64() / calm_total.as_secs_f64().max(1e-9);
+            if args.json {
+                let row = serde_json::json!({
+                    "table": "wind",
+                    "cells": plan.cells.len(),
+                    "uavs": 16,
+                    "endurance_s": endurance,
+                    "wind_mps": speed,
+                    "total_s": total.as_secs_f64(),
+                    "calm_total_s": calm_total.as_secs_f64(),
+                    "makespan_s": m.makespan_s,
+                    "makespan_lower_bound_s": m.makespan_lower_bound_s,
+                    "calm_plan_in_wind_makespan_s": calm_in_wind,
+                    "calm_plan_overruns": overruns,
+                });
+                outln!("{row}");
+                continue;
+            }
+            outln!(
+                "{:>7} {endurance:>6} {speed:>5} {:>10} {:>10} {ratio:>6.2} {:>9} {:>9} {:>9} {overruns:>9}",
+                plan.cells.len(),
+                human(total),
+                human(calm_total),
+                hexfleet_core::metrics::clock(m.makespan_s),
+                hexfleet_core::metrics::clock(m.makespan_lower_bound_s),
+                hexfleet_core::metrics::clock(calm_in_wind),
+            );
+        }
     }
     Ok(())
 }

@@ -12,6 +12,7 @@ use hexfleet_core::geo::{GeoFrame, LatLon};
 use hexfleet_core::io::write_atomic;
 use hexfleet_core::metrics::clock;
 use hexfleet_core::mission::{Firmware, Mission};
+use hexfleet_core::wind::Wind;
 use hexfleet_core::{Layout, Method, Plan, PlanError, Scenario, Tours};
 
 use crate::timed::{self, Timings, human};
@@ -135,6 +136,11 @@ pub struct FleetArgs {
     /// each UAV's `batteries` instead.
     #[arg(long, value_name = "N[:S]", conflicts_with = "fleet")]
     pub batteries: Option<String>,
+    /// The strongest wind, gusts included, every UAV may fly in, m/s (a
+    /// fleet file gives each UAV's `max_wind_mps` instead) [default: no
+    /// limit but --min-ground-speed].
+    #[arg(long, value_name = "M/S", conflicts_with = "fleet")]
+    pub max_wind: Option<f64>,
 }
 
 /// Largest fleet file read, bytes.
@@ -167,6 +173,7 @@ impl FleetArgs {
             reserve: self.reserve,
             only_needed: self.only_needed,
             batteries,
+            max_wind_mps: self.max_wind,
         })
     }
 }
@@ -203,6 +210,24 @@ pub struct MissionArgs {
     /// Autopilot firmware.
     #[arg(long, value_enum, default_value_t = Firmware::Px4)]
     pub firmware: Firmware,
+    /// A steady wind: its speed in m/s and the direction it blows from in
+    /// degrees clockwise from true north (`8@270`: 8 m/s from the west).
+    /// Every leg then flies at its ground speed; --speed is the airspeed.
+    #[arg(long, value_name = "SPEED@FROM_DEG", value_parser = parse_wind)]
+    pub wind: Option<Wind>,
+    /// Gust factor of the wind (gusts reach speed × F), for the safety
+    /// check only: the UAVs' max wind and --min-ground-speed.
+    #[arg(long, value_name = "F", default_value_t = 1.0, requires = "wind")]
+    pub gust: f64,
+    /// The lowest ground speed a leg may have into the gusts, m/s; a UAV
+    /// type that would fly slower is refused.
+    #[arg(long, value_name = "M/S", default_value_t = hexfleet_core::wind::DEFAULT_MIN_GROUND_MPS, requires = "wind")]
+    pub min_ground_speed: f64,
+}
+
+/// Parses `--wind SPEED@FROM_DEG`.
+fn parse_wind(text: &str) -> std::result::Result<Wind, String> {
+    Wind::parse(text).map_err(|e| e.to_string())
 }
 
 impl MissionArgs {
@@ -219,6 +244,7 @@ impl MissionArgs {
             descent_mps: self.descent,
             hover_s: self.hover,
             firmware: self.firmware,
+            wind: self.wind.map(|w| Wind { gust: self.gust, min_ground_mps: self.min_ground_speed, ..w }),
         }
     }
 }
@@ -448,6 +474,10 @@ fn flag_for(err: &PlanError) -> &'static str {
         PlanError::InvalidValue { field: "endurance_s", .. } => "--endurance",
         PlanError::InvalidValue { field: "turnaround_s", .. } => "--turnaround",
         PlanError::InvalidValue { field: "reserve", .. } => "--reserve",
+        PlanError::InvalidValue { field: "wind.speed_mps" | "wind.from_deg", .. } => "--wind",
+        PlanError::InvalidValue { field: "wind.gust", .. } => "--gust",
+        PlanError::InvalidValue { field: "wind.min_ground_mps", .. } => "--min-ground-speed",
+        PlanError::InvalidValue { field: "max_wind_mps", .. } => "--max-wind",
         PlanError::Fleet(_) => "--fleet",
         PlanError::OutOfEndurance { .. } | PlanError::StartOutOfReach(_) => "--endurance/--fleet",
         PlanError::InvalidValue { .. } | PlanError::EmptyGrid { .. } => "--area",
@@ -459,6 +489,7 @@ fn flag_for(err: &PlanError) -> &'static str {
         PlanError::Terrain(_) => "--dem",
         PlanError::Camera(e) => crate::camera::flag_for(e),
         PlanError::Points(_) => "--points",
+        PlanError::Wind(_) => "--wind/--fleet",
     }
 }
 
@@ -551,9 +582,12 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     let named = !s.fleet.uavs.is_empty();
     let width = if named { m.per_uav.iter().map(|u| u.name.chars().count() + 1).max().unwrap_or(5).max(5) } else { 0 };
     let name_of = |name: &str| if named { format!("{name:<width$}") } else { String::new() };
+    let windy = m.wind.is_some();
+    // In a wind, each UAV's mission time in calm air too.
+    let calm_of = |t: Option<f64>| if windy { format!(" {:>9}", clock(t.unwrap_or(f64::NAN))) } else { String::new() };
     let _ = writeln!(
         out,
-        "{:>4} {}{:>6} {:>6} {:>12} {:>7} {:>7} {:>9} {:>9} {:>9}",
+        "{:>4} {}{:>6} {:>6} {:>12} {:>7} {:>7} {:>9} {:>9} {:>9}{}",
         "UAV",
         name_of("name"),
         "start",
@@ -563,13 +597,14 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         "sorties",
         "flight",
         "mission",
-        "idle"
+        "idle",
+        if windy { format!(" {:>9}", "calm") } else { String::new() }
     );
     for (uav, u) in m.per_uav.iter().enumerate() {
         let share = if m.total_distance_m > 0.0 { 100.0 * u.distance_m / m.total_distance_m } else { 0.0 };
         let _ = writeln!(
             out,
-            "{uav:>4} {}{:>6} {:>6} {:>12.1} {share:>6.1}% {:>7} {:>9} {:>9} {:>9}",
+            "{uav:>4} {}{:>6} {:>6} {:>12.1} {share:>6.1}% {:>7} {:>9} {:>9} {:>9}{}",
             name_of(&u.name),
             if s.points.is_some() { "base".to_string() } else { plan.starts[uav].to_string() },
             u.cells,
@@ -577,7 +612,8 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
             u.sorties.len(),
             clock(u.flight_time_s),
             clock(u.mission_time_s),
-            clock(u.idle_s)
+            clock(u.idle_s),
+            calm_of(u.calm_mission_time_s)
         );
     }
     if plan.bases.len() > 1 {
@@ -613,6 +649,7 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         if m.makespan_lower_bound_s > 0.0 { m.makespan_s / m.makespan_lower_bound_s } else { 1.0 }
     );
     let _ = writeln!(out, "idle at the sink    {} in all", clock(m.idle_s));
+    out.push_str(&wind_lines(plan));
     out.push_str(&(crate::terrain::render(plan, timings.terrain) + &crate::camera::render(plan)));
     if m.reassigned > 0 {
         let _ = writeln!(out, "reassigned          {} cells their owner could not reach", m.reassigned);
@@ -626,6 +663,41 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
     out
 }
 
+/// In a wind: the makespan in calm air and the slowest leg over the ground.
+fn wind_lines(plan: &Plan) -> String {
+    use std::fmt::Write as _;
+    let (Some(w), Some(wind)) = (&plan.metrics.wind, &plan.scenario.mission.wind) else { return String::new() };
+    let mut out = String::new();
+    let gusts = if wind.gust > 1.0 { format!(", gusts {:.1} m/s", wind.gust_mps()) } else { String::new() };
+    let _ = writeln!(
+        out,
+        "wind                {:.1} m/s from {:.0}°{gusts} (speeds are airspeeds)",
+        wind.speed_mps, wind.from_deg
+    );
+    let more = if w.calm_makespan_s > 0.0 { 100.0 * (w.back_to_back_s / w.calm_makespan_s - 1.0) } else { 0.0 };
+    let _ = writeln!(
+        out,
+        "makespan in calm    {} (the same sorties back to back without wind, {} in it: the wind adds {more:.1} %)",
+        clock(w.calm_makespan_s),
+        clock(w.back_to_back_s)
+    );
+    if let Some(leg) = &w.slowest {
+        let name =
+            |c: u32| plan.bases.iter().find(|b| b.id == c).map_or_else(|| format!("cell {c}"), |b| b.name.clone());
+        let _ = writeln!(
+            out,
+            "slowest leg         {:.1} m/s over the ground, UAV {} sortie {}: {} → {} (track {:.0}°)",
+            leg.ground_speed_mps,
+            leg.uav,
+            leg.sortie,
+            name(leg.from),
+            name(leg.to),
+            leg.track_deg
+        );
+    }
+    out
+}
+
 /// The sorties of a plan, one line each (takeoff and landing from the
 /// mission's start, as scheduled), or their count when there are many.
 fn sortie_table(plan: &Plan) -> String {
@@ -634,10 +706,18 @@ fn sortie_table(plan: &Plan) -> String {
     let mut out = String::new();
     let _ = writeln!(out);
     if m.sorties <= LISTED_SORTIES {
+        let windy = m.wind.is_some();
         let _ = writeln!(
             out,
-            "{:>4} {:>6} {:>6} {:>12} {:>9} {:>9} {:>9}",
-            "UAV", "sortie", "cells", "distance_m", "flight", "takeoff", "landing"
+            "{:>4} {:>6} {:>6} {:>12} {:>9} {:>9} {:>9}{}",
+            "UAV",
+            "sortie",
+            "cells",
+            "distance_m",
+            "flight",
+            "takeoff",
+            "landing",
+            if windy { format!(" {:>9}", "calm") } else { String::new() }
         );
         for (uav, u) in m.per_uav.iter().enumerate() {
             for (k, sortie) in u.sorties.iter().enumerate() {
@@ -645,13 +725,14 @@ fn sortie_table(plan: &Plan) -> String {
                 let (takeoff, landing) = slot.map_or((f64::NAN, f64::NAN), |s| (s.takeoff_s, s.landing_s));
                 let _ = writeln!(
                     out,
-                    "{uav:>4} {:>6} {:>6} {:>12.1} {:>9} {:>9} {:>9}",
+                    "{uav:>4} {:>6} {:>6} {:>12.1} {:>9} {:>9} {:>9}{}",
                     k + 1,
                     sortie.cells,
                     sortie.distance_m,
                     clock(sortie.flight_time_s),
                     clock(takeoff),
-                    clock(landing)
+                    clock(landing),
+                    sortie.calm_flight_time_s.map(|t| format!(" {:>9}", clock(t))).unwrap_or_default()
                 );
             }
         }

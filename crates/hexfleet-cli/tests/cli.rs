@@ -280,12 +280,28 @@ fn bench_prints_a_row_per_method_with_the_cell_count() {
         "400",
         "--points",
         "40",
+        "--winds",
+        "3,14",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     let (grid_rows, rest) = text.split_once("polygon area").expect("a polygon-area table");
     let (polygon_rows, rest) = rest.split_once("fleets").expect("a fleet table");
     let (fleet_rows, points_rows) = rest.split_once("points,").expect("a points table");
+    let (fleet_rows, wind_rows) = fleet_rows.split_once("wind from").expect("a wind table");
+    // Wind: at 3 m/s a plan within its bound; 14 m/s is refused for 15 m/s UAVs.
+    let wind: Vec<Vec<&str>> = wind_rows
+        .lines()
+        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+        .filter(|f| f.len() > 3 && f[0].parse::<usize>().is_ok())
+        .collect();
+    assert_eq!(wind.len(), 2, "{text}");
+    let secs = |clock: &str| clock.split(':').fold(0.0, |t, part| t * 60.0 + part.parse::<f64>().unwrap());
+    let w = &wind[0];
+    let n = w.len();
+    assert!(w[1] == "200" && w[2] == "3", "{text}");
+    assert!(secs(w[n - 4]) >= secs(w[n - 3]), "the makespan is never below its bound:\n{text}");
+    assert!(wind[1].join(" ").contains("refused: wind: the fleet (15 m/s)"), "{text}");
     // Points: one row of 40 points, its longest tour at or above its bound.
     let points: Vec<Vec<&str>> = points_rows
         .lines()

@@ -75,7 +75,7 @@ fn scale(c: &mut Criterion) {
                     BenchmarkId::new(format!("{}_tours", method.name()), &label),
                     &assignment,
                     |b, a| {
-                        b.iter(|| hexfleet_core::run::tour_planner(&scenario, &p.grid, a).finish());
+                        b.iter(|| hexfleet_core::run::tour_planner(&scenario, &p, a).finish());
                     },
                 );
             }

@@ -10,12 +10,14 @@
 //! hover included: the *usable* endurance. A UAV without an endurance flies
 //! all its cells in one sortie.
 
+use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use crate::cells::CellId;
 use crate::error::PlanError;
 use crate::limits;
 use crate::mission::Mission;
+use crate::wind::{Airflow, Stretch};
 
 /// Longest UAV name, in characters.
 pub const MAX_NAME_CHARS: usize = 64;
@@ -26,10 +28,14 @@ pub const MAX_NAME_CHARS: usize = 64;
 pub struct UavType {
     /// What the operator calls it.
     pub name: String,
-    /// Cruise speed, metres per second.
+    /// Cruise airspeed, metres per second (its ground speed in calm air).
     pub speed_mps: f64,
     /// Hover (data collection) time over each cell, seconds.
     pub hover_s: f64,
+    /// The strongest wind (gusts included) it may fly in, metres per
+    /// second; `None`: no limit but the ground-speed floor.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_wind_mps: Option<f64>,
     /// Seconds of flight per battery, hover included; `None`: unlimited (one sortie).
     #[serde(default)]
     pub endurance_s: Option<f64>,
@@ -118,6 +124,10 @@ pub struct Fleet {
     /// wait for a charged battery.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub batteries: Option<Batteries>,
+    /// The strongest wind every UAV of a uniform fleet may fly in, m/s;
+    /// `None`: no limit but the ground-speed floor.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_wind_mps: Option<f64>,
 }
 
 impl Default for Fleet {
@@ -130,6 +140,7 @@ impl Default for Fleet {
             reserve: 0.2,
             only_needed: false,
             batteries: None,
+            max_wind_mps: None,
         }
     }
 }
@@ -139,7 +150,7 @@ impl Default for Fleet {
 pub struct Uav {
     /// Its name.
     pub name: String,
-    /// Cruise speed, metres per second.
+    /// Cruise airspeed, metres per second.
     pub speed_mps: f64,
     /// Hover time over each cell, seconds.
     pub hover_s: f64,
@@ -147,6 +158,10 @@ pub struct Uav {
     pub climb_mps: f64,
     /// Descent speed, metres per second.
     pub descent_mps: f64,
+    /// The air it flies in: `None` in calm air (every leg at `speed_mps`).
+    pub wind: Option<Airflow>,
+    /// The strongest wind it may fly in, m/s (`None`: no limit but the floor).
+    pub max_wind_mps: Option<f64>,
     /// Endurance per battery, seconds (`None`: unlimited).
     pub endurance_s: Option<f64>,
     /// Flight time a sortie may use, seconds: `(1 − reserve) × endurance`,
@@ -178,6 +193,99 @@ impl Uav {
         distance_m / self.speed_mps + cells.iter().map(|&c| self.hover_at_s(grid.own_hover_s(c))).sum::<f64>()
     }
 
+    /// Seconds to fly straight from `a` to `b`: at its airspeed in calm
+    /// air, else at the ground speed of the wind triangle ([`crate::wind`]).
+    pub fn straight_s(&self, a: DVec2, b: DVec2) -> f64 {
+        match &self.wind {
+            None => a.distance(b) / self.speed_mps,
+            Some(air) => air.leg_s(a, b),
+        }
+    }
+
+    /// Seconds to fly the leg from cell `a` to cell `b` of `grid`, around
+    /// no-fly zones where the straight leg would cross one.
+    pub fn leg_s(&self, grid: &crate::grid::Grid, a: CellId, b: CellId) -> f64 {
+        let Some(air) = &self.wind else { return grid.distance_m(a, b) / self.speed_mps };
+        if grid.area().is_none() {
+            return air.leg_s(grid.point(a), grid.point(b));
+        }
+        let mut at = grid.point(a);
+        let mut time = 0.0;
+        for bend in grid.leg_bends(a, b) {
+            time += air.leg_s(at, bend);
+            at = bend;
+        }
+        time + air.leg_s(at, grid.point(b))
+    }
+
+    /// Flight time of the closed sortie `sortie` (its base first) of flown
+    /// length `distance_m`: [`Uav::flight_time_over_s`] in calm air, else
+    /// every leg at its ground speed plus the hovers.
+    pub fn sortie_time_s(&self, grid: &crate::grid::Grid, sortie: &[CellId], distance_m: f64) -> f64 {
+        let cells = sortie.get(1..).unwrap_or_default();
+        if self.wind.is_none() {
+            return self.flight_time_over_s(grid, distance_m, cells);
+        }
+        let n = sortie.len();
+        let legs: f64 =
+            if n < 2 { 0.0 } else { (0..n).map(|k| self.leg_s(grid, sortie[k], sortie[(k + 1) % n])).sum() };
+        legs + cells.iter().map(|&c| self.hover_at_s(grid.own_hover_s(c))).sum::<f64>()
+    }
+
+    /// The same UAV in calm air.
+    #[must_use]
+    pub fn calm(&self) -> Uav {
+        Uav { wind: None, ..self.clone() }
+    }
+
+    /// The stretch of the plane under which its closed tours' lengths are
+    /// proportional to their flight times ([`crate::wind`]); `None` in calm air.
+    pub fn stretch(&self) -> Option<Stretch> {
+        self.wind.as_ref().map(Airflow::stretch)
+    }
+
+    /// The UAV as the lower bounds see it: in calm air at the speed no
+    /// closed tour beats per metre in its wind, `√(V² − |w|²)` (itself in
+    /// calm air).
+    #[must_use]
+    pub fn bounding(&self) -> Uav {
+        match &self.wind {
+            None => self.clone(),
+            Some(air) => Uav { speed_mps: air.crosswind_speed_mps(), wind: None, ..self.clone() },
+        }
+    }
+
+    /// Seconds a metre of closed tour typically takes: `1/V` in calm air;
+    /// in a wind the mean over all directions of the symmetric leg cost
+    /// `√(V² − w_c²) / (V² − |w|²)` ([`crate::wind`]), for estimates made
+    /// before a tour is measured.
+    pub fn typical_s_per_m(&self) -> f64 {
+        match &self.wind {
+            None => 1.0 / self.speed_mps,
+            Some(air) => air.mean_s_per_m(),
+        }
+    }
+
+    /// Seconds for `metres` of closed tour ([`Uav::typical_s_per_m`]; in calm air exactly `metres / speed`).
+    pub fn typical_s(&self, metres: f64) -> f64 {
+        match &self.wind {
+            None => metres / self.speed_mps,
+            Some(_) => metres * self.typical_s_per_m(),
+        }
+    }
+
+    /// Seconds a metre of closed tour takes at most (the slowest, along the
+    /// wind: `V / (V² − |w|²)`), for the estimates that know no direction.
+    pub fn worst_s_per_m(&self) -> f64 {
+        match &self.wind {
+            None => 1.0 / self.speed_mps,
+            Some(air) => {
+                let s = air.crosswind_speed_mps();
+                air.airspeed_mps / (s * s)
+            }
+        }
+    }
+
     /// Time spent climbing `climb_m` and descending `descent_m`, seconds
     /// (on top of the horizontal flight: a conservative estimate).
     pub fn vertical_s(&self, climb_m: f64, descent_m: f64) -> f64 {
@@ -185,14 +293,43 @@ impl Uav {
     }
 
     /// Whether a sortie to a single cell `distance_m` from the sink (and
-    /// back) fits the usable endurance.
+    /// back) fits the usable endurance (in a wind, out and back along it,
+    /// the slowest way: [`Uav::reaches_from`] knows the way).
     pub fn reaches(&self, distance_m: f64) -> bool {
-        fits(self.flight_time_s(2.0 * distance_m, 1), self.usable_s)
+        fits(self.round_trip_s(distance_m, self.hover_s), self.usable_s)
     }
 
-    /// Like [`Uav::reaches`], for `cell` of `grid` (with its own hover where it asks for one).
-    pub fn reaches_cell(&self, grid: &crate::grid::Grid, distance_m: f64, cell: CellId) -> bool {
-        fits(self.flight_time_over_s(grid, 2.0 * distance_m, &[cell]), self.usable_s)
+    /// Whether a sortie from `home` to `cell` alone (`distance_m` flown
+    /// away) fits the usable endurance: [`Uav::reaches`] in calm air, in a
+    /// wind each way at its own ground speed.
+    pub fn reaches_from(&self, grid: &crate::grid::Grid, (home, cell): (CellId, CellId), distance_m: f64) -> bool {
+        if self.wind.is_none() {
+            return self.reaches(distance_m);
+        }
+        fits(self.out_and_back_s(grid, (home, cell), distance_m), self.usable_s)
+    }
+
+    /// Like [`Uav::reaches_from`], with `cell`'s own hover where it asks for one.
+    pub fn reaches_cell(&self, grid: &crate::grid::Grid, (home, cell): (CellId, CellId), distance_m: f64) -> bool {
+        fits(self.out_and_back_s(grid, (home, cell), distance_m), self.usable_s)
+    }
+
+    /// Out from `home` to `cell` (`distance_m` away, flown), its hover, and
+    /// back: exact in a wind too, each way at its own ground speed.
+    pub fn out_and_back_s(&self, grid: &crate::grid::Grid, (home, cell): (CellId, CellId), distance_m: f64) -> f64 {
+        if self.wind.is_none() {
+            return self.flight_time_over_s(grid, 2.0 * distance_m, &[cell]);
+        }
+        self.leg_s(grid, home, cell) + self.leg_s(grid, cell, home) + self.hover_at_s(grid.own_hover_s(cell))
+    }
+
+    /// Out to a cell `distance_m` away, `hover_s` there, and back: in calm
+    /// air [`Uav::flight_time_s`], in a wind along it (the slowest way).
+    pub fn round_trip_s(&self, distance_m: f64, hover_s: f64) -> f64 {
+        if self.wind.is_none() {
+            return 2.0 * distance_m / self.speed_mps + hover_s;
+        }
+        2.0 * distance_m * self.worst_s_per_m() + hover_s
     }
 
     /// Whether the UAV flies battery-bound sorties.
@@ -223,12 +360,24 @@ impl Fleet {
         limits::check("turnaround_s", self.turnaround_s, &limits::TURNAROUND_S, " s")?;
         limits::check("reserve", self.reserve, &limits::RESERVE, "")?;
         let usable = |endurance: Option<f64>| endurance.map_or(f64::INFINITY, |e| e * (1.0 - self.reserve));
+        if let Some(w) = &mission.wind {
+            w.validate()?;
+        }
+        let wind = mission.wind.filter(|w| !w.is_calm());
+        let air =
+            |speed_mps: f64| wind.map(|w| Airflow::new(speed_mps, w.local(mission.heading_deg), mission.heading_deg));
         if self.uavs.is_empty() {
             if let Some(e) = self.endurance_s {
                 limits::check("endurance_s", e, &limits::ENDURANCE_S, " s")?;
             }
             if let Some(b) = &self.batteries {
                 b.validate()?;
+            }
+            if let Some(m) = self.max_wind_mps {
+                limits::check("max_wind_mps", m, &limits::MAX_WIND_MPS, " m/s")?;
+            }
+            if let Some(reason) = wind.and_then(|w| w.refusal(mission.speed_mps, self.max_wind_mps)) {
+                return Err(PlanError::Wind(format!("the fleet ({} m/s): {reason}", mission.speed_mps)));
             }
             return Ok((0..count)
                 .map(|k| Uav {
@@ -237,6 +386,8 @@ impl Fleet {
                     hover_s: mission.hover_s,
                     climb_mps: mission.climb_mps,
                     descent_mps: mission.descent_mps,
+                    wind: air(mission.speed_mps),
+                    max_wind_mps: self.max_wind_mps,
                     endurance_s: self.endurance_s,
                     usable_s: usable(self.endurance_s),
                     batteries: self.batteries,
@@ -251,6 +402,10 @@ impl Fleet {
             let reason = "endurance_s is the uniform fleet's; give each listed UAV its endurance_s";
             return Err(PlanError::Fleet(reason.into()));
         }
+        if self.max_wind_mps.is_some() {
+            let reason = "max_wind_mps is the uniform fleet's; give each listed UAV its max_wind_mps";
+            return Err(PlanError::Fleet(reason.into()));
+        }
         if self.uavs.len() != count {
             return Err(PlanError::InvalidUavCount {
                 uavs: count,
@@ -262,12 +417,17 @@ impl Fleet {
             .enumerate()
             .map(|(k, t)| {
                 t.validate().map_err(|e| PlanError::Fleet(format!("UAV {k} ({}): {}", t.name, detail(e))))?;
+                if let Some(reason) = wind.and_then(|w| w.refusal(t.speed_mps, t.max_wind_mps)) {
+                    return Err(PlanError::Wind(format!("UAV {k} ({}): {reason}", t.name)));
+                }
                 Ok(Uav {
                     name: t.name.clone(),
                     speed_mps: t.speed_mps,
                     hover_s: t.hover_s,
                     climb_mps: t.climb_mps,
                     descent_mps: t.descent_mps,
+                    wind: air(t.speed_mps),
+                    max_wind_mps: t.max_wind_mps,
                     endurance_s: t.endurance_s,
                     usable_s: usable(t.endurance_s),
                     batteries: t.batteries,
@@ -290,6 +450,9 @@ impl UavType {
         limits::check("hover_s", self.hover_s, &limits::HOVER_S, " s")?;
         limits::check("climb_mps", self.climb_mps, &limits::VERTICAL_MPS, " m/s")?;
         limits::check("descent_mps", self.descent_mps, &limits::VERTICAL_MPS, " m/s")?;
+        if let Some(m) = self.max_wind_mps {
+            limits::check("max_wind_mps", m, &limits::MAX_WIND_MPS, " m/s")?;
+        }
         if let Some(e) = self.endurance_s {
             limits::check("endurance_s", e, &limits::ENDURANCE_S, " s")?;
         }
@@ -301,10 +464,11 @@ impl UavType {
 
     /// A few common UAV types, for the fleet table.
     pub fn presets() -> Vec<UavType> {
-        let preset = |name: &str, speed_mps, hover_s, endurance_s| UavType {
+        let preset = |name: &str, speed_mps, hover_s, endurance_s, max_wind_mps| UavType {
             name: name.into(),
             speed_mps,
             hover_s,
+            max_wind_mps: Some(max_wind_mps),
             endurance_s: Some(endurance_s),
             climb_mps: default_climb(),
             descent_mps: default_descent(),
@@ -312,10 +476,10 @@ impl UavType {
             batteries: None,
         };
         vec![
-            preset("Quadrotor, 25 min", 10.0, 5.0, 1500.0),
-            preset("Long-range quadrotor, 40 min", 12.0, 5.0, 2400.0),
-            preset("Hexacopter, 18 min", 8.0, 5.0, 1080.0),
-            preset("VTOL fixed-wing, 90 min", 20.0, 0.0, 5400.0),
+            preset("Quadrotor, 25 min", 10.0, 5.0, 1500.0, 10.0),
+            preset("Long-range quadrotor, 40 min", 12.0, 5.0, 2400.0, 12.0),
+            preset("Hexacopter, 18 min", 8.0, 5.0, 1080.0, 8.0),
+            preset("VTOL fixed-wing, 90 min", 20.0, 0.0, 5400.0, 15.0),
         ]
     }
 }

@@ -87,6 +87,7 @@ pub mod step;
 pub mod terrain;
 pub mod tiles;
 pub mod tour;
+pub mod wind;
 
 pub use assign::Method;
 pub use error::{LoadError, PlanError};

@@ -57,6 +57,17 @@ pub const MISSION_TIME_S: RangeInclusive<f64> = 0.0..=2_592_000.0;
 /// Clearance kept around no-fly zones, metres.
 pub const NO_FLY_MARGIN_M: RangeInclusive<f64> = 0.0..=10_000.0;
 
+/// Wind speed, metres per second.
+pub const WIND_MPS: RangeInclusive<f64> = 0.0..=100.0;
+/// The direction the wind blows from, degrees clockwise from north.
+pub const WIND_FROM_DEG: RangeInclusive<f64> = 0.0..=360.0;
+/// Gust factor of the wind.
+pub const GUST: RangeInclusive<f64> = 1.0..=3.0;
+/// The floor on a leg's ground speed, metres per second.
+pub const MIN_GROUND_MPS: RangeInclusive<f64> = 0.1..=100.0;
+/// The most wind a UAV type may fly in, metres per second.
+pub const MAX_WIND_MPS: RangeInclusive<f64> = 0.1..=100.0;
+
 /// Returns `value` if it is finite and within `range`, else an error naming `field`.
 pub fn check(field: &'static str, value: f64, range: &RangeInclusive<f64>, unit: &str) -> Result<f64, PlanError> {
     if !value.is_finite() {

@@ -64,8 +64,12 @@ pub struct SortieMetrics {
     /// Flown length of the closed sortie, metres.
     pub distance_m: f64,
     /// Flight time: distance / speed + hover × cells (+ climb / climb
-    /// speed + descent / descent speed over terrain), seconds.
+    /// speed + descent / descent speed over terrain), seconds; in a wind,
+    /// each leg at its ground speed ([`crate::wind`]).
     pub flight_time_s: f64,
+    /// In a wind, the flight time the same sortie would take in calm air.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calm_flight_time_s: Option<f64>,
     /// Metres climbed over the terrain (0 without an elevation model).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub climb_m: f64,
@@ -101,6 +105,9 @@ pub struct UavMetrics {
     /// Mission time: flight times plus a turnaround between each two sorties, seconds.
     #[serde(default)]
     pub mission_time_s: f64,
+    /// In a wind, the mission time of the same sorties in calm air.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calm_mission_time_s: Option<f64>,
     /// Time spent waiting at the sink after its last sortie until the
     /// fleet's last UAV lands (makespan − mission time), seconds.
     #[serde(default)]
@@ -159,6 +166,80 @@ pub struct FleetMetrics {
     /// with one base).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub per_base: Vec<BaseMetrics>,
+    /// In a wind, what it costs: the makespan in calm air and the slowest leg.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<WindMetrics>,
+}
+
+/// What the wind does to a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WindMetrics {
+    /// The makespan of the same sorties in calm air, flown back to back
+    /// (a turnaround between two, no waits for pads or batteries), seconds.
+    pub calm_makespan_s: f64,
+    /// The makespan of the sorties in the wind, flown back to back as
+    /// [`WindMetrics::calm_makespan_s`] (the two compare), seconds.
+    pub back_to_back_s: f64,
+    /// The leg flown slowest over the ground.
+    pub slowest: Option<SlowLeg>,
+}
+
+/// One leg (or stretch of a leg around a no-fly zone) of a sortie.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SlowLeg {
+    /// The UAV (0-based).
+    pub uav: usize,
+    /// The sortie (1-based).
+    pub sortie: usize,
+    /// The cell (or base) it leaves.
+    pub from: CellId,
+    /// The cell (or base) it reaches.
+    pub to: CellId,
+    /// Its ground speed, metres per second.
+    pub ground_speed_mps: f64,
+    /// Its track, degrees clockwise from true north.
+    pub track_deg: f64,
+}
+
+/// The slowest leg over the ground of `sorties` flown by `uavs` (each
+/// stretch around a no-fly zone its own), if any UAV flies in a wind.
+fn slowest_leg(grid: &Grid, sorties: &[Vec<Tour>], uavs: &[Uav]) -> Option<SlowLeg> {
+    let mut slowest: Option<SlowLeg> = None;
+    for (u, list) in sorties.iter().enumerate() {
+        let Some(air) = uavs.get(u).and_then(|v| v.wind) else { continue };
+        for (k, sortie) in list.iter().enumerate() {
+            let n = sortie.len();
+            let legs = if n < 2 { 0 } else { n };
+            for i in 0..legs {
+                let (a, b) = (sortie[i % n], sortie[(i + 1) % n]);
+                let mut path = vec![grid.point(a)];
+                path.extend(grid.leg_bends(a, b));
+                path.push(grid.point(b));
+                for w in path.windows(2) {
+                    let d = w[1] - w[0];
+                    if d.length() <= 0.0 {
+                        continue;
+                    }
+                    let speed = air.ground_speed_mps(d);
+                    if slowest.as_ref().is_none_or(|s| speed < s.ground_speed_mps) {
+                        let (s, c) = air.heading_deg.to_radians().sin_cos();
+                        let east = d.x * c + d.y * s;
+                        let north = -d.x * s + d.y * c;
+                        let track = east.atan2(north).to_degrees().rem_euclid(360.0);
+                        slowest = Some(SlowLeg {
+                            uav: u,
+                            sortie: k + 1,
+                            from: a,
+                            to: b,
+                            ground_speed_mps: speed,
+                            track_deg: track,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    slowest
 }
 
 /// Metrics of one base's UAVs.
@@ -297,16 +378,23 @@ impl FleetMetrics {
                         let cells = s.len().saturating_sub(1);
                         let (climb_m, descent_m) = vertical.get(k).and_then(|v| v.get(j)).copied().unwrap_or_default();
                         let flown = s.get(1..).unwrap_or_default();
-                        let flight_time_s =
-                            uav.flight_time_over_s(grid, distance_m, flown) + uav.vertical_s(climb_m, descent_m);
-                        SortieMetrics { cells, distance_m, flight_time_s, climb_m, descent_m }
+                        let vertical_s = uav.vertical_s(climb_m, descent_m);
+                        let flight_time_s = uav.sortie_time_s(grid, s, distance_m) + vertical_s;
+                        let calm_flight_time_s =
+                            uav.wind.map(|_| uav.flight_time_over_s(grid, distance_m, flown) + vertical_s);
+                        SortieMetrics { cells, distance_m, flight_time_s, calm_flight_time_s, climb_m, descent_m }
                     })
                     .collect();
                 let distance_m = list.iter().map(|s| s.distance_m).sum();
                 let climb_m = list.iter().map(|s| s.climb_m).sum();
                 let flight_time_s: f64 = list.iter().map(|s| s.flight_time_s).sum();
-                let mission_time_s = flight_time_s + turnaround_s * list.len().saturating_sub(1) as f64;
+                let turnarounds_s = turnaround_s * list.len().saturating_sub(1) as f64;
+                let mission_time_s = flight_time_s + turnarounds_s;
+                let calm_mission_time_s = uav.wind.map(|_| {
+                    list.iter().map(|s| s.calm_flight_time_s.unwrap_or(s.flight_time_s)).sum::<f64>() + turnarounds_s
+                });
                 UavMetrics {
+                    calm_mission_time_s,
                     name: uav.name.clone(),
                     cells,
                     distance_m,
@@ -319,6 +407,14 @@ impl FleetMetrics {
             })
             .collect();
         let makespan_s = per_uav.iter().map(|u| u.mission_time_s).fold(0.0, f64::max);
+        let wind = uavs.iter().any(|u| u.wind.is_some()).then(|| WindMetrics {
+            calm_makespan_s: per_uav
+                .iter()
+                .map(|u| u.calm_mission_time_s.unwrap_or(u.mission_time_s))
+                .fold(0.0, f64::max),
+            back_to_back_s: makespan_s,
+            slowest: slowest_leg(grid, sorties, uavs),
+        });
         for u in &mut per_uav {
             u.idle_s = makespan_s - u.mission_time_s;
         }
@@ -350,6 +446,7 @@ impl FleetMetrics {
             longest_lower_bound_m,
             jain_mission_time: jain(&times),
             idle_s: per_uav.iter().map(|u| u.idle_s).sum(),
+            wind,
             per_uav,
             per_base: Vec::new(),
         }
@@ -469,8 +566,11 @@ impl BaseDistances {
     /// `uavs` as the bounds take them: no hover above the shortest a
     /// point asks for itself (the same UAVs where none asks).
     pub fn bounded_uavs<'u>(&self, uavs: &'u [Uav]) -> std::borrow::Cow<'u, [Uav]> {
+        // In a wind, at the speed no closed tour beats per metre ([`Uav::bounding`]).
+        let windy = uavs.iter().any(|u| u.wind.is_some());
         match self.hover_floor_s {
-            Some(floor) => uavs.iter().map(|u| Uav { hover_s: u.hover_s.min(floor), ..u.clone() }).collect(),
+            Some(floor) => uavs.iter().map(|u| Uav { hover_s: u.hover_s.min(floor), ..u.bounding() }).collect(),
+            None if windy => uavs.iter().map(Uav::bounding).collect(),
             None => std::borrow::Cow::Borrowed(uavs),
         }
     }

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::wind::Wind;
+
 use crate::error::PlanError;
 use crate::limits;
 
@@ -58,7 +60,8 @@ pub struct Mission {
     /// elevation model in altitude mode `agl`, above the ground under each
     /// waypoint (AGL).
     pub altitude_m: f64,
-    /// Cruise speed, metres per second.
+    /// Cruise airspeed of a uniform fleet, metres per second (its speed
+    /// over the ground in calm air).
     pub speed_mps: f64,
     /// Climb speed of a uniform fleet, metres per second.
     pub climb_mps: f64,
@@ -68,6 +71,9 @@ pub struct Mission {
     pub hover_s: f64,
     /// The autopilot the exported missions are for.
     pub firmware: Firmware,
+    /// The wind over the field during the mission; `None`: calm air.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wind: Option<Wind>,
 }
 
 impl Default for Mission {
@@ -83,6 +89,7 @@ impl Default for Mission {
             descent_mps: DEFAULT_DESCENT_MPS,
             hover_s: 5.0,
             firmware: Firmware::Px4,
+            wind: None,
         }
     }
 }
@@ -99,6 +106,9 @@ impl Mission {
         limits::check("climb_mps", m.climb_mps, &limits::VERTICAL_MPS, " m/s")?;
         limits::check("descent_mps", m.descent_mps, &limits::VERTICAL_MPS, " m/s")?;
         limits::check("hover_s", m.hover_s, &limits::HOVER_S, " s")?;
+        if let Some(w) = &m.wind {
+            w.validate()?;
+        }
         Ok(())
     }
 

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use crate::assembly::Assembly;
 use crate::assign::{Assigner, Assignment, Listing};
 use crate::error::PlanError;
-use crate::grid::{CellId, Grid};
+use crate::grid::CellId;
 use crate::plan::Plan;
 use crate::scenario::{Prepared, Scenario};
 use crate::sizes::{SizeSearch, SizeStep, Sizes};
@@ -207,7 +207,7 @@ impl PlanRun {
             }
             Worked::Listed(mut assignment, cells) => {
                 let hint = assignment.tours_hint.take();
-                let tours = tours_from(&self.scenario, &self.prepared.grid, assignment.depots.homes(), cells, hint);
+                let tours = tours_from(&self.scenario, &self.prepared, assignment.depots.homes(), cells, hint);
                 Phase::Touring(assignment, tours)
             }
             Worked::Toured(assignment, tours) => Phase::Splitting(assignment, sortie_planner(&self.prepared, tours)),
@@ -409,8 +409,8 @@ pub fn sortie_planner(prepared: &Prepared, tours: Vec<Tour>) -> SortiePlanner {
 
 /// The tour planner for a finished assignment of `scenario` (starting from
 /// the assigner's own tours when it has them).
-pub fn tour_planner(scenario: &Scenario, grid: &Arc<Grid>, assignment: &Assignment) -> TourPlanner {
-    tours_from(scenario, grid, assignment.depots.homes(), assignment.cells_by_uav(), assignment.tours_hint.clone())
+pub fn tour_planner(scenario: &Scenario, prepared: &Prepared, assignment: &Assignment) -> TourPlanner {
+    tours_from(scenario, prepared, assignment.depots.homes(), assignment.cells_by_uav(), assignment.tours_hint.clone())
 }
 
 /// Points missions above this many points plan their balanced tours without kicks.
@@ -420,11 +420,12 @@ const LARGE_POINTS: usize = 2000;
 /// starting from `hint`'s tours when given.
 fn tours_from(
     scenario: &Scenario,
-    grid: &Arc<Grid>,
+    prepared: &Prepared,
     homes: &[CellId],
     cells: Vec<Vec<CellId>>,
     hint: Option<Vec<Tour>>,
 ) -> TourPlanner {
+    let grid = &prepared.grid;
     let initial = hint.map(|t| t.into_iter().map(Some).collect()).unwrap_or_default();
     let mut options = scenario.tours.options(scenario.method);
     // A large points mission's balanced tours come searched already
@@ -433,7 +434,8 @@ fn tours_from(
     if grid.is_points() && scenario.method == crate::choices::Method::Balanced && grid.len() > LARGE_POINTS {
         options.kicks = false;
     }
-    TourPlanner::with_options(Arc::clone(grid), homes.to_vec(), cells, options, initial)
+    let stretches = prepared.uavs.iter().map(crate::fleet::Uav::stretch).collect();
+    TourPlanner::with_options(Arc::clone(grid), homes.to_vec(), cells, options, initial).in_wind(stretches)
 }
 
 /// Plans `scenario` from start to finish.

@@ -346,6 +346,8 @@ mod tests {
             hover_s: 0.0,
             climb_mps: 3.0,
             descent_mps: 1.5,
+            wind: None,
+            max_wind_mps: None,
             endurance_s: Some(300.0),
             usable_s: 240.0,
             batteries,

@@ -36,7 +36,7 @@ use crate::error::PlanError;
 use crate::fleet::{Uav, fits};
 use crate::grid::{CellId, Grid};
 use crate::step::{Progress, STEP_WORK, Step, StepMachine};
-use crate::tour::{Tour, TourOptions, optimise_tour_with, tour_length_m};
+use crate::tour::{Tour, TourOptions, optimise_tour_in, tour_length_m};
 
 /// Improvement rounds at most.
 pub const MAX_ROUNDS: usize = 2;
@@ -45,6 +45,9 @@ const MIN_GAIN_S: f64 = 1e-7;
 
 /// Flight time of the sortie `sortie` (the sink first, closed back to it).
 pub fn sortie_time_s(grid: &Grid, sortie: &[CellId], uav: &Uav) -> f64 {
+    if uav.wind.is_some() {
+        return uav.sortie_time_s(grid, sortie, 0.0);
+    }
     uav.flight_time_over_s(grid, tour_length_m(grid, sortie), sortie.get(1..).unwrap_or_default())
 }
 
@@ -64,6 +67,9 @@ pub fn split(grid: &Grid, sink: CellId, order: &[CellId], uav: &Uav, turnaround_
     let n = order.len();
     if n == 0 {
         return Ok(Vec::new());
+    }
+    if uav.wind.is_some() {
+        return split_in_wind(grid, sink, order, uav, turnaround_s);
     }
     let to_sink: Vec<f64> = order.iter().map(|&c| grid.distance_m(sink, c)).collect();
     let mut prefix = vec![0.0; n];
@@ -90,15 +96,47 @@ pub fn split(grid: &Grid, sink: CellId, order: &[CellId], uav: &Uav, turnaround_
         split_by(n, time, key, uav.usable_s, turnaround_s)
     }
     .map_err(|j| order[j])?;
-    Ok(cuts
-        .windows(2)
+    Ok(sorties_at(&cuts, sink, order))
+}
+
+/// [`split`] for a UAV in a wind: every leg at its own ground speed, the
+/// flight out to a sortie's first cell and back from its last each their
+/// own way.
+fn split_in_wind(
+    grid: &Grid,
+    sink: CellId,
+    order: &[CellId],
+    uav: &Uav,
+    turnaround_s: f64,
+) -> Result<Vec<Tour>, CellId> {
+    let n = order.len();
+    let out: Vec<f64> = order.iter().map(|&c| uav.leg_s(grid, sink, c)).collect();
+    let back: Vec<f64> = order.iter().map(|&c| uav.leg_s(grid, c, sink)).collect();
+    // prefix[k]: the legs along order[..=k]; hovered[k]: the hovers over order[..k].
+    let mut prefix = vec![0.0; n];
+    let mut hovered = vec![0.0; n + 1];
+    for k in 0..n {
+        if k > 0 {
+            prefix[k] = prefix[k - 1] + uav.leg_s(grid, order[k - 1], order[k]);
+        }
+        hovered[k + 1] = hovered[k] + uav.hover_at_s(grid.own_hover_s(order[k]));
+    }
+    let time = |i: usize, j: usize| out[i] + (prefix[j] - prefix[i]) + back[j] + (hovered[j + 1] - hovered[i]);
+    let key = |value: &[f64], i: usize| value[i] + out[i] - prefix[i] - hovered[i];
+    let cuts = split_by(n, time, key, uav.usable_s, turnaround_s).map_err(|j| order[j])?;
+    Ok(sorties_at(&cuts, sink, order))
+}
+
+/// The sorties of `order` cut at `cuts` (0 first, `n` last), each from `sink`.
+fn sorties_at(cuts: &[usize], sink: CellId, order: &[CellId]) -> Vec<Tour> {
+    cuts.windows(2)
         .map(|w| {
             let mut sortie = Vec::with_capacity(w[1] - w[0] + 1);
             sortie.push(sink);
             sortie.extend_from_slice(&order[w[0]..w[1]]);
             sortie
         })
-        .collect())
+        .collect()
 }
 
 /// The optimal split of `n` cells in flying order into consecutive
@@ -164,7 +202,7 @@ pub fn plan_sorties(grid: &Grid, sink: CellId, tour: &[CellId], uav: &Uav, turna
     for _ in 0..MAX_ROUNDS {
         let options = TourOptions { or_opt: true, kicks: false };
         for sortie in &mut sorties {
-            *sortie = optimise_tour_with(grid, sink, &sortie[1..], options, Some(sortie));
+            *sortie = optimise_tour_in(grid, sink, &sortie[1..], (options, uav.stretch()), Some(sortie));
         }
         relocate(grid, sink, &mut sorties, uav, turnaround_s);
         let joined: Vec<CellId> = sorties.iter().flat_map(|s| s[1..].iter().copied()).collect();
@@ -185,6 +223,11 @@ pub fn plan_sorties(grid: &Grid, sink: CellId, tour: &[CellId], uav: &Uav, turna
 /// mission and fits the endurance, until no move helps (bounded).
 fn relocate(grid: &Grid, sink: CellId, sorties: &mut Vec<Tour>, uav: &Uav, turnaround_s: f64) {
     let d = |a: CellId, b: CellId| grid.distance_m(a, b);
+    // What flying through `c` between `a` and `b` adds to the flight.
+    let detour_s = |a: CellId, c: CellId, b: CellId| match uav.wind {
+        None => (d(a, c) + d(c, b) - d(a, b)) / uav.speed_mps,
+        Some(_) => uav.leg_s(grid, a, c) + uav.leg_s(grid, c, b) - uav.leg_s(grid, a, b),
+    };
     let mut times: Vec<f64> = sorties.iter().map(|s| sortie_time_s(grid, s, uav)).collect();
     let mut at: HashMap<CellId, (usize, usize)> = HashMap::new();
     for (k, s) in sorties.iter().enumerate() {
@@ -206,7 +249,7 @@ fn relocate(grid: &Grid, sink: CellId, sorties: &mut Vec<Tour>, uav: &Uav, turna
                 let saving = if s.len() == 2 {
                     times[k] + turnaround_s
                 } else {
-                    (d(prev, c) + d(c, next) - d(prev, next)) / uav.speed_mps + uav.hover_at_s(grid.own_hover_s(c))
+                    detour_s(prev, c, next) + uav.hover_at_s(grid.own_hover_s(c))
                 };
                 // Insertion points: next to the cell's neighbours in other
                 // sorties, and next to the sink when the cell touches it.
@@ -222,7 +265,7 @@ fn relocate(grid: &Grid, sink: CellId, sorties: &mut Vec<Tour>, uav: &Uav, turna
                     let t = &sorties[k2];
                     for e in [q, (q + t.len() - 1) % t.len()] {
                         let (u, w) = (t[e], t[(e + 1) % t.len()]);
-                        let cost = (d(u, c) + d(c, w) - d(u, w)) / uav.speed_mps + uav.hover_at_s(grid.own_hover_s(c));
+                        let cost = detour_s(u, c, w) + uav.hover_at_s(grid.own_hover_s(c));
                         let gain = saving - cost;
                         if gain > MIN_GAIN_S
                             && fits(times[k2] + cost, uav.usable_s)
@@ -275,10 +318,11 @@ pub fn reassign_cell(grid: &Grid, assignment: &mut Assignment, uavs: &[Uav], cel
     {
         let Some(owner) = assignment.owner[cell as usize] else { return false };
         let distance = |u: UavId| grid.distance_m(depots.home(u as usize), cell);
-        if uavs[owner as usize].reaches_cell(grid, distance(owner), cell) {
+        let home = |u: UavId| depots.home(u as usize);
+        if uavs[owner as usize].reaches_cell(grid, (home(owner), cell), distance(owner)) {
             return false;
         }
-        let capable = |u: UavId| uavs[u as usize].reaches_cell(grid, distance(u), cell);
+        let capable = |u: UavId| uavs[u as usize].reaches_cell(grid, (home(u), cell), distance(u));
         let by_neighbour =
             grid.neighbours(cell).filter_map(|nb| assignment.owner[nb as usize]).filter(|&u| capable(u)).min();
         let by_start = || {
@@ -306,12 +350,14 @@ pub fn check_reachable(grid: &Grid, depots: &Depots, starts: &[CellId], uavs: &[
     let from = if depots.is_single() { "the sink" } else { "its base" };
     for (k, (&start, uav)) in starts.iter().zip(uavs).enumerate() {
         let distance = grid.distance_m(depots.home(k), start);
-        if !uav.reaches(distance) {
+        if !uav.reaches_from(grid, (depots.home(k), start), distance) {
+            let needed = match uav.wind {
+                None => uav.flight_time_s(2.0 * distance, 1),
+                Some(_) => uav.out_and_back_s(grid, (depots.home(k), start), distance),
+            };
             return Err(PlanError::StartOutOfReach(format!(
-                "UAV {k} ({}) cannot reach even its start cell {start}, {distance:.0} m from {from}: a sortie there takes {:.0} s, its usable endurance is {:.0} s",
-                uav.name,
-                uav.flight_time_s(2.0 * distance, 1),
-                uav.usable_s
+                "UAV {k} ({}) cannot reach even its start cell {start}, {distance:.0} m from {from}: a sortie there takes {needed:.0} s, its usable endurance is {:.0} s",
+                uav.name, uav.usable_s
             )));
         }
     }
@@ -325,29 +371,30 @@ pub fn check_reachable(grid: &Grid, depots: &Depots, starts: &[CellId], uavs: &[
         }
     }
     for cell in (0..grid.len() as CellId).filter(|&c| !depots.occupies(c)) {
-        let mut nearest: Option<(f64, &Uav)> = None;
+        // The quickest way there and back so far: (distance, seconds, UAV).
+        let mut nearest: Option<(f64, f64, &Uav)> = None;
         let mut reached = false;
         for (home, list) in &homes {
             let distance = grid.distance_m(*home, cell);
-            let needed = |u: &Uav, d: f64| u.flight_time_over_s(grid, 2.0 * d, &[cell]);
-            if list.iter().any(|u| fits(needed(u, distance), u.usable_s)) {
+            let needed = |u: &Uav| u.out_and_back_s(grid, (*home, cell), distance);
+            if list.iter().any(|u| fits(needed(u), u.usable_s)) {
                 reached = true;
                 break;
             }
             for &u in list {
-                if nearest.is_none_or(|(d, n)| needed(u, distance) < needed(n, d)) {
-                    nearest = Some((distance, u));
+                let t = needed(u);
+                if nearest.is_none_or(|(_, best, _)| t < best) {
+                    nearest = Some((distance, t, u));
                 }
             }
         }
         if reached {
             continue;
         }
-        let (distance, quickest) = match nearest {
-            Some((d, u)) => (d, Some(u)),
-            None => (0.0, None),
+        let (distance, needed_s, quickest) = match nearest {
+            Some((d, t, u)) => (d, t, Some(u)),
+            None => (0.0, 0.0, None),
         };
-        let needed_s = quickest.map_or(0.0, |u| u.flight_time_over_s(grid, 2.0 * distance, &[cell]));
         let usable_s = uavs.iter().map(|u| u.usable_s).fold(0.0, f64::max);
         let share = quickest.and_then(|u| u.endurance_s.map(|e| u.usable_s / e)).unwrap_or(1.0);
         return Err(PlanError::OutOfEndurance {
@@ -373,7 +420,7 @@ pub fn check_bases_reach(grid: &Grid, bases: &[Base], uavs: &[Uav]) -> Result<()
             .map(|c| (grid.distance_m(base.id, c), c))
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let Some((distance, cell)) = nearest else { continue };
-        if base.uavs.iter().any(|&u| uavs[u].reaches_cell(grid, distance, cell)) {
+        if base.uavs.iter().any(|&u| uavs[u].reaches_cell(grid, (base.id, cell), distance)) {
             continue;
         }
         let best = base.uavs.iter().map(|&u| uavs[u].usable_s).fold(0.0, f64::max);
@@ -509,6 +556,8 @@ mod tests {
             hover_s: 5.0,
             climb_mps: 3.0,
             descent_mps: 1.5,
+            wind: None,
+            max_wind_mps: None,
             endurance_s: Some(usable_s),
             usable_s,
             batteries: None,

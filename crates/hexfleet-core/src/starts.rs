@@ -228,6 +228,8 @@ fn spread_by_angle(grid: &Grid, sink: CellId, ring: &[CellId], m: usize) -> Vec<
 ///     hover_s: 5.0,
 ///     climb_mps: 3.0,
 ///     descent_mps: 1.5,
+///     wind: None,
+///     max_wind_mps: None,
 ///     endurance_s: None,
 ///     usable_s: f64::INFINITY,
 ///     batteries: None,
@@ -238,7 +240,7 @@ fn spread_by_angle(grid: &Grid, sink: CellId, ring: &[CellId], m: usize) -> Vec<
 pub fn pair_with_fleet(grid: &Grid, sink: CellId, starts: &[CellId], uavs: &[Uav]) -> Result<Vec<CellId>, PlanError> {
     let u = starts.len().min(uavs.len());
     let distance: Vec<f64> = starts.iter().map(|&s| grid.distance_m(sink, s)).collect();
-    let works = |uav: usize, start: usize| uavs[uav].reaches(distance[start]);
+    let works = |uav: usize, start: usize| uavs[uav].reaches_from(grid, (sink, starts[start]), distance[start]);
     // start_of[uav] and uav_of[start]: the pairing so far.
     let mut uav_of: Vec<Option<usize>> = vec![None; u];
     let mut start_of: Vec<Option<usize>> = vec![None; u];
@@ -261,7 +263,10 @@ pub fn pair_with_fleet(grid: &Grid, sink: CellId, starts: &[CellId], uavs: &[Uav
                     v.name,
                     starts[nearest],
                     distance[nearest],
-                    v.flight_time_s(2.0 * distance[nearest], 1),
+                    match v.wind {
+                        None => v.flight_time_s(2.0 * distance[nearest], 1),
+                        Some(_) => v.out_and_back_s(grid, (sink, starts[nearest]), distance[nearest]),
+                    },
                     v.usable_s
                 )));
             }

@@ -196,7 +196,7 @@ fn polygon_plans_round_trip_through_their_file_byte_for_byte() {
     let s = scenario(l_shape(), vec![rect(100.0, 100.0, 150.0, 180.0)], 5.0, Method::Balanced, Layout::Cover);
     let p = plan(&s).unwrap();
     let text = p.to_json();
-    assert!(text.contains("\"schema_version\": 10"));
+    assert!(text.contains("\"schema_version\": 11"));
     let back = Plan::from_json(&text).unwrap();
     assert_eq!(back.to_json(), text);
     assert_eq!(plan(&s).unwrap().to_json(), text, "the same inputs give the same bytes");

@@ -131,7 +131,7 @@ fn only_the_uavs_needed_is_refused_where_it_does_not_apply() {
     let error = hexfleet_core::Plan::from_json(&p.to_json()).unwrap_err().to_string();
     assert!(error.contains("starts") && error.contains("fleet of"), "{error}");
     // An older schema has no such fleets.
-    let old = plan(&scenario).unwrap().to_json().replacen("\"schema_version\": 10", "\"schema_version\": 4", 1);
+    let old = plan(&scenario).unwrap().to_json().replacen("\"schema_version\": 11", "\"schema_version\": 4", 1);
     assert!(old.contains("\"schema_version\": 4"), "the version was not replaced");
     let error = hexfleet_core::Plan::from_json(&old).unwrap_err().to_string();
     assert!(error.contains("schema_version 5"), "{error}");

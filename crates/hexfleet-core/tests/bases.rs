@@ -23,7 +23,7 @@ fn xy(x_m: f64, y_m: f64) -> Place {
 /// fits its UAV's usable endurance, recomputed from the points.
 fn check_file(json: &str, usable_s: f64, speed: f64, hover: f64) {
     let v: Value = serde_json::from_str(json).unwrap();
-    assert_eq!(v["schema_version"], 10);
+    assert_eq!(v["schema_version"], 11);
     let cells = v["cells"].as_array().unwrap();
     let n = cells.len() as u64;
     let bases = v["bases"].as_array().unwrap();
@@ -111,6 +111,7 @@ fn a_fleet_file_names_each_uavs_base() {
         name: name.into(),
         speed_mps: 12.0,
         hover_s: 4.0,
+        max_wind_mps: None,
         endurance_s: Some(600.0),
         climb_mps: hexfleet_core::mission::DEFAULT_CLIMB_MPS,
         descent_mps: hexfleet_core::mission::DEFAULT_DESCENT_MPS,

@@ -173,14 +173,14 @@ fn plan_files_keep_the_camera_and_older_files_load() {
     assert_eq!(back.scenario.camera, p.scenario.camera);
     assert_eq!(back.to_json(), json, "not byte for byte");
     // A camera in a file that says it is older is refused, naming the field.
-    let claimed = json.replace("\"schema_version\": 10", "\"schema_version\": 7");
+    let claimed = json.replace("\"schema_version\": 11", "\"schema_version\": 7");
     assert!(Plan::from_json(&claimed).unwrap_err().to_string().contains("scenario.camera"));
     // An edited camera no longer gives the file's radius: refused on load.
     let edited = json.replace("\"focal_length_mm\": 12.29", "\"focal_length_mm\": 10.0");
     let edited = Plan::from_json(&edited).map(|_| ()).unwrap_err().to_string();
     assert!(edited.contains("altitude_m") && edited.contains("target GSD"), "{edited}");
     // A schema-7 file (no camera) still loads.
-    let old = plan(&Scenario::default()).unwrap().to_json().replace("\"schema_version\": 10", "\"schema_version\": 7");
+    let old = plan(&Scenario::default()).unwrap().to_json().replace("\"schema_version\": 11", "\"schema_version\": 7");
     assert!(Plan::from_json(&old).unwrap().scenario.camera.is_none());
 }
 

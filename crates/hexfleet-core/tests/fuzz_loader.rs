@@ -47,7 +47,12 @@ const PLAN_FIELDS: [&str; 13] = [
 ];
 
 /// The inputs of a scenario (its mission's included), as named in a file.
-const SCENARIO_FIELDS: [&str; 24] = [
+const SCENARIO_FIELDS: [&str; 29] = [
+    "wind.speed_mps",
+    "wind.from_deg",
+    "wind.gust",
+    "wind.min_ground_mps",
+    "max_wind_mps",
     "endurance_s",
     "turnaround_s",
     "reserve",
@@ -105,6 +110,7 @@ fn assert_names_what_is_wrong(err: &LoadError) -> Result<(), TestCaseError> {
                 PlanError::Terrain(_) => message.contains("terrain"),
                 PlanError::Camera(_) => message.contains("camera"),
                 PlanError::Points(_) => message.contains("point"),
+                PlanError::Wind(_) => message.contains("wind"),
             };
             prop_assert!(names, "the message names no scenario input: {}", message);
         }

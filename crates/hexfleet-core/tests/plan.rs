@@ -113,7 +113,7 @@ fn broken_files_name_what_is_wrong() {
     let text = plan(&Scenario::paper(200.0, Method::Cluster)).unwrap().to_json();
     let err = Plan::from_json("{\n  \"schema_version\": 1,\n  oops").unwrap_err();
     assert!(matches!(err, LoadError::Syntax { line: 3, .. }), "{err}");
-    let err = Plan::from_json(&text.replacen("\"schema_version\": 10", "\"schema_version\": 99", 1)).unwrap_err();
+    let err = Plan::from_json(&text.replacen("\"schema_version\": 11", "\"schema_version\": 99", 1)).unwrap_err();
     assert!(matches!(err, LoadError::Version { found: 99, .. }), "{err}");
     let err = Plan::from_json(&text.replacen("\"radius_m\": 20.0", "\"radius_m\": -3.0", 1)).unwrap_err();
     assert!(err.to_string().contains("radius_m"), "{err}");

@@ -36,7 +36,7 @@ fn scattered(count: usize) -> Vec<PointOfInterest> {
 /// within the usable endurance.
 fn check_file(json: &str, usable_s: f64) {
     let v: Value = serde_json::from_str(json).unwrap();
-    assert_eq!(v["schema_version"], 10);
+    assert_eq!(v["schema_version"], 11);
     let points: Vec<(f64, f64)> = v["scenario"]["points"]
         .as_array()
         .unwrap()
@@ -142,7 +142,7 @@ fn a_point_out_of_reach_and_coalition_formation_are_refused_with_reasons() {
 #[test]
 fn a_version_9_file_cannot_claim_points() {
     let p = plan(&points_scenario(scattered(30), (600.0, 500.0), 2, Method::Cluster)).unwrap();
-    let old = p.to_json().replacen("\"schema_version\": 10", "\"schema_version\": 9", 1);
+    let old = p.to_json().replacen("\"schema_version\": 11", "\"schema_version\": 9", 1);
     let text = Plan::from_json(&old).unwrap_err().to_string();
     assert!(text.contains("points missions need schema_version 10"), "{text}");
 }

@@ -305,16 +305,16 @@ fn seed_cost(grid: &Arc<Grid>, depots: &Depots, uavs: &[Uav], turnaround_s: f64)
     let d = grid.spacing_m();
     Box::new(move |uav, cell| {
         let u = &uavs[uav];
-        let step = d / u.speed_mps + u.hover_s;
+        let step = u.typical_s(d) + u.hover_s;
         if !u.limited() {
             return step;
         }
         let r = grid.point(cell).distance(homes[uav]);
         let by_hover =
-            if u.hover_s > 0.0 { ((u.usable_s - 2.0 * r / u.speed_mps) / u.hover_s).floor() } else { f64::INFINITY };
-        let by_legs = ((u.usable_s - d / u.speed_mps) / step).floor();
+            if u.hover_s > 0.0 { ((u.usable_s - u.typical_s(2.0 * r)) / u.hover_s).floor() } else { f64::INFINITY };
+        let by_legs = ((u.usable_s - u.typical_s(d)) / step).floor();
         let per_sortie = by_hover.min(by_legs).max(1.0);
-        step + (2.0 * r / u.speed_mps + turnaround_s) / per_sortie
+        step + (u.typical_s(2.0 * r) + turnaround_s) / per_sortie
     })
 }
 
@@ -485,6 +485,9 @@ pub struct Balanced {
     packing: Vec<Packing>,
     /// Per UAV: its mission time (optimally split sorties), as last measured.
     missions: Vec<f64>,
+    /// Per UAV in a wind: seconds per metre of its tour, as last measured
+    /// (its flight time in the wind less its hovers, over its length).
+    rates: Vec<std::cell::Cell<f64>>,
     /// Balancing mission times: the assignment and tours of the smallest
     /// measured makespan so far (the moves work on estimates, so a pass can
     /// make the real makespan worse).
@@ -537,7 +540,7 @@ impl Balanced {
     /// Whether `uavs` balance tour lengths (a uniform fleet without endurance).
     fn balances_lengths(uavs: &[Uav]) -> bool {
         uavs.windows(2).all(|w| (w[0].speed_mps, w[0].hover_s) == (w[1].speed_mps, w[1].hover_s))
-            && uavs.iter().all(|u| !u.limited())
+            && uavs.iter().all(|u| !u.limited() && u.wind.is_none())
     }
 
     /// Like [`Balanced::for_fleet`], from the given seed (balancing lengths
@@ -584,6 +587,7 @@ impl Balanced {
             passes: 0,
             packing: vec![Packing::UNLIMITED; uavs.len()],
             missions: vec![0.0; uavs.len()],
+            rates: uavs.iter().map(|u| std::cell::Cell::new(u.typical_s_per_m())).collect(),
             best: None,
             best_makespan: f64::INFINITY,
             by_length,
@@ -646,7 +650,9 @@ impl Balanced {
                 .collect();
             let options = TourOptions { or_opt: true, kicks: false };
             let homes = job.uavs.iter().map(|&u| self.home(u)).collect();
-            let mut planner = TourPlanner::with_options(Arc::clone(&self.grid), homes, chosen, options, initial);
+            let stretches = job.uavs.iter().map(|&u| self.uavs[u].stretch()).collect();
+            let mut planner =
+                TourPlanner::with_options(Arc::clone(&self.grid), homes, chosen, options, initial).in_wind(stretches);
             // Between passes on a large area, each changed tour is searched
             // around its changes only: it was a local optimum before a few
             // cells moved (the plan's tours are optimised in full at the end).
@@ -709,7 +715,7 @@ impl Balanced {
     /// flown length `length`) in optimally split sorties, and its mission time.
     fn measure_packing(&self, uav: usize, tour: &[CellId], length: f64) -> (Packing, f64) {
         let u = &self.uavs[uav];
-        let flight = u.flight_time_s(length, tour.len().saturating_sub(1));
+        let flight = self.flight_s(uav, tour, length);
         if !u.limited() || tour.len() <= 1 {
             return (Packing::UNLIMITED, flight);
         }
@@ -725,11 +731,37 @@ impl Balanced {
             // to the tour's mean distance from its base.
             let home = self.home(uav);
             let mean = tour[1..].iter().map(|&c| self.dist(home, c)).sum::<f64>() / (tour.len() - 1) as f64;
-            self.turnaround_s + 2.0 * mean / u.speed_mps
+            self.turnaround_s + self.per_m_s(uav, 2.0 * mean)
         };
         // One sortie holds up to the usable endurance; several hold what they hold on average.
         let capacity = if count > 1.0 { (flight / count).min(u.usable_s) } else { u.usable_s };
         (Packing { capacity_s: capacity, extra_sortie_s: extra_sortie.max(0.0) }, mission)
+    }
+
+    /// The flight time of `uav`'s closed `tour` of flown length `length`:
+    /// in a wind, every leg at its ground speed (and the tour's seconds per
+    /// metre kept for the estimates).
+    fn flight_s(&self, uav: usize, tour: &[CellId], length: f64) -> f64 {
+        let u = &self.uavs[uav];
+        if u.wind.is_none() {
+            return u.flight_time_s(length, tour.len().saturating_sub(1));
+        }
+        let flight = u.sortie_time_s(&self.grid, tour, length);
+        if length > 0.0 {
+            let hovers: f64 = tour[1..].iter().map(|&c| u.hover_at_s(self.grid.own_hover_s(c))).sum();
+            self.rates[uav].set((flight - hovers) / length);
+        }
+        flight
+    }
+
+    /// Seconds `uav` takes for `metres` of tour: at its speed in calm air,
+    /// at its tour's measured rate in a wind.
+    fn per_m_s(&self, uav: usize, metres: f64) -> f64 {
+        let u = &self.uavs[uav];
+        match u.wind {
+            None => metres / u.speed_mps,
+            Some(_) => metres * self.rates[uav].get(),
+        }
     }
 
     /// Estimated mission time of `uav` with a tour of `length` over `cells` cells.
@@ -737,7 +769,10 @@ impl Balanced {
         if self.by_length {
             return length;
         }
-        let flight = self.uavs[uav].flight_time_s(length, cells);
+        let flight = match self.uavs[uav].wind {
+            None => self.uavs[uav].flight_time_s(length, cells),
+            Some(_) => self.per_m_s(uav, length) + self.uavs[uav].hover_s * cells as f64,
+        };
         let p = &self.packing[uav];
         if !p.capacity_s.is_finite() {
             return flight;
@@ -918,7 +953,7 @@ impl Balanced {
         let from_time = self.time(from as usize, self.lengths[from as usize] - saving, m - 2);
         for &to in &takers {
             let home = self.home(to as usize);
-            if !self.uavs[to as usize].reaches(self.dist(home, cell)) {
+            if !self.uavs[to as usize].reaches_from(&self.grid, (home, cell), self.dist(home, cell)) {
                 continue;
             }
             let target = &self.tours[to as usize];
@@ -1317,7 +1352,12 @@ impl Balanced {
         let rates = self
             .uavs
             .iter()
-            .map(|u| if self.by_length { (1.0, 0.0) } else { (1.0 / u.speed_mps, u.hover_s) })
+            .enumerate()
+            .map(|(k, u)| match (self.by_length, u.wind) {
+                (true, _) => (1.0, 0.0),
+                (false, None) => (1.0 / u.speed_mps, u.hover_s),
+                (false, Some(_)) => (self.rates[k].get(), u.hover_s),
+            })
             .collect();
         let ruins = super::routes::ruins_for(self.grid.len(), self.tours.len());
         let tours = std::mem::take(&mut self.tours);

@@ -65,7 +65,11 @@ impl PointsBalanced {
     /// The search for `uavs` flying from `depots` over the points of `grid`
     /// (those no base occupies).
     pub fn new(grid: &Arc<Grid>, depots: &Depots, uavs: &[Uav]) -> PointsBalanced {
-        let times: Vec<(f64, f64)> = uavs.iter().map(|u| (1.0 / u.speed_mps, u.hover_s)).collect();
+        // In a wind, the mean seconds per metre over all directions (the
+        // search's distances are symmetric; the tours then get the exact
+        // wind-time search of the tour planner).
+        let per_m = |u: &Uav| if u.wind.is_none() { 1.0 / u.speed_mps } else { u.typical_s_per_m() };
+        let times: Vec<(f64, f64)> = uavs.iter().map(|u| (per_m(u), u.hover_s)).collect();
         PointsBalanced::with_times(grid, depots, &times)
     }
 

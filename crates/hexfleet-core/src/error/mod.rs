@@ -92,6 +92,9 @@ pub enum PlanError {
     /// The fleet (a fleet file, or a UAV of the fleet table) is unusable.
     #[error("invalid fleet: {0}")]
     Fleet(String),
+    /// The wind is unusable, or a UAV cannot fly in it.
+    #[error("wind: {0}")]
+    Wind(String),
     /// No UAV of the fleet can reach a cell and come back within its usable endurance.
     #[error(
         "cell {cell} is {distance_m:.0} m from the sink: a sortie to it takes at least {needed_s:.0} s, more than any UAV's usable endurance (at best {usable_s:.0} s); it needs an endurance of at least {endurance_s:.0} s"

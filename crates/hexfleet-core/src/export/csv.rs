@@ -3,8 +3,8 @@
 //! Columns: `uav,sortie,seq,cell,x_m,y_m,lat,lon,alt_m,eta_s,kind`. Each
 //! sortie (1-based) starts and ends at the sink (altitude 0 there); `seq`
 //! counts within the sortie; `eta_s` is the estimated arrival time from the
-//! sortie's take-off (flying at cruise speed, hovering over each
-//! cell); `kind` is `takeoff`, `cell`, `detour` (a turn point around a no-fly
+//! sortie's take-off (flying at cruise speed, in a wind at each leg's
+//! ground speed, hovering over each cell); `kind` is `takeoff`, `cell`, `detour` (a turn point around a no-fly
 //! zone on the way to `cell`), `climb` (a climb point over terrain) or
 //! `land`. A plan flown over terrain adds `terrain_m`, `alt_amsl_m` and
 //! `alt_agl_m` (the ground under each point, its altitude above mean sea

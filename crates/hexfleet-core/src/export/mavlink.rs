@@ -9,6 +9,7 @@ const MAV_CMD_NAV_LOITER_TIME: u16 = 19;
 pub(crate) const MAV_CMD_NAV_RETURN_TO_LAUNCH: u16 = 20;
 pub(crate) const MAV_CMD_NAV_TAKEOFF: u16 = 22;
 const MAV_CMD_CONDITION_YAW: u16 = 115;
+const MAV_CMD_DO_CHANGE_SPEED: u16 = 178;
 const MAV_CMD_DO_DIGICAM_CONTROL: u16 = 203;
 const MAV_CMD_DO_MOUNT_CONTROL: u16 = 205;
 const MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW: u16 = 1000;
@@ -39,7 +40,8 @@ impl Item {
     }
 }
 
-/// The items of `part` of `f`: take-off (first part), the gimbal's pitch
+/// The items of `part` of `f`: take-off (first part), in a wind the
+/// cruise airspeed (`DO_CHANGE_SPEED`, speed type airspeed), the gimbal's pitch
 /// (with a camera), one waypoint per point holding the hover time over a
 /// cell, a capture after each photo waypoint, return to launch (last part).
 ///
@@ -63,6 +65,12 @@ pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item>
             params: [0.0, 0.0, 0.0, nan, home.geo.lat_deg, home.geo.lon_deg, alt],
             cell: None,
         });
+    }
+    if windy(w) {
+        // In a wind the planned speed is the airspeed (speed type 0), the
+        // ground speed each leg then makes is the wind's.
+        let params = [0.0, f.speed_mps, -1.0, 0.0, 0.0, 0.0, 0.0];
+        out.push(Item { command: MAV_CMD_DO_CHANGE_SPEED, frame: MAV_FRAME_MISSION, params, cell: None });
     }
     if let Some(shot) = w.shot {
         let (command, params) = if ardupilot {
@@ -115,14 +123,19 @@ pub(crate) fn items(w: &Waypoints<'_>, f: &Flight, part: &Part<'_>) -> Vec<Item>
 
 /// Waypoints per mission file within `cap` items: each point takes one
 /// item, two with a PX4 capture, four with ArduPilot's yaw, capture and loiter;
-/// take-off, gimbal and return take at most three.
+/// take-off, gimbal and return take at most three (four with a wind's speed item).
 pub(crate) fn per_part(w: &Waypoints<'_>, cap: usize) -> usize {
     let per_point = match (w.shot, w.mission.firmware) {
         (None, _) => 1,
         (Some(_), Firmware::Px4) => 2,
         (Some(_), Firmware::ArduPilot) => 4,
     };
-    (cap.saturating_sub(3) / per_point).max(1)
+    (cap.saturating_sub(if windy(w) { 4 } else { 3 }) / per_point).max(1)
+}
+
+/// Whether the missions fly in a wind (and say their speed is an airspeed).
+fn windy(w: &Waypoints<'_>) -> bool {
+    w.mission.wind.is_some_and(|wind| !wind.is_calm())
 }
 
 /// One item of a MAVLink mission as the vehicle numbers it (the home

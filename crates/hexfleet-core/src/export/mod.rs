@@ -332,7 +332,7 @@ impl<'a> Waypoints<'a> {
                         let hovered = if flight.len() >= 2 && !q.detour { q.hover_s } else { 0.0 };
                         let dz = wp.alt_amsl_m.zip(q.alt_amsl_m).map_or(0.0, |(b, a)| b - a);
                         let vertical = spec.vertical_s(dz.max(0.0), (-dz).max(0.0));
-                        eta += hovered + q.local_m.distance(wp.local_m) / spec.speed_mps + vertical;
+                        eta += hovered + spec.straight_s(q.local_m, wp.local_m) + vertical;
                     }
                     wp.geo = frame.to_wgs84(wp.local_m);
                     wp.eta_s = eta;

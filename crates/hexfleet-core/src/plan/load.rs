@@ -21,30 +21,7 @@ impl Plan {
             }
         }
         let mut plan: Plan = serde_json::from_str(text).map_err(|e| syntax(&e))?;
-        if version == Some(1) && (plan.area.is_some() || plan.scenario.area.is_some()) {
-            let reason = "polygon areas need schema_version 2".into();
-            return Err(LoadError::Field { field: "area".into(), reason });
-        }
-        if version.is_some_and(|v| v < 5) && plan.scenario.fleet.only_needed {
-            let reason = "only_needed needs schema_version 5".into();
-            return Err(LoadError::Field { field: "scenario.fleet.only_needed".into(), reason });
-        }
-        if version.is_some_and(|v| v < 6) && (!plan.scenario.bases.is_empty() || !plan.bases.is_empty()) {
-            let reason = "several bases need schema_version 6".into();
-            return Err(LoadError::Field { field: "scenario.bases".into(), reason });
-        }
-        if version.is_some_and(|v| v < 7) && (plan.scenario.terrain.is_some() || plan.terrain.is_some()) {
-            let reason = "terrain needs schema_version 7".into();
-            return Err(LoadError::Field { field: "scenario.terrain".into(), reason });
-        }
-        if version.is_some_and(|v| v < 8) && plan.scenario.camera.is_some() {
-            let reason = "cameras need schema_version 8".into();
-            return Err(LoadError::Field { field: "scenario.camera".into(), reason });
-        }
-        if version.is_some_and(|v| v < 10) && plan.scenario.points.is_some() {
-            let reason = "points missions need schema_version 10".into();
-            return Err(LoadError::Field { field: "scenario.points".into(), reason });
-        }
+        refuse_newer_features(&plan, version)?;
         let legacy = version.is_some_and(|v| v < 3);
         if legacy {
             if plan.scenario.fleet != crate::fleet::Fleet::default() || !plan.sorties.is_empty() {
@@ -117,4 +94,40 @@ impl Plan {
 
 fn syntax(e: &serde_json::Error) -> LoadError {
     LoadError::Syntax { line: e.line(), column: e.column(), message: e.to_string() }
+}
+
+/// Refuses a file whose `version` (none: the current one) predates a
+/// feature it claims, naming the field and the version it needs.
+fn refuse_newer_features(plan: &Plan, version: Option<u64>) -> Result<(), LoadError> {
+    if version == Some(1) && (plan.area.is_some() || plan.scenario.area.is_some()) {
+        let reason = "polygon areas need schema_version 2".into();
+        return Err(LoadError::Field { field: "area".into(), reason });
+    }
+    if version.is_some_and(|v| v < 5) && plan.scenario.fleet.only_needed {
+        let reason = "only_needed needs schema_version 5".into();
+        return Err(LoadError::Field { field: "scenario.fleet.only_needed".into(), reason });
+    }
+    if version.is_some_and(|v| v < 6) && (!plan.scenario.bases.is_empty() || !plan.bases.is_empty()) {
+        let reason = "several bases need schema_version 6".into();
+        return Err(LoadError::Field { field: "scenario.bases".into(), reason });
+    }
+    if version.is_some_and(|v| v < 7) && (plan.scenario.terrain.is_some() || plan.terrain.is_some()) {
+        let reason = "terrain needs schema_version 7".into();
+        return Err(LoadError::Field { field: "scenario.terrain".into(), reason });
+    }
+    if version.is_some_and(|v| v < 8) && plan.scenario.camera.is_some() {
+        let reason = "cameras need schema_version 8".into();
+        return Err(LoadError::Field { field: "scenario.camera".into(), reason });
+    }
+    if version.is_some_and(|v| v < 10) && plan.scenario.points.is_some() {
+        let reason = "points missions need schema_version 10".into();
+        return Err(LoadError::Field { field: "scenario.points".into(), reason });
+    }
+    let fleet = &plan.scenario.fleet;
+    let max_wind = fleet.max_wind_mps.is_some() || fleet.uavs.iter().any(|u| u.max_wind_mps.is_some());
+    if version.is_some_and(|v| v < 11) && (plan.scenario.mission.wind.is_some() || max_wind) {
+        let reason = "wind needs schema_version 11".into();
+        return Err(LoadError::Field { field: "scenario.mission.wind".into(), reason });
+    }
+    Ok(())
 }

@@ -41,8 +41,10 @@ use crate::tour::Tour;
 /// the moment, the events and the first resumed sortie of each UAV; older
 /// files load with the schedule computed); version 10 points missions
 /// (`scenario.points`: each point's position in the local frame, its name
-/// and hover where given; the plan's cells are then the points).
-pub const SCHEMA_VERSION: u32 = 10;
+/// and hover where given; the plan's cells are then the points); version
+/// 11 the wind (`scenario.mission.wind`, the UAV types' `max_wind_mps`,
+/// flight times in the wind and the metrics' calm times and slowest leg).
+pub const SCHEMA_VERSION: u32 = 11;
 /// The oldest schema version this build reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 1;
 /// Largest plan file a reader should accept, bytes: a plan at the cell cap

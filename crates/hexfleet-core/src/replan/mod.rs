@@ -163,8 +163,20 @@ pub fn replan(plan: &Plan, request: &Request) -> Result<Plan, ReplanError> {
                 events.push(Event::Back { uav: u, at_s: at, x_m: here.x, y_m: here.y });
             }
             let base = plan.sorties[u].first().and_then(|s| s.first()).map_or(here, |&h| grid.point(h));
-            let leg = grid.area().map_or_else(|| here.distance(base), |a| a.router().leg_m(here, base));
-            Fate::Back { landing_s: at + leg / fleet.get(u).map_or(1.0, |v| v.speed_mps) }
+            let leg_s = match fleet.get(u) {
+                // In a wind, each stretch at its ground speed.
+                Some(v) if v.wind.is_some() => {
+                    let mut path = vec![here];
+                    path.extend(grid.area().map(|a| a.router().leg_bends(here, base)).unwrap_or_default());
+                    path.push(base);
+                    path.windows(2).map(|w| v.straight_s(w[0], w[1])).sum()
+                }
+                v => {
+                    let leg = grid.area().map_or_else(|| here.distance(base), |a| a.router().leg_m(here, base));
+                    leg / v.map_or(1.0, |v| v.speed_mps)
+                }
+            };
+            Fate::Back { landing_s: at + leg_s }
         } else {
             Fate::Flies
         };
@@ -386,6 +398,7 @@ fn add_uavs(scenario: &mut Scenario, plan: &Plan, fleet: &[Uav], added: &[usize]
         name: v.name.clone(),
         speed_mps: v.speed_mps,
         hover_s: v.hover_s,
+        max_wind_mps: v.max_wind_mps,
         endurance_s: v.endurance_s,
         climb_mps: v.climb_mps,
         descent_mps: v.descent_mps,
@@ -397,6 +410,7 @@ fn add_uavs(scenario: &mut Scenario, plan: &Plan, fleet: &[Uav], added: &[usize]
         scenario.fleet.uavs = fleet.iter().enumerate().map(|(u, v)| listed(u, v)).collect();
         scenario.fleet.endurance_s = None;
         scenario.fleet.batteries = None;
+        scenario.fleet.max_wind_mps = None;
         scenario.uavs_per_base.clear();
     }
     for &like in added {
@@ -467,7 +481,7 @@ fn plan_open(
     if !part.fleet.uavs.is_empty() {
         part.fleet.uavs = left.iter().map(|&u| scenario.fleet.uavs[u].clone()).collect();
     }
-    let tours = crate::run::tour_planner(&part, &sub.grid, &assignment).run_to_end();
+    let tours = crate::run::tour_planner(&part, &sub, &assignment).run_to_end();
     let mut sorties = crate::run::sortie_planner(&sub, tours).run_to_end();
     let mut starts: Vec<Option<CellId>> = assignment.starts.iter().map(|&s| Some(s)).collect();
     // Up to a size, the balanced method too (its seed grows from the

@@ -23,12 +23,12 @@ use crate::scenario::Prepared;
 
 /// The cost of cell `c` at `distance_m` from its base for `uav`, seconds.
 fn cost(uav: &Uav, step_m: f64, distance_m: f64, turnaround_s: f64) -> f64 {
-    let per_cell = step_m / uav.speed_mps + uav.hover_s;
+    let per_cell = uav.typical_s(step_m) + uav.hover_s;
     if !uav.limited() || per_cell <= 0.0 {
         return per_cell;
     }
     // Cells a sortie holds, and each one's share of the way out and back.
-    let out_and_back = 2.0 * distance_m / uav.speed_mps;
+    let out_and_back = uav.typical_s(2.0 * distance_m);
     let holds = ((uav.usable_s - out_and_back) / per_cell).max(1.0);
     per_cell + (out_and_back + turnaround_s) / holds
 }

@@ -264,15 +264,21 @@ impl Legs<'_> {
     }
 
     /// The flight time of a leg of `horizontal_m` by `uav`.
-    fn time_s(uav: &Uav, horizontal_m: f64, leg: &Flown) -> f64 {
-        horizontal_m / uav.speed_mps + uav.vertical_s(leg.climb_m, leg.descent_m)
+    fn time_s(&self, uav: &Uav, (a, b): (CellId, CellId), horizontal_m: f64, leg: &Flown) -> f64 {
+        let level = if uav.wind.is_some() { uav.leg_s(self.grid, a, b) } else { horizontal_m / uav.speed_mps };
+        level + uav.vertical_s(leg.climb_m, leg.descent_m)
     }
 
     /// The flight time of `sortie` (closed) by `uav`, from its legs.
     fn sortie_time_s(&self, sortie: &[CellId], legs: &[Flown], uav: &Uav) -> f64 {
         let horizontal = crate::tour::tour_length_m(self.grid, sortie);
         let vertical: f64 = legs.iter().map(|l| uav.vertical_s(l.climb_m, l.descent_m)).sum();
-        uav.flight_time_s(horizontal, sortie.len() - 1) + vertical
+        let level = if uav.wind.is_some() {
+            uav.sortie_time_s(self.grid, sortie, horizontal)
+        } else {
+            uav.flight_time_s(horizontal, sortie.len() - 1)
+        };
+        level + vertical
     }
 
     /// Each leg of `sortie` (closed back to its base) by UAV `k`.
@@ -337,8 +343,8 @@ impl Legs<'_> {
         let mut back = Vec::with_capacity(n);
         let mut prefix = vec![0.0; n];
         for (i, &c) in order.iter().enumerate() {
-            out.push(Legs::time_s(uav, d(home, c), &self.leg(k, home, c)?));
-            back.push(Legs::time_s(uav, d(c, home), &self.leg(k, c, home)?));
+            out.push(self.time_s(uav, (home, c), d(home, c), &self.leg(k, home, c)?));
+            back.push(self.time_s(uav, (c, home), d(c, home), &self.leg(k, c, home)?));
             let t = out[i] + back[i] + uav.hover_s;
             if !fits(t, uav.usable_s) {
                 return Err(TerrainError::OutOfEndurance {
@@ -349,7 +355,8 @@ impl Legs<'_> {
                 });
             }
             if i > 0 {
-                prefix[i] = prefix[i - 1] + Legs::time_s(uav, d(order[i - 1], c), &self.leg(k, order[i - 1], c)?);
+                prefix[i] = prefix[i - 1]
+                    + self.time_s(uav, (order[i - 1], c), d(order[i - 1], c), &self.leg(k, order[i - 1], c)?);
             }
         }
         let time = |i: usize, j: usize| out[i] + (prefix[j] - prefix[i]) + back[j] + uav.hover_s * (j - i + 1) as f64;

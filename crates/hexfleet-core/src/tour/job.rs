@@ -17,6 +17,7 @@ use crate::area::flown::AreaGrid;
 use crate::grid::{CellId, Grid};
 use crate::spatial::{Binning, Bounds, BucketGrid};
 use crate::step::{Meter, Sliced, UNITS_QUERY};
+use crate::wind::Stretch;
 
 /// What a job works on: the same at every step.
 #[derive(Clone, Copy)]
@@ -89,24 +90,33 @@ pub(super) struct TourJob {
     clearance: Vec<f64>,
     bounds: Bounds,
     metric: Option<Metric>,
+    /// In a wind, the stretch its points are searched in ([`crate::wind`]).
+    stretch: Option<Stretch>,
     stage: Stage,
 }
 
 impl TourJob {
     /// A job for the tour visiting `cells` from `sink` (the same cells at
     /// every [`TourJob::advance`]).
-    pub(super) fn new(grid: &Grid, sink: CellId, cells: &[CellId], options: TourOptions) -> TourJob {
+    pub(super) fn new(
+        grid: &Grid,
+        sink: CellId,
+        cells: &[CellId],
+        options: TourOptions,
+        stretch: Option<Stretch>,
+    ) -> TourJob {
+        let place = |p: DVec2| stretch.map_or(p, |s| s.apply(p));
         let area = grid.area_shared().filter(|area| !area.router().is_empty());
         let mut ids = Vec::with_capacity(cells.len() + 1);
         ids.push(sink);
         let mut points = Vec::with_capacity(cells.len() + 1);
-        points.push(grid.point(sink));
+        points.push(place(grid.point(sink)));
         let mut clearance = Vec::new();
         if let Some(area) = &area {
             clearance.push(area.clearance_m(sink));
         }
         let mut bounds = Bounds::default();
-        bounds.include(grid.point(sink));
+        bounds.include(place(grid.point(sink)));
         let stage = Stage::Collect(Sliced::new(cells.len()));
         TourJob {
             sink,
@@ -118,6 +128,7 @@ impl TourJob {
             clearance,
             bounds,
             metric: None,
+            stretch,
             stage,
         }
     }
@@ -169,6 +180,7 @@ impl TourJob {
                 return;
             }
             let p = grid.point(c);
+            let p = self.stretch.map_or(p, |s| s.apply(p));
             self.ids.push(c);
             self.points.push(p);
             self.bounds.include(p);
@@ -181,7 +193,9 @@ impl TourJob {
         }
         if let Some(area) = &self.area {
             let clearance = std::mem::take(&mut self.clearance);
-            self.metric = Some(Metric::with_clearance(Arc::clone(area), self.ids.clone().into(), clearance));
+            self.metric = Some(
+                Metric::with_clearance(Arc::clone(area), self.ids.clone().into(), clearance).stretched(self.stretch),
+            );
         }
         let (count, bucket_m) = (self.points.len(), grid.spacing_m());
         let nn = Binning::new(self.bounds, count, bucket_m);
@@ -328,6 +342,9 @@ impl TourJob {
         }
         let points = std::mem::take(&mut self.points);
         let mut run = TwoOpt::with_positions(points, order, pos, search).with_metric(self.metric.clone());
+        if let Some(stretch) = &self.stretch {
+            run = run.with_site_slack(stretch.factor);
+        }
         if let Some(points) = &focus {
             run = run.focused_on(points);
         }
@@ -375,7 +392,14 @@ impl TourJob {
             && let Some(order) = exact::optimal_order_by(run.points().len(), |a, b| run.distance(a as u32, b as u32))
         {
             let exact: Tour = order.iter().map(|&i| self.ids[i as usize]).collect();
-            if tour_length_m(grid, &exact) < tour_length_m(grid, &tour) - two_opt::MIN_GAIN_M {
+            let better = if self.stretch.is_some() {
+                // In a wind, by the stretched lengths the search measured.
+                let closed = |o: &[u32]| (0..o.len()).map(|k| run.distance(o[k], o[(k + 1) % o.len()])).sum::<f64>();
+                closed(&order) < closed(run.order()) - two_opt::MIN_GAIN_M
+            } else {
+                tour_length_m(grid, &exact) < tour_length_m(grid, &tour) - two_opt::MIN_GAIN_M
+            };
+            if better {
                 tour = exact;
             }
         }

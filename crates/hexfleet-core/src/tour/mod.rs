@@ -19,6 +19,7 @@ use glam::DVec2;
 
 use crate::grid::{CellId, Grid};
 use crate::step::{Meter, Progress, STEP_WORK, Step, StepMachine};
+use crate::wind::Stretch;
 use job::{Input, TourJob};
 
 pub use crate::choices::{TourOptions, Tours};
@@ -81,13 +82,26 @@ pub fn optimise_tour_with(
     options: TourOptions,
     initial: Option<&[CellId]>,
 ) -> Tour {
-    optimise_input(grid, sink, Input { cells, initial, focus: None }, options)
+    optimise_input(grid, sink, Input { cells, initial, focus: None }, options, None)
+}
+
+/// Like [`optimise_tour_with`], for the shortest flight time in the wind
+/// whose plane stretch is `stretch` ([`crate::wind`]; `None`: calm, the
+/// shortest length).
+pub fn optimise_tour_in(
+    grid: &Grid,
+    sink: CellId,
+    cells: &[CellId],
+    (options, stretch): (TourOptions, Option<Stretch>),
+    initial: Option<&[CellId]>,
+) -> Tour {
+    optimise_input(grid, sink, Input { cells, initial, focus: None }, options, stretch)
 }
 
 /// The tour of one UAV as `input` says (its cells, a tour to start from,
-/// the cells to focus on), optimised with `options`.
-fn optimise_input(grid: &Grid, sink: CellId, input: Input<'_>, options: TourOptions) -> Tour {
-    let mut job = TourJob::new(grid, sink, input.cells, options);
+/// the cells to focus on), optimised with `options` (in the plane stretched by `stretch`).
+fn optimise_input(grid: &Grid, sink: CellId, input: Input<'_>, options: TourOptions, stretch: Option<Stretch>) -> Tour {
+    let mut job = TourJob::new(grid, sink, input.cells, options, stretch);
     let mut meter = Meter { done: 0, until: u64::MAX };
     job.advance(grid, input, &mut meter);
     job.finish()
@@ -100,13 +114,14 @@ fn optimise_all(
     grid: &Grid,
     homes: &[CellId],
     cells: &[Vec<CellId>],
-    options: TourOptions,
+    (options, stretches): (TourOptions, &[Option<Stretch>]),
     (initial, focus): (&[Option<Tour>], &[Option<Vec<CellId>>]),
 ) -> Vec<Tour> {
     let solve = |(uav, cells): (usize, &Vec<CellId>)| {
         let initial = initial.get(uav).and_then(Option::as_deref);
         let focus = focus.get(uav).and_then(Option::as_deref);
-        optimise_input(grid, homes.get(uav).copied().unwrap_or(0), Input { cells, initial, focus }, options)
+        let stretch = stretches.get(uav).copied().flatten();
+        optimise_input(grid, homes.get(uav).copied().unwrap_or(0), Input { cells, initial, focus }, options, stretch)
     };
     #[cfg(not(target_arch = "wasm32"))]
     {
@@ -129,6 +144,8 @@ pub struct TourPlanner {
     options: TourOptions,
     /// Per UAV, where its starting tour changed (see [`TourPlanner::focused`]).
     focus: Vec<Option<Vec<CellId>>>,
+    /// Per tour, its UAV's wind stretch (see [`TourPlanner::in_wind`]).
+    stretches: Vec<Option<Stretch>>,
     tours: Vec<Tour>,
     job: Option<TourJob>,
     meter: Meter,
@@ -157,6 +174,7 @@ impl TourPlanner {
             initial,
             options,
             focus: Vec::new(),
+            stretches: Vec::new(),
             tours: Vec::new(),
             job: None,
             meter: Meter::default(),
@@ -169,6 +187,15 @@ impl TourPlanner {
     #[must_use]
     pub fn focused(mut self, focus: Vec<Option<Vec<CellId>>>) -> TourPlanner {
         self.focus = focus;
+        self
+    }
+
+    /// Each tour `i` is planned for the shortest flight time of a UAV
+    /// whose wind stretches the plane by `stretches[i]` ([`crate::fleet::Uav::stretch`];
+    /// `None` or none given: calm air, the shortest length).
+    #[must_use]
+    pub fn in_wind(mut self, stretches: Vec<Option<Stretch>>) -> TourPlanner {
+        self.stretches = stretches;
         self
     }
 
@@ -215,7 +242,14 @@ impl TourPlanner {
             (from..self.cells.len()).map(|u| self.initial.get(u).cloned().flatten()).collect();
         let focus: Vec<Option<Vec<CellId>>> =
             (from..self.cells.len()).map(|u| self.focus.get(u).cloned().flatten()).collect();
-        let done = optimise_all(&self.grid, &self.homes[from..], &self.cells[from..], self.options, (&initial, &focus));
+        let stretches = self.stretches.get(from..).unwrap_or_default();
+        let done = optimise_all(
+            &self.grid,
+            &self.homes[from..],
+            &self.cells[from..],
+            (self.options, stretches),
+            (&initial, &focus),
+        );
         self.tours.extend(done);
         self.tours.clone()
     }
@@ -231,8 +265,9 @@ impl StepMachine for TourPlanner {
         }
         // One UAV's job per step, as far as the step's budget goes.
         self.meter.start(STEP_WORK);
+        let stretch = self.stretches.get(uav).copied().flatten();
         let mut job = self.job.take().unwrap_or_else(|| {
-            TourJob::new(&self.grid, self.homes.get(uav).copied().unwrap_or(0), &self.cells[uav], self.options)
+            TourJob::new(&self.grid, self.homes.get(uav).copied().unwrap_or(0), &self.cells[uav], self.options, stretch)
         });
         let mut meter = self.meter;
         let done = job.advance(&self.grid, self.input(uav), &mut meter);

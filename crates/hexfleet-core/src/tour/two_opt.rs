@@ -28,6 +28,7 @@ use crate::area::flown::AreaGrid;
 use crate::grid::CellId;
 use crate::spatial::BucketGrid;
 use crate::step::{Meter, UNITS_QUERY};
+use crate::wind::Stretch;
 
 /// Flown distances between a tour's points, where they differ from straight
 /// ones: point `i` is cell `ids[i]` of a polygon area's grid. Candidate
@@ -42,6 +43,9 @@ pub struct Metric {
     area: Arc<AreaGrid>,
     ids: Arc<[CellId]>,
     clearance: Vec<f64>,
+    /// In a wind, the plane's stretch ([`crate::wind`]): distances are
+    /// then the stretched lengths of the flown legs.
+    stretch: Option<Stretch>,
 }
 
 impl std::fmt::Debug for Metric {
@@ -54,21 +58,39 @@ impl Metric {
     /// Flown distances between the cells `ids` of `area`'s grid.
     pub fn new(area: Arc<AreaGrid>, ids: Arc<[CellId]>) -> Metric {
         let clearance = ids.iter().map(|&c| area.clearance_m(c)).collect();
-        Metric { area, ids, clearance }
+        Metric { area, ids, clearance, stretch: None }
     }
 
     /// Like [`Metric::new`], with each point's clearance already looked up
     /// (`clearance[i]` of cell `ids[i]`).
     pub fn with_clearance(area: Arc<AreaGrid>, ids: Arc<[CellId]>, clearance: Vec<f64>) -> Metric {
-        Metric { area, ids, clearance }
+        Metric { area, ids, clearance, stretch: None }
     }
 
-    /// Flown distance between points `a` and `b`, `straight` metres apart.
+    /// The same metric over points stretched by `stretch` (a wind's).
+    #[must_use]
+    pub fn stretched(mut self, stretch: Option<Stretch>) -> Metric {
+        self.stretch = stretch;
+        self
+    }
+
+    /// Flown distance between points `a` and `b`, `straight` metres apart
+    /// (stretched metres in a wind: never less than the true straight
+    /// distance, so the clearance test stays safe).
     pub fn distance(&self, a: u32, b: u32, straight: f64) -> f64 {
         if self.clearance[a as usize] + self.clearance[b as usize] > straight {
             return straight;
         }
-        self.area.distance_m(self.ids[a as usize], self.ids[b as usize])
+        let (ca, cb) = (self.ids[a as usize], self.ids[b as usize]);
+        let Some(stretch) = &self.stretch else { return self.area.distance_m(ca, cb) };
+        let mut at = stretch.apply(self.area.point(ca));
+        let mut length = 0.0;
+        for bend in self.area.leg_bends(ca, cb) {
+            let next = stretch.apply(bend);
+            length += at.distance(next);
+            at = next;
+        }
+        length + at.distance(stretch.apply(self.area.point(cb)))
     }
 }
 
@@ -163,6 +185,13 @@ pub struct TwoOpt {
     /// Searching from some points only, with no sweep at the end
     /// ([`TwoOpt::focused_on`]).
     focused: bool,
+    /// A kick site's leg is longer than this many times the way to its
+    /// nearest point ([`TwoOpt::with_site_slack`]; 1 on the plain plane).
+    site_slack: f64,
+    /// Most rounds of kicks ([`KICK_ROUNDS`]; one on a stretched plane).
+    kick_rounds: u32,
+    /// Kicks of a round per site ([`KICKS_PER_SITE`]; fewer on a stretched plane).
+    kicks_per_site: u64,
 }
 
 /// Iterated local search: from a local optimum, a kick moves a short
@@ -298,7 +327,29 @@ impl TwoOpt {
             refill: Some(0),
             kicks: None,
             focused: false,
+            site_slack: 1.0,
+            kick_rounds: KICK_ROUNDS,
+            kicks_per_site: KICKS_PER_SITE,
         }
+    }
+
+    /// Kick sites are the points whose leg is longer than `slack` times
+    /// the way to their nearest point. On a lattice stretched along the
+    /// wind by `f` ([`crate::wind::Stretch`]) a leg to a neighbour is up to
+    /// `f` times the nearest one: with `slack = f` the sites stay the legs
+    /// that skip over cells, as on the plain lattice, instead of every leg
+    /// along the wind. A stretched plane's tours have many more sites (its
+    /// lattice has no ties between directions), so it kicks a quarter as
+    /// often per site, in one round: at 100,000 cells that keeps the kicks'
+    /// time near the plain lattice's for most of their gain.
+    #[must_use]
+    pub fn with_site_slack(mut self, slack: f64) -> TwoOpt {
+        self.site_slack = slack.max(1.0);
+        if slack > 1.0 {
+            self.kick_rounds = 1;
+            self.kicks_per_site = KICKS_PER_SITE / 4;
+        }
+        self
     }
 
     /// Searches from `points` only (queued in that order, and then the
@@ -735,7 +786,7 @@ impl TwoOpt {
         }
         let Some(kicks) = &mut self.kicks else { return };
         if kicks.left == 0 {
-            if kicks.round < KICK_ROUNDS && (kicks.round == 0 || kicks.kept > kicks.kept_before) {
+            if kicks.round < self.kick_rounds && (kicks.round == 0 || kicks.kept > kicks.kept_before) {
                 kicks.collecting = Some(0);
                 kicks.sites.clear();
                 return;
@@ -826,7 +877,7 @@ impl TwoOpt {
                     Some(list) if list[0] != NO_POINT => self.dist(p, list[0]),
                     _ => 0.0,
                 };
-                if self.dist(p, succ) > nearest + MIN_GAIN_M {
+                if self.dist(p, succ) > nearest * self.site_slack + MIN_GAIN_M {
                     kicks.sites.push(p);
                 }
             }
@@ -842,8 +893,8 @@ impl TwoOpt {
             kicks.collecting = None;
             let small = if n <= KICKS_SMALL_UPTO { (KICKS_SMALL * n as u64).min(KICKS_SMALL_MAX) } else { 0 };
             kicks.left =
-                if kicks.sites.is_empty() { 0 } else { (KICKS_PER_SITE * kicks.sites.len() as u64).max(small) };
-            kicks.round = if kicks.sites.is_empty() { KICK_ROUNDS } else { kicks.round + 1 };
+                if kicks.sites.is_empty() { 0 } else { (self.kicks_per_site * kicks.sites.len() as u64).max(small) };
+            kicks.round = if kicks.sites.is_empty() { self.kick_rounds } else { kicks.round + 1 };
             kicks.kept_before = kicks.kept;
         }
         self.kicks = Some(kicks);
