@@ -1352,7 +1352,7 @@ fn a_wind_set_in_the_panel_slows_the_plan_shows_its_arrow_and_the_dial_turns_it(
     plan.check().unwrap();
     let metrics = plan.metrics.wind.as_ref().expect("the wind's metrics");
     assert!(plan.metrics.makespan_s > calm, "{} vs calm {calm}", plan.metrics.makespan_s);
-    assert!((metrics.calm_makespan_s - plan.metrics.makespan_s).abs() > 1.0);
+    assert!(metrics.back_to_back_s > metrics.calm_makespan_s + 1.0, "the wind slows the same sorties");
     // The map's arrow says the wind; the timeline runs in wind time.
     let texts = painted_texts(&h);
     assert!(texts.iter().any(|(_, t)| t == "5.0 m/s from 270°"), "no wind label among the painted texts");

@@ -598,7 +598,7 @@ pub fn render(plan: &Plan, timings: &Timings) -> String {
         "flight",
         "mission",
         "idle",
-        if windy { format!(" {:>9}", "calm") } else { String::new() }
+        if windy { format!(" {:>9}", "calm b2b") } else { String::new() }
     );
     for (uav, u) in m.per_uav.iter().enumerate() {
         let share = if m.total_distance_m > 0.0 { 100.0 * u.distance_m / m.total_distance_m } else { 0.0 };

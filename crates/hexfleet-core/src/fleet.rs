@@ -309,7 +309,9 @@ impl Uav {
         fits(self.out_and_back_s(grid, (home, cell), distance_m), self.usable_s)
     }
 
-    /// Like [`Uav::reaches_from`], with `cell`'s own hover where it asks for one.
+    /// Whether a sortie from `home` to `cell` alone fits the usable
+    /// endurance, with `cell`'s own hover where it asks for one (in a wind
+    /// the same as [`Uav::reaches_from`]).
     pub fn reaches_cell(&self, grid: &crate::grid::Grid, (home, cell): (CellId, CellId), distance_m: f64) -> bool {
         fits(self.out_and_back_s(grid, (home, cell), distance_m), self.usable_s)
     }

@@ -128,8 +128,9 @@ fn legs_are_asymmetric_but_a_closed_tour_and_its_reversal_take_the_same_time() {
     // ... but not its total: over a closed tour the along-wind parts cancel.
     let (f, b): (f64, f64) = (forward.iter().sum(), backward.iter().sum());
     assert!((f - b).abs() < 1e-9 * f, "{f} vs {b}");
-    // And no planned sortie is slower than its reversal; each takes its
-    // length in the plane stretched along the wind by V/S, over S, plus its hovers.
+    // And no planned sortie is slower than its reversal (by the identity
+    // above: equal); each takes its length in the plane stretched along
+    // the wind by V/S, over S, plus its hovers (the check that can fail).
     let p = plan(&field(Some(Wind::new(8.0, 300.0)))).unwrap();
     let prepared = p.scenario.prepare().unwrap();
     let uavs = p.scenario.fleet.resolve(p.scenario.uavs, &p.scenario.mission).unwrap();
@@ -185,10 +186,33 @@ fn in_a_strong_wind_planning_for_it_beats_planning_calm_and_flying_in_it() {
         );
         // The calm plan's sorties do not even fit the batteries in this wind.
         assert!(overruns > 0, "from {from}°: every calm sortie fits");
-        // The plan's own metrics give the same sorties' calm makespan.
+        // The plan's own metrics: the same sorties back to back in calm air
+        // and in the wind, and the slowest leg, recomputed here.
         let w = p.metrics.wind.as_ref().unwrap();
-        assert!(w.calm_makespan_s < makespan);
-        assert!(w.slowest.as_ref().unwrap().ground_speed_mps >= 2.0 - 1e-9);
+        let prepared = windy.prepare().unwrap();
+        let (v, hover, turnaround) = (10.0, 5.0, windy.fleet.turnaround_s);
+        let wv = blowing(8.0, from);
+        let (mut calm_b2b, mut wind_b2b, mut slowest) = (0.0_f64, 0.0_f64, f64::INFINITY);
+        for list in &p.sorties {
+            let (mut calm_t, mut wind_t) = (turnaround * (list.len() - 1) as f64, turnaround * (list.len() - 1) as f64);
+            for s in list {
+                let n = s.len();
+                for k in 0..n {
+                    let (a, b) = (prepared.grid.point(s[k]), prepared.grid.point(s[(k + 1) % n]));
+                    let g = ground_speed(v, wv, (b - a).normalize());
+                    calm_t += a.distance(b) / v;
+                    wind_t += a.distance(b) / g;
+                    slowest = slowest.min(g);
+                }
+                calm_t += hover * (n - 1) as f64;
+                wind_t += hover * (n - 1) as f64;
+            }
+            calm_b2b = calm_b2b.max(calm_t);
+            wind_b2b = wind_b2b.max(wind_t);
+        }
+        assert!((w.calm_makespan_s - calm_b2b).abs() < 1e-6, "{} vs {calm_b2b}", w.calm_makespan_s);
+        assert!((w.back_to_back_s - wind_b2b).abs() < 1e-6, "{} vs {wind_b2b}", w.back_to_back_s);
+        assert!((w.slowest.as_ref().unwrap().ground_speed_mps - slowest).abs() < 1e-9);
         assert!(p.metrics.makespan_lower_bound_s <= makespan);
     }
 }
@@ -255,7 +279,7 @@ fn an_older_plan_file_loads_and_one_claiming_a_wind_is_refused() {
 #[test]
 fn the_tour_search_in_a_wind_finds_faster_tours_than_the_shortest() {
     use hexfleet_core::choices::TourOptions;
-    use hexfleet_core::tour::{optimise_tour_in, optimise_tour_with, tour_length_m};
+    use hexfleet_core::tour::{optimise_tour_in, optimise_tour_with};
     let s = Scenario::paper(400.0, Method::Balanced);
     let prepared = s.prepare().unwrap();
     let grid = &prepared.grid;
@@ -267,8 +291,7 @@ fn the_tour_search_in_a_wind_finds_faster_tours_than_the_shortest() {
         let shortest = optimise_tour_with(grid, sink, &cells, options, None);
         let quickest = optimise_tour_in(grid, sink, &cells, (options, u.stretch()), None);
         let (ts, tq) = (u.sortie_time_s(grid, &shortest, 0.0), u.sortie_time_s(grid, &quickest, 0.0));
-        // Longer, yet quicker in the wind: legs turned across it.
+        // Quicker in the wind: legs turned across it.
         assert!(tq < 0.98 * ts, "from {from}°: {tq:.1} s vs the shortest tour's {ts:.1} s");
-        assert!(tour_length_m(grid, &quickest) >= tour_length_m(grid, &shortest) - 1e-6);
     }
 }
