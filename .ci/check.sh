@@ -66,6 +66,7 @@ desktop_summary="$CARGO_TARGET_DIR/tmp/desktop-summary.json"
 desktop_area_summary="$CARGO_TARGET_DIR/tmp/desktop-area-summary.json"
 desktop_fleet_summary="$CARGO_TARGET_DIR/tmp/desktop-fleet-summary.json"
 rm -f "$desktop_summary" "$desktop_area_summary" "$desktop_fleet_summary"
+rm -rf "$CARGO_TARGET_DIR/tmp/desktop-export-qgc" "$CARGO_TARGET_DIR/tmp/desktop-export-qgc.zip"
 cargo test --workspace --lib --bins --tests --locked
 
 step "doc tests"

@@ -11,6 +11,8 @@ summaries="$CARGO_TARGET_DIR/tmp"
 for name in desktop-summary desktop-area-summary desktop-fleet-summary; do
   [ -s "$summaries/$name.json" ] || { echo "the UI tests wrote no $name.json in $summaries" >&2; exit 1; }
 done
+[ -d "$summaries/desktop-export-qgc" ] && [ -s "$summaries/desktop-export-qgc.zip" ] \
+  || { echo "the UI tests wrote no desktop-export-qgc (folder and .zip) in $summaries" >&2; exit 1; }
 [ -s dist/pkg/hexfleet-app_bg.wasm ] || { echo "no browser bundle in dist/ (bash .ci/web.sh build)" >&2; exit 1; }
 e2e_out="$CARGO_TARGET_DIR/e2e"
 mkdir -p "$e2e_out"
@@ -20,6 +22,7 @@ for run in $(seq "$runs"); do
   if ! (cd .ci/e2e && HEXFLEET_DIST="$PWD/../../dist" HEXFLEET_EXPECTED="$summaries/desktop-summary.json" \
     HEXFLEET_EXPECTED_AREA="$summaries/desktop-area-summary.json" \
     HEXFLEET_EXPECTED_FLEET="$summaries/desktop-fleet-summary.json" \
+    HEXFLEET_EXPECTED_EXPORT="$summaries/desktop-export-qgc" \
     HEXFLEET_EXAMPLE="$PWD/../../assets/examples/field.geojson" E2E_OUT="$e2e_out" node --test web.test.mjs); then
     echo "e2e run $run of $runs failed ($(( run - 1 )) passed before it)" >&2
     exit 1

@@ -44,7 +44,9 @@ if ! wasm-bindgen --version 2>/dev/null | grep -qx "wasm-bindgen $want"; then
   cargo install wasm-bindgen-cli --version "$want" --no-default-features
 fi
 
-# The end-to-end test's Node packages (pinned in .ci/e2e/package-lock.json).
-if [ ! -d .ci/e2e/node_modules/playwright-core ] || [ ! -d .ci/e2e/node_modules/pngjs ]; then
+# The browser build's wasm optimiser and the end-to-end test's Node packages
+# (pinned in .ci/e2e/package-lock.json).
+if [ ! -d .ci/e2e/node_modules/playwright-core ] || [ ! -d .ci/e2e/node_modules/pngjs ] \
+  || [ ! -x .ci/e2e/node_modules/.bin/wasm-opt ]; then
   (cd .ci/e2e && npm ci --no-audit --no-fund --silent)
 fi

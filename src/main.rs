@@ -78,6 +78,11 @@ fn main() {
     use eframe::wasm_bindgen::JsCast as _;
 
     eframe::WebLogger::init(log::LevelFilter::Info).ok();
+    // The same bundle is the page's planning worker (web/worker.js).
+    if hexfleet_app::worker::scope::in_worker() {
+        hexfleet_app::worker::scope::serve();
+        return;
+    }
     wasm_bindgen_futures::spawn_local(async {
         let Some(document) = eframe::web_sys::window().and_then(|w| w.document()) else { return };
         let Some(canvas) = document

@@ -55,6 +55,9 @@ pub struct Status {
     /// The map's tiles this frame: drawn at their level, from a coarser
     /// one while they load, not at all (none without a background).
     pub tiles: Option<Drawn>,
+    /// Where the plans are made: `"worker"` (a Web Worker, or natively the
+    /// planning thread) or `"in-frame"` (time slices of each frame).
+    pub planner: &'static str,
 }
 
 /// Frame numbers of input and its effect, kept over frames for the page's
@@ -123,6 +126,7 @@ impl PageState {
             "tiles": status.tiles.map(|t| serde_json::json!({
                 "zoom": t.zoom, "exact": t.exact, "coarser": t.coarser, "missing": t.missing,
             })),
+            "planner": status.planner,
             "targets": targets,
         })
     }
@@ -141,7 +145,7 @@ mod tests {
             enabled: true,
             focused: false,
         };
-        let status = Status { running: false, cells: 85, ready: true, zoom: 1.5, tiles: None };
+        let status = Status { running: false, cells: 85, ready: true, zoom: 1.5, tiles: None, planner: "worker" };
         let state = page.state(9, status, &[mark]);
         assert_eq!(
             state["targets"]["scenario.uavs_more"],
@@ -149,5 +153,6 @@ mod tests {
         );
         assert_eq!((state["frame"].as_u64(), state["released"].as_u64()), (Some(9), Some(7)));
         assert_eq!(state["ready"], serde_json::json!(true));
+        assert_eq!(state["planner"], serde_json::json!("worker"));
     }
 }

@@ -7,6 +7,8 @@ use egui::{Key, KeyboardShortcut, Modifiers};
 pub const OPEN: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
 /// File → Save plan.
 pub const SAVE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
+/// File → Save plan as.
+pub const SAVE_AS: KeyboardShortcut = KeyboardShortcut::new(Modifiers { shift: true, ..Modifiers::COMMAND }, Key::S);
 /// File → Export, in the format used last (QGroundControl at first).
 pub const EXPORT: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::E);
 /// Edit → Undo.
@@ -23,8 +25,10 @@ pub const FIT: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::F)
 pub enum Action {
     /// Open a plan file.
     Open,
-    /// Save the plan.
+    /// Save the plan (to its file, once it has one).
     Save,
+    /// Save the plan to a file of the user's choice.
+    SaveAs,
     /// Export the plan in the format used last.
     Export,
     /// Undo the last scenario edit.
@@ -42,6 +46,8 @@ pub fn take_shortcut(ctx: &egui::Context) -> Option<Action> {
     ctx.input_mut(|i| {
         if i.consume_shortcut(&OPEN) {
             Some(Action::Open)
+        } else if i.consume_shortcut(&SAVE_AS) {
+            Some(Action::SaveAs)
         } else if i.consume_shortcut(&SAVE) {
             Some(Action::Save)
         } else if i.consume_shortcut(&EXPORT) {
@@ -80,6 +86,7 @@ mod tests {
         for (modifiers, key) in [
             (egui::Modifiers::COMMAND, egui::Key::O),
             (egui::Modifiers::COMMAND, egui::Key::S),
+            (shift, egui::Key::S),
             (egui::Modifiers::COMMAND, egui::Key::E),
             (egui::Modifiers::COMMAND, egui::Key::Z),
             (shift, egui::Key::Z),
@@ -90,8 +97,16 @@ mod tests {
             h.key_press_modifiers(modifiers, key);
             h.step();
         }
-        let expected =
-            [Action::Open, Action::Save, Action::Export, Action::Undo, Action::Redo, Action::Redo, Action::Fit];
+        let expected = [
+            Action::Open,
+            Action::Save,
+            Action::SaveAs,
+            Action::Export,
+            Action::Undo,
+            Action::Redo,
+            Action::Redo,
+            Action::Fit,
+        ];
         assert_eq!(h.state().as_slice(), expected.as_slice());
     }
 }

@@ -321,8 +321,41 @@ fn the_desktop_apps_plan_summary_for_the_browser_test() {
     assert_complete(h.state(), 4, 46);
     let summary = hexfleet_app::page::plan_summary(h.state().plan().unwrap());
     assert_eq!(summary["cells"], 85);
-    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("desktop-summary.json");
-    hexfleet_core::io::write_atomic(&path, summary.to_string().as_bytes()).unwrap();
+    let tmp = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    hexfleet_core::io::write_atomic(&tmp.join("desktop-summary.json"), summary.to_string().as_bytes()).unwrap();
+    // The same plan's QGroundControl export, as a folder and as File →
+    // Export as .zip writes it: the browser's one download must unpack to
+    // exactly the folder's files (checked there with Python's zipfile).
+    let folder = tmp.join("desktop-export-qgc");
+    h.state_mut().export_to(hexfleet_core::export::Format::Qgc, &folder);
+    assert!(h.state().file_status().unwrap().is_ok(), "{:?}", h.state().file_status());
+    let archive = tmp.join("desktop-export-qgc.zip");
+    h.state_mut().export_zip_to(hexfleet_core::export::Format::Qgc, &archive);
+    let status = h.state().file_status().unwrap().clone();
+    assert!(status.is_ok() && status.text().contains("as "), "{status:?}");
+    let bytes = std::fs::read(&archive).unwrap();
+    assert_eq!(&bytes[..4], b"PK\x03\x04", "not a zip archive");
+    assert_eq!(std::fs::read_dir(&folder).unwrap().count(), 4);
+}
+
+#[test]
+fn save_writes_again_to_the_file_the_plan_was_saved_to_and_clears_the_mark() {
+    let mut h = harness();
+    wait_for_plan(&mut h);
+    let dir = std::env::temp_dir().join(format!("hexfleet-app-save-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("mission.json");
+    h.state_mut().save_to(&path);
+    assert_eq!(h.state().window_title(), "mission.json — hexfleet");
+    h.get_by_label("+").click();
+    wait_for_plan(&mut h);
+    assert!(h.state().window_title().starts_with("• "), "{}", h.state().window_title());
+    // Ctrl+S: no dialog, the same file, the mark gone.
+    press(&mut h, egui::Modifiers::COMMAND, egui::Key::S);
+    assert_eq!(h.state().window_title(), "mission.json — hexfleet");
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), h.state().plan_text().unwrap());
+    assert!(h.state().plan_text().unwrap().contains("\"uavs\": 5"));
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// An in-memory stand-in for eframe's settings file.

@@ -7,196 +7,42 @@
 // Screenshots go to $E2E_OUT (default: /tmp/hexfleet-e2e).
 // Usage: HEXFLEET_DIST=dist HEXFLEET_EXPECTED=desktop-summary.json node --test web.test.mjs
 // (desktop-summary.json: the desktop app's plan summary, written by the UI tests.)
-import { chromium } from "playwright-core";
 import { PNG } from "pngjs";
-import http from "node:http";
 import fs from "node:fs";
 import path from "node:path";
 import assert from "node:assert/strict";
 import { test } from "node:test";
 import { startTileServer, tileColour } from "./tile-server.mjs";
+import { spawnSync } from "node:child_process";
+import {
+  out, serve, launch, colourCounts, uiState, planWhere, summary, target, clickUntil, openFileMenu,
+  openThroughMenu, typeInto, parkPointer, settledShot, recorder, frameStats, shown, openPage,
+} from "./page.mjs";
 
-const dist = path.resolve(process.env.HEXFLEET_DIST ?? "dist");
 const expected = JSON.parse(fs.readFileSync(process.env.HEXFLEET_EXPECTED, "utf8"));
 const expectedArea = JSON.parse(fs.readFileSync(process.env.HEXFLEET_EXPECTED_AREA, "utf8"));
 const expectedFleet = JSON.parse(fs.readFileSync(process.env.HEXFLEET_EXPECTED_FLEET, "utf8"));
 const example = path.resolve(process.env.HEXFLEET_EXAMPLE ?? "../../assets/examples/field.geojson");
-const out = process.env.E2E_OUT ?? "/tmp/hexfleet-e2e";
-fs.mkdirSync(out, { recursive: true });
+// The desktop app's QGroundControl export of the default plan: the folder and
+// its File → Export as .zip (written by the UI tests).
+const expectedExport = process.env.HEXFLEET_EXPECTED_EXPORT;
 
-const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".json": "application/json", ".png": "image/png" };
-function serve() {
-  return new Promise((resolve) => {
-    const server = http.createServer((req, res) => {
-      const url = new URL(req.url, "http://127.0.0.1");
-      const file = path.join(dist, url.pathname === "/" ? "index.html" : decodeURIComponent(url.pathname));
-      if (!file.startsWith(dist) || !fs.existsSync(file)) { res.writeHead(404); res.end(); return; }
-      res.writeHead(200, { "Content-Type": types[path.extname(file)] ?? "application/octet-stream" });
-      fs.createReadStream(file).pipe(res);
-    });
-    server.listen(0, "127.0.0.1", () => resolve(server));
-  });
-}
-
-// The twelve UAV colours of the palette (hexfleet_core::palette).
-const UAV = [[66, 133, 244], [234, 67, 53], [52, 168, 83], [251, 188, 5], [171, 71, 188]];
-function colourCounts(png, rect) {
-  const counts = UAV.map(() => 0);
-  let grey = 0;
-  for (let y = rect.y0; y < rect.y1; y++) {
-    for (let x = rect.x0; x < rect.x1; x++) {
-      const i = (y * png.width + x) * 4;
-      const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
-      UAV.forEach((c, k) => { if (Math.abs(r - c[0]) + Math.abs(g - c[1]) + Math.abs(b - c[2]) < 12) counts[k]++; });
-      if (Math.abs(r - 236) + Math.abs(g - 238) + Math.abs(b - 242) < 6) grey++;
-    }
-  }
-  return { counts, grey };
-}
-
-// The app's UI state, as it published it at the end of its latest frame
-// (src/page.rs): frame numbers, fleet size, run going, ready, tiles, and
-// where the widgets a script clicks were drawn ("targets", CSS pixels).
-async function uiState(page) {
-  const text = await page.textContent("#ui_state");
-  return text ? JSON.parse(text) : null;
-}
-
-// Waits until the app is ready (a plan shown, no run going, nothing pending)
-// and its plan summary holds `value` at `path` ("uavs", "fleet.endurance_s",
-// ...), then returns the summary. A cold machine took 5.7 s for the first
-// plan, and far more under load: the default leaves room for that.
-async function planWhere(page, path, value, timeout = 240_000) {
-  await page.waitForFunction(([path, value]) => {
-    const s = document.getElementById("ui_state")?.textContent;
-    const p = document.getElementById("plan_summary")?.textContent;
-    return Boolean(s && p && JSON.parse(s).ready && path.split(".").reduce((o, k) => o?.[k], JSON.parse(p)) === value);
-  }, [path, value], { timeout });
-  return JSON.parse(await page.textContent("#plan_summary"));
-}
-
-const summary = (page, uavs) => planWhere(page, "uavs", uavs);
-
-// Waits until the app has drawn the widget `name` where it takes a click
-// (or, with `focused`, with or without the keyboard focus), and returns its
-// centre. A widget is listed only in a frame that drew it for real, so a
-// menu entry is listed once its menu is open.
-async function target(page, name, { focused, timeout = 60_000 } = {}) {
-  const handle = await page.waitForFunction(([name, focused]) => {
-    const t = document.getElementById("ui_state")?.textContent;
-    const r = t && JSON.parse(t).targets?.[name];
-    if (!r || !r.enabled || (focused !== null && r.focused !== focused)) return null;
-    return { x: r.x + r.w / 2, y: r.y + r.h / 2 };
-  }, [name, focused ?? null], { timeout });
-  return handle.jsonValue();
-}
-
-// Clicks the widget `name` once the app shows it, waits until the app saw
-// the click (a frame with the pointer's release: a busy machine can take
-// long to draw one), then for `done` (a promise-returning function: the
-// click's effect). A click can race a layout change between reading the
-// place and clicking it, so a click without its effect is made again, three
-// times at most. `already` (when given) says whether the effect came late
-// after all: a menu's button toggles it, and a second click would close it.
-// Each miss is logged with the app's state and a screenshot.
-async function clickUntil(page, name, done, already) {
-  let failure;
-  for (let attempt = 1; attempt <= 3; attempt++) {
-    if (attempt > 1 && already && (await already())) return;
-    const before = await uiState(page);
-    const at = await target(page, name);
-    await page.mouse.click(at.x, at.y);
-    await page.waitForFunction((released) => {
-      const t = document.getElementById("ui_state")?.textContent;
-      return t && JSON.parse(t).released > released;
-    }, before?.released ?? 0, { timeout: 120_000 });
-    try {
-      return await done();
-    } catch (e) {
-      failure = e;
-      const now = await uiState(page);
-      console.log(`click on ${name} at (${at.x}, ${at.y}), try ${attempt}: no effect ` +
-        `(${String(e.message).split("\n")[0]}); frames ${before?.frame} to ${now?.frame}, the release seen in ` +
-        `frame ${now?.released}, ready ${now?.ready}, running ${now?.running}, shown: ${Object.keys(now?.targets ?? {}).join(" ")}`);
-      await page.screenshot({ path: path.join(out, `web-missed-${name}-${attempt}.png`) });
-    }
-  }
-  throw failure;
-}
-
-// Opens the File menu until `entry` is listed in it.
-const openFileMenu = (page, entry) =>
-  clickUntil(page, "menu.file", () => target(page, entry, { timeout: 30_000 }), () => shown(page, entry));
-
-// The widget is shown in the app's latest frame.
-async function shown(page, name) {
-  return Boolean((await uiState(page))?.targets?.[name]);
-}
-
-// Opens File → `entry` (a menu entry that asks for a file through rfd) and
-// answers with `file`. rfd opens the browser's file chooser at once when
-// the click still counts as a user activation; otherwise (a frame that
-// came late) it shows its own overlay with a file input. Both are answered.
-async function openThroughMenu(page, entry, file) {
-  let failure;
-  for (let attempt = 1; attempt <= 3; attempt++) {
-    if (!(await shown(page, entry))) {
-      await openFileMenu(page, entry);
-    }
-    const at = await target(page, entry);
-    const chooser = page.waitForEvent("filechooser", { timeout: 30_000 }).then((c) => ({ chooser: c }), () => null);
-    const overlay = page.waitForSelector("#rfd-overlay:not(.hidden) #rfd-input", { state: "attached", timeout: 30_000 })
-      .then((input) => ({ input }), () => null);
-    await page.mouse.click(at.x, at.y);
-    const got = await Promise.race([chooser, overlay]);
-    if (got?.chooser) return got.chooser.setFiles(file);
-    if (got?.input) {
-      console.log(`${entry}: rfd showed its overlay (no user activation left), answered there`);
-      return got.input.setInputFiles(file);
-    }
-    failure = new Error(`${entry}: neither a file chooser nor rfd's overlay came (try ${attempt})`);
-    console.log(failure.message);
-  }
-  throw failure;
-}
-
-// Types `text` into the value `name` (a click opens it for typing; Enter
-// commits it) and waits until the app took it (the value lost the focus).
-async function typeInto(page, name, text) {
-  await clickUntil(page, name, () => target(page, name, { focused: true, timeout: 20_000 }));
-  await page.keyboard.press("Control+A");
-  await page.keyboard.type(text);
-  await page.keyboard.press("Enter");
-  await target(page, name, { focused: false });
-}
-
-// Moves the pointer off every widget and the map (hover texts and the
-// map's hover read-out would change the picture).
-const parkPointer = (page) => page.mouse.move(1, 799);
-
-// A screenshot once the page shows the same picture twice running: the app
-// draws only when something changes, so two equal pictures mean the frames
-// after the last change have been drawn.
-async function settledShot(page, file) {
-  let previous;
-  for (let k = 0; k < 30; k++) {
-    const shot = await page.screenshot();
-    if (previous && shot.equals(previous)) {
-      fs.writeFileSync(file, shot);
-      return shot;
-    }
-    previous = shot;
-  }
-  fs.writeFileSync(file, previous);
-  throw new Error(`the page kept changing (${file})`);
-}
-
-function launch() {
-  return chromium.launch({
-    executablePath: "/usr/bin/chromium",
-    args: ["--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
-      "--disable-background-networking", "--disable-component-update", "--disable-sync"],
-  });
+// Checks with Python's zipfile (not the product's zip code) that the archive
+// `zip` holds exactly the files of `folder`, byte for byte: their count.
+function sameFilesAsFolder(zip, folder) {
+  const script = [
+    "import os, sys, zipfile",
+    "archive = zipfile.ZipFile(sys.argv[1])",
+    "assert archive.testzip() is None, 'a corrupt entry'",
+    "names, files = sorted(archive.namelist()), sorted(os.listdir(sys.argv[2]))",
+    "assert names == files, f'{names} against {files}'",
+    "for n in names:",
+    "    assert archive.read(n) == open(os.path.join(sys.argv[2], n), 'rb').read(), f'{n} differs'",
+    "print(len(names))",
+  ].join("\n");
+  const run = spawnSync("python3", ["-c", script, zip, folder], { encoding: "utf8" });
+  assert.equal(run.status, 0, `${zip} against ${folder}: ${run.stderr}`);
+  return Number(run.stdout.trim());
 }
 
 test("the browser opens the example field through its file input and plans it as the desktop does", async () => {
@@ -204,9 +50,7 @@ test("the browser opens the example field through its file input and plans it as
   const port = server.address().port;
   const browser = await launch();
   try {
-    const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
-    const errors = [];
-    page.on("pageerror", (e) => errors.push(String(e)));
+    const { page, errors } = await openPage(browser);
     await page.goto(`http://127.0.0.1:${port}/?tiles=off`);
     await summary(page, 4);
     // File → Open area…: the app asks rfd for a file.
@@ -231,9 +75,7 @@ test("the browser build plans, redraws on edits and matches the desktop", async 
   const port = server.address().port;
   const browser = await launch();
   try {
-    const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
-    const errors = [];
-    page.on("pageerror", (e) => errors.push(String(e)));
+    const { page, errors } = await openPage(browser);
     const started = Date.now();
     await page.goto(`http://127.0.0.1:${port}/?tiles=off`);
     const first = await summary(page, 4);
@@ -287,11 +129,12 @@ test("the browser splits sorties within an endurance as the desktop does", async
   const port = server.address().port;
   const browser = await launch();
   try {
-    const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
-    const errors = [];
-    page.on("pageerror", (e) => errors.push(String(e)));
-    await page.goto(`http://127.0.0.1:${port}/?tiles=off`);
+    const { page, errors } = await openPage(browser);
+    // The in-frame planner (the fallback where a page cannot have a
+    // worker) makes the same plans.
+    await page.goto(`http://127.0.0.1:${port}/?tiles=off&worker=off`);
     await summary(page, 4);
+    assert.equal((await uiState(page)).planner, "in-frame");
     // Fleet → Endurance (1500 s: one sortie each), then 100 s typed into its value.
     await clickUntil(page, "fleet.endurance", () => target(page, "fleet.endurance_value", { timeout: 20_000 }));
     await planWhere(page, "fleet.endurance_s", 1500);
@@ -316,9 +159,7 @@ test("the browser draws the example field over the loopback tile server's tiles"
   const template = `http://127.0.0.1:${tiles.port}/{z}/{x}/{y}.png`;
   const browser = await launch();
   try {
-    const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
-    const errors = [];
-    page.on("pageerror", (e) => errors.push(String(e)));
+    const { page, errors } = await openPage(browser);
     await page.goto(`http://127.0.0.1:${port}/?tiles=${encodeURIComponent(template)}`);
     await summary(page, 4);
     await openThroughMenu(page, "file.open_area", example);
@@ -372,55 +213,208 @@ test("the browser draws the example field over the loopback tile server's tiles"
   }
 });
 
-test("the page answers a click within a few frames while it plans 100,000 cells", async () => {
+test("the page keeps its frames short and answers a click in the next frame while a worker plans 100,000 cells", async () => {
   const server = await serve();
   const port = server.address().port;
   const browser = await launch();
   try {
-    const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
-    const errors = [];
-    page.on("pageerror", (e) => errors.push(String(e)));
+    const { page, errors } = await openPage(browser);
+    // The page measures its own frames: the time its thread spends in each
+    // frame's callbacks, and the gaps between frames (page.mjs).
+    await page.addInitScript(recorder);
     await page.goto(`http://127.0.0.1:${port}/?tiles=off`);
     await summary(page, 4);
+    assert.equal((await uiState(page)).planner, "worker", "the page does not plan in a Web Worker");
     // Length and width 10,194 m: 99,960 cells at r = 20 m (the bench's 100k square).
     await typeInto(page, "scenario.length", "10194");
+    await page.evaluate(() => { window.__gaps = []; window.__work = []; window.__recording = true; });
     await typeInto(page, "scenario.width", "10194");
-    await page.waitForFunction(() => {
-      const t = document.getElementById("ui_state")?.textContent;
-      const s = t && JSON.parse(t);
-      return s && s.running && s.cells > 99_000;
-    }, null, { timeout: 60_000 });
-    // Frames keep coming while the run goes (the worker gets a slice of
-    // each): five more frames are drawn before it ends. How many come in a
-    // second measures the machine (a busy one draws fewer): logged, not
-    // checked.
-    const a = await uiState(page);
-    const since = Date.now();
-    await page.waitForFunction((first) => {
-      const s = JSON.parse(document.getElementById("ui_state").textContent);
-      return s.frame >= first + 5;
-    }, a.frame, { timeout: 120_000 });
-    const b = await uiState(page);
-    const perSecond = ((b.frame - a.frame) * 1000 / Math.max(1, Date.now() - since)).toFixed(1);
-    assert.ok(b.running && b.cells > 99_000, "the 100k run ended before five more frames came: no frames while planning?");
+    // Every frame until the plan of 99,960 cells is shown counts.
+    const first = await planWhere(page, "cells", 99_960);
+    assert.equal(first.uavs, 4);
+    const { work, gaps } = await page.evaluate(() => {
+      window.__recording = false;
+      return { work: window.__work, gaps: window.__gaps };
+    });
+    const w = frameStats(work);
+    const g = frameStats(gaps);
+    const f = (x) => x.toFixed(1);
+    console.log(`100k in a worker: the page's thread per frame: ${w.frames} frames, median ${f(w.median)} ms, ` +
+      `p99 ${f(w.p99)} ms, longest ${f(w.longest)} ms; gaps between frames: median ${f(g.median)} ms, ` +
+      `p99 ${f(g.p99)} ms, longest ${f(g.longest)} ms`);
+    assert.ok(w.frames >= 5, `only ${w.frames} frames while planning`);
+    assert.ok(w.median < 20, `the median frame took ${f(w.median)} ms of the page's thread`);
+    assert.ok(w.longest < 100, `a frame took ${f(w.longest)} ms of the page's thread`);
+
+    // A click while a run goes: "+" starts a run of 100k cells, and a
+    // second "+" at once lands in it (the worker plans 100k cells in a few
+    // seconds: should the run be over before the second click, another
+    // "+" starts the next one). The frame that received the click's release
+    // changed the fleet size (or the next one did).
+    let uavs = 4;
+    const more = async () => {
+      uavs += 1;
+      await clickUntil(page, "scenario.uavs_more", () => page.waitForFunction((n) =>
+        JSON.parse(document.getElementById("ui_state").textContent).uavs === n, uavs, { timeout: 30_000 }));
+    };
+    await more();
+    // The page mid-plan, at once (a software rasteriser takes a while to draw it).
     await page.screenshot({ path: path.join(out, "web-100k-running.png") });
-    // "+" while the run goes: the panel shows five UAVs a few frames later.
-    const before = await uiState(page);
-    assert.ok(before.running, "the run ended before the click");
-    await clickUntil(page, "scenario.uavs_more", () => page.waitForFunction(() =>
-      JSON.parse(document.getElementById("ui_state").textContent).uavs === 5, null, { timeout: 30_000 }));
+    let before = await uiState(page);
+    console.log(`the screenshot web-100k-running.png was taken ${before.running ? "while the run went" : "after the run"}`);
+    for (let attempt = 1; attempt < 4 && !before.running; attempt++) {
+      console.log(`the ${uavs}-UAV run ended before the next click: one UAV more again`);
+      await more();
+      before = await uiState(page);
+    }
+    assert.ok(before.running && before.cells === 99_960, "no run of 100k cells going before the click");
+    await more();
     const after = await uiState(page);
-    // The frame that received the click's release changed the fleet size
-    // (or the next one did): planning never holds input back.
     const answered = after.uavs_changed - after.released;
-    console.log(`100k: ${perSecond} frames a second while planning; the click answered ${answered} frames after its release, ` +
-      `${after.frame - before.frame} frames from sending it to reading the answer`);
+    console.log(`the click during the run answered ${answered} frames after its release`);
     assert.ok(after.released > before.frame, "the click's release was never seen");
     assert.ok(answered >= 0 && answered <= 1, `the click was answered ${answered} frames after its release`);
     assert.ok(after.running, "the click did not start a new run");
+    const last = await planWhere(page, "uavs", uavs);
+    assert.equal(last.cells, 99_960);
     assert.deepEqual(errors, []);
   } finally {
     await browser.close();
     server.close();
+  }
+});
+
+test("the browser's export is one zip of exactly the desktop's export files", async () => {
+  const server = await serve();
+  const port = server.address().port;
+  const browser = await launch();
+  try {
+    const { page, errors } = await openPage(browser);
+    await page.goto(`http://127.0.0.1:${port}/?tiles=off`);
+    await summary(page, 4);
+    // File → Export → QGroundControl: one download (rfd's link in the page).
+    await openFileMenu(page, "file.export");
+    await clickUntil(page, "file.export", () => target(page, "export.qgc", { timeout: 20_000 }), () => shown(page, "export.qgc"));
+    await clickUntil(page, "export.qgc", () => page.waitForSelector("#rfd-output", { timeout: 60_000 }));
+    const download = page.waitForEvent("download", { timeout: 30_000 });
+    await page.click("#rfd-output");
+    const got = await download;
+    assert.equal(got.suggestedFilename(), "hexfleet-qgc.zip");
+    const file = path.join(out, "web-export-qgc.zip");
+    await got.saveAs(file);
+    const folder = `${expectedExport}`;
+    assert.equal(sameFilesAsFolder(file, folder), 4, "the zip holds a file per UAV");
+    // The desktop's Export as .zip: the same files too.
+    assert.equal(sameFilesAsFolder(`${expectedExport}.zip`, folder), 4);
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+    server.close();
+  }
+});
+
+// A File System Access API in the page, in memory: what a browser that has
+// one does with the user's picked file (headless Chromium shows no picker).
+const fileSystemAccess = () => {
+  window.__picked = 0;
+  window.__written = [];
+  window.showSaveFilePicker = async (options) => {
+    window.__picked++;
+    return {
+      name: options.suggestedName,
+      createWritable: async () => {
+        const parts = [];
+        return { write: async (data) => { parts.push(String(data)); }, close: async () => { window.__written.push(parts.join("")); } };
+      },
+    };
+  };
+};
+
+test("Save writes through the File System Access API to the picked file and clears the mark", async () => {
+  const server = await serve();
+  const port = server.address().port;
+  const browser = await launch();
+  try {
+    const { page, errors } = await openPage(browser);
+    await page.addInitScript(fileSystemAccess);
+    await page.goto(`http://127.0.0.1:${port}/?tiles=off`);
+    await summary(page, 4);
+    for (const [uavs, picked] of [[5, 1], [6, 1]]) {
+      await clickUntil(page, "scenario.uavs_more", () => page.waitForFunction((n) =>
+        JSON.parse(document.getElementById("ui_state").textContent).uavs === n, uavs, { timeout: 20_000 }));
+      await summary(page, uavs);
+      assert.match(await page.title(), /^• /);
+      // File → Save plan: the first asks for the file, the second writes to it again.
+      const count = await page.evaluate(() => window.__written.length);
+      await openFileMenu(page, "file.save");
+      await clickUntil(page, "file.save", () => page.waitForFunction((n) => window.__written.length > n, count, { timeout: 30_000 }));
+      await page.waitForFunction(() => !document.title.startsWith("•"), null, { timeout: 30_000 });
+      assert.equal(await page.title(), "plan.json — hexfleet");
+      const written = await page.evaluate(() => window.__written.at(-1));
+      assert.equal(JSON.parse(written).scenario.uavs, uavs, "the file holds another plan");
+      assert.equal(await page.evaluate(() => window.__picked), picked, "Save asked for a file again");
+    }
+    // Leaving the page now would not ask.
+    const asks = await page.evaluate(() => {
+      const e = new Event("beforeunload", { cancelable: true });
+      window.onbeforeunload(e);
+      return e.defaultPrevented;
+    });
+    assert.equal(asks, false);
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+    server.close();
+  }
+});
+
+test("a tile fetched once is drawn from the browser's cache with the tile server stopped", async () => {
+  const server = await serve();
+  const port = server.address().port;
+  const tiles = await startTileServer();
+  const template = `http://127.0.0.1:${tiles.port}/{z}/{x}/{y}.png`;
+  const browser = await launch();
+  try {
+    // The page's storage (the Cache API) outlives its reload (one context).
+    const { page, errors } = await openPage(browser);
+    const allDrawn = () => page.waitForFunction(() => {
+      const t = JSON.parse(document.getElementById("ui_state").textContent).tiles;
+      return t && t.exact >= 4 && t.coarser === 0 && t.missing === 0;
+    }, null, { timeout: 60_000 });
+    await page.goto(`http://127.0.0.1:${port}/?tiles=${encodeURIComponent(template)}`);
+    await summary(page, 4);
+    await allDrawn();
+    const served = tiles.served.length;
+    assert.ok(served >= 4, `tiles served: ${tiles.served}`);
+    // The tiles go to the cache as they arrive; wait until it holds them.
+    await page.waitForFunction(async (n) => {
+      const cache = await caches.open("hexfleet-tiles-v1");
+      return (await cache.keys()).filter((r) => r.url.endsWith(".png")).length >= n;
+    }, served, { timeout: 30_000 });
+    await new Promise((resolve) => {
+      tiles.server.close(resolve);
+      tiles.server.closeAllConnections();
+    });
+    await page.reload();
+    await summary(page, 4);
+    await allDrawn();
+    await parkPointer(page);
+    const shot = await settledShot(page, path.join(out, "web-tiles-offline.png"));
+    const png = PNG.sync.read(shot);
+    const colours = [...new Set(tiles.served)].map((k) => tileColour(...k.split("/").map(Number)));
+    let tilePixels = 0;
+    for (let y = 60; y < 640; y += 2) {
+      for (let x = 310; x < 950; x += 2) {
+        const i = (y * png.width + x) * 4;
+        if (colours.some((c) => png.data[i] === c[0] && png.data[i + 1] === c[1] && png.data[i + 2] === c[2])) tilePixels++;
+      }
+    }
+    assert.ok(tilePixels > 1000, `the cached tiles are not drawn: ${tilePixels} samples of tile colour`);
+    assert.equal(tiles.served.length, served, "a tile came from the stopped server");
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+    server.close();
+    tiles.server.close();
   }
 });

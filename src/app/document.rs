@@ -1,7 +1,7 @@
 //! The document: opening plans and areas, saving, exporting, the window
 //! title, and the question asked before unsaved edits are lost.
 
-use crate::files::{FileStatus, OpenKind, Opened};
+use crate::files::{FileStatus, OpenKind, Opened, Saved};
 use crate::history::History;
 use hexfleet_core::area::AreaSpec;
 use hexfleet_core::export::Format;
@@ -19,6 +19,13 @@ pub(super) enum Pending {
     Open(Option<String>),
     /// Close the window.
     Close,
+}
+
+/// What a save writes, kept until the write is confirmed: the plan's
+/// scenario, and the re-planned plan itself if it is one.
+pub(super) struct SavePoint {
+    scenario: hexfleet_core::Scenario,
+    replan: Option<Arc<Plan>>,
 }
 
 impl HexfleetApp {
@@ -267,20 +274,51 @@ impl HexfleetApp {
         });
     }
 
+    /// Writes the current plan in `format` as the zip archive `path`, as
+    /// File → Export as .zip does.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn export_zip_to(&mut self, format: Format, path: &std::path::Path) {
+        if !self.check_current() {
+            return;
+        }
+        let Some(plan) = &self.plan else { return };
+        self.file_status = Some(match hexfleet_core::export::export(plan, format) {
+            Ok(files) => crate::files::export_zip_into(path, format, &files),
+            Err(err) => FileStatus::Failed(format!("export failed: {err}")),
+        });
+    }
+
     /// The current plan as file text, if there is one.
     pub fn plan_text(&self) -> Option<String> {
         self.plan.as_ref().map(|p| p.to_json())
     }
 
+    /// What a save now would mark as saved: the plan's scenario, and the
+    /// re-planned plan itself if it is one.
+    fn save_point(&self) -> Option<SavePoint> {
+        self.plan.as_ref().map(|plan| SavePoint {
+            scenario: plan.scenario.clone(),
+            replan: plan.replan.is_some().then(|| Arc::clone(plan)),
+        })
+    }
+
+    /// File → Save (`ask` false: to the file the plan came from or was last
+    /// saved to, asking only when there is none) or Save as (`ask`).
     #[cfg_attr(test, allow(dead_code))] // tests record the action instead of opening a dialog
-    pub(super) fn save_dialog(&mut self) {
+    pub(super) fn save_dialog(&mut self, ask: bool) {
         if !self.check_current() {
             return;
         }
-        if let Some(text) = self.plan_text()
-            && let Some(saved) = self.files.save_plan(&text)
-        {
-            self.on_saved(saved);
+        let Some(text) = self.plan_text() else { return };
+        let point = self.save_point();
+        #[cfg(not(target_arch = "wasm32"))]
+        let target = if ask { None } else { self.document.as_deref().map(std::path::Path::new) };
+        #[cfg(target_arch = "wasm32")]
+        let target = !ask;
+        match self.files.save_plan(&text, target, &self.ctx) {
+            Some(saved) => self.on_saved(saved, point),
+            // The browser's file system writes later: see `take_saved`.
+            None => self.save_pending = point,
         }
     }
 
@@ -292,21 +330,27 @@ impl HexfleetApp {
         }
         if let Some(text) = self.plan_text() {
             let saved = crate::files::save_to(path, &text);
-            self.on_saved(saved);
+            let point = self.save_point();
+            self.on_saved(saved, point);
         }
     }
 
-    pub(super) fn on_saved(&mut self, saved: Result<String, String>) {
+    /// A save's outcome; `point` is what it wrote. Only a write the app
+    /// could confirm marks the edits saved: a browser download cannot tell
+    /// whether it was kept, so there the edits stay marked (and the
+    /// leave-page prompt armed).
+    pub(super) fn on_saved(&mut self, saved: Result<Saved, String>, point: Option<SavePoint>) {
         self.file_status = Some(match saved {
-            Ok(name) => {
-                // A browser download cannot tell whether it was kept: the edits
-                // stay marked (and the leave-page prompt armed) there.
-                if !cfg!(target_arch = "wasm32") {
-                    if let Some(plan) = &self.plan {
-                        self.saved = plan.scenario.clone();
-                        self.saved_replan = plan.replan.is_some().then(|| Arc::clone(plan));
+            Ok(Saved { name, confirmed }) => {
+                if confirmed {
+                    if let Some(point) = point {
+                        self.saved = point.scenario;
+                        self.saved_replan = point.replan;
                     }
-                    self.settings.remember_file(&name);
+                    // Recent files are paths to open again: the desktop's.
+                    if !cfg!(target_arch = "wasm32") {
+                        self.settings.remember_file(&name);
+                    }
                 }
                 let status = FileStatus::Done(format!("saved {name}"));
                 self.document = Some(name);
@@ -432,7 +476,10 @@ impl HexfleetApp {
         }
     }
 
-    pub(super) fn export_dialog(&mut self, format: Format) {
+    /// File → Export: asks where and writes the export folder (in the
+    /// browser: downloads it as one zip archive); with `zip`, natively, one
+    /// zip archive instead of the folder.
+    pub(super) fn export_dialog(&mut self, format: Format, zip: bool) {
         self.last_export = format;
         if !self.check_current() {
             return;
@@ -440,7 +487,15 @@ impl HexfleetApp {
         let Some(plan) = &self.plan else { return };
         match hexfleet_core::export::export(plan, format) {
             Ok(files) => {
-                if let Some(status) = self.files.export(format, &files) {
+                #[cfg(not(target_arch = "wasm32"))]
+                let status =
+                    if zip { self.files.export_zip(format, &files) } else { self.files.export(format, &files) };
+                #[cfg(target_arch = "wasm32")]
+                let status = {
+                    let _ = zip; // the browser's export is always one archive
+                    self.files.export(format, &files)
+                };
+                if let Some(status) = status {
                     self.file_status = Some(status);
                 }
             }

@@ -99,6 +99,8 @@ pub struct HexfleetApp {
     saved: Scenario,
     /// The plan file's name, once opened or saved.
     document: Option<String>,
+    /// What a save that the browser writes later will have written.
+    save_pending: Option<document::SavePoint>,
     /// The window title last sent.
     title: String,
     /// The format Ctrl+E exports in (the one used last).
@@ -214,6 +216,7 @@ impl HexfleetApp {
             opened_kinds: Vec::new(),
             saved: settings_scenario.clone(),
             document: None,
+            save_pending: None,
             title: String::new(),
             last_export: Format::Qgc,
             pending: None,
@@ -272,6 +275,10 @@ impl HexfleetApp {
     fn logic_frame(&mut self) {
         if let Some(opened) = self.files.take_opened() {
             self.load_opened(&opened);
+        }
+        if let Some(saved) = self.files.take_saved() {
+            let point = self.save_pending.take();
+            self.on_saved(saved, point);
         }
         self.worker.tick(WORKER_SLICE);
         self.drain_updates();
@@ -411,8 +418,8 @@ impl HexfleetApp {
             self.fit_requested = false;
             ui.ctx().request_repaint();
         }
-        // On the web the worker runs inside frames, so frames must keep coming.
-        if self.live.running && cfg!(target_arch = "wasm32") {
+        // Where the planner runs inside frames, frames must keep coming.
+        if self.live.running && self.worker.works_in_frames() {
             ui.ctx().request_repaint();
         }
         // An edit is one undo step once no pointer button is held (a drag is one edit).
@@ -429,6 +436,7 @@ impl HexfleetApp {
             ready: self.plan.is_some() && !self.live.running && self.pending.is_none() && !self.image_export.busy(),
             zoom: ctx.zoom_factor(),
             tiles: self.tiles_drawn,
+            planner: if self.worker.works_in_frames() { "in-frame" } else { "worker" },
         };
         let marks = probe::take(&ctx);
         self.page.end_frame(&ctx, self.settings.scenario.uavs, status, &marks);

@@ -30,14 +30,14 @@ impl HexfleetApp {
             }
             Action::Fit => self.fit_requested = true,
             Action::Open => self.ask_before(Pending::Open(None)),
-            Action::Save | Action::Export => {
+            Action::Save | Action::SaveAs | Action::Export => {
                 #[cfg(test)]
                 self.performed.push(action);
                 #[cfg(not(test))]
-                if action == Action::Save {
-                    self.save_dialog();
+                if action == Action::Export {
+                    self.export_dialog(self.last_export, false);
                 } else {
-                    self.export_dialog(self.last_export);
+                    self.save_dialog(action == Action::SaveAs);
                 }
             }
         }
@@ -128,6 +128,44 @@ impl HexfleetApp {
         }
     }
 
+    /// File → Export (and natively Export as .zip), for a `current` plan.
+    fn export_menu(
+        &mut self,
+        ui: &mut egui::Ui,
+        current: bool,
+        with_key: &dyn Fn(&str, &egui::KeyboardShortcut) -> egui::Button<'static>,
+    ) {
+        ui.add_enabled_ui(current, |ui| {
+            let menu = ui.menu_button("Export", |ui| {
+                for format in Format::ALL {
+                    let button = if format == self.last_export {
+                        with_key(format.label(), &shortcuts::EXPORT)
+                    } else {
+                        egui::Button::new(format.label())
+                    };
+                    let entry = ui.add(button);
+                    probe::mark(ui, export_target(format), &entry);
+                    if entry.clicked() {
+                        self.export_dialog(format, false);
+                        ui.close();
+                    }
+                }
+            });
+            probe::mark(ui, "file.export", &menu.response);
+            // The browser's Export is one .zip already.
+            if !cfg!(target_arch = "wasm32") {
+                ui.menu_button("Export as .zip", |ui| {
+                    for format in Format::ALL {
+                        if ui.button(format.label()).clicked() {
+                            self.export_dialog(format, true);
+                            ui.close();
+                        }
+                    }
+                });
+            }
+        });
+    }
+
     pub(super) fn menu_ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         let with_key = |text: &str, shortcut: &egui::KeyboardShortcut| {
@@ -154,8 +192,16 @@ impl HexfleetApp {
                     });
                 }
                 let current = self.plan_is_current();
-                if ui.add_enabled(current, with_key("Save plan…", &shortcuts::SAVE)).clicked() {
+                let save = ui.add_enabled(current, with_key("Save plan", &shortcuts::SAVE));
+                probe::mark(ui, "file.save", &save);
+                if save.clicked() {
                     action = Some(Action::Save);
+                    ui.close();
+                }
+                let save_as = ui.add_enabled(current, with_key("Save plan as…", &shortcuts::SAVE_AS));
+                probe::mark(ui, "file.save_as", &save_as);
+                if save_as.clicked() {
+                    action = Some(Action::SaveAs);
                     ui.close();
                 }
                 let image = ui
@@ -169,21 +215,7 @@ impl HexfleetApp {
                     self.image_export.open_dialog();
                     ui.close();
                 }
-                ui.add_enabled_ui(current, |ui| {
-                    ui.menu_button("Export", |ui| {
-                        for format in Format::ALL {
-                            let button = if format == self.last_export {
-                                with_key(format.label(), &shortcuts::EXPORT)
-                            } else {
-                                egui::Button::new(format.label())
-                            };
-                            if ui.add(button).clicked() {
-                                self.export_dialog(format);
-                                ui.close();
-                            }
-                        }
-                    });
-                });
+                self.export_menu(ui, current, &with_key);
             });
             probe::mark(ui, "menu.file", &file.response);
             ui.menu_button("Edit", |ui| {
@@ -236,6 +268,10 @@ impl HexfleetApp {
             self.replan();
         }
         self.progress_ui(ui);
+        if cfg!(target_arch = "wasm32") {
+            // The browser says where it plans (a worker, or frames as the fallback).
+            ui.weak(format!("Planning in {}", self.worker.planner()));
+        }
         if let Some(error) = &self.error {
             ui.colored_label(egui::Color32::from_rgb(190, 30, 30), format!("Error: {error}"));
         }
@@ -364,5 +400,18 @@ impl HexfleetApp {
         let (fraction, text) = self.progress();
         let paused = if self.settings.paused { " (paused)" } else { "" };
         ui.add(egui::ProgressBar::new(fraction).text(format!("{text}{paused}")));
+    }
+}
+
+/// The name scripts find File → Export → `format` by (see [`probe`]).
+fn export_target(format: Format) -> &'static str {
+    match format {
+        Format::Qgc => "export.qgc",
+        Format::Wpl => "export.wpl",
+        Format::Kml => "export.kml",
+        Format::GeoJson => "export.geojson",
+        Format::Csv => "export.csv",
+        Format::Dji => "export.dji",
+        Format::Litchi => "export.litchi",
     }
 }

@@ -151,7 +151,13 @@ impl HexfleetApp {
 
     pub(super) fn drain_updates(&mut self) {
         let started = web_time::Instant::now();
-        while started.elapsed() < DRAIN_BUDGET {
+        loop {
+            if started.elapsed() >= DRAIN_BUDGET {
+                // More may wait, and the worker asks for no frame for updates
+                // it sent already: the next frame takes them.
+                self.ctx.request_repaint();
+                break;
+            }
             match self.worker.try_recv() {
                 Ok(Some(update)) => {
                     if update.generation() == self.generation {

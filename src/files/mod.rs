@@ -2,13 +2,15 @@
 //! ([`native`]), or the browser's file picker and downloads ([`web`]). Both
 //! back-ends offer the same [`Files`] interface to the app.
 
+#[cfg(target_arch = "wasm32")]
+mod file_system;
 #[cfg(not(target_arch = "wasm32"))]
 mod native;
 #[cfg(target_arch = "wasm32")]
 mod web;
 
 #[cfg(not(target_arch = "wasm32"))]
-pub use native::{Files, export_into, read, save_to};
+pub use native::{Files, export_into, export_zip_into, read, save_to};
 
 /// Largest file the app reads, bytes: the core's limit for plan files (a
 /// plan of 2,000,000 cells must open; area files are far smaller).
@@ -37,6 +39,16 @@ impl FileStatus {
     pub fn is_ok(&self) -> bool {
         matches!(self, FileStatus::Done(_))
     }
+}
+
+/// A save that worked.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Saved {
+    /// Where it went (a path natively, a file or download name in the browser).
+    pub name: String,
+    /// Whether the file is known to hold the plan now (a write the app
+    /// made), rather than offered as a download the user may not keep.
+    pub confirmed: bool,
 }
 
 /// What a picked file is for.

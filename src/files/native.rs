@@ -4,15 +4,11 @@
 
 use std::path::Path;
 
+use hexfleet_core::export::archive::{archive, archive_name, folder_name};
 use hexfleet_core::export::{ExportFile, Format, is_export_file_name};
 use hexfleet_core::io::{write_atomic, write_dir_atomic};
 
-use super::{FileStatus, MAX_FILE_BYTES, OpenKind, Opened};
-
-/// The default name of an export folder for `format`.
-fn export_folder_name(format: Format) -> String {
-    format!("hexfleet-{}", format.name())
-}
+use super::{FileStatus, MAX_FILE_BYTES, OpenKind, Opened, Saved};
 
 /// Native file dialogs; the picked file is read at once.
 #[derive(Debug, Default)]
@@ -33,9 +29,12 @@ pub fn read(path: &Path, kind: OpenKind) -> Opened {
 }
 
 /// Writes the plan `text` to `path` atomically: the path, or why not.
-pub fn save_to(path: &Path, text: &str) -> Result<String, String> {
+pub fn save_to(path: &Path, text: &str) -> Result<Saved, String> {
     let name = path.display().to_string();
-    write_atomic(path, text.as_bytes()).map(|()| name.clone()).map_err(|err| format!("cannot save {name}: {err}"))
+    match write_atomic(path, text.as_bytes()) {
+        Ok(()) => Ok(Saved { name, confirmed: true }),
+        Err(err) => Err(format!("cannot save {name}: {err}")),
+    }
 }
 
 /// Writes `files` as the export folder `folder`, whole or not at all.
@@ -46,6 +45,17 @@ pub fn export_into(folder: &Path, format: Format, files: &[ExportFile]) -> FileS
             FileStatus::Done(format!("exported {} {} file(s) to {}", files.len(), format.name(), folder.display()))
         }
         Err(err) => FileStatus::Failed(format!("export to {} failed: {err}", folder.display())),
+    }
+}
+
+/// Writes `files` as the zip archive `path` (atomically: whole or not at all).
+pub fn export_zip_into(path: &Path, format: Format, files: &[ExportFile]) -> FileStatus {
+    let written = archive(format, files)
+        .map_err(|e| e.to_string())
+        .and_then(|bytes| write_atomic(path, &bytes).map_err(|e| e.to_string()));
+    match written {
+        Ok(()) => FileStatus::Done(format!("exported {} {} file(s) as {}", files.len(), format.name(), path.display())),
+        Err(err) => FileStatus::Failed(format!("export to {} failed: {err}", path.display())),
     }
 }
 
@@ -68,20 +78,44 @@ impl Files {
         self.opened.take()
     }
 
-    /// Asks where to save `text` and writes it atomically: the path saved
-    /// to, or why not; `None` if the user cancelled.
-    pub fn save_plan(&mut self, text: &str) -> Option<Result<String, String>> {
+    /// Writes `text` atomically to `target`, or, without one, to the file
+    /// the user picks: where it went, or why not; `None` if the user
+    /// cancelled. (Natively the write is done when this returns.)
+    pub fn save_plan(
+        &mut self,
+        text: &str,
+        target: Option<&Path>,
+        _ctx: &egui::Context,
+    ) -> Option<Result<Saved, String>> {
+        if let Some(path) = target {
+            return Some(save_to(path, text));
+        }
         let path =
             rfd::FileDialog::new().add_filter("hexfleet plan", &["json"]).set_file_name("plan.json").save_file()?;
         Some(save_to(&path, text))
+    }
+
+    /// A save that finished after [`Files::save_plan`] returned (never natively).
+    pub fn take_saved(&mut self) -> Option<Result<Saved, String>> {
+        None
     }
 
     /// Asks for the export folder to create and writes `files` into it; `None` if cancelled.
     pub fn export(&mut self, format: Format, files: &[ExportFile]) -> Option<FileStatus> {
         let folder = rfd::FileDialog::new()
             .set_title("Export into a new folder")
-            .set_file_name(export_folder_name(format))
+            .set_file_name(folder_name(format))
             .save_file()?;
         Some(export_into(&folder, format, files))
+    }
+
+    /// Asks for the zip archive to write and writes `files` into it; `None` if cancelled.
+    pub fn export_zip(&mut self, format: Format, files: &[ExportFile]) -> Option<FileStatus> {
+        let path = rfd::FileDialog::new()
+            .set_title("Export as a .zip archive")
+            .add_filter("Zip archive", &["zip"])
+            .set_file_name(archive_name(format))
+            .save_file()?;
+        Some(export_zip_into(&path, format, files))
     }
 }

@@ -1,18 +1,29 @@
-//! Browser files: rfd's asynchronous picker to open, downloads to save and export.
+//! Browser files: rfd's asynchronous picker to open; saves through the File
+//! System Access API where the browser has it (the user picks a file once,
+//! Save writes to it again), else downloads; exports as one zip download.
 
 use std::cell::RefCell;
 use std::rc::Rc;
 
 use eframe::wasm_bindgen::closure::Closure;
 use eframe::wasm_bindgen::{JsCast as _, JsValue};
+use hexfleet_core::export::archive::{archive, archive_name};
 use hexfleet_core::export::{ExportFile, Format};
 
-use super::{FileStatus, OpenKind, Opened};
+use super::file_system;
+use super::{FileStatus, OpenKind, Opened, Saved};
+
+/// A save's outcome, delivered by its asynchronous write.
+type SaveSlot = Rc<RefCell<Option<Result<Saved, String>>>>;
 
 /// The browser's picker (asynchronous: the file arrives in a later frame) and downloads.
 #[derive(Default)]
 pub struct Files {
     picked: Rc<RefCell<Option<Opened>>>,
+    /// The file the plan was last saved to (a `FileSystemFileHandle`).
+    handle: Rc<RefCell<Option<JsValue>>>,
+    /// The outcome of the latest save through the file system.
+    saved: SaveSlot,
     /// Whether the page has unsaved edits (read by the before-unload hook).
     unsaved: Rc<std::cell::Cell<bool>>,
     /// The before-unload hook, kept alive while the app runs.
@@ -31,13 +42,6 @@ pub fn download_bytes(name: &str, bytes: Vec<u8>) {
             log::error!("download of {name} failed: {err}");
         }
     });
-}
-
-/// Offers `files` (name, contents) as downloads.
-fn download(files: Vec<(String, Vec<u8>)>) {
-    for (name, contents) in files {
-        download_bytes(&name, contents);
-    }
 }
 
 impl Files {
@@ -62,11 +66,48 @@ impl Files {
         self.picked.borrow_mut().take()
     }
 
-    /// Offers `text` as the download `plan.json`.
-    #[allow(clippy::unnecessary_wraps)] // the native back-end's signature
-    pub fn save_plan(&mut self, text: &str) -> Option<Result<String, String>> {
-        download(vec![("plan.json".into(), text.as_bytes().to_vec())]);
-        Some(Ok("plan.json (a download)".into()))
+    /// Saves `text`: where the browser has the File System Access API,
+    /// into the file the plan was saved to last (`again`, once there is
+    /// one) or one the user picks, and the outcome arrives in
+    /// [`Files::take_saved`] (`None` now); elsewhere as the download
+    /// `plan.json`, which cannot be confirmed.
+    pub fn save_plan(&mut self, text: &str, again: bool, ctx: &egui::Context) -> Option<Result<Saved, String>> {
+        let Some(picker) = file_system::save_picker() else {
+            download_bytes("plan.json", text.as_bytes().to_vec());
+            return Some(Ok(Saved { name: "plan.json (a download)".into(), confirmed: false }));
+        };
+        let known = if again { self.handle.borrow().clone() } else { None };
+        let (handle_slot, saved, ctx, text) =
+            (Rc::clone(&self.handle), Rc::clone(&self.saved), ctx.clone(), text.to_owned());
+        wasm_bindgen_futures::spawn_local(async move {
+            let handle = match known {
+                Some(handle) => handle,
+                None => match file_system::pick(&picker, "plan.json").await {
+                    Ok(Some(handle)) => handle,
+                    Ok(None) => return, // cancelled
+                    Err(err) => {
+                        *saved.borrow_mut() = Some(Err(format!("cannot save: {err}")));
+                        ctx.request_repaint();
+                        return;
+                    }
+                },
+            };
+            let written = file_system::write(&handle, &text).await;
+            *saved.borrow_mut() = Some(match written {
+                Ok(name) => {
+                    *handle_slot.borrow_mut() = Some(handle);
+                    Ok(Saved { name, confirmed: true })
+                }
+                Err(err) => Err(format!("cannot save: {err}")),
+            });
+            ctx.request_repaint();
+        });
+        None
+    }
+
+    /// The outcome of a save through the file system, once it is written.
+    pub fn take_saved(&mut self) -> Option<Result<Saved, String>> {
+        self.saved.borrow_mut().take()
     }
 
     /// Shows `title` as the page's title, and makes the browser ask before
@@ -96,11 +137,17 @@ impl Files {
         }
     }
 
-    /// Offers the export files as downloads (a browser has no folders to write).
+    /// Offers the export files as one download, a zip archive of the
+    /// export folder (a browser has no folders to write).
     #[allow(clippy::unnecessary_wraps)] // the native back-end's signature
     pub fn export(&mut self, format: Format, files: &[ExportFile]) -> Option<FileStatus> {
-        let n = files.len();
-        download(files.iter().map(|f| (f.name.clone(), f.contents.clone())).collect());
-        Some(FileStatus::Done(format!("exported {n} {} file(s) as downloads", format.name())))
+        let name = archive_name(format);
+        Some(match archive(format, files) {
+            Ok(bytes) => {
+                download_bytes(&name, bytes);
+                FileStatus::Done(format!("exported {} {} file(s) as {name} (a download)", files.len(), format.name()))
+            }
+            Err(err) => FileStatus::Failed(format!("export failed: {err}")),
+        })
     }
 }

@@ -5,15 +5,32 @@
 //! thread per tile, at most [`MAX_IN_FLIGHT`] at once; in the browser: the
 //! page's asynchronous `fetch`), decodes them (natively on that thread; in
 //! the browser a few a frame), and keeps at most [`MEMORY_TILES`] decoded
-//! tiles, the least recently drawn going first. Natively a disk cache (the
-//! platform's cache folder) keeps every tile once fetched, so a field visited
-//! once shows offline. Only the tiles the map shows are asked for: no
-//! prefetch. No network is a normal state: the store says so
-//! ([`TileStore::unavailable`]) and the map shows a quiet notice.
+//! tiles, the least recently drawn going first. A cache keeps tiles once
+//! fetched, so a field visited once shows offline: natively the platform's
+//! cache folder (`disk_cap` caps its size), in the browser its Cache API
+//! storage (`browser_cache`). Both follow the same rules (`cache_rules`): a
+//! cached tile is shown as it is; one older than [`CACHE_FRESH`] is fetched
+//! again in the background for next time; past the cache's cap
+//! ([`TileStore::with_cache_cap`]) the least recently used tiles go. Only
+//! the tiles the map shows are asked for: no prefetch. No network is a
+//! normal state: the store says so ([`TileStore::unavailable`]) and the map
+//! shows a quiet notice.
 //!
 //! [`layer`] places the tiles in the plan's local frame and draws them.
 
+#[cfg(target_arch = "wasm32")]
+mod browser_cache;
+#[cfg(any(target_arch = "wasm32", test))]
+mod cache_index;
+mod cache_rules;
+#[cfg(not(target_arch = "wasm32"))]
+mod disk_cap;
 pub mod layer;
+
+#[cfg(target_arch = "wasm32")]
+pub use browser_cache::BROWSER_CACHE_CAP;
+#[cfg(not(target_arch = "wasm32"))]
+pub use disk_cap::DISK_CACHE_CAP;
 
 use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
@@ -183,7 +200,8 @@ pub struct TileSource {
 pub enum Origin {
     /// Fetched over the network.
     Network,
-    /// Read from the disk cache.
+    /// Read from the tile cache (natively on disk; in the browser, its
+    /// Cache API storage).
     Disk,
 }
 
@@ -192,7 +210,7 @@ pub enum Origin {
 pub struct TileStats {
     /// Tiles fetched over the network.
     pub from_network: usize,
-    /// Tiles read from the disk cache.
+    /// Tiles read from the tile cache (on disk, or the browser's storage).
     pub from_disk: usize,
     /// Requests that failed.
     pub failed: usize,
@@ -213,7 +231,7 @@ enum Loaded {
     Image(egui::ColorImage, Origin),
     /// Bytes still to decode (in the browser, decoded on the UI thread a few a frame).
     #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
-    Bytes(Vec<u8>),
+    Bytes(Vec<u8>, Origin),
 }
 
 struct Fetched {
@@ -245,6 +263,12 @@ pub struct TileStore {
     source: TileSource,
     #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     cache_dir: Option<PathBuf>,
+    /// The size cap over the cache folder (the one given, all templates).
+    #[cfg(not(target_arch = "wasm32"))]
+    cap: Option<Arc<disk_cap::DiskCap>>,
+    /// The browser tile cache's cap, bytes.
+    #[cfg(target_arch = "wasm32")]
+    cache_cap: u64,
     entries: HashMap<TileKey, Entry>,
     clock: u64,
     /// Requests holding one of the [`MAX_IN_FLIGHT`] slots.
@@ -256,7 +280,7 @@ pub struct TileStore {
     sender: mpsc::Sender<Fetched>,
     receiver: mpsc::Receiver<Fetched>,
     wake: Arc<dyn Fn() + Send + Sync>,
-    undecoded: Vec<(TileKey, Vec<u8>)>,
+    undecoded: Vec<(TileKey, Vec<u8>, Origin)>,
     unavailable: Option<String>,
     /// Times the store turned unavailable (the map's notice appears then).
     notices: usize,
@@ -291,7 +315,8 @@ pub fn default_cache_dir() -> Option<PathBuf> {
     directories::ProjectDirs::from("", "", "hexfleet").map(|d| d.cache_dir().join("tiles"))
 }
 
-/// No disk cache in the browser (the browser's own HTTP cache serves).
+/// No cache folder in the browser: tiles are kept in its Cache API storage
+/// instead (see `browser_cache`).
 #[cfg(target_arch = "wasm32")]
 pub fn default_cache_dir() -> Option<PathBuf> {
     None
@@ -299,14 +324,21 @@ pub fn default_cache_dir() -> Option<PathBuf> {
 
 impl TileStore {
     /// A store for `source`, caching on disk under `cache_dir` (natively; a
-    /// folder per template inside it); `wake` is called from other threads
-    /// when a tile arrives (ask the UI for a repaint there).
+    /// folder per template inside it, all of them under one cap of
+    /// `DISK_CACHE_CAP`); `wake` is called from other threads when a tile
+    /// arrives (ask the UI for a repaint there).
     pub fn new(source: TileSource, cache_dir: Option<PathBuf>, wake: Arc<dyn Fn() + Send + Sync>) -> TileStore {
         let (sender, receiver) = mpsc::channel();
+        #[cfg(not(target_arch = "wasm32"))]
+        let cap = cache_dir.clone().map(|root| Arc::new(disk_cap::DiskCap::new(root, DISK_CACHE_CAP)));
         let cache_dir = cache_dir.map(|d| d.join(template_folder(source.template.as_str())));
         TileStore {
             source,
             cache_dir,
+            #[cfg(not(target_arch = "wasm32"))]
+            cap,
+            #[cfg(target_arch = "wasm32")]
+            cache_cap: BROWSER_CACHE_CAP,
             entries: HashMap::new(),
             clock: 0,
             live: HashSet::new(),
@@ -328,6 +360,24 @@ impl TileStore {
     #[must_use]
     pub fn with_timeout(mut self, timeout: Duration) -> TileStore {
         self.timeout = timeout;
+        self
+    }
+
+    /// The same store keeping its tile cache under `bytes`: natively the
+    /// cache folder given to [`TileStore::new`] (all its templates
+    /// together; `DISK_CACHE_CAP` unless set), in the browser its Cache
+    /// API storage (`BROWSER_CACHE_CAP` unless set). Past the cap the least
+    /// recently used tiles are deleted, down to nine tenths of it.
+    #[must_use]
+    pub fn with_cache_cap(mut self, bytes: u64) -> TileStore {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            self.cap = self.cap.take().map(|cap| Arc::new(disk_cap::DiskCap::new(cap.root().to_path_buf(), bytes)));
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            self.cache_cap = bytes;
+        }
         self
     }
 
@@ -408,8 +458,8 @@ impl TileStore {
             changed |= self.arrived(fetched);
         }
         for _ in 0..DECODES_PER_FRAME.min(self.undecoded.len()) {
-            let (key, bytes) = self.undecoded.remove(0);
-            let result = decode(&bytes).map(|i| Loaded::Image(i, Origin::Network)).map_err(FetchError::Missing);
+            let (key, bytes, origin) = self.undecoded.remove(0);
+            let result = decode(&bytes).map(|i| Loaded::Image(i, origin)).map_err(FetchError::Missing);
             changed |= self.take(Fetched { key, id: 0, result });
         }
         self.expire_requests();
@@ -466,9 +516,9 @@ impl TileStore {
                 self.entries.insert(fetched.key, Entry::Ready { image: Arc::new(image), used: self.clock });
                 true
             }
-            Ok(Loaded::Bytes(bytes)) => {
+            Ok(Loaded::Bytes(bytes, origin)) => {
                 self.entries.insert(fetched.key, Entry::Decoding);
-                self.undecoded.push((fetched.key, bytes));
+                self.undecoded.push((fetched.key, bytes, origin));
                 false
             }
             Err(err) => {
@@ -546,19 +596,25 @@ impl TileStore {
     fn start(&mut self, key: TileKey, id: u64) {
         let url = self.source.template.url(key);
         let path = self.cache_path(key);
+        let cap = self.cap.clone();
         let sender = self.sender.clone();
         let wake = Arc::clone(&self.wake);
         let timeout = self.timeout;
         let spawned = std::thread::Builder::new().name("hexfleet tile".into()).spawn(move || {
-            let loaded =
-                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load_native(&url, path.as_deref(), timeout)));
+            let loaded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                load_native(&url, path.as_deref(), cap.as_deref(), timeout)
+            }));
             let (result, refresh) =
                 loaded.unwrap_or_else(|_| (Err(FetchError::Unreachable("the tile thread failed".into())), false));
             drop(sender.send(Fetched { key, id, result }));
             wake();
             // An old cached copy was shown; fetch a fresh one for next time.
             if refresh && let (Ok((bytes, _)), Some(path)) = (fetch_native(&url, timeout), &path) {
-                write_cache(path, &bytes);
+                write_cache(path, &bytes, cap.as_deref());
+            }
+            // With the tile handed over: keep the folder under its cap.
+            if let Some(cap) = &cap {
+                cap.enforce();
             }
         });
         if let Err(err) = spawned {
@@ -572,13 +628,7 @@ impl TileStore {
         let url = self.source.template.url(key);
         let sender = self.sender.clone();
         let wake = Arc::clone(&self.wake);
-        let request = ehttp::Request::get(&url).with_timeout(Some(REQUEST_TIMEOUT));
-        ehttp::fetch(request, move |response| {
-            let result = match response {
-                Err(err) => Err(FetchError::Unreachable(err)),
-                Ok(r) if r.ok => Ok(Loaded::Bytes(r.bytes)),
-                Ok(r) => Err(status_error(r.status, &r.status_text)),
-            };
+        browser_cache::load(url, self.cache_cap, move |result| {
             drop(sender.send(Fetched { key, id, result }));
             wake();
         });
@@ -607,38 +657,51 @@ impl TileStore {
     }
 }
 
-/// Natively: the tile from the disk cache, or else from the network (then
-/// written to the cache atomically). A cached tile older than
-/// [`CACHE_FRESH`] is returned as it is, with `true`: fetch a fresh one
-/// for the cache afterwards.
+/// Natively: the tile from the disk cache (marked used there), or else from
+/// the network (then written to the cache atomically, counted by `cap`). A
+/// cached tile older than [`CACHE_FRESH`] (by its modification time: when
+/// it was fetched) is returned as it is, with `true`: fetch a fresh one for
+/// the cache afterwards.
 #[cfg(not(target_arch = "wasm32"))]
-fn load_native(url: &str, cache: Option<&std::path::Path>, timeout: Duration) -> (Result<Loaded, FetchError>, bool) {
+fn load_native(
+    url: &str,
+    cache: Option<&std::path::Path>,
+    cap: Option<&disk_cap::DiskCap>,
+    timeout: Duration,
+) -> (Result<Loaded, FetchError>, bool) {
     if let Some(path) = cache
         && let Ok(bytes) = std::fs::read(path)
         && let Ok(image) = decode(&bytes)
     {
         let age = std::fs::metadata(path).and_then(|m| m.modified()).ok().and_then(|t| t.elapsed().ok());
-        let stale = age.is_some_and(|age| age >= CACHE_FRESH);
-        return (Ok(Loaded::Image(image, Origin::Disk)), stale);
+        disk_cap::mark_used(path);
+        return (Ok(Loaded::Image(image, Origin::Disk)), cache_rules::is_stale(age));
     }
     let result = fetch_native(url, timeout).map(|(bytes, image)| {
         if let Some(path) = cache {
-            write_cache(path, &bytes);
+            write_cache(path, &bytes, cap);
         }
         Loaded::Image(image, Origin::Network)
     });
     (result, false)
 }
 
-/// Natively: writes a fetched tile to the disk cache, atomically.
+/// Natively: writes a fetched tile to the disk cache, atomically, and tells
+/// `cap` (which trims the folder later, in [`disk_cap::DiskCap::enforce`]).
 #[cfg(not(target_arch = "wasm32"))]
-fn write_cache(path: &std::path::Path, bytes: &[u8]) {
+fn write_cache(path: &std::path::Path, bytes: &[u8], cap: Option<&disk_cap::DiskCap>) {
+    let replaced = std::fs::metadata(path).map_or(0, |m| m.len());
     let written = path
         .parent()
         .map_or(Ok(()), std::fs::create_dir_all)
         .and_then(|()| hexfleet_core::io::write_atomic(path, bytes));
-    if let Err(err) = written {
-        log::warn!("tile cache {}: {err}", path.display());
+    match written {
+        Ok(()) => {
+            if let Some(cap) = cap {
+                cap.wrote(bytes.len() as u64, replaced);
+            }
+        }
+        Err(err) => log::warn!("tile cache {}: {err}", path.display()),
     }
 }
 

@@ -15,6 +15,7 @@ use std::sync::Arc;
 use hexfleet_core::assign::UavId;
 use hexfleet_core::grid::CellId;
 use hexfleet_core::run::{Phase, PlanRun};
+use hexfleet_core::scenario::Prepared;
 use hexfleet_core::step::{Step, StepMachine};
 use hexfleet_core::tour::Tour;
 use hexfleet_core::{Method, Scenario};
@@ -70,6 +71,34 @@ fn guarded<T>(f: impl FnOnce() -> T) -> Result<T, String> {
 /// The user's line for a run that panicked.
 fn internal_error(message: &str) -> String {
     format!("planning failed (internal error: {message}); edit the scenario to try again")
+}
+
+/// The owners a run starts from: each UAV its start cell, no other.
+pub(crate) fn opening_owner(prepared: &Prepared) -> Vec<Option<UavId>> {
+    let mut owner = vec![None; prepared.grid.len()];
+    for (uav, &cell) in prepared.starts.iter().enumerate() {
+        if let Some(o) = owner.get_mut(cell as usize) {
+            *o = Some(uav as UavId);
+        }
+    }
+    owner
+}
+
+/// The update that opens a run of `prepared` as `generation`, from
+/// `owner` (see [`opening_owner`]), with the scene of that state built
+/// here: off the UI's thread where the engine runs on its own.
+pub(crate) fn started(generation: u64, prepared: &Prepared, owner: Vec<Option<UavId>>) -> Update {
+    // The UI starts from the start cells (see the app's `Started`).
+    let scene = Arc::new(Scene::opening(&prepared.grid, prepared.sink(), &prepared.starts, &owner));
+    Update::Started {
+        generation,
+        grid: Arc::clone(&prepared.grid),
+        sink: prepared.sink(),
+        bases: prepared.bases.clone(),
+        starts: prepared.starts.clone(),
+        owner,
+        scene,
+    }
 }
 
 /// Runs one plan at a time; a newer plan replaces the older one.
@@ -151,24 +180,8 @@ impl Engine {
             Ok(Err(error)) => return emit(Update::Failed { generation, error: error.to_string() }),
             Err(message) => return emit(Update::Failed { generation, error: internal_error(&message) }),
         };
-        let prepared = run.prepared();
-        // The UI starts from the start cells (see the app's `Started`).
-        let mut owner = vec![None; prepared.grid.len()];
-        for (uav, &cell) in prepared.starts.iter().enumerate() {
-            if let Some(o) = owner.get_mut(cell as usize) {
-                *o = Some(uav as UavId);
-            }
-        }
-        let scene = Arc::new(Scene::opening(&prepared.grid, prepared.sink(), &prepared.starts, &owner));
-        emit(Update::Started {
-            generation,
-            grid: Arc::clone(&prepared.grid),
-            sink: prepared.sink(),
-            bases: prepared.bases.clone(),
-            starts: prepared.starts.clone(),
-            owner: owner.clone(),
-            scene,
-        });
+        let owner = opening_owner(run.prepared());
+        emit(started(generation, run.prepared(), owner.clone()));
         let assigned = owner.iter().filter(|o| o.is_some()).count();
         let sent = Sent { owner, assigned, tours: Vec::new(), sorties: Vec::new() };
         self.job = Some(Job {

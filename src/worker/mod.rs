@@ -1,15 +1,23 @@
 //! Runs the core's step machines off the UI's critical path.
 //!
 //! One interface, two back-ends: natively a named thread ([`native`]); on the
-//! web, time slices inside each frame ([`web`]). Both drive the same
+//! web a dedicated Web Worker running a second instance of the same wasm
+//! bundle ([`web`], [`scope`]), or time slices inside each frame where the
+//! page cannot have a worker ([`in_frame`]). All drive the same
 //! [`engine::Engine`]. Commands go in, [`Update`]s come out, each tagged with
 //! the generation of the scenario it belongs to, so the UI drops stale ones.
 
 pub mod engine;
+#[cfg(target_arch = "wasm32")]
+mod in_frame;
+mod mailbox;
 #[cfg(not(target_arch = "wasm32"))]
 mod native;
 #[cfg(target_arch = "wasm32")]
+pub mod scope;
+#[cfg(target_arch = "wasm32")]
 mod web;
+pub mod wire;
 
 use std::sync::Arc;
 
@@ -41,7 +49,7 @@ pub enum RunMode {
 }
 
 /// What the UI asks of the worker.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub enum Command {
     /// Plan `scenario`; supersedes every older plan.
     Plan {
@@ -66,7 +74,7 @@ pub enum Command {
 }
 
 /// One method's result in a comparison.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct CompareRow {
     /// The method.
     pub method: hexfleet_core::Method,
@@ -77,7 +85,7 @@ pub struct CompareRow {
 }
 
 /// Time spent in each phase (running steps only, pauses excluded).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Timings {
     /// Cell assignment.
     pub assign: Duration,
@@ -86,7 +94,7 @@ pub struct Timings {
 }
 
 /// Which phase a run is in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum PhaseKind {
     /// Assigning cells.
     Assigning,
@@ -97,7 +105,7 @@ pub enum PhaseKind {
 }
 
 /// A run's partial state, for animation and progress.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Snapshot {
     /// The scenario's generation.
     pub generation: u64,
@@ -151,12 +159,14 @@ impl Snapshot {
     }
 }
 
-/// What the worker reports.
-#[derive(Debug, Clone)]
+/// What the worker reports. (Serialised for the browser's worker, all but
+/// [`Update::Started`], whose opening state the page rebuilds: see [`wire`].)
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub enum Update {
     /// A run started: its grid, sink and start cells, and the opening
     /// state the map shows (built here, so that the UI thread does not
     /// spend O(cells) on it).
+    #[serde(skip)]
     Started {
         /// The scenario's generation.
         generation: u64,

@@ -1,6 +1,6 @@
 //! The native back-end: a named thread that owns the [`Engine`].
 //!
-//! Commands are coalesced in a mailbox (a newer plan replaces a pending one),
+//! Commands are coalesced in a [`Mailbox`] (a newer plan replaces a pending one),
 //! so nothing the UI sends can pile up; updates come back through a bounded
 //! channel. Snapshots are dropped when the channel is full; results are not.
 //! Dropping the [`Worker`] signals the thread and returns at once.
@@ -11,11 +11,11 @@
 use std::sync::mpsc::{self, Receiver, SyncSender, TryRecvError, TrySendError};
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
 
-use hexfleet_core::Scenario;
 use web_time::Duration;
 
 use super::engine::Engine;
-use super::{Command, RunMode, Snapshot, Update, WorkerGone};
+use super::mailbox::Mailbox;
+use super::{Command, Snapshot, Update, WorkerGone};
 
 /// Capacity of the update channel.
 const UPDATE_CAPACITY: usize = 64;
@@ -23,17 +23,13 @@ const UPDATE_CAPACITY: usize = 64;
 const SLICE: Duration = Duration::from_millis(8);
 
 #[derive(Default)]
-struct Mailbox {
-    plan: Option<(u64, Scenario)>,
-    compare: Option<(u64, Scenario)>,
-    mode: Option<RunMode>,
-    steps: usize,
-    cancel: bool,
+struct Inbox {
+    mailbox: Mailbox,
     shutdown: bool,
 }
 
 struct Shared {
-    mailbox: Mutex<Mailbox>,
+    mailbox: Mutex<Inbox>,
     wake: Condvar,
 }
 
@@ -53,7 +49,7 @@ impl Worker {
 
     /// Starts the thread around `engine`.
     pub(crate) fn with_engine(engine: Engine, repaint: impl Fn() + Send + 'static) -> Worker {
-        let shared = Arc::new(Shared { mailbox: Mutex::new(Mailbox::default()), wake: Condvar::new() });
+        let shared = Arc::new(Shared { mailbox: Mutex::new(Inbox::default()), wake: Condvar::new() });
         let (sender, updates) = mpsc::sync_channel(UPDATE_CAPACITY);
         let thread_shared = Arc::clone(&shared);
         let spawned = std::thread::Builder::new()
@@ -68,28 +64,7 @@ impl Worker {
 
     /// Sends a command; never blocks on the worker's work.
     pub fn send(&self, command: Command) {
-        {
-            let mut mailbox = self.shared.mailbox.lock().unwrap_or_else(PoisonError::into_inner);
-            match command {
-                Command::Plan { generation, scenario } => {
-                    // Steps and comparisons asked for the older scenario are stale.
-                    mailbox.steps = 0;
-                    if mailbox.compare.as_ref().is_some_and(|(g, _)| *g != generation) {
-                        mailbox.compare = None;
-                    }
-                    mailbox.plan = Some((generation, scenario));
-                }
-                Command::Cancel => {
-                    mailbox.plan = None;
-                    mailbox.compare = None;
-                    mailbox.steps = 0;
-                    mailbox.cancel = true;
-                }
-                Command::SetMode(mode) => mailbox.mode = Some(mode),
-                Command::Step(n) => mailbox.steps = mailbox.steps.saturating_add(n),
-                Command::Compare { generation, scenario } => mailbox.compare = Some((generation, scenario)),
-            }
-        }
+        self.shared.mailbox.lock().unwrap_or_else(PoisonError::into_inner).mailbox.post(command);
         self.shared.wake.notify_one();
     }
 
@@ -114,6 +89,16 @@ impl Worker {
 
     /// Nothing to do on native: the thread works on its own.
     pub fn tick(&self, _budget: Duration) {}
+
+    /// Whether a run needs frames to go on (never: it has its thread).
+    pub fn works_in_frames(&self) -> bool {
+        false
+    }
+
+    /// How the app plans, in a few words.
+    pub fn planner(&self) -> String {
+        "a planning thread".to_owned()
+    }
 }
 
 impl Drop for Worker {
@@ -159,59 +144,35 @@ fn run(mut engine: Engine, shared: &Shared, sender: &SyncSender<Update>, repaint
     let mut alive = true;
     let mut held: Option<Snapshot> = None;
     while alive {
-        let (cancel, plan, compare, mode, steps) = {
-            let mut mailbox = shared.mailbox.lock().unwrap_or_else(PoisonError::into_inner);
+        let taken = {
+            let mut inbox = shared.mailbox.lock().unwrap_or_else(PoisonError::into_inner);
             loop {
-                if mailbox.shutdown {
+                if inbox.shutdown {
                     return;
                 }
-                let pending = mailbox.cancel
-                    || mailbox.plan.is_some()
-                    || mailbox.compare.is_some()
-                    || mailbox.mode.is_some()
-                    || mailbox.steps > 0;
+                let pending = inbox.mailbox.is_pending();
                 if pending || engine.can_advance() {
                     if let Some(wait) = engine.next_wake().filter(|w| !pending && !w.is_zero()) {
                         // An animation between two steps: sleep, but wake for commands.
-                        mailbox = shared.wake.wait_timeout(mailbox, wait).unwrap_or_else(PoisonError::into_inner).0;
+                        inbox = shared.wake.wait_timeout(inbox, wait).unwrap_or_else(PoisonError::into_inner).0;
                     }
                     break;
                 }
                 if held.is_some() {
                     // A snapshot waits for room in the channel: look again soon.
-                    mailbox = shared.wake.wait_timeout(mailbox, HELD_RETRY).unwrap_or_else(PoisonError::into_inner).0;
+                    inbox = shared.wake.wait_timeout(inbox, HELD_RETRY).unwrap_or_else(PoisonError::into_inner).0;
                     break;
                 }
-                mailbox = shared.wake.wait(mailbox).unwrap_or_else(PoisonError::into_inner);
+                inbox = shared.wake.wait(inbox).unwrap_or_else(PoisonError::into_inner);
             }
-            (
-                std::mem::take(&mut mailbox.cancel),
-                mailbox.plan.take(),
-                mailbox.compare.take(),
-                mailbox.mode.take(),
-                std::mem::take(&mut mailbox.steps),
-            )
+            inbox.mailbox.take()
         };
-        if cancel {
-            engine.cancel();
-        }
         if let Some(snapshot) = held.take() {
             // Room again for a held snapshot? (Else it stays held.)
             alive &= deliver(sender, &mut held, Update::Snapshot(snapshot), repaint);
         }
         let mut emit = |update: Update| alive &= deliver(sender, &mut held, update, repaint);
-        if let Some(mode) = mode {
-            engine.set_mode(mode);
-        }
-        if let Some((generation, scenario)) = plan {
-            engine.start(generation, &scenario, &mut emit);
-        }
-        if let Some((generation, scenario)) = compare {
-            engine.compare(generation, &scenario);
-        }
-        if steps > 0 {
-            engine.add_steps(steps);
-        }
+        taken.apply_to(&mut engine, &mut emit);
         engine.advance(SLICE, &mut emit);
     }
 }
@@ -225,6 +186,7 @@ mod tests {
     use hexfleet_core::Scenario;
 
     use super::*;
+    use crate::worker::RunMode;
 
     /// Waits for the next update of `generation` that `pick` accepts.
     fn wait_for(worker: &Worker, pick: impl Fn(&Update) -> bool) -> Update {

@@ -34,7 +34,7 @@ pub struct Sizes {
 }
 
 /// How far a search over fleet sizes has come ([`crate::run::PlanRun::size_search`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct SizeSearch {
     /// Fleet sizes planned so far (whole plans finished).
     pub planned: usize,

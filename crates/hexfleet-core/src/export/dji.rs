@@ -22,11 +22,6 @@
 //! (hexfleet has no geoid model): DJI Pilot 2 recomputes it from the
 //! height and the height mode. Speeds above WPML's 15 m/s are refused.
 
-use std::io::Write as _;
-
-use zip::write::SimpleFileOptions;
-use zip::{CompressionMethod, DateTime, ZipWriter};
-
 use super::xml::Xml;
 use super::{AltitudeFrame, ExportError, ExportFile, Flight, Format, Part, Shot, Waypoints};
 use crate::camera::DjiModel;
@@ -74,16 +69,7 @@ pub fn files(w: &Waypoints<'_>) -> Result<Vec<ExportFile>, ExportError> {
 
 /// The `.kmz`: both files deflated, dated 1980-01-01 (the same plan gives the same bytes).
 fn archive(template: &[u8], waylines: &[u8]) -> zip::result::ZipResult<Vec<u8>> {
-    let mut zip = ZipWriter::new(std::io::Cursor::new(Vec::new()));
-    let options = SimpleFileOptions::default()
-        .compression_method(CompressionMethod::Deflated)
-        .last_modified_time(DateTime::default())
-        .unix_permissions(0o644);
-    for (name, bytes) in [("wpmz/template.kml", template), ("wpmz/waylines.wpml", waylines)] {
-        zip.start_file(name, options)?;
-        zip.write_all(bytes)?;
-    }
-    Ok(zip.finish()?.into_inner())
+    super::archive::zip_entries([("wpmz/template.kml", template), ("wpmz/waylines.wpml", waylines)])
 }
 
 /// One part of one flight as a DJI mission.

@@ -56,6 +56,7 @@
 //! KML's "above mean sea level" mean; GeoJSON's third coordinate is
 //! strictly ellipsoidal, so its features say which datum they use.
 
+pub mod archive;
 mod csv;
 mod dji;
 mod geojson;
