@@ -75,9 +75,9 @@ cargo test --workspace --doc --locked
 step "benchmarks, each run once in test mode (cargo bench gives the timings)"
 cargo test --workspace --benches --locked
 
-# The release bundle: measured here, a dev-profile bundle took as long to
-# build (8 min) and its planning made the e2e test 2.4 times slower.
-step "browser build (release)"
+# The bundle to deploy (the web profile, then wasm-opt): the one the
+# end-to-end test drives. (A dev-profile bundle planned 2.4 times slower.)
+step "browser build (web profile and wasm-opt)"
 bash .ci/web.sh build
 
 step "browser end-to-end test in headless Chromium"

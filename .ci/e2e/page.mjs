@@ -12,13 +12,28 @@ export const out = process.env.E2E_OUT ?? "/tmp/hexfleet-e2e";
 fs.mkdirSync(out, { recursive: true });
 
 const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".json": "application/json", ".png": "image/png" };
-export function serve() {
+// Serves dist/ on a loopback port. With `slowWasm`, the bundle's wasm goes
+// out in pieces of that many bytes, one every 200 ms (the loading bar's test).
+export function serve({ slowWasm } = {}) {
   return new Promise((resolve) => {
     const server = http.createServer((req, res) => {
       const url = new URL(req.url, "http://127.0.0.1");
       const file = path.join(dist, url.pathname === "/" ? "index.html" : decodeURIComponent(url.pathname));
       if (!file.startsWith(dist) || !fs.existsSync(file)) { res.writeHead(404); res.end(); return; }
-      res.writeHead(200, { "Content-Type": types[path.extname(file)] ?? "application/octet-stream" });
+      const type = types[path.extname(file)] ?? "application/octet-stream";
+      if (slowWasm && file.endsWith(".wasm")) {
+        const body = fs.readFileSync(file);
+        res.writeHead(200, { "Content-Type": type, "Content-Length": body.length });
+        let at = 0;
+        const next = () => {
+          res.write(body.subarray(at, at + slowWasm));
+          at += slowWasm;
+          if (at < body.length) setTimeout(next, 200); else res.end();
+        };
+        next();
+        return;
+      }
+      res.writeHead(200, { "Content-Type": type });
       fs.createReadStream(file).pipe(res);
     });
     server.listen(0, "127.0.0.1", () => resolve(server));

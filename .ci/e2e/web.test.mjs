@@ -15,7 +15,7 @@ import { test } from "node:test";
 import { startTileServer, tileColour } from "./tile-server.mjs";
 import { spawnSync } from "node:child_process";
 import {
-  out, serve, launch, colourCounts, uiState, planWhere, summary, target, clickUntil, openFileMenu,
+  dist, out, serve, launch, colourCounts, uiState, planWhere, summary, target, clickUntil, openFileMenu,
   openThroughMenu, typeInto, parkPointer, settledShot, recorder, frameStats, shown, openPage,
 } from "./page.mjs";
 
@@ -418,3 +418,30 @@ test("a tile fetched once is drawn from the browser's cache with the tile server
     tiles.server.close();
   }
 });
+
+test("the page shows how much of the bundle came while it loads", async () => {
+  // The wasm in pieces of 1 MB, one every 200 ms: the bar moves, then the app starts.
+  const server = await serve({ slowWasm: 1_000_000 });
+  const browser = await launch();
+  try {
+    const { page, errors } = await openPage(browser);
+    const loaded = page.goto(`http://127.0.0.1:${server.address().port}/?tiles=off`);
+    const bar = await page.waitForFunction(() => {
+      const bar = document.getElementById("loading_bar");
+      const value = Number(bar?.value);
+      return value > 0 && value < bar.max && { value, max: bar.max, text: document.getElementById("loading_size").textContent };
+    }, null, { timeout: 60_000, polling: 50 });
+    const seen = await bar.jsonValue();
+    await page.screenshot({ path: path.join(out, "web-loading.png") });
+    assert.match(seen.text, /^\d+\.\d MB$/);
+    assert.equal(seen.max, fs.statSync(path.join(dist, "pkg/hexfleet-app_bg.wasm")).size);
+    await loaded;
+    await summary(page, 4);
+    assert.equal(await page.$("#loading_bar"), null, "the bar stays after the app started");
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+    server.close();
+  }
+});
+

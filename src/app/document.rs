@@ -1,7 +1,7 @@
 //! The document: opening plans and areas, saving, exporting, the window
 //! title, and the question asked before unsaved edits are lost.
 
-use crate::files::{FileStatus, OpenKind, Opened, Saved};
+use crate::files::{FileStatus, OpenKind, Opened, SavePoint, Saved};
 use crate::history::History;
 use hexfleet_core::area::AreaSpec;
 use hexfleet_core::export::Format;
@@ -19,13 +19,6 @@ pub(super) enum Pending {
     Open(Option<String>),
     /// Close the window.
     Close,
-}
-
-/// What a save writes, kept until the write is confirmed: the plan's
-/// scenario, and the re-planned plan itself if it is one.
-pub(super) struct SavePoint {
-    scenario: hexfleet_core::Scenario,
-    replan: Option<Arc<Plan>>,
 }
 
 impl HexfleetApp {
@@ -48,6 +41,8 @@ impl HexfleetApp {
                 self.editor.reset();
                 self.saved = self.settings.scenario.clone();
                 self.document = Some(name.to_owned());
+                // A file saved to before is not this document's: Save asks again.
+                self.files.forget_saved_file();
                 self.file_status = Some(match (self.plan.as_deref(), self.terrain.dem()) {
                     // With the model it was made over open, its altitudes are checked.
                     (Some(p), Some(dem))
@@ -310,15 +305,15 @@ impl HexfleetApp {
             return;
         }
         let Some(text) = self.plan_text() else { return };
-        let point = self.save_point();
+        let Some(point) = self.save_point() else { return };
         #[cfg(not(target_arch = "wasm32"))]
         let target = if ask { None } else { self.document.as_deref().map(std::path::Path::new) };
         #[cfg(target_arch = "wasm32")]
         let target = !ask;
-        match self.files.save_plan(&text, target, &self.ctx) {
-            Some(saved) => self.on_saved(saved, point),
-            // The browser's file system writes later: see `take_saved`.
-            None => self.save_pending = point,
+        // The browser's file system writes later, and hands the point back
+        // with the outcome (`take_saved`).
+        if let Some((saved, point)) = self.files.save_plan(&text, target, &self.ctx, point) {
+            self.on_saved(saved, Some(point));
         }
     }
 

@@ -99,8 +99,6 @@ pub struct HexfleetApp {
     saved: Scenario,
     /// The plan file's name, once opened or saved.
     document: Option<String>,
-    /// What a save that the browser writes later will have written.
-    save_pending: Option<document::SavePoint>,
     /// The window title last sent.
     title: String,
     /// The format Ctrl+E exports in (the one used last).
@@ -216,7 +214,6 @@ impl HexfleetApp {
             opened_kinds: Vec::new(),
             saved: settings_scenario.clone(),
             document: None,
-            save_pending: None,
             title: String::new(),
             last_export: Format::Qgc,
             pending: None,
@@ -276,9 +273,8 @@ impl HexfleetApp {
         if let Some(opened) = self.files.take_opened() {
             self.load_opened(&opened);
         }
-        if let Some(saved) = self.files.take_saved() {
-            let point = self.save_pending.take();
-            self.on_saved(saved, point);
+        while let Some((saved, point)) = self.files.take_saved() {
+            self.on_saved(saved, Some(point));
         }
         self.worker.tick(WORKER_SLICE);
         self.drain_updates();

@@ -68,8 +68,15 @@ pub(super) async fn pick(picker: &Function, suggested: &str) -> Result<Option<Js
 /// Writes `text` into the file of `handle`, whole: the file's name.
 pub(super) async fn write(handle: &JsValue, text: &str) -> Result<String, String> {
     let stream = call(handle, "createWritable", &[]).await?;
-    call(&stream, "write", &[JsValue::from_str(text)]).await?;
-    call(&stream, "close", &[]).await?;
+    let written = match call(&stream, "write", &[JsValue::from_str(text)]).await {
+        Ok(_) => call(&stream, "close", &[]).await,
+        Err(err) => Err(err),
+    };
+    if let Err(err) = written {
+        // Drop the half-written copy (the file keeps its old contents) and its lock.
+        let _ = call(&stream, "abort", &[]).await;
+        return Err(err);
+    }
     Ok(Reflect::get(handle, &JsValue::from_str("name"))
         .ok()
         .and_then(|n| n.as_string())

@@ -51,6 +51,17 @@ pub struct Saved {
     pub confirmed: bool,
 }
 
+/// What a save writes, carried with the write until it is confirmed (a
+/// browser writes later): the plan's scenario, and the re-planned plan
+/// itself if it is one. The edits up to it count as saved then.
+#[derive(Debug, Clone)]
+pub struct SavePoint {
+    /// The scenario of the plan written.
+    pub scenario: hexfleet_core::Scenario,
+    /// The plan written, when it is a re-plan (compared by identity).
+    pub replan: Option<std::sync::Arc<hexfleet_core::Plan>>,
+}
+
 /// What a picked file is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum OpenKind {

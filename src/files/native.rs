@@ -8,7 +8,7 @@ use hexfleet_core::export::archive::{archive, archive_name, folder_name};
 use hexfleet_core::export::{ExportFile, Format, is_export_file_name};
 use hexfleet_core::io::{write_atomic, write_dir_atomic};
 
-use super::{FileStatus, MAX_FILE_BYTES, OpenKind, Opened, Saved};
+use super::{FileStatus, MAX_FILE_BYTES, OpenKind, Opened, SavePoint, Saved};
 
 /// Native file dialogs; the picked file is read at once.
 #[derive(Debug, Default)]
@@ -79,26 +79,32 @@ impl Files {
     }
 
     /// Writes `text` atomically to `target`, or, without one, to the file
-    /// the user picks: where it went, or why not; `None` if the user
-    /// cancelled. (Natively the write is done when this returns.)
+    /// the user picks: where it went (with `point`, what it wrote), or why
+    /// not; `None` if the user cancelled. (Natively the write is done when
+    /// this returns.)
     pub fn save_plan(
         &mut self,
         text: &str,
         target: Option<&Path>,
         _ctx: &egui::Context,
-    ) -> Option<Result<Saved, String>> {
-        if let Some(path) = target {
-            return Some(save_to(path, text));
-        }
-        let path =
-            rfd::FileDialog::new().add_filter("hexfleet plan", &["json"]).set_file_name("plan.json").save_file()?;
-        Some(save_to(&path, text))
+        point: SavePoint,
+    ) -> Option<(Result<Saved, String>, SavePoint)> {
+        let path = match target {
+            Some(path) => path.to_path_buf(),
+            None => {
+                rfd::FileDialog::new().add_filter("hexfleet plan", &["json"]).set_file_name("plan.json").save_file()?
+            }
+        };
+        Some((save_to(&path, text), point))
     }
 
     /// A save that finished after [`Files::save_plan`] returned (never natively).
-    pub fn take_saved(&mut self) -> Option<Result<Saved, String>> {
+    pub fn take_saved(&mut self) -> Option<(Result<Saved, String>, SavePoint)> {
         None
     }
+
+    /// Nothing to forget natively: Save writes to the document's own path.
+    pub fn forget_saved_file(&mut self) {}
 
     /// Asks for the export folder to create and writes `files` into it; `None` if cancelled.
     pub fn export(&mut self, format: Format, files: &[ExportFile]) -> Option<FileStatus> {

@@ -11,10 +11,11 @@ use hexfleet_core::export::archive::{archive, archive_name};
 use hexfleet_core::export::{ExportFile, Format};
 
 use super::file_system;
-use super::{FileStatus, OpenKind, Opened, Saved};
+use super::{FileStatus, OpenKind, Opened, SavePoint, Saved};
 
-/// A save's outcome, delivered by its asynchronous write.
-type SaveSlot = Rc<RefCell<Option<Result<Saved, String>>>>;
+/// Saves' outcomes, each with what it wrote, delivered by their
+/// asynchronous writes in the order they finish.
+type SaveSlot = Rc<RefCell<std::collections::VecDeque<(Result<Saved, String>, SavePoint)>>>;
 
 /// The browser's picker (asynchronous: the file arrives in a later frame) and downloads.
 #[derive(Default)]
@@ -71,10 +72,16 @@ impl Files {
     /// one) or one the user picks, and the outcome arrives in
     /// [`Files::take_saved`] (`None` now); elsewhere as the download
     /// `plan.json`, which cannot be confirmed.
-    pub fn save_plan(&mut self, text: &str, again: bool, ctx: &egui::Context) -> Option<Result<Saved, String>> {
+    pub fn save_plan(
+        &mut self,
+        text: &str,
+        again: bool,
+        ctx: &egui::Context,
+        point: SavePoint,
+    ) -> Option<(Result<Saved, String>, SavePoint)> {
         let Some(picker) = file_system::save_picker() else {
             download_bytes("plan.json", text.as_bytes().to_vec());
-            return Some(Ok(Saved { name: "plan.json (a download)".into(), confirmed: false }));
+            return Some((Ok(Saved { name: "plan.json (a download)".into(), confirmed: false }), point));
         };
         let known = if again { self.handle.borrow().clone() } else { None };
         let (handle_slot, saved, ctx, text) =
@@ -84,30 +91,38 @@ impl Files {
                 Some(handle) => handle,
                 None => match file_system::pick(&picker, "plan.json").await {
                     Ok(Some(handle)) => handle,
-                    Ok(None) => return, // cancelled
+                    Ok(None) => return, // cancelled: nothing written, nothing marked
                     Err(err) => {
-                        *saved.borrow_mut() = Some(Err(format!("cannot save: {err}")));
+                        saved.borrow_mut().push_back((Err(format!("cannot save: {err}")), point));
                         ctx.request_repaint();
                         return;
                     }
                 },
             };
             let written = file_system::write(&handle, &text).await;
-            *saved.borrow_mut() = Some(match written {
+            let outcome = match written {
                 Ok(name) => {
                     *handle_slot.borrow_mut() = Some(handle);
                     Ok(Saved { name, confirmed: true })
                 }
                 Err(err) => Err(format!("cannot save: {err}")),
-            });
+            };
+            saved.borrow_mut().push_back((outcome, point));
             ctx.request_repaint();
         });
         None
     }
 
-    /// The outcome of a save through the file system, once it is written.
-    pub fn take_saved(&mut self) -> Option<Result<Saved, String>> {
-        self.saved.borrow_mut().take()
+    /// The outcome of a save through the file system, once it is written,
+    /// with what it wrote.
+    pub fn take_saved(&mut self) -> Option<(Result<Saved, String>, SavePoint)> {
+        self.saved.borrow_mut().pop_front()
+    }
+
+    /// Forgets the file the plan was saved to (another document was
+    /// opened): the next Save asks for a file.
+    pub fn forget_saved_file(&mut self) {
+        self.handle.borrow_mut().take();
     }
 
     /// Shows `title` as the page's title, and makes the browser ask before

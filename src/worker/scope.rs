@@ -32,6 +32,8 @@ struct Scope {
     mailbox: Mailbox,
     /// Whether a slice is posted and not run yet.
     scheduled: bool,
+    /// The timer that posts the next slice of a paced run, while it waits.
+    timer: Option<i32>,
     channel: MessageChannel,
 }
 
@@ -59,8 +61,12 @@ fn post(global: &DedicatedWorkerGlobalScope, message: &Message) {
 }
 
 impl Scope {
-    /// Posts the next slice, unless one is posted already.
+    /// Posts the next slice, unless one is posted already (a waiting timer
+    /// is cleared: the slice comes now).
     fn schedule(&mut self) {
+        if let Some(timer) = self.timer.take() {
+            self.global.clear_timeout_with_handle(timer);
+        }
         if !self.scheduled {
             self.scheduled = true;
             if let Err(err) = self.channel.port2().post_message(&JsValue::NULL) {
@@ -91,13 +97,22 @@ fn run_slice(scope: &Rc<RefCell<Scope>>) {
         None => {}
         Some(wait) if wait.is_zero() || scope.borrow().mailbox.is_pending() => scope.borrow_mut().schedule(),
         Some(wait) => {
-            // An animation between two steps: come back when the next is due.
+            // An animation between two steps: come back when the next is due
+            // (one timer at a time; a command that comes first clears it).
+            if scope.borrow().timer.is_some() || scope.borrow().scheduled {
+                return;
+            }
             let again = Rc::clone(scope);
-            let timer = Closure::once_into_js(move || again.borrow_mut().schedule());
+            let timer = Closure::once_into_js(move || {
+                let mut scope = again.borrow_mut();
+                scope.timer = None;
+                scope.schedule();
+            });
             let global = scope.borrow().global.clone();
             let ms = wait.as_millis().min(1_000) as i32;
-            if global.set_timeout_with_callback_and_timeout_and_arguments_0(timer.unchecked_ref(), ms).is_err() {
-                scope.borrow_mut().schedule();
+            match global.set_timeout_with_callback_and_timeout_and_arguments_0(timer.unchecked_ref(), ms) {
+                Ok(id) => scope.borrow_mut().timer = Some(id),
+                Err(_) => scope.borrow_mut().schedule(),
             }
         }
     }
@@ -119,6 +134,7 @@ pub fn serve() {
         engine: Engine::default(),
         mailbox: Mailbox::default(),
         scheduled: false,
+        timer: None,
         channel: channel.clone(),
     }));
     let on_slice = {

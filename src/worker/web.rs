@@ -146,10 +146,14 @@ impl Dedicated {
         loop {
             let next = {
                 let mut inbox = self.inbox.borrow_mut();
-                if let Some(error) = &inbox.error {
-                    return Err(error.clone());
+                // What came before an error is taken first (a finished plan, say).
+                match inbox.messages.pop_front() {
+                    Some(bytes) => Some(bytes),
+                    None => match &inbox.error {
+                        Some(error) => return Err(error.clone()),
+                        None => None,
+                    },
                 }
-                inbox.messages.pop_front()
             };
             let Some(bytes) = next else { return Ok(None) };
             let message = wire::decode::<Message>(&bytes)?;
@@ -170,6 +174,9 @@ impl Dedicated {
 
 impl Drop for Dedicated {
     fn drop(&mut self) {
+        // No event may reach the handlers once they are freed.
+        self.worker.set_onmessage(None);
+        self.worker.set_onerror(None);
         self.worker.terminate();
     }
 }
